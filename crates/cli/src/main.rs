@@ -1,0 +1,50 @@
+//! `evtrack`: from an event recording to labelled events, tracks and pictures.
+//!
+//! Each subcommand lives in its own module; this file only parses arguments,
+//! sets up logging and dispatches. Errors are reported with their full cause
+//! chain and a non-zero exit code.
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+// @@modules (one line per subcommand module)
+
+/// Find and track moving objects in event-camera recordings.
+#[derive(Debug, Parser)]
+#[command(name = "evtrack", version, about, long_about = None)]
+struct Cli {
+    /// More log output (-v info, -vv debug, -vvv trace). Logs go to stderr.
+    #[arg(short, long, action = clap::ArgAction::Count, global = true)]
+    verbose: u8,
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    // @@variants (one variant per subcommand)
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let level = match cli.verbose {
+        0 => "warn",
+        1 => "info",
+        2 => "debug",
+        _ => "trace",
+    };
+    let filter = tracing_subscriber::EnvFilter::try_from_env("EVTRACK_LOG")
+        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new(level));
+    tracing_subscriber::fmt().with_env_filter(filter).with_writer(std::io::stderr).init();
+    let result: anyhow::Result<()> = match cli.command {
+        // @@dispatch (one arm per subcommand)
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

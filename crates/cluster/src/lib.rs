@@ -1,0 +1,1 @@
+//! evtrack-cluster: see the crate description; filled in by its issue.

@@ -1,0 +1,1 @@
+//! evtrack-denoise: see the crate description; filled in by its issue.

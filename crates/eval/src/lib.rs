@@ -1,0 +1,1 @@
+//! evtrack-eval: see the crate description; filled in by its issue.

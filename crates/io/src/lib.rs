@@ -1,0 +1,1 @@
+//! evtrack-io: see the crate description; filled in by its issue.

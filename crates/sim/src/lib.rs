@@ -1,0 +1,1 @@
+//! evtrack-sim: see the crate description; filled in by its issue.

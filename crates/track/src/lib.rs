@@ -1,0 +1,1 @@
+//! evtrack-track: see the crate description; filled in by its issue.

@@ -1,0 +1,47 @@
+//! Project automation, run as `cargo xtask <command>` (matklad's xtask
+//! convention: one binary, artefacts under `target/` or `docs/results/`).
+//!
+//! Commands are listed by `cargo xtask help`.
+
+use anyhow::{Result, bail};
+
+// @@modules
+
+/// (name, one-line help) of every command.
+const COMMANDS: &[(&str, &str)] = &[
+    // @@help
+];
+
+fn main() -> Result<()> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let Some(cmd) = args.first() else {
+        print_help();
+        return Ok(());
+    };
+    let rest = &args[1..];
+    let _ = rest;
+    match cmd.as_str() {
+        // @@dispatch
+        "help" | "-h" | "--help" => {
+            print_help();
+            Ok(())
+        }
+        other => {
+            print_help();
+            bail!("unknown xtask command '{other}'")
+        }
+    }
+}
+
+fn print_help() {
+    println!("cargo xtask <command> [args]\n\ncommands:");
+    for (name, help) in COMMANDS {
+        println!("  {name:<16} {help}");
+    }
+}
+
+/// The workspace root (the parent of this crate's directory).
+#[allow(dead_code)]
+fn workspace_root() -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("xtask sits in the workspace root").to_path_buf()
+}
