@@ -3,7 +3,7 @@
 //! failure at any point leaves no partly written destination behind.
 
 use std::fs::{self, File};
-use std::io::{self, BufWriter, Write};
+use std::io::{self, BufWriter};
 use std::path::{Path, PathBuf};
 
 /// Writes `path` atomically: `write` fills a buffered writer on a temporary
@@ -44,6 +44,7 @@ fn temp_path(path: &Path) -> io::Result<PathBuf> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::io::Write;
 
     #[test]
     fn writes_whole_file_or_nothing() {
