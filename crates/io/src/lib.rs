@@ -5,5 +5,9 @@
 //! [`atomic_write`], so a failed write never leaves a partial file.
 
 mod atomic;
+pub mod labels;
+pub mod tracks;
 
 pub use atomic::atomic_write;
+pub use labels::{CsvError, LABELS_HEADER, read_labels, read_labels_from, write_labels, write_labels_to};
+pub use tracks::{TRACKS_HEADER, read_tracks, read_tracks_from, write_tracks, write_tracks_to};

@@ -1,0 +1,398 @@
+//! The per-event label CSV: header `t_us,x,y,p,frame,label`, one row per
+//! event in recording order, `p` written as `1` (ON) or `0` (OFF), `label` 0
+//! for noise / background and the object id otherwise.
+//!
+//! Reading accepts extra trailing columns (after the six named ones, e.g. a
+//! score column) and ignores them, accepts `\r\n` line ends and a final line
+//! without a newline, and skips empty lines. Every error names the file, the
+//! 1-based line and column and what was expected there.
+//!
+//! Writing is hand-rolled integer formatting into a large buffer (several
+//! million rows per second) and goes through [`crate::atomic_write`].
+
+use std::fs::File;
+use std::io::{self, BufRead, BufReader, Write};
+use std::path::{Path, PathBuf};
+
+use evtrack_core::LabelRow;
+use thiserror::Error;
+
+/// The exact header of a label file.
+pub const LABELS_HEADER: &str = "t_us,x,y,p,frame,label";
+
+const LABEL_COLUMNS: [&str; 6] = ["t_us", "x", "y", "p", "frame", "label"];
+
+/// The file name used in errors from the stream readers (no file involved).
+pub const STREAM_NAME: &str = "<stream>";
+
+/// Why a CSV file (labels or tracks) could not be read or written.
+#[derive(Debug, Error)]
+pub enum CsvError {
+    /// The file could not be opened, read or written.
+    #[error("{}: {source}", file.display())]
+    Io {
+        /// The file.
+        file: PathBuf,
+        /// The underlying error.
+        #[source]
+        source: io::Error,
+    },
+    /// The file is empty (not even a header).
+    #[error("{}: the file is empty; expected the header `{expected}`", file.display())]
+    Empty {
+        /// The file.
+        file: PathBuf,
+        /// The header expected.
+        expected: &'static str,
+    },
+    /// The header is not the expected one.
+    #[error(
+        "{}: line 1: header is `{found}`, expected `{expected}` (extra trailing columns are allowed)",
+        file.display()
+    )]
+    Header {
+        /// The file.
+        file: PathBuf,
+        /// The header line found.
+        found: String,
+        /// The header expected.
+        expected: &'static str,
+    },
+    /// A data line has too few columns.
+    #[error("{}: line {line}: {found} column(s), expected at least {expected} ({header})", file.display())]
+    Columns {
+        /// The file.
+        file: PathBuf,
+        /// 1-based line number.
+        line: u64,
+        /// Columns found.
+        found: usize,
+        /// Columns expected.
+        expected: usize,
+        /// The expected header, naming the columns.
+        header: &'static str,
+    },
+    /// A field could not be parsed.
+    #[error("{}: line {line}, column {column} (`{name}`): expected {expected}, found `{found}`", file.display())]
+    Field {
+        /// The file.
+        file: PathBuf,
+        /// 1-based line number.
+        line: u64,
+        /// 1-based column number.
+        column: usize,
+        /// The column's name.
+        name: &'static str,
+        /// What was expected.
+        expected: &'static str,
+        /// The text found.
+        found: String,
+    },
+}
+
+impl CsvError {
+    /// The same error, naming `file` instead of the stream placeholder.
+    pub fn with_file(mut self, path: &Path) -> Self {
+        let f = match &mut self {
+            CsvError::Io { file, .. }
+            | CsvError::Empty { file, .. }
+            | CsvError::Header { file, .. }
+            | CsvError::Columns { file, .. }
+            | CsvError::Field { file, .. } => file,
+        };
+        *f = path.to_path_buf();
+        self
+    }
+
+    pub(crate) fn io(source: io::Error) -> Self {
+        CsvError::Io { file: PathBuf::from(STREAM_NAME), source }
+    }
+}
+
+/// Appends the decimal digits of `v`.
+#[inline]
+pub(crate) fn push_u64(buf: &mut Vec<u8>, mut v: u64) {
+    let mut tmp = [0u8; 20];
+    let mut i = tmp.len();
+    loop {
+        i -= 1;
+        tmp[i] = b'0' + (v % 10) as u8;
+        v /= 10;
+        if v == 0 {
+            break;
+        }
+    }
+    buf.extend_from_slice(&tmp[i..]);
+}
+
+/// Appends the decimal digits of `v`, with a leading `-` when negative.
+#[inline]
+pub(crate) fn push_i64(buf: &mut Vec<u8>, v: i64) {
+    if v < 0 {
+        buf.push(b'-');
+    }
+    push_u64(buf, v.unsigned_abs());
+}
+
+/// Writes the header and one line per row to `w` (not flushed).
+pub fn write_labels_to<W: Write>(mut w: W, rows: &[LabelRow]) -> io::Result<()> {
+    let mut buf = Vec::with_capacity(1 << 16);
+    buf.extend_from_slice(LABELS_HEADER.as_bytes());
+    buf.push(b'\n');
+    for r in rows {
+        push_i64(&mut buf, r.t_us);
+        buf.push(b',');
+        push_u64(&mut buf, r.x as u64);
+        buf.push(b',');
+        push_u64(&mut buf, r.y as u64);
+        buf.push(b',');
+        buf.push(if r.p { b'1' } else { b'0' });
+        buf.push(b',');
+        push_u64(&mut buf, r.frame as u64);
+        buf.push(b',');
+        push_u64(&mut buf, r.label as u64);
+        buf.push(b'\n');
+        if buf.len() >= (1 << 16) - 64 {
+            w.write_all(&buf)?;
+            buf.clear();
+        }
+    }
+    w.write_all(&buf)
+}
+
+/// Writes a label file atomically (header [`LABELS_HEADER`], one row per entry).
+pub fn write_labels(path: &Path, rows: &[LabelRow]) -> Result<(), CsvError> {
+    crate::atomic_write(path, |w| write_labels_to(w, rows))
+        .map_err(|source| CsvError::Io { file: path.to_path_buf(), source })
+}
+
+/// Splits a line (without its line end) at commas.
+pub(crate) fn fields(line: &[u8]) -> impl Iterator<Item = &[u8]> {
+    line.split(|&b| b == b',')
+}
+
+/// Strips a trailing `\n` / `\r\n`.
+pub(crate) fn trim_eol(mut line: &[u8]) -> &[u8] {
+    if let [rest @ .., b'\n'] = line {
+        line = rest;
+    }
+    if let [rest @ .., b'\r'] = line {
+        line = rest;
+    }
+    line
+}
+
+/// Checks that a header line starts with `columns` (extra columns allowed).
+pub(crate) fn check_header(line: &[u8], columns: &[&str], expected: &'static str) -> Result<(), CsvError> {
+    let line = trim_eol(line);
+    let line = line.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(line);
+    let found: Vec<&[u8]> = fields(line).collect();
+    let ok = found.len() >= columns.len() && columns.iter().zip(&found).all(|(c, f)| c.as_bytes() == f.trim_ascii());
+    if ok {
+        Ok(())
+    } else {
+        Err(CsvError::Header {
+            file: PathBuf::from(STREAM_NAME),
+            found: String::from_utf8_lossy(line).into_owned(),
+            expected,
+        })
+    }
+}
+
+pub(crate) fn field_error(
+    line: u64,
+    column: usize,
+    name: &'static str,
+    expected: &'static str,
+    found: &[u8],
+) -> CsvError {
+    CsvError::Field {
+        file: PathBuf::from(STREAM_NAME),
+        line,
+        column,
+        name,
+        expected,
+        found: String::from_utf8_lossy(found).into_owned(),
+    }
+}
+
+/// Parses an unsigned decimal integer no larger than `max`.
+#[inline]
+pub(crate) fn parse_u64(s: &[u8], max: u64) -> Option<u64> {
+    let s = s.trim_ascii();
+    if s.is_empty() || s.len() > 20 {
+        return None;
+    }
+    let mut v: u64 = 0;
+    for &b in s {
+        let d = b.wrapping_sub(b'0');
+        if d > 9 {
+            return None;
+        }
+        v = v.checked_mul(10)?.checked_add(d as u64)?;
+    }
+    (v <= max).then_some(v)
+}
+
+/// Parses a signed decimal integer.
+#[inline]
+pub(crate) fn parse_i64(s: &[u8]) -> Option<i64> {
+    let s = s.trim_ascii();
+    match s.split_first() {
+        Some((b'-', rest)) => {
+            let v = parse_u64(rest, i64::MAX as u64 + 1)?;
+            Some((v as i64).wrapping_neg())
+        }
+        Some((b'+', rest)) => parse_u64(rest, i64::MAX as u64).map(|v| v as i64),
+        _ => parse_u64(s, i64::MAX as u64).map(|v| v as i64),
+    }
+}
+
+/// Parses one data line (without line end) of a label file.
+fn parse_label_line(line: &[u8], lineno: u64) -> Result<LabelRow, CsvError> {
+    let mut it = fields(line);
+    let mut next = |column: usize| {
+        it.next().ok_or_else(|| CsvError::Columns {
+            file: PathBuf::from(STREAM_NAME),
+            line: lineno,
+            found: column - 1,
+            expected: LABEL_COLUMNS.len(),
+            header: LABELS_HEADER,
+        })
+    };
+    let t = next(1)?;
+    let x = next(2)?;
+    let y = next(3)?;
+    let p = next(4)?;
+    let frame = next(5)?;
+    let label = next(6)?;
+    let t_us = parse_i64(t).ok_or_else(|| field_error(lineno, 1, "t_us", "an integer time in microseconds", t))?;
+    let x = parse_u64(x, u16::MAX as u64)
+        .ok_or_else(|| field_error(lineno, 2, "x", "an integer column 0..=65535", x))? as u16;
+    let y =
+        parse_u64(y, u16::MAX as u64).ok_or_else(|| field_error(lineno, 3, "y", "an integer row 0..=65535", y))? as u16;
+    let p = match p.trim_ascii() {
+        b"1" => true,
+        b"0" => false,
+        _ => return Err(field_error(lineno, 4, "p", "1 (ON) or 0 (OFF)", p)),
+    };
+    let frame = parse_u64(frame, u32::MAX as u64)
+        .ok_or_else(|| field_error(lineno, 5, "frame", "a window index 0..=4294967295", frame))? as u32;
+    let label = parse_u64(label, u32::MAX as u64)
+        .ok_or_else(|| field_error(lineno, 6, "label", "an object id 0..=4294967295 (0 = noise)", label))?
+        as u32;
+    Ok(LabelRow { t_us, x, y, p, frame, label })
+}
+
+/// Reads a label file from a stream. Errors name [`STREAM_NAME`] as the file.
+pub fn read_labels_from<R: BufRead>(mut r: R) -> Result<Vec<LabelRow>, CsvError> {
+    let mut line = Vec::with_capacity(128);
+    if r.read_until(b'\n', &mut line).map_err(CsvError::io)? == 0 {
+        return Err(CsvError::Empty { file: PathBuf::from(STREAM_NAME), expected: LABELS_HEADER });
+    }
+    check_header(&line, &LABEL_COLUMNS, LABELS_HEADER)?;
+    let mut rows = Vec::new();
+    let mut lineno = 1u64;
+    loop {
+        line.clear();
+        if r.read_until(b'\n', &mut line).map_err(CsvError::io)? == 0 {
+            break;
+        }
+        lineno += 1;
+        let l = trim_eol(&line);
+        if l.is_empty() {
+            continue;
+        }
+        rows.push(parse_label_line(l, lineno)?);
+    }
+    Ok(rows)
+}
+
+/// Reads a label file. Errors name `path`, the line and the column.
+pub fn read_labels(path: &Path) -> Result<Vec<LabelRow>, CsvError> {
+    let file = File::open(path).map_err(|source| CsvError::Io { file: path.to_path_buf(), source })?;
+    read_labels_from(BufReader::with_capacity(1 << 20, file)).map_err(|e| e.with_file(path))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(t_us: i64, x: u16, y: u16, p: bool, frame: u32, label: u32) -> LabelRow {
+        LabelRow { t_us, x, y, p, frame, label }
+    }
+
+    #[test]
+    fn writes_exact_text_and_reads_it_back() {
+        let rows = vec![row(-5, 0, 259, true, 0, 0), row(i64::MAX, 345, 1, false, 4_000_000_000, 17)];
+        let mut out = Vec::new();
+        write_labels_to(&mut out, &rows).unwrap();
+        let text = String::from_utf8(out.clone()).unwrap();
+        assert_eq!(text, format!("t_us,x,y,p,frame,label\n-5,0,259,1,0,0\n{},345,1,0,4000000000,17\n", i64::MAX));
+        assert_eq!(read_labels_from(&out[..]).unwrap(), rows);
+        let min = vec![row(i64::MIN, 1, 1, true, 1, 1)];
+        let mut out = Vec::new();
+        write_labels_to(&mut out, &min).unwrap();
+        assert_eq!(read_labels_from(&out[..]).unwrap(), min);
+    }
+
+    #[test]
+    fn accepts_extra_columns_crlf_and_no_final_newline() {
+        let text = "t_us,x,y,p,frame,label,score\r\n10,1,2,1,0,3,0.5\r\n\r\n11,2,3,0,1,0,0.1";
+        let rows = read_labels_from(text.as_bytes()).unwrap();
+        assert_eq!(rows, vec![row(10, 1, 2, true, 0, 3), row(11, 2, 3, false, 1, 0)]);
+    }
+
+    #[test]
+    fn errors_name_file_line_column_and_expectation() {
+        let e = read_labels_from("t,x,y,p,frame,label\n".as_bytes()).unwrap_err();
+        assert!(matches!(e, CsvError::Header { .. }), "{e}");
+        assert!(e.to_string().contains("expected `t_us,x,y,p,frame,label`"), "{e}");
+        let e = read_labels_from("".as_bytes()).unwrap_err();
+        assert!(matches!(e, CsvError::Empty { .. }));
+        let e = read_labels_from("t_us,x,y,p,frame,label\n1,2,3,1,0,0\n2,2,3,-1,0,0\n".as_bytes()).unwrap_err();
+        match &e {
+            CsvError::Field { line, column, name, found, .. } => {
+                assert_eq!((*line, *column, *name, found.as_str()), (3, 4, "p", "-1"));
+            }
+            other => panic!("wrong error {other}"),
+        }
+        let e = e.with_file(Path::new("/tmp/gt.csv"));
+        let msg = e.to_string();
+        assert!(msg.contains("/tmp/gt.csv") && msg.contains("line 3, column 4") && msg.contains("1 (ON) or 0 (OFF)"));
+        let e = read_labels_from("t_us,x,y,p,frame,label\n1,2,3\n".as_bytes()).unwrap_err();
+        assert!(matches!(e, CsvError::Columns { line: 2, found: 3, expected: 6, .. }), "{e}");
+        let e = read_labels_from("t_us,x,y,p,frame,label\n1,70000,3,1,0,0\n".as_bytes()).unwrap_err();
+        assert!(matches!(e, CsvError::Field { column: 2, .. }), "{e}");
+        let e = read_labels_from("t_us,x,y,p,frame,label\n1.5,1,3,1,0,0\n".as_bytes()).unwrap_err();
+        assert!(matches!(e, CsvError::Field { column: 1, .. }), "{e}");
+        let e = read_labels_from("t_us,x,y,p,frame,label\n1,1,3,1,0,x\n".as_bytes()).unwrap_err();
+        assert!(matches!(e, CsvError::Field { column: 6, .. }), "{e}");
+    }
+
+    #[test]
+    fn file_round_trip_and_missing_file_error() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("labels.csv");
+        let rows: Vec<_> = (0..1000)
+            .map(|i| row(i * 7, (i % 346) as u16, (i % 260) as u16, i % 3 == 0, (i / 100) as u32, (i % 4) as u32))
+            .collect();
+        write_labels(&p, &rows).unwrap();
+        assert_eq!(read_labels(&p).unwrap(), rows);
+        let e = read_labels(&dir.path().join("nope.csv")).unwrap_err();
+        assert!(e.to_string().contains("nope.csv"), "{e}");
+    }
+
+    #[test]
+    fn integer_formatting_matches_std() {
+        let mut buf = Vec::new();
+        for v in [0i64, 1, 9, 10, 99, 100, 12345678901234, -1, -10, i64::MIN, i64::MAX] {
+            buf.clear();
+            push_i64(&mut buf, v);
+            assert_eq!(std::str::from_utf8(&buf).unwrap(), v.to_string());
+            assert_eq!(parse_i64(&buf), Some(v));
+        }
+        assert_eq!(parse_u64(b"18446744073709551616", u64::MAX), None);
+        assert_eq!(parse_i64(b"9223372036854775808"), None);
+    }
+}
