@@ -1,1 +1,66 @@
-//! evtrack-denoise: see the crate description; filled in by its issue.
+//! evtrack-denoise: noise removal for event cameras, usable on its own (it depends only on
+//! `evtrack-core`'s event types and `thiserror`).
+//!
+//! Two families:
+//!
+//! - **DBSCAN noise removal with an elbow-chosen eps** (the first step of Ghorab et al.'s hybrid
+//!   method): [`denoise_window`] clusters one window's distinct active pixels (or its raw events in
+//!   scaled (x, y, t), [`Space`]) with exact DBSCAN ([`dbscan`], [`dbscan_pixels`]); eps comes from
+//!   the k-distance elbow found as Python's kneed does ([`elbow_eps`], [`ElbowParams`]) or is
+//!   given ([`EpsRule`]); MinPts is the reference's 10, 2 x dimensions or given ([`MinPts`]); the
+//!   paper drops DBSCAN noise, the reference code keeps core points only ([`Keep`]). Every window
+//!   reports its eps and fallback ([`WindowReport`]).
+//! - **Streaming filters** with one protocol ([`EventFilter`]): the background-activity filter
+//!   ([`BackgroundActivityFilter`]), its k-support generalisation, the spatio-temporal correlation
+//!   filter ([`StcfFilter`]), the refractory filter ([`RefractoryFilter`]) and the hot-pixel filter
+//!   ([`HotPixelFilter`]); and [`roc_sweep`] to measure signal/noise survival over a parameter sweep.
+//!
+//! ```
+//! use evtrack_core::{Event, Resolution};
+//! use evtrack_denoise::{denoise_window, DbscanParams, EpsRule, Keep, MinPts};
+//!
+//! // a dense 6x6 blob of events and two isolated noise events
+//! let mut events = Vec::new();
+//! for y in 10..16u16 {
+//!     for x in 20..26u16 {
+//!         events.push(Event::new(events.len() as i64, x, y, true));
+//!     }
+//! }
+//! events.push(Event::new(100, 100, 50, false));
+//! events.push(Event::new(101, 300, 200, true));
+//!
+//! // the reference setting: elbow eps (k = 12, mean curve, kneed), MinPts 10, paper's removal
+//! let report = denoise_window(&events, Resolution::DAVIS346, &DbscanParams::default()).unwrap();
+//! assert_eq!(report.events_in, 38);
+//! assert!(report.eps > 0.0);
+//!
+//! // a given eps and MinPts: exactly textbook DBSCAN on the active pixels
+//! let params = DbscanParams { eps: EpsRule::Fixed(1.5), min_pts: MinPts::Given(4), keep: Keep::NoiseFree, ..Default::default() };
+//! let report = denoise_window(&events, Resolution::DAVIS346, &params).unwrap();
+//! assert_eq!(report.events_out, 36);
+//! assert_eq!(report.keep[36..], [false, false]);
+//! ```
+
+mod dbscan;
+mod elbow;
+mod filters;
+mod kneedle;
+mod knn;
+mod roc;
+mod window;
+
+pub use dbscan::{Clustering, DbscanError, NOISE, PointKind, dbscan, dbscan_pixels};
+pub use elbow::{
+    CurveKind, ElbowParams, ElbowReport, Fallback, elbow_eps, k_distance_curve, k_distance_curve_pixels,
+    percentile_sorted,
+};
+pub use filters::{
+    BackgroundActivityFilter, Counters, EventFilter, FilterError, HotPixelFilter, HotPixelRule, RefractoryFilter,
+    StcfFilter,
+};
+pub use kneedle::{Knee, kneedle_convex_increasing};
+pub use roc::{RocError, RocPoint, roc_sweep};
+pub use window::{
+    DbscanParams, DenoiseError, EpsRule, Keep, MinPts, ParamError, Space, ValidDbscanParams, WindowReport,
+    denoise_window,
+};

@@ -1,0 +1,198 @@
+//! eps from the k-distance elbow.
+//!
+//! The k-distance curve: for every point, the sorted distances to its `k` nearest points, the point
+//! itself included (so the first distance is 0, as with scikit-learn's
+//! `NearestNeighbors(n_neighbors=k).fit(X).kneighbors(X)`); reduced per point to one number, then
+//! sorted ascending:
+//! - [`CurveKind::MeanOfK`] (the reference code): the mean of the `k` distances (numpy's summation
+//!   order, so the values are bit-identical to `distances.mean(axis=1)`);
+//! - [`CurveKind::KthNeighbour`] (the textbook k-distance): the `k`-th distance (self counted, so
+//!   the distance to the `(k-1)`-th other point).
+//!
+//! The knee is Kneedle as kneed computes it ([`kneedle_convex_increasing`]). Fallback rule (every
+//! window reports which applied): let `cap` be the curve's `cap_percentile`-th percentile (numpy's
+//! default "linear" percentile). If there are too few points for a knee (fewer than
+//! `max(k, degree + 1)`), if kneed finds no knee, or if the knee's value is above `cap` (the knee
+//! lies in the noise tail: the sparse points at the top of the curve), eps = `cap`; otherwise eps
+//! is the knee's value.
+
+use crate::kneedle::{Knee, kneedle_convex_increasing, numpy_sum};
+use crate::knn::{knn_pixels, knn_points};
+
+/// How each point's `k` neighbour distances become one value of the curve.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum CurveKind {
+    /// Mean of the `k` sorted distances (self included): the reference code.
+    #[default]
+    MeanOfK,
+    /// The `k`-th distance (self included): the textbook k-distance.
+    KthNeighbour,
+}
+
+/// Parameters of the elbow rule (defaults: the reference code's).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ElbowParams {
+    /// Neighbours per point, the point itself included (reference: 12). At least 2.
+    pub k: usize,
+    /// Curve kind (reference: [`CurveKind::MeanOfK`]).
+    pub curve: CurveKind,
+    /// Kneedle sensitivity `S` (reference: 1.0). Finite and `>= 0`.
+    pub sensitivity: f64,
+    /// Degree of kneed's polynomial smoothing (kneed's default: 7). 1 to 15.
+    pub degree: usize,
+    /// Percentile (0 to 100) of the curve that caps eps and serves as the fallback (default 90).
+    pub cap_percentile: f64,
+}
+
+impl Default for ElbowParams {
+    fn default() -> Self {
+        Self { k: 12, curve: CurveKind::MeanOfK, sensitivity: 1.0, degree: 7, cap_percentile: 90.0 }
+    }
+}
+
+/// Why the elbow's knee was not used.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Fallback {
+    /// Fewer points than `max(k, degree + 1)`.
+    TooFewPoints {
+        /// Points in the window.
+        n: usize,
+        /// Points needed.
+        needed: usize,
+    },
+    /// kneed finds no knee (flat curve, or no threshold crossing).
+    NoKnee,
+    /// The knee's value is above the cap: it lies in the noise tail.
+    KneeInNoiseTail {
+        /// The knee kneed found.
+        knee: Knee,
+    },
+}
+
+impl Fallback {
+    /// Short name for reports: `too-few-points`, `no-knee` or `knee-in-noise-tail`.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            Fallback::TooFewPoints { .. } => "too-few-points",
+            Fallback::NoKnee => "no-knee",
+            Fallback::KneeInNoiseTail { .. } => "knee-in-noise-tail",
+        }
+    }
+}
+
+/// What the elbow rule chose for one window.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ElbowReport {
+    /// The eps chosen.
+    pub eps: f64,
+    /// The knee kneed found, if any (also when it was rejected).
+    pub knee: Option<Knee>,
+    /// The cap (the curve's `cap_percentile`-th percentile; 0 for an empty curve).
+    pub cap: f64,
+    /// Which fallback applied, `None` when eps is the knee's value.
+    pub fallback: Option<Fallback>,
+}
+
+/// numpy's `percentile(a, p)` with the default "linear" method, for sorted `a`.
+pub fn percentile_sorted(a: &[f64], p: f64) -> f64 {
+    let n = a.len();
+    if n == 0 {
+        return f64::NAN;
+    }
+    let q = p / 100.0;
+    let vi = (n - 1) as f64 * q;
+    let prev = vi.floor().clamp(0.0, (n - 1) as f64);
+    let gamma = vi - vi.floor();
+    let i = prev as usize;
+    let j = (i + 1).min(n - 1);
+    let (lo, hi) = (a[i], a[j]);
+    if vi <= 0.0 {
+        return a[0];
+    }
+    if vi >= (n - 1) as f64 {
+        return a[n - 1];
+    }
+    let diff = hi - lo;
+    if gamma >= 0.5 { hi - diff * (1.0 - gamma) } else { lo + diff * gamma }
+}
+
+fn reduce(knn: Vec<f64>, k: usize, kind: CurveKind) -> Vec<f64> {
+    let mut curve: Vec<f64> = match kind {
+        CurveKind::MeanOfK => knn.chunks_exact(k).map(|c| numpy_sum(c) / k as f64).collect(),
+        CurveKind::KthNeighbour => knn.chunks_exact(k).map(|c| c[k - 1]).collect(),
+    };
+    curve.sort_unstable_by(f64::total_cmp);
+    curve
+}
+
+/// The sorted k-distance curve of distinct pixels `[x, y]`; `k` is capped at the number of pixels.
+pub fn k_distance_curve_pixels(pixels: &[[u16; 2]], k: usize, kind: CurveKind) -> Vec<f64> {
+    let k = k.min(pixels.len());
+    if k == 0 {
+        return Vec::new();
+    }
+    reduce(knn_pixels(pixels, k), k, kind)
+}
+
+/// The sorted k-distance curve of finite points; `k` is capped at the number of points.
+pub fn k_distance_curve<const D: usize>(points: &[[f64; D]], k: usize, kind: CurveKind) -> Vec<f64> {
+    let k = k.min(points.len());
+    if k == 0 {
+        return Vec::new();
+    }
+    reduce(knn_points(points, k), k, kind)
+}
+
+/// Applies the elbow rule to a sorted curve of `n_points` points (see the module docs).
+pub fn elbow_eps(curve: &[f64], params: &ElbowParams) -> ElbowReport {
+    let n = curve.len();
+    let cap = if n == 0 { 0.0 } else { percentile_sorted(curve, params.cap_percentile) };
+    let needed = params.k.max(params.degree + 1);
+    if n < needed {
+        return ElbowReport { eps: cap, knee: None, cap, fallback: Some(Fallback::TooFewPoints { n, needed }) };
+    }
+    match kneedle_convex_increasing(curve, params.sensitivity, params.degree) {
+        None => ElbowReport { eps: cap, knee: None, cap, fallback: Some(Fallback::NoKnee) },
+        Some(knee) if knee.value > cap => {
+            ElbowReport { eps: cap, knee: Some(knee.clone()), cap, fallback: Some(Fallback::KneeInNoiseTail { knee }) }
+        }
+        Some(knee) => ElbowReport { eps: knee.value, knee: Some(knee), cap, fallback: None },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn percentile_matches_numpy_examples() {
+        // numpy.percentile([1, 2, 3, 4], [0, 25, 50, 90, 100]) = [1, 1.75, 2.5, 3.7, 4]
+        let a = [1.0, 2.0, 3.0, 4.0];
+        assert_eq!(percentile_sorted(&a, 0.0), 1.0);
+        assert_eq!(percentile_sorted(&a, 25.0), 1.75);
+        assert_eq!(percentile_sorted(&a, 50.0), 2.5);
+        assert!((percentile_sorted(&a, 90.0) - 3.7).abs() < 1e-15);
+        assert_eq!(percentile_sorted(&a, 100.0), 4.0);
+        assert_eq!(percentile_sorted(&[5.0], 40.0), 5.0);
+    }
+
+    #[test]
+    fn fallbacks_are_reported() {
+        let p = ElbowParams::default();
+        let r = elbow_eps(&[1.0, 2.0, 3.0], &p);
+        assert_eq!(r.fallback, Some(Fallback::TooFewPoints { n: 3, needed: 12 }));
+        assert_eq!(r.eps, r.cap);
+        let r = elbow_eps(&[2.0; 40], &p);
+        assert_eq!(r.fallback, Some(Fallback::NoKnee));
+        assert_eq!(r.eps, 2.0);
+        // a curve whose knee is right at the top: a long flat part, a few huge values
+        let mut c: Vec<f64> = (0..100).map(|i| 1.0 + i as f64 * 1e-3).collect();
+        c.extend((0..5).map(|i| 50.0 + i as f64 * 10.0));
+        let strict = ElbowParams { cap_percentile: 50.0, ..p };
+        let r = elbow_eps(&c, &strict);
+        match &r.fallback {
+            Some(Fallback::KneeInNoiseTail { knee }) => assert!(knee.value > r.cap),
+            other => panic!("expected a noise-tail fallback, got {other:?} (knee {:?})", r.knee),
+        }
+    }
+}

@@ -1,0 +1,246 @@
+//! Exact k-nearest-neighbour distances (the point itself counts as its own first neighbour, at
+//! distance 0, as scikit-learn's `NearestNeighbors.kneighbors(X)` on the fitted `X`).
+//!
+//! Two implementations: one for distinct integer pixels (an occupancy image walked along integer
+//! offsets sorted by distance, so the first `k` occupied offsets are the `k` nearest), and one for
+//! general `f64` points (a uniform grid searched in rings of cells).
+
+use std::sync::OnceLock;
+
+/// Offsets within this radius are precomputed for the pixel search; farther neighbours are found
+/// by a brute-force scan (only points with fewer than `k` pixels within this radius need it).
+const MAX_R: i32 = 40;
+
+/// `(dx, dy, dx^2 + dy^2)` with `dx^2 + dy^2 <= MAX_R^2`, sorted by squared distance.
+fn offsets() -> &'static [(i32, i32, i64)] {
+    static OFFS: OnceLock<Vec<(i32, i32, i64)>> = OnceLock::new();
+    OFFS.get_or_init(|| {
+        let mut v = Vec::new();
+        for dy in -MAX_R..=MAX_R {
+            for dx in -MAX_R..=MAX_R {
+                let d2 = (dx * dx + dy * dy) as i64;
+                if d2 <= (MAX_R * MAX_R) as i64 {
+                    v.push((dx, dy, d2));
+                }
+            }
+        }
+        v.sort_by_key(|&(dx, dy, d2)| (d2, dy, dx));
+        v
+    })
+}
+
+/// Sorted distances to the `k` nearest pixels (self included) of every pixel, flattened
+/// (`out[i * k .. (i + 1) * k]`). Pixels must be distinct; `k <= pixels.len()`.
+pub(crate) fn knn_pixels(pixels: &[[u16; 2]], k: usize) -> Vec<f64> {
+    let n = pixels.len();
+    let mut out = Vec::with_capacity(n * k);
+    if n == 0 || k == 0 {
+        return out;
+    }
+    let (mut x0, mut y0, mut x1, mut y1) = (u16::MAX, u16::MAX, 0u16, 0u16);
+    for p in pixels {
+        x0 = x0.min(p[0]);
+        y0 = y0.min(p[1]);
+        x1 = x1.max(p[0]);
+        y1 = y1.max(p[1]);
+    }
+    let pad = MAX_R as usize;
+    let w = (x1 - x0) as usize + 1 + 2 * pad;
+    let h = (y1 - y0) as usize + 1 + 2 * pad;
+    let mut occ = vec![false; w * h];
+    let at = |p: &[u16; 2]| (p[1] - y0) as usize + pad;
+    let base = |p: &[u16; 2]| at(p) * w + (p[0] - x0) as usize + pad;
+    for p in pixels {
+        occ[base(p)] = true;
+    }
+    let offs = offsets();
+    let lin: Vec<isize> = offs.iter().map(|&(dx, dy, _)| dy as isize * w as isize + dx as isize).collect();
+    let mut scratch: Vec<i64> = Vec::new();
+    for p in pixels {
+        let b = base(p) as isize;
+        let before = out.len();
+        for (j, &o) in lin.iter().enumerate() {
+            if occ[(b + o) as usize] {
+                out.push((offs[j].2 as f64).sqrt());
+                if out.len() - before == k {
+                    break;
+                }
+            }
+        }
+        if out.len() - before < k {
+            // fewer than k pixels within MAX_R: brute force for this one
+            out.truncate(before);
+            scratch.clear();
+            scratch.extend(pixels.iter().map(|q| {
+                let dx = q[0] as i64 - p[0] as i64;
+                let dy = q[1] as i64 - p[1] as i64;
+                dx * dx + dy * dy
+            }));
+            scratch.select_nth_unstable(k - 1);
+            scratch[..k].sort_unstable();
+            out.extend(scratch[..k].iter().map(|&d2| (d2 as f64).sqrt()));
+        }
+    }
+    out
+}
+
+/// Sorted distances to the `k` nearest points (self included) of every point, flattened.
+/// Coordinates must be finite; `k <= points.len()`. Distances are
+/// `sqrt(sum of squared differences in dimension order)`.
+pub(crate) fn knn_points<const D: usize>(points: &[[f64; D]], k: usize) -> Vec<f64> {
+    let n = points.len();
+    let mut out = Vec::with_capacity(n * k);
+    if n == 0 || k == 0 {
+        return out;
+    }
+    let mut lo = [f64::INFINITY; D];
+    let mut hi = [f64::NEG_INFINITY; D];
+    for p in points {
+        for d in 0..D {
+            lo[d] = lo[d].min(p[d]);
+            hi[d] = hi[d].max(p[d]);
+        }
+    }
+    // cell side: about k points per cell on average over the bounding box
+    let mut vol = 1.0;
+    let mut used = 0;
+    for d in 0..D {
+        let e = hi[d] - lo[d];
+        if e > 0.0 {
+            vol *= e;
+            used += 1;
+        }
+    }
+    let mut side = if used == 0 { 1.0 } else { (vol * k as f64 / n as f64).powf(1.0 / used as f64) };
+    for d in 0..D {
+        // keep the number of cells per axis bounded
+        side = side.max((hi[d] - lo[d]) / 4096.0);
+    }
+    if !(side.is_finite() && side > 0.0) {
+        side = 1.0;
+    }
+    let cell = |p: &[f64; D]| -> [i64; D] {
+        let mut c = [0i64; D];
+        for d in 0..D {
+            c[d] = ((p[d] - lo[d]) / side).floor() as i64;
+        }
+        c
+    };
+    let cells: Vec<[i64; D]> = points.iter().map(cell).collect();
+    let mut order: Vec<u32> = (0..n as u32).collect();
+    order.sort_by(|&a, &b| cells[a as usize].cmp(&cells[b as usize]));
+    let mut keys: Vec<[i64; D]> = Vec::new();
+    let mut start: Vec<usize> = Vec::new();
+    for (pos, &i) in order.iter().enumerate() {
+        if keys.last() != Some(&cells[i as usize]) {
+            keys.push(cells[i as usize]);
+            start.push(pos);
+        }
+    }
+    start.push(n);
+    let mut max_c = [0i64; D];
+    for c in &keys {
+        for d in 0..D {
+            max_c[d] = max_c[d].max(c[d]);
+        }
+    }
+    let max_ring = max_c.iter().copied().max().unwrap_or(0) + 1;
+    let mut cand: Vec<f64> = Vec::new();
+    for (i, p) in points.iter().enumerate() {
+        let c = cells[i];
+        cand.clear();
+        let mut r = 0i64;
+        loop {
+            // visit the cells at Chebyshev distance exactly r
+            let side_len = 2 * r + 1;
+            let total = side_len.pow(D as u32);
+            for code in 0..total {
+                let mut q = c;
+                let mut rem = code;
+                let mut on_ring = false;
+                for qd in q.iter_mut() {
+                    let o = rem % side_len - r;
+                    rem /= side_len;
+                    on_ring |= o.abs() == r;
+                    *qd += o;
+                }
+                if !on_ring {
+                    continue;
+                }
+                if let Ok(j) = keys.binary_search(&q) {
+                    for &m in &order[start[j]..start[j + 1]] {
+                        let b = &points[m as usize];
+                        let mut s = 0.0;
+                        for d in 0..D {
+                            let v = p[d] - b[d];
+                            s += v * v;
+                        }
+                        cand.push(s);
+                    }
+                }
+            }
+            if cand.len() >= k {
+                let (_, kth, _) = cand.select_nth_unstable_by(k - 1, f64::total_cmp);
+                let kth = *kth;
+                // any point in ring r + 1 or beyond is farther than r * side
+                let reach = r as f64 * side;
+                if kth.sqrt() <= reach || r > max_ring {
+                    break;
+                }
+            }
+            r += 1;
+        }
+        cand.select_nth_unstable_by(k - 1, f64::total_cmp);
+        let first = &mut cand[..k];
+        first.sort_unstable_by(f64::total_cmp);
+        out.extend(first.iter().map(|s| s.sqrt()));
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    fn brute<const D: usize>(pts: &[[f64; D]], k: usize) -> Vec<f64> {
+        let mut out = Vec::new();
+        for p in pts {
+            let mut d: Vec<f64> = pts
+                .iter()
+                .map(|q| {
+                    let mut s = 0.0;
+                    for i in 0..D {
+                        s += (p[i] - q[i]) * (p[i] - q[i]);
+                    }
+                    s.sqrt()
+                })
+                .collect();
+            d.sort_by(f64::total_cmp);
+            out.extend_from_slice(&d[..k]);
+        }
+        out
+    }
+
+    #[test]
+    fn pixel_and_grid_knn_match_brute_force() {
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        for case in 0..30 {
+            let n = rng.gen_range(12..400);
+            let spread = if case % 3 == 0 { 200 } else { 30 };
+            let mut set = std::collections::BTreeSet::new();
+            while set.len() < n {
+                set.insert((rng.gen_range(0..spread) as u16, rng.gen_range(0..spread / 2 + 1) as u16));
+            }
+            let px: Vec<[u16; 2]> = set.into_iter().map(|(x, y)| [x, y]).collect();
+            let k = rng.gen_range(1..12.min(n) + 1);
+            let f: Vec<[f64; 2]> = px.iter().map(|p| [p[0] as f64, p[1] as f64]).collect();
+            let want = brute(&f, k);
+            assert_eq!(knn_pixels(&px, k), want, "case {case}");
+            assert_eq!(knn_points(&f, k), want, "case {case}");
+            let f3: Vec<[f64; 3]> = f.iter().map(|p| [p[0], p[1], rng.gen_range(0.0..20.0)]).collect();
+            assert_eq!(knn_points(&f3, k), brute(&f3, k), "case {case} 3-D");
+        }
+    }
+}

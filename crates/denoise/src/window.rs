@@ -1,0 +1,418 @@
+//! The paper's noise-removal step on one window: DBSCAN with an elbow-chosen eps.
+
+use evtrack_core::{Event, Resolution};
+use thiserror::Error;
+
+use crate::dbscan::{Clustering, DbscanError, dbscan, dbscan_pixels};
+use crate::elbow::{ElbowParams, ElbowReport, Fallback, elbow_eps, k_distance_curve, k_distance_curve_pixels};
+
+/// How eps is chosen.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum EpsRule {
+    /// Per window from the k-distance elbow (the paper and the reference code).
+    Elbow(ElbowParams),
+    /// A given eps (pixels, or pixels in the scaled (x, y, t) space). Finite and `> 0`.
+    Fixed(f64),
+}
+
+impl Default for EpsRule {
+    fn default() -> Self {
+        EpsRule::Elbow(ElbowParams::default())
+    }
+}
+
+/// How MinPts is chosen. It counts the point itself.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum MinPts {
+    /// 10, the reference code's `min_samples`.
+    #[default]
+    Reference,
+    /// The paper's rule of thumb, 2 x dimensions: 4 for pixels, 6 for (x, y, t).
+    TwiceDims,
+    /// A given value (at least 1).
+    Given(usize),
+}
+
+/// Which events survive the noise removal.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Keep {
+    /// Drop DBSCAN noise only; core and border points stay (the paper). Default.
+    #[default]
+    NoiseFree,
+    /// Keep core points only; border points are dropped too (the reference code).
+    CoreOnly,
+}
+
+/// What DBSCAN clusters.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum Space {
+    /// The window's distinct active pixels `(x, y)`, in row-major order (the reference code);
+    /// every event inherits its pixel's result. Default.
+    #[default]
+    Pixels,
+    /// The raw events as points `(x, y, s * (t - t0))`, with `t` in microseconds, `t0` the window's
+    /// first event time and `s = px_per_us` pixels per microsecond (for example `0.001`: 1 ms of
+    /// time weighs as much as 1 pixel). Events at the same pixel and time are distinct points.
+    EventsXyt {
+        /// Time scale in pixels per microsecond, finite and `> 0`.
+        px_per_us: f64,
+    },
+}
+
+/// Parameters of the DBSCAN noise removal (defaults: the paper's removal rule with the reference
+/// code's eps and MinPts). Check them with [`DbscanParams::check`].
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct DbscanParams {
+    /// eps rule.
+    pub eps: EpsRule,
+    /// MinPts rule.
+    pub min_pts: MinPts,
+    /// Removal mode.
+    pub keep: Keep,
+    /// Points clustered.
+    pub space: Space,
+}
+
+/// A broken rule of [`DbscanParams`]; one variant per rule.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum ParamError {
+    /// A fixed eps must be finite and positive.
+    #[error("eps must be a finite number > 0, got {eps}")]
+    EpsNotPositive {
+        /// The value given.
+        eps: f64,
+    },
+    /// The elbow needs at least 2 neighbours (the point itself and one other).
+    #[error("the elbow's k counts the point itself and must be at least 2, got {k}")]
+    ElbowKTooSmall {
+        /// The value given.
+        k: usize,
+    },
+    /// Kneedle's sensitivity must be finite and `>= 0`.
+    #[error("the Kneedle sensitivity S must be a finite number >= 0, got {s}")]
+    BadSensitivity {
+        /// The value given.
+        s: f64,
+    },
+    /// The smoothing polynomial's degree must be 1 to 15.
+    #[error("the polynomial degree must be between 1 and 15, got {degree}")]
+    BadDegree {
+        /// The value given.
+        degree: usize,
+    },
+    /// The cap percentile must be within 0 to 100.
+    #[error("the cap percentile must be between 0 and 100, got {p}")]
+    BadPercentile {
+        /// The value given.
+        p: f64,
+    },
+    /// MinPts must be at least 1.
+    #[error("MinPts counts the point itself and must be at least 1, got 0")]
+    ZeroMinPts,
+    /// The time scale must be finite and positive.
+    #[error("the time scale must be a finite number of pixels per microsecond > 0, got {px_per_us}")]
+    BadTimeScale {
+        /// The value given.
+        px_per_us: f64,
+    },
+}
+
+/// Parameters that passed [`DbscanParams::check`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ValidDbscanParams {
+    params: DbscanParams,
+    min_pts: usize,
+}
+
+impl DbscanParams {
+    /// Checks every rule (see [`ParamError`]).
+    pub fn check(&self) -> Result<ValidDbscanParams, ParamError> {
+        match self.eps {
+            EpsRule::Fixed(eps) if !(eps.is_finite() && eps > 0.0) => return Err(ParamError::EpsNotPositive { eps }),
+            EpsRule::Elbow(e) => {
+                if e.k < 2 {
+                    return Err(ParamError::ElbowKTooSmall { k: e.k });
+                }
+                if !(e.sensitivity.is_finite() && e.sensitivity >= 0.0) {
+                    return Err(ParamError::BadSensitivity { s: e.sensitivity });
+                }
+                if !(1..=15).contains(&e.degree) {
+                    return Err(ParamError::BadDegree { degree: e.degree });
+                }
+                if !(0.0..=100.0).contains(&e.cap_percentile) {
+                    return Err(ParamError::BadPercentile { p: e.cap_percentile });
+                }
+            }
+            EpsRule::Fixed(_) => {}
+        }
+        let dims = match self.space {
+            Space::Pixels => 2,
+            Space::EventsXyt { px_per_us } => {
+                if !(px_per_us.is_finite() && px_per_us > 0.0) {
+                    return Err(ParamError::BadTimeScale { px_per_us });
+                }
+                3
+            }
+        };
+        let min_pts = match self.min_pts {
+            MinPts::Reference => 10,
+            MinPts::TwiceDims => 2 * dims,
+            MinPts::Given(0) => return Err(ParamError::ZeroMinPts),
+            MinPts::Given(m) => m,
+        };
+        Ok(ValidDbscanParams { params: *self, min_pts })
+    }
+}
+
+impl ValidDbscanParams {
+    /// The checked parameters.
+    pub fn params(&self) -> &DbscanParams {
+        &self.params
+    }
+
+    /// The MinPts value in force.
+    pub fn min_pts(&self) -> usize {
+        self.min_pts
+    }
+}
+
+/// Why a window could not be denoised.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum DenoiseError {
+    /// The parameters break a rule.
+    #[error(transparent)]
+    Params(#[from] ParamError),
+    /// An event lies outside the sensor.
+    #[error("event {index} at (x={x}, y={y}) lies outside the {width}x{height} sensor")]
+    OutOfSensor {
+        /// Index of the event in the window.
+        index: usize,
+        /// Column.
+        x: u16,
+        /// Row.
+        y: u16,
+        /// Sensor width.
+        width: u16,
+        /// Sensor height.
+        height: u16,
+    },
+    /// DBSCAN rejected its input.
+    #[error(transparent)]
+    Dbscan(#[from] DbscanError),
+}
+
+/// What the noise removal did to one window.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WindowReport {
+    /// Per event of the window: whether it survives.
+    pub keep: Vec<bool>,
+    /// eps used.
+    pub eps: f64,
+    /// MinPts used.
+    pub min_pts: usize,
+    /// The elbow's outcome, `None` for a fixed eps.
+    pub elbow: Option<ElbowReport>,
+    /// The points clustered: the distinct active pixels in row-major order ([`Space::Pixels`]), or
+    /// empty for [`Space::EventsXyt`] (the points are then the events themselves).
+    pub pixels: Vec<[u16; 2]>,
+    /// DBSCAN's result on the points.
+    pub clustering: Clustering,
+    /// Events in the window.
+    pub events_in: usize,
+    /// Events kept.
+    pub events_out: usize,
+}
+
+impl WindowReport {
+    /// The fallback used by the elbow, if any.
+    pub fn fallback(&self) -> Option<&Fallback> {
+        self.elbow.as_ref().and_then(|e| e.fallback.as_ref())
+    }
+
+    /// Number of points clustered.
+    pub fn n_points(&self) -> usize {
+        self.clustering.labels.len()
+    }
+}
+
+/// Denoises one window (checks `params` first; see [`ValidDbscanParams::denoise_window`]).
+pub fn denoise_window(events: &[Event], res: Resolution, params: &DbscanParams) -> Result<WindowReport, DenoiseError> {
+    params.check()?.denoise_window(events, res)
+}
+
+impl ValidDbscanParams {
+    /// Denoises one window of events: builds the points ([`Space`]), picks eps ([`EpsRule`]), runs
+    /// exact DBSCAN with the MinPts in force and keeps events by the [`Keep`] mode. Events need not
+    /// be sorted; they must lie on the sensor.
+    pub fn denoise_window(&self, events: &[Event], res: Resolution) -> Result<WindowReport, DenoiseError> {
+        for (index, e) in events.iter().enumerate() {
+            if !res.contains(e.x, e.y) {
+                return Err(DenoiseError::OutOfSensor { index, x: e.x, y: e.y, width: res.width, height: res.height });
+            }
+        }
+        let p = &self.params;
+        let (pixels, event_point, clustering, eps, elbow) = match p.space {
+            Space::Pixels => {
+                let mut map = vec![u32::MAX; res.pixels()];
+                let mut active: Vec<u32> = Vec::new();
+                for e in events {
+                    let i = res.index(e.x, e.y);
+                    if map[i] == u32::MAX {
+                        map[i] = 0;
+                        active.push(i as u32);
+                    }
+                }
+                active.sort_unstable();
+                let w = res.width as u32;
+                let pixels: Vec<[u16; 2]> = active.iter().map(|&i| [(i % w) as u16, (i / w) as u16]).collect();
+                for (rank, &i) in active.iter().enumerate() {
+                    map[i as usize] = rank as u32;
+                }
+                let event_point: Vec<u32> = events.iter().map(|e| map[res.index(e.x, e.y)]).collect();
+                let (eps, elbow) = match p.eps {
+                    EpsRule::Fixed(eps) => (eps, None),
+                    EpsRule::Elbow(ep) => {
+                        let curve = k_distance_curve_pixels(&pixels, ep.k, ep.curve);
+                        let r = elbow_eps(&curve, &ep);
+                        (r.eps, Some(r))
+                    }
+                };
+                let c = dbscan_pixels(&pixels, eps, self.min_pts)?;
+                (pixels, event_point, c, eps, elbow)
+            }
+            Space::EventsXyt { px_per_us } => {
+                let t0 = events.iter().map(|e| e.t).min().unwrap_or(0);
+                let pts: Vec<[f64; 3]> =
+                    events.iter().map(|e| [e.x as f64, e.y as f64, (e.t - t0) as f64 * px_per_us]).collect();
+                let (eps, elbow) = match p.eps {
+                    EpsRule::Fixed(eps) => (eps, None),
+                    EpsRule::Elbow(ep) => {
+                        let curve = k_distance_curve(&pts, ep.k, ep.curve);
+                        let r = elbow_eps(&curve, &ep);
+                        (r.eps, Some(r))
+                    }
+                };
+                let c = dbscan(&pts, eps, self.min_pts)?;
+                (Vec::new(), (0..events.len() as u32).collect(), c, eps, elbow)
+            }
+        };
+        let keep: Vec<bool> = event_point
+            .iter()
+            .map(|&i| {
+                let i = i as usize;
+                match p.keep {
+                    Keep::NoiseFree => clustering.labels[i] != crate::NOISE,
+                    Keep::CoreOnly => clustering.core[i],
+                }
+            })
+            .collect();
+        let events_out = keep.iter().filter(|&&k| k).count();
+        Ok(WindowReport {
+            keep,
+            eps,
+            min_pts: self.min_pts,
+            elbow,
+            pixels,
+            clustering,
+            events_in: events.len(),
+            events_out,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn elbow(f: impl FnOnce(&mut ElbowParams)) -> DbscanParams {
+        let mut e = ElbowParams::default();
+        f(&mut e);
+        DbscanParams { eps: EpsRule::Elbow(e), ..Default::default() }
+    }
+
+    #[test]
+    fn rule_fixed_eps_positive() {
+        for eps in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+            let p = DbscanParams { eps: EpsRule::Fixed(eps), ..Default::default() };
+            assert!(matches!(p.check(), Err(ParamError::EpsNotPositive { .. })), "{eps}");
+        }
+        assert!(DbscanParams { eps: EpsRule::Fixed(2.5), ..Default::default() }.check().is_ok());
+    }
+
+    #[test]
+    fn rule_elbow_k_at_least_two() {
+        assert_eq!(elbow(|e| e.k = 1).check(), Err(ParamError::ElbowKTooSmall { k: 1 }));
+        assert!(elbow(|e| e.k = 2).check().is_ok());
+    }
+
+    #[test]
+    fn rule_sensitivity_finite_non_negative() {
+        assert_eq!(elbow(|e| e.sensitivity = -0.5).check(), Err(ParamError::BadSensitivity { s: -0.5 }));
+        assert!(matches!(elbow(|e| e.sensitivity = f64::NAN).check(), Err(ParamError::BadSensitivity { .. })));
+        assert!(elbow(|e| e.sensitivity = 0.0).check().is_ok());
+    }
+
+    #[test]
+    fn rule_degree_range() {
+        assert_eq!(elbow(|e| e.degree = 0).check(), Err(ParamError::BadDegree { degree: 0 }));
+        assert_eq!(elbow(|e| e.degree = 16).check(), Err(ParamError::BadDegree { degree: 16 }));
+        assert!(elbow(|e| e.degree = 15).check().is_ok());
+    }
+
+    #[test]
+    fn rule_percentile_range() {
+        assert_eq!(elbow(|e| e.cap_percentile = 101.0).check(), Err(ParamError::BadPercentile { p: 101.0 }));
+        assert!(matches!(elbow(|e| e.cap_percentile = f64::NAN).check(), Err(ParamError::BadPercentile { .. })));
+        assert!(elbow(|e| e.cap_percentile = 100.0).check().is_ok());
+    }
+
+    #[test]
+    fn rule_min_pts_at_least_one() {
+        let p = DbscanParams { min_pts: MinPts::Given(0), ..Default::default() };
+        assert_eq!(p.check(), Err(ParamError::ZeroMinPts));
+        let ok = DbscanParams { min_pts: MinPts::Given(1), ..Default::default() }.check().unwrap();
+        assert_eq!(ok.min_pts(), 1);
+        assert_eq!(DbscanParams::default().check().unwrap().min_pts(), 10);
+        assert_eq!(DbscanParams { min_pts: MinPts::TwiceDims, ..Default::default() }.check().unwrap().min_pts(), 4);
+    }
+
+    #[test]
+    fn rule_time_scale_positive() {
+        let p = DbscanParams { space: Space::EventsXyt { px_per_us: 0.0 }, ..Default::default() };
+        assert_eq!(p.check(), Err(ParamError::BadTimeScale { px_per_us: 0.0 }));
+        let p = DbscanParams {
+            space: Space::EventsXyt { px_per_us: 1e-3 },
+            min_pts: MinPts::TwiceDims,
+            ..Default::default()
+        };
+        assert_eq!(p.check().unwrap().min_pts(), 6);
+    }
+
+    #[test]
+    fn events_inherit_their_pixel_and_modes_differ_on_borders() {
+        let res = Resolution::new(20, 10);
+        // a 3x3 block (pixel (5,5) fires three times) and a border pixel next to it, plus a lone pixel
+        let mut ev = Vec::new();
+        for y in 4..7u16 {
+            for x in 4..7u16 {
+                ev.push(Event::new(ev.len() as i64, x, y, true));
+            }
+        }
+        ev.push(Event::new(100, 5, 5, false));
+        ev.push(Event::new(101, 5, 5, true));
+        ev.push(Event::new(102, 8, 5, true)); // border: 2 px from (6,5)
+        ev.push(Event::new(103, 15, 1, true)); // noise
+        let mut p = DbscanParams { eps: EpsRule::Fixed(2.0), min_pts: MinPts::Given(6), ..Default::default() };
+        let r = denoise_window(&ev, res, &p).unwrap();
+        assert_eq!(r.n_points(), 11);
+        assert_eq!(r.events_in, 13);
+        assert_eq!(&r.keep[..11], &[true; 11]);
+        assert_eq!(r.keep[11..], [true, false]);
+        assert_eq!(r.events_out, 12);
+        p.keep = Keep::CoreOnly;
+        let r = denoise_window(&ev, res, &p).unwrap();
+        assert_eq!(r.keep[11..], [false, false]);
+        let bad = [Event::new(0, 20, 0, true)];
+        assert!(matches!(denoise_window(&bad, res, &p), Err(DenoiseError::OutOfSensor { index: 0, x: 20, .. })));
+    }
+}

@@ -1,0 +1,134 @@
+//! The fast DBSCAN against a naive O(n^2) DBSCAN that follows scikit-learn's expansion order,
+//! on many seeded random inputs, including integer lattices where many distances equal eps.
+
+use evtrack_denoise::{Clustering, NOISE, PointKind, dbscan, dbscan_pixels};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// scikit-learn's `dbscan_inner`: scan points in index order; from each unlabelled core point,
+/// expand a new cluster depth-first; a border point keeps the first cluster that reaches it.
+fn naive<const D: usize>(pts: &[[f64; D]], eps: f64, min_pts: usize) -> Clustering {
+    let n = pts.len();
+    let dist = |a: &[f64; D], b: &[f64; D]| {
+        let mut s = 0.0;
+        for k in 0..D {
+            s += (a[k] - b[k]) * (a[k] - b[k]);
+        }
+        s.sqrt()
+    };
+    let nb: Vec<Vec<usize>> = (0..n).map(|i| (0..n).filter(|&j| dist(&pts[i], &pts[j]) <= eps).collect()).collect();
+    let core: Vec<bool> = nb.iter().map(|v| v.len() >= min_pts).collect();
+    let mut labels = vec![NOISE; n];
+    let mut next = 0u32;
+    for start in 0..n {
+        if labels[start] != NOISE || !core[start] {
+            continue;
+        }
+        let mut stack = vec![start];
+        while let Some(i) = stack.pop() {
+            if labels[i] != NOISE {
+                continue;
+            }
+            labels[i] = next;
+            if core[i] {
+                stack.extend(nb[i].iter().copied().filter(|&j| labels[j] == NOISE));
+            }
+        }
+        next += 1;
+    }
+    Clustering { labels, core, n_clusters: next as usize }
+}
+
+/// Also checks the weaker, order-free rules: a border point's cluster is one of its core
+/// neighbours' clusters.
+fn check<const D: usize>(pts: &[[f64; D]], eps: f64, min_pts: usize, what: &str) {
+    let fast = dbscan(pts, eps, min_pts).unwrap();
+    let slow = naive(pts, eps, min_pts);
+    assert_eq!(fast.core, slow.core, "{what}: core flags");
+    assert_eq!(fast.n_clusters, slow.n_clusters, "{what}: cluster count");
+    assert_eq!(fast.labels, slow.labels, "{what}: labels");
+    for i in 0..pts.len() {
+        if fast.kind(i) == PointKind::Border {
+            let l = fast.labels[i];
+            assert!(
+                (0..pts.len()).any(|j| {
+                    let d: f64 = (0..D).map(|k| (pts[i][k] - pts[j][k]).powi(2)).sum::<f64>().sqrt();
+                    fast.core[j] && fast.labels[j] == l && d <= eps
+                }),
+                "{what}: border point {i} joined a cluster none of whose core points reaches it"
+            );
+        }
+    }
+}
+
+fn blobs<const D: usize>(rng: &mut ChaCha8Rng, n: usize, extent: f64) -> Vec<[f64; D]> {
+    let centres: Vec<[f64; D]> =
+        (0..rng.gen_range(1..5)).map(|_| std::array::from_fn(|_| rng.gen_range(0.0..extent))).collect();
+    (0..n)
+        .map(|_| {
+            if rng.gen_bool(0.3) {
+                std::array::from_fn(|_| rng.gen_range(0.0..extent))
+            } else {
+                let c = centres[rng.gen_range(0..centres.len())];
+                std::array::from_fn(|k| c[k] + rng.gen_range(-1.0..1.0) * extent * 0.08)
+            }
+        })
+        .collect()
+}
+
+#[test]
+fn matches_naive_on_random_real_points() {
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    for case in 0..150 {
+        let n = rng.gen_range(1..400);
+        let min_pts = rng.gen_range(1..12);
+        let eps = rng.gen_range(0.5..8.0);
+        let pts: Vec<[f64; 2]> = blobs(&mut rng, n, 100.0);
+        check(&pts, eps, min_pts, &format!("2-D case {case}"));
+        let pts: Vec<[f64; 3]> = blobs(&mut rng, n, 60.0);
+        check(&pts, eps, min_pts, &format!("3-D case {case}"));
+    }
+}
+
+#[test]
+fn matches_naive_on_integer_lattices_with_ties_at_eps() {
+    let mut rng = ChaCha8Rng::seed_from_u64(2);
+    for case in 0..200 {
+        let w = rng.gen_range(5..60u16);
+        let h = rng.gen_range(5..40u16);
+        let density = rng.gen_range(0.05..0.7);
+        let mut px = Vec::new();
+        for y in 0..h {
+            for x in 0..w {
+                if rng.gen_bool(density) {
+                    px.push([x, y]);
+                }
+            }
+        }
+        // eps exactly the distance of some integer offset: many pairs at exactly eps
+        let d2 = [1u32, 2, 4, 5, 8, 9, 10, 13, 16, 25][rng.gen_range(0..10)];
+        let eps = if rng.gen_bool(0.5) { (d2 as f64).sqrt() } else { rng.gen_range(1..5) as f64 };
+        let min_pts = rng.gen_range(1..14);
+        let pts: Vec<[f64; 2]> = px.iter().map(|p| [p[0] as f64, p[1] as f64]).collect();
+        check(&pts, eps, min_pts, &format!("lattice case {case} (eps {eps}, min_pts {min_pts})"));
+        assert_eq!(dbscan_pixels(&px, eps, min_pts).unwrap(), dbscan(&pts, eps, min_pts).unwrap());
+        // shuffled order: still identical to the naive one in that order
+        let mut shuffled = pts.clone();
+        for i in (1..shuffled.len()).rev() {
+            shuffled.swap(i, rng.gen_range(0..=i));
+        }
+        check(&shuffled, eps, min_pts, &format!("shuffled lattice case {case}"));
+    }
+}
+
+#[test]
+fn matches_naive_with_duplicates_and_degenerate_eps() {
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    for case in 0..60 {
+        let n = rng.gen_range(1..200);
+        let pts: Vec<[f64; 2]> = (0..n).map(|_| [rng.gen_range(0..8) as f64, rng.gen_range(0..8) as f64]).collect();
+        for eps in [0.0, 1.0, 2f64.sqrt(), 3.0] {
+            check(&pts, eps, rng.gen_range(1..6), &format!("duplicates case {case} eps {eps}"));
+        }
+    }
+}
