@@ -1,1 +1,103 @@
-//! evtrack-track: see the crate description; filled in by its issue.
+//! evtrack-track: the hybrid method of Ghorab et al. end to end — warm-started
+//! clustering, convex hulls, velocities, and velocity-based tracking while
+//! objects overlap, with ids that persist through the overlaps.
+//!
+//! # Per window
+//!
+//! 1. **Points.** The window's events are binarised: the points are the
+//!    distinct active pixels `(x, y)` (the reference code's rule); each event
+//!    later inherits the label of its pixel. Weights (events per pixel) are kept
+//!    for optional weighted centroids.
+//! 2. **Noise removal** (optional): DBSCAN with the elbow eps (evtrack-denoise);
+//!    removed pixels get label 0.
+//! 3. **Tracker step** ([`Tracker::step`]), below.
+//!
+//! # Geometry ([`geometry`])
+//!
+//! - Centroid: mean of the object's points (optionally weighted by events).
+//! - Hull: convex hull of the points' pixel footprints (each point buffered by a
+//!   square of half-side [`TrackerParams::hull_buffer`], 0.5 px by default), so a
+//!   1-2 point or collinear cluster is a small square or a thin rectangle, never a
+//!   zero-area polygon. With buffer 0, degenerate hulls are kept as a point or a
+//!   segment of zero area (rules in [`overlap_ratio`]).
+//! - Overlap ratio `r(A, B) = area(A ∩ B) / min(area A, area B)` in `[0, 1]`:
+//!   disjoint or touching hulls give 0, a nested hull 1.
+//!
+//! # Velocity ([`velocity`])
+//!
+//! Centroid displacement between successive windows divided by the time between
+//! the window centres (so windows of unequal length are handled), in px/s,
+//! exponentially smoothed with `alpha` ([`TrackerParams::velocity_alpha`], 0.5).
+//! It is updated only when the object is clustered; while tracked, the velocity
+//! is held constant.
+//!
+//! # The state machine ([`Tracker`])
+//!
+//! Each live object (track) is, in each window, in mode `Clustering` or
+//! `Tracking` ([`evtrack_core::TrackMode`]). With `dt` the time between this
+//! window's centre and the previous one's:
+//!
+//! 1. **Prediction.** Every track's centroid is predicted as `c + v dt` and its
+//!    hull as the last hull translated by `v dt`.
+//! 2. **Overlap (hybrid only).** For every pair of tracks, `r` of their
+//!    *predicted* hulls. A pair that was not overlapping starts overlapping when
+//!    `r >= overlap_enter` (0.05); an overlapping pair stays so while
+//!    `r > overlap_exit` (0.0, i.e. until the predicted hulls are disjoint or only
+//!    touch) — hysteresis. Overlapping pairs are joined into groups (connected
+//!    components). Safety valve: when a member of an overlapping pair has been
+//!    tracked for `max_tracking_windows` (30) windows in a row, the pair is forced
+//!    back to clustering and may not re-enter tracking until its ratio has first
+//!    dropped to `overlap_exit`.
+//!
+//!    Predicted (not observed) hulls are used because partitioning algorithms
+//!    such as k-means never produce overlapping hulls: two objects that merge
+//!    are split along a line, so the overlap can only be seen coming.
+//! 3. **Attribution.** If any group exists, every point goes to the track whose
+//!    predicted hull is nearest (distance 0 inside the hull); among hulls at
+//!    equal distance (e.g. a point inside two hulls) the nearest predicted
+//!    centroid wins. Points that land on a grouped track get its id (mode
+//!    `Tracking`: clustering is paused for the group; the track's centroid and
+//!    hull are the predicted ones, its velocity is unchanged). The other points
+//!    form the clustering pool.
+//! 4. **Clustering the pool.** `k` = (fixed k) minus the grouped tracks, or the
+//!    silhouette choice over the automatic range. *Hybrid:* when `k` equals the
+//!    number of non-grouped tracks, the fit is warm-started from their predicted
+//!    centroids (or previous centroids, [`TrackerParams::warm_from_predicted`])
+//!    and cluster `i` continues track `i`. *Regular, or `k` differs:* a cold fit,
+//!    then clusters are matched to the non-grouped tracks by an optimal
+//!    assignment (Hungarian, [`evtrack_core::hungarian`]) on the distance between
+//!    cluster centroid and predicted track centroid. With automatic k, a match
+//!    farther than `gate_px` (60 px) is refused. A matched track takes the
+//!    cluster's centroid and hull, updates its velocity, mode `Clustering`.
+//!    After an overlap ends, this is exactly "clustering resumes, warm from the
+//!    tracked centroids".
+//! 5. **Entering and leaving.** *Fixed k:* ids are the k slots `1..=k`; a track
+//!    without points coasts on its prediction (mode `Tracking`) and never ends;
+//!    unmatched clusters only start a track while fewer than k exist (first
+//!    windows). *Automatic k:* an unmatched cluster starts a new track with the
+//!    next unused id (ids are never reused); a track that gets no point for more
+//!    than `max_missed` (5) windows in a row ends (reported in
+//!    [`WindowOutput::ended`]); while missing it coasts on its prediction.
+//! 6. **The first window** with points (and any window after all tracks ended) is
+//!    clustered cold.
+//!
+//! Regular mode runs steps 1, 4 and 5 only (no tracking, every fit cold).
+//!
+//! # Pipeline
+//!
+//! `run` (in progress) cuts a recording into windows, denoises, tracks and builds per-event
+//! labels (0 = noise/removed, ids from 1), per-window object states and
+//! diagnostics (eps, counts, per-stage timings), from a `PipelineConfig`
+//! that can be parsed from TOML.
+
+mod error;
+pub mod geometry;
+pub mod tracker;
+pub mod velocity;
+
+pub use error::TrackError;
+pub use geometry::{Hull, centroid, overlap_ratio};
+pub use tracker::{
+    Approach, ClusterCount, ClusterFit, Clusterer, OverlapPair, Tracker, TrackerParams, WindowInput, WindowOutput,
+};
+pub use velocity::Velocity;

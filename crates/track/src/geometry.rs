@@ -1,0 +1,396 @@
+//! Per-object geometry: centroids, convex hulls, hull areas and the overlap test.
+//!
+//! # Hulls are pixel footprints
+//!
+//! A cluster is a set of active pixels. Its hull is the convex hull of the
+//! pixels' *footprints*: every point `(x, y)` stands for the square
+//! `[x - b, x + b] x [y - b, y + b]` with `b` = [`Hull::DEFAULT_BUFFER`]
+//! (half a pixel) unless another buffer is chosen. The hull is therefore the
+//! convex hull of the point centres, Minkowski-summed with that square. This
+//! removes every degenerate case with one rule: a single pixel gives a
+//! `2b x 2b` square, two pixels or a collinear run a `2b`-wide rectangle, so
+//! every hull of a non-empty cluster is a proper counter-clockwise polygon with
+//! positive area (at least `4 b^2`, 1 px^2 for the default).
+//!
+//! With a buffer of 0 the plain hull of the centres is kept; a hull of 1-2
+//! points or collinear points is then a degenerate polygon of zero area (one
+//! vertex, or the two end points of the segment), see [`overlap_ratio`] for
+//! how those are compared.
+//!
+//! The convex hull is computed by geo's QuickHull (`geo::algorithm::convex_hull::quick_hull`)
+//! and intersections by geo's `BooleanOps`.
+//!
+//! # Overlap
+//!
+//! Two hulls `A`, `B` overlap with ratio `r = area(A ∩ B) / min(area(A), area(B))`
+//! ([`overlap_ratio`], in `[0, 1]`; 1 when one hull is nested in the other).
+//! Hulls that only touch (share an edge or a vertex) have an intersection of
+//! zero area, so `r = 0`: touching is *not* overlapping. The tracker calls a
+//! pair overlapping when `r` reaches an entry threshold and keeps it so while
+//! `r` stays above a lower exit threshold (hysteresis), see the crate docs.
+
+use geo::{Area, BooleanOps, Coord, LineString, Polygon};
+
+/// A convex hull: counter-clockwise vertices (not closed) and its area.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Hull {
+    vertices: Vec<[f64; 2]>,
+    area: f64,
+}
+
+impl Hull {
+    /// Half the side of the square footprint of a pixel: 0.5 px.
+    pub const DEFAULT_BUFFER: f64 = 0.5;
+
+    /// The hull of `points`, each buffered by the square of half-side
+    /// `buffer` (>= 0; negative or non-finite values are treated as 0).
+    /// Returns `None` for no points. Non-finite points are ignored.
+    pub fn from_points(points: &[[f64; 2]], buffer: f64) -> Option<Hull> {
+        let b = if buffer.is_finite() && buffer > 0.0 { buffer } else { 0.0 };
+        let mut coords: Vec<Coord<f64>> = points
+            .iter()
+            .filter(|p| p[0].is_finite() && p[1].is_finite())
+            .map(|p| Coord { x: p[0], y: p[1] })
+            .collect();
+        if coords.is_empty() {
+            return None;
+        }
+        let centre_hull = open_ring(geo::algorithm::convex_hull::quick_hull(&mut coords));
+        let ring = if b > 0.0 {
+            let mut corners: Vec<Coord<f64>> = Vec::with_capacity(centre_hull.len() * 4);
+            for c in &centre_hull {
+                for (dx, dy) in [(-b, -b), (b, -b), (b, b), (-b, b)] {
+                    corners.push(Coord { x: c[0] + dx, y: c[1] + dy });
+                }
+            }
+            open_ring(geo::algorithm::convex_hull::quick_hull(&mut corners))
+        } else {
+            centre_hull
+        };
+        Some(Hull::from_ccw(ring))
+    }
+
+    /// Builds a hull from counter-clockwise, unclosed vertices of a convex polygon
+    /// (not checked). Used for hulls read back from files.
+    pub fn from_ccw(vertices: Vec<[f64; 2]>) -> Hull {
+        let area = shoelace(&vertices).abs();
+        Hull { vertices, area }
+    }
+
+    /// Vertices, counter-clockwise, not closed (the first is not repeated).
+    pub fn vertices(&self) -> &[[f64; 2]] {
+        &self.vertices
+    }
+
+    /// Area in px^2 (0 for degenerate hulls built with buffer 0).
+    pub fn area(&self) -> f64 {
+        self.area
+    }
+
+    /// Whether the hull has zero area (only possible with buffer 0).
+    pub fn is_degenerate(&self) -> bool {
+        self.vertices.len() < 3 || self.area <= 0.0
+    }
+
+    /// The hull moved by `(dx, dy)`.
+    pub fn translated(&self, dx: f64, dy: f64) -> Hull {
+        Hull { vertices: self.vertices.iter().map(|v| [v[0] + dx, v[1] + dy]).collect(), area: self.area }
+    }
+
+    /// Euclidean distance from `p` to the hull: 0 inside or on the boundary.
+    pub fn distance(&self, p: [f64; 2]) -> f64 {
+        self.distance_sq(p).sqrt()
+    }
+
+    /// Squared distance from `p` to the hull (0 inside or on the boundary).
+    pub fn distance_sq(&self, p: [f64; 2]) -> f64 {
+        let v = &self.vertices;
+        match v.len() {
+            0 => f64::INFINITY,
+            1 => d2(p, v[0]),
+            2 => seg_d2(p, v[0], v[1]),
+            n => {
+                let mut inside = true;
+                let mut best = f64::INFINITY;
+                for i in 0..n {
+                    let a = v[i];
+                    let b = v[(i + 1) % n];
+                    let cross = (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0]);
+                    if cross < 0.0 {
+                        inside = false;
+                    }
+                    best = best.min(seg_d2(p, a, b));
+                }
+                if inside { 0.0 } else { best }
+            }
+        }
+    }
+
+    /// Area of the intersection with `other` (geo `BooleanOps`); 0 when either
+    /// hull is degenerate or they only touch.
+    pub fn intersection_area(&self, other: &Hull) -> f64 {
+        if self.is_degenerate() || other.is_degenerate() || !self.bbox_intersects(other) {
+            return 0.0;
+        }
+        self.to_polygon().intersection(&other.to_polygon()).unsigned_area()
+    }
+
+    /// The hull as a closed geo polygon.
+    pub fn to_polygon(&self) -> Polygon<f64> {
+        let ls: LineString<f64> = self.vertices.iter().map(|v| Coord { x: v[0], y: v[1] }).collect();
+        Polygon::new(ls, vec![])
+    }
+
+    /// Axis-aligned bounding box `[min_x, min_y, max_x, max_y]`.
+    pub fn bbox(&self) -> [f64; 4] {
+        let mut b = [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY];
+        for v in &self.vertices {
+            b[0] = b[0].min(v[0]);
+            b[1] = b[1].min(v[1]);
+            b[2] = b[2].max(v[0]);
+            b[3] = b[3].max(v[1]);
+        }
+        b
+    }
+
+    fn bbox_intersects(&self, other: &Hull) -> bool {
+        let a = self.bbox();
+        let b = other.bbox();
+        a[0] <= b[2] && b[0] <= a[2] && a[1] <= b[3] && b[1] <= a[3]
+    }
+}
+
+/// The overlap ratio of two hulls, in `[0, 1]`:
+/// `area(A ∩ B) / min(area(A), area(B))`.
+///
+/// - Disjoint or merely touching hulls (shared edge or vertex): 0.
+/// - One hull nested in the other: 1.
+/// - A degenerate hull (zero area, only with buffer 0) against any hull: 1 if
+///   it lies within distance `1e-9` of the other's points (inside it or touching
+///   it), else 0 — a point or segment cannot be "partly" overlapping, and
+///   without area there is no way to tell touching from crossing.
+pub fn overlap_ratio(a: &Hull, b: &Hull) -> f64 {
+    if a.is_degenerate() || b.is_degenerate() {
+        return if hull_gap_sq(a, b) <= 1e-18 { 1.0 } else { 0.0 };
+    }
+    let small = a.area.min(b.area);
+    (a.intersection_area(b) / small).clamp(0.0, 1.0)
+}
+
+/// Squared distance between two hulls (0 when they touch or intersect).
+fn hull_gap_sq(a: &Hull, b: &Hull) -> f64 {
+    if a.vertices.is_empty() || b.vertices.is_empty() {
+        return f64::INFINITY;
+    }
+    if a.vertices.iter().any(|&p| b.distance_sq(p) == 0.0) || b.vertices.iter().any(|&p| a.distance_sq(p) == 0.0) {
+        return 0.0;
+    }
+    let mut best = f64::INFINITY;
+    let (na, nb) = (a.vertices.len(), b.vertices.len());
+    for i in 0..na {
+        let (p1, p2) = (a.vertices[i], a.vertices[(i + 1) % na]);
+        for j in 0..nb {
+            let (q1, q2) = (b.vertices[j], b.vertices[(j + 1) % nb]);
+            best = best.min(seg_seg_d2(p1, p2, q1, q2));
+        }
+    }
+    best
+}
+
+fn seg_seg_d2(p1: [f64; 2], p2: [f64; 2], q1: [f64; 2], q2: [f64; 2]) -> f64 {
+    let o = |a: [f64; 2], b: [f64; 2], c: [f64; 2]| (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
+    if o(p1, p2, q1) * o(p1, p2, q2) < 0.0 && o(q1, q2, p1) * o(q1, q2, p2) < 0.0 {
+        return 0.0;
+    }
+    seg_d2(p1, q1, q2).min(seg_d2(p2, q1, q2)).min(seg_d2(q1, p1, p2)).min(seg_d2(q2, p1, p2))
+}
+
+/// The centroid of `points`: their mean, or with `weights` (same length,
+/// non-negative) the weighted mean. `None` for no points or zero total weight.
+pub fn centroid(points: &[[f64; 2]], weights: Option<&[f64]>) -> Option<[f64; 2]> {
+    let (mut sx, mut sy, mut sw) = (0.0, 0.0, 0.0);
+    match weights {
+        Some(w) => {
+            for (p, &w) in points.iter().zip(w) {
+                sx += p[0] * w;
+                sy += p[1] * w;
+                sw += w;
+            }
+        }
+        None => {
+            for p in points {
+                sx += p[0];
+                sy += p[1];
+            }
+            sw = points.len() as f64;
+        }
+    }
+    (sw > 0.0).then(|| [sx / sw, sy / sw])
+}
+
+fn open_ring(ls: LineString<f64>) -> Vec<[f64; 2]> {
+    let mut v: Vec<[f64; 2]> = ls.0.iter().map(|c| [c.x, c.y]).collect();
+    if v.len() > 1 && v.first() == v.last() {
+        v.pop();
+    }
+    v
+}
+
+fn shoelace(v: &[[f64; 2]]) -> f64 {
+    let n = v.len();
+    if n < 3 {
+        return 0.0;
+    }
+    let mut s = 0.0;
+    for i in 0..n {
+        let a = v[i];
+        let b = v[(i + 1) % n];
+        s += a[0] * b[1] - b[0] * a[1];
+    }
+    s / 2.0
+}
+
+#[inline]
+fn d2(a: [f64; 2], b: [f64; 2]) -> f64 {
+    let dx = a[0] - b[0];
+    let dy = a[1] - b[1];
+    dx * dx + dy * dy
+}
+
+#[inline]
+fn seg_d2(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+    let ab = [b[0] - a[0], b[1] - a[1]];
+    let len2 = ab[0] * ab[0] + ab[1] * ab[1];
+    if len2 <= 0.0 {
+        return d2(p, a);
+    }
+    let t = (((p[0] - a[0]) * ab[0] + (p[1] - a[1]) * ab[1]) / len2).clamp(0.0, 1.0);
+    d2(p, [a[0] + t * ab[0], a[1] + t * ab[1]])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn square(x0: f64, y0: f64, x1: f64, y1: f64) -> Vec<[f64; 2]> {
+        let mut v = Vec::new();
+        for x in (x0 as i32)..=(x1 as i32) {
+            for y in (y0 as i32)..=(y1 as i32) {
+                v.push([x as f64, y as f64]);
+            }
+        }
+        v
+    }
+
+    #[test]
+    fn degenerate_clusters_get_footprints() {
+        let one = Hull::from_points(&[[3.0, 4.0]], 0.5).unwrap();
+        assert_eq!(one.vertices().len(), 4);
+        assert!((one.area() - 1.0).abs() < 1e-12);
+        let two = Hull::from_points(&[[0.0, 0.0], [3.0, 0.0]], 0.5).unwrap();
+        assert!((two.area() - 4.0).abs() < 1e-12, "{}", two.area());
+        let line = Hull::from_points(&[[0.0, 0.0], [1.0, 1.0], [2.0, 2.0], [3.0, 3.0]], 0.5).unwrap();
+        assert!(line.area() > 0.0 && !line.is_degenerate());
+        assert!(Hull::from_points(&[], 0.5).is_none());
+        // Buffer 0: degenerate polygons with zero area.
+        let p = Hull::from_points(&[[1.0, 1.0], [1.0, 1.0]], 0.0).unwrap();
+        assert!(p.is_degenerate() && p.area() == 0.0 && p.vertices().len() == 1);
+        let s = Hull::from_points(&[[0.0, 0.0], [1.0, 1.0], [2.0, 2.0]], 0.0).unwrap();
+        assert!(s.is_degenerate() && s.vertices().len() == 2, "{:?}", s.vertices());
+    }
+
+    #[test]
+    fn hull_is_ccw_convex_and_contains_all_points() {
+        let mut s = 7u64;
+        let mut rnd = || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s % 1000) as f64 / 10.0
+        };
+        for _ in 0..50 {
+            let pts: Vec<[f64; 2]> = (0..60).map(|_| [rnd(), rnd()]).collect();
+            for b in [0.0, 0.5] {
+                let h = Hull::from_points(&pts, b).unwrap();
+                let v = h.vertices();
+                let n = v.len();
+                for i in 0..n {
+                    let (a, bb, c) = (v[i], v[(i + 1) % n], v[(i + 2) % n]);
+                    let cross = (bb[0] - a[0]) * (c[1] - bb[1]) - (bb[1] - a[1]) * (c[0] - bb[0]);
+                    assert!(cross > 0.0, "not strictly convex ccw");
+                }
+                for p in &pts {
+                    assert!(h.distance(*p) < 1e-9);
+                    if b > 0.0 {
+                        assert!(h.distance([p[0] + b, p[1] - b]) < 1e-9);
+                    }
+                }
+                // Brute-force area check against geo.
+                assert!((h.area() - h.to_polygon().unsigned_area()).abs() < 1e-9);
+            }
+        }
+    }
+
+    #[test]
+    fn distance_matches_geo() {
+        use geo::{Distance, Euclidean, Point};
+        let h = Hull::from_points(&square(0.0, 0.0, 5.0, 3.0), 0.5).unwrap();
+        let poly = h.to_polygon();
+        for p in [[-3.0, 1.0], [2.0, 2.0], [10.0, 10.0], [5.5, 3.5], [2.0, -0.6]] {
+            let g = Euclidean.distance(&Point::new(p[0], p[1]), &poly);
+            assert!((h.distance(p) - g).abs() < 1e-9, "{p:?}: {} vs {g}", h.distance(p));
+        }
+        assert_eq!(h.distance([2.0, 2.0]), 0.0);
+    }
+
+    #[test]
+    fn overlap_disjoint_touching_nested_partial() {
+        let a = Hull::from_points(&square(0.0, 0.0, 9.0, 9.0), 0.5).unwrap(); // [-0.5, 9.5]^2
+        let far = Hull::from_points(&square(20.0, 0.0, 29.0, 9.0), 0.5).unwrap();
+        assert_eq!(overlap_ratio(&a, &far), 0.0);
+        // Touching: footprints share the edge x = 9.5.
+        let touch = Hull::from_points(&square(10.0, 0.0, 19.0, 9.0), 0.5).unwrap();
+        assert_eq!(overlap_ratio(&a, &touch), 0.0);
+        // Touching at a corner only.
+        let corner = Hull::from_points(&square(10.0, 10.0, 12.0, 12.0), 0.5).unwrap();
+        assert_eq!(overlap_ratio(&a, &corner), 0.0);
+        // Nested: ratio 1 whatever the size difference.
+        let inner = Hull::from_points(&square(3.0, 3.0, 4.0, 4.0), 0.5).unwrap();
+        assert!((overlap_ratio(&a, &inner) - 1.0).abs() < 1e-9);
+        assert!((overlap_ratio(&inner, &a) - 1.0).abs() < 1e-9);
+        // Partial: a 10x10 square shifted by 5 in x overlaps half.
+        let half = a.translated(5.0, 0.0);
+        assert!((overlap_ratio(&a, &half) - 0.5).abs() < 1e-9);
+        // Symmetric.
+        assert_eq!(overlap_ratio(&half, &a), overlap_ratio(&a, &half));
+    }
+
+    #[test]
+    fn overlap_with_degenerate_hulls() {
+        let a = Hull::from_points(&square(0.0, 0.0, 9.0, 9.0), 0.0).unwrap(); // [0, 9]^2
+        let pin = Hull::from_points(&[[4.0, 4.0]], 0.0).unwrap();
+        let pout = Hull::from_points(&[[14.0, 4.0]], 0.0).unwrap();
+        let ponb = Hull::from_points(&[[9.0, 4.0]], 0.0).unwrap();
+        assert_eq!(overlap_ratio(&a, &pin), 1.0);
+        assert_eq!(overlap_ratio(&pout, &a), 0.0);
+        assert_eq!(overlap_ratio(&a, &ponb), 1.0);
+        // A segment crossing the square with both ends outside.
+        let seg = Hull::from_points(&[[-5.0, 4.0], [15.0, 4.0]], 0.0).unwrap();
+        assert_eq!(overlap_ratio(&a, &seg), 1.0);
+        // Two crossing segments, and two parallel ones.
+        let s2 = Hull::from_points(&[[0.0, -5.0], [0.0, 5.0]], 0.0).unwrap();
+        let s3 = Hull::from_points(&[[-5.0, 0.0], [5.0, 0.0]], 0.0).unwrap();
+        let s4 = Hull::from_points(&[[-5.0, 1.0], [5.0, 1.0]], 0.0).unwrap();
+        assert_eq!(overlap_ratio(&s2, &s3), 1.0);
+        assert_eq!(overlap_ratio(&s3, &s4), 0.0);
+    }
+
+    #[test]
+    fn centroid_plain_and_weighted() {
+        let pts = [[0.0, 0.0], [2.0, 0.0], [4.0, 6.0]];
+        assert_eq!(centroid(&pts, None), Some([2.0, 2.0]));
+        assert_eq!(centroid(&pts, Some(&[1.0, 1.0, 2.0])), Some([2.5, 3.0]));
+        assert_eq!(centroid(&[], None), None);
+        assert_eq!(centroid(&pts, Some(&[0.0, 0.0, 0.0])), None);
+    }
+}

@@ -1,0 +1,858 @@
+//! The per-window state machine: clustering, overlap detection, tracking.
+//!
+//! See the crate documentation for the rules; this module implements them on
+//! plain points (one per active pixel), independent of how the window was
+//! made, denoised or clustered (the clustering algorithm is a [`Clusterer`]).
+
+use std::collections::HashSet;
+
+use evtrack_core::{ObjectState, TrackMode, hungarian};
+
+use crate::TrackError;
+use crate::geometry::{Hull, centroid, overlap_ratio};
+use crate::velocity::Velocity;
+
+/// Regular (each window clustered alone) or hybrid (warm starts + tracking
+/// through overlaps), the paper's two approaches.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Approach {
+    /// Every window clustered cold; ids carried from window to window by an
+    /// optimal assignment of centroids; no tracking mode.
+    Regular,
+    /// First window cold; later ones warm from the tracks' centroids; objects
+    /// whose hulls overlap are tracked by their velocity.
+    #[default]
+    Hybrid,
+}
+
+impl Approach {
+    /// Lowercase name (`regular`, `hybrid`).
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            Approach::Regular => "regular",
+            Approach::Hybrid => "hybrid",
+        }
+    }
+}
+
+/// How many clusters each window has.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ClusterCount {
+    /// Exactly `k` object slots, ids `1..=k`.
+    Fixed(usize),
+    /// Chosen per clustered window by the highest mean silhouette over
+    /// `min..=max` (evtrack-cluster's `select_k`); new objects get new ids.
+    Auto {
+        /// Smallest k tried (>= 1; 1 means "one object" is allowed when no
+        /// k >= 2 scores a positive silhouette).
+        min: usize,
+        /// Largest k tried.
+        max: usize,
+    },
+}
+
+/// The tracker's tuning. [`TrackerParams::default`] is the documented default.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrackerParams {
+    /// Regular or hybrid.
+    pub approach: Approach,
+    /// Fixed k or automatic.
+    pub clusters: ClusterCount,
+    /// Velocity smoothing factor, weight of the newest measurement (default 0.5).
+    pub velocity_alpha: f64,
+    /// Half-side of the pixel footprint added around hull points (default 0.5 px).
+    pub hull_buffer: f64,
+    /// A pair of objects starts overlapping when the overlap ratio of their
+    /// predicted hulls reaches this (default 0.05).
+    pub overlap_enter: f64,
+    /// An overlapping pair stops overlapping when the ratio of their predicted
+    /// hulls falls to this or below (default 0.0: the predicted hulls are
+    /// disjoint or only touch).
+    pub overlap_exit: f64,
+    /// An object tracked (not clustered) for this many windows in a row is
+    /// forced back to clustering, and the pair is not allowed to re-enter
+    /// tracking until its ratio first falls to `overlap_exit` (default 30).
+    pub max_tracking_windows: u32,
+    /// Automatic k: a cluster farther than this from every predicted track
+    /// centroid starts a new track (default 60 px).
+    pub gate_px: f64,
+    /// Automatic k: a track that gets no cluster for more than this many
+    /// windows in a row ends (default 5).
+    pub max_missed: u32,
+    /// Warm-start from the predicted centroids `c + v dt` (true, default) or
+    /// from the previous centroids `c` as the paper describes (false).
+    pub warm_from_predicted: bool,
+}
+
+impl Default for TrackerParams {
+    fn default() -> Self {
+        Self {
+            approach: Approach::Hybrid,
+            clusters: ClusterCount::Fixed(2),
+            velocity_alpha: Velocity::DEFAULT_ALPHA,
+            hull_buffer: Hull::DEFAULT_BUFFER,
+            overlap_enter: 0.05,
+            overlap_exit: 0.0,
+            max_tracking_windows: 30,
+            gate_px: 60.0,
+            max_missed: 5,
+            warm_from_predicted: true,
+        }
+    }
+}
+
+impl TrackerParams {
+    /// Checks the values; see [`TrackError`] for the rules.
+    pub fn check(&self) -> Result<(), TrackError> {
+        match self.clusters {
+            ClusterCount::Fixed(0) => return Err(TrackError::ZeroClusters),
+            ClusterCount::Auto { min, max } if min == 0 || max < min => {
+                return Err(TrackError::BadClusterRange { min, max });
+            }
+            _ => {}
+        }
+        let unit = |name: &'static str, v: f64| {
+            if (0.0..=1.0).contains(&v) {
+                Ok(())
+            } else {
+                Err(TrackError::OutOfRange { name, value: v, accepted: "0..=1" })
+            }
+        };
+        unit("velocity_alpha", self.velocity_alpha)?;
+        unit("overlap_enter", self.overlap_enter)?;
+        unit("overlap_exit", self.overlap_exit)?;
+        if self.overlap_exit > self.overlap_enter {
+            return Err(TrackError::Hysteresis { enter: self.overlap_enter, exit: self.overlap_exit });
+        }
+        let nonneg = |name: &'static str, v: f64| {
+            if v.is_finite() && v >= 0.0 {
+                Ok(())
+            } else {
+                Err(TrackError::OutOfRange { name, value: v, accepted: "a finite value >= 0" })
+            }
+        };
+        nonneg("hull_buffer", self.hull_buffer)?;
+        nonneg("gate_px", self.gate_px)?;
+        Ok(())
+    }
+}
+
+/// The result of clustering one set of points.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ClusterFit {
+    /// Cluster of every point, in `0..k`.
+    pub labels: Vec<usize>,
+    /// Centroid of every cluster. With a warm start, cluster `i` continues
+    /// warm centroid `i`.
+    pub centroids: Vec<[f64; 2]>,
+}
+
+/// A clustering algorithm as the tracker sees it.
+pub trait Clusterer {
+    /// Clusters `points` into `k` clusters (`1 <= k <= points.len()`, points
+    /// distinct), starting from `warm` (k centroids, in id order) if given.
+    fn fit(
+        &mut self,
+        points: &[[f64; 2]],
+        k: usize,
+        warm: Option<&[[f64; 2]]>,
+        seed: u64,
+    ) -> Result<ClusterFit, TrackError>;
+    /// Chooses k in `min..=max` for `points` (highest mean silhouette).
+    fn choose_k(&mut self, points: &[[f64; 2]], min: usize, max: usize, seed: u64) -> Result<usize, TrackError>;
+}
+
+/// One window as the tracker sees it.
+#[derive(Debug, Clone, Copy)]
+pub struct WindowInput<'a> {
+    /// Window index (the `frame` column).
+    pub index: u32,
+    /// Start of the window in microseconds.
+    pub t_start_us: i64,
+    /// End of the window in microseconds.
+    pub t_end_us: i64,
+    /// The points to attribute: one per active pixel left after denoising.
+    pub points: &'a [[f64; 2]],
+    /// Optional weights (events per pixel) for weighted centroids.
+    pub weights: Option<&'a [f64]>,
+}
+
+/// Two objects found overlapping in a window.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OverlapPair {
+    /// Smaller id.
+    pub a: u32,
+    /// Larger id.
+    pub b: u32,
+    /// Overlap ratio of their predicted hulls.
+    pub ratio: f64,
+}
+
+/// The tracker's output for one window.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct WindowOutput {
+    /// Object id of every input point (0: not attributed).
+    pub labels: Vec<u32>,
+    /// Every live object's state, by increasing id.
+    pub objects: Vec<ObjectState>,
+    /// Points attributed to each object of `objects`.
+    pub counts: Vec<usize>,
+    /// Pairs tracked as overlapping in this window.
+    pub overlaps: Vec<OverlapPair>,
+    /// Ids of the tracks that ended in this window.
+    pub ended: Vec<u32>,
+}
+
+#[derive(Debug, Clone)]
+struct Track {
+    id: u32,
+    centroid: [f64; 2],
+    hull: Hull,
+    velocity: Velocity,
+    mode: TrackMode,
+    missed: u32,
+    tracking_windows: u32,
+}
+
+/// The tracker: feed it windows in time order with [`Tracker::step`].
+#[derive(Debug, Clone)]
+pub struct Tracker {
+    params: TrackerParams,
+    tracks: Vec<Track>,
+    next_id: u32,
+    last_t: Option<f64>,
+    pairs: HashSet<(u32, u32)>,
+    suppressed: HashSet<(u32, u32)>,
+    seed: u64,
+}
+
+impl Tracker {
+    /// A tracker with checked parameters; `seed` seeds every clustering call
+    /// (mixed with the window index).
+    pub fn new(params: TrackerParams, seed: u64) -> Result<Self, TrackError> {
+        params.check()?;
+        Ok(Self {
+            params,
+            tracks: Vec::new(),
+            next_id: 1,
+            last_t: None,
+            pairs: HashSet::new(),
+            suppressed: HashSet::new(),
+            seed,
+        })
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &TrackerParams {
+        &self.params
+    }
+
+    /// Ids of the live tracks.
+    pub fn live_ids(&self) -> Vec<u32> {
+        self.tracks.iter().map(|t| t.id).collect()
+    }
+
+    fn k_total(&self) -> Option<usize> {
+        match self.params.clusters {
+            ClusterCount::Fixed(k) => Some(k),
+            ClusterCount::Auto { .. } => None,
+        }
+    }
+
+    /// Processes one window (windows must come in time order).
+    pub fn step(&mut self, w: &WindowInput<'_>, clusterer: &mut dyn Clusterer) -> Result<WindowOutput, TrackError> {
+        let pts = w.points;
+        if let Some(ws) = w.weights
+            && ws.len() != pts.len()
+        {
+            return Err(TrackError::WeightsLength { points: pts.len(), weights: ws.len() });
+        }
+        let tc = (w.t_start_us as f64 + w.t_end_us as f64) * 0.5e-6;
+        let seed = self.seed ^ (w.index as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+        let mut labels = vec![0u32; pts.len()];
+        let dt = match self.last_t {
+            Some(t) if !self.tracks.is_empty() => tc - t,
+            _ => 0.0,
+        };
+
+        // 1. Predictions.
+        let pred: Vec<([f64; 2], Hull)> = self
+            .tracks
+            .iter()
+            .map(|t| {
+                let d = t.velocity.displacement(dt);
+                ([t.centroid[0] + d[0], t.centroid[1] + d[1]], t.hull.translated(d[0], d[1]))
+            })
+            .collect();
+        let n_tr = self.tracks.len();
+
+        // 2. Overlap groups (hybrid only), with hysteresis.
+        let mut in_group = vec![false; n_tr];
+        let mut overlaps = Vec::new();
+        let mut new_pairs = HashSet::new();
+        if self.params.approach == Approach::Hybrid {
+            let mut parent: Vec<usize> = (0..n_tr).collect();
+            for i in 0..n_tr {
+                for j in i + 1..n_tr {
+                    let key = pair_key(self.tracks[i].id, self.tracks[j].id);
+                    let r = overlap_ratio(&pred[i].1, &pred[j].1);
+                    if r <= self.params.overlap_exit {
+                        self.suppressed.remove(&key);
+                    }
+                    let was = self.pairs.contains(&key);
+                    let mut over = if was { r > self.params.overlap_exit } else { r >= self.params.overlap_enter };
+                    let limit = self.params.max_tracking_windows;
+                    if over
+                        && was
+                        && (self.tracks[i].tracking_windows >= limit || self.tracks[j].tracking_windows >= limit)
+                    {
+                        self.suppressed.insert(key);
+                    }
+                    if self.suppressed.contains(&key) {
+                        over = false;
+                    }
+                    if over {
+                        new_pairs.insert(key);
+                        overlaps.push(OverlapPair { a: key.0, b: key.1, ratio: r });
+                        let (ri, rj) = (find(&mut parent, i), find(&mut parent, j));
+                        parent[ri] = rj;
+                        in_group[i] = true;
+                        in_group[j] = true;
+                    }
+                }
+            }
+        }
+        self.pairs = new_pairs;
+
+        // 3. Points of overlapping groups: nearest predicted hull, ties by
+        //    nearest predicted centroid. The others go to the clustering pool.
+        let any_group = in_group.iter().any(|&g| g);
+        let mut pool: Vec<usize> = Vec::with_capacity(pts.len());
+        let mut group_pts: Vec<Vec<usize>> = vec![Vec::new(); n_tr];
+        if any_group {
+            for (pi, &p) in pts.iter().enumerate() {
+                let t = nearest_track(&pred, p);
+                if in_group[t] {
+                    labels[pi] = self.tracks[t].id;
+                    group_pts[t].push(pi);
+                } else {
+                    pool.push(pi);
+                }
+            }
+        } else {
+            pool.extend(0..pts.len());
+        }
+
+        // 4. Cluster the pool among the tracks in clustering mode.
+        let free: Vec<usize> = (0..n_tr).filter(|&i| !in_group[i]).collect();
+        let n_grouped = n_tr - free.len();
+        let mut assigned: Vec<Option<Vec<usize>>> = vec![None; n_tr];
+        let mut new_tracks: Vec<Vec<usize>> = Vec::new();
+        if !pool.is_empty() {
+            let pool_pts: Vec<[f64; 2]> = pool.iter().map(|&i| pts[i]).collect();
+            let k_want = match self.params.clusters {
+                ClusterCount::Fixed(k) => k.saturating_sub(n_grouped),
+                ClusterCount::Auto { min, max } => {
+                    let max = max.min(pool_pts.len());
+                    let min = min.min(max);
+                    if max <= 1 { max } else { clusterer.choose_k(&pool_pts, min, max, seed)? }
+                }
+            };
+            let k = k_want.min(pool_pts.len());
+            if k > 0 {
+                let warm_ok = self.params.approach == Approach::Hybrid && k == free.len() && !free.is_empty();
+                let warm: Option<Vec<[f64; 2]>> = warm_ok.then(|| {
+                    free.iter()
+                        .map(|&i| if self.params.warm_from_predicted { pred[i].0 } else { self.tracks[i].centroid })
+                        .collect()
+                });
+                let fit = clusterer.fit(&pool_pts, k, warm.as_deref(), seed)?;
+                if fit.labels.len() != pool_pts.len() || fit.centroids.len() != k || fit.labels.iter().any(|&l| l >= k)
+                {
+                    return Err(TrackError::BadClustering { points: pool_pts.len(), k });
+                }
+                let mut members: Vec<Vec<usize>> = vec![Vec::new(); k];
+                for (j, &l) in fit.labels.iter().enumerate() {
+                    members[l].push(pool[j]);
+                }
+                // cluster c -> index into `free`
+                let mapping: Vec<Option<usize>> = if warm_ok {
+                    (0..k).map(Some).collect()
+                } else {
+                    let cols = free.len();
+                    let mut cost = Vec::with_capacity(k * cols);
+                    for c in &fit.centroids {
+                        for &f in &free {
+                            cost.push(dist(*c, pred[f].0));
+                        }
+                    }
+                    let mut m = hungarian(&cost, k, cols).map_err(|e| TrackError::Assign(e.to_string()))?;
+                    if matches!(self.params.clusters, ClusterCount::Auto { .. }) {
+                        for (c, slot) in m.iter_mut().enumerate() {
+                            if let Some(f) = *slot
+                                && cost[c * cols + f] > self.params.gate_px
+                            {
+                                *slot = None;
+                            }
+                        }
+                    }
+                    m
+                };
+                for (c, mem) in members.into_iter().enumerate() {
+                    if mem.is_empty() {
+                        continue;
+                    }
+                    match mapping[c] {
+                        Some(f) => assigned[free[f]] = Some(mem),
+                        None => new_tracks.push(mem),
+                    }
+                }
+            }
+        }
+
+        // 5. Update the tracks.
+        let alpha = self.params.velocity_alpha;
+        let buffer = self.params.hull_buffer;
+        let mut counts_by_track = vec![0usize; n_tr];
+        for i in 0..n_tr {
+            let (pc, ph) = pred[i].clone();
+            let t = &mut self.tracks[i];
+            if in_group[i] {
+                t.centroid = pc;
+                t.hull = ph;
+                t.mode = TrackMode::Tracking;
+                t.tracking_windows += 1;
+                t.missed = 0;
+                counts_by_track[i] = group_pts[i].len();
+            } else if let Some(mem) = assigned[i].take() {
+                let (c, h) = object_geometry(pts, w.weights, &mem, buffer).expect("non-empty cluster");
+                t.velocity.update(t.centroid, c, dt, alpha);
+                t.centroid = c;
+                t.hull = h;
+                t.mode = TrackMode::Clustering;
+                t.tracking_windows = 0;
+                t.missed = 0;
+                for &p in &mem {
+                    labels[p] = t.id;
+                }
+                counts_by_track[i] = mem.len();
+            } else {
+                // No points: coast on the prediction.
+                t.centroid = pc;
+                t.hull = ph;
+                t.mode = TrackMode::Tracking;
+                t.tracking_windows = 0;
+                t.missed += 1;
+            }
+        }
+        let mut counts_map: Vec<(u32, usize)> =
+            self.tracks.iter().zip(&counts_by_track).map(|(t, &c)| (t.id, c)).collect();
+        let capacity = self.k_total();
+        for mem in new_tracks {
+            if capacity.is_some_and(|k| self.tracks.len() >= k) {
+                continue; // fixed k: no free slot, points stay unattributed
+            }
+            let (c, h) = object_geometry(pts, w.weights, &mem, buffer).expect("non-empty cluster");
+            let id = self.next_id;
+            self.next_id += 1;
+            for &p in &mem {
+                labels[p] = id;
+            }
+            counts_map.push((id, mem.len()));
+            self.tracks.push(Track {
+                id,
+                centroid: c,
+                hull: h,
+                velocity: Velocity::new(),
+                mode: TrackMode::Clustering,
+                missed: 0,
+                tracking_windows: 0,
+            });
+        }
+
+        // 6. End lost tracks (automatic k only).
+        let mut ended = Vec::new();
+        if capacity.is_none() {
+            let max_missed = self.params.max_missed;
+            self.tracks.retain(|t| {
+                let keep = t.missed <= max_missed;
+                if !keep {
+                    ended.push(t.id);
+                }
+                keep
+            });
+            if !ended.is_empty() {
+                self.pairs.retain(|(a, b)| !ended.contains(a) && !ended.contains(b));
+                self.suppressed.retain(|(a, b)| !ended.contains(a) && !ended.contains(b));
+            }
+        }
+        if !self.tracks.is_empty() {
+            self.last_t = Some(tc);
+        }
+
+        let mut order: Vec<usize> = (0..self.tracks.len()).collect();
+        order.sort_by_key(|&i| self.tracks[i].id);
+        let objects: Vec<ObjectState> = order
+            .iter()
+            .map(|&i| {
+                let t = &self.tracks[i];
+                ObjectState {
+                    window: w.index,
+                    id: t.id,
+                    mode: t.mode,
+                    centroid: t.centroid,
+                    velocity: t.velocity.get(),
+                    hull: t.hull.vertices().to_vec(),
+                }
+            })
+            .collect();
+        let counts =
+            objects.iter().map(|o| counts_map.iter().find(|(id, _)| *id == o.id).map_or(0, |(_, c)| *c)).collect();
+        Ok(WindowOutput { labels, objects, counts, overlaps, ended })
+    }
+}
+
+/// Centroid and hull of the points `members` of `pts`. Points on integer rows
+/// are reduced to each row's extreme points before the hull (same hull).
+fn object_geometry(
+    pts: &[[f64; 2]],
+    weights: Option<&[f64]>,
+    members: &[usize],
+    buffer: f64,
+) -> Option<([f64; 2], Hull)> {
+    if members.is_empty() {
+        return None;
+    }
+    let (mut sx, mut sy, mut sw) = (0.0, 0.0, 0.0);
+    for &m in members {
+        let w = weights.map_or(1.0, |ws| ws[m]);
+        sx += pts[m][0] * w;
+        sy += pts[m][1] * w;
+        sw += w;
+    }
+    let c = if sw > 0.0 {
+        [sx / sw, sy / sw]
+    } else {
+        centroid(&members.iter().map(|&m| pts[m]).collect::<Vec<_>>(), None)?
+    };
+    Some((c, Hull::from_points(&row_extremes(pts, members), buffer)?))
+}
+
+/// For points on integer rows: per row the leftmost and rightmost point (the
+/// convex hull of these equals the hull of all). Otherwise all points.
+pub(crate) fn row_extremes(pts: &[[f64; 2]], members: &[usize]) -> Vec<[f64; 2]> {
+    let (mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY);
+    let mut integer_rows = true;
+    for &m in members {
+        let y = pts[m][1];
+        integer_rows &= y.fract() == 0.0;
+        y0 = y0.min(y);
+        y1 = y1.max(y);
+    }
+    if !integer_rows || members.len() < 16 || y1 - y0 > 65535.0 {
+        return members.iter().map(|&m| pts[m]).collect();
+    }
+    let rows = (y1 - y0) as usize + 1;
+    let mut lo = vec![f64::INFINITY; rows];
+    let mut hi = vec![f64::NEG_INFINITY; rows];
+    for &m in members {
+        let r = (pts[m][1] - y0) as usize;
+        lo[r] = lo[r].min(pts[m][0]);
+        hi[r] = hi[r].max(pts[m][0]);
+    }
+    let mut out = Vec::with_capacity(rows * 2);
+    for r in 0..rows {
+        if lo[r].is_finite() {
+            let y = y0 + r as f64;
+            out.push([lo[r], y]);
+            if hi[r] != lo[r] {
+                out.push([hi[r], y]);
+            }
+        }
+    }
+    out
+}
+
+fn nearest_track(pred: &[([f64; 2], Hull)], p: [f64; 2]) -> usize {
+    let mut best = 0;
+    let mut best_h = f64::INFINITY;
+    let mut best_c = f64::INFINITY;
+    for (i, (c, h)) in pred.iter().enumerate() {
+        let dh = h.distance_sq(p);
+        let dc = d2(*c, p);
+        if dh < best_h - 1e-9 || ((dh - best_h).abs() <= 1e-9 && dc < best_c) {
+            best = i;
+            best_h = dh;
+            best_c = dc;
+        }
+    }
+    best
+}
+
+fn pair_key(a: u32, b: u32) -> (u32, u32) {
+    if a < b { (a, b) } else { (b, a) }
+}
+
+fn find(parent: &mut [usize], mut i: usize) -> usize {
+    while parent[i] != i {
+        parent[i] = parent[parent[i]];
+        i = parent[i];
+    }
+    i
+}
+
+#[inline]
+fn d2(a: [f64; 2], b: [f64; 2]) -> f64 {
+    (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)
+}
+
+#[inline]
+fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
+    d2(a, b).sqrt()
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+
+    /// A plain Lloyd k-means for the unit tests (k-means++-free: cold starts
+    /// take the points farthest apart), so this module is tested alone.
+    pub(crate) struct Lloyd;
+
+    impl Clusterer for Lloyd {
+        fn fit(
+            &mut self,
+            points: &[[f64; 2]],
+            k: usize,
+            warm: Option<&[[f64; 2]]>,
+            _seed: u64,
+        ) -> Result<ClusterFit, TrackError> {
+            let mut c: Vec<[f64; 2]> = match warm {
+                Some(w) => w.to_vec(),
+                None => {
+                    let mut c = vec![points[0]];
+                    while c.len() < k {
+                        let far = points
+                            .iter()
+                            .max_by(|a, b| {
+                                let da = c.iter().map(|q| d2(**a, *q)).fold(f64::INFINITY, f64::min);
+                                let db = c.iter().map(|q| d2(**b, *q)).fold(f64::INFINITY, f64::min);
+                                da.total_cmp(&db)
+                            })
+                            .unwrap();
+                        c.push(*far);
+                    }
+                    c
+                }
+            };
+            let mut labels = vec![0; points.len()];
+            for _ in 0..50 {
+                for (l, p) in labels.iter_mut().zip(points) {
+                    *l = (0..k).min_by(|&a, &b| d2(*p, c[a]).total_cmp(&d2(*p, c[b]))).unwrap();
+                }
+                let mut s = vec![[0.0, 0.0, 0.0]; k];
+                for (l, p) in labels.iter().zip(points) {
+                    s[*l][0] += p[0];
+                    s[*l][1] += p[1];
+                    s[*l][2] += 1.0;
+                }
+                for (ci, si) in c.iter_mut().zip(&s) {
+                    if si[2] > 0.0 {
+                        *ci = [si[0] / si[2], si[1] / si[2]];
+                    }
+                }
+            }
+            Ok(ClusterFit { labels, centroids: c })
+        }
+
+        fn choose_k(&mut self, points: &[[f64; 2]], min: usize, max: usize, _seed: u64) -> Result<usize, TrackError> {
+            // Count blobs separated by more than 10 px along x (test scenes are 1-D arrangements).
+            let mut xs: Vec<f64> = points.iter().map(|p| p[0]).collect();
+            xs.sort_by(f64::total_cmp);
+            let blobs = 1 + xs.windows(2).filter(|w| w[1] - w[0] > 10.0).count();
+            Ok(blobs.clamp(min, max))
+        }
+    }
+
+    /// A filled square of side `s` px centred at `c`.
+    pub(crate) fn blob(c: [f64; 2], s: i32) -> Vec<[f64; 2]> {
+        let mut v = Vec::new();
+        for dx in -s / 2..=s / 2 {
+            for dy in -s / 2..=s / 2 {
+                v.push([(c[0].round() as i32 + dx) as f64, (c[1].round() as i32 + dy) as f64]);
+            }
+        }
+        v
+    }
+
+    /// Two squares moving towards each other along x at 3 px per window,
+    /// crossing at window 20, each carrying its true id (1: from the left,
+    /// 2: from the right; 0 for the pixels they share).
+    fn crossing(t: usize) -> (Vec<[f64; 2]>, Vec<u32>) {
+        let a = [20.0 + 3.0 * t as f64, 50.0];
+        let b = [140.0 - 3.0 * t as f64, 54.0];
+        let mut pts = Vec::new();
+        let mut truth = Vec::new();
+        for (id, c) in [(1, a), (2, b)] {
+            for p in blob(c, 10) {
+                if let Some(j) = pts.iter().position(|q| *q == p) {
+                    truth[j] = 0; // shared pixel: ambiguous
+                } else {
+                    pts.push(p);
+                    truth.push(id);
+                }
+            }
+        }
+        (pts, truth)
+    }
+
+    fn run(approach: Approach, clusters: ClusterCount) -> Vec<(WindowOutput, Vec<u32>)> {
+        let params = TrackerParams { approach, clusters, ..TrackerParams::default() };
+        let mut tr = Tracker::new(params, 0).unwrap();
+        let mut out = Vec::new();
+        for t in 0..41 {
+            let (pts, truth) = crossing(t);
+            let w = WindowInput {
+                index: t as u32,
+                t_start_us: t as i64 * 10_000,
+                t_end_us: (t as i64 + 1) * 10_000,
+                points: &pts,
+                weights: None,
+            };
+            out.push((tr.step(&w, &mut Lloyd).unwrap(), truth));
+        }
+        out
+    }
+
+    fn id_of_truth(o: &WindowOutput, truth: &[u32], want: u32) -> u32 {
+        let mut n = [0usize; 8];
+        for (l, t) in o.labels.iter().zip(truth) {
+            if *t == want {
+                n[*l as usize] += 1;
+            }
+        }
+        (0..8).max_by_key(|&i| n[i]).unwrap() as u32
+    }
+
+    #[test]
+    fn hybrid_keeps_ids_through_a_crossing_and_tracks_during_overlap() {
+        let out = run(Approach::Hybrid, ClusterCount::Fixed(2));
+        let first_a = id_of_truth(&out[0].0, &out[0].1, 1);
+        let first_b = id_of_truth(&out[0].0, &out[0].1, 2);
+        assert_ne!(first_a, first_b);
+        let mut tracked = 0;
+        for (o, truth) in &out {
+            assert_eq!(id_of_truth(o, truth, 1), first_a, "window {}", o.objects[0].window);
+            assert_eq!(id_of_truth(o, truth, 2), first_b, "window {}", o.objects[0].window);
+            if o.objects.iter().all(|s| s.mode == TrackMode::Tracking) {
+                tracked += 1;
+                assert_eq!(o.overlaps.len(), 1);
+            }
+        }
+        assert!(tracked >= 2, "tracking mode was used in {tracked} windows");
+        // After the crossing, clustering resumed.
+        assert!(out.last().unwrap().0.objects.iter().all(|s| s.mode == TrackMode::Clustering));
+        // Velocity: 3 px per 10 ms window = 300 px/s.
+        let v = out[5].0.objects.iter().find(|s| s.id == first_a).unwrap().velocity;
+        assert!((v[0] - 300.0).abs() < 1.0 && v[1].abs() < 1.0, "{v:?}");
+    }
+
+    #[test]
+    fn regular_swaps_or_mixes_where_hybrid_does_not() {
+        let score = |out: &[(WindowOutput, Vec<u32>)]| {
+            let a = id_of_truth(&out[0].0, &out[0].1, 1);
+            let b = id_of_truth(&out[0].0, &out[0].1, 2);
+            let mut ok = 0;
+            let mut n = 0;
+            for (o, truth) in &out[17..24] {
+                for (l, t) in o.labels.iter().zip(truth) {
+                    if *t != 0 {
+                        n += 1;
+                        ok += usize::from((*t == 1 && *l == a) || (*t == 2 && *l == b));
+                    }
+                }
+            }
+            ok as f64 / n as f64
+        };
+        let h = score(&run(Approach::Hybrid, ClusterCount::Fixed(2)));
+        let r = score(&run(Approach::Regular, ClusterCount::Fixed(2)));
+        assert!(h > r, "hybrid {h} vs regular {r}");
+        assert!(h > 0.9, "hybrid {h}");
+        let rout = run(Approach::Regular, ClusterCount::Fixed(2));
+        assert!(rout.iter().all(|(o, _)| o.objects.iter().all(|s| s.mode == TrackMode::Clustering)));
+    }
+
+    #[test]
+    fn auto_k_starts_and_ends_tracks() {
+        let params = TrackerParams { clusters: ClusterCount::Auto { min: 1, max: 4 }, ..TrackerParams::default() };
+        let mut tr = Tracker::new(params, 0).unwrap();
+        let mut ids_seen = Vec::new();
+        for t in 0..20u32 {
+            // Object 1 always; object 2 appears at t = 5 and leaves after t = 9.
+            let mut pts = blob([30.0 + t as f64, 30.0], 6);
+            if (5..10).contains(&t) {
+                pts.extend(blob([150.0, 100.0 - t as f64], 6));
+            }
+            let w = WindowInput {
+                index: t,
+                t_start_us: t as i64 * 1000,
+                t_end_us: t as i64 * 1000 + 1000,
+                points: &pts,
+                weights: None,
+            };
+            let o = tr.step(&w, &mut Lloyd).unwrap();
+            ids_seen.push(o.objects.iter().map(|s| s.id).collect::<Vec<_>>());
+            if t == 15 {
+                assert_eq!(o.ended, vec![2], "ends at its 6th window without points (max_missed = 5)");
+            }
+            assert!(o.labels.iter().all(|&l| l != 0));
+        }
+        assert_eq!(ids_seen[0], vec![1]);
+        assert_eq!(ids_seen[5], vec![1, 2]);
+        assert_eq!(ids_seen[14], vec![1, 2]);
+        assert_eq!(ids_seen[15], vec![1]);
+        assert_eq!(ids_seen[19], vec![1]);
+    }
+
+    #[test]
+    fn empty_and_tiny_windows_and_bad_params() {
+        let mut tr = Tracker::new(TrackerParams::default(), 0).unwrap();
+        let w = |i: u32, p: &'static [[f64; 2]]| WindowInput {
+            index: i,
+            t_start_us: i as i64 * 10,
+            t_end_us: i as i64 * 10 + 10,
+            points: p,
+            weights: None,
+        };
+        let o = tr.step(&w(0, &[]), &mut Lloyd).unwrap();
+        assert!(o.objects.is_empty() && o.labels.is_empty());
+        // One point with k = 2: one track made.
+        let o = tr.step(&w(1, &[[1.0, 1.0]]), &mut Lloyd).unwrap();
+        assert_eq!(o.labels, vec![1]);
+        let o = tr.step(&w(2, &[]), &mut Lloyd).unwrap();
+        assert_eq!(o.objects.len(), 1);
+        assert_eq!(o.objects[0].mode, TrackMode::Tracking);
+        for bad in [
+            TrackerParams { clusters: ClusterCount::Fixed(0), ..Default::default() },
+            TrackerParams { clusters: ClusterCount::Auto { min: 3, max: 2 }, ..Default::default() },
+            TrackerParams { overlap_enter: 0.1, overlap_exit: 0.2, ..Default::default() },
+            TrackerParams { velocity_alpha: 1.5, ..Default::default() },
+            TrackerParams { hull_buffer: f64::NAN, ..Default::default() },
+        ] {
+            assert!(Tracker::new(bad, 0).is_err());
+        }
+        let pts = [[0.0, 0.0]];
+        let bad = WindowInput { weights: Some(&[1.0, 2.0]), ..w(3, &[]) };
+        let bad = WindowInput { points: &pts, ..bad };
+        assert!(matches!(tr.step(&bad, &mut Lloyd), Err(TrackError::WeightsLength { .. })));
+    }
+
+    #[test]
+    fn row_extremes_keep_the_hull() {
+        let pts = blob([20.0, 20.0], 20);
+        let idx: Vec<usize> = (0..pts.len()).collect();
+        let r = row_extremes(&pts, &idx);
+        assert!(r.len() < pts.len() / 4);
+        assert_eq!(Hull::from_points(&r, 0.5), Hull::from_points(&pts, 0.5));
+    }
+}
