@@ -120,9 +120,11 @@
 //! distance, a pair being allowed when the distance is at most
 //! [`TrackingParams::match_threshold_px`] (default
 //! [`DEFAULT_MATCH_THRESHOLD_PX`] = 20 px, justified there). Following CLEAR MOT
-//! (Bernardin and Stiefelhagen 2008; as in py-motmetrics):
-//! 1. the correspondences of the previous window are kept when both objects
-//!    are present and still within the threshold;
+//! (Bernardin and Stiefelhagen 2008) as py-motmetrics 1.4 implements it (checked
+//! against it by the oracle test):
+//! 1. the last correspondence of every true object (from the latest window where
+//!    it was matched, also across windows where it was missed) is kept when both
+//!    objects are present and still within the threshold;
 //! 2. the remaining objects are matched by the Hungarian method minimising the
 //!    total distance among allowed pairs (as many pairs as possible first);
 //! 3. a match (g, h) where g was last matched (in any earlier window) to a

@@ -135,11 +135,9 @@ pub fn score_tracks(
     let frames: BTreeSet<u32> = gt.keys().chain(hy.keys()).copied().collect();
     let none = Vec::new();
 
-    // CLEAR MOT state: last matched hypothesis of every true id (persists across
-    // gaps, for counting switches) and the matches of the previous frame (kept
-    // when still valid).
+    // CLEAR MOT state: the last matched hypothesis of every true id. It persists
+    // across gaps; it is kept when still valid and a different match is a switch.
     let mut last: HashMap<u32, u32> = HashMap::new();
-    let mut prev_matches: HashMap<u32, u32> = HashMap::new();
     let (mut matches, mut fn_, mut fp, mut idsw) = (0u64, 0u64, 0u64, 0u64);
     let mut dist_sum = 0.0;
     // Identity: per (true id, predicted id), windows where they are within the threshold.
@@ -160,9 +158,9 @@ pub fn score_tracks(
         let mut g_used = vec![false; g.len()];
         let mut h_used = vec![false; h.len()];
         let mut now: HashMap<u32, u32> = HashMap::new();
-        // 1. Keep the previous frame's correspondences that are still valid.
+        // 1. Keep the last correspondences that are still valid.
         for i in 0..g.len() {
-            if let Some(&hid) = prev_matches.get(&g[i].0)
+            if let Some(&hid) = last.get(&g[i].0)
                 && let Ok(j) = h.binary_search_by_key(&hid, |e| e.0)
                 && !h_used[j]
                 && valid(i, j)
@@ -206,10 +204,7 @@ pub fn score_tracks(
         }
         fn_ += g_used.iter().filter(|u| !**u).count() as u64;
         fp += h_used.iter().filter(|u| !**u).count() as u64;
-        for (&gid, &hid) in &now {
-            last.insert(gid, hid);
-        }
-        prev_matches = now;
+        last.extend(now);
     }
 
     // Identity metrics: global one-to-one matching of trajectories maximising

@@ -123,6 +123,17 @@ fn previous_matches_are_kept_while_valid() {
 }
 
 #[test]
+fn last_match_is_kept_across_a_gap() {
+    // gt 1 matched to 5 in window 0, missed in window 1; in window 2 pred 5 is
+    // 15 px away and pred 6 only 1 px: 5 is kept, 6 is a false positive.
+    let truth = [s(0, 1, 0.0, 0.0), s(1, 1, 0.0, 0.0), s(2, 1, 0.0, 0.0)];
+    let pred = [s(0, 5, 0.0, 0.0), s(2, 5, 15.0, 0.0), s(2, 6, 1.0, 0.0)];
+    let m = run(&truth, &pred);
+    assert_eq!((m.matches, m.false_negatives, m.false_positives, m.id_switches), (2, 1, 1, 0));
+    close(m.motp_px, 7.5);
+}
+
+#[test]
 fn hungarian_maximises_matches_then_minimises_distance() {
     // gt a at 0, gt b at 30; hyp p at 15, hyp q at 34: a-p (15) + b-q (4) = 19
     // beats a-q (34, invalid) and b-p (15).
