@@ -13,6 +13,7 @@ const ALLOWED: &[(&str, &[&str])] = &[
     ("evtrack-cluster", &["evtrack-core"]),
     ("evtrack-sim", &["evtrack-core"]),
     ("evtrack-eval", &["evtrack-core"]),
+    ("evtrack-viz", &["evtrack-core"]),
     ("evtrack-track", &["evtrack-core", "evtrack-denoise", "evtrack-cluster"]),
     (
         "evtrack-cli",
@@ -24,6 +25,7 @@ const ALLOWED: &[(&str, &[&str])] = &[
             "evtrack-sim",
             "evtrack-eval",
             "evtrack-track",
+            "evtrack-viz",
         ],
     ),
 ];
@@ -33,7 +35,7 @@ const HEAVY: &[&str] =
     &["clap", "tracing-subscriber", "hdf5-pure", "geo", "linfa", "linfa-clustering", "ndarray", "png", "flate2", "aedat"];
 
 /// Crates that must not touch the filesystem (only io, cli, xtask and tests do IO).
-const NO_IO: &[&str] = &["core", "denoise", "cluster", "sim", "eval", "track"];
+const NO_IO: &[&str] = &["core", "denoise", "cluster", "sim", "eval", "track", "viz"];
 
 struct Graph {
     /// package name -> normal dependency names (resolved).
