@@ -85,18 +85,22 @@
 //!
 //! # Pipeline
 //!
-//! `run` (in progress) cuts a recording into windows, denoises, tracks and builds per-event
+//! [`run`] cuts a recording into windows, denoises, tracks and builds per-event
 //! labels (0 = noise/removed, ids from 1), per-window object states and
-//! diagnostics (eps, counts, per-stage timings), from a `PipelineConfig`
-//! that can be parsed from TOML.
+//! diagnostics (eps, counts, per-stage timings), from a [`PipelineConfig`]
+//! that can be parsed from TOML ([`PipelineConfig::from_toml`]).
 
+pub mod config;
 mod error;
 pub mod geometry;
+pub mod pipeline;
 pub mod tracker;
 pub mod velocity;
 
+pub use config::{ConfigFile, DenoiseChoice, PipelineConfig};
 pub use error::TrackError;
 pub use geometry::{Hull, centroid, overlap_ratio};
+pub use pipeline::{ClusterAdapter, RunOutput, StageTimings, WindowSummary, run, run_with_progress};
 pub use tracker::{
     Approach, ClusterCount, ClusterFit, Clusterer, OverlapPair, Tracker, TrackerParams, WindowInput, WindowOutput,
 };

@@ -1,0 +1,420 @@
+//! The pipeline configuration, its defaults (in one place: [`PipelineConfig::default`])
+//! and its TOML form.
+//!
+//! ```toml
+//! window = "aps"            # aps | aps-drop-tail | time:US | count:N
+//! algorithm = "kmeans"      # kmeans | minibatch | gmm | birch | cure
+//! mode = "hybrid"           # hybrid | regular
+//! clusters = "2"            # K | auto | auto:MIN-MAX
+//! seed = 0
+//! weight_by_events = false  # weighted centroids (events per pixel)
+//!
+//! [denoise]
+//! method = "dbscan"         # dbscan (paper: drop noise) | dbscan-core (reference: core points only) | none
+//! eps = "elbow"             # elbow | a number of pixels
+//! min_pts = 10
+//!
+//! [tracker]
+//! velocity_alpha = 0.5
+//! overlap_enter = 0.05
+//! overlap_exit = 0.0
+//! hull_buffer = 0.5
+//! max_tracking_windows = 30
+//! gate_px = 60.0
+//! max_missed = 5
+//! warm_from_predicted = true
+//! ```
+//!
+//! Every key is optional; missing keys take the default.
+
+use std::str::FromStr;
+
+use evtrack_cluster::{Algorithm, ClusterParams};
+use evtrack_core::WindowRule;
+use evtrack_denoise::{DbscanParams, EpsRule, Keep, MinPts};
+use serde::{Deserialize, Serialize};
+
+use crate::TrackError;
+use crate::tracker::{Approach, ClusterCount, TrackerParams};
+
+/// Noise removal before clustering.
+#[derive(Debug, Clone, PartialEq)]
+pub enum DenoiseChoice {
+    /// No noise removal: every active pixel is clustered.
+    None,
+    /// DBSCAN with the given parameters (evtrack-denoise).
+    Dbscan(DbscanParams),
+}
+
+impl DenoiseChoice {
+    /// The CLI / TOML name: `none`, `dbscan` or `dbscan-core`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            DenoiseChoice::None => "none",
+            DenoiseChoice::Dbscan(p) if p.keep == Keep::CoreOnly => "dbscan-core",
+            DenoiseChoice::Dbscan(_) => "dbscan",
+        }
+    }
+
+    /// Parses `none`, `dbscan` (elbow eps, MinPts 10, drop noise: the paper) or
+    /// `dbscan-core` (same, keep core points only: the reference code).
+    pub fn parse(s: &str) -> Result<Self, TrackError> {
+        match s {
+            "none" => Ok(DenoiseChoice::None),
+            "dbscan" => Ok(DenoiseChoice::Dbscan(DbscanParams::default())),
+            "dbscan-core" => Ok(DenoiseChoice::Dbscan(DbscanParams { keep: Keep::CoreOnly, ..Default::default() })),
+            _ => Err(TrackError::Config(format!(
+                "denoise method '{s}' is unknown; expected none, dbscan or dbscan-core"
+            ))),
+        }
+    }
+}
+
+/// Parses an algorithm name: `kmeans`, `minibatch`, `gmm`, `birch`, `cure`
+/// (also `agglo-single|complete|average|ward`).
+pub fn parse_algorithm(s: &str) -> Result<Algorithm, TrackError> {
+    use evtrack_cluster::Linkage;
+    Ok(match s {
+        "kmeans" | "k-means" => Algorithm::KMeans,
+        "minibatch" | "minibatch-kmeans" => Algorithm::MiniBatchKMeans,
+        "gmm" => Algorithm::Gmm,
+        "birch" => Algorithm::Birch,
+        "cure" => Algorithm::Cure,
+        "agglo-single" => Algorithm::Agglomerative(Linkage::Single),
+        "agglo-complete" => Algorithm::Agglomerative(Linkage::Complete),
+        "agglo-average" => Algorithm::Agglomerative(Linkage::Average),
+        "agglo-ward" => Algorithm::Agglomerative(Linkage::Ward),
+        _ => {
+            return Err(TrackError::Config(format!(
+                "algorithm '{s}' is unknown; expected kmeans, minibatch, gmm, birch or cure"
+            )));
+        }
+    })
+}
+
+/// Parses `hybrid` or `regular`.
+pub fn parse_approach(s: &str) -> Result<Approach, TrackError> {
+    match s {
+        "hybrid" => Ok(Approach::Hybrid),
+        "regular" => Ok(Approach::Regular),
+        _ => Err(TrackError::Config(format!("mode '{s}' is unknown; expected hybrid or regular"))),
+    }
+}
+
+/// Automatic k range used by `auto`: 1 to 6 objects.
+pub const AUTO_RANGE: (usize, usize) = (1, 6);
+
+/// Parses `K` (a positive integer), `auto` (k in [`AUTO_RANGE`]) or `auto:MIN-MAX`.
+pub fn parse_clusters(s: &str) -> Result<ClusterCount, TrackError> {
+    let bad = || TrackError::Config(format!("clusters '{s}' is invalid; expected K (>= 1), auto or auto:MIN-MAX"));
+    if s == "auto" {
+        return Ok(ClusterCount::Auto { min: AUTO_RANGE.0, max: AUTO_RANGE.1 });
+    }
+    if let Some(r) = s.strip_prefix("auto:") {
+        let (a, b) = r.split_once('-').ok_or_else(bad)?;
+        let (min, max) = (a.parse().map_err(|_| bad())?, b.parse().map_err(|_| bad())?);
+        if min == 0 || max < min {
+            return Err(bad());
+        }
+        return Ok(ClusterCount::Auto { min, max });
+    }
+    match s.parse::<usize>() {
+        Ok(k) if k >= 1 => Ok(ClusterCount::Fixed(k)),
+        _ => Err(bad()),
+    }
+}
+
+/// The text form of a [`ClusterCount`].
+pub fn clusters_name(c: &ClusterCount) -> String {
+    match c {
+        ClusterCount::Fixed(k) => k.to_string(),
+        ClusterCount::Auto { min, max } => format!("auto:{min}-{max}"),
+    }
+}
+
+/// Everything [`crate::run`] needs. `Default` is THE default setting of
+/// evtrack (the CLI's defaults come from here):
+///
+/// | key | default | why |
+/// |---|---|---|
+/// | window | `aps` (keep tail) | the paper's framing |
+/// | denoise | `dbscan` (elbow eps, MinPts 10, drop noise) | the paper; "without noise" rows of Table 1 are best |
+/// | algorithm | `kmeans` | best and fastest on the simulated scenes (tests/track_sim.rs); the paper's best, BIRCH, is within 0.2 points in Table 1 |
+/// | mode | `hybrid` | the paper's contribution, above regular in every Table 1 column |
+/// | clusters | `2` | the hands experiment |
+/// | seed | 0 | |
+/// | tracker | [`TrackerParams::default`] | |
+#[derive(Debug, Clone, PartialEq)]
+pub struct PipelineConfig {
+    /// How the recording is cut into windows.
+    pub window: WindowRule,
+    /// Noise removal.
+    pub denoise: DenoiseChoice,
+    /// Clustering algorithm and its parameters.
+    pub cluster: ClusterParams,
+    /// Tracker rules (approach, k, thresholds).
+    pub tracker: TrackerParams,
+    /// Weight centroids by events per pixel.
+    pub weight_by_events: bool,
+    /// Seed of every random choice.
+    pub seed: u64,
+}
+
+impl Default for PipelineConfig {
+    fn default() -> Self {
+        Self {
+            window: WindowRule::Aps { keep_tail: true },
+            denoise: DenoiseChoice::Dbscan(DbscanParams::default()),
+            cluster: ClusterParams::new(Algorithm::KMeans),
+            tracker: TrackerParams::default(),
+            weight_by_events: false,
+            seed: 0,
+        }
+    }
+}
+
+/// The TOML / JSON form of a [`PipelineConfig`] (every field optional when read).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ConfigFile {
+    /// `aps`, `aps-drop-tail`, `time:US`, `count:N`.
+    pub window: Option<String>,
+    /// `kmeans`, `minibatch`, `gmm`, `birch`, `cure`.
+    pub algorithm: Option<String>,
+    /// `hybrid` or `regular`.
+    pub mode: Option<String>,
+    /// `K`, `auto`, `auto:MIN-MAX`.
+    pub clusters: Option<String>,
+    /// Seed.
+    pub seed: Option<u64>,
+    /// Weighted centroids.
+    pub weight_by_events: Option<bool>,
+    /// Noise removal.
+    pub denoise: Option<DenoiseFile>,
+    /// Tracker tuning.
+    pub tracker: Option<TrackerFile>,
+}
+
+/// The `[denoise]` table.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DenoiseFile {
+    /// `dbscan`, `dbscan-core` or `none`.
+    pub method: Option<String>,
+    /// `elbow` or a number of pixels.
+    pub eps: Option<toml::Value>,
+    /// DBSCAN MinPts (the point itself counted); absent: the reference's 10.
+    pub min_pts: Option<usize>,
+}
+
+/// The `[tracker]` table (see [`TrackerParams`]).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(missing_docs)]
+pub struct TrackerFile {
+    pub velocity_alpha: Option<f64>,
+    pub overlap_enter: Option<f64>,
+    pub overlap_exit: Option<f64>,
+    pub hull_buffer: Option<f64>,
+    pub max_tracking_windows: Option<u32>,
+    pub gate_px: Option<f64>,
+    pub max_missed: Option<u32>,
+    pub warm_from_predicted: Option<bool>,
+}
+
+impl PipelineConfig {
+    /// Parses the TOML form (see the module docs); missing keys keep the defaults.
+    pub fn from_toml(text: &str) -> Result<Self, TrackError> {
+        let f: ConfigFile = toml::from_str(text).map_err(|e| TrackError::Config(e.to_string()))?;
+        let mut c = PipelineConfig::default();
+        c.apply(&f)?;
+        Ok(c)
+    }
+
+    /// Overrides the fields set in `f`.
+    pub fn apply(&mut self, f: &ConfigFile) -> Result<(), TrackError> {
+        if let Some(w) = &f.window {
+            self.window = WindowRule::from_str(w).map_err(|e| TrackError::Config(e.to_string()))?;
+        }
+        if let Some(a) = &f.algorithm {
+            self.cluster = ClusterParams::new(parse_algorithm(a)?);
+        }
+        if let Some(m) = &f.mode {
+            self.tracker.approach = parse_approach(m)?;
+        }
+        if let Some(k) = &f.clusters {
+            self.tracker.clusters = parse_clusters(k)?;
+        }
+        if let Some(s) = f.seed {
+            self.seed = s;
+        }
+        if let Some(w) = f.weight_by_events {
+            self.weight_by_events = w;
+        }
+        if let Some(d) = &f.denoise {
+            if let Some(m) = &d.method {
+                self.denoise = DenoiseChoice::parse(m)?;
+            }
+            if let DenoiseChoice::Dbscan(p) = &mut self.denoise {
+                match &d.eps {
+                    None => {}
+                    Some(toml::Value::String(s)) if s == "elbow" => p.eps = EpsRule::default(),
+                    Some(toml::Value::Float(v)) => p.eps = EpsRule::Fixed(*v),
+                    Some(toml::Value::Integer(v)) => p.eps = EpsRule::Fixed(*v as f64),
+                    Some(v) => {
+                        return Err(TrackError::Config(format!(
+                            "denoise.eps = {v} is invalid; expected \"elbow\" or a number of pixels"
+                        )));
+                    }
+                }
+                if let Some(m) = d.min_pts {
+                    p.min_pts = MinPts::Given(m);
+                }
+                p.check().map_err(|e| TrackError::Config(format!("denoise: {e}")))?;
+            } else if d.eps.is_some() || d.min_pts.is_some() {
+                return Err(TrackError::Config("denoise.eps / denoise.min_pts need method = \"dbscan\"".into()));
+            }
+        }
+        if let Some(t) = &f.tracker {
+            let p = &mut self.tracker;
+            macro_rules! set {
+                ($($f:ident),*) => { $( if let Some(v) = t.$f { p.$f = v; } )* };
+            }
+            set!(
+                velocity_alpha,
+                overlap_enter,
+                overlap_exit,
+                hull_buffer,
+                max_tracking_windows,
+                gate_px,
+                max_missed,
+                warm_from_predicted
+            );
+        }
+        self.check()
+    }
+
+    /// Checks the tracker and clustering parameters.
+    pub fn check(&self) -> Result<(), TrackError> {
+        self.tracker.check()?;
+        self.cluster.check().map_err(|e| TrackError::Config(format!("clustering: {e}")))?;
+        if let DenoiseChoice::Dbscan(p) = &self.denoise {
+            p.check().map_err(|e| TrackError::Config(format!("denoise: {e}")))?;
+        }
+        Ok(())
+    }
+
+    /// The file form of this configuration (every field set), for
+    /// `summary.json` and for writing a config back.
+    pub fn to_file(&self) -> ConfigFile {
+        let t = &self.tracker;
+        let (eps, min_pts) = match &self.denoise {
+            DenoiseChoice::None => (None, None),
+            DenoiseChoice::Dbscan(p) => {
+                let eps = match p.eps {
+                    EpsRule::Elbow(_) => toml::Value::String("elbow".into()),
+                    EpsRule::Fixed(v) => toml::Value::Float(v),
+                };
+                (Some(eps), if let MinPts::Given(m) = p.min_pts { Some(m) } else { None })
+            }
+        };
+        ConfigFile {
+            window: Some(self.window.to_string()),
+            algorithm: Some(self.cluster.algorithm.name().to_string()),
+            mode: Some(t.approach.as_str().to_string()),
+            clusters: Some(clusters_name(&t.clusters)),
+            seed: Some(self.seed),
+            weight_by_events: Some(self.weight_by_events),
+            denoise: Some(DenoiseFile { method: Some(self.denoise.name().to_string()), eps, min_pts }),
+            tracker: Some(TrackerFile {
+                velocity_alpha: Some(t.velocity_alpha),
+                overlap_enter: Some(t.overlap_enter),
+                overlap_exit: Some(t.overlap_exit),
+                hull_buffer: Some(t.hull_buffer),
+                max_tracking_windows: Some(t.max_tracking_windows),
+                gate_px: Some(t.gate_px),
+                max_missed: Some(t.max_missed),
+                warm_from_predicted: Some(t.warm_from_predicted),
+            }),
+        }
+    }
+
+    /// The TOML text of [`PipelineConfig::to_file`].
+    pub fn to_toml(&self) -> String {
+        toml::to_string(&self.to_file()).unwrap_or_default()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn toml_round_trip_and_partial_files() {
+        let c = PipelineConfig::from_toml("").unwrap();
+        assert_eq!(c, PipelineConfig::default());
+        let text = r#"
+            window = "time:20000"
+            algorithm = "birch"
+            mode = "regular"
+            clusters = "auto:1-4"
+            seed = 7
+            [denoise]
+            method = "dbscan-core"
+            eps = 3.5
+            min_pts = 6
+            [tracker]
+            overlap_enter = 0.2
+            overlap_exit = 0.05
+        "#;
+        let c = PipelineConfig::from_toml(text).unwrap();
+        assert_eq!(c.window, WindowRule::Time { t_a_us: 20000 });
+        assert_eq!(c.cluster.algorithm, Algorithm::Birch);
+        assert_eq!(c.tracker.approach, Approach::Regular);
+        assert_eq!(c.tracker.clusters, ClusterCount::Auto { min: 1, max: 4 });
+        assert_eq!(c.seed, 7);
+        match &c.denoise {
+            DenoiseChoice::Dbscan(p) => {
+                assert_eq!(p.eps, EpsRule::Fixed(3.5));
+                assert_eq!(p.min_pts, MinPts::Given(6));
+                assert_eq!(p.keep, Keep::CoreOnly);
+            }
+            DenoiseChoice::None => panic!("dbscan expected"),
+        }
+        assert_eq!(c.tracker.overlap_enter, 0.2);
+        let again = PipelineConfig::from_toml(&c.to_toml()).unwrap();
+        assert_eq!(again, c);
+        let d = PipelineConfig::default();
+        assert_eq!(PipelineConfig::from_toml(&d.to_toml()).unwrap(), d);
+    }
+
+    #[test]
+    fn bad_configs_say_what_is_accepted() {
+        for (text, needle) in [
+            ("algorithm = \"dbscan\"", "expected kmeans"),
+            ("mode = \"fast\"", "hybrid or regular"),
+            ("clusters = \"0\"", "expected K"),
+            ("clusters = \"auto:3-2\"", "expected K"),
+            ("window = \"fps\"", "expected aps"),
+            ("colour = 1", "unknown field"),
+            ("[denoise]\nmethod = \"none\"\neps = 3.0", "need method"),
+            ("[denoise]\neps = -1.0", "eps"),
+            ("[tracker]\noverlap_enter = 0.01\noverlap_exit = 0.5", "must not exceed"),
+        ] {
+            let e = PipelineConfig::from_toml(text).unwrap_err().to_string();
+            assert!(e.contains(needle), "{text}: {e}");
+        }
+    }
+
+    #[test]
+    fn cli_style_parsers() {
+        assert_eq!(parse_clusters("3").unwrap(), ClusterCount::Fixed(3));
+        assert_eq!(parse_clusters("auto").unwrap(), ClusterCount::Auto { min: 1, max: 6 });
+        assert!(parse_clusters("x").is_err());
+        assert_eq!(DenoiseChoice::parse("none").unwrap(), DenoiseChoice::None);
+        assert_eq!(DenoiseChoice::parse("dbscan-core").unwrap().name(), "dbscan-core");
+        for a in ["kmeans", "minibatch", "gmm", "birch", "cure"] {
+            assert_eq!(parse_algorithm(a).unwrap().name(), a);
+        }
+    }
+}
