@@ -1,1 +1,304 @@
-//! evtrack-cluster: see the crate description; filled in by its issue.
+//! evtrack-cluster: clustering of a window's active pixels with warm starts.
+//!
+//! One entry point, [`fit`] (or [`ValidParams::fit`] after [`ClusterParams::check`]), runs any
+//! [`Algorithm`] on 2-D points with `k` clusters, an optional warm start (the previous frame's
+//! centroids in id order) and an explicit seed, and returns a [`Clustering`].
+//!
+//! | algorithm | implementation | warm start |
+//! |---|---|---|
+//! | k-means | linfa-clustering `KMeans`, then exact Lloyd steps until the labels are stable | `KMeansInit::Precomputed`, one run |
+//! | minibatch k-means | linfa-clustering `fit_with` over seeded batches | `KMeansInit::Precomputed` |
+//! | GMM | EM written here (2-D, full covariance, log-sum-exp); linfa's GMM is its test oracle | responsibilities from the nearest previous mean |
+//! | BIRCH | CF-tree written here (scikit-learn's rules), Ward on the leaf subclusters | weighted k-means on the leaf subclusters from the previous centroids |
+//! | CURE | written here, with sampling and partitioning for large windows | ids matched only |
+//! | agglomerative | nearest-neighbour chain, Lance-Williams updates | ids matched only |
+//!
+//! Output invariants: `labels.len() == points.len()`, every label is `< k`, `centroids.len() == k`,
+//! no centroid is NaN. With a warm start the ids are permuted after the fit by an optimal assignment
+//! (squared distance between previous and new centroids, [`evtrack_core::hungarian`]), so id 0 stays id 0.
+//! Without one, ids are in the algorithm's own order.
+//!
+//! k can be chosen by [`select_k`] (mean silhouette, [`silhouette_score`]).
+
+mod birch;
+mod cure;
+mod error;
+mod gmm;
+mod hier;
+mod kmeans;
+mod metrics;
+mod params;
+
+pub use birch::birch_leaf_subclusters;
+pub use error::ClusterError;
+pub use metrics::{
+    KScore, KSelection, SILHOUETTE_EXACT_MAX, adjusted_rand_index, select_k, silhouette_sampled, silhouette_score,
+};
+pub use params::{
+    AgglomerativeParams, Algorithm, BirchParams, ClusterParams, CureParams, CureSampling, GmmParams, KMeansParams,
+    Linkage, MiniBatchParams, ValidParams,
+};
+
+/// A 2-D point (x, y) in pixels.
+pub type Point = [f64; 2];
+
+/// How a fit was started.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Init {
+    /// From the given warm-start centroids.
+    Warm,
+    /// k-means++ (best of `runs` runs).
+    KMeansPlusPlus {
+        /// Runs made.
+        runs: usize,
+    },
+    /// GMM started from the hard labels of a cold k-means.
+    KMeansLabels,
+    /// BIRCH's global step: Ward agglomerative clustering of the leaf subclusters.
+    Agglomerative,
+    /// Hierarchical algorithms (CURE, agglomerative) need no start.
+    None,
+}
+
+/// What a fit did.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Diagnostics {
+    /// Iterations (k-means: linfa's plus the final exact Lloyd steps; minibatch: batches; GMM: EM steps;
+    /// BIRCH warm: weighted k-means steps; hierarchical: merges).
+    pub iterations: usize,
+    /// Sum over points of the squared distance to the centroid of their cluster.
+    pub inertia: f64,
+    /// Whether the algorithm met its convergence rule before its iteration cap (always true for the
+    /// hierarchical algorithms).
+    pub converged: bool,
+    /// How the fit was started.
+    pub init: Init,
+    /// Cluster ids that got no point (their centroid is the warm centroid, or the algorithm's last one).
+    pub empty_clusters: Vec<usize>,
+    /// BIRCH: leaf subclusters of the CF-tree; CURE: points the hierarchy was built on (the sample).
+    pub summary_size: Option<usize>,
+    /// GMM: final mean log-likelihood per point.
+    pub log_likelihood: Option<f64>,
+    /// Whether the warm-start id matching permuted the ids.
+    pub reordered: bool,
+}
+
+/// The result of one fit.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Clustering {
+    /// Cluster id of every point, in `0..k`.
+    pub labels: Vec<usize>,
+    /// Centroid of every cluster id (k-means, BIRCH, CURE, agglomerative: the mean of its points;
+    /// minibatch: linfa's running means; GMM: the component means).
+    pub centroids: Vec<Point>,
+    /// What the fit did.
+    pub diagnostics: Diagnostics,
+}
+
+/// Clusters `points` into `k` clusters with `params`, starting from `warm` (the previous frame's
+/// centroids, in id order) when given, all randomness from `seed`.
+///
+/// ```
+/// use evtrack_cluster::{fit, Algorithm, ClusterParams};
+/// let pts: Vec<[f64; 2]> = (0..40).map(|i| [(i % 2) as f64 * 100.0 + (i / 2) as f64 * 0.1, 5.0]).collect();
+/// let p = ClusterParams::new(Algorithm::KMeans);
+/// let c = fit(&pts, 2, None, &p, 0).unwrap();
+/// let again = fit(&pts, 2, Some(&c.centroids), &p, 0).unwrap();
+/// assert_eq!(c.labels, again.labels);
+/// ```
+pub fn fit(
+    points: &[Point],
+    k: usize,
+    warm: Option<&[Point]>,
+    params: &ClusterParams,
+    seed: u64,
+) -> Result<Clustering, ClusterError> {
+    params.check()?.fit(points, k, warm, seed)
+}
+
+impl ValidParams {
+    /// Same as [`fit`], with parameters already checked (what a tracker calls per window).
+    pub fn fit(
+        &self,
+        points: &[Point],
+        k: usize,
+        warm: Option<&[Point]>,
+        seed: u64,
+    ) -> Result<Clustering, ClusterError> {
+        validate_input(points, k, warm)?;
+        let p = &self.0;
+        let mut c = match p.algorithm {
+            Algorithm::KMeans => kmeans::fit_kmeans(points, k, warm, &p.kmeans, seed)?,
+            Algorithm::MiniBatchKMeans => kmeans::fit_minibatch(points, k, warm, &p.minibatch, seed)?,
+            Algorithm::Gmm => gmm::fit_gmm(points, k, warm, &p.gmm, &p.kmeans, seed)?,
+            Algorithm::Birch => birch::fit_birch(points, k, warm, &p.birch)?,
+            Algorithm::Cure => cure::fit_cure(points, k, &p.cure, seed)?,
+            Algorithm::Agglomerative(l) => hier::fit_agglomerative(points, k, l, &p.agglomerative)?,
+        };
+        if let Some(w) = warm {
+            c.diagnostics.reordered = match_ids(&mut c, w);
+        }
+        Ok(c)
+    }
+}
+
+/// Checks points, k and the warm start (shape, finiteness, enough distinct points).
+pub(crate) fn validate_input(points: &[Point], k: usize, warm: Option<&[Point]>) -> Result<(), ClusterError> {
+    if k == 0 {
+        return Err(ClusterError::ZeroK);
+    }
+    if points.is_empty() {
+        return Err(ClusterError::NoPoints);
+    }
+    if k > points.len() {
+        return Err(ClusterError::KExceedsPoints { k, n: points.len() });
+    }
+    if let Some(i) = points.iter().position(|p| !(p[0].is_finite() && p[1].is_finite())) {
+        return Err(ClusterError::NonFinitePoint { index: i, x: points[i][0], y: points[i][1] });
+    }
+    if let Some(w) = warm {
+        if w.len() != k {
+            return Err(ClusterError::WarmShape { k, got: w.len() });
+        }
+        if let Some(i) = w.iter().position(|p| !(p[0].is_finite() && p[1].is_finite())) {
+            return Err(ClusterError::NonFiniteWarm { index: i, x: w[i][0], y: w[i][1] });
+        }
+    }
+    let distinct = count_distinct_up_to(points, k);
+    if distinct < k {
+        return Err(ClusterError::TooFewDistinctPoints { k, distinct });
+    }
+    Ok(())
+}
+
+/// Number of distinct points, counting stops at `cap`. O(n cap).
+fn count_distinct_up_to(points: &[Point], cap: usize) -> usize {
+    let mut seen: Vec<Point> = Vec::with_capacity(cap);
+    for p in points {
+        if !seen.contains(p) {
+            seen.push(*p);
+            if seen.len() >= cap {
+                break;
+            }
+        }
+    }
+    seen.len()
+}
+
+#[inline]
+pub(crate) fn sqdist(a: &Point, b: &Point) -> f64 {
+    let dx = a[0] - b[0];
+    let dy = a[1] - b[1];
+    dx * dx + dy * dy
+}
+
+/// Index of the nearest centroid (first on ties) and the squared distance.
+#[inline]
+pub(crate) fn nearest(p: &Point, centroids: &[Point]) -> (usize, f64) {
+    let mut best = (0, f64::INFINITY);
+    for (j, c) in centroids.iter().enumerate() {
+        let d = sqdist(p, c);
+        if d < best.1 {
+            best = (j, d);
+        }
+    }
+    best
+}
+
+/// Means of the points of each label; an empty cluster keeps `fallback[j]`. Returns the empty ids.
+pub(crate) fn means_of_labels(
+    points: &[Point],
+    labels: &[usize],
+    fallback: &[Point],
+    out: &mut Vec<Point>,
+) -> Vec<usize> {
+    let k = fallback.len();
+    let mut sums = vec![[0.0f64; 3]; k];
+    for (p, &l) in points.iter().zip(labels) {
+        let s = &mut sums[l];
+        s[0] += p[0];
+        s[1] += p[1];
+        s[2] += 1.0;
+    }
+    out.clear();
+    let mut empty = Vec::new();
+    for (j, s) in sums.iter().enumerate() {
+        if s[2] > 0.0 {
+            out.push([s[0] / s[2], s[1] / s[2]]);
+        } else {
+            out.push(fallback[j]);
+            empty.push(j);
+        }
+    }
+    empty
+}
+
+pub(crate) fn inertia(points: &[Point], labels: &[usize], centroids: &[Point]) -> f64 {
+    points.iter().zip(labels).map(|(p, &l)| sqdist(p, &centroids[l])).sum()
+}
+
+/// Builds a clustering whose centroids are the means of the labelled points (used by the hierarchical
+/// algorithms and BIRCH).
+pub(crate) fn clustering_from_labels(
+    points: &[Point],
+    labels: Vec<usize>,
+    fallback: &[Point],
+    iterations: usize,
+    converged: bool,
+    init: Init,
+    summary_size: Option<usize>,
+) -> Clustering {
+    let mut centroids = Vec::with_capacity(fallback.len());
+    let empty = means_of_labels(points, &labels, fallback, &mut centroids);
+    let inertia = inertia(points, &labels, &centroids);
+    Clustering {
+        labels,
+        centroids,
+        diagnostics: Diagnostics {
+            iterations,
+            inertia,
+            converged,
+            init,
+            empty_clusters: empty,
+            summary_size,
+            log_likelihood: None,
+            reordered: false,
+        },
+    }
+}
+
+/// Permutes the ids of `c` so that new id i is the cluster matched to warm centroid i by a minimum total
+/// squared distance assignment. Returns whether the ids changed.
+pub(crate) fn match_ids(c: &mut Clustering, warm: &[Point]) -> bool {
+    let k = warm.len();
+    let mut cost = Vec::with_capacity(k * k);
+    for w in warm {
+        for m in &c.centroids {
+            cost.push(sqdist(w, m));
+        }
+    }
+    // Finite by construction (validated inputs, finite centroids); on the impossible error keep the ids.
+    let Ok(assign) = evtrack_core::hungarian(&cost, k, k) else { return false };
+    // assign[i] = Some(j): warm id i takes old cluster j.
+    let mut new_of_old = vec![usize::MAX; k];
+    for (i, a) in assign.iter().enumerate() {
+        if let Some(j) = a {
+            new_of_old[*j] = i;
+        }
+    }
+    if new_of_old.iter().enumerate().all(|(o, &n)| o == n) {
+        return false;
+    }
+    let old = c.centroids.clone();
+    for (o, &n) in new_of_old.iter().enumerate() {
+        c.centroids[n] = old[o];
+    }
+    for l in &mut c.labels {
+        *l = new_of_old[*l];
+    }
+    for e in &mut c.diagnostics.empty_clusters {
+        *e = new_of_old[*e];
+    }
+    c.diagnostics.empty_clusters.sort_unstable();
+    true
+}
