@@ -17,6 +17,19 @@ pub enum EvalError {
         /// Length found.
         found: usize,
     },
+    /// Two label files do not hold the same events in the same order.
+    #[error(
+        "event row {row} (1-based) differs: the prediction has t_us={} x={} y={} p={}, the ground truth t_us={} x={} y={} p={}; both must hold the same events in the same order",
+        pred.0, pred.1, pred.2, u8::from(pred.3), truth.0, truth.1, truth.2, u8::from(truth.3)
+    )]
+    EventMismatch {
+        /// 1-based row (event) number.
+        row: usize,
+        /// The ground-truth event `(t_us, x, y, p)`.
+        truth: (i64, u16, u16, bool),
+        /// The predicted event `(t_us, x, y, p)`.
+        pred: (i64, u16, u16, bool),
+    },
     /// There is nothing to score.
     #[error("no events to score: the label slices are empty (at least one event is needed)")]
     NoEvents,

@@ -8,6 +8,7 @@
 use std::collections::{BTreeMap, BTreeSet, HashMap};
 use std::fmt;
 
+use evtrack_core::LabelRow;
 use serde::{Deserialize, Serialize};
 
 use crate::EvalError;
@@ -505,4 +506,36 @@ pub fn score_labels(truth: &[u32], pred: &[u32], window: &[u32]) -> Result<Label
         matching,
         window_matching,
     })
+}
+
+/// Checks that two label files hold the same events (`t_us, x, y, p`) in the
+/// same order; the first differing row is named in the error.
+pub fn check_same_events(truth: &[LabelRow], pred: &[LabelRow]) -> Result<(), EvalError> {
+    if pred.len() != truth.len() {
+        return Err(EvalError::LengthMismatch { what: "predicted labels", expected: truth.len(), found: pred.len() });
+    }
+    let key = |r: &LabelRow| (r.t_us, r.x, r.y, r.p);
+    match truth.iter().zip(pred).position(|(a, b)| key(a) != key(b)) {
+        Some(i) => Err(EvalError::EventMismatch { row: i + 1, truth: key(&truth[i]), pred: key(&pred[i]) }),
+        None => Ok(()),
+    }
+}
+
+/// [`score_labels`] on label rows: checks that both hold the same events in
+/// the same order ([`check_same_events`]) and takes the windows from the
+/// ground truth (`truth[i].frame`).
+///
+/// ```
+/// use evtrack_core::LabelRow;
+/// let row = |t, label| LabelRow { t_us: t, x: 1, y: 2, p: true, frame: 0, label };
+/// let truth = [row(0, 1), row(1, 0)];
+/// let pred = [row(0, 4), row(1, 0)];
+/// assert_eq!(evtrack_eval::score_label_rows(&truth, &pred).unwrap().whole_recording.accuracy, 1.0);
+/// ```
+pub fn score_label_rows(truth: &[LabelRow], pred: &[LabelRow]) -> Result<LabelReport, EvalError> {
+    check_same_events(truth, pred)?;
+    let t: Vec<u32> = truth.iter().map(|r| r.label).collect();
+    let p: Vec<u32> = pred.iter().map(|r| r.label).collect();
+    let w: Vec<u32> = truth.iter().map(|r| r.frame).collect();
+    score_labels(&t, &p, &w)
 }

@@ -247,3 +247,22 @@ fn rejects_bad_input() {
     let msg = score_labels(&[1, 2], &[1], &[0, 0]).unwrap_err().to_string();
     assert!(msg.contains("predicted labels has 1 entries"), "{msg}");
 }
+
+#[test]
+fn label_rows_must_hold_the_same_events() {
+    use evtrack_core::LabelRow;
+    use evtrack_eval::{check_same_events, score_label_rows};
+    let row = |t, y, frame, label| LabelRow { t_us: t, x: 3, y, p: t % 2 == 0, frame, label };
+    let truth = [row(0, 1, 0, 1), row(1, 1, 0, 2), row(2, 1, 1, 1)];
+    // windows come from the truth: the prediction's frame column is ignored.
+    let pred = [row(0, 1, 9, 7), row(1, 1, 9, 8), row(2, 1, 9, 8)];
+    let r = score_label_rows(&truth, &pred).unwrap();
+    let w: Vec<_> = r.windows.iter().map(|w| w.window).collect();
+    assert_eq!(w, vec![0, 1]);
+    close(r.whole_recording.accuracy, 2.0 / 3.0);
+    let bad = [row(0, 1, 0, 1), row(1, 5, 0, 2), row(2, 1, 1, 1)];
+    let e = check_same_events(&truth, &bad).unwrap_err();
+    assert_eq!(e, EvalError::EventMismatch { row: 2, truth: (1, 3, 1, false), pred: (1, 3, 5, false) });
+    assert!(e.to_string().contains("event row 2"), "{e}");
+    assert!(matches!(score_label_rows(&truth, &bad[..2]), Err(EvalError::LengthMismatch { found: 2, .. })));
+}
