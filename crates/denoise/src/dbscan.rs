@@ -556,7 +556,20 @@ impl<const D: usize> Grid<D> {
 /// Exact DBSCAN over integer pixel coordinates `[x, y]` (for example a window's distinct active
 /// pixels). Same semantics as [`dbscan`] on the points converted to `f64` (distances between
 /// integer points are `sqrt` of exact integer squares, so ties at exactly `eps` are exact).
+///
+/// Distinct pixels take a lattice fast path (occupancy bitsets: neighbours are counted by
+/// `popcount` over the rows of the eps-disk); repeated pixels, large eps or very sparse boxes use
+/// the general grid.
 pub fn dbscan_pixels(pixels: &[[u16; 2]], eps: f64, min_pts: usize) -> Result<Clustering, DbscanError> {
+    check_args(eps, min_pts)?;
+    if pixels.is_empty() {
+        return Ok(Clustering { labels: Vec::new(), core: Vec::new(), n_clusters: 0 });
+    }
+    if eps > 0.0
+        && let Some(c) = crate::lattice::dbscan_lattice(pixels, eps_sq_bound(eps), min_pts)
+    {
+        return Ok(c);
+    }
     let pts: Vec<[f64; 2]> = pixels.iter().map(|p| [p[0] as f64, p[1] as f64]).collect();
     dbscan(&pts, eps, min_pts)
 }

@@ -5,9 +5,9 @@
 //! - the sensor resolution and every duration are explicit, typed parameters
 //!   ([`Resolution`], [`std::time::Duration`], whole microseconds, at least 1 µs);
 //! - the filters keep state across batches (a pixel's last time, counts); time must never go back
-//!   within or across batches: such a batch is rejected as a whole ([`FilterError::TimeWentBack`],
-//!   with the index in the batch and both times) and the filter's state is left unchanged; so are
-//!   batches with an event outside the sensor;
+//!   within or across batches: the first such event stops the batch ([`FilterError::TimeWentBack`],
+//!   with its index in the batch and both times); the events before it are consumed, it and the
+//!   rest are not; likewise for an event outside the sensor ([`FilterError::OutOfSensor`]);
 //! - counters of events in and out ([`Counters`]) cover every accepted batch;
 //! - the per-event path allocates nothing: the state is a flat `Vec<i64>` (or `Vec<u32>`) per pixel
 //!   and survivors are written branch-free into the output buffer.
@@ -100,7 +100,9 @@ pub enum FilterError {
 /// The protocol every streaming filter follows.
 pub trait EventFilter {
     /// Filters a batch: appends the surviving events of `input` to `out`, in input order.
-    /// On error nothing is appended and the state is unchanged.
+    /// On error (an event going back in time or off the sensor), the events before the offending
+    /// one have been filtered and counted (their survivors are in `out`); the offending event and
+    /// the rest of the batch are not consumed, so the caller may fix them and push them again.
     fn filter(&mut self, input: &[Event], out: &mut Vec<Event>) -> Result<(), FilterError>;
     /// Same decision as [`EventFilter::filter`], but appends one flag per input event to `mask`
     /// (`true` = survives), for scoring against ground truth.
@@ -141,29 +143,32 @@ impl Base {
         Self { res, last_t: i64::MIN, counters: Counters::default() }
     }
 
-    /// Validates a whole batch before any state changes.
-    fn validate(&self, input: &[Event]) -> Result<(), FilterError> {
+    /// Length of the valid prefix of `chunk` (time never going back from `prev`, on the sensor),
+    /// and the error at its end if it is not the whole chunk (`offset` = index of the chunk).
+    #[inline]
+    fn valid_prefix(&self, chunk: &[Event], prev: i64, offset: usize) -> (usize, Option<FilterError>) {
         let (w, h) = (self.res.width, self.res.height);
-        let mut prev = self.last_t;
+        let mut p = prev;
         let mut bad = false;
-        for e in input {
-            bad |= (e.t < prev) | (e.x >= w) | (e.y >= h);
-            prev = e.t;
+        for e in chunk {
+            bad |= (e.t < p) | (e.x >= w) | (e.y >= h);
+            p = e.t;
         }
         if !bad {
-            return Ok(());
+            return (chunk.len(), None);
         }
-        let mut prev = self.last_t;
-        for (index, e) in input.iter().enumerate() {
+        let mut p = prev;
+        for (i, e) in chunk.iter().enumerate() {
+            let index = offset + i;
             if e.x >= w || e.y >= h {
-                return Err(FilterError::OutOfSensor { index, x: e.x, y: e.y, width: w, height: h });
+                return (i, Some(FilterError::OutOfSensor { index, x: e.x, y: e.y, width: w, height: h }));
             }
-            if e.t < prev {
-                return Err(FilterError::TimeWentBack { index, prev_us: prev, t_us: e.t });
+            if e.t < p {
+                return (i, Some(FilterError::TimeWentBack { index, prev_us: p, t_us: e.t }));
             }
-            prev = e.t;
+            p = e.t;
         }
-        Ok(())
+        (chunk.len(), None)
     }
 }
 
@@ -175,9 +180,9 @@ trait Kernel {
 const CHUNK: usize = 4096;
 
 fn run_filter<K: Kernel>(k: &mut K, base: &mut Base, input: &[Event], out: &mut Vec<Event>) -> Result<(), FilterError> {
-    base.validate(input)?;
-    let before = out.len();
-    for chunk in input.chunks(CHUNK) {
+    for (ci, chunk) in input.chunks(CHUNK).enumerate() {
+        let (len, err) = base.valid_prefix(chunk, base.last_t, ci * CHUNK);
+        let chunk = &chunk[..len];
         let start = out.len();
         out.resize(start + chunk.len(), Event::default());
         let dst = &mut out[start..];
@@ -187,29 +192,38 @@ fn run_filter<K: Kernel>(k: &mut K, base: &mut Base, input: &[Event], out: &mut 
             w += k.accept(e) as usize;
         }
         out.truncate(start + w);
+        if let Some(e) = chunk.last() {
+            base.last_t = e.t;
+        }
+        base.counters.events_in += chunk.len() as u64;
+        base.counters.events_out += w as u64;
+        if let Some(err) = err {
+            return Err(err);
+        }
     }
-    if let Some(e) = input.last() {
-        base.last_t = e.t;
-    }
-    base.counters.events_in += input.len() as u64;
-    base.counters.events_out += (out.len() - before) as u64;
     Ok(())
 }
 
 fn run_mask<K: Kernel>(k: &mut K, base: &mut Base, input: &[Event], mask: &mut Vec<bool>) -> Result<(), FilterError> {
-    base.validate(input)?;
-    let mut kept = 0u64;
     mask.reserve(input.len());
-    for e in input {
-        let a = k.accept(e);
-        kept += a as u64;
-        mask.push(a);
+    for (ci, chunk) in input.chunks(CHUNK).enumerate() {
+        let (len, err) = base.valid_prefix(chunk, base.last_t, ci * CHUNK);
+        let chunk = &chunk[..len];
+        let mut kept = 0u64;
+        for e in chunk {
+            let a = k.accept(e);
+            kept += a as u64;
+            mask.push(a);
+        }
+        if let Some(e) = chunk.last() {
+            base.last_t = e.t;
+        }
+        base.counters.events_in += chunk.len() as u64;
+        base.counters.events_out += kept;
+        if let Some(err) = err {
+            return Err(err);
+        }
     }
-    if let Some(e) = input.last() {
-        base.last_t = e.t;
-    }
-    base.counters.events_in += input.len() as u64;
-    base.counters.events_out += kept;
     Ok(())
 }
 
@@ -575,18 +589,26 @@ mod tests {
     }
 
     #[test]
-    fn rejects_time_going_back_and_leaves_state_unchanged() {
+    fn rejects_time_going_back_after_consuming_the_prefix() {
         let mut f = BackgroundActivityFilter::new(RES, MS, false).unwrap();
         let mut out = Vec::new();
         f.filter(&[Event::new(100, 1, 1, true)], &mut out).unwrap();
         let err = f.filter(&[Event::new(150, 1, 2, true), Event::new(90, 1, 2, true)], &mut out).unwrap_err();
         assert_eq!(err, FilterError::TimeWentBack { index: 1, prev_us: 150, t_us: 90 });
-        let err = f.filter(&[Event::new(99, 1, 2, true)], &mut out).unwrap_err();
-        assert_eq!(err, FilterError::TimeWentBack { index: 0, prev_us: 100, t_us: 99 });
+        assert_eq!(out, vec![Event::new(150, 1, 2, true)]);
+        let err = f.filter(&[Event::new(149, 1, 2, true)], &mut out).unwrap_err();
+        assert_eq!(err, FilterError::TimeWentBack { index: 0, prev_us: 150, t_us: 149 });
         let err = f.filter(&[Event::new(200, 10, 2, true)], &mut out).unwrap_err();
         assert!(matches!(err, FilterError::OutOfSensor { index: 0, x: 10, .. }));
-        assert!(out.is_empty());
-        assert_eq!(f.counters(), Counters { events_in: 1, events_out: 0 });
+        assert_eq!(out.len(), 1);
+        assert_eq!(f.counters(), Counters { events_in: 2, events_out: 1 });
+        // an error deep in a long batch reports its index in the batch
+        let mut long: Vec<Event> = (0..10_000).map(|i| Event::new(200 + i, 3, 3, true)).collect();
+        long[9_000].t = 0;
+        let mut mask = Vec::new();
+        let err = f.filter_mask(&long, &mut mask).unwrap_err();
+        assert_eq!(err, FilterError::TimeWentBack { index: 9_000, prev_us: 200 + 8_999, t_us: 0 });
+        assert_eq!(mask.len(), 9_000);
         f.reset();
         assert_eq!(f.counters(), Counters::default());
         assert!(f.filter(&[Event::new(0, 1, 1, true)], &mut out).is_ok());

@@ -37,6 +37,15 @@ pub(crate) fn knn_pixels(pixels: &[[u16; 2]], k: usize) -> Vec<f64> {
     if n == 0 || k == 0 {
         return out;
     }
+    if crate::lattice::knn_lattice(pixels, k, &mut out) {
+        return out;
+    }
+    out.clear();
+    knn_pixels_walk(pixels, k, out)
+}
+
+/// The offset-walk kNN (fallback and cross-check of the bitset one).
+pub(crate) fn knn_pixels_walk(pixels: &[[u16; 2]], k: usize, mut out: Vec<f64>) -> Vec<f64> {
     let (mut x0, mut y0, mut x1, mut y1) = (u16::MAX, u16::MAX, 0u16, 0u16);
     for p in pixels {
         x0 = x0.min(p[0]);
@@ -238,6 +247,7 @@ mod tests {
             let f: Vec<[f64; 2]> = px.iter().map(|p| [p[0] as f64, p[1] as f64]).collect();
             let want = brute(&f, k);
             assert_eq!(knn_pixels(&px, k), want, "case {case}");
+            assert_eq!(knn_pixels_walk(&px, k, Vec::new()), want, "case {case} walk");
             assert_eq!(knn_points(&f, k), want, "case {case}");
             let f3: Vec<[f64; 3]> = f.iter().map(|p| [p[0], p[1], rng.gen_range(0.0..20.0)]).collect();
             assert_eq!(knn_points(&f3, k), brute(&f3, k), "case {case} 3-D");

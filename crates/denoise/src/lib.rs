@@ -46,6 +46,7 @@ mod elbow;
 mod filters;
 mod kneedle;
 mod knn;
+mod lattice;
 mod roc;
 mod window;
 

@@ -106,18 +106,22 @@ fn matches_naive_on_integer_lattices_with_ties_at_eps() {
             }
         }
         // eps exactly the distance of some integer offset: many pairs at exactly eps
-        let d2 = [1u32, 2, 4, 5, 8, 9, 10, 13, 16, 25][rng.gen_range(0..10)];
+        let d2 = [1u32, 2, 4, 5, 8, 9, 10, 13, 16, 25, 50, 65][rng.gen_range(0..12)];
         let eps = if rng.gen_bool(0.5) { (d2 as f64).sqrt() } else { rng.gen_range(1..5) as f64 };
         let min_pts = rng.gen_range(1..14);
         let pts: Vec<[f64; 2]> = px.iter().map(|p| [p[0] as f64, p[1] as f64]).collect();
         check(&pts, eps, min_pts, &format!("lattice case {case} (eps {eps}, min_pts {min_pts})"));
         assert_eq!(dbscan_pixels(&px, eps, min_pts).unwrap(), dbscan(&pts, eps, min_pts).unwrap());
-        // shuffled order: still identical to the naive one in that order
-        let mut shuffled = pts.clone();
+        assert_eq!(dbscan_pixels(&px, eps, min_pts).unwrap(), naive(&pts, eps, min_pts), "lattice path, case {case}");
+        // shuffled order: still identical to the naive one in that order, on both paths
+        let mut shuffled = px.clone();
         for i in (1..shuffled.len()).rev() {
             shuffled.swap(i, rng.gen_range(0..=i));
         }
-        check(&shuffled, eps, min_pts, &format!("shuffled lattice case {case}"));
+        let spts: Vec<[f64; 2]> = shuffled.iter().map(|p| [p[0] as f64, p[1] as f64]).collect();
+        check(&spts, eps, min_pts, &format!("shuffled lattice case {case}"));
+        let want = naive(&spts, eps, min_pts);
+        assert_eq!(dbscan_pixels(&shuffled, eps, min_pts).unwrap(), want, "shuffled lattice path, case {case}");
     }
 }
 
