@@ -8,7 +8,7 @@ use evtrack_core::{Event, ObjectState, Recording, Resolution, TrackMode, WindowR
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use crate::shape::{Part, clip_to_rect, convex_hull, ellipse_sd, rect_sd};
+use crate::shape::{Part, clip_to_rect, convex_hull};
 use crate::{Scene, SimError, SimStats, Simulation};
 
 /// Rows per band: bands are simulated independently (pixels do not interact),
@@ -42,20 +42,20 @@ fn exponential(r: &mut ChaCha8Rng, mean: f64) -> f64 {
 /// A part ready for fast evaluation.
 #[derive(Clone, Copy)]
 struct FastPart {
-    cx: f64,
-    cy: f64,
-    c: f64,
-    s: f64,
+    cx: f32,
+    cy: f32,
+    c: f32,
+    s: f32,
     ellipse: bool,
     /// Ellipse: 1/a^2, 1/b^2, min(a, b); rectangle: hw, hh, unused.
-    p0: f64,
-    p1: f64,
-    p2: f64,
+    p0: f32,
+    p1: f32,
+    p2: f32,
     /// Bounding box expanded by half the edge blur.
-    bx0: f64,
-    by0: f64,
-    bx1: f64,
-    by1: f64,
+    bx0: f32,
+    by0: f32,
+    bx1: f32,
+    by1: f32,
     /// Pixel bbox `[x0, y0, x1, y1]` (inclusive) clipped to the sensor; empty when x0 > x1 or y0 > y1.
     ibox: [i32; 4],
 }
@@ -64,10 +64,10 @@ struct FastPart {
 #[derive(Clone)]
 struct Posed {
     parts: Vec<FastPart>,
-    ox: f64,
-    oy: f64,
-    c: f64,
-    s: f64,
+    ox: f32,
+    oy: f32,
+    c: f32,
+    s: f32,
     /// Pixel bbox (inclusive) of the blurred shape, clipped to the sensor; empty when x0 > x1.
     px0: i32,
     py0: i32,
@@ -76,9 +76,9 @@ struct Posed {
 }
 
 struct ObjLook {
-    intensity: f64,
+    intensity: f32,
     /// (amplitude, kx, ky, phase) with k in radians per pixel in the object frame.
-    gratings: Vec<(f64, f64, f64, f64)>,
+    gratings: Vec<(f32, f32, f32, f32)>,
 }
 
 fn pose(scene: &Scene, i: usize, t_s: f64, half_blur: f64) -> Posed {
@@ -97,56 +97,58 @@ fn pose(scene: &Scene, i: usize, t_s: f64, half_blur: f64) -> Posed {
             Part::Ellipse { center, semi_axes: [a, b], angle } => {
                 let (s, c) = angle.sin_cos();
                 FastPart {
-                    cx: center[0],
-                    cy: center[1],
-                    c,
-                    s,
+                    cx: center[0] as f32,
+                    cy: center[1] as f32,
+                    c: c as f32,
+                    s: s as f32,
                     ellipse: true,
-                    p0: 1.0 / (a * a),
-                    p1: 1.0 / (b * b),
-                    p2: a.min(b),
-                    bx0,
-                    by0,
-                    bx1,
-                    by1,
-                    ibox: [0; 4],
+                    p0: (1.0 / (a * a)) as f32,
+                    p1: (1.0 / (b * b)) as f32,
+                    p2: a.min(b) as f32,
+                    bx0: bx0 as f32,
+                    by0: by0 as f32,
+                    bx1: bx1 as f32,
+                    by1: by1 as f32,
+                    ibox: box_px(bx0, by0, bx1, by1, scene),
                 }
             }
             Part::Rect { center, half_size: [hw, hh], angle } => {
                 let (s, c) = angle.sin_cos();
                 FastPart {
-                    cx: center[0],
-                    cy: center[1],
-                    c,
-                    s,
+                    cx: center[0] as f32,
+                    cy: center[1] as f32,
+                    c: c as f32,
+                    s: s as f32,
                     ellipse: false,
-                    p0: hw,
-                    p1: hh,
+                    p0: hw as f32,
+                    p1: hh as f32,
                     p2: 0.0,
-                    bx0,
-                    by0,
-                    bx1,
-                    by1,
-                    ibox: [0; 4],
+                    bx0: bx0 as f32,
+                    by0: by0 as f32,
+                    bx1: bx1 as f32,
+                    by1: by1 as f32,
+                    ibox: box_px(bx0, by0, bx1, by1, scene),
                 }
             }
         };
         parts.push(fp);
     }
+    let [px0, py0, px1, py1] = box_px(x0, y0, x1, y1, scene);
+    let (s, c) = sh.angle.sin_cos();
+    Posed { parts, ox: sh.origin[0] as f32, oy: sh.origin[1] as f32, c: c as f32, s: s as f32, px0, py0, px1, py1 }
+}
+
+/// The pixels (inclusive, clipped to the sensor) whose centres lie in a box;
+/// empty (x0 > x1 or y0 > y1) when none do.
+fn box_px(x0: f64, y0: f64, x1: f64, y1: f64, scene: &Scene) -> [i32; 4] {
     let (w, h) = (i32::from(scene.width), i32::from(scene.height));
     let clampi = |v: f64, hi: i32| (v.clamp(-1.0, f64::from(hi))) as i32;
-    for q in &mut parts {
-        q.ibox = [
-            clampi(q.bx0.ceil(), w).max(0),
-            clampi(q.by0.ceil(), h).max(0),
-            clampi(q.bx1.floor(), w).min(w - 1),
-            clampi(q.by1.floor(), h).min(h - 1),
-        ];
-    }
-    let (px0, py0) = (clampi(x0.ceil(), w).max(0), clampi(y0.ceil(), h).max(0));
-    let (px1, py1) = (clampi(x1.floor(), w).min(w - 1), clampi(y1.floor(), h).min(h - 1));
-    let (s, c) = sh.angle.sin_cos();
-    Posed { parts, ox: sh.origin[0], oy: sh.origin[1], c, s, px0, py0, px1, py1 }
+    [
+        clampi(x0.ceil(), w).max(0),
+        clampi(y0.ceil(), h).max(0),
+        clampi(x1.floor(), w).min(w - 1),
+        clampi(y1.floor(), h).min(h - 1),
+    ]
 }
 
 /// Union of two pixel boxes `[x0, y0, x1, y1]` (either may be empty).
@@ -164,11 +166,11 @@ fn union_box(a: [i32; 4], b: [i32; 4]) -> Option<[i32; 4]> {
 /// `sin(x)` to about 1e-3 absolute: range reduction to `[-pi, pi]` and a
 /// parabola with one correction step (texture only, where this is plenty).
 #[inline]
-fn fast_sin(x: f64) -> f64 {
-    use std::f64::consts::{PI, TAU};
+fn fast_sin(x: f32) -> f32 {
+    use std::f32::consts::{PI, TAU};
     let q = x * (1.0 / TAU) + 0.5;
-    let k = q as i64 - i64::from(q < 0.0 && q != (q as i64) as f64);
-    let x = x - TAU * k as f64;
+    let k = q as i32 - i32::from(q < 0.0 && q != (q as i32) as f32);
+    let x = x - TAU * k as f32;
     let y = (4.0 / PI) * x - (4.0 / (PI * PI)) * x * x.abs();
     0.225 * (y * y.abs() - y) + y
 }
@@ -176,14 +178,14 @@ fn fast_sin(x: f64) -> f64 {
 /// Smooth coverage from a signed distance: 1 inside, 0 outside, a smoothstep
 /// over `[-blur/2, blur/2]`.
 #[inline]
-fn coverage(sd: f64, inv_blur: f64) -> f64 {
+fn coverage(sd: f32, inv_blur: f32) -> f32 {
     let t = (0.5 - sd * inv_blur).clamp(0.0, 1.0);
     t * t * (3.0 - 2.0 * t)
 }
 
 #[inline]
-fn object_sd(p: &Posed, x: f64, y: f64, half_blur: f64) -> f64 {
-    let mut best = f64::INFINITY;
+fn object_sd(p: &Posed, x: f32, y: f32, half_blur: f32) -> f32 {
+    let mut best = f32::INFINITY;
     for q in &p.parts {
         if x < q.bx0 || x > q.bx1 || y < q.by0 || y > q.by1 {
             continue;
@@ -191,7 +193,7 @@ fn object_sd(p: &Posed, x: f64, y: f64, half_blur: f64) -> f64 {
         let (dx, dy) = (x - q.cx, y - q.cy);
         let u = dx * q.c + dy * q.s;
         let v = -dx * q.s + dy * q.c;
-        let d = if q.ellipse { ellipse_sd(u, v, q.p0, q.p1, q.p2) } else { rect_sd(u, v, q.p0, q.p1) };
+        let d = if q.ellipse { ellipse_sd32(u, v, q.p0, q.p1, q.p2) } else { rect_sd32(u, v, q.p0, q.p1) };
         if d < best {
             best = d;
             if best <= -half_blur {
@@ -210,14 +212,14 @@ fn render(
     looks: &[ObjLook],
     x: i32,
     y: i32,
-    bg: f64,
+    bg: f32,
     ln_bg: f32,
-    half_blur: f64,
-    inv_blur: f64,
+    half_blur: f32,
+    inv_blur: f32,
 ) -> (f32, u8) {
-    let (xf, yf) = (f64::from(x), f64::from(y));
-    let mut intensity = 0.0;
-    let mut transmit = 1.0;
+    let (xf, yf) = (x as f32, y as f32);
+    let mut intensity = 0.0f32;
+    let mut transmit = 1.0f32;
     let mut owner = 0u8;
     for (i, p) in posed.iter().enumerate().rev() {
         if x < p.px0 || x > p.px1 || y < p.py0 || y > p.py1 {
@@ -237,7 +239,7 @@ fn render(
             let (dx, dy) = (xf - p.ox, yf - p.oy);
             let u = dx * p.c + dy * p.s;
             let v = -dx * p.s + dy * p.c;
-            let mut m = 1.0;
+            let mut m = 1.0f32;
             for &(amp, kx, ky, ph) in &look.gratings {
                 m += amp * fast_sin(kx * u + ky * v + ph);
             }
@@ -253,7 +255,46 @@ fn render(
         return (ln_bg, 0);
     }
     intensity += transmit * bg;
-    (((intensity + 1e-4) as f32).ln(), owner)
+    (fast_ln(intensity + 1e-4), owner)
+}
+
+/// Natural log of a positive normal `f32` to about 1e-5 absolute (exponent
+/// from the bits, a degree-7 series of `ln((1 + z) / (1 - z))` for the mantissa).
+#[inline]
+fn fast_ln(x: f32) -> f32 {
+    let bits = x.to_bits();
+    let mut e = ((bits >> 23) & 0xff) as i32 - 127;
+    let mut m = f32::from_bits((bits & 0x007f_ffff) | 0x3f80_0000); // in [1, 2)
+    if m > std::f32::consts::SQRT_2 {
+        m *= 0.5;
+        e += 1;
+    }
+    let z = (m - 1.0) / (m + 1.0); // |z| <= 0.172
+    let z2 = z * z;
+    let series = 2.0 * z * (1.0 + z2 * (1.0 / 3.0 + z2 * (1.0 / 5.0 + z2 * (1.0 / 7.0))));
+    e as f32 * std::f32::consts::LN_2 + series
+}
+
+/// `f32` version of [`crate::shape`]'s ellipse distance (same formula).
+#[inline]
+fn ellipse_sd32(u: f32, v: f32, ia2: f32, ib2: f32, min_axis: f32) -> f32 {
+    let f2 = u * u * ia2 + v * v * ib2;
+    if f2 < 0.25 {
+        return -(1.0 - f2.sqrt()) * min_axis;
+    }
+    let f = f2.sqrt();
+    let (gx, gy) = (u * ia2, v * ib2);
+    (f - 1.0) * f / (gx * gx + gy * gy).sqrt()
+}
+
+/// `f32` version of the exact rectangle distance.
+#[inline]
+fn rect_sd32(u: f32, v: f32, hw: f32, hh: f32) -> f32 {
+    let qx = u.abs() - hw;
+    let qy = v.abs() - hh;
+    let ox = qx.max(0.0);
+    let oy = qy.max(0.0);
+    (ox * ox + oy * oy).sqrt() + qx.max(qy).min(0.0)
 }
 
 /// Smooth value-noise background in [-1, 1], row-major.
@@ -294,8 +335,8 @@ struct Ctx<'a> {
     bg: &'a [f64],
     dt_us: f64,
     duration_us: f64,
-    half_blur: f64,
-    inv_blur: f64,
+    half_blur: f32,
+    inv_blur: f32,
 }
 
 /// One event before sorting: time, pixel, polarity, label.
@@ -329,9 +370,9 @@ fn simulate_band(ctx: &Ctx<'_>, band: usize) -> BandOut {
         c_on[k] = thr(&mut r, sp.contrast_on);
         c_off[k] = thr(&mut r, sp.contrast_off);
     }
-    let bg_lin: Vec<f64> =
-        (0..n).map(|k| sc.background.intensity * (1.0 + sc.background.texture * ctx.bg[y0 * w + k])).collect();
-    let ln_bg: Vec<f32> = bg_lin.iter().map(|&b| ((b + 1e-4) as f32).ln()).collect();
+    let bg_lin: Vec<f32> =
+        (0..n).map(|k| (sc.background.intensity * (1.0 + sc.background.texture * ctx.bg[y0 * w + k])) as f32).collect();
+    let ln_bg: Vec<f32> = bg_lin.iter().map(|&b| fast_ln(b + 1e-4)).collect();
     let mut l_cur = vec![0f32; n];
     let mut owner = vec![0u8; n];
     let p0 = &ctx.poses[0];
@@ -509,14 +550,14 @@ pub(crate) fn run(scene: &Scene, seed: u64) -> Result<Simulation, SimError> {
         .objects
         .iter()
         .map(|o| ObjLook {
-            intensity: o.intensity,
+            intensity: o.intensity as f32,
             gratings: o
                 .texture
                 .iter()
                 .map(|g| {
                     let k = std::f64::consts::TAU / g.period_px;
                     let a = g.angle_deg.to_radians();
-                    (g.amplitude, k * a.cos(), k * a.sin(), g.phase_deg.to_radians())
+                    (g.amplitude as f32, (k * a.cos()) as f32, (k * a.sin()) as f32, g.phase_deg.to_radians() as f32)
                 })
                 .collect(),
         })
@@ -530,8 +571,8 @@ pub(crate) fn run(scene: &Scene, seed: u64) -> Result<Simulation, SimError> {
         bg: &bg,
         dt_us,
         duration_us,
-        half_blur,
-        inv_blur: 1.0 / sp.edge_blur_px,
+        half_blur: half_blur as f32,
+        inv_blur: (1.0 / sp.edge_blur_px) as f32,
     };
     let bands = usize::from(scene.height).div_ceil(BAND_ROWS);
     let results: Vec<Mutex<BandOut>> = (0..bands).map(|_| Mutex::new(BandOut::default())).collect();
@@ -595,7 +636,10 @@ pub(crate) fn truth_tracks(scene: &Scene, rec: &Recording) -> Vec<ObjectState> {
             for y in posed.py0..=posed.py1 {
                 for x in posed.px0..=posed.px1 {
                     let (xf, yf) = (f64::from(x), f64::from(y));
-                    let a = coverage(object_sd(&posed, xf, yf, blur / 2.0), 1.0 / blur);
+                    let a = f64::from(coverage(
+                        object_sd(&posed, xf as f32, yf as f32, (blur / 2.0) as f32),
+                        (1.0 / blur) as f32,
+                    ));
                     area += a;
                     sx += a * xf;
                     sy += a * yf;
@@ -623,4 +667,21 @@ pub(crate) fn truth_tracks(scene: &Scene, rec: &Recording) -> Vec<ObjectState> {
         }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fast_math_is_accurate_enough() {
+        for k in 0..2000 {
+            let x = 1e-4_f32 * 1.01f32.powi(k);
+            assert!((fast_ln(x) - x.ln()).abs() < 2e-5, "ln({x})");
+        }
+        for k in -2000..2000 {
+            let x = k as f32 * 0.37;
+            assert!((fast_sin(x) - x.sin()).abs() < 2e-3, "sin({x}): {} vs {}", fast_sin(x), x.sin());
+        }
+    }
 }
