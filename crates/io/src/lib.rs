@@ -4,14 +4,28 @@
 //! only one that touches the filesystem. Every output file is written through
 //! [`atomic_write`], so a failed write never leaves a partial file.
 
+mod aedat4;
 mod atomic;
-pub mod labels;
-pub mod tracks;
-pub mod png;
+mod convert;
+mod davis;
+mod error;
 pub mod gif;
+pub mod labels;
+pub mod mat;
+pub mod png;
+mod recording;
+mod text;
+pub mod tracks;
 
-pub use atomic::atomic_write;
-pub use labels::{CsvError, LABELS_HEADER, read_labels, read_labels_from, write_labels, write_labels_to};
 pub use self::gif::{GifFrame, GifWriter, gif_palette, read_gif, write_gif};
 pub use self::png::{ImageError, RgbImage, read_png_rgb, write_gray_png, write_rgb_png};
+pub use aedat4::AEDAT4_MAGIC;
+pub use atomic::atomic_write;
+pub use convert::{
+    CoordinateBase, Decision, FieldReport, InFormat, Origin, PolarityEncoding, ReadOptions, ReadReport, SensorSize,
+    SortReport, TimeUnit,
+};
+pub use error::IoError;
+pub use labels::{CsvError, LABELS_HEADER, read_labels, read_labels_from, write_labels, write_labels_to};
+pub use recording::{Loaded, OutFormat, davis_struct, read_recording, read_recording_bytes, write_recording};
 pub use tracks::{TRACKS_HEADER, read_tracks, read_tracks_from, write_tracks, write_tracks_to};

@@ -1,0 +1,319 @@
+//! MAT v7.3: an HDF5 file behind a 512-byte user block whose first 128 bytes
+//! are a MAT header (text, version word 0x0200, `IM`). Structs are HDF5
+//! groups with `MATLAB_class = "struct"` (and a `MATLAB_fields` attribute),
+//! arrays are datasets with `MATLAB_class` naming their class; HDF5 stores the
+//! transposed MATLAB shape, so a MATLAB N x 1 column is an HDF5 dataset of
+//! shape 1 x N. Empty arrays carry `MATLAB_empty = 1`.
+//!
+//! Reading uses hdf5-pure (pure Rust) in streaming mode: metadata and data are
+//! fetched on demand, never the whole file at once, so loading a recording
+//! costs little more than the decoded arrays.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use hdf5_pure::mat::{Compression, MatBuilder, Options};
+use hdf5_pure::{AttrValue, DType};
+
+use super::{MatClass, MatValue, NumericArray, NumericData, StoredType};
+use crate::IoError;
+use crate::davis::{Node, Source};
+
+/// Options of the v7.3 writer.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct V73Options {
+    /// Deflate level (1-9) for chunked, compressed datasets (as MATLAB's `save -v7.3` does by
+    /// default); `None` writes contiguous, uncompressed datasets. Compression needs the HDF5 1.10
+    /// file format, which MATLAB releases before R2021b cannot open; uncompressed files use the
+    /// HDF5 1.8 format every MATLAB release reads.
+    pub deflate: Option<u8>,
+}
+
+/// The header text written into the user block (MATLAB writes
+/// `MATLAB 7.3 MAT-file, Platform: ..., Created on: ... HDF5 schema 1.00 .`).
+pub const V73_HEADER_TEXT: &str = "MATLAB 7.3 MAT-file, Platform: evtrack-io, Created by: evtrack HDF5 schema 1.00 .";
+
+/// Writes top-level variables as a MAT v7.3 file to `w`. Supported values:
+/// numeric and logical arrays, char arrays and 1x1 structs of those.
+pub fn write_v73<W: Write>(w: W, vars: &[(String, MatValue)], opts: &V73Options) -> std::io::Result<()> {
+    let mut options = Options::default();
+    if let Some(level) = opts.deflate {
+        options.compression = Compression::Deflate { level: level.clamp(1, 9), shuffle: true };
+        options.libver = hdf5_pure::LibVer::V110;
+    }
+    let mut mb = MatBuilder::new(options);
+    for (name, v) in vars {
+        write_value(&mut mb, name, v).map_err(std::io::Error::other)?;
+    }
+    let mut w = HeaderPatch { inner: w, written: 0 };
+    mb.finish_to(&mut w).map_err(std::io::Error::other)?;
+    Ok(())
+}
+
+/// Replaces the description text of the user block (bytes 0..116) with
+/// [`V73_HEADER_TEXT`] as the file streams out; the version word and endian
+/// indicator that follow are kept.
+struct HeaderPatch<W> {
+    inner: W,
+    written: usize,
+}
+
+impl<W: Write> Write for HeaderPatch<W> {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        if self.written >= 116 {
+            let n = self.inner.write(buf)?;
+            self.written += n;
+            return Ok(n);
+        }
+        let mut text = [b' '; 116];
+        let t = V73_HEADER_TEXT.as_bytes();
+        text[..t.len()].copy_from_slice(t);
+        let take = buf.len().min(116 - self.written);
+        let mut head = buf[..take].to_vec();
+        head.copy_from_slice(&text[self.written..self.written + take]);
+        self.inner.write_all(&head)?;
+        self.written += take;
+        Ok(take)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.inner.flush()
+    }
+}
+
+fn write_value(mb: &mut MatBuilder, name: &str, v: &MatValue) -> Result<(), String> {
+    let e = |e: hdf5_pure::mat::MatError| format!("`{name}`: {e}");
+    match v {
+        MatValue::Numeric(a) => {
+            let dims = &a.dims;
+            match (&a.data, a.class) {
+                (NumericData::F64(d), MatClass::Single) => {
+                    let f: Vec<f32> = d.iter().map(|&x| x as f32).collect();
+                    mb.write_f32(name, dims, &f).map_err(e)?;
+                }
+                (NumericData::F64(d), _) => {
+                    mb.write_f64(name, dims, d).map_err(e)?;
+                }
+                (NumericData::I64(d), class) => write_int(mb, name, class, dims, d).map_err(e)?,
+                (NumericData::U64(d), _) => {
+                    mb.write_u64(name, dims, d).map_err(e)?;
+                }
+            }
+        }
+        MatValue::Char { text, .. } => {
+            mb.write_char(name, text).map_err(e)?;
+        }
+        MatValue::Struct(s) => {
+            if s.elements.len() != 1 {
+                return Err(format!(
+                    "`{name}`: only 1x1 structs can be written, this one has {} elements",
+                    s.elements.len()
+                ));
+            }
+            mb.struct_(name, |sw| {
+                for (f, fv) in s.field_names.iter().zip(&s.elements[0]) {
+                    write_value(sw.builder(), f, fv).map_err(hdf5_pure::mat::MatError::Custom)?;
+                }
+                Ok(())
+            })
+            .map_err(e)?;
+        }
+        MatValue::Cell { .. } | MatValue::Unsupported { .. } => {
+            return Err(format!("`{name}`: {} values cannot be written", v.class_name()));
+        }
+    }
+    Ok(())
+}
+
+fn write_int(
+    mb: &mut MatBuilder,
+    name: &str,
+    class: MatClass,
+    dims: &[usize],
+    d: &[i64],
+) -> Result<(), hdf5_pure::mat::MatError> {
+    macro_rules! w {
+        ($t:ty, $m:ident) => {{
+            let v: Vec<$t> = d.iter().map(|&x| x as $t).collect();
+            mb.$m(name, dims, &v)?;
+        }};
+    }
+    match class {
+        MatClass::Int8 => w!(i8, write_i8),
+        MatClass::Uint8 => w!(u8, write_u8),
+        MatClass::Int16 => w!(i16, write_i16),
+        MatClass::Uint16 => w!(u16, write_u16),
+        MatClass::Int32 => w!(i32, write_i32),
+        MatClass::Uint32 => w!(u32, write_u32),
+        MatClass::Uint64 => w!(u64, write_u64),
+        MatClass::Logical => {
+            let v: Vec<u8> = d.iter().map(|&x| u8::from(x != 0)).collect();
+            mb.write_logical(name, dims, &v)?;
+        }
+        _ => {
+            mb.write_i64(name, dims, d)?;
+        }
+    }
+    Ok(())
+}
+
+/// A MAT v7.3 file opened for reading.
+pub(crate) struct V73Source {
+    file: hdf5_pure::File,
+    path: PathBuf,
+}
+
+impl V73Source {
+    /// Opens `path` (streaming: nothing but metadata is read yet).
+    pub(crate) fn open(path: &Path) -> Result<Self, IoError> {
+        let file = guard(path, || hdf5_pure::File::open_streaming(path))?;
+        Ok(Self { file, path: path.to_path_buf() })
+    }
+
+    /// Opens a v7.3 file held in memory (`bytes` is the whole file, user block included).
+    pub(crate) fn from_bytes(bytes: Vec<u8>, path: &Path) -> Result<Self, IoError> {
+        let file = guard(path, || hdf5_pure::File::from_bytes(bytes))?;
+        Ok(Self { file, path: path.to_path_buf() })
+    }
+
+    fn err(&self, e: impl std::fmt::Display) -> IoError {
+        IoError::Hdf5 { file: self.path.clone(), message: e.to_string() }
+    }
+
+    fn class_of(&self, attrs: &std::collections::HashMap<String, AttrValue>) -> Option<String> {
+        attrs.get("MATLAB_class").and_then(AttrValue::as_str).map(str::to_string)
+    }
+
+    fn members(&self, g: &hdf5_pure::Group) -> Result<Vec<String>, IoError> {
+        let mut names = guard(&self.path, || g.groups())?;
+        names.extend(guard(&self.path, || g.datasets())?);
+        names.retain(|n| !n.starts_with('#'));
+        // Keep MATLAB's field order when the group says it.
+        if let Ok(attrs) = g.attrs()
+            && let Some(order) = attrs.get("MATLAB_fields").and_then(AttrValue::as_strings)
+        {
+            let mut ordered: Vec<String> = order.iter().filter(|f| names.contains(f)).cloned().collect();
+            ordered.extend(names.iter().filter(|n| !order.contains(n)).cloned());
+            return Ok(ordered);
+        }
+        names.sort();
+        Ok(names)
+    }
+}
+
+/// Runs an hdf5-pure call, turning its errors and (defensively) any panic in
+/// the decoder into an [`IoError::Hdf5`].
+fn guard<T>(path: &Path, f: impl FnOnce() -> Result<T, hdf5_pure::Error>) -> Result<T, IoError> {
+    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)) {
+        Ok(Ok(v)) => Ok(v),
+        Ok(Err(e)) => Err(IoError::Hdf5 { file: path.to_path_buf(), message: e.to_string() }),
+        Err(_) => {
+            Err(IoError::Hdf5 { file: path.to_path_buf(), message: "the HDF5 decoder failed on malformed data".into() })
+        }
+    }
+}
+
+fn stored_of(dt: &DType) -> Option<StoredType> {
+    Some(match dt {
+        DType::F32 => StoredType::Single,
+        DType::F64 => StoredType::Double,
+        DType::I8 => StoredType::Int8,
+        DType::I16 => StoredType::Int16,
+        DType::I32 => StoredType::Int32,
+        DType::I64 => StoredType::Int64,
+        DType::U8 => StoredType::Uint8,
+        DType::U16 => StoredType::Uint16,
+        DType::U32 => StoredType::Uint32,
+        DType::U64 => StoredType::Uint64,
+        _ => return None,
+    })
+}
+
+fn class_from_stored(s: StoredType) -> MatClass {
+    match s {
+        StoredType::Int8 => MatClass::Int8,
+        StoredType::Uint8 => MatClass::Uint8,
+        StoredType::Int16 => MatClass::Int16,
+        StoredType::Uint16 => MatClass::Uint16,
+        StoredType::Int32 => MatClass::Int32,
+        StoredType::Uint32 => MatClass::Uint32,
+        StoredType::Int64 => MatClass::Int64,
+        StoredType::Uint64 => MatClass::Uint64,
+        StoredType::Single => MatClass::Single,
+        _ => MatClass::Double,
+    }
+}
+
+impl Source for V73Source {
+    fn node(&self, path: &[&str]) -> Result<Option<Node>, IoError> {
+        let p = if path.is_empty() { "/".to_string() } else { path.join("/") };
+        if path.is_empty() {
+            let root = self.file.root();
+            return Ok(Some(Node::Struct { fields: self.members(&root)? }));
+        }
+        if let Ok(g) = self.file.group(&p) {
+            let attrs = guard(&self.path, || g.attrs())?;
+            return Ok(Some(match self.class_of(&attrs).as_deref() {
+                None | Some("struct") => Node::Struct { fields: self.members(&g)? },
+                Some(other) => Node::Other { class: other.to_string() },
+            }));
+        }
+        let Ok(ds) = self.file.dataset(&p) else { return Ok(None) };
+        let attrs = guard(&self.path, || ds.attrs())?;
+        let class_name = self.class_of(&attrs);
+        let dtype = guard(&self.path, || ds.dtype())?;
+        let shape = guard(&self.path, || ds.shape())?;
+        let Some(stored) = stored_of(&dtype) else {
+            return Ok(Some(Node::Other { class: class_name.unwrap_or_else(|| format!("HDF5 {dtype}")) }));
+        };
+        let class = match class_name.as_deref() {
+            None => class_from_stored(stored),
+            Some(c) => match MatClass::from_name(c) {
+                Some(cls) if cls.is_numeric() => cls,
+                _ => return Ok(Some(Node::Other { class: c.to_string() })),
+            },
+        };
+        let empty = attrs.get("MATLAB_empty").and_then(AttrValue::as_i64).is_some_and(|v| v != 0);
+        let mut dims: Vec<usize> = shape.iter().rev().map(|&d| d as usize).collect();
+        if empty {
+            dims = vec![0, 0];
+        }
+        let len = dims.iter().try_fold(1usize, |a, &d| a.checked_mul(d)).unwrap_or(usize::MAX);
+        Ok(Some(Node::Numeric { class, stored, dims, len }))
+    }
+
+    fn take(&mut self, path: &[&str]) -> Result<NumericArray, IoError> {
+        let Some(Node::Numeric { class, stored, dims, len }) = self.node(path)? else {
+            return Err(self.err(format!("`{}` is not a numeric dataset", path.join("."))));
+        };
+        if len == 0 {
+            let data = if class.is_float() { NumericData::F64(Vec::new()) } else { NumericData::I64(Vec::new()) };
+            return Ok(NumericArray { class, stored, dims, data });
+        }
+        let p = path.join("/");
+        let ds = self.file.dataset(&p).map_err(|e| self.err(e))?;
+        // Bound the allocation by what the file can hold (uncompressed data never exceeds
+        // the file; compressed data is bounded by deflate's ratio).
+        let size = self.file.file_size();
+        let limit = size.saturating_mul(1032) / stored.size() as u64 + 16;
+        if len as u64 > limit {
+            return Err(IoError::AbsurdSize {
+                file: self.path.clone(),
+                what: format!("length of `{}`", path.join(".")),
+                size: len as u64,
+                limit,
+            });
+        }
+        let data = if class.is_float() {
+            NumericData::F64(guard(&self.path, || ds.read_f64())?)
+        } else if stored == StoredType::Uint64 {
+            NumericData::U64(guard(&self.path, || ds.read_u64())?)
+        } else {
+            NumericData::I64(guard(&self.path, || ds.read_i64())?)
+        };
+        if data.len() != len {
+            return Err(self.err(format!("`{}` decoded {} values, its shape says {len}", path.join("."), data.len())));
+        }
+        Ok(NumericArray { class, stored, dims, data })
+    }
+}

@@ -1,0 +1,251 @@
+//! Text recordings: RPG's `t x y p` lines (t in seconds, whitespace-separated,
+//! no header), or CSV with a header naming the columns (`t,x,y,p` in any
+//! order; `timestamp`/`time`/`ts`, `polarity`/`pol`/`on` accepted). Lines
+//! starting with `#` or `%` are comments; a comment `resolution WxH` (which
+//! the writer emits) gives the sensor size.
+
+use std::io::Write;
+use std::path::Path;
+
+use evtrack_core::{Recording, Resolution};
+
+use crate::IoError;
+use crate::convert::{
+    Col, CoordinateBase, Decision, FieldReport, InFormat, Origin, ReadOptions, ReadReport, SensorSize, Spec, assemble,
+};
+use crate::mat::{MatClass, NumericArray, NumericData, StoredType};
+
+fn text_err(file: &Path, line: usize, message: impl Into<String>) -> IoError {
+    IoError::Text { file: file.to_path_buf(), line, message: message.into() }
+}
+
+fn column_of(name: &str) -> Option<Col> {
+    Some(match name.trim().trim_matches('"').to_ascii_lowercase().as_str() {
+        "t" | "ts" | "time" | "timestamp" | "t_s" | "t_us" => Col::T,
+        "x" => Col::X,
+        "y" => Col::Y,
+        "p" | "pol" | "polarity" | "on" => Col::P,
+        _ => return None,
+    })
+}
+
+/// Whether `line` looks like data (`t x y p` numbers) rather than a header.
+fn is_numeric_line(line: &str) -> bool {
+    line.split(|c: char| c == ',' || c.is_whitespace()).filter(|s| !s.is_empty()).all(|tok| tok.parse::<f64>().is_ok())
+}
+
+/// Parses a text recording.
+pub(crate) fn read_text(bytes: &[u8], file: &Path, opts: &ReadOptions) -> Result<(Recording, ReadReport), IoError> {
+    let text = std::str::from_utf8(bytes).map_err(|e| {
+        let line = bytes[..e.valid_up_to()].iter().filter(|&&b| b == b'\n').count() + 1;
+        text_err(file, line, format!("not UTF-8 text ({e}); expected lines `t x y p`"))
+    })?;
+    let mut order = [Col::T, Col::X, Col::Y, Col::P];
+    let mut header: Option<String> = None;
+    let mut res_comment: Option<Resolution> = None;
+    let mut t_int: Vec<i64> = Vec::new();
+    let mut t_f: Option<Vec<f64>> = None;
+    let mut cols: [Vec<f64>; 3] = [Vec::new(), Vec::new(), Vec::new()];
+    let mut csv = false;
+    let mut seen_data = false;
+    for (ln, line) in text.lines().enumerate() {
+        let ln = ln + 1;
+        let line = line.trim();
+        if line.is_empty() {
+            continue;
+        }
+        if let Some(c) = line.strip_prefix('#').or_else(|| line.strip_prefix('%')) {
+            if let Some(r) = c.split("resolution").nth(1) {
+                let r = r.trim().trim_start_matches([':', '=']).trim();
+                let dims: Vec<&str> =
+                    r.split(|ch: char| ch == 'x' || ch.is_whitespace()).filter(|s| !s.is_empty()).collect();
+                if let [w, h, ..] = dims.as_slice()
+                    && let (Ok(w), Ok(h)) = (w.parse::<u16>(), h.parse::<u16>())
+                {
+                    res_comment = Some(Resolution::new(w, h));
+                }
+            }
+            continue;
+        }
+        if !seen_data && header.is_none() && !is_numeric_line(line) {
+            let names: Vec<&str> =
+                line.split(|c: char| c == ',' || c == ';' || c.is_whitespace()).filter(|s| !s.is_empty()).collect();
+            let mapped: Vec<Option<Col>> = names.iter().map(|n| column_of(n)).collect();
+            let mut o = Vec::new();
+            for c in [Col::T, Col::X, Col::Y, Col::P] {
+                if !mapped.contains(&Some(c)) {
+                    return Err(text_err(
+                        file,
+                        ln,
+                        format!(
+                            "header `{line}` lacks a {c:?} column; expected columns t (or timestamp), x, y, p (or polarity)"
+                        ),
+                    ));
+                }
+            }
+            for m in &mapped {
+                o.push(*m);
+            }
+            if o.len() != 4 || o.iter().any(Option::is_none) {
+                return Err(text_err(
+                    file,
+                    ln,
+                    format!("header `{line}`: expected exactly the four columns t, x, y, p in some order"),
+                ));
+            }
+            for (k, c) in o.into_iter().enumerate() {
+                order[k] = c.unwrap_or(Col::T);
+            }
+            header = Some(line.to_string());
+            csv = line.contains(',');
+            continue;
+        }
+        if !seen_data {
+            csv = csv || line.contains(',');
+            seen_data = true;
+        }
+        let mut toks = if csv {
+            line.split(',').map(str::trim).collect::<Vec<_>>()
+        } else {
+            line.split_whitespace().collect::<Vec<_>>()
+        };
+        toks.retain(|s| !s.is_empty());
+        if toks.len() != 4 {
+            return Err(text_err(file, ln, format!("{} values in `{line}`; expected 4 (t x y p)", toks.len())));
+        }
+        for (k, tok) in toks.iter().enumerate() {
+            match order[k] {
+                Col::T => {
+                    if t_f.is_none() {
+                        if let Ok(v) = tok.parse::<i64>() {
+                            t_int.push(v);
+                            continue;
+                        }
+                        t_f = Some(t_int.drain(..).map(|v| v as f64).collect());
+                    }
+                    let v: f64 =
+                        tok.parse().map_err(|_| text_err(file, ln, format!("time `{tok}` is not a number")))?;
+                    if let Some(f) = t_f.as_mut() {
+                        f.push(v);
+                    }
+                }
+                c => {
+                    let v: f64 =
+                        tok.parse().map_err(|_| text_err(file, ln, format!("{c:?} value `{tok}` is not a number")))?;
+                    let idx = match c {
+                        Col::X => 0,
+                        Col::Y => 1,
+                        _ => 2,
+                    };
+                    cols[idx].push(v);
+                }
+            }
+        }
+    }
+    let n = cols[0].len();
+    let (t_arr, t_class) = match t_f {
+        Some(v) => (
+            NumericArray {
+                class: MatClass::Double,
+                stored: StoredType::Double,
+                dims: vec![v.len(), 1],
+                data: NumericData::F64(v),
+            },
+            "decimal text",
+        ),
+        None => (
+            NumericArray {
+                class: MatClass::Int64,
+                stored: StoredType::Int64,
+                dims: vec![t_int.len(), 1],
+                data: NumericData::I64(t_int),
+            },
+            "integer text",
+        ),
+    };
+    let version = if csv { "CSV with header" } else { "text t x y p (RPG)" };
+    let version = if header.is_none() && csv { "CSV without header (t,x,y,p)" } else { version };
+    let mut report = ReadReport::new(InFormat::Text, version.to_string(), header, "columns".into());
+    report.fields = vec![
+        FieldReport { name: "t".into(), class: t_class.into(), stored: t_class.into(), count: n },
+        FieldReport { name: "x".into(), class: "text".into(), stored: "text".into(), count: n },
+        FieldReport { name: "y".into(), class: "text".into(), stored: "text".into(), count: n },
+        FieldReport { name: "p".into(), class: "text".into(), stored: "text".into(), count: n },
+    ];
+    let mut o = opts.clone();
+    if o.resolution.is_none()
+        && let Some(r) = res_comment
+    {
+        o.resolution = Some(r);
+    }
+    let mk = |v: Vec<f64>| NumericArray {
+        class: MatClass::Double,
+        stored: StoredType::Double,
+        dims: vec![v.len(), 1],
+        data: NumericData::F64(v),
+    };
+    let [xs, ys, ps] = cols;
+    let mut slots = [Some(mk(xs)), Some(mk(ys)), Some(mk(ps)), Some(t_arr)];
+    let spec = Spec {
+        file,
+        names: ["x".into(), "y".into(), "p".into(), "t".into()],
+        classes: ["text".into(), "text".into(), "text".into(), t_class.into()],
+        len: n,
+        default_base: (CoordinateBase::Zero, "text event files (RPG, DV CSV export) use 0-based pixel coordinates"),
+        size: None,
+        aps_t: None,
+    };
+    let mut fetch = |c: Col| {
+        let k = match c {
+            Col::X => 0,
+            Col::Y => 1,
+            Col::P => 2,
+            Col::T => 3,
+        };
+        Ok(slots[k].take().unwrap_or_else(|| mk(Vec::new())))
+    };
+    let rec = assemble(spec, &mut fetch, &o, &mut report)?;
+    if opts.resolution.is_none() && res_comment.is_some() {
+        report.resolution = Decision {
+            value: SensorSize { width: rec.resolution().width, height: rec.resolution().height },
+            origin: Origin::Format,
+            reason: "from the file's `# resolution WxH` comment".into(),
+        };
+    }
+    Ok((rec, report))
+}
+
+/// Writes `t x y p` lines (t in seconds with 6 decimals, exact; x, y 0-based; p 1 = ON, 0 = OFF).
+/// `csv` writes a `t,x,y,p` header and commas; otherwise RPG style with a leading comment
+/// giving the resolution.
+pub(crate) fn write_text<W: Write>(w: &mut W, rec: &Recording, csv: bool) -> std::io::Result<()> {
+    let r = rec.resolution();
+    if csv {
+        writeln!(w, "t,x,y,p")?;
+    } else {
+        writeln!(
+            w,
+            "# evtrack events: t [s] x y p (0-based pixels, p 1 = ON, 0 = OFF); resolution {}x{}",
+            r.width, r.height
+        )?;
+    }
+    let sep = if csv { ',' } else { ' ' };
+    let mut line = String::with_capacity(64);
+    for e in rec.events() {
+        line.clear();
+        use std::fmt::Write as _;
+        let sign = if e.t < 0 { "-" } else { "" };
+        let a = e.t.unsigned_abs();
+        let _ = writeln!(
+            line,
+            "{sign}{}.{:06}{sep}{}{sep}{}{sep}{}",
+            a / 1_000_000,
+            a % 1_000_000,
+            e.x,
+            e.y,
+            u8::from(e.p)
+        );
+        w.write_all(line.as_bytes())?;
+    }
+    Ok(())
+}
