@@ -13,6 +13,7 @@
 //! method = "dbscan"         # dbscan (paper: drop noise) | dbscan-core (reference: core points only) | none
 //! eps = "elbow"             # elbow | a number of pixels
 //! min_pts = 10
+//! eps_floor = true          # eps >= 2 px for MinPts 10 (see PipelineConfig::eps_floor)
 //!
 //! [tracker]
 //! velocity_alpha = 0.5
@@ -156,6 +157,13 @@ pub struct PipelineConfig {
     pub tracker: TrackerParams,
     /// Weight centroids by events per pixel.
     pub weight_by_events: bool,
+    /// With an elbow eps on pixels: never let eps fall below
+    /// [`crate::pipeline::grid_eps_floor`]`(MinPts)` (2 px for MinPts 10), the
+    /// radius below which even a fully active pixel neighbourhood is not a
+    /// core point. On dense windows the k-distance elbow lands near 1.5 px,
+    /// and DBSCAN with MinPts 10 would then remove every pixel. Default true;
+    /// windows where it applied report `eps_fallback = "GridFloor"`.
+    pub eps_floor: bool,
     /// Seed of every random choice.
     pub seed: u64,
 }
@@ -168,6 +176,7 @@ impl Default for PipelineConfig {
             cluster: ClusterParams::new(Algorithm::KMeans),
             tracker: TrackerParams::default(),
             weight_by_events: false,
+            eps_floor: true,
             seed: 0,
         }
     }
@@ -205,6 +214,8 @@ pub struct DenoiseFile {
     pub eps: Option<toml::Value>,
     /// DBSCAN MinPts (the point itself counted); absent: the reference's 10.
     pub min_pts: Option<usize>,
+    /// Keep eps at least the grid floor (see [`PipelineConfig::eps_floor`]).
+    pub eps_floor: Option<bool>,
 }
 
 /// The `[tracker]` table (see [`TrackerParams`]).
@@ -270,8 +281,11 @@ impl PipelineConfig {
                 if let Some(m) = d.min_pts {
                     p.min_pts = MinPts::Given(m);
                 }
+                if let Some(f) = d.eps_floor {
+                    self.eps_floor = f;
+                }
                 p.check().map_err(|e| TrackError::Config(format!("denoise: {e}")))?;
-            } else if d.eps.is_some() || d.min_pts.is_some() {
+            } else if d.eps.is_some() || d.min_pts.is_some() || d.eps_floor.is_some() {
                 return Err(TrackError::Config("denoise.eps / denoise.min_pts need method = \"dbscan\"".into()));
             }
         }
@@ -325,7 +339,12 @@ impl PipelineConfig {
             clusters: Some(clusters_name(&t.clusters)),
             seed: Some(self.seed),
             weight_by_events: Some(self.weight_by_events),
-            denoise: Some(DenoiseFile { method: Some(self.denoise.name().to_string()), eps, min_pts }),
+            denoise: Some(DenoiseFile {
+                method: Some(self.denoise.name().to_string()),
+                eps,
+                min_pts,
+                eps_floor: matches!(self.denoise, DenoiseChoice::Dbscan(_)).then_some(self.eps_floor),
+            }),
             tracker: Some(TrackerFile {
                 velocity_alpha: Some(t.velocity_alpha),
                 overlap_enter: Some(t.overlap_enter),

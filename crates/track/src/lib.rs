@@ -97,7 +97,7 @@ pub mod pipeline;
 pub mod tracker;
 pub mod velocity;
 
-pub use config::{ConfigFile, DenoiseChoice, PipelineConfig};
+pub use config::{ConfigFile, DenoiseChoice, DenoiseFile, PipelineConfig, TrackerFile};
 pub use error::TrackError;
 pub use geometry::{Hull, centroid, overlap_ratio};
 pub use pipeline::{ClusterAdapter, RunOutput, StageTimings, WindowSummary, run, run_with_progress};

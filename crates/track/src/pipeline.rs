@@ -5,7 +5,7 @@ use std::time::{Duration, Instant};
 
 use evtrack_cluster::{ClusterParams, ValidParams, select_k};
 use evtrack_core::{LabelRow, ObjectState, Recording, windows};
-use evtrack_denoise::ValidDbscanParams;
+use evtrack_denoise::{DbscanParams, EpsRule, Space, ValidDbscanParams};
 
 use crate::TrackError;
 use crate::config::{DenoiseChoice, PipelineConfig};
@@ -150,6 +150,8 @@ impl Clusterer for ClusterAdapter {
     }
 
     fn choose_k(&mut self, points: &[[f64; 2]], min: usize, max: usize, seed: u64) -> Result<usize, TrackError> {
+        // select_k needs 2 <= k < number of points.
+        let max = max.min(points.len().saturating_sub(1));
         let lo = min.max(2);
         if lo > max {
             return Ok(min.min(max).max(1));
@@ -161,6 +163,22 @@ impl Clusterer for ClusterAdapter {
         let best = sel.scores.iter().map(|s| s.silhouette).fold(f64::NEG_INFINITY, f64::max);
         Ok(if min <= 1 && best < SINGLE_OBJECT_SILHOUETTE { 1 } else { sel.best_k })
     }
+}
+
+/// The smallest radius `r` such that a disc of radius `r` on the pixel grid
+/// holds at least `min_pts` pixels (itself included): below it, not even a
+/// fully active neighbourhood is a DBSCAN core point. 1 for `min_pts <= 1`.
+pub fn grid_eps_floor(min_pts: usize) -> f64 {
+    let mut d2: Vec<i64> = Vec::new();
+    let r = (min_pts as f64).sqrt().ceil() as i64 + 1;
+    for dx in -r..=r {
+        for dy in -r..=r {
+            d2.push(dx * dx + dy * dy);
+        }
+    }
+    d2.sort_unstable();
+    let i = min_pts.clamp(1, d2.len()) - 1;
+    (d2[i] as f64).sqrt().max(1.0)
 }
 
 /// Runs the pipeline on `rec`.
@@ -188,6 +206,18 @@ pub fn run_with_progress(
         DenoiseChoice::None => None,
         DenoiseChoice::Dbscan(p) => Some(p.check().map_err(|e| TrackError::Config(format!("denoise: {e}")))?),
     };
+    // The eps floor (see `PipelineConfig::eps_floor`): DBSCAN again with eps = floor
+    // when the elbow gave less.
+    let floored: Option<(f64, ValidDbscanParams)> = match (&config.denoise, &denoiser) {
+        (DenoiseChoice::Dbscan(p), Some(v))
+            if config.eps_floor && matches!(p.eps, EpsRule::Elbow(_)) && p.space == Space::Pixels =>
+        {
+            let floor = grid_eps_floor(v.min_pts());
+            let fixed = DbscanParams { eps: EpsRule::Fixed(floor), ..*p };
+            Some((floor, fixed.check().map_err(|e| TrackError::Config(format!("denoise: {e}")))?))
+        }
+        _ => None,
+    };
     let mut clusterer = ClusterAdapter::new(config.cluster.clone())?;
     let mut tracker = Tracker::new(config.tracker.clone(), config.seed)?;
 
@@ -210,9 +240,18 @@ pub fn run_with_progress(
 
         // Noise removal.
         let t = Instant::now();
+        let derr = |e: evtrack_denoise::DenoiseError| TrackError::Denoise { window: g, message: e.to_string() };
+        let mut floor_used = false;
         let report = match &denoiser {
             Some(d) if !ev.is_empty() => {
-                Some(d.denoise_window(ev, res).map_err(|e| TrackError::Denoise { window: g, message: e.to_string() })?)
+                let r = d.denoise_window(ev, res).map_err(derr)?;
+                match &floored {
+                    Some((floor, fd)) if r.eps < *floor => {
+                        floor_used = true;
+                        Some(fd.denoise_window(ev, res).map_err(derr)?)
+                    }
+                    _ => Some(r),
+                }
             }
             _ => None,
         };
@@ -284,7 +323,11 @@ pub fn run_with_progress(
             points: points.len(),
             events_kept: kept_events,
             eps: report.as_ref().map(|r| r.eps),
-            eps_fallback: report.as_ref().and_then(|r| r.fallback().map(|f| format!("{f:?}"))),
+            eps_fallback: if floor_used {
+                Some("GridFloor".to_string())
+            } else {
+                report.as_ref().and_then(|r| r.fallback().map(|f| format!("{f:?}")))
+            },
             objects: out.objects,
             counts: out.counts,
             overlaps: out.overlaps,
@@ -376,6 +419,16 @@ mod tests {
                 assert!(out.windows.iter().any(|w| !w.overlaps.is_empty()));
             }
         }
+    }
+
+    #[test]
+    fn grid_floor() {
+        assert_eq!(grid_eps_floor(1), 1.0);
+        assert_eq!(grid_eps_floor(5), 1.0);
+        assert_eq!(grid_eps_floor(9), 2f64.sqrt());
+        assert_eq!(grid_eps_floor(10), 2.0);
+        assert_eq!(grid_eps_floor(13), 2.0);
+        assert_eq!(grid_eps_floor(14), 5f64.sqrt());
     }
 
     #[test]
