@@ -9,6 +9,7 @@ use anyhow::{Result, bail};
 
 /// (name, one-line help) of every command.
 const COMMANDS: &[(&str, &str)] = &[
+    ("repro", "regenerate the paper's Table 1 and figures into docs/results/ [--quick] [--out DIR]"),
     // @@help
 ];
 
@@ -19,8 +20,8 @@ fn main() -> Result<()> {
         return Ok(());
     };
     let rest = &args[1..];
-    let _ = rest;
     match cmd.as_str() {
+        "repro" => xtask::repro::main(rest, &workspace_root()),
         // @@dispatch
         "help" | "-h" | "--help" => {
             print_help();
@@ -40,8 +41,4 @@ fn print_help() {
     }
 }
 
-/// The workspace root (the parent of this crate's directory).
-#[allow(dead_code)]
-fn workspace_root() -> std::path::PathBuf {
-    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("xtask sits in the workspace root").to_path_buf()
-}
+use xtask::workspace_root;

@@ -1,0 +1,9 @@
+//! The library half of xtask: the reproduction and benchmark logic, callable
+//! from `cargo xtask` and from xtask's own tests (the results freshness test).
+
+pub mod repro;
+
+/// The workspace root (the parent of this crate's directory).
+pub fn workspace_root() -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("xtask sits in the workspace root").to_path_buf()
+}
