@@ -1,6 +1,7 @@
 //! The library half of xtask: the reproduction and benchmark logic, callable
 //! from `cargo xtask` and from xtask's own tests (the results freshness test).
 
+pub mod bench;
 pub mod repro;
 
 /// The workspace root (the parent of this crate's directory).

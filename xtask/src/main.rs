@@ -10,6 +10,10 @@ use anyhow::{Result, bail};
 /// (name, one-line help) of every command.
 const COMMANDS: &[(&str, &str)] = &[
     ("repro", "regenerate the paper's Table 1 and figures into docs/results/ [--quick] [--out DIR]"),
+    (
+        "bench",
+        "end-to-end throughput and peak memory on the simulated hands scene -> docs/results/bench.md [--frames N]",
+    ),
     // @@help
 ];
 
@@ -22,6 +26,8 @@ fn main() -> Result<()> {
     let rest = &args[1..];
     match cmd.as_str() {
         "repro" => xtask::repro::main(rest, &workspace_root()),
+        "bench" => xtask::bench::main(rest, &workspace_root()),
+        "bench-child" => xtask::bench::child(rest),
         // @@dispatch
         "help" | "-h" | "--help" => {
             print_help();
