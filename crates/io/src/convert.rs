@@ -510,14 +510,17 @@ fn detect_time_unit(t: &NumericArray, name: &str, class: &str, file: &Path) -> R
     }
 }
 
-/// Converts `t` into `events[i].t`; returns the largest rounding residual in us.
-fn fill_times(t: &NumericArray, unit: TimeUnit, events: &mut [Event], name: &str, file: &Path) -> Result<f64, IoError> {
-    let mut max_res = 0.0f64;
-    match &t.data {
-        NumericData::U64(_) => return Err(bad(file, name, 0, "uint64 data", "int64 data (uint64 is converted first)")),
+/// Converts `t` to microseconds, reusing its allocation; returns the times and the
+/// largest rounding residual in us.
+fn times_of(t: NumericArray, unit: TimeUnit, name: &str, file: &Path) -> Result<(Vec<i64>, f64), IoError> {
+    let too_big =
+        |i: usize, x: String| bad(file, name, i, x, &format!("a time that fits in 64-bit microseconds (unit {unit})"));
+    match t.data {
+        NumericData::U64(_) => Err(bad(file, name, 0, "uint64 data", "int64 data (uint64 is converted first)")),
         NumericData::F64(v) => {
             let scale = unit.us_per_unit();
-            for (i, (e, &x)) in events.iter_mut().zip(v).enumerate() {
+            let mut max_res = 0.0f64;
+            for (i, &x) in v.iter().enumerate() {
                 if !x.is_finite() {
                     return Err(IoError::NonFinite {
                         file: file.to_path_buf(),
@@ -528,65 +531,51 @@ fn fill_times(t: &NumericArray, unit: TimeUnit, events: &mut [Event], name: &str
                 }
                 let us = x * scale;
                 if us.abs() > I64_US {
-                    return Err(bad(
-                        file,
-                        name,
-                        i,
-                        x,
-                        &format!("a time that fits in 64-bit microseconds (unit {unit})"),
-                    ));
+                    return Err(too_big(i, x.to_string()));
                 }
-                let r = us.round();
-                max_res = max_res.max((us - r).abs());
-                e.t = r as i64;
+                max_res = max_res.max((us - us.round()).abs());
             }
+            // In place: f64 and i64 have the same size, so the allocation is reused.
+            Ok((v.into_iter().map(|x| (x * scale).round() as i64).collect(), max_res))
         }
         NumericData::I64(v) => {
-            for (i, (e, &x)) in events.iter_mut().zip(v).enumerate() {
-                e.t = match unit {
-                    TimeUnit::Seconds => x.checked_mul(1_000_000),
-                    TimeUnit::Milliseconds => x.checked_mul(1000),
-                    TimeUnit::Microseconds => Some(x),
-                    TimeUnit::Nanoseconds => {
-                        let q = x.div_euclid(1000);
-                        let r = x.rem_euclid(1000);
-                        max_res = max_res.max(if r >= 500 { (1000 - r) as f64 } else { r as f64 } / 1000.0);
-                        Some(if r >= 500 { q + 1 } else { q })
-                    }
+            let mut max_res = 0.0f64;
+            let (mul, div) = match unit {
+                TimeUnit::Seconds => (1_000_000, 1),
+                TimeUnit::Milliseconds => (1000, 1),
+                TimeUnit::Microseconds => (1, 1),
+                TimeUnit::Nanoseconds => (1, 1000),
+            };
+            for (i, &x) in v.iter().enumerate() {
+                if x.checked_mul(mul).is_none() {
+                    return Err(too_big(i, x.to_string()));
                 }
-                .ok_or_else(|| {
-                    bad(file, name, i, x, &format!("a time that fits in 64-bit microseconds (unit {unit})"))
-                })?;
+                if div > 1 {
+                    let r = x.rem_euclid(div);
+                    max_res = max_res.max(r.min(div - r) as f64 / div as f64);
+                }
             }
+            let conv = move |x: i64| {
+                if div > 1 {
+                    let (q, r) = (x.div_euclid(div), x.rem_euclid(div));
+                    if r * 2 >= div { q + 1 } else { q }
+                } else {
+                    x * mul
+                }
+            };
+            Ok((v.into_iter().map(conv).collect(), max_res))
         }
     }
-    Ok(max_res)
 }
 
-/// Copies coordinates (as stored, base not yet removed) into the events; returns (min, max).
-fn fill_coords(
-    a: &NumericArray,
-    col: Col,
-    events: &mut [Event],
-    name: &str,
-    file: &Path,
-) -> Result<(i64, i64), IoError> {
-    let mut min = i64::MAX;
-    let mut max = i64::MIN;
+/// Coordinates as stored (the base is removed later), with their smallest and largest value.
+fn coords_of(a: NumericArray, name: &str, file: &Path) -> Result<(Vec<u16>, i64, i64), IoError> {
     let expected = "a whole, non-negative pixel coordinate below 65536";
-    let mut put = |e: &mut Event, v: i64| {
-        let c = v as u16;
-        match col {
-            Col::X => e.x = c,
-            _ => e.y = c,
-        }
-        min = min.min(v);
-        max = max.max(v);
-    };
-    match &a.data {
+    let (mut min, mut max) = (i64::MAX, i64::MIN);
+    let out: Vec<u16> = match a.data {
         NumericData::U64(_) => return Err(bad(file, name, 0, "uint64 data", "int64 data (uint64 is converted first)")),
         NumericData::F64(v) => {
-            for (i, (e, &x)) in events.iter_mut().zip(v).enumerate() {
+            for (i, &x) in v.iter().enumerate() {
                 if !x.is_finite() {
                     return Err(IoError::NonFinite {
                         file: file.to_path_buf(),
@@ -598,19 +587,25 @@ fn fill_coords(
                 if x.fract() != 0.0 || !(0.0..65536.0).contains(&x) {
                     return Err(bad(file, name, i, x, expected));
                 }
-                put(e, x as i64);
+                min = min.min(x as i64);
+                max = max.max(x as i64);
             }
+            v.into_iter().map(|x| x as u16).collect()
         }
         NumericData::I64(v) => {
-            for (i, (e, &x)) in events.iter_mut().zip(v).enumerate() {
+            for (i, &x) in v.iter().enumerate() {
                 if !(0..65536).contains(&x) {
                     return Err(bad(file, name, i, x, expected));
                 }
-                put(e, x);
+                min = min.min(x);
+                max = max.max(x);
             }
+            v.into_iter().map(|x| x as u16).collect()
         }
-    }
-    Ok((min, max))
+    };
+    let mut out = out;
+    out.shrink_to_fit();
+    Ok((out, min, max))
 }
 
 /// Decides the polarity encoding from the distinct values of `p`.
@@ -700,44 +695,30 @@ fn detect_polarity(
     Ok((enc.0, enc.1, seen))
 }
 
-fn fill_polarity(
-    p: &NumericArray,
-    enc: PolarityEncoding,
-    events: &mut [Event],
-    name: &str,
-    file: &Path,
-) -> Result<(), IoError> {
+fn polarity_of(p: NumericArray, enc: PolarityEncoding, name: &str, file: &Path) -> Result<Vec<bool>, IoError> {
     let (off, on) = enc.values();
     let expected = format!("{off} (OFF) or {on} (ON) under the encoding {enc}");
-    let get = |i: usize| p.data.get_f64(i).unwrap_or(f64::NAN);
-    match &p.data {
+    let mut out: Vec<bool> = match p.data {
         NumericData::U64(_) => return Err(bad(file, name, 0, "uint64 data", "int64 data (uint64 is converted first)")),
         NumericData::F64(v) => {
-            for (i, (e, &x)) in events.iter_mut().zip(v).enumerate() {
-                e.p = if x == on as f64 {
-                    true
-                } else if x == off as f64 {
-                    false
-                } else {
-                    return Err(bad(file, name, i, get(i), &expected));
-                };
+            if let Some(i) = v.iter().position(|&x| x != on as f64 && x != off as f64) {
+                return Err(bad(file, name, i, v[i], &expected));
             }
+            v.into_iter().map(|x| x == on as f64).collect()
         }
         NumericData::I64(v) => {
-            for (i, (e, &x)) in events.iter_mut().zip(v).enumerate() {
-                e.p = if enc == PolarityEncoding::Bool {
-                    x != 0
-                } else if x == on {
-                    true
-                } else if x == off {
-                    false
-                } else {
-                    return Err(bad(file, name, i, x, &expected));
-                };
+            if enc == PolarityEncoding::Bool {
+                v.into_iter().map(|x| x != 0).collect()
+            } else {
+                if let Some(i) = v.iter().position(|&x| x != on && x != off) {
+                    return Err(bad(file, name, i, v[i], &expected));
+                }
+                v.into_iter().map(|x| x == on).collect()
             }
         }
-    }
-    Ok(())
+    };
+    out.shrink_to_fit();
+    Ok(out)
 }
 
 /// Sensor size values from `davis.size`: the first two values, whole and in 1..=65535.
@@ -781,7 +762,6 @@ pub(crate) fn assemble(
         };
         normalize(a, name, file)
     };
-    let mut events = vec![Event::default(); spec.len];
     let check_len = |a: &NumericArray, name: &str| -> Result<(), IoError> {
         if a.data.len() != spec.len {
             return Err(IoError::LengthMismatch {
@@ -802,19 +782,17 @@ pub(crate) fn assemble(
             (u, Origin::Detected, r)
         }
     };
-    report.max_time_rounding_us = fill_times(&t, unit, &mut events, nt, file)?;
+    let (ts, max_res) = times_of(t, unit, nt, file)?;
+    report.max_time_rounding_us = max_res;
     report.time_unit = Decision { value: unit, origin, reason };
-    drop(t);
 
     // Coordinates (as stored; the base is removed once decided).
     let x = fetch(Col::X)?;
     check_len(&x, nx)?;
-    let (min_x, max_x) = fill_coords(&x, Col::X, &mut events, nx, file)?;
-    drop(x);
+    let (xs, min_x, max_x) = coords_of(x, nx, file)?;
     let y = fetch(Col::Y)?;
     check_len(&y, ny)?;
-    let (min_y, max_y) = fill_coords(&y, Col::Y, &mut events, ny, file)?;
-    drop(y);
+    let (ys, min_y, max_y) = coords_of(y, ny, file)?;
 
     // Polarity.
     let p = fetch(Col::P)?;
@@ -826,9 +804,8 @@ pub(crate) fn assemble(
             (e, Origin::Detected, r)
         }
     };
-    fill_polarity(&p, enc, &mut events, np, file)?;
+    let ps = polarity_of(p, enc, np, file)?;
     report.polarity = Decision { value: enc, origin, reason };
-    drop(p);
 
     // Size, base and resolution.
     let size = match &spec.size {
@@ -853,24 +830,26 @@ pub(crate) fn assemble(
             )
         }
     };
-    let detail = format!("resolution {res_reason}; coordinates {b}-based: {base_reason}");
-    for (i, e) in events.iter_mut().enumerate() {
-        let (sx, sy) = (i64::from(e.x), i64::from(e.y));
-        let (cx0, cy0) = (sx - b, sy - b);
-        if cx0 < 0 || cy0 < 0 || cx0 >= i64::from(res.width) || cy0 >= i64::from(res.height) {
-            return Err(IoError::OutOfSensor {
-                file: file.to_path_buf(),
-                index: i,
-                x: sx,
-                y: sy,
-                width: res.width,
-                height: res.height,
-                detail,
-            });
-        }
-        e.x = cx0 as u16;
-        e.y = cy0 as u16;
+    let (w, h) = (i64::from(res.width), i64::from(res.height));
+    let off_sensor = xs.iter().zip(&ys).position(|(&x, &y)| {
+        let (x, y) = (i64::from(x) - b, i64::from(y) - b);
+        x < 0 || y < 0 || x >= w || y >= h
+    });
+    if let Some(i) = off_sensor {
+        return Err(IoError::OutOfSensor {
+            file: file.to_path_buf(),
+            index: i,
+            x: i64::from(xs[i]),
+            y: i64::from(ys[i]),
+            width: res.width,
+            height: res.height,
+            detail: format!("resolution {res_reason}; coordinates {b}-based: {base_reason}"),
+        });
     }
+    let b16 = b as u16;
+    let mut events: Vec<Event> = Vec::with_capacity(spec.len);
+    events.extend(ts.iter().zip(&xs).zip(&ys).zip(&ps).map(|(((&t, &x), &y), &p)| Event::new(t, x - b16, y - b16, p)));
+    drop((ts, xs, ys, ps));
     report.coordinate_base = Decision { value: base, origin: base_origin, reason: base_reason };
     report.resolution =
         Decision { value: SensorSize { width: res.width, height: res.height }, origin: res_origin, reason: res_reason };
@@ -883,9 +862,7 @@ pub(crate) fn assemble(
     let aps = match &spec.aps_t {
         Some((name, a)) => {
             let a = normalize(a.clone(), name, file)?;
-            let mut tmp = vec![Event::default(); a.data.len()];
-            fill_times(&a, unit, &mut tmp, name, file)?;
-            let mut aps: Vec<i64> = tmp.into_iter().map(|e| e.t).collect();
+            let (mut aps, _) = times_of(a, unit, name, file)?;
             if let Some(i) = (1..aps.len()).find(|&i| aps[i] < aps[i - 1]) {
                 if !opts.sort {
                     return Err(bad(

@@ -1,0 +1,201 @@
+//! Bad input, one test each: a clear error naming what is wrong, never a panic.
+
+use std::path::Path;
+
+use evtrack_io::mat::{MatClass, MatValue, NumericArray, NumericData, StoredType, StructArray, V5Options, write_v5};
+use evtrack_io::{IoError, ReadOptions, read_recording, read_recording_bytes};
+
+fn col(v: &[f64]) -> MatValue {
+    MatValue::Numeric(NumericArray {
+        class: MatClass::Double,
+        stored: StoredType::Double,
+        dims: vec![v.len(), 1],
+        data: NumericData::F64(v.to_vec()),
+    })
+}
+
+fn st(fields: Vec<(&str, MatValue)>) -> MatValue {
+    let (names, vals): (Vec<_>, Vec<_>) = fields.into_iter().map(|(n, v)| (n.to_string(), v)).unzip();
+    MatValue::Struct(StructArray { dims: vec![1, 1], field_names: names, elements: vec![vals] })
+}
+
+/// A davis struct with dvs fields given, size [4 5] (4 rows, 5 columns).
+fn davis(dvs: Vec<(&str, MatValue)>) -> Vec<u8> {
+    let d = st(vec![("dvs", st(dvs)), ("size", col(&[4.0, 5.0]))]);
+    mat(vec![("davis", d)])
+}
+
+fn mat(vars: Vec<(&str, MatValue)>) -> Vec<u8> {
+    let vars: Vec<(String, MatValue)> = vars.into_iter().map(|(n, v)| (n.to_string(), v)).collect();
+    let mut out = Vec::new();
+    write_v5(&mut out, &vars, &V5Options { compress: false, ..V5Options::default() }).unwrap();
+    out
+}
+
+fn good_dvs() -> Vec<(&'static str, MatValue)> {
+    vec![
+        ("x", col(&[1.0, 2.0, 5.0])),
+        ("y", col(&[1.0, 4.0, 2.0])),
+        ("p", col(&[0.0, 1.0, 1.0])),
+        ("t", col(&[0.1, 0.2, 0.25])),
+    ]
+}
+
+fn read(bytes: Vec<u8>) -> Result<evtrack_io::Loaded, IoError> {
+    read_recording_bytes(bytes, Path::new("test.mat"), &ReadOptions::default())
+}
+
+fn with(mut dvs: Vec<(&'static str, MatValue)>, name: &str, v: MatValue) -> Vec<(&'static str, MatValue)> {
+    for f in &mut dvs {
+        if f.0 == name {
+            f.1 = v.clone();
+        }
+    }
+    dvs
+}
+
+#[test]
+fn the_good_file_reads() {
+    let l = read(davis(good_dvs())).unwrap();
+    assert_eq!(l.recording.events().len(), 3);
+    assert_eq!((l.report.width, l.report.height), (5, 4));
+}
+
+#[test]
+fn not_a_mat_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("notes.mat");
+    std::fs::write(&p, b"this is not a MAT file, just some text that is long enough to fill a header").unwrap();
+    let e = read_recording(&p, &ReadOptions::default()).unwrap_err();
+    assert!(matches!(e, IoError::NotMat { .. }), "{e}");
+    assert!(e.to_string().contains("notes.mat") && e.to_string().contains("not a MAT file"), "{e}");
+}
+
+#[test]
+fn truncated_file() {
+    let bytes = davis(good_dvs());
+    for cut in [130, bytes.len() / 2, bytes.len() - 9] {
+        let e = read(bytes[..cut].to_vec()).unwrap_err();
+        assert!(matches!(e, IoError::Truncated { .. }), "cut at {cut}: {e}");
+        assert!(e.to_string().contains("truncated"), "{e}");
+    }
+}
+
+#[test]
+fn unsupported_class() {
+    let dvs = with(good_dvs(), "x", MatValue::Char { dims: vec![1, 3], text: "abc".into() });
+    let e = read(davis(dvs)).unwrap_err();
+    let IoError::UnsupportedClass { field, class, .. } = &e else { panic!("{e}") };
+    assert_eq!((field.as_str(), class.as_str()), ("davis.dvs.x", "char"));
+    assert!(e.to_string().contains("expected a numeric"), "{e}");
+}
+
+#[test]
+fn missing_struct_or_field_lists_what_is_present() {
+    let dvs: Vec<_> = good_dvs().into_iter().filter(|(n, _)| *n != "p").collect();
+    let e = read(davis(dvs)).unwrap_err();
+    let IoError::MissingField { field, present, .. } = &e else { panic!("{e}") };
+    assert_eq!(field, "davis.dvs.p");
+    assert_eq!(present.len(), 3, "{present:?}");
+    assert!(present[0].starts_with("davis.dvs.x (double"), "{present:?}");
+    // No davis struct and no top-level x, y, p, t at all.
+    let e = read(mat(vec![("events", col(&[1.0])), ("label", MatValue::Char { dims: vec![1, 2], text: "hi".into() })]))
+        .unwrap_err();
+    let msg = e.to_string();
+    assert!(msg.contains("missing `davis") && msg.contains("events (double") && msg.contains("label (char)"), "{msg}");
+}
+
+#[test]
+fn differing_field_lengths() {
+    let e = read(davis(with(good_dvs(), "y", col(&[1.0, 2.0])))).unwrap_err();
+    let IoError::LengthMismatch { lengths, .. } = &e else { panic!("{e}") };
+    assert!(lengths.contains(&("davis.dvs.y".to_string(), 2)) && lengths.contains(&("davis.dvs.x".to_string(), 3)));
+    assert!(e.to_string().contains("davis.dvs.y has 2"), "{e}");
+}
+
+#[test]
+fn nan_and_inf() {
+    let e = read(davis(with(good_dvs(), "t", col(&[0.1, f64::NAN, 0.3])))).unwrap_err();
+    assert!(matches!(&e, IoError::NonFinite { field, index: 1, .. } if field == "davis.dvs.t"), "{e}");
+    let e = read(davis(with(good_dvs(), "x", col(&[1.0, f64::INFINITY, 2.0])))).unwrap_err();
+    assert!(matches!(&e, IoError::NonFinite { field, index: 1, .. } if field == "davis.dvs.x"), "{e}");
+    assert!(e.to_string().contains("expected a finite number"), "{e}");
+}
+
+#[test]
+fn coordinates_outside_the_sensor() {
+    // size [4 5]: width 5, 1-based; x = 9 cannot be on it.
+    let e = read(davis(with(good_dvs(), "x", col(&[1.0, 9.0, 2.0])))).unwrap_err();
+    let IoError::OutOfSensor { index, x, width, height, detail, .. } = &e else { panic!("{e}") };
+    assert_eq!((*index, *x, *width, *height), (1, 9, 5, 4));
+    assert!(detail.contains("davis.size"), "{detail}");
+    // Negative and fractional coordinates are refused as values.
+    let e = read(davis(with(good_dvs(), "y", col(&[1.0, -2.0, 2.0])))).unwrap_err();
+    assert!(matches!(&e, IoError::BadValue { field, index: 1, .. } if field == "davis.dvs.y"), "{e}");
+    let e = read(davis(with(good_dvs(), "y", col(&[1.0, 2.5, 2.0])))).unwrap_err();
+    assert!(e.to_string().contains("whole, non-negative pixel coordinate"), "{e}");
+}
+
+#[test]
+fn timestamps_going_backwards_and_the_sort_option() {
+    let bytes = davis(with(good_dvs(), "t", col(&[0.3, 0.2, 0.25])));
+    let e = read(bytes.clone()).unwrap_err();
+    let IoError::Unsorted { index, prev_us, t_us, .. } = &e else { panic!("{e}") };
+    assert_eq!((*index, *prev_us, *t_us), (1, 300_000, 200_000));
+    assert!(e.to_string().contains("--sort"), "{e}");
+    let opts = ReadOptions { sort: true, ..ReadOptions::default() };
+    let l = read_recording_bytes(bytes, Path::new("test.mat"), &opts).unwrap();
+    let ts: Vec<i64> = l.recording.events().iter().map(|e| e.t).collect();
+    assert_eq!(ts, vec![200_000, 250_000, 300_000]);
+    // Stable: the event with x = 1 (file index 0) moved to the end with its own coordinates.
+    assert_eq!(l.recording.events()[2].x, 0);
+    assert_eq!(l.report.sorted.unwrap().first_backwards_index, 1);
+}
+
+#[test]
+fn empty_recording() {
+    let dvs = vec![("x", col(&[])), ("y", col(&[])), ("p", col(&[])), ("t", col(&[]))];
+    let e = read(davis(dvs)).unwrap_err();
+    assert!(matches!(e, IoError::Empty { .. }), "{e}");
+    assert!(e.to_string().contains("no events"), "{e}");
+}
+
+#[test]
+fn absurd_sizes_in_headers_allocate_nothing() {
+    let good = davis(good_dvs());
+    // 1. The first element claims 4 GiB.
+    let mut b = good.clone();
+    b[132..136].copy_from_slice(&0xffff_fff0u32.to_le_bytes());
+    let e = read(b).unwrap_err();
+    assert!(matches!(e, IoError::Truncated { needed: 0xffff_fff0, .. }), "{e}");
+    // 2. The davis struct claims 2^31 x 2^31 elements (its dimensions are the data at bytes 160..168).
+    let mut b = good.clone();
+    assert_eq!(&b[152..168], &[5, 0, 0, 0, 8, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0]);
+    b[160..168].copy_from_slice(&[0xff, 0xff, 0xff, 0x7f, 0xff, 0xff, 0xff, 0x7f]);
+    let e = read(b).unwrap_err();
+    assert!(matches!(e, IoError::AbsurdSize { .. }), "{e}");
+    // 3. A compressed variable claiming more bytes than the file has.
+    let vars = vec![("x".to_string(), col(&[1.0; 64]))];
+    let mut z = Vec::new();
+    write_v5(&mut z, &vars, &V5Options::default()).unwrap();
+    z[132..136].copy_from_slice(&0x7fff_ffffu32.to_le_bytes());
+    let e = read(z).unwrap_err();
+    assert!(matches!(e, IoError::Truncated { .. }), "{e}");
+}
+
+#[test]
+fn ambiguous_time_unit_asks_for_an_override() {
+    // Whole numbers up to 3: seconds or microseconds?
+    let e = read(davis(with(good_dvs(), "t", col(&[1.0, 2.0, 3.0])))).unwrap_err();
+    assert!(matches!(e, IoError::Ambiguous { .. }) && e.to_string().contains("--time-unit"), "{e}");
+    let opts = ReadOptions { time_unit: Some(evtrack_io::TimeUnit::Seconds), ..ReadOptions::default() };
+    let l =
+        read_recording_bytes(davis(with(good_dvs(), "t", col(&[1.0, 2.0, 3.0]))), Path::new("t.mat"), &opts).unwrap();
+    assert_eq!(l.recording.events()[2].t, 3_000_000);
+}
+
+#[test]
+fn polarity_outside_the_known_encodings() {
+    let e = read(davis(with(good_dvs(), "p", col(&[0.0, 7.0, 1.0])))).unwrap_err();
+    assert!(matches!(&e, IoError::BadValue { field, index: 1, .. } if field == "davis.dvs.p"), "{e}");
+}
