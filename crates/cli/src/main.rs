@@ -9,6 +9,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 // @@modules (one line per subcommand module)
+mod eval;
 
 /// Find and track moving objects in event-camera recordings.
 #[derive(Debug, Parser)]
@@ -24,6 +25,8 @@ struct Cli {
 #[derive(Debug, Subcommand)]
 enum Command {
     // @@variants (one variant per subcommand)
+    /// Score predicted labels (and tracks) against ground truth: accuracy, P/R/F1, IoU, MOTA, IDF1.
+    Eval(eval::Args),
 }
 
 fn main() -> ExitCode {
@@ -39,6 +42,7 @@ fn main() -> ExitCode {
     tracing_subscriber::fmt().with_env_filter(filter).with_writer(std::io::stderr).init();
     let result: anyhow::Result<()> = match cli.command {
         // @@dispatch (one arm per subcommand)
+        Command::Eval(a) => eval::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
