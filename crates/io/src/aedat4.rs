@@ -14,7 +14,7 @@ use std::collections::HashMap;
 use std::io::Read;
 use std::path::Path;
 
-use aedat::base::ioheader_generated::{Compression, root_as_ioheader};
+use aedat::base::ioheader_generated::{Compression, size_prefixed_root_as_ioheader};
 use evtrack_core::{Event, Recording, Resolution};
 
 use crate::IoError;
@@ -112,8 +112,11 @@ pub(crate) fn read_aedat4(bytes: &[u8], file: &Path, opts: &ReadOptions) -> Resu
     if hlen > (bytes.len() - pos) as u64 {
         return Err(trunc("IOHE header", pos, hlen, bytes.len() - pos));
     }
-    let hbuf = &bytes[pos..pos + hlen as usize];
-    let header = root_as_ioheader(hbuf).map_err(|e| malformed(file, pos as u64, format!("IOHE header: {e}")))?;
+    // The length is the flatbuffer's size prefix: verify the buffer with it, so that
+    // alignment is checked relative to where the writer aligned it.
+    let hbuf = &bytes[pos - 4..pos + hlen as usize];
+    let header =
+        size_prefixed_root_as_ioheader(hbuf).map_err(|e| malformed(file, pos as u64, format!("IOHE header: {e}")))?;
     let compression = header.compression();
     let data_end = header.file_data_position();
     let description =

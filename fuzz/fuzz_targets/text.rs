@@ -1,0 +1,14 @@
+//! Fuzz target: the Text reader must return Ok or a clean error, never panic or hang.
+#![no_main]
+
+use std::path::Path;
+
+use evtrack_io::{InFormat, ReadOptions, read_recording_bytes};
+use libfuzzer_sys::fuzz_target;
+
+fuzz_target!(|data: &[u8]| {
+    let opts = ReadOptions { format: Some(InFormat::Text), ..ReadOptions::default() };
+    let _ = read_recording_bytes(data.to_vec(), Path::new("fuzz.txt"), &opts);
+    let sorted = ReadOptions { sort: true, ..opts };
+    let _ = read_recording_bytes(data.to_vec(), Path::new("fuzz.txt"), &sorted);
+});
