@@ -1,0 +1,141 @@
+//! `evtrack simulate`: a synthetic recording with exact per-event ground truth.
+//!
+//! Writes `PREFIX.mat` (the `davis` struct, DVSMOTION20 layout), `PREFIX_gt.csv`
+//! (`t_us,x,y,p,frame,label`, one row per event in file order, frame by the
+//! paper's APS rule with the tail kept) and `PREFIX_tracks.csv` (the objects'
+//! true states per window, mode `truth`).
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, bail};
+use evtrack_io::{OutFormat, write_labels, write_recording, write_tracks};
+use evtrack_sim::{Scene, simulate};
+
+/// Arguments of `evtrack simulate`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// A built-in scene (hands, cars, crowd, empty) or a scene file (.toml).
+    #[arg(long, default_value = "hands")]
+    scene: String,
+    /// Random seed: the same scene and seed give the same files.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Output prefix: writes PREFIX.mat, PREFIX_gt.csv and PREFIX_tracks.csv.
+    #[arg(long)]
+    out: PathBuf,
+    /// Background activity (shot + leak noise) in Hz per pixel.
+    #[arg(long)]
+    noise_hz: Option<f64>,
+    /// Number of APS frames (the duration is frames / fps; paths keep their timing).
+    #[arg(long)]
+    frames: Option<u32>,
+    /// APS frame rate in frames per second.
+    #[arg(long)]
+    fps: Option<f64>,
+    /// Sensor size WIDTHxHEIGHT; the scene is scaled to it (e.g. 173x130).
+    #[arg(long)]
+    resolution: Option<String>,
+    /// Number of hot pixels.
+    #[arg(long)]
+    hot_pixels: Option<u32>,
+    /// MAT file version: 5, 7, 7.3 (HDF5, as DVSMOTION20) or 7.3-deflate.
+    #[arg(long, default_value = "7.3")]
+    mat_version: String,
+    /// Also write the resolved scene as PREFIX_scene.toml (to reproduce or edit it).
+    #[arg(long)]
+    save_scene: bool,
+}
+
+fn with_suffix(prefix: &Path, suffix: &str) -> PathBuf {
+    let mut s = prefix.as_os_str().to_os_string();
+    s.push(suffix);
+    PathBuf::from(s)
+}
+
+fn parse_resolution(text: &str) -> anyhow::Result<(u16, u16)> {
+    let parse = || -> Option<(u16, u16)> {
+        let (w, h) = text.split_once(['x', 'X'])?;
+        Some((w.trim().parse().ok()?, h.trim().parse().ok()?))
+    };
+    match parse() {
+        Some((w, h)) if w > 0 && h > 0 => Ok((w, h)),
+        _ => bail!("--resolution {text:?}: expected WIDTHxHEIGHT with both in 1..=65535, e.g. 346x260"),
+    }
+}
+
+/// Loads a built-in scene or a TOML file and applies the overrides.
+fn load_scene(args: &Args) -> anyhow::Result<Scene> {
+    let looks_like_file = args.scene.ends_with(".toml") || Path::new(&args.scene).is_file();
+    let mut scene = if looks_like_file {
+        let text =
+            std::fs::read_to_string(&args.scene).with_context(|| format!("reading scene file {}", args.scene))?;
+        Scene::from_toml(&text).with_context(|| format!("scene file {}", args.scene))?
+    } else {
+        Scene::named(&args.scene)?
+    };
+    if let Some(res) = &args.resolution {
+        let (w, h) = parse_resolution(res)?;
+        scene = scene.with_resolution(w, h);
+    }
+    if let Some(f) = args.frames {
+        scene = scene.with_frames(f);
+    }
+    if let Some(f) = args.fps {
+        scene = scene.with_fps(f);
+    }
+    if let Some(hz) = args.noise_hz {
+        scene = scene.with_noise_hz(hz);
+    }
+    if let Some(n) = args.hot_pixels {
+        scene = scene.with_hot_pixels(n);
+    }
+    scene.validate()?;
+    Ok(scene)
+}
+
+/// Runs `evtrack simulate`.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let format = OutFormat::mat_version(&args.mat_version).map_err(anyhow::Error::msg)?;
+    let scene = load_scene(&args)?;
+    if let Some(dir) = args.out.parent().filter(|d| !d.as_os_str().is_empty())
+        && !dir.is_dir()
+    {
+        bail!("output directory {} does not exist (from --out {})", dir.display(), args.out.display());
+    }
+    let started = std::time::Instant::now();
+    let sim = simulate(&scene, args.seed).with_context(|| format!("simulating scene {}", scene.name))?;
+    tracing::info!(elapsed_ms = started.elapsed().as_millis() as u64, events = sim.labels.len(), "simulated");
+    let mat = with_suffix(&args.out, ".mat");
+    let gt = with_suffix(&args.out, "_gt.csv");
+    let tracks = with_suffix(&args.out, "_tracks.csv");
+    write_recording(&mat, &sim.recording, format)?;
+    write_labels(&gt, &sim.label_rows())?;
+    write_tracks(&tracks, &sim.tracks)?;
+    if args.save_scene {
+        let path = with_suffix(&args.out, "_scene.toml");
+        let text = scene.to_toml()?;
+        evtrack_io::atomic_write(&path, |w| w.write_all(text.as_bytes()))
+            .with_context(|| format!("writing {}", path.display()))?;
+    }
+    let n = sim.labels.len();
+    let noise = sim.stats.noise_events();
+    println!(
+        "scene {} ({}x{}, {} frames at {} fps, seed {}): {} events, {} signal, {} noise ({:.1} %), {} objects; wrote {}, {}, {}",
+        scene.name,
+        scene.width,
+        scene.height,
+        scene.frames,
+        scene.fps,
+        args.seed,
+        n,
+        sim.stats.signal_events,
+        noise,
+        if n > 0 { 100.0 * noise as f64 / n as f64 } else { 0.0 },
+        scene.objects.len(),
+        mat.display(),
+        gt.display(),
+        tracks.display()
+    );
+    Ok(())
+}
