@@ -9,6 +9,8 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 // @@modules (one line per subcommand module)
+mod label;
+mod render;
 mod eval;
 
 /// Find and track moving objects in event-camera recordings.
@@ -25,6 +27,10 @@ struct Cli {
 #[derive(Debug, Subcommand)]
 enum Command {
     // @@variants (one variant per subcommand)
+    /// Draw each window as a PNG (synthetic frame, or events coloured by label with hulls and velocities); --gif for an animation.
+    Render(render::Args),
+    /// Make per-event ground truth (label CSV) from hand-drawn PNG masks, one per window.
+    Label(label::Args),
     /// Score predicted labels (and tracks) against ground truth: accuracy, P/R/F1, IoU, MOTA, IDF1.
     Eval(eval::Args),
 }
@@ -42,6 +48,8 @@ fn main() -> ExitCode {
     tracing_subscriber::fmt().with_env_filter(filter).with_writer(std::io::stderr).init();
     let result: anyhow::Result<()> = match cli.command {
         // @@dispatch (one arm per subcommand)
+        Command::Render(a) => render::run(a),
+        Command::Label(a) => label::run(a),
         Command::Eval(a) => eval::run(a),
     };
     match result {

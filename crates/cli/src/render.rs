@@ -1,0 +1,303 @@
+//! `evtrack render`: one PNG per window, optionally an animated GIF.
+//!
+//! Without `--labels`, each window is the paper's synthetic frame: a pixel
+//! whose last event in the window was ON is white, OFF black, no event
+//! mid-gray (128). With `--labels` (a `t_us,x,y,p,frame,label` file holding
+//! one row per event of the recording, in order), the windows are the file's
+//! `frame` values and the events are drawn on black, coloured by id (label 0
+//! gray, ids by evtrack-viz's palette). A tracks file (`--tracks`, or by
+//! default `tracks.csv` beside the labels, or `PREFIX_tracks.csv` beside
+//! `PREFIX_gt.csv`) adds each object's hull in red, its centroid, a velocity
+//! arrow, its id, and the window's mode (`tracking` when any object of the
+//! window is tracked through an overlap, otherwise `clustering`, or `truth`).
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, bail};
+use evtrack_core::{Event, LabelRow, ObjectState, Recording, TrackMode, WindowRule, render_frame, windows};
+use evtrack_io::{GifWriter, ReadOptions, read_labels, read_recording, read_tracks, write_gray_png, write_rgb_png};
+use evtrack_viz::{Canvas, colors, id_color};
+
+/// Draw each window of a recording as a PNG (the synthetic frame, or events
+/// coloured by label with hulls, centroids and velocities), optionally an
+/// animated GIF of the whole run.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Input recording (MAT v5/v7/v7.3 davis struct, AEDAT4, text or CSV).
+    pub input: PathBuf,
+    /// Output directory (created if needed): frame_00000.png, ... and run.gif.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// How to cut the recording into windows: aps, aps-drop-tail, time:US or
+    /// count:N (default aps). Not allowed with --labels, whose `frame` column
+    /// gives the windows.
+    #[arg(long, value_name = "RULE", conflicts_with = "labels")]
+    pub window: Option<WindowRule>,
+    /// Per-event labels CSV (`t_us,x,y,p,frame,label`, one row per event of IN, in order).
+    #[arg(long, value_name = "CSV")]
+    pub labels: Option<PathBuf>,
+    /// Tracks CSV (`frame,id,mode,cx,cy,vx,vy,hull`). Default with --labels:
+    /// tracks.csv beside the labels file (or PREFIX_tracks.csv beside PREFIX_gt.csv) if it exists.
+    #[arg(long, value_name = "CSV")]
+    pub tracks: Option<PathBuf>,
+    /// Do not look for a tracks file beside the labels.
+    #[arg(long, conflicts_with = "tracks")]
+    pub no_tracks: bool,
+    /// Integer upscale factor (nearest neighbour), 1..=16. Default: 1 for
+    /// plain synthetic frames (sensor-sized, as masks must be), 2 with labels or tracks.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=16))]
+    pub scale: Option<u32>,
+    /// Also write an animated GIF of all windows, DIR/run.gif.
+    #[arg(long)]
+    pub gif: bool,
+    /// GIF frame delay in hundredths of a second.
+    #[arg(long, value_name = "CS", default_value_t = 4)]
+    pub gif_delay: u16,
+    /// Velocity arrows show the displacement over this many seconds.
+    #[arg(long, value_name = "S", default_value_t = 0.25)]
+    pub arrow_seconds: f64,
+}
+
+/// Reads a recording with default options, naming the file on error.
+pub(crate) fn load_recording(path: &Path) -> anyhow::Result<Recording> {
+    let loaded = read_recording(path, &ReadOptions::default())
+        .with_context(|| format!("reading the recording {}", path.display()))?;
+    Ok(loaded.recording)
+}
+
+/// Checks that `labels` holds exactly the recording's events, in order.
+pub(crate) fn check_labels_match(
+    events: &[Event],
+    labels: &[LabelRow],
+    labels_path: &Path,
+    rec_path: &Path,
+) -> anyhow::Result<()> {
+    if labels.len() != events.len() {
+        bail!(
+            "{} has {} rows but the recording {} has {} events: the labels file must hold one row per event, in order",
+            labels_path.display(),
+            labels.len(),
+            rec_path.display(),
+            events.len()
+        );
+    }
+    if let Some(i) = events.iter().zip(labels).position(|(e, l)| (e.t, e.x, e.y, e.p) != (l.t_us, l.x, l.y, l.p)) {
+        let (e, l) = (&events[i], &labels[i]);
+        bail!(
+            "{} line {} is event t_us={} x={} y={} p={} but event {} of the recording {} is t_us={} x={} y={} p={}: \
+             the labels file must hold the recording's events in order",
+            labels_path.display(),
+            i + 2,
+            l.t_us,
+            l.x,
+            l.y,
+            l.p as u8,
+            i,
+            rec_path.display(),
+            e.t,
+            e.x,
+            e.y,
+            e.p as u8
+        );
+    }
+    Ok(())
+}
+
+/// The tracks file to use: the explicit one, or one beside the labels file.
+fn tracks_path(args: &Args) -> Option<PathBuf> {
+    if let Some(t) = &args.tracks {
+        return Some(t.clone());
+    }
+    if args.no_tracks {
+        return None;
+    }
+    let labels = args.labels.as_ref()?;
+    let dir = labels.parent().unwrap_or(Path::new(""));
+    let mut candidates = vec![dir.join("tracks.csv")];
+    if let Some(prefix) = labels.file_name().and_then(|n| n.to_str()).and_then(|n| n.strip_suffix("_gt.csv")) {
+        candidates.insert(0, dir.join(format!("{prefix}_tracks.csv")));
+    }
+    candidates.into_iter().find(|p| p.is_file())
+}
+
+/// One window to draw: its events, with their labels when known.
+struct Frame<'a> {
+    index: usize,
+    events: Vec<&'a Event>,
+    labels: Option<Vec<u32>>,
+}
+
+/// Maps a pixel coordinate of the sensor to the centre of its upscaled block.
+fn scaled(p: [f64; 2], s: u32) -> [f64; 2] {
+    let s = s as f64;
+    [p[0] * s + (s - 1.0) / 2.0, p[1] * s + (s - 1.0) / 2.0]
+}
+
+/// Draws hulls, centroids, arrows, ids and the mode of a window's objects.
+fn draw_objects(c: &mut Canvas, objects: &[&ObjectState], scale: u32, arrow_seconds: f64) {
+    let t = (scale / 2).max(1);
+    for o in objects {
+        let hull: Vec<[f64; 2]> = o.hull.iter().map(|&p| scaled(p, scale)).collect();
+        c.polygon(&hull, colors::RED, t);
+    }
+    let text_scale = scale.div_ceil(2).max(1);
+    for o in objects {
+        let cen = scaled(o.centroid, scale);
+        let tip = [
+            cen[0] + o.velocity[0] * arrow_seconds * scale as f64,
+            cen[1] + o.velocity[1] * arrow_seconds * scale as f64,
+        ];
+        c.arrow(cen, tip, colors::WHITE, t, 3.0 * scale as f64);
+        c.disc(cen[0], cen[1], 1.5 * scale as f64 + 1.0, colors::WHITE);
+        c.disc(cen[0], cen[1], 1.5 * scale as f64 - 0.5, id_color(o.id));
+        let label = format!("{}", o.id);
+        let r = 1.5 * scale as f64 + 3.0;
+        c.text_boxed(
+            (cen[0] + r).round() as i64,
+            (cen[1] - r - 8.0 * text_scale as f64).round() as i64,
+            &label,
+            [id_color(o.id), colors::BLACK],
+            text_scale,
+        );
+    }
+}
+
+/// The window's mode as written on the image.
+fn window_mode(objects: &[&ObjectState]) -> Option<&'static str> {
+    if objects.iter().any(|o| o.mode == TrackMode::Tracking) {
+        Some(TrackMode::Tracking.as_str())
+    } else if objects.iter().any(|o| o.mode == TrackMode::Clustering) {
+        Some(TrackMode::Clustering.as_str())
+    } else if objects.iter().any(|o| o.mode == TrackMode::Truth) {
+        Some(TrackMode::Truth.as_str())
+    } else {
+        None
+    }
+}
+
+/// Runs `evtrack render`.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let rec = load_recording(&args.input)?;
+    let res = rec.resolution();
+    let events = rec.events();
+    let label_rows = match &args.labels {
+        Some(p) => {
+            let rows = read_labels(p)?;
+            check_labels_match(events, &rows, p, &args.input)?;
+            Some(rows)
+        }
+        None => None,
+    };
+    let tracks = match tracks_path(&args) {
+        Some(p) => {
+            let t = read_tracks(&p)?;
+            tracing::info!(file = %p.display(), rows = t.len(), "drawing tracks");
+            t
+        }
+        None => Vec::new(),
+    };
+    let mut by_window: BTreeMap<u32, Vec<&ObjectState>> = BTreeMap::new();
+    for o in &tracks {
+        by_window.entry(o.window).or_default().push(o);
+    }
+
+    let frames: Vec<Frame<'_>> = match &label_rows {
+        Some(rows) => {
+            let max_frame = rows.iter().map(|r| r.frame).max().map_or(0, |m| m as usize);
+            if max_frame > events.len() + 1_000_000 {
+                bail!(
+                    "{}: frame index {max_frame} is far beyond the {} events (at most events + 1000000 windows are drawn)",
+                    args.labels.as_ref().map_or(String::new(), |p| p.display().to_string()),
+                    events.len()
+                );
+            }
+            let n = if rows.is_empty() { 0 } else { max_frame + 1 };
+            let mut frames: Vec<Frame<'_>> =
+                (0..n).map(|index| Frame { index, events: Vec::new(), labels: Some(Vec::new()) }).collect();
+            for (e, r) in events.iter().zip(rows) {
+                let f = &mut frames[r.frame as usize];
+                f.events.push(e);
+                if let Some(l) = f.labels.as_mut() {
+                    l.push(r.label);
+                }
+            }
+            frames
+        }
+        None => {
+            let rule = args.window.clone().unwrap_or_default();
+            let ws = windows(&rec, &rule).with_context(|| format!("cutting {} into windows", args.input.display()))?;
+            ws.iter()
+                .map(|w| Frame { index: w.index, events: events[w.range.clone()].iter().collect(), labels: None })
+                .collect()
+        }
+    };
+    if frames.is_empty() {
+        bail!("{} has no events: nothing to render", args.input.display());
+    }
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("creating the output directory {}", args.out.display()))?;
+    let scale = args.scale.unwrap_or(if label_rows.is_some() || !tracks.is_empty() { 2 } else { 1 });
+    let (w, h) = (res.width as u32 * scale, res.height as u32 * scale);
+    let gif_path = args.out.join("run.gif");
+    let mut gif = if args.gif { Some(GifWriter::new(&gif_path, w, h, args.gif_delay)?) } else { None };
+    for f in &frames {
+        let path = args.out.join(format!("frame_{:05}.png", f.index));
+        let objects = by_window.get(&(f.index as u32)).map_or(&[][..], |v| v.as_slice());
+        if f.labels.is_none() && objects.is_empty() {
+            // The paper's synthetic frame, nothing drawn over it (masks are painted over these).
+            let owned: Vec<Event> = f.events.iter().map(|e| **e).collect();
+            let frame = render_frame(&owned, res);
+            let c = Canvas::from_frame(&frame).upscale(scale);
+            if scale == 1 {
+                write_gray_png(&path, &frame)?;
+            } else {
+                write_rgb_png(&path, c.width(), c.height(), c.pixels())?;
+            }
+            if let Some(g) = gif.as_mut() {
+                g.add_frame(c.pixels())?;
+            }
+            continue;
+        }
+        let mut c = match &f.labels {
+            None => {
+                let owned: Vec<Event> = f.events.iter().map(|e| **e).collect();
+                Canvas::from_frame(&render_frame(&owned, res))
+            }
+            Some(labels) => {
+                let mut c = Canvas::new(res.width as u32, res.height as u32, colors::BLACK);
+                // Noise first, so that objects stay visible where both fired.
+                for pass_noise in [true, false] {
+                    for (e, &l) in f.events.iter().zip(labels) {
+                        if (l == 0) == pass_noise {
+                            c.set(e.x as i64, e.y as i64, id_color(l));
+                        }
+                    }
+                }
+                c
+            }
+        }
+        .upscale(scale);
+        if !objects.is_empty() {
+            draw_objects(&mut c, objects, scale, args.arrow_seconds);
+        }
+        let ts = scale.div_ceil(2).max(1);
+        let mut caption = format!("frame {}", f.index);
+        if let Some(mode) = window_mode(objects) {
+            caption.push_str(&format!("  {mode}"));
+        }
+        c.text_boxed(2, 2, &caption, [colors::WHITE, colors::BLACK], ts);
+        write_rgb_png(&path, c.width(), c.height(), c.pixels())?;
+        if let Some(g) = gif.as_mut() {
+            g.add_frame(c.pixels())?;
+        }
+    }
+    let n = frames.len();
+    if let Some(g) = gif {
+        g.finish()?;
+        eprintln!("wrote {n} frames to {} and {}", args.out.display(), gif_path.display());
+    } else {
+        eprintln!("wrote {n} frames to {}", args.out.display());
+    }
+    Ok(())
+}
