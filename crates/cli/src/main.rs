@@ -9,6 +9,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 // @@modules (one line per subcommand module)
+mod simulate;
 mod label;
 mod render;
 mod eval;
@@ -27,6 +28,8 @@ struct Cli {
 #[derive(Debug, Subcommand)]
 enum Command {
     // @@variants (one variant per subcommand)
+    /// Simulate a scene (hands, cars, crowd or a .toml file): PREFIX.mat, PREFIX_gt.csv (exact labels), PREFIX_tracks.csv.
+    Simulate(simulate::Args),
     /// Draw each window as a PNG (synthetic frame, or events coloured by label with hulls and velocities); --gif for an animation.
     Render(render::Args),
     /// Make per-event ground truth (label CSV) from hand-drawn PNG masks, one per window.
@@ -48,6 +51,7 @@ fn main() -> ExitCode {
     tracing_subscriber::fmt().with_env_filter(filter).with_writer(std::io::stderr).init();
     let result: anyhow::Result<()> = match cli.command {
         // @@dispatch (one arm per subcommand)
+        Command::Simulate(a) => simulate::run(a),
         Command::Render(a) => render::run(a),
         Command::Label(a) => label::run(a),
         Command::Eval(a) => eval::run(a),
