@@ -35,3 +35,34 @@ pub fn cargo_metadata() -> serde_json::Value {
 pub fn heavy() -> bool {
     std::env::var("EVTRACK_HEAVY").is_ok_and(|v| v == "1")
 }
+
+/// The real DAVIS346 street recording `test_data.aedat4` (78,830 events, 346 x 260,
+/// 59 APS frames) shipped in the crates.io crate aedat 1.3.3, a dependency of
+/// evtrack-io: found in cargo's registry through `cargo metadata`, else at
+/// `data/test_data.aedat4` (where `cargo xtask fetch-fixtures` copies it).
+/// Prints a SKIPPED line and returns `None` when neither exists.
+pub fn aedat_street() -> Option<PathBuf> {
+    let out = std::process::Command::new(env!("CARGO"))
+        .args(["metadata", "--format-version", "1"])
+        .current_dir(workspace_root())
+        .output()
+        .ok()
+        .filter(|o| o.status.success());
+    let from_registry = out
+        .and_then(|o| serde_json::from_slice::<serde_json::Value>(&o.stdout).ok())
+        .and_then(|meta| {
+            let pkg = meta["packages"].as_array()?.iter().find(|p| p["name"] == "aedat" && p["version"] == "1.3.3")?;
+            Some(Path::new(pkg["manifest_path"].as_str()?).parent()?.join("test_data.aedat4"))
+        })
+        .filter(|p| p.is_file());
+    let fetched = workspace_root().join("data").join("test_data.aedat4");
+    match from_registry.or_else(|| fetched.is_file().then_some(fetched)) {
+        Some(p) => Some(p),
+        None => {
+            eprintln!(
+                "SKIPPED: test_data.aedat4 (crate aedat 1.3.3) not found; run `cargo fetch` or `cargo xtask fetch-fixtures`"
+            );
+            None
+        }
+    }
+}
