@@ -31,8 +31,8 @@
 //!   change: a bright object on a dark background gives ON at its leading edge
 //!   and OFF at its trailing edge, a dark object the opposite.
 //! - **Time**: the scene is stepped on a grid of `min(max_step_us,
-//!   max_step_px / fastest edge speed)` (1 ms for the built-in scenes, about
-//!   0.15-0.3 px of edge motion); within a step the log intensity is
+//!   max_step_px / fastest edge speed)` (2 ms for the built-in scenes, at most
+//!   0.5 px of edge motion, a third of the blurred edge); within a step the log intensity is
 //!   interpolated linearly, so each threshold crossing gets its own time
 //!   inside the step. Then Gaussian jitter (`jitter_us`) is added and an event
 //!   closer than `refractory_us` to the previous emitted event of the same
@@ -71,17 +71,23 @@
 //! DVSMOTION20 hands has 6,002,301 events over 190 APS frames. At the DAVIS346
 //! default of 25 fps that is 7.6 s, about 0.79 M events/s or 31.6 k events per
 //! frame. The `hands` scene reproduces this at 346 x 260 with two hands of
-//! 76 x 104 px (a hand filling 40 % of the sensor height, as when held in front
-//! of the camera), skin 3x brighter than the background (log contrast 1.1,
-//! about 4 threshold crossings per edge passage at C = 0.25, a typical DAVIS
-//! default), moving at up to 115 px/s, plus palm texture. Noise: background
-//! activity of 1 Hz per pixel (a DAVIS346 indoors under artificial light; in
-//! bright light it drops to ~0.1 Hz, in dim light it exceeds 5 Hz) gives
-//! 0.68 M events, plus 6 hot pixels at ~300 Hz (14 k events): about 12 % of the
-//! events are noise. The paper's Table 1 gains about 10 accuracy points from
-//! removing noise, which needs a noise fraction of that order. The measured
-//! counts for seed 1 are in the crate's tests (`hands_full_size_matches_dvsmotion20`,
-//! run with `EVTRACK_HEAVY=1`).
+//! 84 x 116 px (a hand filling 45 % of the sensor height, as when held in front
+//! of the camera), skin 3.6-3.8 x brighter than the background (log contrast
+//! 1.3, about 6 threshold crossings per edge passage at C = 0.2, a typical
+//! DAVIS346 bias setting of 0.2-0.3), moving at up to 115 px/s, with palm
+//! texture (creases, shading: two gratings of 7 and 10 px) that makes the
+//! inside of the hand fire as well. Noise: background activity of 1.2 Hz per
+//! pixel (a DAVIS346 indoors under artificial light; in bright light it drops
+//! to ~0.1 Hz, in dim light it exceeds 5 Hz) and 6 hot pixels at ~300 Hz.
+//! The paper's Table 1 gains about 10 accuracy points from removing noise,
+//! which needs a noise fraction of that order.
+//!
+//! Measured (seed 1, test `hands_full_size_matches_dvsmotion20`, run with
+//! `EVTRACK_HEAVY=1`): 5,957,340 events, of which 5,121,615 signal, 820,677
+//! background activity and 15,048 hot-pixel events: 14.0 % noise; 190 APS
+//! frames, 191 windows. Generation takes about 2-3 s of CPU (two threads).
+//!
+//! `cars` uses 0.4 Hz per pixel (a street in daylight); `crowd` the default.
 //!
 //! # Built-in scenes
 //! See [`Scene::named`]: `hands` (two hands crossing three times), `cars` (five

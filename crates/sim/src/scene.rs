@@ -80,12 +80,12 @@ impl Default for Background {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SensorParams {
-    /// Mean ON contrast threshold (log intensity), > 0 (default 0.25).
+    /// Mean ON contrast threshold (log intensity), > 0 (default 0.2).
     pub contrast_on: f64,
-    /// Mean OFF contrast threshold, > 0 (default 0.25).
+    /// Mean OFF contrast threshold, > 0 (default 0.2).
     pub contrast_off: f64,
     /// Relative standard deviation of the per-pixel thresholds, in [0, 0.5]
-    /// (default 0.1, i.e. about 0.025 in log units).
+    /// (default 0.1, i.e. about 0.02 in log units).
     pub contrast_sigma: f64,
     /// Refractory period in microseconds, >= 0 (default 250).
     pub refractory_us: f64,
@@ -121,7 +121,7 @@ impl Default for SensorParams {
 #[serde(deny_unknown_fields, default)]
 pub struct NoiseParams {
     /// Background activity per pixel in Hz (shot plus leak noise), >= 0
-    /// (default 1.0).
+    /// (default 1.2).
     pub ba_hz: f64,
     /// Fraction of the background activity that is leak noise, in [0, 1]
     /// (default 0.3); the rest is shot noise.
