@@ -5,7 +5,9 @@ use std::time::{Duration, Instant};
 
 use evtrack_cluster::{ClusterParams, ValidParams, select_k};
 use evtrack_core::{LabelRow, ObjectState, Recording, windows};
-use evtrack_denoise::{DbscanParams, EpsRule, Space, ValidDbscanParams};
+use evtrack_denoise::{
+    DbscanParams, ElbowParams, EpsRule, Space, ValidDbscanParams, elbow_eps, k_distance_curve_pixels,
+};
 
 use crate::TrackError;
 use crate::config::{DenoiseChoice, PipelineConfig};
@@ -206,18 +208,19 @@ pub fn run_with_progress(
         DenoiseChoice::None => None,
         DenoiseChoice::Dbscan(p) => Some(p.check().map_err(|e| TrackError::Config(format!("denoise: {e}")))?),
     };
-    // The eps floor (see `PipelineConfig::eps_floor`): DBSCAN again with eps = floor
-    // when the elbow gave less.
-    let floored: Option<(f64, ValidDbscanParams)> = match (&config.denoise, &denoiser) {
-        (DenoiseChoice::Dbscan(p), Some(v))
-            if config.eps_floor && matches!(p.eps, EpsRule::Elbow(_)) && p.space == Space::Pixels =>
-        {
-            let floor = grid_eps_floor(v.min_pts());
-            let fixed = DbscanParams { eps: EpsRule::Fixed(floor), ..*p };
-            Some((floor, fixed.check().map_err(|e| TrackError::Config(format!("denoise: {e}")))?))
+    // With an elbow eps on pixels the elbow is computed here (same functions as
+    // evtrack-denoise), raised to the grid floor if asked (`PipelineConfig::eps_floor`),
+    // and DBSCAN runs once with that eps.
+    let elbow: Option<(ElbowParams, f64, DbscanParams)> = match &config.denoise {
+        DenoiseChoice::Dbscan(p) if matches!(p.eps, EpsRule::Elbow(_)) && p.space == Space::Pixels => {
+            let EpsRule::Elbow(ep) = p.eps else { unreachable!() };
+            let min_pts = denoiser.as_ref().map_or(10, |v| v.min_pts());
+            let floor = if config.eps_floor { grid_eps_floor(min_pts) } else { 0.0 };
+            Some((ep, floor, *p))
         }
         _ => None,
     };
+    let mut pixel_list: Vec<[u16; 2]> = Vec::new();
     let mut clusterer = ClusterAdapter::new(config.cluster.clone())?;
     let mut tracker = Tracker::new(config.tracker.clone(), config.seed)?;
 
@@ -230,6 +233,7 @@ pub fn run_with_progress(
     let mut stamp = vec![u32::MAX; res.pixels()];
     let mut slot = vec![0u32; res.pixels()];
     let mut all_stamp = vec![u32::MAX; res.pixels()];
+    let mut count_stamp = vec![u32::MAX; res.pixels()];
     let mut points: Vec<[f64; 2]> = Vec::new();
     let mut weights: Vec<f64> = Vec::new();
     let mut event_point: Vec<u32> = Vec::new();
@@ -241,17 +245,36 @@ pub fn run_with_progress(
         // Noise removal.
         let t = Instant::now();
         let derr = |e: evtrack_denoise::DenoiseError| TrackError::Denoise { window: g, message: e.to_string() };
-        let mut floor_used = false;
-        let report = match &denoiser {
-            Some(d) if !ev.is_empty() => {
-                let r = d.denoise_window(ev, res).map_err(derr)?;
-                match &floored {
-                    Some((floor, fd)) if r.eps < *floor => {
-                        floor_used = true;
-                        Some(fd.denoise_window(ev, res).map_err(derr)?)
+        let mut fallback: Option<String> = None;
+        let report = match (&denoiser, &elbow) {
+            (Some(_), Some((ep, floor, p))) if !ev.is_empty() => {
+                pixel_list.clear();
+                for e in ev {
+                    let pix = res.index(e.x, e.y);
+                    if all_stamp[pix] != g {
+                        all_stamp[pix] = g;
+                        pixel_list.push([e.x, e.y]);
                     }
-                    _ => Some(r),
                 }
+                let curve = k_distance_curve_pixels(&pixel_list, ep.k, ep.curve);
+                let er = elbow_eps(&curve, ep);
+                fallback = er.fallback.as_ref().map(|f| format!("{f:?}"));
+                let mut eps = er.eps;
+                if eps < *floor || !(eps.is_finite() && eps > 0.0) {
+                    eps = floor.max(1.0);
+                    fallback = Some(match fallback {
+                        Some(f) => format!("GridFloor after {f}"),
+                        None => "GridFloor".to_string(),
+                    });
+                }
+                let fixed = DbscanParams { eps: EpsRule::Fixed(eps), ..*p };
+                let v = fixed.check().map_err(|e| TrackError::Config(format!("denoise: {e}")))?;
+                Some(v.denoise_window(ev, res).map_err(derr)?)
+            }
+            (Some(d), _) if !ev.is_empty() => {
+                let r = d.denoise_window(ev, res).map_err(derr)?;
+                fallback = r.fallback().map(|f| format!("{f:?}"));
+                Some(r)
             }
             _ => None,
         };
@@ -266,8 +289,8 @@ pub fn run_with_progress(
         let mut kept_events = 0usize;
         for (i, e) in ev.iter().enumerate() {
             let pix = res.index(e.x, e.y);
-            if all_stamp[pix] != g {
-                all_stamp[pix] = g;
+            if count_stamp[pix] != g {
+                count_stamp[pix] = g;
                 pixels += 1;
             }
             let keep = report.as_ref().is_none_or(|r| r.keep[i]);
@@ -323,11 +346,7 @@ pub fn run_with_progress(
             points: points.len(),
             events_kept: kept_events,
             eps: report.as_ref().map(|r| r.eps),
-            eps_fallback: if floor_used {
-                Some("GridFloor".to_string())
-            } else {
-                report.as_ref().and_then(|r| r.fallback().map(|f| format!("{f:?}")))
-            },
+            eps_fallback: fallback,
             objects: out.objects,
             counts: out.counts,
             overlaps: out.overlaps,
