@@ -47,6 +47,16 @@ fn kmeans_warm(b: Bencher<'_, '_>) {
 }
 
 #[divan::bench]
+fn kmeans_warm_native(b: Bencher<'_, '_>) {
+    let mut p = ClusterParams::new(Algorithm::KMeans);
+    p.kmeans.backend = evtrack_cluster::KMeansBackend::Native;
+    let p = p.check().unwrap();
+    let w = warm();
+    let pts = &*POINTS;
+    b.counter(ItemsCount::new(pts.len())).bench(|| black_box(p.fit(black_box(pts), K, Some(&w), 0).unwrap()));
+}
+
+#[divan::bench]
 fn kmeans_cold_kpp_10_runs(b: Bencher<'_, '_>) {
     run(b, Algorithm::KMeans, false);
 }

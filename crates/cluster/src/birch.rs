@@ -12,8 +12,10 @@
 //! Global step: cold, Ward agglomerative clustering of the leaf subcluster centroids (unweighted, as
 //! scikit-learn's default `AgglomerativeClustering`); warm, Lloyd k-means on the leaf subcluster centroids
 //! weighted by their N, started from the warm centroids. Every point then takes the label of its nearest
-//! leaf subcluster centroid (scikit-learn's `predict`); the returned centroids are the means of the points.
+//! leaf subcluster centroid (scikit-learn's `predict`; the lowest index on exact ties, where scikit-learn's
+//! `|c|^2 - 2 c.x` argmin may round either way); the returned centroids are the means of the points.
 
+use crate::grid::Grid;
 use crate::hier::agglomerate;
 use crate::kmeans::lloyd;
 use crate::{BirchParams, ClusterError, Clustering, Init, Linkage, Point, clustering_from_labels};
@@ -246,21 +248,9 @@ pub(crate) fn fit_birch(
             (labels, subs.len() - k, true, Init::Agglomerative, cents)
         }
     };
-    // scikit-learn's predict: the label of the nearest subcluster centroid (|c|^2 - 2 c.x, first on ties).
-    let sq: Vec<f64> = subs.iter().map(|c| c[0] * c[0] + c[1] * c[1]).collect();
-    let labels: Vec<usize> = points
-        .iter()
-        .map(|x| {
-            let mut best = (0, f64::INFINITY);
-            for (i, c) in subs.iter().enumerate() {
-                let d = sq[i] - 2.0 * (c[0] * x[0] + c[1] * x[1]);
-                if d < best.1 {
-                    best = (i, d);
-                }
-            }
-            sub_labels[best.0]
-        })
-        .collect();
+    // scikit-learn's predict: the label of the nearest subcluster centroid (exact, through a grid).
+    let grid = Grid::new(&subs, 2.0);
+    let labels: Vec<usize> = points.iter().map(|x| sub_labels[grid.nearest(&subs, x)]).collect();
     Ok(clustering_from_labels(points, labels, &fallback, iterations, converged, init, Some(subs.len())))
 }
 

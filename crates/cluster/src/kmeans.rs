@@ -14,7 +14,9 @@ use rand::SeedableRng;
 use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
 
-use crate::{ClusterError, Clustering, Diagnostics, Init, KMeansParams, MiniBatchParams, Point, inertia, nearest};
+use crate::{
+    ClusterError, Clustering, Diagnostics, Init, KMeansBackend, KMeansParams, MiniBatchParams, Point, inertia, nearest,
+};
 
 fn view(points: &[Point]) -> ArrayView2<'_, f64> {
     // Shape (n, 2) over the flat slice: cannot fail.
@@ -86,6 +88,26 @@ pub(crate) fn fit_kmeans(
     p: &KMeansParams,
     seed: u64,
 ) -> Result<Clustering, ClusterError> {
+    if let (Some(w), KMeansBackend::Native) = (warm, p.backend) {
+        let mut centroids = w.to_vec();
+        let mut labels = Vec::with_capacity(points.len());
+        let (iters, converged, empty) = lloyd(points, None, &mut centroids, &mut labels, p.max_iter);
+        let inertia = inertia(points, &labels, &centroids);
+        return Ok(Clustering {
+            labels,
+            centroids,
+            diagnostics: Diagnostics {
+                iterations: iters,
+                inertia,
+                converged,
+                init: Init::Warm,
+                empty_clusters: empty,
+                summary_size: None,
+                log_likelihood: None,
+                reordered: false,
+            },
+        });
+    }
     let rng = ChaCha8Rng::seed_from_u64(seed);
     let (init, runs, init_kind) = match warm {
         Some(w) => (KMeansInit::Precomputed(to_array(w)), 1, Init::Warm),

@@ -24,6 +24,7 @@ mod birch;
 mod cure;
 mod error;
 mod gmm;
+mod grid;
 mod hier;
 mod kmeans;
 mod metrics;
@@ -35,8 +36,8 @@ pub use metrics::{
     KScore, KSelection, SILHOUETTE_EXACT_MAX, adjusted_rand_index, select_k, silhouette_sampled, silhouette_score,
 };
 pub use params::{
-    AgglomerativeParams, Algorithm, BirchParams, ClusterParams, CureParams, CureSampling, GmmParams, KMeansParams,
-    Linkage, MiniBatchParams, ValidParams,
+    AgglomerativeParams, Algorithm, BirchParams, ClusterParams, CureParams, CureSampling, GmmParams, KMeansBackend,
+    KMeansParams, Linkage, MiniBatchParams, ValidParams,
 };
 
 /// A 2-D point (x, y) in pixels.

@@ -50,22 +50,37 @@ impl Algorithm {
     }
 }
 
+/// Who runs the Lloyd iterations of a warm-started k-means.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum KMeansBackend {
+    /// linfa-clustering's `KMeans` with `KMeansInit::Precomputed` (then exact Lloyd steps to the fixed point).
+    #[default]
+    Linfa,
+    /// Exact Lloyd steps written here from the warm centroids, without linfa (same fixed point, a few times
+    /// faster per window: no ndarray views per point, no rayon). Cold starts always use linfa's k-means++.
+    Native,
+}
+
 /// k-means parameters.
 #[derive(Debug, Clone, PartialEq)]
 pub struct KMeansParams {
+    /// Who iterates a warm start.
+    pub backend: KMeansBackend,
     /// Runs of k-means++ for a cold start; the lowest inertia wins (the reference: n_init = 10).
     /// A warm start always runs once.
     pub n_runs: usize,
     /// Iteration cap of one run.
     pub max_iter: u64,
-    /// Convergence: linfa stops when the centroids (all of them, as one vector) move less than this,
-    /// in pixels. Afterwards exact Lloyd steps run until the labels no longer change.
+    /// linfa's stop: a run ends when its centroids (all of them, as one vector) move by less than this, in
+    /// pixels. Exact Lloyd steps then run until the labels no longer change, so the result is a Lloyd fixed
+    /// point whatever this value; a loose value only moves iterations from linfa to those exact steps (which
+    /// are several times cheaper per iteration than linfa's).
     pub tolerance: f64,
 }
 
 impl Default for KMeansParams {
     fn default() -> Self {
-        KMeansParams { n_runs: 10, max_iter: 300, tolerance: 1e-9 }
+        KMeansParams { backend: KMeansBackend::Linfa, n_runs: 10, max_iter: 300, tolerance: 1e-2 }
     }
 }
 
@@ -77,7 +92,9 @@ pub struct MiniBatchParams {
     pub batch_size: usize,
     /// Cap on the number of batches (`fit_with` calls).
     pub max_batches: u64,
-    /// linfa's convergence rule: a batch that moves the centroids by less than this (pixels) ends the fit.
+    /// linfa's convergence rule: a batch that moves the centroids (all of them, as one vector) by less than
+    /// this (pixels) ends the fit. With running-mean updates a batch moves a centroid by about
+    /// `spread / sqrt(batch share) / batches so far`: 0.1 px is reached after a few epochs of a 5k-point window.
     pub tolerance: f64,
     /// k-means++ runs on the first batch for a cold start.
     pub n_runs: usize,
@@ -85,7 +102,7 @@ pub struct MiniBatchParams {
 
 impl Default for MiniBatchParams {
     fn default() -> Self {
-        MiniBatchParams { batch_size: 1024, max_batches: 100, tolerance: 1e-2, n_runs: 3 }
+        MiniBatchParams { batch_size: 1024, max_batches: 50, tolerance: 0.1, n_runs: 3 }
     }
 }
 
