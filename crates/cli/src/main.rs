@@ -9,6 +9,8 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 // @@modules (one line per subcommand module)
+mod info;
+mod convert;
 mod simulate;
 mod label;
 mod render;
@@ -28,6 +30,10 @@ struct Cli {
 #[derive(Debug, Subcommand)]
 enum Command {
     // @@variants (one variant per subcommand)
+    /// Show what a recording holds: format, fields and classes, events, resolution, time range, detected unit/base/polarity (--json).
+    Info(info::Args),
+    /// Convert a recording between MAT v5/v7/v7.3, AEDAT4 (in), text and CSV (--mat-version 5|7|7.3).
+    Convert(convert::Args),
     /// Simulate a scene (hands, cars, crowd or a .toml file): PREFIX.mat, PREFIX_gt.csv (exact labels), PREFIX_tracks.csv.
     Simulate(simulate::Args),
     /// Draw each window as a PNG (synthetic frame, or events coloured by label with hulls and velocities); --gif for an animation.
@@ -51,6 +57,8 @@ fn main() -> ExitCode {
     tracing_subscriber::fmt().with_env_filter(filter).with_writer(std::io::stderr).init();
     let result: anyhow::Result<()> = match cli.command {
         // @@dispatch (one arm per subcommand)
+        Command::Info(a) => info::run(a),
+        Command::Convert(a) => convert::run(a),
         Command::Simulate(a) => simulate::run(a),
         Command::Render(a) => render::run(a),
         Command::Label(a) => label::run(a),

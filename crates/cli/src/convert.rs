@@ -1,0 +1,57 @@
+//! `evtrack convert IN OUT`: between the supported recording formats. MAT
+//! output holds the `davis` struct (DVSMOTION20 layout: double columns,
+//! 1-based x and y, p in {0,1}, t in seconds, `davis.size = [height width]`).
+
+use std::path::PathBuf;
+
+use anyhow::Context;
+use evtrack_io::{OutFormat, write_recording};
+
+use crate::info::{ReadArgs, load};
+
+/// Convert a recording: MAT v5/v7/v7.3, AEDAT4, text or CSV in; MAT v5/v7/v7.3, text or CSV out.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Input recording.
+    pub input: PathBuf,
+    /// Output file: .mat (MAT v7, compressed Level 5, unless --mat-version), .txt (`t x y p`, t in
+    /// seconds) or .csv (`t,x,y,p` header).
+    pub output: PathBuf,
+    /// MAT version to write: 5 (uncompressed Level 5), 7 (compressed Level 5), 7.3 (HDF5,
+    /// uncompressed, loadable by every MATLAB) or 7.3-deflate (HDF5 with deflate, MATLAB R2021b+).
+    #[arg(long, value_name = "VERSION", value_parser = OutFormat::mat_version)]
+    pub mat_version: Option<OutFormat>,
+    #[command(flatten)]
+    pub read: ReadArgs,
+}
+
+/// Runs `evtrack convert`.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let format = match args.mat_version {
+        Some(f) => f,
+        None => OutFormat::from_path(&args.output)?,
+    };
+    let l = load(&args.input, &args.read.options())?;
+    if let Some(s) = &l.report.sorted {
+        tracing::warn!(
+            index = s.first_backwards_index,
+            "timestamps went backwards at event {} ({} us after {} us); events sorted as asked",
+            s.first_backwards_index,
+            s.t_us,
+            s.prev_us
+        );
+    }
+    write_recording(&args.output, &l.recording, format)
+        .with_context(|| format!("cannot write {}", args.output.display()))?;
+    println!(
+        "{} -> {}: {} events, {}x{}, {} APS frames, written as {}",
+        args.input.display(),
+        args.output.display(),
+        l.report.events,
+        l.report.width,
+        l.report.height,
+        l.report.aps_frames,
+        format.name()
+    );
+    Ok(())
+}

@@ -1,0 +1,114 @@
+//! `evtrack info`: what a recording file holds and how it was read (format and
+//! version, fields and their classes, event count, resolution, time range,
+//! detected time unit, coordinate base and polarity encoding, APS frames).
+
+use std::path::{Path, PathBuf};
+
+use anyhow::Context;
+use evtrack_core::Resolution;
+use evtrack_io::{CoordinateBase, InFormat, Loaded, PolarityEncoding, ReadOptions, TimeUnit, read_recording};
+
+/// Show what a recording file holds and how it would be read.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The recording (MAT v5/v7/v7.3 davis struct or x, y, p, t variables; AEDAT4; text `t x y p`; CSV).
+    pub file: PathBuf,
+    /// Print JSON (keys: format, version, events, width, height, t_first_us, t_last_us, aps_frames,
+    /// fields, time_unit, coordinate_base, polarity, resolution, ...).
+    #[arg(long)]
+    pub json: bool,
+    #[command(flatten)]
+    pub read: ReadArgs,
+}
+
+/// Reader overrides shared by the subcommands that read recordings.
+#[derive(Debug, Clone, Default, clap::Args)]
+pub struct ReadArgs {
+    /// Unit of the file's timestamps, instead of detecting it: s, ms, us or ns.
+    #[arg(long, value_name = "UNIT")]
+    pub time_unit: Option<TimeUnit>,
+    /// Base of the file's pixel coordinates, instead of detecting it: 0 or 1.
+    #[arg(long, value_name = "0|1")]
+    pub coordinate_base: Option<CoordinateBase>,
+    /// Sensor resolution WIDTHxHEIGHT (e.g. 346x260), instead of the file's.
+    #[arg(long, value_name = "WxH", value_parser = parse_resolution)]
+    pub resolution: Option<Resolution>,
+    /// Polarity encoding of the file, instead of detecting it: 0,1 or -1,1 or 1,2.
+    #[arg(long, value_name = "ENC", allow_hyphen_values = true)]
+    pub polarity: Option<PolarityEncoding>,
+    /// Input format, instead of detecting it: mat-v5, mat-v7.3, aedat4 or text.
+    #[arg(long = "input-format", value_name = "FMT", value_parser = parse_format)]
+    pub format: Option<InFormat>,
+    /// Sort events stably by time when timestamps go backwards (default: refuse, naming the event).
+    #[arg(long)]
+    pub sort: bool,
+}
+
+impl ReadArgs {
+    /// The reader options these arguments give.
+    pub fn options(&self) -> ReadOptions {
+        ReadOptions {
+            format: self.format,
+            time_unit: self.time_unit,
+            coordinate_base: self.coordinate_base,
+            resolution: self.resolution,
+            polarity: self.polarity,
+            sort: self.sort,
+        }
+    }
+}
+
+/// Parses `WIDTHxHEIGHT`.
+pub fn parse_resolution(s: &str) -> Result<Resolution, String> {
+    let (w, h) = s.split_once(['x', 'X']).ok_or_else(|| format!("`{s}`: expected WIDTHxHEIGHT, e.g. 346x260"))?;
+    let w: u16 = w.trim().parse().map_err(|_| format!("`{s}`: width `{w}` is not a number up to 65535"))?;
+    let h: u16 = h.trim().parse().map_err(|_| format!("`{s}`: height `{h}` is not a number up to 65535"))?;
+    if w == 0 || h == 0 {
+        return Err(format!("`{s}`: the sensor needs at least one pixel"));
+    }
+    Ok(Resolution::new(w, h))
+}
+
+fn parse_format(s: &str) -> Result<InFormat, String> {
+    Ok(match s {
+        "mat-v5" | "mat-v7" | "v5" | "v7" => InFormat::MatV5,
+        "mat-v7.3" | "v7.3" => InFormat::MatV73,
+        "aedat4" => InFormat::Aedat4,
+        "text" | "txt" | "csv" => InFormat::Text,
+        _ => return Err(format!("unknown input format `{s}`: expected mat-v5, mat-v7.3, aedat4 or text")),
+    })
+}
+
+/// Reads a recording with a spinner on long reads (shown only on a terminal).
+pub fn load(path: &Path, opts: &ReadOptions) -> anyhow::Result<Loaded> {
+    let spinner = indicatif::ProgressBar::new_spinner();
+    spinner.set_message(format!("reading {}", path.display()));
+    spinner.enable_steady_tick(std::time::Duration::from_millis(120));
+    let res = read_recording(path, opts);
+    spinner.finish_and_clear();
+    let l = res.with_context(|| format!("cannot read {}", path.display()))?;
+    tracing::info!(
+        events = l.report.events,
+        width = l.report.width,
+        height = l.report.height,
+        time_unit = %l.report.time_unit.value,
+        base = %l.report.coordinate_base.value,
+        "read {}",
+        path.display()
+    );
+    Ok(l)
+}
+
+/// Runs `evtrack info`.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let l = load(&args.file, &args.read.options())?;
+    if args.json {
+        let mut v = serde_json::to_value(&l.report)?;
+        v["file"] = serde_json::Value::String(args.file.display().to_string());
+        println!("{}", serde_json::to_string_pretty(&v)?);
+    } else {
+        println!("file:        {}", args.file.display());
+        print!("{}", l.report.summary());
+    }
+    Ok(())
+}
