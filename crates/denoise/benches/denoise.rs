@@ -44,8 +44,16 @@ fn lattice_blobs(seed: u64, n: usize, w: u16, h: u16, blobs: usize, sigma: f64) 
     out
 }
 
+/// 100k distinct pixels on a 4000 x 4000 lattice: the lattice fast path.
 #[divan::bench]
-fn dbscan_100k_points_large_lattice(b: Bencher<'_, '_>) {
+fn dbscan_100k_pixels_large_lattice(b: Bencher<'_, '_>) {
+    let px = lattice_blobs(1, 100_000, 4000, 4000, 60, 40.0);
+    b.counter(ItemsCount::new(px.len())).bench_local(|| dbscan_pixels(&px, 3.0, 10).unwrap());
+}
+
+/// The same points as `f64`: the general grid.
+#[divan::bench]
+fn dbscan_100k_points_large_lattice_general(b: Bencher<'_, '_>) {
     let px = lattice_blobs(1, 100_000, 4000, 4000, 60, 40.0);
     let pts: Vec<[f64; 2]> = px.iter().map(|p| [p[0] as f64, p[1] as f64]).collect();
     b.counter(ItemsCount::new(pts.len())).bench_local(|| dbscan(&pts, 3.0, 10).unwrap());

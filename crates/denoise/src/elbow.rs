@@ -11,10 +11,14 @@
 //!
 //! The knee is Kneedle as kneed computes it ([`kneedle_convex_increasing`]). Fallback rule (every
 //! window reports which applied): let `cap` be the curve's `cap_percentile`-th percentile (numpy's
-//! default "linear" percentile). If there are too few points for a knee (fewer than
-//! `max(k, degree + 1)`), if kneed finds no knee, or if the knee's value is above `cap` (the knee
-//! lies in the noise tail: the sparse points at the top of the curve), eps = `cap`; otherwise eps
-//! is the knee's value.
+//! default "linear" percentile).
+//! - Fewer points than `max(k, degree + 1)`: eps = `cap` ([`Fallback::TooFewPoints`]).
+//! - kneed finds no knee: eps = `cap` ([`Fallback::NoKnee`]).
+//! - The knee's value is above `cap`: the knee lies in the noise tail (the sparse points at the top
+//!   of the curve, typical when uniform noise is a large share of the window). Kneedle is run again
+//!   on the part of the curve at or below `cap` (same settings); eps is that knee's value if there
+//!   is one, else `cap` ([`Fallback::KneeInNoiseTail`], which records both knees).
+//! - Otherwise eps is the knee's value (no fallback): exactly the reference code's eps.
 
 use crate::kneedle::{Knee, kneedle_convex_increasing, numpy_sum};
 use crate::knn::{knn_pixels, knn_points};
@@ -66,6 +70,8 @@ pub enum Fallback {
     KneeInNoiseTail {
         /// The knee kneed found.
         knee: Knee,
+        /// The knee of the curve's part at or below the cap, if it has one (then eps is its value).
+        retry: Option<Knee>,
     },
 }
 
@@ -154,7 +160,20 @@ pub fn elbow_eps(curve: &[f64], params: &ElbowParams) -> ElbowReport {
     match kneedle_convex_increasing(curve, params.sensitivity, params.degree) {
         None => ElbowReport { eps: cap, knee: None, cap, fallback: Some(Fallback::NoKnee) },
         Some(knee) if knee.value > cap => {
-            ElbowReport { eps: cap, knee: Some(knee.clone()), cap, fallback: Some(Fallback::KneeInNoiseTail { knee }) }
+            // retry on the part of the curve at or below the cap
+            let m = curve.partition_point(|&v| v <= cap);
+            let retry = if m >= needed {
+                kneedle_convex_increasing(&curve[..m], params.sensitivity, params.degree).filter(|r| r.value <= cap)
+            } else {
+                None
+            };
+            let eps = retry.as_ref().map_or(cap, |r| r.value);
+            ElbowReport {
+                eps,
+                knee: Some(knee.clone()),
+                cap,
+                fallback: Some(Fallback::KneeInNoiseTail { knee, retry }),
+            }
         }
         Some(knee) => ElbowReport { eps: knee.value, knee: Some(knee), cap, fallback: None },
     }
@@ -191,7 +210,11 @@ mod tests {
         let strict = ElbowParams { cap_percentile: 50.0, ..p };
         let r = elbow_eps(&c, &strict);
         match &r.fallback {
-            Some(Fallback::KneeInNoiseTail { knee }) => assert!(knee.value > r.cap),
+            Some(Fallback::KneeInNoiseTail { knee, retry }) => {
+                assert!(knee.value > r.cap);
+                assert_eq!(r.eps, retry.as_ref().map_or(r.cap, |k| k.value));
+                assert!(r.eps <= r.cap);
+            }
             other => panic!("expected a noise-tail fallback, got {other:?} (knee {:?})", r.knee),
         }
     }

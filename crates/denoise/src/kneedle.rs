@@ -62,13 +62,16 @@ pub(crate) fn polyfit_values(y: &[f64], degree: usize) -> Vec<f64> {
     let mut gram = vec![0.0; m * m];
     let mut rhs = vec![0.0; m];
     let mut basis = vec![0.0; m];
+    // P_{k+1} = a_k t P_k - b_k P_{k-1}, a_k = (2k+1)/(k+1), b_k = k/(k+1)
+    let ab: Vec<(f64, f64)> =
+        (0..m).map(|k| ((2 * k + 1) as f64 / (k + 1) as f64, k as f64 / (k + 1) as f64)).collect();
     let legendre = |t: f64, b: &mut [f64]| {
         b[0] = 1.0;
         if b.len() > 1 {
             b[1] = t;
         }
         for k in 1..b.len() - 1 {
-            b[k + 1] = ((2 * k + 1) as f64 * t * b[k] - k as f64 * b[k - 1]) / (k + 1) as f64;
+            b[k + 1] = ab[k].0 * t * b[k] - ab[k].1 * b[k - 1];
         }
     };
     for (i, &yi) in y.iter().enumerate() {

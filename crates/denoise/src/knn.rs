@@ -37,7 +37,7 @@ pub(crate) fn knn_pixels(pixels: &[[u16; 2]], k: usize) -> Vec<f64> {
     if n == 0 || k == 0 {
         return out;
     }
-    if crate::lattice::knn_lattice(pixels, k, &mut out) {
+    if crate::lattice::knn_lattice(pixels, k, offsets(), &mut out) {
         return out;
     }
     out.clear();

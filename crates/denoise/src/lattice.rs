@@ -262,58 +262,116 @@ impl Bitset {
     }
 }
 
-/// Sorted distances to the `k` nearest pixels (self included) of every distinct pixel, flattened.
-/// Squares of growing Chebyshev radius `r` are counted with popcount until one holds `k` pixels;
-/// the `k` nearest then lie within `r * sqrt(2)`, and that square's pixels are the candidates.
-pub(crate) fn knn_lattice(pixels: &[[u16; 2]], k: usize, out: &mut Vec<f64>) -> bool {
+/// Sorted distances to the `k` nearest pixels (self included) of every distinct pixel, flattened;
+/// `false` (and nothing written) when the pixels are not distinct.
+///
+/// Dense points are served by walking the `walk` nearest integer offsets (sorted by distance) in
+/// a padded occupancy image: the first `k` occupied ones are the `k` nearest. The others search
+/// square rings of cells (side `C` pixels, points bucketed per cell): once the `k`-th candidate
+/// distance is at most `r * C` after ring `r`, no point of a farther ring can be nearer (it is at
+/// least `r * C + 1` away along one axis).
+pub(crate) fn knn_lattice(pixels: &[[u16; 2]], k: usize, walk: &[(i32, i32, i64)], out: &mut Vec<f64>) -> bool {
     let n = pixels.len();
-    let max_words = 32 * n + (1 << 16);
-    let Some(mut occ) = Bitset::new(pixels, 0, max_words) else { return false };
+    let (mut x0, mut y0, mut x1, mut y1) = (u16::MAX, u16::MAX, 0u16, 0u16);
     for p in pixels {
-        let (x, y) = occ.coords(p);
-        if occ.get(x, y) {
-            return false;
-        }
-        occ.set(x, y);
+        x0 = x0.min(p[0]);
+        y0 = y0.min(p[1]);
+        x1 = x1.max(p[0]);
+        y1 = y1.max(p[1]);
     }
-    let width = (occ.wpr - 1) * 64;
-    let rows = occ.rows as i64;
-    let span =
-        |c: i64, r: i64, len: i64| -> (usize, usize) { ((c - r).max(0) as usize, (c + r).min(len - 1) as usize) };
-    let mut cand: Vec<i64> = Vec::new();
-    for p in pixels {
-        let (x, y) = occ.coords(p);
-        let (x, y) = (x as i64, y as i64);
-        let count_sq = |r: i64| -> usize {
-            let (lo, hi) = span(x, r, width as i64);
-            let (ylo, yhi) = span(y, r, rows);
-            (ylo..=yhi).map(|yy| occ.count(yy, lo, hi) as usize).sum()
-        };
-        let mut r = 1i64;
-        let limit = (width as i64).max(rows);
-        while count_sq(r) < k && r < limit {
-            r += (r / 2).max(1);
+    let bw = (x1 - x0) as usize + 1;
+    let bh = (y1 - y0) as usize + 1;
+    // the walk's padded byte image, also the duplicate check
+    let pad = walk.iter().map(|o| o.0.abs().max(o.1.abs())).max().unwrap_or(0) as usize;
+    let (iw, ih) = (bw + 2 * pad, bh + 2 * pad);
+    let use_walk = !walk.is_empty() && iw * ih <= 64 * n + (1 << 20);
+    let mut img = if use_walk { vec![false; iw * ih] } else { Vec::new() };
+    // cells of side c (a power of two, at least 8) with at most about 4n + 4096 cells
+    let mut c = 8usize;
+    while bw.div_ceil(c) * bh.div_ceil(c) > 4 * n + 4096 {
+        c *= 2;
+    }
+    let (ncx, ncy) = (bw.div_ceil(c), bh.div_ceil(c));
+    let mut start = vec![0u32; ncx * ncy + 1];
+    let local: Vec<(i32, i32)> = pixels.iter().map(|p| ((p[0] - x0) as i32, (p[1] - y0) as i32)).collect();
+    let cell = |q: (i32, i32)| (q.1 as usize / c) * ncx + q.0 as usize / c;
+    for &q in &local {
+        start[cell(q) + 1] += 1;
+    }
+    for i in 0..ncx * ncy {
+        start[i + 1] += start[i];
+    }
+    let mut fill = start.clone();
+    let mut bucket = vec![(0i32, 0i32); n];
+    for &q in &local {
+        let ci = cell(q);
+        bucket[fill[ci] as usize] = q;
+        fill[ci] += 1;
+    }
+    if use_walk {
+        for &(x, y) in &local {
+            let i = (y as usize + pad) * iw + x as usize + pad;
+            if img[i] {
+                return false;
+            }
+            img[i] = true;
         }
-        // the k nearest are within r * sqrt(2): collect that square
-        let reach2 = 2 * r * r;
-        let rr = ((reach2 as f64).sqrt().floor() as i64).min(limit);
-        cand.clear();
-        let (lo, hi) = span(x, rr, width as i64);
-        let (ylo, yhi) = span(y, rr, rows);
-        for yy in ylo..=yhi {
-            let dy = yy as i64 - y;
-            occ.for_each(yy, lo, hi, |qx| {
-                let dx = qx as i64 - x;
-                let d2 = dx * dx + dy * dy;
-                if d2 <= reach2 {
-                    cand.push(d2);
-                }
-            });
-        }
-        if cand.len() < k {
-            // only when the whole box holds fewer points than the square promised (cannot
-            // happen for distinct points, kept as a guard)
+    } else {
+        let mut seen = local.clone();
+        seen.sort_unstable();
+        if seen.windows(2).any(|w| w[0] == w[1]) {
             return false;
+        }
+    }
+    let lin: Vec<isize> = walk.iter().map(|&(dx, dy, _)| dy as isize * iw as isize + dx as isize).collect();
+    let max_ring = ncx.max(ncy) as i64;
+    let mut cand: Vec<i64> = Vec::new();
+    'points: for &(x, y) in &local {
+        let before = out.len();
+        // dense neighbourhood (own cell at least a quarter full): walk; else search cells
+        let own = cell((x, y));
+        let dense = (start[own + 1] - start[own]) as usize * 4 >= c * c;
+        if use_walk && dense {
+            let b = ((y as usize + pad) * iw + x as usize + pad) as isize;
+            for (j, &o) in lin.iter().enumerate() {
+                if img[(b + o) as usize] {
+                    out.push((walk[j].2 as f64).sqrt());
+                    if out.len() - before == k {
+                        continue 'points;
+                    }
+                }
+            }
+            out.truncate(before);
+        }
+        cand.clear();
+        let (cx, cy) = ((x as usize / c) as i64, (y as usize / c) as i64);
+        let mut r = 0i64;
+        loop {
+            let ylo = (cy - r).max(0);
+            let yhi = (cy + r).min(ncy as i64 - 1);
+            for gy in ylo..=yhi {
+                let edge_row = gy == cy - r || gy == cy + r;
+                let step = if edge_row { 1 } else { 2 * r.max(1) };
+                let mut gx = cx - r;
+                while gx <= cx + r {
+                    if gx >= 0 && gx < ncx as i64 {
+                        let ci = gy as usize * ncx + gx as usize;
+                        for &(qx, qy) in &bucket[start[ci] as usize..start[ci + 1] as usize] {
+                            let (dx, dy) = ((qx - x) as i64, (qy - y) as i64);
+                            cand.push(dx * dx + dy * dy);
+                        }
+                    }
+                    gx += step;
+                }
+            }
+            if cand.len() >= k {
+                let reach = r * c as i64;
+                let r2 = reach * reach;
+                if r > max_ring || cand.iter().filter(|&&d| d <= r2).count() >= k {
+                    break;
+                }
+            }
+            r += 1;
         }
         cand.select_nth_unstable(k - 1);
         let first = &mut cand[..k];
