@@ -6,7 +6,7 @@
 //!
 //! | algorithm | implementation | warm start |
 //! |---|---|---|
-//! | k-means | linfa-clustering `KMeans`, then exact Lloyd steps until the labels are stable | `KMeansInit::Precomputed`, one run |
+//! | k-means | linfa-clustering `KMeans` (k-means++, `n_runs` 10 cold), then exact Lloyd steps until the labels are stable | `KMeansInit::Precomputed`, one run; or [`KMeansBackend::Native`] |
 //! | minibatch k-means | linfa-clustering `fit_with` over seeded batches | `KMeansInit::Precomputed` |
 //! | GMM | EM written here (2-D, full covariance, log-sum-exp); linfa's GMM is its test oracle | responsibilities from the nearest previous mean |
 //! | BIRCH | CF-tree written here (scikit-learn's rules), Ward on the leaf subclusters | weighted k-means on the leaf subclusters from the previous centroids |
@@ -19,6 +19,13 @@
 //! Without one, ids are in the algorithm's own order.
 //!
 //! k can be chosen by [`select_k`] (mean silhouette, [`silhouette_score`]).
+//!
+//! Cost per window (`cargo bench -p evtrack-cluster`, 5354 distinct pixels of two hands, k = 2, a loaded
+//! 2-core machine; scikit-learn and pyclustering timed on the same points by
+//! `fixtures/cluster/time_reference.py` in the same session): k-means warm 0.6 ms through linfa, 0.09 ms
+//! with the native backend (scikit-learn, one thread: 1.2 ms); BIRCH 16-25 ms (scikit-learn `Birch`:
+//! 630-1000 ms); CURE with sampling 6-15 ms, exact 0.6 s (pyclustering's C++ CURE: 1.3-2.1 s); GMM warm
+//! 1.1-1.4 ms; minibatch warm 0.9 ms.
 
 mod birch;
 mod cure;
