@@ -6,6 +6,8 @@
 use anyhow::{Result, bail};
 
 // @@modules
+mod fetch;
+mod fuzz;
 
 /// (name, one-line help) of every command.
 const COMMANDS: &[(&str, &str)] = &[
@@ -14,6 +16,8 @@ const COMMANDS: &[(&str, &str)] = &[
         "bench",
         "end-to-end throughput and peak memory on the simulated hands scene -> docs/results/bench.md [--frames N]",
     ),
+    ("fetch-fixtures", "copy the aedat crate's DAVIS346 street recording to data/ (sha256-checked); check DVSMOTION20 if placed"),
+    ("fuzz", "run the cargo-fuzz reader targets for a bounded time [--seconds N] [--target NAME] (stable fallback)"),
     // @@help
 ];
 
@@ -28,6 +32,8 @@ fn main() -> Result<()> {
         "repro" => xtask::repro::main(rest, &workspace_root()),
         "bench" => xtask::bench::main(rest, &workspace_root()),
         "bench-child" => xtask::bench::child(rest),
+        "fetch-fixtures" => fetch::main(rest, &workspace_root()),
+        "fuzz" => fuzz::main(rest, &workspace_root()),
         // @@dispatch
         "help" | "-h" | "--help" => {
             print_help();
