@@ -31,8 +31,9 @@
 //!   change: a bright object on a dark background gives ON at its leading edge
 //!   and OFF at its trailing edge, a dark object the opposite.
 //! - **Time**: the scene is stepped on a grid of `min(max_step_us,
-//!   max_step_px / fastest edge speed)` (2 ms for the built-in scenes, at most
-//!   0.5 px of edge motion, a third of the blurred edge); within a step the log intensity is
+//!   max_step_px / fastest edge speed)` (about 3 ms for the built-in scenes:
+//!   at most 0.6 px of edge motion, less than half the blurred edge, so every
+//!   edge passage spans several steps); within a step the log intensity is
 //!   interpolated linearly, so each threshold crossing gets its own time
 //!   inside the step. Then Gaussian jitter (`jitter_us`) is added and an event
 //!   closer than `refractory_us` to the previous emitted event of the same
@@ -83,9 +84,10 @@
 //! which needs a noise fraction of that order.
 //!
 //! Measured (seed 1, test `hands_full_size_matches_dvsmotion20`, run with
-//! `EVTRACK_HEAVY=1`): 5,957,340 events, of which 5,121,615 signal, 820,677
+//! `EVTRACK_HEAVY=1`): 5,951,545 events, of which 5,115,820 signal, 820,677
 //! background activity and 15,048 hot-pixel events: 14.0 % noise; 190 APS
-//! frames, 191 windows. Generation takes about 2-3 s of CPU (two threads).
+//! frames, 191 windows. Generation takes about 2.5 s of CPU (two threads;
+//! benchmark `cargo bench -p evtrack-sim --bench hands`).
 //!
 //! `cars` uses 0.4 Hz per pixel (a street in daylight); `crowd` the default.
 //!

@@ -94,9 +94,9 @@ pub struct SensorParams {
     pub jitter_us: f64,
     /// Width of the blurred object edge (optics) in pixels, > 0 (default 1.5).
     pub edge_blur_px: f64,
-    /// Largest simulation time step in microseconds, > 0 (default 2000).
+    /// Largest simulation time step in microseconds, > 0 (default 4000).
     pub max_step_us: f64,
-    /// Largest edge displacement per time step in pixels, > 0 (default 0.5);
+    /// Largest edge displacement per time step in pixels, > 0 (default 0.6);
     /// the step is `min(max_step_us, max_step_px / fastest speed)`.
     pub max_step_px: f64,
 }
@@ -110,8 +110,8 @@ impl Default for SensorParams {
             refractory_us: 250.0,
             jitter_us: 60.0,
             edge_blur_px: 1.5,
-            max_step_us: 2000.0,
-            max_step_px: 0.5,
+            max_step_us: 4000.0,
+            max_step_px: 0.6,
         }
     }
 }
