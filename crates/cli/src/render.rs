@@ -148,11 +148,15 @@ fn draw_objects(c: &mut Canvas, objects: &[&ObjectState], scale: u32, arrow_seco
             cen[0] + o.velocity[0] * arrow_seconds * scale as f64,
             cen[1] + o.velocity[1] * arrow_seconds * scale as f64,
         ];
+        // Black under-strokes keep the white arrow and marker visible on any colour.
+        c.arrow(cen, tip, colors::BLACK, t + 2, 3.0 * scale as f64);
         c.arrow(cen, tip, colors::WHITE, t, 3.0 * scale as f64);
-        c.disc(cen[0], cen[1], 1.5 * scale as f64 + 1.0, colors::WHITE);
-        c.disc(cen[0], cen[1], 1.5 * scale as f64 - 0.5, id_color(o.id));
+        let r = scale as f64;
+        c.disc(cen[0], cen[1], 2.0 * r + 1.5, colors::BLACK);
+        c.disc(cen[0], cen[1], 2.0 * r + 0.5, colors::WHITE);
+        c.disc(cen[0], cen[1], r, id_color(o.id));
         let label = format!("{}", o.id);
-        let r = 1.5 * scale as f64 + 3.0;
+        let r = 2.0 * r + 3.0;
         c.text_boxed(
             (cen[0] + r).round() as i64,
             (cen[1] - r - 8.0 * text_scale as f64).round() as i64,

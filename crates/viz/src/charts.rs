@@ -165,6 +165,27 @@ fn pad_range((lo, hi): (f64, f64), frac: f64) -> (f64, f64) {
     (lo - d, hi + d)
 }
 
+/// Where a chart's plot area (the axes box, data drawn inside) lies on its
+/// canvas, in pixels, all bounds inclusive.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct PlotArea {
+    /// Leftmost column.
+    pub left: i64,
+    /// Top row.
+    pub top: i64,
+    /// Rightmost column.
+    pub right: i64,
+    /// Bottom row.
+    pub bottom: i64,
+}
+
+impl PlotArea {
+    /// Whether pixel `(x, y)` lies in the area.
+    pub fn contains(&self, x: i64, y: i64) -> bool {
+        x >= self.left && x <= self.right && y >= self.top && y <= self.bottom
+    }
+}
+
 /// Plot area and data-to-pixel mapping.
 #[derive(Debug, Clone, Copy)]
 struct Axes {
@@ -179,14 +200,33 @@ struct Axes {
 }
 
 impl Axes {
-    fn layout(w: u32, h: u32, x: (f64, f64), y: (f64, f64), y_down: bool, has_title: bool) -> Self {
+    /// Places the plot area: the y tick labels' width on the left, the
+    /// legend (outside the plot, so it never hides data) on the right.
+    fn layout(
+        w: u32,
+        h: u32,
+        x: (f64, f64),
+        y: (f64, f64),
+        y_down: bool,
+        has_title: bool,
+        legend: &[(&str, Rgb)],
+    ) -> Self {
         let s = font_scale(w, h);
         let ch = 8 * s as i64;
-        let left = (11 * 6 * s) as i64 + 2 * ch; // y label, up to ~9-char tick labels, tick marks
-        let top = if has_title { 3 * ch } else { ch };
-        let right = w as i64 - 2 * ch;
+        let yt = nice_ticks(y.0.min(y.1), y.0.max(y.1), 6);
+        let ystep = if yt.len() > 1 { yt[1] - yt[0] } else { 1.0 };
+        let tick_w = yt.iter().map(|&v| text_size(&tick_label(v, ystep), s).0).max().unwrap_or(0) as i64;
+        // y label column, gap, tick labels, tick marks.
+        let left = ch / 2 + 7 * s as i64 + ch / 2 + tick_w + 2 + ch / 2 + 1;
+        let top = if has_title { 3 * ch + ch / 2 } else { ch };
+        let legend_w = legend_width(legend, s);
+        let right = w as i64 - ch - if legend_w > 0 { legend_w + ch } else { ch };
         let bottom = h as i64 - 4 * ch;
         Self { left, top, right: right.max(left + 1), bottom: bottom.max(top + 1), x, y, y_down, scale: s }
+    }
+
+    fn area(&self) -> PlotArea {
+        PlotArea { left: self.left, top: self.top, right: self.right, bottom: self.bottom }
     }
 
     fn px(&self, x: f64, y: f64) -> [f64; 2] {
@@ -241,25 +281,32 @@ impl Axes {
         c.text_vertical(ch / 2, (self.top + self.bottom - yh as i64) / 2, y_label, BLACK, s);
     }
 
+    /// The legend, right of the plot area, top-aligned with it.
     fn legend(&self, c: &mut Canvas, entries: &[(&str, Rgb)]) {
-        let entries: Vec<_> = entries.iter().filter(|(t, _)| !t.is_empty()).collect();
-        if entries.is_empty() {
+        let s = self.scale;
+        let bw = legend_width(entries, s);
+        if bw == 0 {
             return;
         }
-        let s = self.scale;
+        let entries: Vec<_> = entries.iter().filter(|(t, _)| !t.is_empty()).collect();
         let ch = 8 * s as i64;
-        let tw = entries.iter().map(|(t, _)| text_size(t, s).0).max().unwrap_or(0) as i64;
-        let bw = tw + 2 * ch + 4 * s as i64;
-        let bh = entries.len() as i64 * ch + s as i64 * 4;
-        let (x0, y0) = (self.right - bw - ch / 2, self.top + ch / 2);
+        let row = ch + 2 * s as i64;
+        let bh = entries.len() as i64 * row + 2 * s as i64;
+        let (x0, y0) = (self.right + ch, self.top);
         c.fill_rect(x0, y0, bw as u32, bh as u32, WHITE);
         c.rect(x0, y0, bw as u32, bh as u32, DARK_GRAY);
         for (i, (t, col)) in entries.iter().enumerate() {
-            let y = y0 + 2 * s as i64 + i as i64 * ch;
-            c.fill_rect(x0 + 2 * s as i64, y, (ch - 2 * s as i64) as u32, (ch - 2 * s as i64) as u32, *col);
-            c.text(x0 + ch + 2 * s as i64, y, t, BLACK, s);
+            let y = y0 + 2 * s as i64 + i as i64 * row;
+            c.fill_rect(x0 + 2 * s as i64, y, (ch - s as i64) as u32, (ch - s as i64) as u32, *col);
+            c.text(x0 + ch + 3 * s as i64, y, t, BLACK, s);
         }
     }
+}
+
+/// Width of the legend box for `entries` (0 when no entry has text).
+fn legend_width(entries: &[(&str, Rgb)], s: u32) -> i64 {
+    let tw = entries.iter().filter(|(t, _)| !t.is_empty()).map(|(t, _)| text_size(t, s).0).max();
+    tw.map_or(0, |tw| tw as i64 + 8 * s as i64 + 5 * s as i64)
 }
 
 fn clip_segment(ax: &Axes, a: [f64; 2], b: [f64; 2]) -> Option<([f64; 2], [f64; 2])> {
@@ -287,11 +334,25 @@ fn clip_segment(ax: &Axes, a: [f64; 2], b: [f64; 2]) -> Option<([f64; 2], [f64; 
 impl LinePlot {
     /// Renders the plot on a new `width x height` canvas.
     pub fn render(&self, width: u32, height: u32) -> Canvas {
+        self.render_with_area(width, height).0
+    }
+
+    /// Renders the plot and returns where its plot area (the axes box) is.
+    pub fn render_with_area(&self, width: u32, height: u32) -> (Canvas, PlotArea) {
         let mut c = Canvas::new(width, height, WHITE);
         let pts = || self.series.iter().flat_map(|s| s.points.iter());
         let xr = range_of(pts().map(|p| p[0]).chain(self.vlines.iter().map(|m| m.value))).unwrap_or((0.0, 1.0));
         let yr = range_of(pts().map(|p| p[1]).chain(self.hlines.iter().map(|m| m.value))).unwrap_or((0.0, 1.0));
-        let ax = Axes::layout(width, height, pad_range(xr, 0.02), pad_range(yr, 0.05), false, !self.title.is_empty());
+        let entries: Vec<(&str, Rgb)> = self.series.iter().map(|s| (s.label.as_str(), s.color)).collect();
+        let ax = Axes::layout(
+            width,
+            height,
+            pad_range(xr, 0.02),
+            pad_range(yr, 0.05),
+            false,
+            !self.title.is_empty(),
+            &entries,
+        );
         ax.draw_frame(&mut c, &self.title, &self.x_label, &self.y_label, true);
         let t = ax.scale;
         for m in &self.hlines {
@@ -322,15 +383,19 @@ impl LinePlot {
                 }
             }
         }
-        let entries: Vec<(&str, Rgb)> = self.series.iter().map(|s| (s.label.as_str(), s.color)).collect();
         ax.legend(&mut c, &entries);
-        c
+        (c, ax.area())
     }
 }
 
 impl ScatterPlot {
     /// Renders the plot on a new `width x height` canvas.
     pub fn render(&self, width: u32, height: u32) -> Canvas {
+        self.render_with_area(width, height).0
+    }
+
+    /// Renders the plot and returns where its plot area (the axes box) is.
+    pub fn render_with_area(&self, width: u32, height: u32) -> (Canvas, PlotArea) {
         let mut c = Canvas::new(width, height, WHITE);
         let poly_pts = || self.polygons.iter().flat_map(|(p, _)| p.iter());
         let xr = self
@@ -345,7 +410,8 @@ impl ScatterPlot {
                 range_of(self.points.iter().map(|p| p.y).chain(poly_pts().map(|p| p[1]))).map(|r| pad_range(r, 0.03))
             })
             .unwrap_or((0.0, 1.0));
-        let ax = Axes::layout(width, height, xr, yr, self.y_down, !self.title.is_empty());
+        let entries: Vec<(&str, Rgb)> = self.legend.iter().map(|(s, c)| (s.as_str(), *c)).collect();
+        let ax = Axes::layout(width, height, xr, yr, self.y_down, !self.title.is_empty(), &entries);
         ax.draw_frame(&mut c, &self.title, &self.x_label, &self.y_label, true);
         for p in &self.points {
             if !(p.x.is_finite() && p.y.is_finite()) {
@@ -372,9 +438,8 @@ impl ScatterPlot {
                 }
             }
         }
-        let entries: Vec<(&str, Rgb)> = self.legend.iter().map(|(s, c)| (s.as_str(), *c)).collect();
         ax.legend(&mut c, &entries);
-        c
+        (c, ax.area())
     }
 }
 
@@ -393,6 +458,11 @@ fn disc_clipped(c: &mut Canvas, ax: &Axes, q: [f64; 2], r: f64, col: Rgb) {
 impl BarChart {
     /// Renders the chart on a new `width x height` canvas.
     pub fn render(&self, width: u32, height: u32) -> Canvas {
+        self.render_with_area(width, height).0
+    }
+
+    /// Renders the chart and returns where its plot area (the axes box) is.
+    pub fn render_with_area(&self, width: u32, height: u32) -> (Canvas, PlotArea) {
         let mut c = Canvas::new(width, height, WHITE);
         let vals = || self.values.iter().flatten().copied();
         let yr = self.y_range.unwrap_or_else(|| {
@@ -402,7 +472,8 @@ impl BarChart {
             (lo, hi + (hi - lo) * 0.15)
         });
         let ng = self.groups.len().max(1);
-        let ax = Axes::layout(width, height, (0.0, ng as f64), yr, false, !self.title.is_empty());
+        let entries: Vec<(&str, Rgb)> = self.series.iter().map(|(s, c)| (s.as_str(), *c)).collect();
+        let ax = Axes::layout(width, height, (0.0, ng as f64), yr, false, !self.title.is_empty(), &entries);
         ax.draw_frame(&mut c, &self.title, "", &self.y_label, false);
         let ns = self.series.len().max(1) as f64;
         let base = 0.0f64.clamp(yr.0.min(yr.1), yr.0.max(yr.1));
@@ -433,9 +504,8 @@ impl BarChart {
             let (lw, _) = text_size(&label, s);
             c.text(cx - lw as i64 / 2, ax.bottom + 8 * s as i64 / 2 + 2, &label, BLACK, s);
         }
-        let entries: Vec<(&str, Rgb)> = self.series.iter().map(|(s, c)| (s.as_str(), *c)).collect();
         ax.legend(&mut c, &entries);
-        c
+        (c, ax.area())
     }
 }
 
@@ -482,14 +552,13 @@ mod tests {
             hlines: vec![Marker { value: 20.0, label: "eps = 20".into(), color: RED }],
             vlines: vec![Marker { value: 120.0, label: "knee".into(), color: RED }],
         };
-        let c = plot.render(640, 480);
-        let ax = Axes::layout(640, 480, (0.0, 1.0), (0.0, 1.0), false, true);
-        let blue = pixels_of(&c, BLUE);
+        let (c, ax) = plot.render_with_area(640, 480);
+        let all_blue = pixels_of(&c, BLUE);
+        let (blue, outside): (Vec<_>, Vec<_>) = all_blue.into_iter().partition(|&(x, y)| ax.contains(x, y));
         assert!(blue.len() > 300, "curve drawn: {}", blue.len());
-        let legend_top = ax.top;
-        for (x, y) in &blue {
-            assert!(*x >= ax.left && *x <= ax.right && *y >= legend_top && *y <= ax.bottom, "({x},{y})");
-        }
+        // Outside the plot area only the legend swatch (7 x 7 at font scale 1), right of the area.
+        assert_eq!(outside.len(), 49);
+        assert!(outside.iter().all(|p| p.0 > ax.right), "{outside:?}");
         let red = pixels_of(&c, RED);
         assert!(red.len() > 400, "markers drawn");
         // The curve rises left to right: its leftmost pixels are lower (larger y) than its rightmost.
@@ -520,10 +589,12 @@ mod tests {
             point_radius: 2.0,
             legend: vec![("object 1".into(), ID_PALETTE[0]), ("object 2".into(), ID_PALETTE[1])],
         };
-        let c = plot.render(700, 520);
-        let ax = Axes::layout(700, 520, (0.0, 346.0), (0.0, 260.0), true, true);
-        let orange: Vec<_> = pixels_of(&c, ID_PALETTE[1]).into_iter().filter(|p| p.1 > ax.top + 60).collect();
-        let q = ax.px(300.0, 200.0);
+        let (c, ax) = plot.render_with_area(700, 520);
+        let orange: Vec<_> = pixels_of(&c, ID_PALETTE[1]).into_iter().filter(|p| ax.contains(p.0, p.1)).collect();
+        let q = [
+            ax.left as f64 + 300.0 / 346.0 * (ax.right - ax.left) as f64,
+            ax.top as f64 + 200.0 / 260.0 * (ax.bottom - ax.top) as f64,
+        ];
         assert!(!orange.is_empty());
         for (x, y) in &orange {
             assert!((*x as f64 - q[0]).abs() <= 3.0 && (*y as f64 - q[1]).abs() <= 3.0, "({x},{y}) vs {q:?}");
@@ -544,12 +615,11 @@ mod tests {
             values: vec![vec![0.5, 1.0], vec![0.25, f64::NAN]],
             y_range: Some((0.0, 1.0)),
         };
-        let c = chart.render(600, 400);
-        let ax = Axes::layout(600, 400, (0.0, 2.0), (0.0, 1.0), false, true);
+        let (c, ax) = chart.render_with_area(600, 400);
         let height_of = |col: Rgb, x_lo: i64, x_hi: i64| {
             let ys: Vec<i64> = pixels_of(&c, col)
                 .into_iter()
-                .filter(|p| p.0 >= x_lo && p.0 < x_hi && p.1 > ax.top + 40)
+                .filter(|p| p.0 >= x_lo && p.0 < x_hi && ax.contains(p.0, p.1))
                 .map(|p| p.1)
                 .collect();
             ys.iter().max().map_or(0, |m| m - ys.iter().min().unwrap() + 1)
@@ -560,8 +630,9 @@ mod tests {
         let h_km1 = height_of(ID_PALETTE[0], mid, ax.right) as f64;
         assert!((h_km0 - 0.5 * plot_h).abs() <= 2.0, "{h_km0} vs {}", 0.5 * plot_h);
         assert!((h_km1 - 0.25 * plot_h).abs() <= 2.0, "{h_km1}");
-        // BIRCH: a full bar in group 0 (its top is hidden under the legend), none in group 1 (NaN).
-        assert!(height_of(ID_PALETTE[2], ax.left, mid) as f64 > 0.7 * plot_h);
+        // BIRCH: a full bar in group 0, none in group 1 (NaN).
+        let h_b0 = height_of(ID_PALETTE[2], ax.left, mid) as f64;
+        assert!((h_b0 - plot_h).abs() <= 2.0, "{h_b0} vs {plot_h}");
         assert_eq!(height_of(ID_PALETTE[2], mid, ax.right), 0);
     }
 }

@@ -23,6 +23,6 @@ pub mod font;
 mod geom;
 
 pub use canvas::{Canvas, Rgb};
-pub use charts::{BarChart, LinePlot, Marker, ScatterPlot, ScatterPoint, Series};
+pub use charts::{BarChart, LinePlot, Marker, PlotArea, ScatterPlot, ScatterPoint, Series};
 pub use colors::{ID_PALETTE, id_color, palette_id};
 pub use geom::point_in_polygon;
