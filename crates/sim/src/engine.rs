@@ -475,10 +475,12 @@ fn noise_events(scene: &Scene, seed: u64, stats: &mut SimStats) -> Vec<Raw> {
     }
     if nz.hot_pixels > 0 && nz.hot_pixel_hz > 0.0 {
         let mut r = rng(seed, STREAM_HOT);
-        let mut chosen: Vec<u32> = Vec::new();
+        let mut taken = vec![false; (w * h) as usize];
+        let mut chosen: Vec<u32> = Vec::with_capacity(nz.hot_pixels as usize);
         while chosen.len() < nz.hot_pixels as usize {
             let k = r.gen_range(0..w * h);
-            if !chosen.contains(&k) {
+            if !taken[k as usize] {
+                taken[k as usize] = true;
                 chosen.push(k);
             }
         }
@@ -495,7 +497,7 @@ fn noise_events(scene: &Scene, seed: u64, stats: &mut SimStats) -> Vec<Raw> {
             }
         }
     }
-    if let Some(f) = &nz.flicker {
+    if let Some(f) = nz.flicker.as_ref().filter(|f| u32::from(f.region[0]) < w && u32::from(f.region[1]) < h) {
         let mut r = rng(seed, STREAM_FLICKER);
         let (x0, y0) = (u32::from(f.region[0]).min(w - 1), u32::from(f.region[1]).min(h - 1));
         let (x1, y1) = (u32::from(f.region[2]).min(w - 1), u32::from(f.region[3]).min(h - 1));

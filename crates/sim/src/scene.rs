@@ -157,7 +157,8 @@ impl Default for NoiseParams {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Flicker {
-    /// Region `[x0, y0, x1, y1]` in pixels (inclusive, clipped to the sensor).
+    /// Region `[x0, y0, x1, y1]` in pixels (inclusive, clipped to the sensor;
+    /// a region wholly off the sensor produces nothing).
     pub region: [u16; 4],
     /// Flicker frequency in Hz (one ON and one OFF burst per period), > 0.
     pub hz: f64,

@@ -190,6 +190,9 @@ fn flicker_region_fires_at_its_frequency() {
     let n = sim.labels.len();
     assert!((4000..=8000).contains(&n), "{n} flicker events");
     assert_eq!(sim.stats.flicker_events as usize, n);
+    let off = Flicker { region: [50, 10, 60, 14], hz: 100.0, contrast: 0.6 };
+    let none = simulate(&scene.with_flicker(Some(off)), 4).unwrap();
+    assert!(none.labels.is_empty(), "a flicker region off the sensor fired");
 }
 
 /// Separating-axis test for two convex polygons.
