@@ -6,9 +6,12 @@
 //! chosen; the last on ties, as pyclustering) and shrunk toward the mean: `r = p + alpha (mean - p)`.
 //!
 //! The closest pair is found with a binary heap of (distance to closest cluster, cluster) entries with lazy
-//! invalidation; after a merge, every live cluster's distance to the new one is computed once, and only the
-//! clusters whose closest cluster was merged away and is now farther than the new cluster are rescanned
-//! (the paper's update rule).
+//! invalidation, and closest-cluster queries are exact ring searches on a uniform grid of the live
+//! representatives. Only a new cluster is queried after a merge (against every live cluster), and a cluster
+//! popped from the heap whose closest cluster has been merged away is re-queried and pushed back. This
+//! finds the globally closest pair at every step: for the closest pair, the younger cluster was queried
+//! after the older one existed, and its stored distance is always a true distance to a live cluster (the
+//! argument behind pyclustering's update rule). A test checks it against the exhaustive eager update.
 //!
 //! Large windows (more than `sampling.sample_size` points): a seeded random sample of `sample_size` points is
 //! split into `partitions` random partitions; each partition of m points is first clustered down to
@@ -81,6 +84,9 @@ struct Cure<'a> {
     heap: BinaryHeap<Entry>,
     merges: usize,
     scratch: Vec<f64>,
+    /// Lazy mode (the default): a grid of the live representatives answers exact closest-cluster queries;
+    /// only a new cluster and clusters popped with a dead closest cluster are queried.
+    grid: Option<RepGrid>,
 }
 
 impl<'a> Cure<'a> {
@@ -94,6 +100,7 @@ impl<'a> Cure<'a> {
             heap: BinaryHeap::new(),
             merges: 0,
             scratch: Vec::new(),
+            grid: None,
         }
     }
 
@@ -116,8 +123,38 @@ impl<'a> Cure<'a> {
         self.cl.push(Cl { members, mean, reps, closest: usize::MAX, dist: f64::INFINITY, alive: true, version: 0 });
     }
 
-    /// Computes every live cluster's closest cluster (O(m^2 c^2)) and fills the heap.
+    /// Computes every live cluster's closest cluster through the representative grid and fills the heap.
     fn init_closest(&mut self) {
+        self.live = (0..self.cl.len()).filter(|&i| self.cl[i].alive).collect();
+        self.heap.clear();
+        let nreps: usize = self.live.iter().map(|&i| self.cl[i].reps.len()).sum();
+        let mut g = RepGrid::new(self.pts, nreps);
+        for &i in &self.live {
+            for r in &self.cl[i].reps {
+                g.insert(i as u32, *r);
+            }
+        }
+        self.grid = Some(g);
+        for a in 0..self.live.len() {
+            let i = self.live[a];
+            let (j, d) = self.query(i);
+            self.set_closest(i, j, d);
+        }
+    }
+
+    /// Exact closest live cluster of `i` (lowest id on ties) through the grid.
+    fn query(&self, i: usize) -> (usize, f64) {
+        let g = self.grid.as_ref().expect("grid built by init_closest");
+        let mut best = (usize::MAX, f64::INFINITY);
+        for r in &self.cl[i].reps {
+            g.nearest_other(i as u32, r, &mut best);
+        }
+        best
+    }
+
+    /// The exhaustive O(m^2 c^2) start, kept as the reference of the grid queries in tests.
+    #[cfg(test)]
+    fn init_closest_full_scan(&mut self) {
         self.live = (0..self.cl.len()).filter(|&i| self.cl[i].alive).collect();
         self.heap.clear();
         for a in 0..self.live.len() {
@@ -171,6 +208,11 @@ impl<'a> Cure<'a> {
                 continue;
             }
             let v = self.cl[u].closest;
+            if self.grid.is_some() && !self.cl[v].alive {
+                let (j, d) = self.query(u);
+                self.set_closest(u, j, d);
+                continue;
+            }
             self.merge(u, v);
         }
     }
@@ -184,12 +226,30 @@ impl<'a> Cure<'a> {
         members.extend_from_slice(&self.cl[v].members);
         self.cl[v].members = Vec::new();
         let reps = self.scattered(&members, &mean);
-        for x in [u, v] {
+        let mut old_reps = [Vec::new(), Vec::new()];
+        for (slot, x) in [u, v].into_iter().enumerate() {
             self.cl[x].alive = false;
-            self.cl[x].reps = Vec::new();
+            old_reps[slot] = std::mem::take(&mut self.cl[x].reps);
         }
         self.live.retain(|&i| i != u && i != v);
         let w = self.cl.len();
+        if let Some(g) = self.grid.as_mut() {
+            for x in [u, v] {
+                for r in &old_reps[usize::from(x == v)] {
+                    g.remove(x as u32, r);
+                }
+            }
+            for r in &reps {
+                g.insert(w as u32, *r);
+            }
+            self.cl.push(Cl { members, mean, reps, closest: usize::MAX, dist: f64::INFINITY, alive: true, version: 0 });
+            self.live.push(w);
+            if self.live.len() > 1 {
+                let (j, d) = self.query(w);
+                self.set_closest(w, j, d);
+            }
+            return;
+        }
         self.cl.push(Cl { members, mean, reps, closest: usize::MAX, dist: f64::INFINITY, alive: true, version: 0 });
         let mut best = (usize::MAX, f64::INFINITY);
         let mut rescans = Vec::new();
@@ -256,6 +316,82 @@ impl<'a> Cure<'a> {
 
     fn live_clusters(&self) -> impl Iterator<Item = &Cl> {
         self.live.iter().map(|&i| &self.cl[i])
+    }
+}
+
+/// A uniform grid of the live representatives (owner cluster, point) over the bounding box of the working
+/// points (every representative, shrunk toward a mean of member points, stays inside it).
+struct RepGrid {
+    x0: f64,
+    y0: f64,
+    cell: f64,
+    nx: usize,
+    ny: usize,
+    cells: Vec<Vec<(u32, Point)>>,
+}
+
+impl RepGrid {
+    fn new(pts: &[Point], nreps: usize) -> RepGrid {
+        let (mut x0, mut y0, mut x1, mut y1) = (f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY);
+        for p in pts {
+            x0 = x0.min(p[0]);
+            y0 = y0.min(p[1]);
+            x1 = x1.max(p[0]);
+            y1 = y1.max(p[1]);
+        }
+        let (w, h) = ((x1 - x0).max(1e-9), (y1 - y0).max(1e-9));
+        let cell = (w * h * 2.0 / nreps.max(1) as f64).sqrt().max(w.max(h) / 2048.0).max(1e-9);
+        let nx = (w / cell) as usize + 1;
+        let ny = (h / cell) as usize + 1;
+        RepGrid { x0, y0, cell, nx, ny, cells: vec![Vec::new(); nx * ny] }
+    }
+
+    fn coords(&self, p: &Point) -> (usize, usize) {
+        let cx = ((p[0] - self.x0) / self.cell).floor().clamp(0.0, (self.nx - 1) as f64) as usize;
+        let cy = ((p[1] - self.y0) / self.cell).floor().clamp(0.0, (self.ny - 1) as f64) as usize;
+        (cx, cy)
+    }
+
+    fn insert(&mut self, owner: u32, p: Point) {
+        let (cx, cy) = self.coords(&p);
+        self.cells[cy * self.nx + cx].push((owner, p));
+    }
+
+    fn remove(&mut self, owner: u32, p: &Point) {
+        let (cx, cy) = self.coords(p);
+        let c = &mut self.cells[cy * self.nx + cx];
+        if let Some(i) = c.iter().position(|(o, q)| *o == owner && q == p) {
+            c.swap_remove(i);
+        }
+    }
+
+    /// Improves `best` (owner, squared distance) with the representatives of other owners nearest to `q`.
+    fn nearest_other(&self, owner: u32, q: &Point, best: &mut (usize, f64)) {
+        let (gx, gy) = self.coords(q);
+        let rmax = self.nx.max(self.ny);
+        for r in 0..=rmax {
+            let (xa, xb) = (gx as isize - r as isize, gx as isize + r as isize);
+            let (ya, yb) = (gy as isize - r as isize, gy as isize + r as isize);
+            for cy in ya.max(0)..=yb.min(self.ny as isize - 1) {
+                let edge_row = cy == ya || cy == yb;
+                let mut cx = xa.max(0);
+                while cx <= xb.min(self.nx as isize - 1) {
+                    for (o, p) in &self.cells[cy as usize * self.nx + cx as usize] {
+                        if *o != owner {
+                            let d = sqdist(q, p);
+                            if d < best.1 || (d == best.1 && (*o as usize) < best.0) {
+                                *best = (*o as usize, d);
+                            }
+                        }
+                    }
+                    cx = if edge_row || cx == xb { cx + 1 } else { xb };
+                }
+            }
+            let lb = r as f64 * self.cell;
+            if lb * lb > best.1 {
+                break;
+            }
+        }
     }
 }
 
@@ -339,6 +475,46 @@ pub(crate) fn fit_cure(points: &[Point], k: usize, p: &CureParams, seed: u64) ->
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn memberships(c: &Cure<'_>, n: usize) -> Vec<usize> {
+        let mut l = vec![0; n];
+        for (j, cl) in c.live_clusters().enumerate() {
+            for &m in &cl.members {
+                l[m as usize] = j;
+            }
+        }
+        l
+    }
+
+    /// The grid-driven lazy merging and the exhaustive eager merging give the same hierarchy (float points:
+    /// no ties), down to every k.
+    #[test]
+    fn lazy_grid_merging_equals_full_scan_merging() {
+        use rand::{Rng, SeedableRng};
+        let mut r = rand_chacha::ChaCha8Rng::seed_from_u64(21);
+        for trial in 0..4 {
+            let n = 150 + 120 * trial;
+            let pts: Vec<Point> = (0..n)
+                .map(|i| {
+                    let c = [[60.0, 80.0], [220.0, 150.0], [150.0, 40.0]][i % 3];
+                    [c[0] + r.gen_range(-35.0..35.0f64), c[1] + r.gen_range(-30.0..30.0f64)]
+                })
+                .collect();
+            for k in [1, 2, 3, 6, 20] {
+                let mut a = Cure::new(&pts, 5, 0.5);
+                a.add_singletons(0..n as u32);
+                a.init_closest();
+                a.run(k);
+                let mut b = Cure::new(&pts, 5, 0.5);
+                b.add_singletons(0..n as u32);
+                b.init_closest_full_scan();
+                b.run(k);
+                let (la, lb) = (memberships(&a, n), memberships(&b, n));
+                assert_eq!(crate::adjusted_rand_index(&la, &lb), 1.0, "trial {trial} k {k}");
+                assert_eq!(a.live.len(), k.max(1));
+            }
+        }
+    }
 
     #[test]
     fn exact_cure_separates_two_far_blobs_and_keeps_c_representatives() {

@@ -24,7 +24,7 @@
 //! 2-core machine; scikit-learn and pyclustering timed on the same points by
 //! `fixtures/cluster/time_reference.py` in the same session): k-means warm 0.6 ms through linfa, 0.09 ms
 //! with the native backend (scikit-learn, one thread: 1.2 ms); BIRCH 16-25 ms (scikit-learn `Birch`:
-//! 630-1000 ms); CURE with sampling 6-15 ms, exact 0.6 s (pyclustering's C++ CURE: 1.3-2.1 s); GMM warm
+//! 630-1000 ms); CURE with sampling 2.5-15 ms, exact (all points) 60-75 ms (pyclustering's C++ CURE: 1.3-2.1 s); GMM warm
 //! 1.1-1.4 ms; minibatch warm 0.9 ms.
 
 mod birch;
