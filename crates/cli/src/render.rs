@@ -139,7 +139,7 @@ fn draw_objects(c: &mut Canvas, objects: &[&ObjectState], scale: u32, arrow_seco
     let t = (scale / 2).max(1);
     for o in objects {
         let hull: Vec<[f64; 2]> = o.hull.iter().map(|&p| scaled(p, scale)).collect();
-        c.polygon(&hull, colors::RED, t);
+        c.polygon(&hull, colors::RED, scale.div_ceil(2));
     }
     let text_scale = scale.div_ceil(2).max(1);
     for o in objects {
