@@ -13,7 +13,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use hdf5_pure::mat::{Compression, MatBuilder, Options};
-use hdf5_pure::{AttrValue, DType};
+use hdf5_pure::{AttrValue, DType, Datatype, DatatypeByteOrder, Layout};
 
 use super::{MatClass, MatValue, NumericArray, NumericData, StoredType};
 use crate::IoError;
@@ -161,19 +161,21 @@ fn write_int(
 pub(crate) struct V73Source {
     file: hdf5_pure::File,
     path: PathBuf,
+    /// Whether `path` is the file on disk (datasets are then read straight from it, block by block).
+    on_disk: bool,
 }
 
 impl V73Source {
     /// Opens `path` (streaming: nothing but metadata is read yet).
     pub(crate) fn open(path: &Path) -> Result<Self, IoError> {
         let file = guard(path, || hdf5_pure::File::open_streaming(path))?;
-        Ok(Self { file, path: path.to_path_buf() })
+        Ok(Self { file, path: path.to_path_buf(), on_disk: true })
     }
 
     /// Opens a v7.3 file held in memory (`bytes` is the whole file, user block included).
     pub(crate) fn from_bytes(bytes: Vec<u8>, path: &Path) -> Result<Self, IoError> {
         let file = guard(path, || hdf5_pure::File::from_bytes(bytes))?;
-        Ok(Self { file, path: path.to_path_buf() })
+        Ok(Self { file, path: path.to_path_buf(), on_disk: false })
     }
 
     fn err(&self, e: impl std::fmt::Display) -> IoError {
@@ -198,6 +200,160 @@ impl V73Source {
         }
         names.sort();
         Ok(names)
+    }
+}
+
+const FILTER_DEFLATE: u16 = 1;
+const FILTER_SHUFFLE: u16 = 2;
+/// Bytes read per block from a contiguous dataset.
+const BLOCK: usize = 1 << 20;
+
+fn extend(out: &mut NumericData, part: NumericData) {
+    match (out, part) {
+        (NumericData::F64(o), NumericData::F64(p)) => o.extend_from_slice(&p),
+        (NumericData::I64(o), NumericData::I64(p)) => o.extend_from_slice(&p),
+        (NumericData::U64(o), NumericData::U64(p)) => o.extend_from_slice(&p),
+        _ => {}
+    }
+}
+
+/// Undoes HDF5's byte shuffle (byte j of element i was stored at `j * n + i`).
+fn unshuffle(buf: &[u8], size: usize) -> Vec<u8> {
+    let n = buf.len() / size;
+    let mut out = vec![0u8; buf.len()];
+    for j in 0..size {
+        let plane = &buf[j * n..(j + 1) * n];
+        for (i, &b) in plane.iter().enumerate() {
+            out[i * size + j] = b;
+        }
+    }
+    out[n * size..].copy_from_slice(&buf[n * size..]);
+    out
+}
+
+impl V73Source {
+    /// Reads a numeric dataset straight from the file, block by block (contiguous) or chunk by
+    /// chunk (deflate and shuffle filters), decoding into the output as it goes, so no second
+    /// copy of the whole dataset is ever held. `None` for layouts this path does not handle
+    /// (the caller then uses hdf5-pure's reader).
+    fn direct(
+        &self,
+        ds: &hdf5_pure::Dataset,
+        stored: StoredType,
+        class: MatClass,
+        len: usize,
+    ) -> Result<Option<NumericData>, IoError> {
+        use std::io::{Read, Seek, SeekFrom};
+        if !self.on_disk {
+            return Ok(None);
+        }
+        let big = match guard(&self.path, || ds.datatype())? {
+            Datatype::FixedPoint { byte_order, .. } | Datatype::FloatingPoint { byte_order, .. } => match byte_order {
+                DatatypeByteOrder::LittleEndian => false,
+                DatatypeByteOrder::BigEndian => true,
+                _ => return Ok(None),
+            },
+            _ => return Ok(None),
+        };
+        let esz = stored.size();
+        let file_len = self.file.file_size();
+        let io = |e: std::io::Error| IoError::Io { file: self.path.clone(), source: e };
+        let dec = |bytes: &[u8]| {
+            super::v5read::decode(stored, class, bytes, big).map_err(|(i, why)| self.err(format!("value {i}: {why}")))
+        };
+        let mut out = match dec(&[])? {
+            NumericData::F64(_) => NumericData::F64(Vec::with_capacity(len)),
+            NumericData::I64(_) => NumericData::I64(Vec::with_capacity(len)),
+            NumericData::U64(_) => NumericData::U64(Vec::with_capacity(len)),
+        };
+        let filters = ds.filters();
+        match guard(&self.path, || ds.layout())? {
+            Layout::Contiguous { address: Some(addr), size } if filters.is_empty() => {
+                let bytes = len as u64 * esz as u64;
+                if size < bytes || addr.saturating_add(bytes) > file_len {
+                    return Ok(None);
+                }
+                let mut f = std::fs::File::open(&self.path).map_err(io)?;
+                f.seek(SeekFrom::Start(addr)).map_err(io)?;
+                let block = BLOCK / esz * esz;
+                let mut buf = vec![0u8; block];
+                let mut left = bytes as usize;
+                while left > 0 {
+                    let n = left.min(block);
+                    f.read_exact(&mut buf[..n]).map_err(io)?;
+                    extend(&mut out, dec(&buf[..n])?);
+                    left -= n;
+                }
+            }
+            Layout::Chunked { chunk_shape, .. } => {
+                let shuffle = match filters.as_slice() {
+                    [] | [FILTER_DEFLATE] => false,
+                    [FILTER_SHUFFLE, FILTER_DEFLATE] => true,
+                    _ => return Ok(None),
+                };
+                let deflate = !filters.is_empty();
+                let shape = guard(&self.path, || ds.shape())?;
+                // Only vectors (one dimension above 1), as MATLAB stores columns and rows.
+                let long: Vec<usize> = (0..shape.len()).filter(|&k| shape[k] > 1).collect();
+                let axis = match long.as_slice() {
+                    [k] => *k,
+                    _ => return Ok(None),
+                };
+                if chunk_shape.len() != shape.len() || chunk_shape.iter().enumerate().any(|(k, &c)| k != axis && c != 1)
+                {
+                    return Ok(None);
+                }
+                let clen = chunk_shape[axis] as usize;
+                let mut chunks = guard(&self.path, || ds.chunks())?;
+                chunks.sort_by_key(|c| c.offset.get(axis).copied().unwrap_or(0));
+                let mut f = std::fs::File::open(&self.path).map_err(io)?;
+                let mut raw = Vec::new();
+                let mut done = 0usize;
+                for c in &chunks {
+                    let start = c.offset.get(axis).copied().unwrap_or(u64::MAX);
+                    if start != done as u64 || c.filter_mask != 0 || c.address.saturating_add(c.storage_size) > file_len
+                    {
+                        return Ok(None);
+                    }
+                    raw.resize(c.storage_size as usize, 0);
+                    f.seek(SeekFrom::Start(c.address)).map_err(io)?;
+                    f.read_exact(&mut raw).map_err(io)?;
+                    let full = clen * esz;
+                    let mut data = if deflate {
+                        let mut d = Vec::with_capacity(full);
+                        flate2::read::ZlibDecoder::new(&raw[..])
+                            .take(full as u64)
+                            .read_to_end(&mut d)
+                            .map_err(|e| self.err(format!("chunk at byte {}: {e}", c.address)))?;
+                        d
+                    } else {
+                        std::mem::take(&mut raw)
+                    };
+                    if shuffle {
+                        data = unshuffle(&data, esz);
+                    }
+                    let n = clen.min(len - done);
+                    if data.len() < n * esz {
+                        return Err(self.err(format!(
+                            "chunk at byte {} holds {} bytes, needs {}",
+                            c.address,
+                            data.len(),
+                            n * esz
+                        )));
+                    }
+                    extend(&mut out, dec(&data[..n * esz])?);
+                    done += n;
+                    if done == len {
+                        break;
+                    }
+                }
+                if done != len {
+                    return Ok(None);
+                }
+            }
+            _ => return Ok(None),
+        }
+        Ok(Some(out))
     }
 }
 
@@ -304,7 +460,9 @@ impl Source for V73Source {
                 limit,
             });
         }
-        let data = if class.is_float() {
+        let data = if let Some(d) = self.direct(&ds, stored, class, len)? {
+            d
+        } else if class.is_float() {
             NumericData::F64(guard(&self.path, || ds.read_f64())?)
         } else if stored == StoredType::Uint64 {
             NumericData::U64(guard(&self.path, || ds.read_u64())?)
@@ -315,5 +473,57 @@ impl Source for V73Source {
             return Err(self.err(format!("`{}` decoded {} values, its shape says {len}", path.join("."), data.len())));
         }
         Ok(NumericArray { class, stored, dims, data })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mat::{MatValue, StructArray};
+
+    fn file(deflate: Option<u8>, n: usize) -> (tempfile::TempDir, PathBuf, Vec<f64>) {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("v.mat");
+        let v: Vec<f64> = (0..n).map(|i| (i as f64) * 0.5 - 7.0).collect();
+        let arr = MatValue::Numeric(NumericArray {
+            class: MatClass::Double,
+            stored: StoredType::Double,
+            dims: vec![n, 1],
+            data: NumericData::F64(v.clone()),
+        });
+        let s = MatValue::Struct(StructArray {
+            dims: vec![1, 1],
+            field_names: vec!["v".into()],
+            elements: vec![vec![arr]],
+        });
+        let mut out = Vec::new();
+        write_v73(&mut out, &[("s".into(), s)], &V73Options { deflate }).unwrap();
+        std::fs::write(&p, out).unwrap();
+        (dir, p, v)
+    }
+
+    #[test]
+    fn direct_reads_contiguous_and_deflated_datasets_like_hdf5_pure() {
+        for deflate in [None, Some(4)] {
+            let (_d, p, v) = file(deflate, 300_000);
+            let src = V73Source::open(&p).unwrap();
+            let ds = src.file.dataset("s/v").unwrap();
+            let direct = src.direct(&ds, StoredType::Double, MatClass::Double, v.len()).unwrap();
+            assert_eq!(direct, Some(NumericData::F64(v.clone())), "deflate {deflate:?}: the direct path must apply");
+            assert_eq!(ds.read_f64().unwrap(), v);
+        }
+    }
+
+    #[test]
+    fn unshuffle_inverts_the_shuffle() {
+        let orig: Vec<u8> = (0..23u8).collect();
+        let (n, s) = (orig.len() / 4, 4);
+        let mut sh = orig.clone();
+        for i in 0..n {
+            for j in 0..s {
+                sh[j * n + i] = orig[i * s + j];
+            }
+        }
+        assert_eq!(unshuffle(&sh, 4), orig);
     }
 }
