@@ -99,6 +99,17 @@ pub struct ElbowReport {
     pub fallback: Option<Fallback>,
 }
 
+/// The smallest eps at which a completely filled integer lattice gives every pixel at least
+/// `min_pts` neighbours (itself included): below it, DBSCAN on pixels finds no core point at all
+/// (for example an elbow eps of 1.6 with MinPts 10: the 3 x 3 disk holds only 9 pixels).
+/// Optional floor for elbow eps values; the reference code has none.
+pub fn lattice_eps_floor(min_pts: usize) -> f64 {
+    let r = (min_pts as f64).sqrt().ceil() as i64 + 1;
+    let mut d2: Vec<i64> = (-r..=r).flat_map(|dx| (-r..=r).map(move |dy| dx * dx + dy * dy)).collect();
+    d2.sort_unstable();
+    (d2[min_pts.clamp(1, d2.len()) - 1] as f64).sqrt()
+}
+
 /// numpy's `percentile(a, p)` with the default "linear" method, for sorted `a`.
 pub fn percentile_sorted(a: &[f64], p: f64) -> f64 {
     let n = a.len();
@@ -193,6 +204,16 @@ mod tests {
         assert!((percentile_sorted(&a, 90.0) - 3.7).abs() < 1e-15);
         assert_eq!(percentile_sorted(&a, 100.0), 4.0);
         assert_eq!(percentile_sorted(&[5.0], 40.0), 5.0);
+    }
+
+    #[test]
+    fn lattice_floor_fills_min_pts() {
+        assert_eq!(lattice_eps_floor(1), 0.0);
+        assert_eq!(lattice_eps_floor(5), 1.0);
+        assert_eq!(lattice_eps_floor(9), 2f64.sqrt());
+        assert_eq!(lattice_eps_floor(10), 2.0);
+        assert_eq!(lattice_eps_floor(13), 2.0);
+        assert_eq!(lattice_eps_floor(14), 5f64.sqrt());
     }
 
     #[test]
