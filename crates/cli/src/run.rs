@@ -1,0 +1,230 @@
+//! `evtrack run`: the hybrid method end to end on a recording (or on a
+//! built-in simulated scene), writing labels.csv, tracks.csv and summary.json.
+
+use std::io::IsTerminal as _;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, bail};
+use evtrack_io::{OutFormat, ReadOptions, atomic_write, read_recording, write_labels, write_recording, write_tracks};
+use evtrack_track::{ConfigFile, DenoiseFile, PipelineConfig, RunOutput, run_with_progress};
+use serde_json::json;
+
+/// Frames of the built-in scene when no input is given (a few seconds of work).
+pub const BUILTIN_FRAMES: u32 = 60;
+
+/// Find and track the moving objects of a recording (the hybrid method).
+///
+/// Writes DIR/labels.csv (one row per input event, in input order:
+/// `t_us,x,y,p,frame,label`, label 0 = noise or removed, else the object id),
+/// DIR/tracks.csv (per window and object: id, mode, centroid, velocity, hull)
+/// and DIR/summary.json (parameters, per-stage seconds, events per second,
+/// per-window eps). Without IN, runs on the built-in simulated `hands` scene
+/// (60 frames), also writes DIR/scene.mat and DIR/truth_labels.csv and prints
+/// the per-event accuracy. Defaults: evtrack_track::PipelineConfig::default
+/// (k-means, hybrid, DBSCAN noise removal, 2 clusters, APS windows); command
+/// line options override the --config file, which overrides the defaults.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Input recording (MAT v5/v7/v7.3 davis struct, AEDAT4, text or CSV).
+    /// Without it, the built-in `hands` scene is simulated.
+    pub input: Option<PathBuf>,
+    /// Output directory (created if needed).
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Clustering algorithm: kmeans, minibatch, gmm, birch or cure.
+    #[arg(long, value_name = "NAME")]
+    pub algorithm: Option<String>,
+    /// hybrid (warm starts + tracking through overlaps) or regular (each window alone).
+    #[arg(long, value_name = "MODE")]
+    pub mode: Option<String>,
+    /// Noise removal: dbscan (paper: drop DBSCAN noise), dbscan-core (reference: keep core points) or none.
+    #[arg(long, value_name = "METHOD")]
+    pub denoise: Option<String>,
+    /// Number of objects K, or auto (silhouette, 1 to 6), or auto:MIN-MAX.
+    #[arg(long, value_name = "K|auto")]
+    pub clusters: Option<String>,
+    /// Windows: aps, aps-drop-tail, time:US or count:N.
+    #[arg(long, value_name = "RULE")]
+    pub window: Option<String>,
+    /// Pipeline configuration TOML (see evtrack_track::config); options given here override it.
+    #[arg(long, value_name = "FILE.toml")]
+    pub config: Option<PathBuf>,
+    /// Seed of every random choice (and of the built-in scene).
+    #[arg(long, value_name = "N")]
+    pub seed: Option<u64>,
+    /// Built-in scene used without IN: hands, cars or crowd.
+    #[arg(long, value_name = "NAME", default_value = "hands", conflicts_with = "input")]
+    pub scene: String,
+    /// Frames of the built-in scene.
+    #[arg(long, value_name = "N", default_value_t = BUILTIN_FRAMES, conflicts_with = "input")]
+    pub frames: u32,
+}
+
+/// Builds the configuration: defaults, then the file, then the options.
+pub fn config_from(args: &Args) -> anyhow::Result<PipelineConfig> {
+    let mut cfg = match &args.config {
+        Some(p) => {
+            let text = std::fs::read_to_string(p).with_context(|| format!("reading the config {}", p.display()))?;
+            PipelineConfig::from_toml(&text).with_context(|| format!("in the config {}", p.display()))?
+        }
+        None => PipelineConfig::default(),
+    };
+    let over = ConfigFile {
+        window: args.window.clone(),
+        algorithm: args.algorithm.clone(),
+        mode: args.mode.clone(),
+        clusters: args.clusters.clone(),
+        seed: args.seed,
+        weight_by_events: None,
+        denoise: args.denoise.as_ref().map(|m| DenoiseFile { method: Some(m.clone()), eps: None, min_pts: None, eps_floor: None }),
+        tracker: None,
+    };
+    cfg.apply(&over).context("in the command-line options")?;
+    Ok(cfg)
+}
+
+/// Runs the subcommand.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let cfg = config_from(&args)?;
+    std::fs::create_dir_all(&args.out).with_context(|| format!("creating the output directory {}", args.out.display()))?;
+
+    let (rec, truth, input_desc) = match &args.input {
+        Some(p) => {
+            let loaded =
+                read_recording(p, &ReadOptions::default()).with_context(|| format!("reading the recording {}", p.display()))?;
+            (loaded.recording, None, p.display().to_string())
+        }
+        None => {
+            let scene = evtrack_sim::Scene::named(&args.scene)?.with_frames(args.frames);
+            let sim = evtrack_sim::simulate(&scene, cfg.seed)?;
+            let desc = format!("built-in scene {} ({} frames, seed {})", args.scene, args.frames, cfg.seed);
+            eprintln!("no input given: simulating the {desc}");
+            let scene_path = args.out.join("scene.mat");
+            write_recording(&scene_path, &sim.recording, OutFormat::MatV7)
+                .with_context(|| format!("writing {}", scene_path.display()))?;
+            let truth_path = args.out.join("truth_labels.csv");
+            write_labels(&truth_path, &sim.label_rows()).with_context(|| format!("writing {}", truth_path.display()))?;
+            (sim.recording, Some(sim.labels), desc)
+        }
+    };
+
+    let n_events = rec.events().len();
+    let bar = indicatif::ProgressBar::with_draw_target(None, indicatif::ProgressDrawTarget::stderr());
+    if !std::io::stderr().is_terminal() {
+        bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
+    }
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} windows {elapsed_precise} eta {eta}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    let out = run_with_progress(&rec, &cfg, &mut |done, total| {
+        bar.set_length(total as u64);
+        bar.set_position(done as u64);
+    })?;
+    bar.finish_and_clear();
+
+    let labels_path = args.out.join("labels.csv");
+    write_labels(&labels_path, &out.label_rows(&rec)).with_context(|| format!("writing {}", labels_path.display()))?;
+    let tracks_path = args.out.join("tracks.csv");
+    write_tracks(&tracks_path, &out.tracks()).with_context(|| format!("writing {}", tracks_path.display()))?;
+
+    let accuracy = match &truth {
+        Some(t) => {
+            let r = evtrack_eval::score_labels(t, &out.labels, &out.frames)?;
+            println!(
+                "per-event accuracy {:.2} % (one id matching for the whole run; {:.2} % with per-window matching), \
+                 macro F1 {:.3}, id switches {}",
+                100.0 * r.whole_recording.accuracy,
+                100.0 * r.per_window.accuracy,
+                r.whole_recording.f1_macro,
+                r.id_switches
+            );
+            Some(json!({
+                "accuracy": r.whole_recording.accuracy,
+                "accuracy_per_window_matching": r.per_window.accuracy,
+                "f1_macro": r.whole_recording.f1_macro,
+                "f1_weighted": r.whole_recording.f1_weighted,
+                "precision_macro": r.whole_recording.precision_macro,
+                "recall_macro": r.whole_recording.recall_macro,
+                "id_switches": r.id_switches,
+            }))
+        }
+        None => None,
+    };
+    let summary = summary_json(&cfg, &out, n_events, &input_desc, accuracy);
+    let summary_path = args.out.join("summary.json");
+    write_json(&summary_path, &summary)?;
+    println!(
+        "{} events, {} windows in {:.3} s ({:.2} M events/s); wrote {}, {}, {}",
+        n_events,
+        out.windows.len(),
+        out.timings.total_s,
+        out.events_per_second() / 1e6,
+        labels_path.display(),
+        tracks_path.display(),
+        summary_path.display()
+    );
+    if out.windows.is_empty() {
+        bail!("the recording gave no window (no events?)");
+    }
+    Ok(())
+}
+
+fn summary_json(
+    cfg: &PipelineConfig,
+    out: &RunOutput,
+    n_events: usize,
+    input: &str,
+    accuracy: Option<serde_json::Value>,
+) -> serde_json::Value {
+    let t = &out.timings;
+    let per_window: Vec<serde_json::Value> = out
+        .windows
+        .iter()
+        .map(|w| {
+            json!({
+                "index": w.index,
+                "t_start_us": w.t_start_us,
+                "t_end_us": w.t_end_us,
+                "events": w.events,
+                "pixels": w.pixels,
+                "points": w.points,
+                "events_kept": w.events_kept,
+                "eps": w.eps,
+                "eps_fallback": w.eps_fallback,
+                "objects": w.objects.iter().zip(&w.counts).map(|(o, c)| json!({
+                    "id": o.id, "mode": o.mode.as_str(), "points": c,
+                })).collect::<Vec<_>>(),
+                "overlaps": w.overlaps.iter().map(|p| json!([p.a, p.b, p.ratio])).collect::<Vec<_>>(),
+                "ended": w.ended,
+            })
+        })
+        .collect();
+    let eps: Vec<Option<f64>> = out.windows.iter().map(|w| w.eps).collect();
+    json!({
+        "input": input,
+        "parameters": cfg.to_file(),
+        "events": n_events,
+        "windows": out.windows.len(),
+        "seconds": {
+            "framing": t.framing_s,
+            "denoise": t.denoise_s,
+            "clustering": t.clustering_s,
+            "tracking": t.tracking_s,
+            "labels": t.labels_s,
+            "total": t.total_s,
+        },
+        "events_per_second": out.events_per_second(),
+        "eps": eps,
+        "accuracy": accuracy,
+        "per_window": per_window,
+    })
+}
+
+fn write_json(path: &Path, v: &serde_json::Value) -> anyhow::Result<()> {
+    atomic_write(path, |w| {
+        serde_json::to_writer_pretty(&mut *w, v).map_err(std::io::Error::other)?;
+        std::io::Write::write_all(w, b"\n")
+    })
+    .with_context(|| format!("writing {}", path.display()))
+}
