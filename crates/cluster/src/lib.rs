@@ -20,12 +20,19 @@
 //!
 //! k can be chosen by [`select_k`] (mean silhouette, [`silhouette_score`]).
 //!
-//! Cost per window (`cargo bench -p evtrack-cluster`, 5354 distinct pixels of two hands, k = 2, a loaded
-//! 2-core machine; scikit-learn and pyclustering timed on the same points by
-//! `fixtures/cluster/time_reference.py` in the same session): k-means warm 0.6 ms through linfa, 0.09 ms
-//! with the native backend (scikit-learn, one thread: 1.2 ms); BIRCH 16-25 ms (scikit-learn `Birch`:
-//! 630-1000 ms); CURE with sampling 2.5-15 ms, exact (all points) 60-75 ms (pyclustering's C++ CURE: 1.3-2.1 s); GMM warm
-//! 1.1-1.4 ms; minibatch warm 0.9 ms.
+//! Cost per window (`cargo bench -p evtrack-cluster`, 5354 distinct pixels of two hands, k = 2, medians on a
+//! loaded 2-core machine; scikit-learn 1.9.1 and pyclustering 0.10.1.2 timed on the same points, in the same
+//! session, one BLAS/OpenMP thread, by `fixtures/cluster/time_reference.py`):
+//!
+//! | | evtrack | reference |
+//! |---|---|---|
+//! | k-means warm | 0.35 ms (linfa), 0.09 ms ([`KMeansBackend::Native`]) | `KMeans(init=prev, n_init=1)` 2.3 ms |
+//! | k-means cold, 10 runs | 8.8 ms | `KMeans(n_init=10)` 25 ms |
+//! | minibatch warm | 1.1 ms | `MiniBatchKMeans` 24 ms |
+//! | GMM warm / cold | 1.2 / 7.3 ms | `GaussianMixture` 29 / 15 ms |
+//! | BIRCH cold / warm | 12.8 / 2.3 ms | `Birch(0.5, 50, 2)` 1267 ms |
+//! | CURE sampled / exact | 6.8 / 44 ms | pyclustering CURE (C++ core) 1969 ms |
+//! | silhouette, exact | 56 ms | `silhouette_score` 443 ms |
 
 mod birch;
 mod cure;
