@@ -4,6 +4,29 @@
 //! reported with the evidence it rests on. Nothing is guessed silently: when
 //! the data cannot settle a question, reading stops with
 //! [`IoError::Ambiguous`] naming the option that settles it.
+//!
+//! The rules ([`ReadOptions`] overrides each of them):
+//! - **Time unit.** An integer class (`int64`, `uint32`, ...) is integer
+//!   microseconds. A floating class with any fractional value is seconds
+//!   (MATLAB exports, RPG text). A floating class whose values are all whole
+//!   numbers is microseconds stored as double when the largest is at least
+//!   1000, and ambiguous below that (an error asking for `--time-unit`).
+//!   Seconds are converted with `round(t * 1e6)`; the largest rounding
+//!   residual is reported.
+//! - **Coordinate base.** A coordinate equal to 0 means 0-based. Otherwise a
+//!   largest x equal to the width (or y equal to the height) of the size
+//!   means 1-based, which 0-based data cannot reach. Otherwise the format's
+//!   convention decides and the report says so: 1-based for MAT files
+//!   (MATLAB indexes from 1), 0-based for text; AEDAT4 is always 0-based.
+//! - **Resolution.** `davis.size = [a b]` is read as `[height width]` (the
+//!   MATLAB/DAVIS order, `[260 346]` for a DAVIS346) unless only `[width
+//!   height]` fits the largest coordinates; without a size, from the largest
+//!   coordinates (reported as inferred).
+//! - **Polarity.** `{0,1}` (1 = ON), `{-1,1}`, `{1,2}` (2 = ON) or logical;
+//!   a single value 1 reads as ON (and says so); anything else is an error.
+//! - **Order.** Timestamps going backwards are an error naming the first such
+//!   event, unless `sort` is set: then the events are sorted stably and the
+//!   report records where time first went back.
 
 use std::path::Path;
 use std::str::FromStr;

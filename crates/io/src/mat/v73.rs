@@ -217,20 +217,6 @@ fn extend(out: &mut NumericData, part: NumericData) {
     }
 }
 
-/// Undoes HDF5's byte shuffle (byte j of element i was stored at `j * n + i`).
-fn unshuffle(buf: &[u8], size: usize) -> Vec<u8> {
-    let n = buf.len() / size;
-    let mut out = vec![0u8; buf.len()];
-    for j in 0..size {
-        let plane = &buf[j * n..(j + 1) * n];
-        for (i, &b) in plane.iter().enumerate() {
-            out[i * size + j] = b;
-        }
-    }
-    out[n * size..].copy_from_slice(&buf[n * size..]);
-    out
-}
-
 impl V73Source {
     /// Reads a numeric dataset straight from the file, block by block (contiguous) or chunk by
     /// chunk (deflate and shuffle filters), decoding into the output as it goes, so no second
@@ -319,7 +305,7 @@ impl V73Source {
                     f.seek(SeekFrom::Start(c.address)).map_err(io)?;
                     f.read_exact(&mut raw).map_err(io)?;
                     let full = clen * esz;
-                    let mut data = if deflate {
+                    let data = if deflate {
                         let mut d = Vec::with_capacity(full);
                         flate2::read::ZlibDecoder::new(&raw[..])
                             .take(full as u64)
@@ -329,9 +315,6 @@ impl V73Source {
                     } else {
                         std::mem::take(&mut raw)
                     };
-                    if shuffle {
-                        data = unshuffle(&data, esz);
-                    }
                     let n = clen.min(len - done);
                     if data.len() < n * esz {
                         return Err(self.err(format!(
@@ -341,7 +324,22 @@ impl V73Source {
                             n * esz
                         )));
                     }
-                    extend(&mut out, dec(&data[..n * esz])?);
+                    if shuffle {
+                        // Gather each block of elements from the byte planes: no unshuffled copy of the chunk.
+                        let planes = data.len() / esz;
+                        let step = (BLOCK / esz).max(1);
+                        let mut tmp = Vec::with_capacity(step * esz);
+                        for i0 in (0..n).step_by(step) {
+                            let i1 = (i0 + step).min(n);
+                            tmp.clear();
+                            for i in i0..i1 {
+                                tmp.extend((0..esz).map(|j| data[j * planes + i]));
+                            }
+                            extend(&mut out, dec(&tmp)?);
+                        }
+                    } else {
+                        extend(&mut out, dec(&data[..n * esz])?);
+                    }
                     done += n;
                     if done == len {
                         break;
@@ -512,18 +510,5 @@ mod tests {
             assert_eq!(direct, Some(NumericData::F64(v.clone())), "deflate {deflate:?}: the direct path must apply");
             assert_eq!(ds.read_f64().unwrap(), v);
         }
-    }
-
-    #[test]
-    fn unshuffle_inverts_the_shuffle() {
-        let orig: Vec<u8> = (0..23u8).collect();
-        let (n, s) = (orig.len() / 4, 4);
-        let mut sh = orig.clone();
-        for i in 0..n {
-            for j in 0..s {
-                sh[j * n + i] = orig[i * s + j];
-            }
-        }
-        assert_eq!(unshuffle(&sh, 4), orig);
     }
 }
