@@ -160,32 +160,43 @@ pub(crate) fn knn_points<const D: usize>(points: &[[f64; D]], k: usize) -> Vec<f
         cand.clear();
         let mut r = 0i64;
         loop {
-            // visit the cells at Chebyshev distance exactly r
+            // visit the cells at Chebyshev distance exactly r: all combinations of the first
+            // D - 1 offsets; along the last axis every offset when one of them is on the ring,
+            // else only -r and +r
             let side_len = 2 * r + 1;
-            let total = side_len.pow(D as u32);
+            let total = side_len.pow(D as u32 - 1);
             for code in 0..total {
                 let mut q = c;
                 let mut rem = code;
                 let mut on_ring = false;
-                for qd in q.iter_mut() {
+                for qd in q.iter_mut().take(D - 1) {
                     let o = rem % side_len - r;
                     rem /= side_len;
                     on_ring |= o.abs() == r;
                     *qd += o;
                 }
-                if !on_ring {
-                    continue;
-                }
-                if let Ok(j) = keys.binary_search(&q) {
-                    for &m in &order[start[j]..start[j + 1]] {
-                        let b = &points[m as usize];
-                        let mut s = 0.0;
-                        for d in 0..D {
-                            let v = p[d] - b[d];
-                            s += v * v;
+                let last = c[D - 1];
+                let mut visit = |z: i64, cand: &mut Vec<f64>| {
+                    q[D - 1] = last + z;
+                    if let Ok(j) = keys.binary_search(&q) {
+                        for &m in &order[start[j]..start[j + 1]] {
+                            let b = &points[m as usize];
+                            let mut s = 0.0;
+                            for d in 0..D {
+                                let v = p[d] - b[d];
+                                s += v * v;
+                            }
+                            cand.push(s);
                         }
-                        cand.push(s);
                     }
+                };
+                if on_ring || r == 0 {
+                    for z in -r..=r {
+                        visit(z, &mut cand);
+                    }
+                } else {
+                    visit(-r, &mut cand);
+                    visit(r, &mut cand);
                 }
             }
             if cand.len() >= k {

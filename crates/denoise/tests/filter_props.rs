@@ -116,3 +116,20 @@ proptest! {
         prop_assert_eq!(&out, &ev);
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    /// The background-activity filter (latest-neighbour kernel) decides exactly as the
+    /// correlation filter with support 1 (counting kernel).
+    #[test]
+    fn baf_equals_stcf_with_support_one(ev in events(), window in 1u64..2000, with_self: bool) {
+        let w = Duration::from_micros(window);
+        let mut a = BackgroundActivityFilter::new(RES, w, with_self).unwrap();
+        let mut b = StcfFilter::new(RES, w, 1, with_self).unwrap();
+        let (mut ma, mut mb) = (Vec::new(), Vec::new());
+        a.filter_mask(&ev, &mut ma).unwrap();
+        b.filter_mask(&ev, &mut mb).unwrap();
+        prop_assert_eq!(ma, mb);
+    }
+}
