@@ -140,8 +140,8 @@ pub fn clusters_name(c: &ClusterCount) -> String {
 /// |---|---|---|
 /// | window | `aps` (keep tail) | the paper's framing |
 /// | denoise | `dbscan` (elbow eps, MinPts 10, drop noise) | the paper; "without noise" rows of Table 1 are best |
-/// | algorithm | `kmeans` | best and fastest on the simulated scenes (tests/track_sim.rs); the paper's best, BIRCH, is within 0.2 points in Table 1 |
-/// | mode | `hybrid` | the paper's contribution, above regular in every Table 1 column |
+/// | algorithm | `kmeans` | simulated `hands`, 60 frames, seed 1, hybrid: k-means 92.67 %, BIRCH 92.66 %, minibatch 92.66 %, GMM 92.78 % per-event accuracy (`evtrack run --frames 60 --seed 1 --algorithm A`); k-means is within 0.11 points of the best and the fastest; in the paper BIRCH leads k-means by 0.15 |
+/// | mode | `hybrid` | above regular in every Table 1 column; here 92.67 % vs 92.32 % (k-means), and regular BIRCH/GMM switch ids (54 %) |
 /// | clusters | `2` | the hands experiment |
 /// | seed | 0 | |
 /// | tracker | [`TrackerParams::default`] | |
