@@ -76,7 +76,12 @@ pub fn config_from(args: &Args) -> anyhow::Result<PipelineConfig> {
         clusters: args.clusters.clone(),
         seed: args.seed,
         weight_by_events: None,
-        denoise: args.denoise.as_ref().map(|m| DenoiseFile { method: Some(m.clone()), eps: None, min_pts: None, eps_floor: None }),
+        denoise: args.denoise.as_ref().map(|m| DenoiseFile {
+            method: Some(m.clone()),
+            eps: None,
+            min_pts: None,
+            eps_floor: None,
+        }),
         tracker: None,
     };
     cfg.apply(&over).context("in the command-line options")?;
@@ -86,12 +91,13 @@ pub fn config_from(args: &Args) -> anyhow::Result<PipelineConfig> {
 /// Runs the subcommand.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let cfg = config_from(&args)?;
-    std::fs::create_dir_all(&args.out).with_context(|| format!("creating the output directory {}", args.out.display()))?;
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("creating the output directory {}", args.out.display()))?;
 
     let (rec, truth, input_desc) = match &args.input {
         Some(p) => {
-            let loaded =
-                read_recording(p, &ReadOptions::default()).with_context(|| format!("reading the recording {}", p.display()))?;
+            let loaded = read_recording(p, &ReadOptions::default())
+                .with_context(|| format!("reading the recording {}", p.display()))?;
             (loaded.recording, None, p.display().to_string())
         }
         None => {
@@ -103,7 +109,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             write_recording(&scene_path, &sim.recording, OutFormat::MatV7)
                 .with_context(|| format!("writing {}", scene_path.display()))?;
             let truth_path = args.out.join("truth_labels.csv");
-            write_labels(&truth_path, &sim.label_rows()).with_context(|| format!("writing {}", truth_path.display()))?;
+            write_labels(&truth_path, &sim.label_rows())
+                .with_context(|| format!("writing {}", truth_path.display()))?;
             (sim.recording, Some(sim.labels), desc)
         }
     };

@@ -1,0 +1,80 @@
+//! `evtrack run` end to end: the built-in scene, then its written recording
+//! with a config file and overrides.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn evtrack(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_evtrack")).args(args).output().expect("evtrack runs")
+}
+
+fn lines(p: &Path) -> Vec<String> {
+    std::fs::read_to_string(p).unwrap().lines().map(str::to_string).collect()
+}
+
+#[test]
+fn builtin_scene_then_file_with_config() {
+    let dir = tempfile::tempdir().unwrap();
+    let out1 = dir.path().join("a");
+    let o = evtrack(&["run", "--out", out1.to_str().unwrap(), "--frames", "12", "--seed", "3"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains("per-event accuracy"), "{stdout}");
+    let labels = lines(&out1.join("labels.csv"));
+    let truth = lines(&out1.join("truth_labels.csv"));
+    assert!(labels[0].starts_with("t_us,x,y,p,frame,label"));
+    assert_eq!(labels.len(), truth.len(), "one row per input event");
+    // Same events in the same order as the truth.
+    for (a, b) in labels.iter().zip(&truth).skip(1).step_by(997) {
+        assert_eq!(a.rsplit_once(',').unwrap().0, b.rsplit_once(',').unwrap().0);
+    }
+    assert!(lines(&out1.join("tracks.csv")).len() > 12);
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out1.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(s["windows"], 13);
+    assert_eq!(s["events"].as_u64().unwrap() as usize, labels.len() - 1);
+    assert_eq!(s["parameters"]["algorithm"], "kmeans");
+    assert_eq!(s["parameters"]["mode"], "hybrid");
+    assert!(s["seconds"]["total"].as_f64().unwrap() > 0.0);
+    assert_eq!(s["eps"].as_array().unwrap().len(), 13);
+    assert!(s["accuracy"]["accuracy"].as_f64().unwrap() > 0.5);
+
+    // The written scene as input, a config file, and an override on top.
+    let cfg = dir.path().join("c.toml");
+    std::fs::write(&cfg, "mode = \"regular\"\nwindow = \"time:20000\"\n[denoise]\nmethod = \"none\"\n").unwrap();
+    let out2 = dir.path().join("b");
+    let scene = out1.join("scene.mat");
+    let o = evtrack(&[
+        "run",
+        scene.to_str().unwrap(),
+        "--out",
+        out2.to_str().unwrap(),
+        "--config",
+        cfg.to_str().unwrap(),
+        "--algorithm",
+        "birch",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out2.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(s["parameters"]["mode"], "regular");
+    assert_eq!(s["parameters"]["window"], "time:20000");
+    assert_eq!(s["parameters"]["algorithm"], "birch");
+    assert_eq!(s["parameters"]["denoise"]["method"], "none");
+    assert!(s["accuracy"].is_null());
+    assert_eq!(lines(&out2.join("labels.csv")).len(), labels.len());
+    // With no noise removal every event is labelled with an object.
+    assert!(lines(&out2.join("labels.csv")).iter().skip(1).all(|l| !l.ends_with(",0")));
+}
+
+#[test]
+fn bad_options_say_what_is_accepted() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = evtrack(&["run", "--out", dir.path().to_str().unwrap(), "--frames", "3", "--algorithm", "dbscan"]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("expected kmeans"), "{err}");
+    let o = evtrack(&["run", "--out", dir.path().to_str().unwrap(), "--clusters", "0"]);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("auto"));
+}
