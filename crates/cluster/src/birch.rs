@@ -14,6 +14,10 @@
 //! weighted by their N, started from the warm centroids. Every point then takes the label of its nearest
 //! leaf subcluster centroid (scikit-learn's `predict`; the lowest index on exact ties, where scikit-learn's
 //! `|c|^2 - 2 c.x` argmin may round either way); the returned centroids are the means of the points.
+//!
+//! When the threshold leaves fewer leaf subclusters than k (scikit-learn warns and returns fewer clusters),
+//! the distinct points of the window, weighted by their multiplicity, are used as the subclusters instead;
+//! `Diagnostics::summary_size` then reports their number.
 
 use crate::grid::Grid;
 use crate::hier::agglomerate;
@@ -220,6 +224,24 @@ pub fn birch_leaf_subclusters(points: &[Point], params: &BirchParams) -> Result<
     Ok(c.into_iter().zip(w).map(|(c, w)| (c, w as usize)).collect())
 }
 
+/// The distinct points (sorted by x, then y) and how often each occurs.
+fn distinct_points(points: &[Point]) -> (Vec<Point>, Vec<f64>) {
+    let mut sorted = points.to_vec();
+    sorted.sort_unstable_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
+    let mut subs: Vec<Point> = Vec::new();
+    let mut weights: Vec<f64> = Vec::new();
+    for q in sorted {
+        match (subs.last(), weights.last_mut()) {
+            (Some(last), Some(w)) if *last == q => *w += 1.0,
+            _ => {
+                subs.push(q);
+                weights.push(1.0);
+            }
+        }
+    }
+    (subs, weights)
+}
+
 pub(crate) fn fit_birch(
     points: &[Point],
     k: usize,
@@ -230,9 +252,11 @@ pub(crate) fn fit_birch(
     for q in points {
         tree.insert_point(q);
     }
-    let (subs, weights) = tree.leaves();
+    let (mut subs, mut weights) = tree.leaves();
     if subs.len() < k {
-        return Err(ClusterError::BirchTooFewSubclusters { subclusters: subs.len(), k, threshold: p.threshold });
+        // The threshold merged the window into fewer than k subclusters: the distinct points themselves
+        // (with their multiplicities) are the subclusters. validate_input guarantees at least k of them.
+        (subs, weights) = distinct_points(points);
     }
     let (sub_labels, iterations, converged, init, fallback) = match warm {
         Some(w) => {

@@ -17,7 +17,8 @@
 //! split into `partitions` random partitions; each partition of m points is first clustered down to
 //! `max(k, m / reduction)` clusters, then all partial clusters are merged down to k; finally every point of
 //! the window takes the cluster of its nearest representative (the paper's sections 4.1-4.3, without the
-//! outlier elimination).
+//! outlier elimination). A `sample_size` smaller than k could not yield k clusters: such a window is
+//! clustered by exact CURE on all its points instead (`Diagnostics::summary_size` is then n).
 
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
@@ -401,12 +402,10 @@ pub(crate) fn fit_cure(points: &[Point], k: usize, p: &CureParams, seed: u64) ->
     let mut labels = vec![usize::MAX; n];
     let (work, merges, summary): (Vec<(Point, Vec<Point>)>, usize, usize);
     match &p.sampling {
-        Some(s) if n > s.sample_size => {
+        // A sample smaller than k could not give k clusters: exact CURE on all points instead.
+        Some(s) if n > s.sample_size && s.sample_size >= k => {
             let mut rng = ChaCha8Rng::seed_from_u64(seed);
             let idx = sample(&mut rng, n, s.sample_size).into_vec();
-            if idx.len() < k {
-                return Err(ClusterError::CureSampleTooSmall { sample: idx.len(), k });
-            }
             let sp: Vec<Point> = idx.iter().map(|&i| points[i]).collect();
             summary = sp.len();
             // The sample is already in random order: consecutive chunks are random partitions.

@@ -185,38 +185,6 @@ pub enum ClusterError {
         /// The cap.
         max_points: usize,
     },
-    /// BIRCH built fewer leaf subclusters than clusters asked for.
-    #[error("BIRCH built {subclusters} leaf subclusters for k = {k} with threshold {threshold}: lower the threshold")]
-    BirchTooFewSubclusters {
-        /// Leaf subclusters built.
-        subclusters: usize,
-        /// Clusters asked for.
-        k: usize,
-        /// The threshold used.
-        threshold: f64,
-    },
-    /// CURE sampling drew fewer points than clusters.
-    #[error("CURE sample of {sample} points is smaller than k = {k}: raise sample_size")]
-    CureSampleTooSmall {
-        /// Sample size used.
-        sample: usize,
-        /// Clusters asked for.
-        k: usize,
-    },
-    /// GMM: a component lost all its responsibility (an empty cluster).
-    #[error("GMM component {component} has no points left (total responsibility {weight}); try another k or start")]
-    GmmEmptyComponent {
-        /// The component.
-        component: usize,
-        /// Its total responsibility.
-        weight: f64,
-    },
-    /// GMM: a covariance stopped being positive definite.
-    #[error("GMM component {component} has a covariance that is not positive definite; raise reg_covar")]
-    GmmNotPositiveDefinite {
-        /// The component.
-        component: usize,
-    },
     /// linfa reported an error that validation should have prevented.
     #[error("linfa {algorithm} failed: {message}")]
     Linfa {

@@ -18,6 +18,14 @@
 //! (squared distance between previous and new centroids, [`evtrack_core::hungarian`]), so id 0 stays id 0.
 //! Without one, ids are in the algorithm's own order.
 //!
+//! Errors are for invalid input and parameters only (k = 0, k above the number of points or of distinct
+//! points, non-finite points, a bad parameter, agglomerative above its `max_points` memory cap). What the
+//! data does to a fit is a result, never an error, because a tracker calls this per window: a cluster that
+//! gets no point keeps its warm (or last) centroid and is listed in [`Diagnostics::empty_clusters`] (GMM: a
+//! component whose responsibility underflows keeps its previous mean and covariance at a small weight);
+//! BIRCH with fewer leaf subclusters than k clusters the distinct points; CURE with a sample smaller than k
+//! runs exactly on all points.
+//!
 //! k can be chosen by [`select_k`] (mean silhouette, [`silhouette_score`]).
 //!
 //! Cost per window (`cargo bench -p evtrack-cluster`, 5354 distinct pixels of two hands, k = 2, medians on a

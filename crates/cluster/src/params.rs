@@ -142,7 +142,8 @@ impl Default for BirchParams {
 #[derive(Debug, Clone, PartialEq)]
 pub struct CureSampling {
     /// Windows with more points than this are clustered on a seeded random sample of this size; all points
-    /// are then labelled by their nearest representative.
+    /// are then labelled by their nearest representative. A sample smaller than k is not drawn: such a
+    /// window is clustered exactly on all its points.
     pub sample_size: usize,
     /// The sample is split into this many partitions, each clustered separately first.
     pub partitions: usize,

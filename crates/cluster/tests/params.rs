@@ -1,7 +1,8 @@
 //! One test per parameter and input rule: each returns its own typed error with the offending values.
 
 use evtrack_cluster::{
-    Algorithm, ClusterError, ClusterParams, CureSampling, Linkage, fit, select_k, silhouette_sampled,
+    Algorithm, ClusterError, ClusterParams, CureSampling, Linkage, adjusted_rand_index, fit, select_k,
+    silhouette_sampled,
 };
 
 fn two_blobs() -> Vec<[f64; 2]> {
@@ -203,10 +204,12 @@ fn non_finite_warm_start() {
 fn birch_threshold_too_large_for_k() {
     let mut p = ClusterParams::new(Algorithm::Birch);
     p.birch.threshold = 1e4;
-    assert_eq!(
-        fit(&two_blobs(), 2, None, &p, 0),
-        Err(ClusterError::BirchTooFewSubclusters { subclusters: 1, k: 2, threshold: 1e4 })
-    );
+    // One leaf subcluster for k = 2: the distinct points become the subclusters, the blobs are found.
+    let c = fit(&two_blobs(), 2, None, &p, 0).unwrap();
+    let pts = two_blobs();
+    assert_eq!(c.diagnostics.summary_size, Some(pts.len()));
+    let reference = fit(&pts, 2, None, &base(), 0).unwrap();
+    assert_eq!(adjusted_rand_index(&c.labels, &reference.labels), 1.0);
 }
 
 #[test]

@@ -41,12 +41,31 @@ proptest! {
                 prop_assert!(c.centroids.iter().all(|m| m[0].is_finite() && m[1].is_finite()));
                 prop_assert!(c.diagnostics.inertia.is_finite());
             }
-            // Allowed outcomes for hard windows: typed errors, never a panic.
-            Err(e) => prop_assert!(matches!(
-                e,
-                evtrack_cluster::ClusterError::GmmEmptyComponent { .. } | evtrack_cluster::ClusterError::BirchTooFewSubclusters { .. }
-            ), "{}", e),
+            // Validated inputs (k <= n, enough distinct points) always give a result.
+            Err(e) => prop_assert!(
+                matches!(e, evtrack_cluster::ClusterError::TooFewDistinctPoints { .. }),
+                "{}", e
+            ),
         }
+    }
+
+    /// Warm starts anywhere (also far off the sensor, as after a lost object) never fail on the data:
+    /// k finite centroids, empty ids exactly the ids without points.
+    #[test]
+    fn warm_starts_anywhere_give_a_result(
+        pts in window(),
+        warm in prop::collection::vec(((-3000.0..3000.0f64), (-3000.0..3000.0f64)), 1..5),
+        a in prop::sample::select(vec![Algorithm::Gmm, Algorithm::KMeans, Algorithm::MiniBatchKMeans, Algorithm::Birch]),
+    ) {
+        let k = warm.len();
+        prop_assume!(k <= pts.len());
+        let warm: Vec<[f64; 2]> = warm.into_iter().map(|(x, y)| [x, y]).collect();
+        let c = fit(&pts, k, Some(&warm), &ClusterParams::new(a), 0).map_err(|e| TestCaseError::fail(format!("{a:?}: {e}")))?;
+        prop_assert_eq!(c.centroids.len(), k);
+        prop_assert!(c.centroids.iter().all(|m| m[0].is_finite() && m[1].is_finite()));
+        prop_assert!(c.diagnostics.inertia.is_finite());
+        let empty: Vec<usize> = (0..k).filter(|j| !c.labels.contains(j)).collect();
+        prop_assert_eq!(&c.diagnostics.empty_clusters, &empty);
     }
 
     #[test]
