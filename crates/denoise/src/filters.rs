@@ -296,34 +296,6 @@ impl Kernel for Support {
     }
 }
 
-/// Support-1 kernel: the latest neighbour time, compared once (the background-activity filter).
-#[derive(Debug, Clone)]
-struct AnySupport(Support);
-
-impl AnySupport {
-    fn reset(&mut self) {
-        self.0.reset();
-    }
-}
-
-impl Kernel for AnySupport {
-    #[inline(always)]
-    fn accept(&mut self, e: &Event) -> bool {
-        let k = &mut self.0;
-        let s = k.stride;
-        let i = (e.y as usize + 1) * s + e.x as usize + 1;
-        let th = e.t.saturating_sub(k.window_us).max(i64::MIN + 1);
-        let up = &k.map[i - s - 1..i - s + 2];
-        let mid = &k.map[i - 1..i + 2];
-        let down = &k.map[i + s - 1..i + s + 2];
-        let own = if k.with_self { mid[1] } else { i64::MIN };
-        let latest =
-            up[0].max(up[1]).max(up[2]).max(mid[0]).max(mid[2]).max(down[0]).max(down[1]).max(down[2]).max(own);
-        k.map[i] = e.t;
-        latest >= th
-    }
-}
-
 /// Background-activity filter (dv-processing's `BackgroundActivityNoiseFilter`, jAER's BAF): an
 /// event survives iff at least one of its 8 neighbouring pixels (and, with `with_self`, its own
 /// pixel) had an event at a time `t_n` with `t - t_n <= window`. Every event, surviving or not,
@@ -331,7 +303,7 @@ impl Kernel for AnySupport {
 #[derive(Debug, Clone)]
 pub struct BackgroundActivityFilter {
     base: Base,
-    kernel: AnySupport,
+    kernel: Support,
 }
 
 impl BackgroundActivityFilter {
@@ -339,7 +311,7 @@ impl BackgroundActivityFilter {
     pub fn new(res: Resolution, window: Duration, with_self: bool) -> Result<Self, FilterError> {
         check_res(res)?;
         let us = micros("background-activity window", window)?;
-        Ok(Self { base: Base::new(res), kernel: AnySupport(Support::new(res, us, 1, with_self)) })
+        Ok(Self { base: Base::new(res), kernel: Support::new(res, us, 1, with_self) })
     }
 }
 
