@@ -9,6 +9,9 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 // @@modules (one line per subcommand module)
+mod denoise;
+mod info;
+mod convert;
 mod run;
 mod simulate;
 mod label;
@@ -29,6 +32,12 @@ struct Cli {
 #[derive(Debug, Subcommand)]
 enum Command {
     // @@variants (one variant per subcommand)
+    /// Remove noise events (DBSCAN with elbow eps per window, or a streaming filter: baf, stcf, refractory, hotpixel).
+    Denoise(denoise::Args),
+    /// Show what a recording holds: format, fields and classes, events, resolution, time range, detected unit/base/polarity (--json).
+    Info(info::Args),
+    /// Convert a recording between MAT v5/v7/v7.3, AEDAT4 (in), text and CSV (--mat-version 5|7|7.3).
+    Convert(convert::Args),
     /// Find and track the moving objects of a recording (the hybrid method); without input, a built-in scene.
     Run(run::Args),
     /// Simulate a scene (hands, cars, crowd or a .toml file): PREFIX.mat, PREFIX_gt.csv (exact labels), PREFIX_tracks.csv.
@@ -54,6 +63,9 @@ fn main() -> ExitCode {
     tracing_subscriber::fmt().with_env_filter(filter).with_writer(std::io::stderr).init();
     let result: anyhow::Result<()> = match cli.command {
         // @@dispatch (one arm per subcommand)
+        Command::Denoise(a) => denoise::run(a),
+        Command::Info(a) => info::run(a),
+        Command::Convert(a) => convert::run(a),
         Command::Run(a) => run::run(a),
         Command::Simulate(a) => simulate::run(a),
         Command::Render(a) => render::run(a),
