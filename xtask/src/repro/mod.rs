@@ -37,7 +37,7 @@ pub use tables::{Cell, DatasetResult};
 /// What to run.
 #[derive(Debug, Clone)]
 pub struct Options {
-    /// Reduced sizes (fewer frames, one seed, no figures, no street recording).
+    /// Reduced sizes (scenes at 87 x 65, one seed, no figures, no street recording).
     pub quick: bool,
     /// Output directory (`docs/results` or `docs/results/quick`).
     pub out: PathBuf,
@@ -79,8 +79,11 @@ impl Dataset {
 
 /// Seeds of the simulated hands scene in the full run.
 pub const HANDS_SEEDS: [u64; 3] = [1, 2, 3];
-/// Frames of every simulated scene in the quick run.
-pub const QUICK_FRAMES: u32 = 24;
+/// Resolution of every simulated scene in the quick run: the whole scene
+/// (all frames, every crossing) scaled down to a quarter of the DAVIS346 side
+/// lengths, about 1/16 of the events. `--frames` would keep only the start of
+/// each scene, before the crossings.
+pub const QUICK_RESOLUTION: (u16, u16) = (87, 65);
 
 /// The simulated datasets.
 pub fn simulated(quick: bool) -> Result<Vec<Dataset>> {
@@ -89,7 +92,7 @@ pub fn simulated(quick: bool) -> Result<Vec<Dataset>> {
     for (name, seeds) in [("hands", hands_seeds), ("cars", &[1u64][..]), ("crowd", &[1u64][..])] {
         let mut scene = Scene::named(name).map_err(|e| anyhow::anyhow!("scene {name}: {e}"))?;
         if quick {
-            scene = scene.with_frames(QUICK_FRAMES);
+            scene = scene.with_resolution(QUICK_RESOLUTION.0, QUICK_RESOLUTION.1);
         }
         let mut runs = Vec::new();
         for &seed in seeds {
@@ -104,7 +107,7 @@ pub fn simulated(quick: bool) -> Result<Vec<Dataset>> {
             title: format!("Simulated `{name}` scene"),
             description: format!(
                 "`evtrack simulate --scene {name}`{}, {} x {}, {frames} APS frames, about {events} events per recording, seeds {seeds:?}",
-                if quick { format!(" --frames {QUICK_FRAMES}") } else { String::new() },
+                if quick { format!(" --resolution {}x{}", QUICK_RESOLUTION.0, QUICK_RESOLUTION.1) } else { String::new() },
                 r.resolution().width,
                 r.resolution().height,
             ),

@@ -277,7 +277,7 @@ pub fn write_index(dir: &Path, results: &[DatasetResult], street: Option<&str>) 
          five clustering algorithms x four scenarios (regular or hybrid, without or with DBSCAN noise removal). \
          DVSMOTION20 itself cannot be downloaded on our machines and its masks were never published: its table \
          appears only when the recording and a labels file have been placed in `data/dvsmotion20/`.\n\n\
-         `quick/` holds the reduced run (fewer frames, one seed) that `cargo test` regenerates and compares \
+         `quick/` holds the reduced run (scenes scaled to 87 x 65, one seed) that `cargo test` regenerates and compares \
          (xtask/tests/results_fresh.rs); the full run is the one in this directory.\n\n## Datasets\n\n",
     );
     for r in results {
