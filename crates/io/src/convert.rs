@@ -808,19 +808,14 @@ pub(crate) fn assemble(
     let (ts, max_res) = times_of(t, unit, nt, file)?;
     report.max_time_rounding_us = max_res;
     report.time_unit = Decision { value: unit, origin, reason };
-    // The events are built now and filled column by column, so that beside them at most one
-    // decoded array is held at a time.
-    let mut events: Vec<Event> = ts.into_iter().map(|t| Event::new(t, 0, 0, false)).collect();
 
     // Coordinates (as stored; the base is removed once decided).
     let x = fetch(Col::X)?;
     check_len(&x, nx)?;
     let (xs, min_x, max_x) = coords_of(x, nx, file)?;
-    events.iter_mut().zip(xs).for_each(|(e, x)| e.x = x);
     let y = fetch(Col::Y)?;
     check_len(&y, ny)?;
     let (ys, min_y, max_y) = coords_of(y, ny, file)?;
-    events.iter_mut().zip(ys).for_each(|(e, y)| e.y = y);
 
     // Polarity.
     let p = fetch(Col::P)?;
@@ -833,7 +828,6 @@ pub(crate) fn assemble(
         }
     };
     let ps = polarity_of(p, enc, np, file)?;
-    events.iter_mut().zip(ps).for_each(|(e, p)| e.p = p);
     report.polarity = Decision { value: enc, origin, reason };
 
     // Size, base and resolution.
@@ -860,28 +854,25 @@ pub(crate) fn assemble(
         }
     };
     let (w, h) = (i64::from(res.width), i64::from(res.height));
-    let off_sensor = events.iter().position(|e| {
-        let (x, y) = (i64::from(e.x) - b, i64::from(e.y) - b);
+    let off_sensor = xs.iter().zip(&ys).position(|(&x, &y)| {
+        let (x, y) = (i64::from(x) - b, i64::from(y) - b);
         x < 0 || y < 0 || x >= w || y >= h
     });
     if let Some(i) = off_sensor {
         return Err(IoError::OutOfSensor {
             file: file.to_path_buf(),
             index: i,
-            x: i64::from(events[i].x),
-            y: i64::from(events[i].y),
+            x: i64::from(xs[i]),
+            y: i64::from(ys[i]),
             width: res.width,
             height: res.height,
             detail: format!("resolution {res_reason}; coordinates {b}-based: {base_reason}"),
         });
     }
-    if b != 0 {
-        let b16 = b as u16;
-        events.iter_mut().for_each(|e| {
-            e.x -= b16;
-            e.y -= b16;
-        });
-    }
+    let b16 = b as u16;
+    let mut events: Vec<Event> = Vec::with_capacity(spec.len);
+    events.extend(ts.iter().zip(&xs).zip(&ys).zip(&ps).map(|(((&t, &x), &y), &p)| Event::new(t, x - b16, y - b16, p)));
+    drop((ts, xs, ys, ps));
     report.coordinate_base = Decision { value: base, origin: base_origin, reason: base_reason };
     report.resolution =
         Decision { value: SensorSize { width: res.width, height: res.height }, origin: res_origin, reason: res_reason };
