@@ -31,8 +31,18 @@ const ALLOWED: &[(&str, &[&str])] = &[
 ];
 
 /// Packages the light crates must not pull in, even transitively.
-const HEAVY: &[&str] =
-    &["clap", "tracing-subscriber", "hdf5-pure", "geo", "linfa", "linfa-clustering", "ndarray", "png", "flate2", "aedat"];
+const HEAVY: &[&str] = &[
+    "clap",
+    "tracing-subscriber",
+    "hdf5-pure",
+    "geo",
+    "linfa",
+    "linfa-clustering",
+    "ndarray",
+    "png",
+    "flate2",
+    "aedat",
+];
 
 /// Crates that must not touch the filesystem (only io, cli, xtask and tests do IO).
 const NO_IO: &[&str] = &["core", "denoise", "cluster", "sim", "eval", "track", "viz"];
@@ -84,7 +94,10 @@ fn internal_dependencies_follow_the_layering() {
     for (krate, allowed) in ALLOWED {
         let deps = g.deps.get(*krate).unwrap_or_else(|| panic!("{krate} is missing from the workspace"));
         for d in deps.iter().filter(|d| d.starts_with("evtrack-")) {
-            assert!(allowed.contains(&d.as_str()), "{krate} may not depend on {d}: allowed are {allowed:?} (ARCHITECTURE.md)");
+            assert!(
+                allowed.contains(&d.as_str()),
+                "{krate} may not depend on {d}: allowed are {allowed:?} (ARCHITECTURE.md)"
+            );
         }
     }
 }
@@ -117,7 +130,11 @@ fn only_io_cli_xtask_and_tests_touch_the_filesystem() {
                 } else if p.extension().is_some_and(|x| x == "rs") {
                     let text = std::fs::read_to_string(&p).unwrap();
                     for n in needles {
-                        assert!(!text.contains(n), "{} uses `{n}`: crate {c} must do no IO (ARCHITECTURE.md)", p.display());
+                        assert!(
+                            !text.contains(n),
+                            "{} uses `{n}`: crate {c} must do no IO (ARCHITECTURE.md)",
+                            p.display()
+                        );
                     }
                 }
             }

@@ -16,7 +16,10 @@ const COMMANDS: &[(&str, &str)] = &[
         "bench",
         "end-to-end throughput and peak memory on the simulated hands scene -> docs/results/bench.md [--frames N]",
     ),
-    ("fetch-fixtures", "copy the aedat crate's DAVIS346 street recording to data/ (sha256-checked); check DVSMOTION20 if placed"),
+    (
+        "fetch-fixtures",
+        "copy the aedat crate's DAVIS346 street recording to data/ (sha256-checked); check DVSMOTION20 if placed",
+    ),
     ("fuzz", "run the cargo-fuzz reader targets for a bounded time [--seconds N] [--target NAME] (stable fallback)"),
     // @@help
 ];

@@ -9,14 +9,14 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 // @@modules (one line per subcommand module)
-mod denoise;
-mod info;
 mod convert;
-mod run;
-mod simulate;
+mod denoise;
+mod eval;
+mod info;
 mod label;
 mod render;
-mod eval;
+mod run;
+mod simulate;
 
 /// Find and track moving objects in event-camera recordings.
 #[derive(Debug, Parser)]
