@@ -6,6 +6,20 @@
 //! bench prints the peak heap in use during one load (a counting global
 //! allocator) against the 16 bytes per event of the decoded recording.
 //! `EVTRACK_BENCH_EVENTS=N` changes the size.
+//!
+//! Measured on the 2-core build machine (December 2026, other builds running
+//! beside it, so times vary by up to 2x between runs), 6,002,301 events,
+//! decoded size 96.0 MB (16 bytes/event):
+//!
+//! | file (writer) | size | median load | peak heap |
+//! |---|---|---|---|
+//! | v7.3, contiguous (`OutFormat::MatV73`) | 192 MB | 0.37 s | 174 MB = 1.81x |
+//! | v7.3, deflate + shuffle (`MatV73Deflate`) | 22.9 MB | 1.03 s | 174 MB = 1.81x |
+//! | v7, compressed Level 5 (`MatV7`) | 26.0 MB | 0.56 s | 352 MB = 3.67x |
+//!
+//! Before v7.3 datasets were read straight from the file (hdf5-pure's
+//! `read_f64` for every array) the same files took 1.25 s and 2.7 s, at 1.81x
+//! and 2.27x.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::path::{Path, PathBuf};
