@@ -166,38 +166,67 @@ pub fn config(algorithm: &str, hybrid: bool, denoised: bool, k: usize) -> Result
     Ok(c)
 }
 
-/// Scores every cell of Table 1 on a dataset.
-pub fn score_dataset(ds: &Dataset) -> Result<DatasetResult> {
-    let mut cells = Vec::new();
-    for (si, &(_, hybrid, denoised)) in paper::SCENARIOS.iter().enumerate() {
-        for (ai, alg) in paper::ALGORITHMS.iter().enumerate() {
-            let cfg = config(alg, hybrid, denoised, ds.objects())?;
-            let mut reports = Vec::new();
-            let mut seconds = 0.0;
-            let mut events = 0usize;
-            for l in &ds.runs {
-                let t0 = Instant::now();
-                let out = run(&l.recording, &cfg).with_context(|| format!("{} {alg} scenario {si}", ds.key))?;
-                seconds += t0.elapsed().as_secs_f64();
-                events += l.recording.events().len();
-                let labels = score_labels(&l.truth, &out.labels, &out.frames)?;
-                let tracking = match &l.truth_tracks {
-                    Some(t) => Some(score_tracks(t, &out.tracks(), &TrackingParams::default())?),
-                    None => None,
-                };
-                reports.push(MetricsReport::new(&labels, tracking));
-            }
-            eprintln!(
-                "repro: {:<18} {:<32} {:<9} acc {:6.2} %  ({:.2} s)",
-                ds.key,
-                paper::SCENARIOS[si].0,
-                alg,
-                100.0 * mean(reports.iter().map(|r| r.accuracy)),
-                seconds
-            );
-            cells.push(Cell::from_reports(si, ai, &reports, seconds, events));
-        }
+/// Scores one cell of Table 1 (a scenario and an algorithm) on a dataset.
+fn score_cell(ds: &Dataset, si: usize, ai: usize) -> Result<Cell> {
+    let (_, hybrid, denoised) = paper::SCENARIOS[si];
+    let alg = paper::ALGORITHMS[ai];
+    let cfg = config(alg, hybrid, denoised, ds.objects())?;
+    let mut reports = Vec::new();
+    let mut seconds = 0.0;
+    let mut events = 0usize;
+    for l in &ds.runs {
+        let t0 = Instant::now();
+        let out = run(&l.recording, &cfg).with_context(|| format!("{} {alg} scenario {si}", ds.key))?;
+        seconds += t0.elapsed().as_secs_f64();
+        events += l.recording.events().len();
+        let labels = score_labels(&l.truth, &out.labels, &out.frames)?;
+        let tracking = match &l.truth_tracks {
+            Some(t) => Some(score_tracks(t, &out.tracks(), &TrackingParams::default())?),
+            None => None,
+        };
+        reports.push(MetricsReport::new(&labels, tracking));
     }
+    eprintln!(
+        "repro: {:<18} {:<32} {:<9} acc {:6.2} %  ({:.2} s)",
+        ds.key,
+        paper::SCENARIOS[si].0,
+        alg,
+        100.0 * mean(reports.iter().map(|r| r.accuracy)),
+        seconds
+    );
+    Ok(Cell::from_reports(si, ai, &reports, seconds, events))
+}
+
+/// Scores every cell of Table 1 on a dataset. Cells are independent and run
+/// on all cores (each cell on one thread); the results do not depend on the
+/// number of threads.
+pub fn score_dataset(ds: &Dataset) -> Result<DatasetResult> {
+    let jobs: Vec<(usize, usize)> =
+        (0..paper::SCENARIOS.len()).flat_map(|s| (0..paper::ALGORITHMS.len()).map(move |a| (s, a))).collect();
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get()).min(jobs.len()).max(1);
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let mut slots: Vec<Option<Result<Cell>>> = (0..jobs.len()).map(|_| None).collect();
+    std::thread::scope(|scope| {
+        let handles: Vec<_> = (0..threads)
+            .map(|_| {
+                scope.spawn(|| {
+                    let mut done = Vec::new();
+                    loop {
+                        let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                        let Some(&(si, ai)) = jobs.get(i) else { break };
+                        done.push((i, score_cell(ds, si, ai)));
+                    }
+                    done
+                })
+            })
+            .collect();
+        for h in handles {
+            for (i, r) in h.join().expect("a repro thread panicked") {
+                slots[i] = Some(r);
+            }
+        }
+    });
+    let cells = slots.into_iter().map(|c| c.expect("every cell was scored")).collect::<Result<Vec<_>>>()?;
     Ok(DatasetResult { key: ds.key.clone(), title: ds.title.clone(), description: ds.description.clone(), cells })
 }
 
