@@ -8,8 +8,8 @@ use divan::Bencher;
 use divan::counter::ItemsCount;
 use evtrack_core::{Event, Resolution};
 use evtrack_denoise::{
-    BackgroundActivityFilter, DbscanParams, EventFilter, HotPixelFilter, HotPixelRule, RefractoryFilter, StcfFilter,
-    dbscan, dbscan_pixels, denoise_window,
+    BackgroundActivityFilter, DbscanParams, ElbowParams, EventFilter, HotPixelFilter, HotPixelRule, RefractoryFilter,
+    StcfFilter, dbscan, dbscan_pixels, denoise_window, elbow_eps, k_distance_curve_pixels,
 };
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -97,6 +97,31 @@ fn elbow_and_dbscan_5k_pixel_window(b: Bencher<'_, '_>) {
     let ev = window_events(4, 5_000);
     let params = DbscanParams::default().check().unwrap();
     b.counter(ItemsCount::new(ev.len())).bench_local(|| params.denoise_window(&ev, Resolution::DAVIS346).unwrap());
+}
+
+/// The window's distinct active pixels, row-major (as `denoise_window` builds them).
+fn window_pixels(seed: u64, pixels: usize) -> Vec<[u16; 2]> {
+    let mut px: Vec<[u16; 2]> = window_events(seed, pixels).iter().map(|e| [e.x, e.y]).collect();
+    px.sort_unstable_by_key(|p| (p[1], p[0]));
+    px.dedup();
+    px
+}
+
+/// The step's first part alone: the 12-NN mean curve of a ~5k-pixel window.
+#[divan::bench]
+fn k_distance_curve_5k_pixel_window(b: Bencher<'_, '_>) {
+    let px = window_pixels(4, 5_000);
+    let k = ElbowParams::default();
+    b.counter(ItemsCount::new(px.len())).bench_local(|| k_distance_curve_pixels(&px, k.k, k.curve));
+}
+
+/// The step's second part alone: Kneedle (and its retry) on that curve.
+#[divan::bench]
+fn elbow_eps_5k_pixel_window(b: Bencher<'_, '_>) {
+    let px = window_pixels(4, 5_000);
+    let k = ElbowParams::default();
+    let curve = k_distance_curve_pixels(&px, k.k, k.curve);
+    b.counter(ItemsCount::new(curve.len())).bench_local(|| elbow_eps(&curve, &k));
 }
 
 #[divan::bench]
