@@ -49,6 +49,12 @@
 //!    back to clustering and may not re-enter tracking until its ratio has first
 //!    dropped to `overlap_exit`.
 //!
+//!    With fixed k, only tracks seen in the previous window (`missed == 0`)
+//!    take part (a track that got no point cannot occlude), and a group of
+//!    three or more objects is not tracked but clustered (velocity prediction is for a
+//!    crossing pair; in tangles it drifts and pauses clustering for most of
+//!    the scene). A tracked object that receives no point counts as missed.
+//!
 //!    Predicted (not observed) hulls are used because partitioning algorithms
 //!    such as k-means never produce overlapping hulls: two objects that merge
 //!    are split along a line, so the overlap can only be seen coming.
@@ -63,18 +69,28 @@
 //!    silhouette choice over the automatic range. *Hybrid:* when `k` equals the
 //!    number of non-grouped tracks, the fit is warm-started from their predicted
 //!    centroids (or previous centroids, [`TrackerParams::warm_from_predicted`])
-//!    and cluster `i` continues track `i`. *Regular, or `k` differs:* a cold fit,
-//!    then clusters are matched to the non-grouped tracks by an optimal
+//!    With fixed k, a warm centroid with no pool point within `gate_px` (its object left
+//!    the view) is reseeded at the pool point farthest from the other seeds
+//!    (the farthest-point step of k-means++), so it does not drag a cluster
+//!    across the sensor. *With fixed k every fit* (warm or cold), *with
+//!    automatic k the cold fits* (a warm fit keeps cluster `i` for track `i`)
+//!    are matched to the non-grouped tracks by an optimal
 //!    assignment (Hungarian, [`evtrack_core::hungarian`]) on the distance between
-//!    cluster centroid and predicted track centroid. With automatic k, a match
-//!    farther than `gate_px` (60 px) is refused. A matched track takes the
+//!    cluster centroid and predicted track centroid (so a warm fit that
+//!    swapped two objects does not swap their ids). With automatic k (cold
+//!    fits), and in hybrid mode with fixed k, a match farther than `gate_px`
+//!    (60 px) is refused. A matched track takes the
 //!    cluster's centroid and hull, updates its velocity, mode `Clustering`.
 //!    After an overlap ends, this is exactly "clustering resumes, warm from the
 //!    tracked centroids".
-//! 5. **Entering and leaving.** *Fixed k:* ids are the k slots `1..=k`; a track
-//!    without points coasts on its prediction (mode `Tracking`) and never ends;
-//!    unmatched clusters only start a track while fewer than k exist (first
-//!    windows). *Automatic k:* an unmatched cluster starts a new track with the
+//! 5. **Entering and leaving.** *Fixed k:* at most k live tracks; a track
+//!    without points coasts on its prediction (mode `Tracking`) until its slot is taken;
+//!    unmatched clusters start a track while fewer than k exist (first
+//!    windows); in hybrid mode a cluster refused by the gate is a new object:
+//!    it gets the next unused id and the track without points that has been
+//!    missing longest (ties: farthest from it) ends, freeing its slot
+//!    (reported in [`WindowOutput::ended`]; with no such track its points
+//!    stay unattributed). Ids can therefore exceed k. *Automatic k:* an unmatched cluster starts a new track with the
 //!    next unused id (ids are never reused); a track that gets no point for more
 //!    than `max_missed` (5) windows in a row ends (reported in
 //!    [`WindowOutput::ended`]); while missing it coasts on its prediction.

@@ -457,7 +457,7 @@ mod tests {
             let mut cfg = PipelineConfig::from_toml(&format!("algorithm = \"{alg}\"")).unwrap();
             cfg.denoise = DenoiseChoice::None;
             let out = run(&rec, &cfg).unwrap();
-            assert!(out.labels.iter().all(|&l| l == 1 || l == 2), "{alg}: every pixel is clustered");
+            assert!(out.labels.iter().all(|&l| l != 0), "{alg}: every pixel is clustered");
         }
         let mut cfg = PipelineConfig::from_toml("[denoise]\neps = 2.5").unwrap();
         cfg.tracker.clusters = parse_clusters("auto:1-4").unwrap();

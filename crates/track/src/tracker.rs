@@ -290,10 +290,17 @@ impl Tracker {
         let mut in_group = vec![false; n_tr];
         let mut overlaps = Vec::new();
         let mut new_pairs = HashSet::new();
+        let fixed_k = matches!(self.params.clusters, ClusterCount::Fixed(_));
+        let mut parent_snapshot: Vec<usize> = (0..n_tr).collect();
         if self.params.approach == Approach::Hybrid {
-            let mut parent: Vec<usize> = (0..n_tr).collect();
+            let parent = &mut parent_snapshot;
             for i in 0..n_tr {
                 for j in i + 1..n_tr {
+                    if fixed_k && (self.tracks[i].missed > 0 || self.tracks[j].missed > 0) {
+                        // A track that got no point last window is not seen:
+                        // it cannot occlude, nor pause another's clustering.
+                        continue;
+                    }
                     let key = pair_key(self.tracks[i].id, self.tracks[j].id);
                     let r = overlap_ratio(&pred[i].1, &pred[j].1);
                     if r <= self.params.overlap_exit {
@@ -314,13 +321,31 @@ impl Tracker {
                     if over {
                         new_pairs.insert(key);
                         overlaps.push(OverlapPair { a: key.0, b: key.1, ratio: r });
-                        let (ri, rj) = (find(&mut parent, i), find(&mut parent, j));
+                        let (ri, rj) = (find(parent, i), find(parent, j));
                         parent[ri] = rj;
                         in_group[i] = true;
                         in_group[j] = true;
                     }
                 }
             }
+        }
+        // Velocity prediction is for a crossing pair: a tangle of three or
+        // more objects is clustered instead.
+        if matches!(self.params.clusters, ClusterCount::Fixed(_)) && in_group.iter().filter(|&&g| g).count() > 2 {
+            let mut parent = parent_snapshot;
+            let roots: Vec<usize> = (0..n_tr).map(|i| find(&mut parent, i)).collect();
+            let mut size = vec![0usize; n_tr];
+            for (&r, _) in roots.iter().zip(&in_group).filter(|(_, g)| **g) {
+                size[r] += 1;
+            }
+            for (g, &r) in in_group.iter_mut().zip(&roots) {
+                if *g && size[r] > 2 {
+                    *g = false;
+                }
+            }
+            let ids: Vec<u32> = (0..n_tr).filter(|&i| in_group[i]).map(|i| self.tracks[i].id).collect();
+            new_pairs.retain(|(a, b)| ids.contains(a) && ids.contains(b));
+            overlaps.retain(|o| ids.contains(&o.a) && ids.contains(&o.b));
         }
         self.pairs = new_pairs;
 
@@ -360,11 +385,18 @@ impl Tracker {
             };
             let k = k_want.min(pool_pts.len());
             if k > 0 {
-                let warm_ok = self.params.approach == Approach::Hybrid && k == free.len() && !free.is_empty();
+                let hybrid = self.params.approach == Approach::Hybrid;
+                let warm_ok = hybrid && k == free.len() && !free.is_empty();
                 let warm: Option<Vec<[f64; 2]>> = warm_ok.then(|| {
-                    free.iter()
+                    let w: Vec<[f64; 2]> = free
+                        .iter()
                         .map(|&i| if self.params.warm_from_predicted { pred[i].0 } else { self.tracks[i].centroid })
-                        .collect()
+                        .collect();
+                    if matches!(self.params.clusters, ClusterCount::Fixed(_)) {
+                        reseed_unsupported(&pool_pts, w, self.params.gate_px)
+                    } else {
+                        w
+                    }
                 });
                 let fit = clusterer.fit(&pool_pts, k, warm.as_deref(), seed)?;
                 if fit.labels.len() != pool_pts.len() || fit.centroids.len() != k || fit.labels.iter().any(|&l| l >= k)
@@ -376,28 +408,30 @@ impl Tracker {
                     members[l].push(pool[j]);
                 }
                 // cluster c -> index into `free`
-                let mapping: Vec<Option<usize>> = if warm_ok {
-                    (0..k).map(Some).collect()
-                } else {
-                    let cols = free.len();
-                    let mut cost = Vec::with_capacity(k * cols);
-                    for c in &fit.centroids {
-                        for &f in &free {
-                            cost.push(dist(*c, pred[f].0));
-                        }
-                    }
-                    let mut m = hungarian(&cost, k, cols).map_err(|e| TrackError::Assign(e.to_string()))?;
-                    if matches!(self.params.clusters, ClusterCount::Auto { .. }) {
-                        for (c, slot) in m.iter_mut().enumerate() {
-                            if let Some(f) = *slot
-                                && cost[c * cols + f] > self.params.gate_px
-                            {
-                                *slot = None;
+                let mapping: Vec<Option<usize>> =
+                    if warm_ok && matches!(self.params.clusters, ClusterCount::Auto { .. }) {
+                        (0..k).map(Some).collect()
+                    } else {
+                        let cols = free.len();
+                        let mut cost = Vec::with_capacity(k * cols);
+                        for c in &fit.centroids {
+                            for &f in &free {
+                                cost.push(dist(*c, pred[f].0));
                             }
                         }
-                    }
-                    m
-                };
+                        let mut m = hungarian(&cost, k, cols).map_err(|e| TrackError::Assign(e.to_string()))?;
+                        let auto = matches!(self.params.clusters, ClusterCount::Auto { .. });
+                        if (auto && !warm_ok) || (hybrid && !auto) {
+                            for (c, slot) in m.iter_mut().enumerate() {
+                                if let Some(f) = *slot
+                                    && cost[c * cols + f] > self.params.gate_px
+                                {
+                                    *slot = None;
+                                }
+                            }
+                        }
+                        m
+                    };
                 for (c, mem) in members.into_iter().enumerate() {
                     if mem.is_empty() {
                         continue;
@@ -422,7 +456,8 @@ impl Tracker {
                 t.hull = ph;
                 t.mode = TrackMode::Tracking;
                 t.tracking_windows += 1;
-                t.missed = 0;
+                // A tracked object that received no point was not seen.
+                t.missed = if group_pts[i].is_empty() { t.missed + 1 } else { 0 };
                 counts_by_track[i] = group_pts[i].len();
             } else if let Some(mem) = assigned[i].take() {
                 let (c, h) = object_geometry(pts, w.weights, &mem, buffer).expect("non-empty cluster");
@@ -448,9 +483,24 @@ impl Tracker {
         let mut counts_map: Vec<(u32, usize)> =
             self.tracks.iter().zip(&counts_by_track).map(|(t, &c)| (t.id, c)).collect();
         let capacity = self.k_total();
+        let mut ended = Vec::new();
         for mem in new_tracks {
-            if capacity.is_some_and(|k| self.tracks.len() >= k) {
-                continue; // fixed k: no free slot, points stay unattributed
+            if let Some(k) = capacity
+                && self.tracks.len() - ended.len() >= k
+            {
+                // Fixed k, hybrid: a cluster refused by the gate is a new
+                // object; the track without points that has been missing
+                // longest (then: farthest from the cluster) ends to free its
+                // slot. Without such a track the points stay unattributed.
+                let (c, _) = object_geometry(pts, w.weights, &mem, buffer).expect("non-empty cluster");
+                let victim = (0..n_tr.min(self.tracks.len()))
+                    .filter(|&i| counts_by_track[i] == 0 && !ended.contains(&self.tracks[i].id))
+                    .max_by(|&a, &b| {
+                        let (ta, tb) = (&self.tracks[a], &self.tracks[b]);
+                        ta.missed.cmp(&tb.missed).then(d2(ta.centroid, c).total_cmp(&d2(tb.centroid, c)))
+                    });
+                let Some(v) = victim else { continue };
+                ended.push(self.tracks[v].id);
             }
             let (c, h) = object_geometry(pts, w.weights, &mem, buffer).expect("non-empty cluster");
             let id = self.next_id;
@@ -470,12 +520,15 @@ impl Tracker {
             });
         }
 
-        // 6. End lost tracks (automatic k only).
-        let mut ended = Vec::new();
-        if capacity.is_none() {
+        // 6. End lost tracks (automatic k), and the tracks that gave their
+        //    slot to a new object (fixed k).
+        if capacity.is_none() || !ended.is_empty() {
             let max_missed = self.params.max_missed;
+            let auto = capacity.is_none();
+            let freed = ended.clone();
+            ended.clear();
             self.tracks.retain(|t| {
-                let keep = t.missed <= max_missed;
+                let keep = !freed.contains(&t.id) && (!auto || t.missed <= max_missed);
                 if !keep {
                     ended.push(t.id);
                 }
@@ -510,6 +563,31 @@ impl Tracker {
             objects.iter().map(|o| counts_map.iter().find(|(id, _)| *id == o.id).map_or(0, |(_, c)| *c)).collect();
         Ok(WindowOutput { labels, objects, counts, overlaps, ended })
     }
+}
+
+/// Warm starts without support are reseeded: a warm centroid with no point of
+/// `pts` within `gate` (its object left the view or vanished) is replaced,
+/// one after the other, by the point farthest from every other seed (the
+/// deterministic farthest-point step of k-means++), so the fit does not drag
+/// that cluster across the sensor towards whatever points remain.
+fn reseed_unsupported(pts: &[[f64; 2]], mut warm: Vec<[f64; 2]>, gate: f64) -> Vec<[f64; 2]> {
+    let g2 = gate * gate;
+    let unsupported: Vec<usize> = (0..warm.len()).filter(|&i| pts.iter().all(|&p| d2(p, warm[i]) > g2)).collect();
+    if unsupported.is_empty() {
+        return warm;
+    }
+    let mut seeds: Vec<[f64; 2]> = (0..warm.len()).filter(|i| !unsupported.contains(i)).map(|i| warm[i]).collect();
+    for &u in &unsupported {
+        let far = pts
+            .iter()
+            .map(|&p| (p, seeds.iter().map(|&s| d2(p, s)).fold(f64::INFINITY, f64::min)))
+            .max_by(|a, b| a.1.total_cmp(&b.1));
+        if let Some((p, _)) = far {
+            warm[u] = p;
+            seeds.push(p);
+        }
+    }
+    warm
 }
 
 /// Centroid and hull of the points `members` of `pts`. Points on integer rows
