@@ -78,19 +78,18 @@
 //!    assignment (Hungarian, [`evtrack_core::hungarian`]) on the distance between
 //!    cluster centroid and predicted track centroid (so a warm fit that
 //!    swapped two objects does not swap their ids). With automatic k (cold
-//!    fits), and in hybrid mode with fixed k, a match farther than `gate_px`
-//!    (60 px) is refused. A matched track takes the
+//!    fits), a match farther than `gate_px` (60 px) is refused. A matched track takes the
 //!    cluster's centroid and hull, updates its velocity, mode `Clustering`.
 //!    After an overlap ends, this is exactly "clustering resumes, warm from the
 //!    tracked centroids".
 //! 5. **Entering and leaving.** *Fixed k:* at most k live tracks; a track
 //!    without points coasts on its prediction (mode `Tracking`) until its slot is taken;
 //!    unmatched clusters start a track while fewer than k exist (first
-//!    windows); in hybrid mode a cluster refused by the gate is a new object:
-//!    it gets the next unused id and the track without points that has been
-//!    missing longest (ties: farthest from it) ends, freeing its slot
+//!    windows); should a cluster stay unmatched while k tracks live, the
+//!    track without points that has been missing longest (ties: farthest
+//!    from it) ends, freeing its slot for the cluster under a new id
 //!    (reported in [`WindowOutput::ended`]; with no such track its points
-//!    stay unattributed). Ids can therefore exceed k. *Automatic k:* an unmatched cluster starts a new track with the
+//!    stay unattributed). *Automatic k:* an unmatched cluster starts a new track with the
 //!    next unused id (ids are never reused); a track that gets no point for more
 //!    than `max_missed` (5) windows in a row ends (reported in
 //!    [`WindowOutput::ended`]); while missing it coasts on its prediction.

@@ -421,7 +421,7 @@ impl Tracker {
                         }
                         let mut m = hungarian(&cost, k, cols).map_err(|e| TrackError::Assign(e.to_string()))?;
                         let auto = matches!(self.params.clusters, ClusterCount::Auto { .. });
-                        if (auto && !warm_ok) || (hybrid && !auto) {
+                        if auto && !warm_ok {
                             for (c, slot) in m.iter_mut().enumerate() {
                                 if let Some(f) = *slot
                                     && cost[c * cols + f] > self.params.gate_px
@@ -488,8 +488,8 @@ impl Tracker {
             if let Some(k) = capacity
                 && self.tracks.len() - ended.len() >= k
             {
-                // Fixed k, hybrid: a cluster refused by the gate is a new
-                // object; the track without points that has been missing
+                // Fixed k: an unmatched cluster is a new object; the track
+                // without points that has been missing
                 // longest (then: farthest from the cluster) ends to free its
                 // slot. Without such a track the points stay unattributed.
                 let (c, _) = object_geometry(pts, w.weights, &mem, buffer).expect("non-empty cluster");
