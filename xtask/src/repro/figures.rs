@@ -11,7 +11,7 @@ use evtrack_denoise::{CurveKind, DbscanParams, ElbowParams, elbow_eps, k_distanc
 use evtrack_track::{PipelineConfig, RunOutput, run};
 use evtrack_viz::{BarChart, Canvas, LinePlot, Marker, ScatterPlot, ScatterPoint, Series, colors, id_color};
 
-use super::paper::{ALGORITHMS, SCENARIOS, TABLE1};
+use super::paper::{ALGORITHMS, TABLE1};
 use super::tables::{ALGORITHM_TITLES, DatasetResult, write_text};
 use super::{Dataset, config};
 
@@ -23,7 +23,10 @@ pub const FIGURES: [(&str, &str); 8] = [
     ("fig9_hybrid.png", "the same window, hybrid approach (figure 9)"),
     ("fig4_tracking.png", "a window in tracking mode during an overlap, with predicted hulls (figure 4)"),
     ("fig12_truth.png", "the ground-truth labels of window 7 (figure 12)"),
-    ("table1_bars.png", "accuracy of Table 1 as bars: ours on the simulated hands scene beside the paper's"),
+    (
+        "table1_bars.png",
+        "accuracy of Table 1 as bars (noisy = with noise, clean = after DBSCAN noise removal): ours on the simulated hands scene beside the paper's",
+    ),
     ("street.png", "the real DAVIS346 street recording: clusters and hulls of a late window"),
 ];
 
@@ -179,7 +182,7 @@ pub fn all(datasets: &[Dataset], results: &[DatasetResult], out: &Path) -> Resul
         &dir.join("fig9_hybrid.png"),
     )?;
     let mut c = labelled_scatter(
-        &format!("tracking mode, window {w_overlap}: overlap detected, positions predicted from velocity"),
+        &format!("window {w_overlap}: tracking mode, positions from velocity"),
         rec,
         &hybrid.labels,
         w_overlap,
@@ -204,23 +207,24 @@ pub fn all(datasets: &[Dataset], results: &[DatasetResult], out: &Path) -> Resul
     let palette = [[31, 119, 180], [255, 127, 14], [44, 160, 44], [214, 39, 40], [148, 103, 189]];
     let series: Vec<(String, [u8; 3])> =
         ALGORITHM_TITLES.iter().zip(palette).map(|(a, c)| (a.to_string(), c)).collect();
+    // Short group names (in SCENARIOS order): the paper's row names do not fit under the bars.
     let groups: Vec<String> =
-        SCENARIOS.iter().map(|s| s.0.replace(" approach", "").replace(" methodology", "")).collect();
+        ["regular, noisy", "regular, clean", "hybrid, noisy", "hybrid, clean"].iter().map(|s| s.to_string()).collect();
     let ours = BarChart {
-        title: "Accuracy, simulated hands (ours)".into(),
+        title: "Simulated hands (ours)".into(),
         y_label: "accuracy (%)".into(),
         groups: groups.clone(),
         series: series.clone(),
         values: (0..4).map(|s| (0..5).map(|a| r.cell(s, a).paper_metrics[0].mean).collect()).collect(),
-        y_range: Some((50.0, 100.0)),
+        y_range: Some((0.0, 100.0)),
     };
     let theirs = BarChart {
-        title: "Accuracy, DVSMOTION20 hands (paper, Table 1)".into(),
+        title: "DVSMOTION20 hands (paper)".into(),
         y_label: "accuracy (%)".into(),
         groups,
         series,
         values: (0..4).map(|s| (0..ALGORITHMS.len()).map(|a| TABLE1[s][0][a]).collect()).collect(),
-        y_range: Some((50.0, 100.0)),
+        y_range: Some((0.0, 100.0)),
     };
     let a = ours.render(W, H);
     let b = theirs.render(W, H);
