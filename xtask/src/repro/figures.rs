@@ -226,11 +226,13 @@ pub fn all(datasets: &[Dataset], results: &[DatasetResult], out: &Path) -> Resul
         values: (0..4).map(|s| (0..ALGORITHMS.len()).map(|a| TABLE1[s][0][a]).collect()).collect(),
         y_range: Some((0.0, 100.0)),
     };
-    let a = ours.render(W, H);
-    let b = theirs.render(W, H);
-    let mut c = Canvas::new(2 * W, H, colors::WHITE);
+    // Wide enough for the group names under the bars.
+    let bw = 1300;
+    let a = ours.render(bw, H);
+    let b = theirs.render(bw, H);
+    let mut c = Canvas::new(2 * bw, H, colors::WHITE);
     c.blit(&a, 0, 0);
-    c.blit(&b, W as i64, 0);
+    c.blit(&b, bw as i64, 0);
     save(&c, &dir.join("table1_bars.png"))?;
     Ok(())
 }
