@@ -284,13 +284,20 @@ fn parse_label_line(line: &[u8], lineno: u64) -> Result<LabelRow, CsvError> {
     Ok(LabelRow { t_us, x, y, p, frame, label })
 }
 
-/// Reads a label file from a stream. Errors name [`STREAM_NAME`] as the file.
-pub fn read_labels_from<R: BufRead>(mut r: R) -> Result<Vec<LabelRow>, CsvError> {
-    let mut line = Vec::with_capacity(128);
+/// Reads a CSV stream of evtrack's own files: checks the header against
+/// `columns` (the full header text is `expected`), then parses every non-empty
+/// line with `parse(line, line_number)`. Shared by the label and track readers.
+pub(crate) fn read_rows<R: BufRead, T>(
+    mut r: R,
+    columns: &[&str],
+    expected: &'static str,
+    mut parse: impl FnMut(&[u8], u64) -> Result<T, CsvError>,
+) -> Result<Vec<T>, CsvError> {
+    let mut line = Vec::with_capacity(256);
     if r.read_until(b'\n', &mut line).map_err(CsvError::io)? == 0 {
-        return Err(CsvError::Empty { file: PathBuf::from(STREAM_NAME), expected: LABELS_HEADER });
+        return Err(CsvError::Empty { file: PathBuf::from(STREAM_NAME), expected });
     }
-    check_header(&line, &LABEL_COLUMNS, LABELS_HEADER)?;
+    check_header(&line, columns, expected)?;
     let mut rows = Vec::new();
     let mut lineno = 1u64;
     loop {
@@ -303,9 +310,14 @@ pub fn read_labels_from<R: BufRead>(mut r: R) -> Result<Vec<LabelRow>, CsvError>
         if l.is_empty() {
             continue;
         }
-        rows.push(parse_label_line(l, lineno)?);
+        rows.push(parse(l, lineno)?);
     }
     Ok(rows)
+}
+
+/// Reads a label file from a stream. Errors name [`STREAM_NAME`] as the file.
+pub fn read_labels_from<R: BufRead>(r: R) -> Result<Vec<LabelRow>, CsvError> {
+    read_rows(r, &LABEL_COLUMNS, LABELS_HEADER, parse_label_line)
 }
 
 /// Reads a label file. Errors name `path`, the line and the column.

@@ -18,7 +18,7 @@ use std::path::{Path, PathBuf};
 
 use evtrack_core::{ObjectState, TrackMode};
 
-use crate::labels::{CsvError, STREAM_NAME, check_header, field_error, fields, parse_u64, push_u64, trim_eol};
+use crate::labels::{CsvError, STREAM_NAME, field_error, fields, parse_u64, push_u64, read_rows};
 
 /// The exact header of a tracks file.
 pub const TRACKS_HEADER: &str = "frame,id,mode,cx,cy,vx,vy,hull";
@@ -115,27 +115,8 @@ fn parse_track_line(line: &[u8], lineno: u64) -> Result<ObjectState, CsvError> {
 
 /// Reads a tracks file from a stream, rows in file order. Errors name
 /// [`STREAM_NAME`] as the file.
-pub fn read_tracks_from<R: BufRead>(mut r: R) -> Result<Vec<ObjectState>, CsvError> {
-    let mut line = Vec::with_capacity(256);
-    if r.read_until(b'\n', &mut line).map_err(CsvError::io)? == 0 {
-        return Err(CsvError::Empty { file: PathBuf::from(STREAM_NAME), expected: TRACKS_HEADER });
-    }
-    check_header(&line, &TRACK_COLUMNS, TRACKS_HEADER)?;
-    let mut out = Vec::new();
-    let mut lineno = 1u64;
-    loop {
-        line.clear();
-        if r.read_until(b'\n', &mut line).map_err(CsvError::io)? == 0 {
-            break;
-        }
-        lineno += 1;
-        let l = trim_eol(&line);
-        if l.is_empty() {
-            continue;
-        }
-        out.push(parse_track_line(l, lineno)?);
-    }
-    Ok(out)
+pub fn read_tracks_from<R: BufRead>(r: R) -> Result<Vec<ObjectState>, CsvError> {
+    read_rows(r, &TRACK_COLUMNS, TRACKS_HEADER, parse_track_line)
 }
 
 /// Reads a tracks file, rows in file order.
