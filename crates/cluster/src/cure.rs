@@ -333,14 +333,7 @@ struct RepGrid {
 
 impl RepGrid {
     fn new(pts: &[Point], nreps: usize) -> RepGrid {
-        let (mut x0, mut y0, mut x1, mut y1) = (f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY);
-        for p in pts {
-            x0 = x0.min(p[0]);
-            y0 = y0.min(p[1]);
-            x1 = x1.max(p[0]);
-            y1 = y1.max(p[1]);
-        }
-        let (w, h) = ((x1 - x0).max(1e-9), (y1 - y0).max(1e-9));
+        let (x0, y0, w, h) = crate::grid::extent(pts);
         let cell = (w * h * 2.0 / nreps.max(1) as f64).sqrt().max(w.max(h) / 2048.0).max(1e-9);
         let nx = (w / cell) as usize + 1;
         let ny = (h / cell) as usize + 1;

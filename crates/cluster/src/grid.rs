@@ -14,17 +14,24 @@ pub(crate) struct Grid {
     items: Vec<u32>,
 }
 
+/// The bounding box of `pts`: lower corner `(x0, y0)` and side lengths
+/// `(w, h)`, each at least 1e-9 so that cell sizes stay positive. Shared by
+/// every uniform grid of the crate.
+pub(crate) fn extent(pts: &[Point]) -> (f64, f64, f64, f64) {
+    let (mut x0, mut y0, mut x1, mut y1) = (f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY);
+    for p in pts {
+        x0 = x0.min(p[0]);
+        y0 = y0.min(p[1]);
+        x1 = x1.max(p[0]);
+        y1 = y1.max(p[1]);
+    }
+    (x0, y0, (x1 - x0).max(1e-9), (y1 - y0).max(1e-9))
+}
+
 impl Grid {
     /// A grid with about `per_cell` points per occupied cell on average. `pts` must be non-empty and finite.
     pub(crate) fn new(pts: &[Point], per_cell: f64) -> Grid {
-        let (mut x0, mut y0, mut x1, mut y1) = (f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY);
-        for p in pts {
-            x0 = x0.min(p[0]);
-            y0 = y0.min(p[1]);
-            x1 = x1.max(p[0]);
-            y1 = y1.max(p[1]);
-        }
-        let (w, h) = ((x1 - x0).max(1e-9), (y1 - y0).max(1e-9));
+        let (x0, y0, w, h) = extent(pts);
         let cell = (w * h * per_cell / pts.len() as f64).sqrt().max(w.max(h) / 4096.0).max(1e-9);
         let nx = (w / cell) as usize + 1;
         let ny = (h / cell) as usize + 1;

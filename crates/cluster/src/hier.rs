@@ -171,14 +171,7 @@ struct DynGrid {
 
 impl DynGrid {
     fn new(points: &[Point]) -> DynGrid {
-        let (mut x0, mut y0, mut x1, mut y1) = (f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY);
-        for p in points {
-            x0 = x0.min(p[0]);
-            y0 = y0.min(p[1]);
-            x1 = x1.max(p[0]);
-            y1 = y1.max(p[1]);
-        }
-        let (w, h) = ((x1 - x0).max(1e-9), (y1 - y0).max(1e-9));
+        let (x0, y0, w, h) = crate::grid::extent(points);
         // About 4 points per cell at the start, at most 4096 cells a side.
         let cell = (w * h * 4.0 / points.len() as f64).sqrt().max(w.max(h) / 4096.0).max(1e-9);
         let nx = (w / cell) as usize + 1;
