@@ -115,6 +115,25 @@ pub trait EventFilter {
     fn reset(&mut self);
 }
 
+/// A boxed filter is a filter (so `Box<dyn EventFilter>` works wherever a filter is expected).
+impl<F: EventFilter + ?Sized> EventFilter for Box<F> {
+    fn filter(&mut self, input: &[Event], out: &mut Vec<Event>) -> Result<(), FilterError> {
+        (**self).filter(input, out)
+    }
+    fn filter_mask(&mut self, input: &[Event], mask: &mut Vec<bool>) -> Result<(), FilterError> {
+        (**self).filter_mask(input, mask)
+    }
+    fn counters(&self) -> Counters {
+        (**self).counters()
+    }
+    fn resolution(&self) -> Resolution {
+        (**self).resolution()
+    }
+    fn reset(&mut self) {
+        (**self).reset()
+    }
+}
+
 fn micros(what: &'static str, d: Duration) -> Result<i64, FilterError> {
     let us = d.as_micros();
     if us == 0 {
