@@ -3,6 +3,7 @@
 
 pub mod bench;
 pub mod repro;
+pub mod roc;
 
 /// The workspace root (the parent of this crate's directory).
 pub fn workspace_root() -> std::path::PathBuf {

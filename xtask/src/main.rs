@@ -21,6 +21,10 @@ const COMMANDS: &[(&str, &str)] = &[
         "copy the aedat crate's DAVIS346 street recording to data/ (sha256-checked); check DVSMOTION20 if placed",
     ),
     ("fuzz", "run the cargo-fuzz reader targets for a bounded time [--seconds N] [--target NAME] (stable fallback)"),
+    (
+        "roc",
+        "denoising ROC sweep (filters and DBSCAN) on the simulated scenes -> docs/results/denoise_roc.* [--quick] [--out DIR]",
+    ),
     // @@help
 ];
 
@@ -37,6 +41,7 @@ fn main() -> Result<()> {
         "bench-child" => xtask::bench::child(rest),
         "fetch-fixtures" => fetch::main(rest, &workspace_root()),
         "fuzz" => fuzz::main(rest, &workspace_root()),
+        "roc" => xtask::roc::main(rest, &workspace_root()),
         // @@dispatch
         "help" | "-h" | "--help" => {
             print_help();

@@ -33,7 +33,7 @@ pub const FIGURES: [(&str, &str); 8] = [
 const W: u32 = 900;
 const H: u32 = 680;
 
-fn save(canvas: &Canvas, path: &Path) -> Result<()> {
+pub(crate) fn save(canvas: &Canvas, path: &Path) -> Result<()> {
     evtrack_io::write_rgb_png(path, canvas.width(), canvas.height(), canvas.pixels())
         .with_context(|| format!("writing {}", path.display()))
 }

@@ -32,6 +32,7 @@ use evtrack_sim::{Scene, simulate};
 use evtrack_track::config::parse_algorithm;
 use evtrack_track::{Approach, DenoiseChoice, PipelineConfig, run};
 
+pub(crate) use tables::write_text;
 pub use tables::{Cell, DatasetResult};
 
 /// What to run.

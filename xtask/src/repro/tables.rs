@@ -298,7 +298,12 @@ pub fn write_index(dir: &Path, results: &[DatasetResult], street: Option<&str>) 
     if let Some(st) = street {
         let _ = writeln!(s, "- [Real DAVIS346 street recording](street.md) (unlabelled): {st}");
     }
-    let _ = writeln!(s, "\n[Run times](runtimes.md) of every cell.\n\n## Figures\n");
+    let _ = writeln!(
+        s,
+        "\n[Run times](runtimes.md) of every cell.\n\n[Denoising ROC sweep](denoise_roc.md) ([CSV](denoise_roc.csv), figures \
+         `figures/denoise_roc_<scene>.png`): signal and noise kept by every filter and the DBSCAN step per parameter \
+         value, written by `cargo xtask roc`.\n\n## Figures\n"
+    );
     for (f, what) in super::figures::FIGURES {
         let _ = writeln!(s, "- `figures/{f}`: {what}");
     }
