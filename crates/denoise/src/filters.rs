@@ -9,8 +9,12 @@
 //!   with its index in the batch and both times); the events before it are consumed, it and the
 //!   rest are not; likewise for an event outside the sensor ([`FilterError::OutOfSensor`]);
 //! - counters of events in and out ([`Counters`]) cover every accepted batch;
-//! - the per-event path allocates nothing: the state is a flat `Vec<i64>` (or `Vec<u32>`) per pixel
-//!   and survivors are written branch-free into the output buffer.
+//! - the per-event path allocates nothing and has no per-event error handling: each batch is
+//!   validated in chunks of [`CHUNK`] events (still in L1 when they are filtered), the state is a
+//!   flat per-pixel map (the correlation filters: 32-bit times relative to a moving base, padded
+//!   so that a 3 x 3 neighbourhood is three contiguous loads without edge branches) and survivors
+//!   are written branch-free into the output buffer (every event is written at the end, which
+//!   advances by the decision); `filter` and `filter_mask` share each filter's decision code.
 
 use std::time::Duration;
 
@@ -191,33 +195,75 @@ impl Base {
     }
 }
 
-/// Per-event decision of a filter (input already validated).
-trait Kernel {
+/// Per-event decision of a simple filter (input already validated).
+trait Decide {
     fn accept(&mut self, e: &Event) -> bool;
 }
 
-const CHUNK: usize = 4096;
+/// Decisions on a validated chunk: time-sorted, on the sensor, not before the previous chunk.
+trait Kernel {
+    /// Writes every event of `chunk` to `dst` (as long as `chunk`) with its survivors first, in
+    /// order; returns their number.
+    fn filter_chunk(&mut self, chunk: &[Event], dst: &mut [Event]) -> usize;
+    /// Writes one flag per event of `chunk` to `mask` (as long as `chunk`); returns the survivors.
+    fn mask_chunk(&mut self, chunk: &[Event], mask: &mut [bool]) -> usize;
+}
+
+/// The survivor write shared by every filter path: each event is written at the current end,
+/// which advances by the decision (no branch).
+#[inline(always)]
+fn compact(chunk: &[Event], dst: &mut [Event], mut accept: impl FnMut(&Event) -> bool) -> usize {
+    let mut w = 0usize;
+    for e in chunk {
+        dst[w] = *e;
+        w += accept(e) as usize;
+    }
+    w
+}
+
+#[inline(always)]
+fn flags(chunk: &[Event], mask: &mut [bool], mut accept: impl FnMut(&Event) -> bool) -> usize {
+    let mut kept = 0usize;
+    for (e, m) in chunk.iter().zip(mask.iter_mut()) {
+        let a = accept(e);
+        *m = a;
+        kept += a as usize;
+    }
+    kept
+}
+
+macro_rules! kernel_from_decide {
+    ($t:ty) => {
+        impl Kernel for $t {
+            fn filter_chunk(&mut self, chunk: &[Event], dst: &mut [Event]) -> usize {
+                compact(chunk, dst, |e| self.accept(e))
+            }
+            fn mask_chunk(&mut self, chunk: &[Event], mask: &mut [bool]) -> usize {
+                flags(chunk, mask, |e| self.accept(e))
+            }
+        }
+    };
+}
+
+/// Events per validation chunk: small enough that the chunk is still in L1 when it is filtered.
+const CHUNK: usize = 1024;
 
 fn run_filter<K: Kernel>(k: &mut K, base: &mut Base, input: &[Event], out: &mut Vec<Event>) -> Result<(), FilterError> {
+    out.reserve(input.len());
     for (ci, chunk) in input.chunks(CHUNK).enumerate() {
         let (len, err) = base.valid_prefix(chunk, base.last_t, ci * CHUNK);
         let chunk = &chunk[..len];
-        let start = out.len();
-        out.resize(start + chunk.len(), Event::default());
-        let dst = &mut out[start..];
-        let mut w = 0usize;
-        for e in chunk {
-            dst[w] = *e;
-            w += k.accept(e) as usize;
+        if !chunk.is_empty() {
+            let start = out.len();
+            out.resize(start + chunk.len(), Event::default());
+            let w = k.filter_chunk(chunk, &mut out[start..]);
+            out.truncate(start + w);
+            base.last_t = chunk[chunk.len() - 1].t;
+            base.counters.events_in += chunk.len() as u64;
+            base.counters.events_out += w as u64;
         }
-        out.truncate(start + w);
-        if let Some(e) = chunk.last() {
-            base.last_t = e.t;
-        }
-        base.counters.events_in += chunk.len() as u64;
-        base.counters.events_out += w as u64;
-        if let Some(err) = err {
-            return Err(err);
+        if let Some(e) = err {
+            return Err(e);
         }
     }
     Ok(())
@@ -228,19 +274,16 @@ fn run_mask<K: Kernel>(k: &mut K, base: &mut Base, input: &[Event], mask: &mut V
     for (ci, chunk) in input.chunks(CHUNK).enumerate() {
         let (len, err) = base.valid_prefix(chunk, base.last_t, ci * CHUNK);
         let chunk = &chunk[..len];
-        let mut kept = 0u64;
-        for e in chunk {
-            let a = k.accept(e);
-            kept += a as u64;
-            mask.push(a);
+        if !chunk.is_empty() {
+            let start = mask.len();
+            mask.resize(start + chunk.len(), false);
+            let kept = k.mask_chunk(chunk, &mut mask[start..]);
+            base.last_t = chunk[chunk.len() - 1].t;
+            base.counters.events_in += chunk.len() as u64;
+            base.counters.events_out += kept as u64;
         }
-        if let Some(e) = chunk.last() {
-            base.last_t = e.t;
-        }
-        base.counters.events_in += chunk.len() as u64;
-        base.counters.events_out += kept;
-        if let Some(err) = err {
-            return Err(err);
+        if let Some(e) = err {
+            return Err(e);
         }
     }
     Ok(())
@@ -269,49 +312,166 @@ macro_rules! impl_event_filter {
     };
 }
 
+/// Longest correlation window kept in the compact 32-bit map; longer ones use 64-bit times.
+const NARROW_MAX_WINDOW_US: i64 = 1 << 29;
+/// Largest stamp of the 32-bit map.
+const STAMP_MAX: i64 = i32::MAX as i64;
+
 /// Neighbourhood-support kernel shared by the background-activity and correlation filters.
+///
+/// The last event time of every pixel is kept in a map padded by one pixel on the left, top and
+/// bottom and two on the right (so that each of the three rows of a 3 x 3 neighbourhood is one
+/// load of 4 contiguous entries, always in bounds; the pad never fires). Times are stored relative
+/// to a base, `t - base + 1` in an `i32` (0 = never fired, or so long ago that it can support no
+/// later event); the base moves forward (every entry shifted, stale ones cleared) when a stamp
+/// would overflow. Windows longer than [`NARROW_MAX_WINDOW_US`] keep absolute `i64` times.
 #[derive(Debug, Clone)]
 struct Support {
-    /// Last event time per pixel, padded by one pixel on every side (the pad never fires).
-    map: Vec<i64>,
+    stamps: Stamps,
     stride: usize,
     window_us: i64,
     support: u32,
     with_self: bool,
 }
 
+#[derive(Debug, Clone)]
+enum Stamps {
+    /// `t - base + 1`, 0 = never.
+    Narrow { map: Vec<i32>, base: i64 },
+    /// Absolute times, `i64::MIN` = never.
+    Wide(Vec<i64>),
+}
+
 impl Support {
     fn new(res: Resolution, window_us: i64, support: u32, with_self: bool) -> Self {
-        let stride = res.width as usize + 2;
-        Self { map: vec![i64::MIN; stride * (res.height as usize + 2)], stride, window_us, support, with_self }
+        let stride = res.width as usize + 3;
+        let len = stride * (res.height as usize + 2);
+        let stamps = if window_us <= NARROW_MAX_WINDOW_US {
+            Stamps::Narrow { map: vec![0; len], base: i64::MIN }
+        } else {
+            Stamps::Wide(vec![i64::MIN; len])
+        };
+        Self { stamps, stride, window_us, support, with_self }
     }
 
     fn reset(&mut self) {
-        self.map.iter_mut().for_each(|v| *v = i64::MIN);
+        match &mut self.stamps {
+            Stamps::Narrow { map, base } => {
+                map.iter_mut().for_each(|v| *v = 0);
+                *base = i64::MIN;
+            }
+            Stamps::Wide(map) => map.iter_mut().for_each(|v| *v = i64::MIN),
+        }
+    }
+
+    /// Runs `narrow` on the longest prefixes of `chunk` whose stamps fit the narrow map (moving the
+    /// base forward first when needed), or `wide` on the whole chunk for the wide map. `narrow`
+    /// gets the prefix, its offset in `chunk`, the survivors so far, `out` and the map state; both
+    /// return the survivors.
+    #[inline(always)]
+    fn pieces<O: ?Sized>(
+        &mut self,
+        chunk: &[Event],
+        out: &mut O,
+        mut narrow: impl FnMut(&[Event], usize, usize, &mut O, &mut [i32], i64) -> usize,
+        wide: impl FnOnce(&[Event], &mut O, &mut [i64]) -> usize,
+    ) -> usize {
+        let window = self.window_us;
+        match &mut self.stamps {
+            Stamps::Wide(map) => wide(chunk, out, map),
+            Stamps::Narrow { map, base } => {
+                let mut kept = 0;
+                let mut off = 0;
+                while off < chunk.len() {
+                    let rest = &chunk[off..];
+                    let fits = |b: i64, t: i64| (t as i128) - (b as i128) < STAMP_MAX as i128;
+                    let mut n = rest.len();
+                    if !fits(*base, rest[n - 1].t) {
+                        // afterwards rest[0] has stamp <= window + 1: at least one event fits
+                        rebase(map, base, rest[0].t.saturating_sub(window));
+                        n = rest.partition_point(|e| fits(*base, e.t));
+                    }
+                    kept += narrow(&rest[..n], off, kept, out, map, *base);
+                    off += n;
+                }
+                kept
+            }
+        }
     }
 }
 
+/// Moves the base of a narrow map forward to `new_base` (entries older than it are cleared).
+#[cold]
+fn rebase(map: &mut [i32], base: &mut i64, new_base: i64) {
+    let delta = (new_base as i128 - *base as i128).max(0);
+    for v in map.iter_mut() {
+        *v = if (*v as i128) > delta { (*v as i128 - delta) as i32 } else { 0 };
+    }
+    *base = new_base;
+}
+
+/// Number of supporting neighbours of the event at map index `i` (its own pixel counted when
+/// `with_self`): entries `>= th`. Each row is one load of 4 entries, the 4th ignored.
+#[inline(always)]
+fn count_support<T: Copy + PartialOrd>(map: &[T], i: usize, s: usize, th: T, with_self: bool) -> u32 {
+    let row = |a: usize| -> [T; 4] { [map[a], map[a + 1], map[a + 2], map[a + 3]] };
+    let (up, mid, down) = (row(i - s - 1), row(i - 1), row(i + s - 1));
+    let c = |v: T| (v >= th) as u32;
+    c(up[0])
+        + c(up[1])
+        + c(up[2])
+        + c(mid[0])
+        + c(mid[2])
+        + c(down[0])
+        + c(down[1])
+        + c(down[2])
+        + (with_self & (mid[1] >= th)) as u32
+}
+
+/// The narrow decision for one event: `stamp = t - base + 1`; a neighbour supports iff its
+/// stamp is `>= max(stamp - window, 1)` (that is `t_n >= t - window`, and it fired).
+#[inline(always)]
+fn narrow_accept(map: &mut [i32], s: usize, e: &Event, base: i64, window: i32, support: u32, with_self: bool) -> bool {
+    let i = (e.y as usize + 1) * s + e.x as usize + 1;
+    let stamp = (e.t - base + 1) as i32;
+    let th = (stamp - window).max(1);
+    let n = count_support(map, i, s, th, with_self);
+    map[i] = stamp;
+    n >= support
+}
+
+#[inline(always)]
+fn wide_accept(map: &mut [i64], s: usize, e: &Event, window: i64, support: u32, with_self: bool) -> bool {
+    let i = (e.y as usize + 1) * s + e.x as usize + 1;
+    let th = e.t.saturating_sub(window).max(i64::MIN + 1);
+    let n = count_support(map, i, s, th, with_self);
+    map[i] = e.t;
+    n >= support
+}
+
 impl Kernel for Support {
-    #[inline(always)]
-    fn accept(&mut self, e: &Event) -> bool {
-        let s = self.stride;
-        let i = (e.y as usize + 1) * s + e.x as usize + 1;
-        // a neighbour supports the event iff it fired at t_n >= t - window
-        let th = e.t.saturating_sub(self.window_us).max(i64::MIN + 1);
-        let up = &self.map[i - s - 1..i - s + 2];
-        let mid = &self.map[i - 1..i + 2];
-        let down = &self.map[i + s - 1..i + s + 2];
-        let n = (up[0] >= th) as u32
-            + (up[1] >= th) as u32
-            + (up[2] >= th) as u32
-            + (mid[0] >= th) as u32
-            + (mid[2] >= th) as u32
-            + (down[0] >= th) as u32
-            + (down[1] >= th) as u32
-            + (down[2] >= th) as u32
-            + (self.with_self & (mid[1] >= th)) as u32;
-        self.map[i] = e.t;
-        n >= self.support
+    fn filter_chunk(&mut self, chunk: &[Event], dst: &mut [Event]) -> usize {
+        let (s, window, support, with_self) = (self.stride, self.window_us, self.support, self.with_self);
+        self.pieces(
+            chunk,
+            dst,
+            |piece, _, w, dst, map, base| {
+                compact(piece, &mut dst[w..], |e| narrow_accept(map, s, e, base, window as i32, support, with_self))
+            },
+            |all, dst, map| compact(all, dst, |e| wide_accept(map, s, e, window, support, with_self)),
+        )
+    }
+
+    fn mask_chunk(&mut self, chunk: &[Event], mask: &mut [bool]) -> usize {
+        let (s, window, support, with_self) = (self.stride, self.window_us, self.support, self.with_self);
+        self.pieces(
+            chunk,
+            mask,
+            |piece, off, _, mask, map, base| {
+                flags(piece, &mut mask[off..], |e| narrow_accept(map, s, e, base, window as i32, support, with_self))
+            },
+            |all, mask, map| flags(all, mask, |e| wide_accept(map, s, e, window, support, with_self)),
+        )
     }
 }
 
@@ -368,7 +528,7 @@ struct Refractory {
     period_us: i64,
 }
 
-impl Kernel for Refractory {
+impl Decide for Refractory {
     #[inline(always)]
     fn accept(&mut self, e: &Event) -> bool {
         let i = e.y as usize * self.width + e.x as usize;
@@ -406,6 +566,7 @@ impl RefractoryFilter {
     }
 }
 
+kernel_from_decide!(Refractory);
 impl_event_filter!(RefractoryFilter);
 
 /// How the hot-pixel filter knows its hot pixels.
@@ -453,7 +614,7 @@ impl HotPixels {
     }
 }
 
-impl Kernel for HotPixels {
+impl Decide for HotPixels {
     #[inline(always)]
     fn accept(&mut self, e: &Event) -> bool {
         let i = e.y as usize * self.width + e.x as usize;
@@ -523,6 +684,7 @@ impl HotPixelFilter {
     }
 }
 
+kernel_from_decide!(HotPixels);
 impl_event_filter!(HotPixelFilter);
 
 #[cfg(test)]
@@ -635,5 +797,105 @@ mod tests {
             BackgroundActivityFilter::new(Resolution::new(0, 5), MS, false).unwrap_err(),
             FilterError::EmptySensor { width: 0, height: 5 }
         );
+    }
+
+    #[test]
+    fn support_at_exactly_the_window_survives_a_base_move() {
+        // E lands exactly one window before B, and B is the first event whose 32-bit stamp would
+        // overflow: the base moves to E's time, and E must still support B (inclusive window)
+        let e_t = (1i64 << 31) - 1002;
+        let ev = [Event::new(0, 1, 1, true), Event::new(e_t, 1, 1, true), Event::new(e_t + 1000, 2, 1, true)];
+        let w = Duration::from_micros(1000);
+        for cut in 0..=ev.len() {
+            let mut f = BackgroundActivityFilter::new(RES, w, false).unwrap();
+            let mut mask = Vec::new();
+            f.filter_mask(&ev[..cut], &mut mask).unwrap();
+            f.filter_mask(&ev[cut..], &mut mask).unwrap();
+            assert_eq!(mask, vec![false, false, true], "batches cut at {cut}");
+        }
+        let mut f = BackgroundActivityFilter::new(RES, w, false).unwrap();
+        let mut mask = Vec::new();
+        f.filter_mask(&[ev[0], ev[1], Event::new(e_t + 1001, 2, 1, true)], &mut mask).unwrap();
+        assert_eq!(mask, vec![false, false, false]);
+    }
+
+    /// The documented rule, naively: absolute times, `None` = never fired, 128-bit differences.
+    fn naive_support(res: Resolution, ev: &[Event], window_us: i64, support: u32, with_self: bool) -> Vec<bool> {
+        let (w, h) = (res.width as i32, res.height as i32);
+        let mut last: Vec<Option<i64>> = vec![None; res.pixels()];
+        let mut out = Vec::new();
+        for e in ev {
+            let mut n = 0;
+            for dy in -1..=1i32 {
+                for dx in -1..=1i32 {
+                    let (x, y) = (e.x as i32 + dx, e.y as i32 + dy);
+                    if (dx, dy) == (0, 0) && !with_self || x < 0 || y < 0 || x >= w || y >= h {
+                        continue;
+                    }
+                    if let Some(tn) = last[(y * w + x) as usize] {
+                        n += (e.t as i128 - tn as i128 <= window_us as i128) as u32;
+                    }
+                }
+            }
+            last[res.index(e.x, e.y)] = Some(e.t);
+            out.push(n >= support);
+        }
+        out
+    }
+
+    fn stream() -> impl proptest::strategy::Strategy<Value = (i64, Vec<Event>)> {
+        use proptest::prelude::*;
+        let step = prop_oneof![
+            6 => 0i64..40,
+            2 => 0i64..3_000,
+            1 => (1i64 << 28)..(1i64 << 34),
+        ];
+        (-(1i64 << 40)..(1i64 << 40), prop::collection::vec((step, 0u16..10, 0u16..8, any::<bool>()), 0..1500))
+            .prop_map(|(t0, v)| {
+                let mut t = t0;
+                let ev = v
+                    .into_iter()
+                    .map(|(dt, x, y, p)| {
+                        t += dt;
+                        Event::new(t, x, y, p)
+                    })
+                    .collect();
+                (t0, ev)
+            })
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(96))]
+
+        /// The compact 32-bit map (with its base moving on long gaps) and the 64-bit map for
+        /// long windows decide exactly as the documented rule, in any batching.
+        #[test]
+        fn support_filters_match_the_naive_rule(
+            (_t0, ev) in stream(),
+            wi in 0usize..7,
+            small in 1i64..3_000,
+            support in 1u32..5,
+            with_self: bool,
+            cut in 0usize..1500,
+        ) {
+            let window_us = [small, 1, NARROW_MAX_WINDOW_US - 1, NARROW_MAX_WINDOW_US, NARROW_MAX_WINDOW_US + 1, 1 << 31, 1 << 40][wi];
+            let expected = naive_support(RES, &ev, window_us, support, with_self);
+            let w = Duration::from_micros(window_us as u64);
+            let mut f = StcfFilter::new(RES, w, support as usize, with_self).unwrap();
+            let cut = cut.min(ev.len());
+            let mut mask = Vec::new();
+            f.filter_mask(&ev[..cut], &mut mask).unwrap();
+            f.filter_mask(&ev[cut..], &mut mask).unwrap();
+            proptest::prop_assert_eq!(&mask, &expected);
+            let mut g = BackgroundActivityFilter::new(RES, w, with_self).unwrap();
+            let mut out = Vec::new();
+            g.filter(&ev[cut..], &mut out).unwrap_or(());
+            g.reset();
+            out.clear();
+            g.filter(&ev, &mut out).unwrap();
+            let baf = naive_support(RES, &ev, window_us, 1, with_self);
+            let kept: Vec<Event> = ev.iter().zip(&baf).filter(|(_, k)| **k).map(|(e, _)| *e).collect();
+            proptest::prop_assert_eq!(out, kept);
+        }
     }
 }
