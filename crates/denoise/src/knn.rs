@@ -243,6 +243,68 @@ mod tests {
         out
     }
 
+    /// Brute-force k smallest distances of distinct pixels, by squared integer distance.
+    fn brute_pixels(px: &[[u16; 2]], k: usize) -> Vec<f64> {
+        let mut out = Vec::new();
+        let mut d2: Vec<i64> = Vec::new();
+        for p in px {
+            d2.clear();
+            d2.extend(px.iter().map(|q| {
+                let (dx, dy) = (q[0] as i64 - p[0] as i64, q[1] as i64 - p[1] as i64);
+                dx * dx + dy * dy
+            }));
+            d2.sort_unstable();
+            out.extend(d2[..k].iter().map(|&v| (v as f64).sqrt()));
+        }
+        out
+    }
+
+    /// Windows like the pipeline's: dense blobs (filled and half-filled) plus uniform noise on a
+    /// 346 x 260 sensor, and the same spread over a 4000 x 3000 lattice (the cell search); k from
+    /// 1 to 40 (beyond the 25-offset walk) and k = n for the smaller sets.
+    #[test]
+    fn lattice_knn_matches_brute_force_on_window_like_sets() {
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        for case in 0..16 {
+            let (w, h) = if case % 4 == 3 { (4000u16, 3000u16) } else { (346, 260) };
+            let mut set = std::collections::BTreeSet::new();
+            let blobs = rng.gen_range(1..4);
+            for _ in 0..blobs {
+                let (cx, cy) = (rng.gen_range(0..w), rng.gen_range(0..h));
+                let r = rng.gen_range(3..20) as i32;
+                let fill = if rng.gen_bool(0.5) { 1.0 } else { 0.5 };
+                for dy in -r..=r {
+                    for dx in -r..=r {
+                        let (x, y) = (cx as i32 + dx, cy as i32 + dy);
+                        if dx * dx + dy * dy <= r * r
+                            && x >= 0
+                            && y >= 0
+                            && x < w as i32
+                            && y < h as i32
+                            && rng.gen_bool(fill)
+                        {
+                            set.insert((y as u16, x as u16));
+                        }
+                    }
+                }
+            }
+            for _ in 0..rng.gen_range(0..800) {
+                set.insert((rng.gen_range(0..h), rng.gen_range(0..w)));
+            }
+            let px: Vec<[u16; 2]> = set.into_iter().map(|(y, x)| [x, y]).collect();
+            if px.is_empty() {
+                continue;
+            }
+            let n = px.len();
+            for k in [1, 12, 25, 26, 40, n] {
+                if k > n || (k == n && n > 500) {
+                    continue;
+                }
+                assert_eq!(knn_pixels(&px, k), brute_pixels(&px, k), "case {case}, n {n}, k {k}");
+            }
+        }
+    }
+
     #[test]
     fn pixel_and_grid_knn_match_brute_force() {
         let mut rng = ChaCha8Rng::seed_from_u64(7);

@@ -262,15 +262,62 @@ impl Bitset {
     }
 }
 
+/// Squared radius of the offset walk: dense pixels test the integer offsets with
+/// `dx^2 + dy^2 <= WALK_D2` in order of distance; pixels with fewer than `k` pixels that near
+/// search the cells instead.
+const WALK_D2: i64 = 32;
+
+/// Side of the square cells of the sparse search (pixels).
+const CELL: usize = 8;
+
 /// Sorted distances to the `k` nearest pixels (self included) of every distinct pixel, flattened;
 /// `false` (and nothing written) when the pixels are not distinct.
 ///
-/// Dense points are served by walking the `walk` nearest integer offsets (sorted by distance) in
-/// a padded occupancy image: the first `k` occupied ones are the `k` nearest. The others search
-/// square rings of cells (side `C` pixels, points bucketed per cell): once the `k`-th candidate
-/// distance is at most `r * C` after ring `r`, no point of a farther ring can be nearer (it is at
-/// least `r * C + 1` away along one axis).
+/// When a table per pixel of the bounding box is affordable (at most `64 n + 2^20` pixels, always
+/// the case for a window of a DAVIS-sized sensor), [`knn_table`]; else the cell search
+/// [`knn_cells`].
 pub(crate) fn knn_lattice(pixels: &[[u16; 2]], k: usize, walk: &[(i32, i32, i64)], out: &mut Vec<f64>) -> bool {
+    match knn_table(pixels, k, walk, out) {
+        Some(distinct) => distinct,
+        None => knn_cells(pixels, k, walk, out),
+    }
+}
+
+/// Half-widths `floor(sqrt(2 h^2 - dy^2))` for `dy = 0..=floor(h sqrt 2)`: the rows of the disk of
+/// squared radius `2 h^2`, computed once per `h` and kept in `cache`.
+fn half_width_table(cache: &mut Vec<Vec<u32>>, h: usize) -> &[u32] {
+    if cache.len() <= h {
+        cache.resize(h + 1, Vec::new());
+    }
+    if cache[h].is_empty() {
+        let bound = 2 * (h as i64) * (h as i64);
+        let mut w = bound.isqrt();
+        let mut dy = 0i64;
+        while dy * dy <= bound {
+            while w * w + dy * dy > bound {
+                w -= 1;
+            }
+            cache[h].push(w as u32);
+            dy += 1;
+        }
+    }
+    &cache[h]
+}
+
+/// The per-pixel table search of [`knn_lattice`]; `None` when the bounding box is too large.
+///
+/// A summed-area table counts the pixels of any square in four reads. For each pixel `p`, let `h`
+/// be the smallest half-side with at least `k` pixels in the square of side `2h + 1` centred on
+/// `p` (a square that holds `k` pixels bounds the `k`-th distance by `h sqrt 2`):
+/// - `h <= 2`: the `k` nearest lie within the 25 offsets of squared length at most 8 (that disk
+///   is exactly the 5 x 5 square), so walking those offsets in order of distance in a byte image
+///   and taking the first `k` occupied ones gives the answer (branch-free: every offset's distance
+///   is written, the count advances on a hit);
+/// - else every pixel of the disk of squared radius `2 h^2` is read off the rows of an occupancy
+///   bitset (its half-widths per row computed once per `h`), and the `k` smallest squared
+///   distances are selected (the disk holds at least the square's `k` pixels). `h` is searched by
+///   galloping from the previous sparse pixel's and bisecting (the density varies slowly).
+fn knn_table(pixels: &[[u16; 2]], k: usize, walk: &[(i32, i32, i64)], out: &mut Vec<f64>) -> Option<bool> {
     let n = pixels.len();
     let (mut x0, mut y0, mut x1, mut y1) = (u16::MAX, u16::MAX, 0u16, 0u16);
     for p in pixels {
@@ -281,16 +328,151 @@ pub(crate) fn knn_lattice(pixels: &[[u16; 2]], k: usize, walk: &[(i32, i32, i64)
     }
     let bw = (x1 - x0) as usize + 1;
     let bh = (y1 - y0) as usize + 1;
+    const PAD: usize = 2;
+    let (iw, ih) = (bw + 2 * PAD, bh + 2 * PAD);
+    if k > n || iw * ih > 64 * n + (1 << 20) || walk.len() < 25 || walk[24].2 != 8 {
+        return None;
+    }
+    let walk = &walk[..25];
+    // byte image (padded for the walk), also the duplicate check; occupancy bitset rows
+    let mut img = vec![0u8; iw * ih];
+    // one spare word per row, so that any 64-column span is read from two words
+    let wpr = bw.div_ceil(64) + 1;
+    let mut bits = vec![0u64; wpr * bh];
+    let local: Vec<(usize, usize)> = pixels.iter().map(|p| ((p[0] - x0) as usize, (p[1] - y0) as usize)).collect();
+    for &(x, y) in &local {
+        let i = (y + PAD) * iw + x + PAD;
+        if img[i] != 0 {
+            return Some(false);
+        }
+        img[i] = 1;
+        bits[y * wpr + x / 64] |= 1u64 << (x % 64);
+    }
+    // summed-area table: sat[(y + 1) * sw + x + 1] = pixels in [0, x] x [0, y]
+    let sw = bw + 1;
+    let mut sat = vec![0u32; sw * (bh + 1)];
+    for y in 0..bh {
+        let mut row = 0u32;
+        for x in 0..bw {
+            row += img[(y + PAD) * iw + x + PAD] as u32;
+            sat[(y + 1) * sw + x + 1] = sat[y * sw + x + 1] + row;
+        }
+    }
+    let (bwi, bhi) = (bw as i64, bh as i64);
+    let square = |x: i64, y: i64, h: i64| -> usize {
+        let (xl, xh) = ((x - h).max(0) as usize, (x + h).min(bwi - 1) as usize + 1);
+        let (yl, yh) = ((y - h).max(0) as usize, (y + h).min(bhi - 1) as usize + 1);
+        (sat[yh * sw + xh] + sat[yl * sw + xl] - sat[yl * sw + xh] - sat[yh * sw + xl]) as usize
+    };
+    let lin: Vec<isize> = walk.iter().map(|&(dx, dy, _)| dy as isize * iw as isize + dx as isize).collect();
+    let walk_dist: Vec<f64> = walk.iter().map(|o| (o.2 as f64).sqrt()).collect();
+    let mut hits = [0.0f64; 25];
+    let mut cand: Vec<i64> = Vec::new();
+    let mut widths: Vec<Vec<u32>> = Vec::new();
+    let mut guess = 3i64;
+    let hmax = bwi.max(bhi);
+    out.reserve(n * k);
+    'points: for &(ux, uy) in &local {
+        let (x, y) = (ux as i64, uy as i64);
+        if k <= 25 && square(x, y, 2) >= k {
+            let b = ((uy + PAD) * iw + ux + PAD) as isize;
+            let mut got = 0usize;
+            for (&o, &d) in lin.iter().zip(&walk_dist) {
+                hits[got] = d;
+                got += img[(b + o) as usize] as usize;
+                if got == k {
+                    out.extend_from_slice(&hits[..k]);
+                    continue 'points;
+                }
+            }
+            // (not reached: the 25 offsets cover the square; fall through to the row scan)
+        }
+        // smallest h >= 3 with k pixels in the square: gallop from the last one, then bisect
+        let (mut lo, mut hi) = (2i64, guess.max(3));
+        while square(x, y, hi) < k {
+            lo = hi;
+            hi = (hi * 2).min(hmax);
+        }
+        while hi - lo > 1 {
+            let mid = (lo + hi) / 2;
+            if square(x, y, mid) >= k {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        guess = hi;
+        // every pixel of the disk of squared radius 2 h^2 (it holds at least k)
+        let hw = half_width_table(&mut widths, hi as usize);
+        cand.clear();
+        for (dy, &w) in hw.iter().enumerate() {
+            let (dy, w) = (dy as i64, w as i64);
+            let (lo, hi) = ((x - w).max(0) as usize, (x + w).min(bwi - 1) as usize);
+            let dy2 = dy * dy;
+            for yy in [y - dy, y + dy] {
+                if yy >= 0 && yy < bhi {
+                    let row = yy as usize * wpr;
+                    let (wl, wh) = (lo / 64, hi / 64);
+                    for wi in wl..=wh {
+                        let mut m = bits[row + wi];
+                        if wi == wl {
+                            m &= !0u64 << (lo % 64);
+                        }
+                        if wi == wh {
+                            m &= !0u64 >> (63 - hi % 64);
+                        }
+                        let base = (wi * 64) as i64 - x;
+                        while m != 0 {
+                            let dx = base + m.trailing_zeros() as i64;
+                            m &= m - 1;
+                            cand.push(dx * dx + dy2);
+                        }
+                    }
+                }
+                if dy == 0 {
+                    break;
+                }
+            }
+        }
+        cand.select_nth_unstable(k - 1);
+        let first = &mut cand[..k];
+        first.sort_unstable();
+        out.extend(first.iter().map(|&d2| (d2 as f64).sqrt()));
+    }
+    Some(true)
+}
+
+/// The cell search of [`knn_lattice`] for pixels spread over a bounding box too large for a
+/// per-pixel table. Dense pixels (at least a quarter of their `CELL x CELL` cell occupied) walk
+/// the integer offsets within `sqrt(WALK_D2)` in order of distance in a padded occupancy image:
+/// when `k` of them are occupied, they are the `k` nearest. The others search square rings of
+/// cells around their own, keeping the `k` smallest squared distances seen in a sorted buffer: a
+/// cell is skipped when its nearest pixel is not nearer than the current `k`-th, and the search
+/// stops once the `k`-th is not farther than the nearest pixel outside the searched block of
+/// cells (ties at the `k`-th distance cannot change the `k` distances).
+fn knn_cells(pixels: &[[u16; 2]], k: usize, walk: &[(i32, i32, i64)], out: &mut Vec<f64>) -> bool {
+    let n = pixels.len();
+    let (mut x0, mut y0, mut x1, mut y1) = (u16::MAX, u16::MAX, 0u16, 0u16);
+    for p in pixels {
+        x0 = x0.min(p[0]);
+        y0 = y0.min(p[1]);
+        x1 = x1.max(p[0]);
+        y1 = y1.max(p[1]);
+    }
+    let bw = (x1 - x0) as usize + 1;
+    let bh = (y1 - y0) as usize + 1;
+    let walk = &walk[..walk.partition_point(|o| o.2 <= WALK_D2)];
     // the walk's padded byte image, also the duplicate check
     let pad = walk.iter().map(|o| o.0.abs().max(o.1.abs())).max().unwrap_or(0) as usize;
     let (iw, ih) = (bw + 2 * pad, bh + 2 * pad);
     let use_walk = !walk.is_empty() && iw * ih <= 64 * n + (1 << 20);
     let mut img = if use_walk { vec![false; iw * ih] } else { Vec::new() };
-    // cells of side c (a power of two, at least 8) with at most about 4n + 4096 cells
-    let mut c = 8usize;
+    // cells of side c (a power of two, at least CELL) with at most about 4n + 4096 cells
+    let mut c = CELL;
     while bw.div_ceil(c) * bh.div_ceil(c) > 4 * n + 4096 {
         c *= 2;
     }
+    let ci = c as i64;
     let (ncx, ncy) = (bw.div_ceil(c), bh.div_ceil(c));
     let mut start = vec![0u32; ncx * ncy + 1];
     let local: Vec<(i32, i32)> = pixels.iter().map(|p| ((p[0] - x0) as i32, (p[1] - y0) as i32)).collect();
@@ -324,59 +506,94 @@ pub(crate) fn knn_lattice(pixels: &[[u16; 2]], k: usize, walk: &[(i32, i32, i64)
         }
     }
     let lin: Vec<isize> = walk.iter().map(|&(dx, dy, _)| dy as isize * iw as isize + dx as isize).collect();
-    let max_ring = ncx.max(ncy) as i64;
-    let mut cand: Vec<i64> = Vec::new();
+    let (gw, gh) = (ncx as i64, ncy as i64);
+    let walk_dist: Vec<f64> = walk.iter().map(|o| (o.2 as f64).sqrt()).collect();
+    let mut hits = vec![0.0f64; k.min(walk.len()).max(1)];
+    let mut best: Vec<i64> = vec![0; k];
+    out.reserve(n * k);
     'points: for &(x, y) in &local {
-        let before = out.len();
-        // dense neighbourhood (own cell at least a quarter full): walk; else search cells
         let own = cell((x, y));
         let dense = (start[own + 1] - start[own]) as usize * 4 >= c * c;
         if use_walk && dense {
+            // branch-free: write every offset's distance, advance only on a hit
             let b = ((y as usize + pad) * iw + x as usize + pad) as isize;
-            for (j, &o) in lin.iter().enumerate() {
-                if img[(b + o) as usize] {
-                    out.push((walk[j].2 as f64).sqrt());
-                    if out.len() - before == k {
-                        continue 'points;
-                    }
+            let mut got = 0usize;
+            for (&o, &d) in lin.iter().zip(&walk_dist) {
+                hits[got] = d;
+                got += img[(b + o) as usize] as usize;
+                if got == k {
+                    out.extend_from_slice(&hits[..k]);
+                    continue 'points;
                 }
             }
-            out.truncate(before);
         }
-        cand.clear();
-        let (cx, cy) = ((x as usize / c) as i64, (y as usize / c) as i64);
+        let mut nb = 0usize;
+        let (x, y) = (x as i64, y as i64);
+        let (cx, cy) = (x / ci, y / ci);
         let mut r = 0i64;
         loop {
             let ylo = (cy - r).max(0);
-            let yhi = (cy + r).min(ncy as i64 - 1);
+            let yhi = (cy + r).min(gh - 1);
             for gy in ylo..=yhi {
                 let edge_row = gy == cy - r || gy == cy + r;
                 let step = if edge_row { 1 } else { 2 * r.max(1) };
+                let ddy = (gy * ci - y).max(y - (gy * ci + ci - 1)).max(0);
                 let mut gx = cx - r;
                 while gx <= cx + r {
-                    if gx >= 0 && gx < ncx as i64 {
-                        let ci = gy as usize * ncx + gx as usize;
-                        for &(qx, qy) in &bucket[start[ci] as usize..start[ci + 1] as usize] {
-                            let (dx, dy) = ((qx - x) as i64, (qy - y) as i64);
-                            cand.push(dx * dx + dy * dy);
+                    if gx >= 0 && gx < gw {
+                        let ddx = (gx * ci - x).max(x - (gx * ci + ci - 1)).max(0);
+                        let full = nb == k;
+                        if !full || ddx * ddx + ddy * ddy < best[k - 1] {
+                            let cidx = gy as usize * ncx + gx as usize;
+                            for &(qx, qy) in &bucket[start[cidx] as usize..start[cidx + 1] as usize] {
+                                let (dx, dy) = (qx as i64 - x, qy as i64 - y);
+                                let d2 = dx * dx + dy * dy;
+                                // insertion into the sorted buffer, from its end
+                                let mut i = if nb < k {
+                                    nb += 1;
+                                    nb - 1
+                                } else if d2 < best[k - 1] {
+                                    k - 1
+                                } else {
+                                    continue;
+                                };
+                                while i > 0 && best[i - 1] > d2 {
+                                    best[i] = best[i - 1];
+                                    i -= 1;
+                                }
+                                best[i] = d2;
+                            }
                         }
                     }
                     gx += step;
                 }
             }
-            if cand.len() >= k {
-                let reach = r * c as i64;
-                let r2 = reach * reach;
-                if r > max_ring || cand.iter().filter(|&&d| d <= r2).count() >= k {
+            // nearest pixel outside the searched block, per side (none when the block reaches
+            // the grid's edge there)
+            let covers = cx - r <= 0 && cy - r <= 0 && cx + r >= gw - 1 && cy + r >= gh - 1;
+            if nb == k {
+                let mut m = i64::MAX;
+                if cx - r > 0 {
+                    m = m.min(x - (cx - r) * ci + 1);
+                }
+                if cy - r > 0 {
+                    m = m.min(y - (cy - r) * ci + 1);
+                }
+                if cx + r < gw - 1 {
+                    m = m.min((cx + r + 1) * ci - x);
+                }
+                if cy + r < gh - 1 {
+                    m = m.min((cy + r + 1) * ci - y);
+                }
+                if covers || best[k - 1] <= m.saturating_mul(m) {
                     break;
                 }
+            } else if covers {
+                break;
             }
             r += 1;
         }
-        cand.select_nth_unstable(k - 1);
-        let first = &mut cand[..k];
-        first.sort_unstable();
-        out.extend(first.iter().map(|&d2| (d2 as f64).sqrt()));
+        out.extend(best[..nb].iter().map(|&d2| (d2 as f64).sqrt()));
     }
     true
 }
