@@ -271,7 +271,7 @@ mod tests {
             let blobs = rng.gen_range(1..4);
             for _ in 0..blobs {
                 let (cx, cy) = (rng.gen_range(0..w), rng.gen_range(0..h));
-                let r = rng.gen_range(3..20) as i32;
+                let r: i32 = rng.gen_range(3..20);
                 let fill = if rng.gen_bool(0.5) { 1.0 } else { 0.5 };
                 for dy in -r..=r {
                     for dx in -r..=r {
