@@ -66,23 +66,27 @@ impl Bitset {
         c
     }
 
-    /// Calls `f(x)` for every set bit in row `y`, columns `lo..=hi`, in increasing `x`.
-    #[inline]
-    pub fn for_each(&self, y: usize, lo: usize, hi: usize, mut f: impl FnMut(usize)) {
-        let row = &self.words[y * self.wpr..(y + 1) * self.wpr];
+    /// Calls `f(x)` for set bits of row `y`, columns `lo..=hi`, in increasing `x`: every one, or
+    /// with `run_starts` only the first bit of every run of consecutive set bits (a run cut by
+    /// `lo` starts at its first bit inside).
+    #[inline(always)]
+    pub fn for_each_in(&self, y: usize, lo: usize, hi: usize, run_starts: bool, mut f: impl FnMut(usize)) {
+        let row = y * self.wpr;
         let (wl, wh) = (lo / 64, hi / 64);
-        for (wi, &word) in row.iter().enumerate().take(wh + 1).skip(wl) {
-            let mut m = word;
+        let mut carry = 0u64;
+        for wi in wl..=wh {
+            let mut m = self.words[row + wi];
             if wi == wl {
                 m &= !0u64 << (lo % 64);
             }
             if wi == wh {
                 m &= !0u64 >> (63 - hi % 64);
             }
-            while m != 0 {
-                let b = m.trailing_zeros() as usize;
-                f(wi * 64 + b);
-                m &= m - 1;
+            let mut bits = if run_starts { m & !((m << 1) | carry) } else { m };
+            carry = m >> 63;
+            while bits != 0 {
+                f(wi * 64 + bits.trailing_zeros() as usize);
+                bits &= bits - 1;
             }
         }
     }
@@ -198,21 +202,25 @@ pub(crate) fn dbscan_lattice(pixels: &[[u16; 2]], t2: f64, min_pts: usize) -> Op
             core_bits.set(x, y);
         }
     }
-    // 2. union each core point with the core points before it in raster order
+    // 2. union each core point with the core points before it in raster order. With eps >= 1,
+    // horizontally adjacent core points are joined when the right one is visited, so every run
+    // of adjacent core points in an earlier row (or earlier in this row) is already one set when
+    // a later point reaches it: joining the first point of each run within reach is enough.
     let mut uf = UnionFind((0..n as u32).collect());
+    let runs = hw[0] > 0;
     for (s, &(x, y)) in sorted.iter().enumerate() {
         if !core[s] {
             continue;
         }
         for dy in (1..=r).rev() {
             let w = hw[dy];
-            core_bits.for_each(y - dy, x - w, x + w, |qx| {
+            core_bits.for_each_in(y - dy, x - w, x + w, runs, |qx| {
                 let q = occ.index(qx, y - dy) as u32;
                 uf.union(s as u32, q);
             });
         }
-        if hw[0] > 0 {
-            core_bits.for_each(y, x - hw[0], x - 1, |qx| {
+        if runs {
+            core_bits.for_each_in(y, x - hw[0], x - 1, true, |qx| {
                 let q = occ.index(qx, y) as u32;
                 uf.union(s as u32, q);
             });
@@ -240,14 +248,14 @@ pub(crate) fn dbscan_lattice(pixels: &[[u16; 2]], t2: f64, min_pts: usize) -> Op
         if core[s] {
             continue;
         }
+        // (a run of adjacent core points is one cluster: its first point within reach suffices)
         let mut best = NOISE;
         for dy in 0..=2 * r {
             let yy = y + dy - r;
             let w = hw[dy.abs_diff(r)];
-            core_bits.for_each(yy, x - w, x + w, |qx| {
+            core_bits.for_each_in(yy, x - w, x + w, runs, |qx| {
                 let q = occ.index(qx, yy);
-                let l = labels[orig[q] as usize];
-                best = best.min(l);
+                best = best.min(labels[orig[q] as usize]);
             });
         }
         labels[orig[s] as usize] = best;
@@ -336,9 +344,7 @@ fn knn_table(pixels: &[[u16; 2]], k: usize, walk: &[(i32, i32, i64)], out: &mut 
     let walk = &walk[..25];
     // byte image (padded for the walk), also the duplicate check; occupancy bitset rows
     let mut img = vec![0u8; iw * ih];
-    // one spare word per row, so that any 64-column span is read from two words
-    let wpr = bw.div_ceil(64) + 1;
-    let mut bits = vec![0u64; wpr * bh];
+    let mut bits = Bitset::new(pixels, 0, usize::MAX)?;
     let local: Vec<(usize, usize)> = pixels.iter().map(|p| ((p[0] - x0) as usize, (p[1] - y0) as usize)).collect();
     for &(x, y) in &local {
         let i = (y + PAD) * iw + x + PAD;
@@ -346,7 +352,7 @@ fn knn_table(pixels: &[[u16; 2]], k: usize, walk: &[(i32, i32, i64)], out: &mut 
             return Some(false);
         }
         img[i] = 1;
-        bits[y * wpr + x / 64] |= 1u64 << (x % 64);
+        bits.set(x, y);
     }
     // summed-area table: sat[(y + 1) * sw + x + 1] = pixels in [0, x] x [0, y]
     let sw = bw + 1;
@@ -411,23 +417,10 @@ fn knn_table(pixels: &[[u16; 2]], k: usize, walk: &[(i32, i32, i64)], out: &mut 
             let dy2 = dy * dy;
             for yy in [y - dy, y + dy] {
                 if yy >= 0 && yy < bhi {
-                    let row = yy as usize * wpr;
-                    let (wl, wh) = (lo / 64, hi / 64);
-                    for wi in wl..=wh {
-                        let mut m = bits[row + wi];
-                        if wi == wl {
-                            m &= !0u64 << (lo % 64);
-                        }
-                        if wi == wh {
-                            m &= !0u64 >> (63 - hi % 64);
-                        }
-                        let base = (wi * 64) as i64 - x;
-                        while m != 0 {
-                            let dx = base + m.trailing_zeros() as i64;
-                            m &= m - 1;
-                            cand.push(dx * dx + dy2);
-                        }
-                    }
+                    bits.for_each_in(yy as usize, lo, hi, false, |qx| {
+                        let dx = qx as i64 - x;
+                        cand.push(dx * dx + dy2);
+                    });
                 }
                 if dy == 0 {
                     break;
