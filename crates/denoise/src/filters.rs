@@ -414,7 +414,7 @@ fn rebase(map: &mut [i32], base: &mut i64, new_base: i64) {
 /// `with_self`): entries `>= th`. Each row is one load of 4 entries, the 4th ignored.
 #[inline(always)]
 fn count_support<T: Copy + PartialOrd>(map: &[T], i: usize, s: usize, th: T, with_self: bool) -> u32 {
-    let row = |a: usize| -> [T; 4] { [map[a], map[a + 1], map[a + 2], map[a + 3]] };
+    let row = |a: usize| -> [T; 4] { map[a..a + 4].try_into().unwrap_or([th; 4]) };
     let (up, mid, down) = (row(i - s - 1), row(i - 1), row(i + s - 1));
     let c = |v: T| (v >= th) as u32;
     c(up[0])
@@ -428,6 +428,19 @@ fn count_support<T: Copy + PartialOrd>(map: &[T], i: usize, s: usize, th: T, wit
         + (with_self & (mid[1] >= th)) as u32
 }
 
+/// [`count_support`] for the 32-bit map, column by column (4 lanes: one vector compare per row).
+#[inline(always)]
+fn count_support_lanes(map: &[i32], i: usize, s: usize, th: i32, with_self: bool) -> u32 {
+    let row = |a: usize| -> [i32; 4] { map[a..a + 4].try_into().unwrap_or([th; 4]) };
+    let (u, m, d) = (row(i - s - 1), row(i - 1), row(i + s - 1));
+    let mut col = [0i32; 4];
+    for k in 0..4 {
+        col[k] = (u[k] >= th) as i32 + (m[k] >= th) as i32 + (d[k] >= th) as i32;
+    }
+    let centre = (m[1] >= th) as i32 & !with_self as i32;
+    (col[0] + col[1] + col[2] - centre) as u32
+}
+
 /// The narrow decision for one event: `stamp = t - base + 1`; a neighbour supports iff its
 /// stamp is `>= max(stamp - window, 1)` (that is `t_n >= t - window`, and it fired).
 #[inline(always)]
@@ -435,7 +448,7 @@ fn narrow_accept(map: &mut [i32], s: usize, e: &Event, base: i64, window: i32, s
     let i = (e.y as usize + 1) * s + e.x as usize + 1;
     let stamp = (e.t - base + 1) as i32;
     let th = (stamp - window).max(1);
-    let n = count_support(map, i, s, th, with_self);
+    let n = count_support_lanes(map, i, s, th, with_self);
     map[i] = stamp;
     n >= support
 }
