@@ -50,87 +50,63 @@ pub(crate) fn numpy_sum(a: &[f64]) -> f64 {
     }
 }
 
-/// Values of the least-squares polynomial of `degree` fitted to `(i, y[i])`, `i = 0..n`, at the same
-/// abscissae. Falls back to `y` itself when `n <= degree` (the fit then interpolates).
+/// Values of the least-squares polynomial of `degree` (at most 15) fitted to `(i, y[i])`,
+/// `i = 0..n`, at the same abscissae. Falls back to `y` itself when `n <= degree + 1` (the fit then
+/// interpolates) and for a constant `y` (its exact fit).
+///
+/// The fit is expanded in the discrete Chebyshev (Gram) polynomials of the abscissae, which are
+/// orthogonal over exactly these `n` points: with `t = (i - c) / c`, `c = (n - 1) / 2`, the monic
+/// `p_0 = 1`, `p_1 = t`, `p_{k+1} = t p_k - b_k p_{k-1}` with
+/// `b_k = k^2 (n^2 - k^2) / (4 (4 k^2 - 1) c^2)`. Each coefficient is then one projection,
+/// `<y, p_k> / <p_k, p_k>`, and the values are the least-squares projection numpy's `polyfit`
+/// computes, to rounding (numpy solves the same problem in the monomial basis by SVD).
 pub(crate) fn polyfit_values(y: &[f64], degree: usize) -> Vec<f64> {
+    const MAX: usize = 16;
     let n = y.len();
-    if n <= degree + 1 {
+    let degree = degree.min(MAX - 1);
+    if n <= degree + 1 || y.iter().all(|&v| v == y[0]) {
+        // interpolation, or a constant (fitted exactly, so that a flat curve stays flat)
         return y.to_vec();
     }
     let m = degree + 1;
-    let half = (n - 1) as f64 / 2.0;
-    let mut gram = vec![0.0; m * m];
-    let mut rhs = vec![0.0; m];
-    let mut basis = vec![0.0; m];
-    // P_{k+1} = a_k t P_k - b_k P_{k-1}, a_k = (2k+1)/(k+1), b_k = k/(k+1)
-    let ab: Vec<(f64, f64)> =
-        (0..m).map(|k| ((2 * k + 1) as f64 / (k + 1) as f64, k as f64 / (k + 1) as f64)).collect();
-    let legendre = |t: f64, b: &mut [f64]| {
-        b[0] = 1.0;
-        if b.len() > 1 {
-            b[1] = t;
-        }
-        for k in 1..b.len() - 1 {
-            b[k + 1] = ab[k].0 * t * b[k] - ab[k].1 * b[k - 1];
+    let c = (n - 1) as f64 / 2.0;
+    let nn = n as f64 * n as f64;
+    let mut beta = [0.0f64; MAX];
+    for (k, b) in beta.iter_mut().enumerate().take(m).skip(1) {
+        let kk = (k * k) as f64;
+        *b = kk * (nn - kk) / (4.0 * (4.0 * kk - 1.0)) / (c * c);
+    }
+    let basis = |t: f64, p: &mut [f64; MAX]| {
+        p[0] = 1.0;
+        p[1] = t;
+        for k in 1..m - 1 {
+            p[k + 1] = t * p[k] - beta[k] * p[k - 1];
         }
     };
+    let mut p = [0.0f64; MAX];
+    let mut dot = [0.0f64; MAX];
+    let mut norm = [0.0f64; MAX];
     for (i, &yi) in y.iter().enumerate() {
-        let t = (i as f64 - half) / half;
-        legendre(t, &mut basis);
+        basis((i as f64 - c) / c, &mut p);
         for a in 0..m {
-            rhs[a] += basis[a] * yi;
-            for b in 0..=a {
-                gram[a * m + b] += basis[a] * basis[b];
-            }
+            dot[a] += p[a] * yi;
+            norm[a] += p[a] * p[a];
         }
     }
-    // Cholesky G = L L^T (lower triangle)
-    let mut l = vec![0.0; m * m];
+    let mut coef = [0.0f64; MAX];
     for a in 0..m {
-        for b in 0..=a {
-            let mut s = gram[a * m + b];
-            for c in 0..b {
-                s -= l[a * m + c] * l[b * m + c];
-            }
-            if a == b {
-                l[a * m + a] = s.max(f64::MIN_POSITIVE).sqrt();
-            } else {
-                l[a * m + b] = s / l[b * m + b];
-            }
-        }
-    }
-    let mut z = vec![0.0; m];
-    for a in 0..m {
-        let mut s = rhs[a];
-        for c in 0..a {
-            s -= l[a * m + c] * z[c];
-        }
-        z[a] = s / l[a * m + a];
-    }
-    let mut coef = vec![0.0; m];
-    for a in (0..m).rev() {
-        let mut s = z[a];
-        for c in a + 1..m {
-            s -= l[c * m + a] * coef[c];
-        }
-        coef[a] = s / l[a * m + a];
+        coef[a] = dot[a] / norm[a];
     }
     (0..n)
         .map(|i| {
-            let t = (i as f64 - half) / half;
-            legendre(t, &mut basis);
-            basis.iter().zip(&coef).map(|(b, c)| b * c).sum()
+            basis((i as f64 - c) / c, &mut p);
+            let mut v = 0.0;
+            for a in 0..m {
+                v += coef[a] * p[a];
+            }
+            v
         })
         .collect()
-}
-
-fn normalize(a: &[f64]) -> Vec<f64> {
-    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    for &v in a {
-        lo = lo.min(v);
-        hi = hi.max(v);
-    }
-    a.iter().map(|&v| (v - lo) / (hi - lo)).collect()
 }
 
 /// Result of Kneedle on one curve.
@@ -151,33 +127,42 @@ pub fn kneedle_convex_increasing(y: &[f64], s: f64, degree: usize) -> Option<Kne
         return None;
     }
     let ds = polyfit_values(y, degree);
-    let xs: Vec<f64> = (0..n).map(|i| i as f64).collect();
-    let xn0 = normalize(&xs);
-    let yn0 = normalize(&ds);
-    if yn0.iter().any(|v| v.is_nan()) {
-        return None;
+    // normalise: x_n0[j] = j / (n - 1), y_n0 = (ds - min) / (max - min)
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for &v in &ds {
+        lo = lo.min(v);
+        hi = hi.max(v);
     }
-    let ymax = yn0.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    let yn: Vec<f64> = (0..n).map(|i| ymax - yn0[n - 1 - i]).collect();
-    let xn: Vec<f64> = (0..n).map(|i| 1.0 - xn0[n - 1 - i]).collect();
-    let d: Vec<f64> = (0..n).map(|i| yn[i] - xn[i]).collect();
+    let span = hi - lo;
+    let xspan = (n - 1) as f64;
+    let mut ymax = f64::NEG_INFINITY;
+    for &v in &ds {
+        let yn = (v - lo) / span;
+        if yn.is_nan() {
+            return None;
+        }
+        ymax = ymax.max(yn);
+    }
+    // flipped: y_n[i] = ymax - y_n0[n-1-i], x_n[i] = 1 - x_n0[n-1-i]; d = y_n - x_n
+    let xn = |i: usize| 1.0 - (n - 1 - i) as f64 / xspan;
+    let d: Vec<f64> = (0..n).map(|i| (ymax - (ds[n - 1 - i] - lo) / span) - xn(i)).collect();
     let prev = |i: usize| d[i.saturating_sub(1)];
     let next = |i: usize| d[(i + 1).min(n - 1)];
-    let is_max: Vec<bool> = (0..n).map(|i| d[i] >= prev(i) && d[i] >= next(i)).collect();
-    let is_min: Vec<bool> = (0..n).map(|i| d[i] <= prev(i) && d[i] <= next(i)).collect();
-    let first_max = is_max.iter().position(|&m| m)?;
-    let diffs: Vec<f64> = xn.windows(2).map(|w| w[1] - w[0]).collect();
+    let is_max = |i: usize| (d[i] >= prev(i)) & (d[i] >= next(i));
+    let is_min = |i: usize| (d[i] <= prev(i)) & (d[i] <= next(i));
+    let first_max = (0..n).position(is_max)?;
+    let diffs: Vec<f64> = (0..n - 1).map(|i| xn(i + 1) - xn(i)).collect();
     let step = (numpy_sum(&diffs) / diffs.len() as f64).abs();
     let mut threshold = 0.0;
     let mut threshold_index = 0usize;
     let mut active = true;
     for i in first_max..n - 1 {
-        if is_max[i] {
+        if is_max(i) {
             threshold = d[i] - s * step;
             threshold_index = i;
             active = true;
         }
-        if is_min[i] {
+        if is_min(i) {
             threshold = 0.0;
             active = false;
         }
