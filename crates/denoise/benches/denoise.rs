@@ -203,3 +203,24 @@ fn filter_background_activity_mask(b: Bencher<'_, '_>) {
             mask.len()
         });
 }
+
+#[divan::bench]
+fn filter_stcf_k3_mask(b: Bencher<'_, '_>) {
+    let res = Resolution::DAVIS346;
+    let ev = stream(N_STREAM);
+    let mut mask = Vec::with_capacity(ev.len());
+    b.counter(ItemsCount::new(ev.len()))
+        .with_inputs(|| StcfFilter::new(res, Duration::from_millis(2), 3, false).unwrap())
+        .bench_local_values(|mut f| {
+            mask.clear();
+            f.filter_mask(&ev, &mut mask).unwrap();
+            mask.len()
+        });
+}
+
+/// A window longer than 2^29 us (about 9 minutes) keeps 64-bit times: the slower fallback.
+#[divan::bench]
+fn filter_background_activity_window_10_min(b: Bencher<'_, '_>) {
+    let res = Resolution::DAVIS346;
+    bench_filter(b, || BackgroundActivityFilter::new(res, Duration::from_secs(600), false).unwrap());
+}

@@ -10,7 +10,7 @@
 //!   rest are not; likewise for an event outside the sensor ([`FilterError::OutOfSensor`]);
 //! - counters of events in and out ([`Counters`]) cover every accepted batch;
 //! - the per-event path allocates nothing and has no per-event error handling: each batch is
-//!   validated in chunks of [`CHUNK`] events (still in L1 when they are filtered), the state is a
+//!   validated in chunks of [`CHUNK`] events (still in cache when they are filtered), the state is a
 //!   flat per-pixel map (the correlation filters: 32-bit times relative to a moving base, padded
 //!   so that a 3 x 3 neighbourhood is three contiguous loads without edge branches) and survivors
 //!   are written branch-free into the output buffer (every event is written at the end, which
@@ -245,8 +245,9 @@ macro_rules! kernel_from_decide {
     };
 }
 
-/// Events per validation chunk: small enough that the chunk is still in L1 when it is filtered.
-const CHUNK: usize = 1024;
+/// Events per validation chunk (64 KiB of events, still in L2 when filtered; measured faster than
+/// 1024 or 16384 on the benchmarks).
+const CHUNK: usize = 4096;
 
 fn run_filter<K: Kernel>(k: &mut K, base: &mut Base, input: &[Event], out: &mut Vec<Event>) -> Result<(), FilterError> {
     out.reserve(input.len());
