@@ -62,6 +62,6 @@ pub use filters::{
 pub use kneedle::{Knee, kneedle_convex_increasing};
 pub use roc::{RocError, RocPoint, roc_sweep};
 pub use window::{
-    DbscanParams, DenoiseError, EpsRule, Keep, MinPts, ParamError, Space, ValidDbscanParams, WindowReport,
+    DbscanParams, DenoiseError, EpsRule, Keep, MinPts, ParamError, PixelReport, Space, ValidDbscanParams, WindowReport,
     denoise_window,
 };

@@ -199,6 +199,25 @@ pub enum DenoiseError {
     /// DBSCAN rejected its input.
     #[error(transparent)]
     Dbscan(#[from] DbscanError),
+    /// [`ValidDbscanParams::denoise_pixels`] was asked for with points in (x, y, scaled t).
+    #[error("noise removal on pixels needs the pixel space; the parameters ask for points in (x, y, t)")]
+    NotPixelSpace,
+}
+
+/// What the noise removal kept of a window's distinct pixels
+/// ([`ValidDbscanParams::denoise_pixels`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PixelReport {
+    /// Per pixel, in the order given: whether it (and so every event on it) survives.
+    pub keep: Vec<bool>,
+    /// eps used.
+    pub eps: f64,
+    /// MinPts used.
+    pub min_pts: usize,
+    /// The elbow's outcome, `None` for a fixed eps.
+    pub elbow: Option<ElbowReport>,
+    /// DBSCAN's result on the pixels (same order).
+    pub clustering: Clustering,
 }
 
 /// What the noise removal did to one window.
@@ -241,6 +260,42 @@ pub fn denoise_window(events: &[Event], res: Resolution, params: &DbscanParams) 
 }
 
 impl ValidDbscanParams {
+    /// Noise removal on a window's distinct active pixels, given directly in any order (for callers
+    /// that have grouped the events by pixel already): eps by the rule ([`EpsRule`]), exact DBSCAN
+    /// with the MinPts in force, and per pixel whether it survives by the [`Keep`] mode — the same
+    /// decisions [`ValidDbscanParams::denoise_window`] makes for the events on those pixels.
+    /// Needs [`Space::Pixels`]; pixels must be distinct for the lattice fast path (duplicates are
+    /// clustered correctly but slowly).
+    pub fn denoise_pixels(&self, pixels: &[[u16; 2]]) -> Result<PixelReport, DenoiseError> {
+        if self.params.space != Space::Pixels {
+            return Err(DenoiseError::NotPixelSpace);
+        }
+        let (eps, elbow, clustering) = self.pixel_dbscan(pixels)?;
+        let keep = (0..pixels.len()).map(|i| self.keeps(&clustering, i)).collect();
+        Ok(PixelReport { keep, eps, min_pts: self.min_pts, elbow, clustering })
+    }
+
+    /// eps by the rule, then DBSCAN on distinct pixels.
+    fn pixel_dbscan(&self, pixels: &[[u16; 2]]) -> Result<(f64, Option<ElbowReport>, Clustering), DenoiseError> {
+        let (eps, elbow) = match self.params.eps {
+            EpsRule::Fixed(eps) => (eps, None),
+            EpsRule::Elbow(ep) => {
+                let curve = k_distance_curve_pixels(pixels, ep.k, ep.curve);
+                let r = elbow_eps(&curve, &ep);
+                (r.eps, Some(r))
+            }
+        };
+        Ok((eps, elbow, dbscan_pixels(pixels, eps, self.min_pts)?))
+    }
+
+    /// Whether point `i` of a clustering survives by the [`Keep`] mode.
+    fn keeps(&self, c: &Clustering, i: usize) -> bool {
+        match self.params.keep {
+            Keep::NoiseFree => c.labels[i] != crate::NOISE,
+            Keep::CoreOnly => c.core[i],
+        }
+    }
+
     /// Denoises one window of events: builds the points ([`Space`]), picks eps ([`EpsRule`]), runs
     /// exact DBSCAN with the MinPts in force and keeps events by the [`Keep`] mode. Events need not
     /// be sorted; they must lie on the sensor.
@@ -269,15 +324,7 @@ impl ValidDbscanParams {
                     map[i as usize] = rank as u32;
                 }
                 let event_point: Vec<u32> = events.iter().map(|e| map[res.index(e.x, e.y)]).collect();
-                let (eps, elbow) = match p.eps {
-                    EpsRule::Fixed(eps) => (eps, None),
-                    EpsRule::Elbow(ep) => {
-                        let curve = k_distance_curve_pixels(&pixels, ep.k, ep.curve);
-                        let r = elbow_eps(&curve, &ep);
-                        (r.eps, Some(r))
-                    }
-                };
-                let c = dbscan_pixels(&pixels, eps, self.min_pts)?;
+                let (eps, elbow, c) = self.pixel_dbscan(&pixels)?;
                 (pixels, event_point, c, eps, elbow)
             }
             Space::EventsXyt { px_per_us } => {
@@ -296,16 +343,7 @@ impl ValidDbscanParams {
                 (Vec::new(), (0..events.len() as u32).collect(), c, eps, elbow)
             }
         };
-        let keep: Vec<bool> = event_point
-            .iter()
-            .map(|&i| {
-                let i = i as usize;
-                match p.keep {
-                    Keep::NoiseFree => clustering.labels[i] != crate::NOISE,
-                    Keep::CoreOnly => clustering.core[i],
-                }
-            })
-            .collect();
+        let keep: Vec<bool> = event_point.iter().map(|&i| self.keeps(&clustering, i as usize)).collect();
         let events_out = keep.iter().filter(|&&k| k).count();
         Ok(WindowReport {
             keep,
@@ -328,6 +366,48 @@ mod tests {
         let mut e = ElbowParams::default();
         f(&mut e);
         DbscanParams { eps: EpsRule::Elbow(e), ..Default::default() }
+    }
+
+    /// `denoise_pixels` on the pixels in first-seen order keeps exactly the events
+    /// `denoise_window` keeps, for both keep modes and both eps rules; and it refuses (x, y, t).
+    #[test]
+    fn pixels_entry_point_agrees_with_windows() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        let res = Resolution::DAVIS346;
+        for case in 0..12 {
+            let mut ev = Vec::new();
+            let (cx, cy) = (rng.gen_range(30..300u16), rng.gen_range(30..230u16));
+            for i in 0..rng.gen_range(200..3000) {
+                let (x, y) = if i % 4 == 0 {
+                    (rng.gen_range(0..346), rng.gen_range(0..260))
+                } else {
+                    (cx + rng.gen_range(0..25), cy + rng.gen_range(0..20))
+                };
+                ev.push(Event::new(i, x, y, rng.gen_bool(0.5)));
+            }
+            for keep in [Keep::NoiseFree, Keep::CoreOnly] {
+                for eps in [EpsRule::Fixed(rng.gen_range(1.0..4.0)), EpsRule::Elbow(ElbowParams::default())] {
+                    let p = DbscanParams { eps, keep, ..Default::default() }.check().unwrap();
+                    let w = p.denoise_window(&ev, res).unwrap();
+                    let mut slot = std::collections::HashMap::new();
+                    let mut px = Vec::new();
+                    for e in &ev {
+                        slot.entry((e.x, e.y)).or_insert_with(|| {
+                            px.push([e.x, e.y]);
+                            px.len() - 1
+                        });
+                    }
+                    let r = p.denoise_pixels(&px).unwrap();
+                    assert_eq!(r.eps, w.eps, "case {case}");
+                    for (i, e) in ev.iter().enumerate() {
+                        assert_eq!(r.keep[slot[&(e.x, e.y)]], w.keep[i], "case {case}, event {i}");
+                    }
+                }
+            }
+        }
+        let xyt = DbscanParams { space: Space::EventsXyt { px_per_us: 0.01 }, ..Default::default() }.check().unwrap();
+        assert_eq!(xyt.denoise_pixels(&[[1, 1]]), Err(DenoiseError::NotPixelSpace));
     }
 
     #[test]
