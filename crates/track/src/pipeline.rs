@@ -6,7 +6,8 @@ use std::time::{Duration, Instant};
 use evtrack_cluster::{ClusterParams, ValidParams, select_k};
 use evtrack_core::{LabelRow, ObjectState, Recording, windows};
 use evtrack_denoise::{
-    DbscanParams, ElbowParams, EpsRule, Space, ValidDbscanParams, elbow_eps, k_distance_curve_pixels,
+    DbscanParams, ElbowParams, EpsRule, PixelReport, Space, ValidDbscanParams, WindowReport, elbow_eps,
+    k_distance_curve_pixels,
 };
 
 use crate::TrackError;
@@ -104,6 +105,12 @@ impl RunOutput {
     pub fn tracks(&self) -> Vec<ObjectState> {
         self.windows.iter().flat_map(|w| w.objects.iter().cloned()).collect()
     }
+}
+
+/// A window's noise-removal outcome: per event, or per pixel of the window's pixel list.
+enum Kept {
+    Events(WindowReport),
+    Pixels(PixelReport),
 }
 
 /// evtrack-cluster as a [`Clusterer`], timing its calls.
@@ -233,6 +240,7 @@ pub fn run_with_progress(
     let mut stamp = vec![u32::MAX; res.pixels()];
     let mut slot = vec![0u32; res.pixels()];
     let mut all_stamp = vec![u32::MAX; res.pixels()];
+    let mut all_slot = vec![0u32; res.pixels()];
     let mut count_stamp = vec![u32::MAX; res.pixels()];
     let mut points: Vec<[f64; 2]> = Vec::new();
     let mut weights: Vec<f64> = Vec::new();
@@ -253,6 +261,7 @@ pub fn run_with_progress(
                     let pix = res.index(e.x, e.y);
                     if all_stamp[pix] != g {
                         all_stamp[pix] = g;
+                        all_slot[pix] = pixel_list.len() as u32;
                         pixel_list.push([e.x, e.y]);
                     }
                 }
@@ -269,12 +278,13 @@ pub fn run_with_progress(
                 }
                 let fixed = DbscanParams { eps: EpsRule::Fixed(eps), ..*p };
                 let v = fixed.check().map_err(|e| TrackError::Config(format!("denoise: {e}")))?;
-                Some(v.denoise_window(ev, res).map_err(derr)?)
+                // the pixels are grouped already: DBSCAN on them, events inherit their pixel's
+                Some(Kept::Pixels(v.denoise_pixels(&pixel_list).map_err(derr)?))
             }
             (Some(d), _) if !ev.is_empty() => {
                 let r = d.denoise_window(ev, res).map_err(derr)?;
                 fallback = r.fallback().map(|f| format!("{f:?}"));
-                Some(r)
+                Some(Kept::Events(r))
             }
             _ => None,
         };
@@ -293,7 +303,11 @@ pub fn run_with_progress(
                 count_stamp[pix] = g;
                 pixels += 1;
             }
-            let keep = report.as_ref().is_none_or(|r| r.keep[i]);
+            let keep = match &report {
+                None => true,
+                Some(Kept::Events(r)) => r.keep[i],
+                Some(Kept::Pixels(r)) => r.keep[all_slot[pix] as usize],
+            };
             if !keep {
                 event_point.push(u32::MAX);
                 continue;
@@ -345,7 +359,10 @@ pub fn run_with_progress(
             pixels,
             points: points.len(),
             events_kept: kept_events,
-            eps: report.as_ref().map(|r| r.eps),
+            eps: report.as_ref().map(|r| match r {
+                Kept::Events(r) => r.eps,
+                Kept::Pixels(r) => r.eps,
+            }),
             eps_fallback: fallback,
             objects: out.objects,
             counts: out.counts,
