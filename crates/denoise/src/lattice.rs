@@ -415,22 +415,20 @@ fn knn_table(pixels: &[[u16; 2]], k: usize, walk: &[(i32, i32, i64)], out: &mut 
             let (dy, w) = (dy as i64, w as i64);
             let (lo, hi) = ((x - w).max(0) as usize, (x + w).min(bwi - 1) as usize);
             let dy2 = dy * dy;
-            for yy in [y - dy, y + dy] {
+            // row y - dy, and y + dy unless it is the same row
+            let rows = [y - dy, if dy == 0 { -1 } else { y + dy }];
+            for yy in rows {
                 if yy >= 0 && yy < bhi {
                     bits.for_each_in(yy as usize, lo, hi, false, |qx| {
                         let dx = qx as i64 - x;
                         cand.push(dx * dx + dy2);
                     });
                 }
-                if dy == 0 {
-                    break;
-                }
             }
         }
-        cand.select_nth_unstable(k - 1);
-        let first = &mut cand[..k];
-        first.sort_unstable();
-        out.extend(first.iter().map(|&d2| (d2 as f64).sqrt()));
+        // a few dozen candidates: a full sort is cheaper than selecting first
+        cand.sort_unstable();
+        out.extend(cand[..k].iter().map(|&d2| (d2 as f64).sqrt()));
     }
     Some(true)
 }
