@@ -239,9 +239,9 @@ pub fn run_with_progress(
     // Pixel -> point index of the current window (`stamp` says which window wrote it).
     let mut stamp = vec![u32::MAX; res.pixels()];
     let mut slot = vec![0u32; res.pixels()];
-    let mut all_stamp = vec![u32::MAX; res.pixels()];
-    let mut all_slot = vec![0u32; res.pixels()];
-    let mut count_stamp = vec![u32::MAX; res.pixels()];
+    // Per event of the window: index of its pixel in `pixel_list`; per listed pixel: its point.
+    let mut event_pixel: Vec<u32> = Vec::new();
+    let mut pixel_point: Vec<u32> = Vec::new();
     let mut points: Vec<[f64; 2]> = Vec::new();
     let mut weights: Vec<f64> = Vec::new();
     let mut event_point: Vec<u32> = Vec::new();
@@ -250,21 +250,27 @@ pub fn run_with_progress(
         let g = wi as u32;
         let ev = &events[w.range.clone()];
 
+        // The window's distinct active pixels (first-seen order), and each event's.
+        let t = Instant::now();
+        pixel_list.clear();
+        event_pixel.clear();
+        for e in ev {
+            let pix = res.index(e.x, e.y);
+            if stamp[pix] != g {
+                stamp[pix] = g;
+                slot[pix] = pixel_list.len() as u32;
+                pixel_list.push([e.x, e.y]);
+            }
+            event_pixel.push(slot[pix]);
+        }
+        timings.framing_s += t.elapsed().as_secs_f64();
+
         // Noise removal.
         let t = Instant::now();
         let derr = |e: evtrack_denoise::DenoiseError| TrackError::Denoise { window: g, message: e.to_string() };
         let mut fallback: Option<String> = None;
         let report = match (&denoiser, &elbow) {
             (Some(_), Some((ep, floor, p))) if !ev.is_empty() => {
-                pixel_list.clear();
-                for e in ev {
-                    let pix = res.index(e.x, e.y);
-                    if all_stamp[pix] != g {
-                        all_stamp[pix] = g;
-                        all_slot[pix] = pixel_list.len() as u32;
-                        pixel_list.push([e.x, e.y]);
-                    }
-                }
                 let curve = k_distance_curve_pixels(&pixel_list, ep.k, ep.curve);
                 let er = elbow_eps(&curve, ep);
                 fallback = er.fallback.as_ref().map(|f| format!("{f:?}"));
@@ -290,36 +296,34 @@ pub fn run_with_progress(
         };
         timings.denoise_s += t.elapsed().as_secs_f64();
 
-        // Active pixels of the kept events.
+        // Active pixels of the kept events (the clustering's points, first-seen order).
         let t = Instant::now();
         points.clear();
         weights.clear();
         event_point.clear();
-        let mut pixels = 0usize;
+        pixel_point.clear();
+        pixel_point.resize(pixel_list.len(), u32::MAX);
+        let pixels = pixel_list.len();
         let mut kept_events = 0usize;
-        for (i, e) in ev.iter().enumerate() {
-            let pix = res.index(e.x, e.y);
-            if count_stamp[pix] != g {
-                count_stamp[pix] = g;
-                pixels += 1;
-            }
+        for (i, &q) in event_pixel.iter().enumerate() {
+            let q = q as usize;
             let keep = match &report {
                 None => true,
                 Some(Kept::Events(r)) => r.keep[i],
-                Some(Kept::Pixels(r)) => r.keep[all_slot[pix] as usize],
+                Some(Kept::Pixels(r)) => r.keep[q],
             };
             if !keep {
                 event_point.push(u32::MAX);
                 continue;
             }
             kept_events += 1;
-            if stamp[pix] != g {
-                stamp[pix] = g;
-                slot[pix] = points.len() as u32;
-                points.push([e.x as f64, e.y as f64]);
+            if pixel_point[q] == u32::MAX {
+                pixel_point[q] = points.len() as u32;
+                let [x, y] = pixel_list[q];
+                points.push([x as f64, y as f64]);
                 weights.push(0.0);
             }
-            let s = slot[pix];
+            let s = pixel_point[q];
             weights[s as usize] += 1.0;
             event_point.push(s);
         }
