@@ -41,15 +41,17 @@ fn run(b: Bencher<'_, '_>, a: Algorithm, warm_start: bool) {
     });
 }
 
+/// The default warm k-means (the native Lloyd steps).
 #[divan::bench]
 fn kmeans_warm(b: Bencher<'_, '_>) {
     run(b, Algorithm::KMeans, true);
 }
 
+/// The same through linfa-clustering's `KMeans` from precomputed centroids.
 #[divan::bench]
-fn kmeans_warm_native(b: Bencher<'_, '_>) {
+fn kmeans_warm_linfa(b: Bencher<'_, '_>) {
     let mut p = ClusterParams::new(Algorithm::KMeans);
-    p.kmeans.backend = evtrack_cluster::KMeansBackend::Native;
+    p.kmeans.backend = evtrack_cluster::KMeansBackend::Linfa;
     let p = p.check().unwrap();
     let w = warm();
     let pts = &*POINTS;

@@ -6,7 +6,7 @@
 //!
 //! | algorithm | implementation | warm start |
 //! |---|---|---|
-//! | k-means | linfa-clustering `KMeans` (k-means++, `n_runs` 10 cold), then exact Lloyd steps until the labels are stable | `KMeansInit::Precomputed`, one run; or [`KMeansBackend::Native`] |
+//! | k-means | linfa-clustering `KMeans` (k-means++, `n_runs` 10 cold), then exact Lloyd steps until the labels are stable | exact Lloyd steps from the previous centroids ([`KMeansBackend::Native`], the default), or linfa `KMeansInit::Precomputed`, one run |
 //! | minibatch k-means | linfa-clustering `fit_with` over seeded batches | `KMeansInit::Precomputed` |
 //! | GMM | EM written here (2-D, full covariance, log-sum-exp); linfa's GMM is its test oracle | responsibilities from the nearest previous mean |
 //! | BIRCH | CF-tree written here (scikit-learn's rules), Ward on the leaf subclusters | weighted k-means on the leaf subclusters from the previous centroids |
@@ -34,7 +34,7 @@
 //!
 //! | | evtrack | reference |
 //! |---|---|---|
-//! | k-means warm | 0.35 ms (linfa), 0.09 ms ([`KMeansBackend::Native`]) | `KMeans(init=prev, n_init=1)` 2.3 ms |
+//! | k-means warm | 0.09 ms ([`KMeansBackend::Native`], the default), 0.35 ms (linfa) | `KMeans(init=prev, n_init=1)` 2.3 ms |
 //! | k-means cold, 10 runs | 8.8 ms | `KMeans(n_init=10)` 25 ms |
 //! | minibatch warm | 1.1 ms | `MiniBatchKMeans` 24 ms |
 //! | GMM warm / cold | 1.2 / 7.3 ms | `GaussianMixture` 29 / 15 ms |

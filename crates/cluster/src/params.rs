@@ -51,13 +51,18 @@ impl Algorithm {
 }
 
 /// Who runs the Lloyd iterations of a warm-started k-means.
+///
+/// The default is [`KMeansBackend::Native`]: on the pipeline's windows it reaches the same fixed point as
+/// linfa (identical labels on all 190 windows of the simulated hands scene) about 6x faster (0.13 ms vs
+/// 0.80 ms per 13k-pixel window), which the pipeline's throughput target needs. linfa stays selectable and
+/// both are held to scikit-learn's k-means from the same start (`tests/oracle.rs`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum KMeansBackend {
     /// linfa-clustering's `KMeans` with `KMeansInit::Precomputed` (then exact Lloyd steps to the fixed point).
-    #[default]
     Linfa,
     /// Exact Lloyd steps written here from the warm centroids, without linfa (same fixed point, a few times
     /// faster per window: no ndarray views per point, no rayon). Cold starts always use linfa's k-means++.
+    #[default]
     Native,
 }
 
