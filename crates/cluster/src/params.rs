@@ -85,7 +85,7 @@ pub struct KMeansParams {
 
 impl Default for KMeansParams {
     fn default() -> Self {
-        KMeansParams { backend: KMeansBackend::Linfa, n_runs: 10, max_iter: 300, tolerance: 0.5 }
+        KMeansParams { backend: KMeansBackend::default(), n_runs: 10, max_iter: 300, tolerance: 0.5 }
     }
 }
 
