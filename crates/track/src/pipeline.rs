@@ -237,8 +237,9 @@ pub fn run_with_progress(
     let mut summaries = Vec::with_capacity(wins.len());
 
     // Pixel -> point index of the current window (`stamp` says which window wrote it).
-    let mut stamp = vec![u32::MAX; res.pixels()];
-    let mut slot = vec![0u32; res.pixels()];
+    // Per sensor pixel: (window that last saw it, its index in that window's `pixel_list`), side
+    // by side so that an event touches one cache line.
+    let mut seen = vec![(u32::MAX, 0u32); res.pixels()];
     // Per event of the window: index of its pixel in `pixel_list`; per listed pixel: its point.
     let mut event_pixel: Vec<u32> = Vec::new();
     let mut pixel_point: Vec<u32> = Vec::new();
@@ -255,13 +256,12 @@ pub fn run_with_progress(
         pixel_list.clear();
         event_pixel.clear();
         for e in ev {
-            let pix = res.index(e.x, e.y);
-            if stamp[pix] != g {
-                stamp[pix] = g;
-                slot[pix] = pixel_list.len() as u32;
+            let s = &mut seen[res.index(e.x, e.y)];
+            if s.0 != g {
+                *s = (g, pixel_list.len() as u32);
                 pixel_list.push([e.x, e.y]);
             }
-            event_pixel.push(slot[pix]);
+            event_pixel.push(s.1);
         }
         timings.framing_s += t.elapsed().as_secs_f64();
 
