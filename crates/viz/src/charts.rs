@@ -87,6 +87,9 @@ pub struct ScatterPlot {
     pub point_radius: f64,
     /// Legend entries (text, colour).
     pub legend: Vec<(String, Rgb)>,
+    /// One unit on x as long as one on y (the plot area is narrowed or shortened, centred): for
+    /// pictures of the sensor, so that a 346 x 260 frame keeps its shape.
+    pub equal_aspect: bool,
 }
 
 /// A grouped bar chart, e.g. Table 1: groups = scenarios, one bar per
@@ -227,6 +230,25 @@ impl Axes {
 
     fn area(&self) -> PlotArea {
         PlotArea { left: self.left, top: self.top, right: self.right, bottom: self.bottom }
+    }
+
+    /// Narrows (or shortens) the plot area, keeping it centred, so that a unit on x and a unit
+    /// on y have the same length in pixels.
+    fn equalise(&mut self) {
+        let (w, h) = ((self.right - self.left) as f64, (self.bottom - self.top) as f64);
+        let (sx, sy) = (w / (self.x.1 - self.x.0), h / (self.y.1 - self.y.0));
+        if !(sx.is_finite() && sy.is_finite() && sx > 0.0 && sy > 0.0) {
+            return;
+        }
+        if sx > sy {
+            let nw = (sy * (self.x.1 - self.x.0)).round() as i64;
+            self.left += ((w as i64) - nw) / 2;
+            self.right = self.left + nw;
+        } else {
+            let nh = (sx * (self.y.1 - self.y.0)).round() as i64;
+            self.top += ((h as i64) - nh) / 2;
+            self.bottom = self.top + nh;
+        }
     }
 
     fn px(&self, x: f64, y: f64) -> [f64; 2] {
@@ -411,7 +433,10 @@ impl ScatterPlot {
             })
             .unwrap_or((0.0, 1.0));
         let entries: Vec<(&str, Rgb)> = self.legend.iter().map(|(s, c)| (s.as_str(), *c)).collect();
-        let ax = Axes::layout(width, height, xr, yr, self.y_down, !self.title.is_empty(), &entries);
+        let mut ax = Axes::layout(width, height, xr, yr, self.y_down, !self.title.is_empty(), &entries);
+        if self.equal_aspect {
+            ax.equalise();
+        }
         ax.draw_frame(&mut c, &self.title, &self.x_label, &self.y_label, true);
         for p in &self.points {
             if !(p.x.is_finite() && p.y.is_finite()) {
@@ -588,7 +613,16 @@ mod tests {
             y_down: true,
             point_radius: 2.0,
             legend: vec![("object 1".into(), ID_PALETTE[0]), ("object 2".into(), ID_PALETTE[1])],
+            equal_aspect: false,
         };
+        // with equal_aspect the area keeps the sensor's 346:260 shape, centred in the free area
+        let (_, free) = plot.render_with_area(700, 520);
+        let (_, eq) = ScatterPlot { equal_aspect: true, ..plot.clone() }.render_with_area(700, 520);
+        let ratio = (eq.right - eq.left) as f64 / (eq.bottom - eq.top) as f64;
+        assert!((ratio - 346.0 / 260.0).abs() < 0.01, "aspect {ratio}");
+        assert!(eq.right - eq.left <= free.right - free.left && eq.bottom - eq.top <= free.bottom - free.top);
+        assert!(((eq.left + eq.right) - (free.left + free.right)).abs() <= 2);
+        assert!(((eq.top + eq.bottom) - (free.top + free.bottom)).abs() <= 2);
         let (c, ax) = plot.render_with_area(700, 520);
         let orange: Vec<_> = pixels_of(&c, ID_PALETTE[1]).into_iter().filter(|p| ax.contains(p.0, p.1)).collect();
         let q = [

@@ -82,6 +82,7 @@ fn labelled_scatter(
         y_down: true,
         point_radius: 1.0,
         legend,
+        equal_aspect: true,
     };
     plot.render(W, H)
 }
