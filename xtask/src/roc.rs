@@ -392,7 +392,7 @@ fn figure(rows: &[Row], scene: &str, title: &str) -> LinePlot {
     LinePlot {
         title: title.to_string(),
         x_label: "noise kept (fraction of noise events)".into(),
-        y_label: "signal kept (fraction of signal events)".into(),
+        y_label: "signal kept (fraction)".into(),
         series,
         hlines: Vec::new(),
         vlines: Vec::new(),
