@@ -110,18 +110,17 @@ impl Hull {
             1 => d2(p, v[0]),
             2 => seg_d2(p, v[0], v[1]),
             n => {
-                let mut inside = true;
-                let mut best = f64::INFINITY;
-                for i in 0..n {
-                    let a = v[i];
-                    let b = v[(i + 1) % n];
-                    let cross = (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0]);
-                    if cross < 0.0 {
-                        inside = false;
-                    }
-                    best = best.min(seg_d2(p, a, b));
+                // inside or on the boundary of the counter-clockwise hull: no edge has p on its
+                // right; only outside points need the distances to the edges
+                let edge = |i: usize| (v[i], v[(i + 1) % n]);
+                let outside = (0..n).any(|i| {
+                    let (a, b) = edge(i);
+                    (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0]) < 0.0
+                });
+                if !outside {
+                    return 0.0;
                 }
-                if inside { 0.0 } else { best }
+                (0..n).map(edge).map(|(a, b)| seg_d2(p, a, b)).fold(f64::INFINITY, f64::min)
             }
         }
     }
