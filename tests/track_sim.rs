@@ -133,18 +133,19 @@ fn hands_crossing_keeps_ids_and_hybrid_beats_regular() {
     check_hands(1, 50);
 }
 
-/// Known failure, kept so that it is fixed rather than forgotten (issue 7):
-/// over 120 frames (three crossings) seeds 2 and 3 each end with 2 id
-/// switches. Seed 2: the hands pass above and below each other on a curved
-/// path during the second crossing (windows 94-96); the constant-velocity
-/// predictions put both near the centre, the nearest-predicted-hull
-/// attribution gives most of hand 2's events to id 1 for two windows, and the
-/// ids swap and swap back (hybrid still 92.6 % against regular's 76.0 %).
-/// Seed 3: hybrid 92.6 %, regular 92.1 %, both with 2 switches. Run it with
-/// `EVTRACK_HEAVY=1 cargo test -p evtrack-tests --test track_sim -- --ignored`.
+/// Over 120 frames (three crossings), seeds 2 and 3. The second crossing
+/// (windows 87-106) is the hard one: the hands pass through the same point
+/// (true centroids 1 px apart at window 94) on curved paths, where
+/// constant-velocity predictions drifted by as much as the hands' separation
+/// and the nearest-predicted-hull split gave most of hand 2's events to id 1
+/// for two windows (2 id switches per seed before the edge measurement and the
+/// motion-compensated attribution, crate docs steps 2b and 3).
 #[test]
-#[ignore = "known failure (issue 7): hands seeds 2 and 3 over 120 frames end with 2 id switches each"]
 fn hands_more_seeds_heavy() {
+    if !heavy() {
+        eprintln!("SKIPPED: hands over 120 frames, seeds 2 and 3 (set EVTRACK_HEAVY=1)");
+        return;
+    }
     for seed in [2, 3] {
         check_hands(seed, 120);
     }

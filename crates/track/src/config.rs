@@ -24,6 +24,7 @@
 //! gate_px = 60.0
 //! max_missed = 5
 //! warm_from_predicted = true
+//! edge_margin_px = 3.0
 //! ```
 //!
 //! Every key is optional; missing keys take the default.
@@ -231,6 +232,7 @@ pub struct TrackerFile {
     pub gate_px: Option<f64>,
     pub max_missed: Option<u32>,
     pub warm_from_predicted: Option<bool>,
+    pub edge_margin_px: Option<f64>,
 }
 
 impl PipelineConfig {
@@ -302,7 +304,8 @@ impl PipelineConfig {
                 max_tracking_windows,
                 gate_px,
                 max_missed,
-                warm_from_predicted
+                warm_from_predicted,
+                edge_margin_px
             );
         }
         self.check()
@@ -354,6 +357,7 @@ impl PipelineConfig {
                 gate_px: Some(t.gate_px),
                 max_missed: Some(t.max_missed),
                 warm_from_predicted: Some(t.warm_from_predicted),
+                edge_margin_px: Some(t.edge_margin_px),
             }),
         }
     }

@@ -28,8 +28,9 @@
 //! Centroid displacement between successive windows divided by the time between
 //! the window centres (so windows of unequal length are handled), in px/s,
 //! exponentially smoothed with `alpha` ([`TrackerParams::velocity_alpha`], 0.5).
-//! It is updated only when the object is clustered; while tracked, the velocity
-//! is held constant.
+//! It is updated when the object is clustered, and while tracked only on the
+//! axes where the edge measurement (step 2b below) moved it; otherwise it is
+//! held constant.
 //!
 //! # The state machine ([`Tracker`])
 //!
@@ -58,13 +59,49 @@
 //!    Predicted (not observed) hulls are used because partitioning algorithms
 //!    such as k-means never produce overlapping hulls: two objects that merge
 //!    are split along a line, so the overlap can only be seen coming.
+//!
+//!    2b. **Edge measurement** (while tracking, [`TrackerParams::edge_margin_px`],
+//!    3 px; 0 turns it off). Constant-velocity predictions drift on curved
+//!    paths (the hands' vertical bob) and lag accelerating objects, and near
+//!    the crossing the drift is as large as the objects' true separation.
+//!    Every clustered object keeps an edge template: its robust extent (on
+//!    each of x and y, where the 100th point is reached counting in from
+//!    either side, so a few stray pixels move it by a pixel or two, not out to
+//!    them) relative to its centroid.
+//!    While a group is tracked, the robust extent of the points within the
+//!    margin of the members' predicted boxes is the union of their
+//!    silhouettes, which contains every member even when one hides the other:
+//!    a member whose predicted edge (predicted centroid + template) sticks out
+//!    of it on a side is moved back onto it (at most the margin per window),
+//!    and its velocity is updated on that axis from the corrected position.
+//!    Members inside the union are not moved (which object makes an edge is
+//!    ambiguous at a crossing; pulling the outermost out to the edge turns
+//!    crossings into bounces). A member is measured only while its predicted
+//!    box holds at least half the points its template's box held (an object
+//!    that left the view is not pulled into the others), not on a side where
+//!    its prediction reaches the window's outermost points (the sensor's
+//!    border: the object may be partly out of view), and a group only
+//!    while every member's predicted step per window is at most a tenth of its
+//!    template's width and height (faster "objects" are clusters jumping
+//!    between objects, as in tangles, whose prediction is left alone).
+//!    The corrected centroid and the hull translated
+//!    with it are the track's state and the next prediction starts from them,
+//!    so the overlap ends when the corrected predictions separate.
 //! 3. **Attribution.** If any group exists, every point goes to the track whose
 //!    predicted hull is nearest (distance 0 inside the hull); among hulls at
 //!    equal distance (e.g. a point inside two hulls) the nearest predicted
-//!    centroid wins. Points that land on a grouped track get its id (mode
-//!    `Tracking`: clustering is paused for the group; the track's centroid and
-//!    hull are the predicted ones, its velocity is unchanged). The other points
-//!    form the clustering pool.
+//!    centroid wins. A point so given to a grouped track is then checked
+//!    against the previous window's labels moved with each member of its group
+//!    (motion compensation): a member votes when the point minus that member's
+//!    displacement this window (predicted, edge-corrected) falls on a pixel it
+//!    labelled in the previous window; exactly one vote gives the point to that
+//!    member, otherwise the nearest-hull choice stands. Each object's labelled
+//!    region thus moves with its own velocity through the overlap instead of
+//!    being re-split by the line between two predicted centroids every window.
+//!    Points that land on a grouped track get its id (mode `Tracking`:
+//!    clustering is paused for the group; the track's centroid and hull are
+//!    the predicted, edge-corrected ones). The other points form the
+//!    clustering pool.
 //! 4. **Clustering the pool.** `k` = (fixed k) minus the grouped tracks, or the
 //!    silhouette choice over the automatic range. *Hybrid:* when `k` equals the
 //!    number of non-grouped tracks, the fit is warm-started from their predicted

@@ -82,6 +82,12 @@ pub struct TrackerParams {
     /// Warm-start from the predicted centroids `c + v dt` (true, default) or
     /// from the previous centroids `c` as the paper describes (false).
     pub warm_from_predicted: bool,
+    /// Tracking mode: the predictions of an overlapping group are kept inside
+    /// the group's observed robust extent, measured on the points within this
+    /// many pixels of the members' predicted bounding boxes; also the largest
+    /// correction per window (default 3 px; 0 turns the correction off: pure
+    /// constant-velocity prediction). See the crate docs, step 2b.
+    pub edge_margin_px: f64,
 }
 
 impl Default for TrackerParams {
@@ -97,6 +103,7 @@ impl Default for TrackerParams {
             gate_px: 60.0,
             max_missed: 5,
             warm_from_predicted: true,
+            edge_margin_px: 3.0,
         }
     }
 }
@@ -133,6 +140,7 @@ impl TrackerParams {
         };
         nonneg("hull_buffer", self.hull_buffer)?;
         nonneg("gate_px", self.gate_px)?;
+        nonneg("edge_margin_px", self.edge_margin_px)?;
         Ok(())
     }
 }
@@ -212,6 +220,10 @@ struct Track {
     mode: TrackMode,
     missed: u32,
     tracking_windows: u32,
+    /// The edge template ([`track_edges`]) from its last clustered window,
+    /// made only when that window had tracks close to meeting
+    /// ([`Tracker::pairs_close`]); `None` otherwise.
+    edges: Option<([f64; 4], usize)>,
 }
 
 /// The tracker: feed it windows in time order with [`Tracker::step`].
@@ -224,6 +236,44 @@ pub struct Tracker {
     pairs: HashSet<(u32, u32)>,
     suppressed: HashSet<(u32, u32)>,
     seed: u64,
+    last_labels: Option<LabelGrid>,
+}
+
+/// The previous window's point labels on a pixel grid (points rounded).
+#[derive(Debug, Clone)]
+struct LabelGrid {
+    x0: f64,
+    y0: f64,
+    w: usize,
+    h: usize,
+    ids: Vec<u32>,
+}
+
+impl LabelGrid {
+    fn new(pts: &[[f64; 2]], labels: &[u32]) -> Option<Self> {
+        let mut b = [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY];
+        for p in pts {
+            let (x, y) = (p[0].round(), p[1].round());
+            b = [b[0].min(x), b[1].min(y), b[2].max(x), b[3].max(y)];
+        }
+        if !b[0].is_finite() || b[2] - b[0] > 4095.0 || b[3] - b[1] > 4095.0 {
+            return None;
+        }
+        let (w, h) = ((b[2] - b[0]) as usize + 1, (b[3] - b[1]) as usize + 1);
+        let mut ids = vec![0u32; w * h];
+        for (p, &l) in pts.iter().zip(labels) {
+            ids[(p[1].round() - b[1]) as usize * w + (p[0].round() - b[0]) as usize] = l;
+        }
+        Some(Self { x0: b[0], y0: b[1], w, h, ids })
+    }
+
+    fn get(&self, p: [f64; 2]) -> u32 {
+        let (x, y) = ((p[0].round() - self.x0), (p[1].round() - self.y0));
+        if x < 0.0 || y < 0.0 || x >= self.w as f64 || y >= self.h as f64 {
+            return 0;
+        }
+        self.ids[y as usize * self.w + x as usize]
+    }
 }
 
 impl Tracker {
@@ -239,6 +289,7 @@ impl Tracker {
             pairs: HashSet::new(),
             suppressed: HashSet::new(),
             seed,
+            last_labels: None,
         })
     }
 
@@ -250,6 +301,28 @@ impl Tracker {
     /// Ids of the live tracks.
     pub fn live_ids(&self) -> Vec<u32> {
         self.tracks.iter().map(|t| t.id).collect()
+    }
+
+    /// Whether two live tracks' hull bounding boxes are closer than the
+    /// distance both may cover in two windows of `dt` (plus 2 px), i.e.
+    /// whether an overlap may start in the next window.
+    fn pairs_close(&self, dt: f64) -> bool {
+        let dt = if dt > 0.0 { dt } else { 0.0 };
+        let boxes: Vec<([f64; 4], f64)> = self
+            .tracks
+            .iter()
+            .map(|t| {
+                let v = t.velocity.get();
+                (t.hull.bbox(), (v[0].abs() + v[1].abs()) * dt * 2.0 + 1.0)
+            })
+            .collect();
+        (0..boxes.len()).any(|i| {
+            (i + 1..boxes.len()).any(|j| {
+                let ((a, ra), (b, rb)) = (boxes[i], boxes[j]);
+                let g = ra + rb;
+                a[0] - g <= b[2] && b[0] - g <= a[2] && a[1] - g <= b[3] && b[1] - g <= a[3]
+            })
+        })
     }
 
     fn k_total(&self) -> Option<usize> {
@@ -332,8 +405,8 @@ impl Tracker {
         // Velocity prediction is for a crossing pair: a tangle of three or
         // more objects is clustered instead.
         if matches!(self.params.clusters, ClusterCount::Fixed(_)) && in_group.iter().filter(|&&g| g).count() > 2 {
-            let mut parent = parent_snapshot;
-            let roots: Vec<usize> = (0..n_tr).map(|i| find(&mut parent, i)).collect();
+            let parent = &mut parent_snapshot;
+            let roots: Vec<usize> = (0..n_tr).map(|i| find(parent, i)).collect();
             let mut size = vec![0usize; n_tr];
             for (&r, _) in roots.iter().zip(&in_group).filter(|(_, g)| **g) {
                 size[r] += 1;
@@ -349,14 +422,72 @@ impl Tracker {
         }
         self.pairs = new_pairs;
 
+        // 2b. Edge measurement: grouped predictions that stick out of the
+        //     group's observed robust extent are moved back inside it.
+        let mut pred = pred;
+        let mut measured = vec![[false; 2]; n_tr];
+        if self.params.edge_margin_px > 0.0 && in_group.iter().any(|&g| g) {
+            let mut groups: Vec<(usize, Vec<usize>)> = Vec::new();
+            for i in (0..n_tr).filter(|&i| in_group[i]) {
+                let r = find(&mut parent_snapshot, i);
+                match groups.iter_mut().find(|(gr, _)| *gr == r) {
+                    Some((_, m)) => m.push(i),
+                    None => groups.push((r, vec![i])),
+                }
+            }
+            for (_, members) in &groups {
+                let tpl: Option<Vec<([f64; 4], usize)>> = members.iter().map(|&i| self.tracks[i].edges).collect();
+                let Some(tpl) = tpl else { continue };
+                let (tpl, tpl_n): (Vec<[f64; 4]>, Vec<usize>) = tpl.into_iter().unzip();
+                // Plausible motion only: a member predicted to move more than
+                // MAX_STEP of its own size per window is following clusters
+                // that jumped between objects, not an object.
+                let plausible = members.iter().zip(&tpl).all(|(&i, t)| {
+                    let d = self.tracks[i].velocity.displacement(dt);
+                    d[0].abs() <= MAX_STEP * (t[2] - t[0]) && d[1].abs() <= MAX_STEP * (t[3] - t[1])
+                });
+                if !plausible {
+                    continue;
+                }
+                let shifts = edge_shifts(&pred, members, &tpl, &tpl_n, pts, self.params.edge_margin_px);
+                for (&i, (s, m)) in members.iter().zip(shifts) {
+                    measured[i] = m;
+                    if s != [0.0, 0.0] {
+                        let (c, h) = &pred[i];
+                        pred[i] = ([c[0] + s[0], c[1] + s[1]], h.translated(s[0], s[1]));
+                    }
+                }
+            }
+        }
+
         // 3. Points of overlapping groups: nearest predicted hull, ties by
-        //    nearest predicted centroid. The others go to the clustering pool.
+        //    nearest predicted centroid, then the motion-compensated previous
+        //    labels. The others go to the clustering pool.
         let any_group = in_group.iter().any(|&g| g);
         let mut pool: Vec<usize> = Vec::with_capacity(pts.len());
         let mut group_pts: Vec<Vec<usize>> = vec![Vec::new(); n_tr];
         if any_group {
+            let roots: Vec<usize> = (0..n_tr).map(|i| find(&mut parent_snapshot, i)).collect();
+            let disp: Vec<[f64; 2]> = (0..n_tr)
+                .map(|i| [pred[i].0[0] - self.tracks[i].centroid[0], pred[i].0[1] - self.tracks[i].centroid[1]])
+                .collect();
             for (pi, &p) in pts.iter().enumerate() {
-                let t = nearest_track(&pred, p);
+                let mut t = nearest_track(&pred, p);
+                if in_group[t]
+                    && let Some(g) = &self.last_labels
+                {
+                    // Motion-compensated previous labels: a grouped track
+                    // votes when the previous window's label at p - d (its
+                    // displacement) is its own id; a single vote decides.
+                    let mut votes = (0..n_tr).filter(|&j| {
+                        in_group[j]
+                            && roots[j] == roots[t]
+                            && g.get([p[0] - disp[j][0], p[1] - disp[j][1]]) == self.tracks[j].id
+                    });
+                    if let (Some(j), None) = (votes.next(), votes.next()) {
+                        t = j;
+                    }
+                }
                 if in_group[t] {
                     labels[pi] = self.tracks[t].id;
                     group_pts[t].push(pi);
@@ -447,11 +578,16 @@ impl Tracker {
         // 5. Update the tracks.
         let alpha = self.params.velocity_alpha;
         let buffer = self.params.hull_buffer;
+        // Clustered this window: (id, members, centroid), for the edge templates.
+        let mut clustered: Vec<(u32, Vec<usize>, [f64; 2])> = Vec::new();
         let mut counts_by_track = vec![0usize; n_tr];
         for i in 0..n_tr {
             let (pc, ph) = pred[i].clone();
             let t = &mut self.tracks[i];
             if in_group[i] {
+                if measured[i] != [false, false] {
+                    t.velocity.update_axes(t.centroid, pc, dt, alpha, measured[i]);
+                }
                 t.centroid = pc;
                 t.hull = ph;
                 t.mode = TrackMode::Tracking;
@@ -462,6 +598,7 @@ impl Tracker {
             } else if let Some(mem) = assigned[i].take() {
                 let (c, h) = object_geometry(pts, w.weights, &mem, buffer).expect("non-empty cluster");
                 t.velocity.update(t.centroid, c, dt, alpha);
+                t.edges = None;
                 t.centroid = c;
                 t.hull = h;
                 t.mode = TrackMode::Clustering;
@@ -471,6 +608,7 @@ impl Tracker {
                     labels[p] = t.id;
                 }
                 counts_by_track[i] = mem.len();
+                clustered.push((t.id, mem, c));
             } else {
                 // No points: coast on the prediction.
                 t.centroid = pc;
@@ -517,7 +655,9 @@ impl Tracker {
                 mode: TrackMode::Clustering,
                 missed: 0,
                 tracking_windows: 0,
+                edges: None,
             });
+            clustered.push((id, mem, c));
         }
 
         // 6. End lost tracks (automatic k), and the tracks that gave their
@@ -541,6 +681,20 @@ impl Tracker {
         }
         if !self.tracks.is_empty() {
             self.last_t = Some(tc);
+        }
+        // The label grid is kept only when the next window may track a group
+        // (some pair tracked now or about to meet), so other windows pay nothing.
+        // The same holds for the edge templates of the objects clustered here.
+        self.last_labels = None;
+        if self.params.approach == Approach::Hybrid && (!self.pairs.is_empty() || self.pairs_close(dt)) {
+            self.last_labels = LabelGrid::new(pts, &labels);
+            if self.params.edge_margin_px > 0.0 {
+                for (id, mem, c) in &clustered {
+                    if let Some(t) = self.tracks.iter_mut().find(|t| t.id == *id) {
+                        t.edges = track_edges(pts, mem, *c);
+                    }
+                }
+            }
         }
 
         let mut order: Vec<usize> = (0..self.tracks.len()).collect();
@@ -588,6 +742,160 @@ fn reseed_unsupported(pts: &[[f64; 2]], mut warm: Vec<[f64; 2]>, gate: f64) -> V
         }
     }
     warm
+}
+
+/// Points counted in from each side for an object's robust extent
+/// ([`rank_extent`]): stray pixels left by noise removal around an object
+/// (fewer than this many beyond its body) move its measured edges by a column
+/// or row or two, not out to them.
+const EDGE_RANK: usize = 100;
+
+/// A tracked member is edge-measured only while its predicted robust box
+/// holds at least this fraction of the points its template's box held (an
+/// object that left the view or vanished is not pulled into the others).
+const MIN_SUPPORT: f64 = 0.5;
+
+/// Largest predicted step per window, as a fraction of the object's robust
+/// width (height), for which a group is edge-measured.
+const MAX_STEP: f64 = 0.1;
+
+/// The robust extent `[x_lo, y_lo, x_hi, y_hi]` of the points `idx` of `pts`:
+/// on each axis the pixel column (row) at which the [`EDGE_RANK`]-th point is
+/// reached counting from either side (coordinates floored to the pixel; `hi`
+/// is the far side of that pixel, `lo` its near side, like a footprint).
+/// `None` for fewer than `4 * EDGE_RANK` points or a span over 65,536 px.
+fn rank_extent(pts: &[[f64; 2]], idx: impl Iterator<Item = usize> + Clone) -> Option<[f64; 4]> {
+    let mut b = [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY];
+    let mut n = 0usize;
+    for i in idx.clone() {
+        let (x, y) = (pts[i][0].floor(), pts[i][1].floor());
+        b = [b[0].min(x), b[1].min(y), b[2].max(x), b[3].max(y)];
+        n += 1;
+    }
+    if n < 4 * EDGE_RANK || b[2] - b[0] > 65535.0 || b[3] - b[1] > 65535.0 {
+        return None;
+    }
+    let (wx, wy) = ((b[2] - b[0]) as usize + 1, (b[3] - b[1]) as usize + 1);
+    let mut hx = vec![0u32; wx];
+    let mut hy = vec![0u32; wy];
+    for i in idx {
+        hx[(pts[i][0].floor() - b[0]) as usize] += 1;
+        hy[(pts[i][1].floor() - b[1]) as usize] += 1;
+    }
+    // Bin at which the running count from one end reaches EDGE_RANK.
+    let reach = |h: &[u32], from_top: bool| {
+        let mut acc = 0usize;
+        let pos = |k: usize| if from_top { h.len() - 1 - k } else { k };
+        (0..h.len()).map(pos).find(|&i| {
+            acc += h[i] as usize;
+            acc >= EDGE_RANK
+        })
+    };
+    let (Some(x0), Some(x1), Some(y0), Some(y1)) =
+        (reach(&hx, false), reach(&hx, true), reach(&hy, false), reach(&hy, true))
+    else {
+        return None;
+    };
+    let (x_lo, x_hi) = (b[0] + x0 as f64, b[0] + x1 as f64 + 1.0);
+    let (y_lo, y_hi) = (b[1] + y0 as f64, b[1] + y1 as f64 + 1.0);
+    Some([x_lo, y_lo, x_hi, y_hi])
+}
+
+/// A clustered object's edge template: its [`rank_extent`] relative to its
+/// centroid `c`, and how many of its points lie within that extent (`None`
+/// for objects of fewer than `4 * EDGE_RANK` points).
+fn track_edges(pts: &[[f64; 2]], members: &[usize], c: [f64; 2]) -> Option<([f64; 4], usize)> {
+    let e = rank_extent(pts, members.iter().copied())?;
+    let inner = members.iter().filter(|&&m| {
+        let p = pts[m];
+        p[0] >= e[0] && p[0] <= e[2] && p[1] >= e[1] && p[1] <= e[3]
+    });
+    Some(([e[0] - c[0], e[1] - c[1], e[2] - c[0], e[3] - c[1]], inner.count()))
+}
+
+/// The tracking-mode measurement of one overlapping group (track indices
+/// `members` into `pred`, their edge templates `tpl`): per member, the shift
+/// of its predicted position, and on which axes (`[x, y]`) it was measured.
+///
+/// The points within `margin` of the union of the members' predicted hull
+/// bounding boxes give the group's observed robust extent ([`rank_extent`]);
+/// each member's predicted edges are its predicted centroid plus its template.
+/// The union of the objects' silhouettes keeps every object inside it, even
+/// when one hides the other, so on each side (left, right, top, bottom) a
+/// member whose predicted edge lies beyond the observed one is moved back
+/// onto it (by at most `margin` per window; a member pushed from both sides
+/// of an axis takes the mean). A member inside the union is not moved: which
+/// object makes an edge is ambiguous where the objects cross, and pulling the
+/// outermost prediction out to the edge turns crossings into bounces. A
+/// member is not measured while its predicted robust box holds fewer than
+/// [`MIN_SUPPORT`] of its template's `tpl_n` points, nor on a side where its
+/// predicted edge reaches within `margin` of the window's outermost point
+/// (the sensor's border).
+fn edge_shifts(
+    pred: &[([f64; 2], Hull)],
+    members: &[usize],
+    tpl: &[[f64; 4]],
+    tpl_n: &[usize],
+    pts: &[[f64; 2]],
+    margin: f64,
+) -> Vec<([f64; 2], [bool; 2])> {
+    let n = members.len();
+    let mut out = vec![([0.0; 2], [false; 2]); n];
+    let mut u = [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY];
+    for &i in members {
+        let b = pred[i].1.bbox();
+        u = [u[0].min(b[0]), u[1].min(b[1]), u[2].max(b[2]), u[3].max(b[3])];
+    }
+    let u = [u[0] - margin, u[1] - margin, u[2] + margin, u[3] + margin];
+    // One pass: the points in the union box, and the window's outermost
+    // points (they stand for the sensor's borders).
+    let mut g = [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY];
+    let mut near = Vec::new();
+    for (i, p) in pts.iter().enumerate() {
+        g = [g[0].min(p[0]), g[1].min(p[1]), g[2].max(p[0]), g[3].max(p[1])];
+        if p[0] >= u[0] && p[0] <= u[2] && p[1] >= u[1] && p[1] <= u[3] {
+            near.push(i);
+        }
+    }
+    let Some(e) = rank_extent(pts, near.iter().copied()) else { return out };
+    // Support: points inside each member's predicted robust box.
+    let boxes: Vec<[f64; 4]> = (0..n)
+        .map(|m| {
+            let c = pred[members[m]].0;
+            [c[0] + tpl[m][0], c[1] + tpl[m][1], c[0] + tpl[m][2], c[1] + tpl[m][3]]
+        })
+        .collect();
+    let mut support = vec![0usize; n];
+    for p in near.iter().map(|&i| pts[i]) {
+        for (s, b) in support.iter_mut().zip(&boxes) {
+            *s += usize::from(p[0] >= b[0] && p[0] <= b[2] && p[1] >= b[1] && p[1] <= b[3]);
+        }
+    }
+    let mut cnt = vec![[0u32; 2]; n];
+    for (m, (o, measured)) in out.iter_mut().enumerate() {
+        if (support[m] as f64) < MIN_SUPPORT * tpl_n[m] as f64 {
+            continue;
+        }
+        let c = pred[members[m]].0;
+        for side in 0..4 {
+            let a = side % 2;
+            // How far the predicted edge sticks out of the observed union.
+            let sign = if side < 2 { -1.0 } else { 1.0 };
+            let beyond = sign * (c[a] + tpl[m][side] - e[side]);
+            let at_border = sign * (c[a] + tpl[m][side] - g[side]) > -margin;
+            if beyond > 0.0 && !at_border {
+                o[a] -= sign * beyond.min(margin);
+                cnt[m][a] += 1;
+                measured[a] = true;
+            }
+        }
+        for a in 0..2 {
+            if cnt[m][a] > 1 {
+                o[a] /= cnt[m][a] as f64;
+            }
+        }
+    }
+    out
 }
 
 /// Centroid and hull of the points `members` of `pts`. Points on integer rows
@@ -923,6 +1231,42 @@ pub(crate) mod tests {
         let bad = WindowInput { weights: Some(&[1.0, 2.0]), ..w(3, &[]) };
         let bad = WindowInput { points: &pts, ..bad };
         assert!(matches!(tr.step(&bad, &mut Lloyd), Err(TrackError::WeightsLength { .. })));
+    }
+
+    #[test]
+    fn rank_extent_ignores_stray_pixels_and_edge_shifts_push_back_only() {
+        let mut pts = blob([50.0, 50.0], 30); // x, y in 35..=65
+        let body = rank_extent(&pts, 0..pts.len()).unwrap();
+        // 100th point from the left: column 35 has 31 points, so column 38.
+        assert_eq!(body, [38.0, 38.0, 63.0, 63.0]);
+        pts.extend((0..40).map(|i| [80.0 + (i % 5) as f64, 20.0 + i as f64]));
+        // 40 stray pixels to the right (x 80..=84, y 20..=59): the edges move
+        // by a column or two (the strays count towards the rank), not to them.
+        let e = rank_extent(&pts, 0..pts.len()).unwrap();
+        assert_eq!(e, [38.0, 37.0, 65.0, 63.0]);
+        assert!(rank_extent(&pts[..50], 0..50).is_none(), "fewer than 4 x EDGE_RANK points");
+
+        // Two members with the same template; the union spans 35..=65 on x;
+        // two far pixels stand for the sensor's extent.
+        let mut pts = blob([50.0, 50.0], 30);
+        pts.extend([[0.0, 0.0], [300.0, 200.0]]);
+        let tpl = [[-12.0, -12.0, 13.0, 13.0]; 2];
+        let hull = |c: [f64; 2]| Hull::from_points(&blob(c, 30), 0.5).unwrap();
+        // Member 0 predicted 2 px too far left (sticks out), member 1 inside.
+        let pred = vec![([48.0, 50.0], hull([48.0, 50.0])), ([50.0, 50.0], hull([50.0, 50.0]))];
+        let s = edge_shifts(&pred, &[0, 1], &tpl, &[100, 100], &pts, 3.0);
+        assert_eq!(s[0], ([2.0, 0.0], [true, false]));
+        assert_eq!(s[1], ([0.0, 0.0], [false, false]), "inside the union: not moved");
+        // A prediction far outside is moved by at most the margin.
+        let pred = vec![([40.0, 50.0], hull([40.0, 50.0])), ([50.0, 50.0], hull([50.0, 50.0]))];
+        let s = edge_shifts(&pred, &[0, 1], &tpl, &[100, 100], &pts, 3.0);
+        assert_eq!(s[0].0, [3.0, 0.0]);
+        // Not where the prediction reaches the sensor's border (object leaving
+        // the view), nor without support (fewer points than half its template).
+        let s = edge_shifts(&pred, &[0, 1], &tpl, &[100, 100], &pts[..pts.len() - 2], 3.0);
+        assert_eq!(s[0].0, [0.0, 0.0]);
+        let s = edge_shifts(&pred, &[0, 1], &tpl, &[2000, 100], &pts, 3.0);
+        assert_eq!(s[0].0, [0.0, 0.0]);
     }
 
     #[test]

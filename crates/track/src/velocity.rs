@@ -53,6 +53,23 @@ impl Velocity {
         self.samples += 1;
     }
 
+    /// [`Velocity::update`] on the axes where `axes` is true only (`[x, y]`);
+    /// the other components keep their value. Needs an earlier measurement
+    /// (ignored on a velocity without samples).
+    pub fn update_axes(&mut self, prev: [f64; 2], now: [f64; 2], dt_s: f64, alpha: f64, axes: [bool; 2]) {
+        if self.samples == 0 || !(dt_s.is_finite() && dt_s > 0.0) {
+            return;
+        }
+        let a = alpha.clamp(0.0, 1.0);
+        for k in 0..2 {
+            let raw = (now[k] - prev[k]) / dt_s;
+            if axes[k] && raw.is_finite() {
+                self.v[k] = a * raw + (1.0 - a) * self.v[k];
+            }
+        }
+        self.samples += 1;
+    }
+
     /// The displacement over `dt_s` seconds at the current velocity.
     pub fn displacement(&self, dt_s: f64) -> [f64; 2] {
         [self.v[0] * dt_s, self.v[1] * dt_s]
@@ -80,5 +97,12 @@ mod tests {
         v.update([30.0, 0.0], [99.0, 0.0], 0.0, 0.5);
         assert_eq!(v.samples(), 3);
         assert!((v.displacement(0.1)[0] - 50.0).abs() < 1e-9);
+        // One axis only: y keeps its value, x blends 1000 px/s in.
+        let mut v = Velocity::new();
+        v.update_axes([0.0, 0.0], [1.0, 1.0], 0.01, 0.5, [true, false]);
+        assert_eq!(v.samples(), 0, "no earlier measurement: ignored");
+        v.update([0.0, 0.0], [0.0, 2.0], 0.01, 0.5);
+        v.update_axes([0.0, 2.0], [10.0, 9.0], 0.01, 0.5, [true, false]);
+        assert_eq!(v.get(), [500.0, 200.0]);
     }
 }
