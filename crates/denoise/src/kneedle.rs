@@ -83,30 +83,71 @@ pub(crate) fn polyfit_values(y: &[f64], degree: usize) -> Vec<f64> {
             p[k + 1] = t * p[k] - beta[k] * p[k - 1];
         }
     };
-    let mut p = [0.0f64; MAX];
-    let mut dot = [0.0f64; MAX];
-    let mut norm = [0.0f64; MAX];
-    for (i, &yi) in y.iter().enumerate() {
-        basis((i as f64 - c) / c, &mut p);
+    // four points at a time (independent lanes the compiler can vectorise), then the rest
+    const L: usize = 4;
+    let mut dot = [[0.0f64; L]; MAX];
+    let mut norm = [[0.0f64; L]; MAX];
+    let mut p = [[0.0f64; L]; MAX];
+    let lanes = |i0: usize, p: &mut [[f64; L]; MAX]| {
+        let mut t = [0.0f64; L];
+        for (j, tj) in t.iter_mut().enumerate() {
+            *tj = ((i0 + j) as f64 - c) / c;
+        }
+        p[0] = [1.0; L];
+        p[1] = t;
+        for k in 1..m - 1 {
+            for j in 0..L {
+                p[k + 1][j] = t[j] * p[k][j] - beta[k] * p[k - 1][j];
+            }
+        }
+    };
+    let full = n / L * L;
+    for i0 in (0..full).step_by(L) {
+        lanes(i0, &mut p);
         for a in 0..m {
-            dot[a] += p[a] * yi;
-            norm[a] += p[a] * p[a];
+            for j in 0..L {
+                dot[a][j] += p[a][j] * y[i0 + j];
+                norm[a][j] += p[a][j] * p[a][j];
+            }
         }
     }
+    let mut q = [0.0f64; MAX];
     let mut coef = [0.0f64; MAX];
+    let (mut dsum, mut nsum) = ([0.0f64; MAX], [0.0f64; MAX]);
     for a in 0..m {
-        coef[a] = dot[a] / norm[a];
+        dsum[a] = (dot[a][0] + dot[a][1]) + (dot[a][2] + dot[a][3]);
+        nsum[a] = (norm[a][0] + norm[a][1]) + (norm[a][2] + norm[a][3]);
     }
-    (0..n)
-        .map(|i| {
-            basis((i as f64 - c) / c, &mut p);
-            let mut v = 0.0;
-            for a in 0..m {
-                v += coef[a] * p[a];
+    for (i, &yi) in y.iter().enumerate().skip(full) {
+        basis((i as f64 - c) / c, &mut q);
+        for a in 0..m {
+            dsum[a] += q[a] * yi;
+            nsum[a] += q[a] * q[a];
+        }
+    }
+    for a in 0..m {
+        coef[a] = dsum[a] / nsum[a];
+    }
+    let mut out = vec![0.0f64; n];
+    for i0 in (0..full).step_by(L) {
+        lanes(i0, &mut p);
+        let mut v = [0.0f64; L];
+        for a in 0..m {
+            for j in 0..L {
+                v[j] += coef[a] * p[a][j];
             }
-            v
-        })
-        .collect()
+        }
+        out[i0..i0 + L].copy_from_slice(&v);
+    }
+    for (i, o) in out.iter_mut().enumerate().skip(full) {
+        basis((i as f64 - c) / c, &mut q);
+        let mut v = 0.0;
+        for a in 0..m {
+            v += coef[a] * q[a];
+        }
+        *o = v;
+    }
+    out
 }
 
 /// Result of Kneedle on one curve.
