@@ -144,13 +144,17 @@ impl UnionFind {
         }
         a
     }
+    /// Joins the set of root `ra` with the set of `b`; returns the merged set's root (the lower
+    /// index, so a root is always its set's first point).
     #[inline]
-    fn union(&mut self, a: u32, b: u32) {
-        let (ra, rb) = (self.find(a), self.find(b));
-        if ra != rb {
-            let (lo, hi) = if ra < rb { (ra, rb) } else { (rb, ra) };
-            self.0[hi as usize] = lo;
+    fn union_root(&mut self, ra: u32, b: u32) -> u32 {
+        let rb = self.find(b);
+        if ra == rb {
+            return ra;
         }
+        let (lo, hi) = if ra < rb { (ra, rb) } else { (rb, ra) };
+        self.0[hi as usize] = lo;
+        lo
     }
 }
 
@@ -212,17 +216,17 @@ pub(crate) fn dbscan_lattice(pixels: &[[u16; 2]], t2: f64, min_pts: usize) -> Op
         if !core[s] {
             continue;
         }
+        // nothing has joined s yet (joins only look back): it is its own root until it joins
+        let mut root = s as u32;
         for dy in (1..=r).rev() {
             let w = hw[dy];
             core_bits.for_each_in(y - dy, x - w, x + w, runs, |qx| {
-                let q = occ.index(qx, y - dy) as u32;
-                uf.union(s as u32, q);
+                root = uf.union_root(root, occ.index(qx, y - dy) as u32);
             });
         }
         if runs {
             core_bits.for_each_in(y, x - hw[0], x - 1, true, |qx| {
-                let q = occ.index(qx, y) as u32;
-                uf.union(s as u32, q);
+                root = uf.union_root(root, occ.index(qx, y) as u32);
             });
         }
     }
