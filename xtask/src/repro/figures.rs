@@ -71,6 +71,10 @@ fn labelled_scatter(
     for o in objects {
         legend.push((format!("id {} ({})", o.id, o.mode.as_str()), id_color(o.id)));
     }
+    legend.push(("hull".into(), colors::RED));
+    if let Some((_, c)) = extra.first() {
+        legend.push(("true outline".into(), *c));
+    }
     let plot = ScatterPlot {
         title: title.into(),
         x_label: "x (pixels)".into(),
@@ -160,7 +164,7 @@ pub fn all(datasets: &[Dataset], results: &[DatasetResult], out: &Path) -> Resul
     };
     save(
         &labelled_scatter(
-            &format!("regular k-means, window {w_show} (red: hulls, green: true outlines)"),
+            &format!("regular k-means, window {w_show}"),
             rec,
             &regular.labels,
             w_show,
@@ -172,7 +176,7 @@ pub fn all(datasets: &[Dataset], results: &[DatasetResult], out: &Path) -> Resul
     )?;
     save(
         &labelled_scatter(
-            &format!("hybrid k-means, window {w_show} (red: hulls, green: true outlines)"),
+            &format!("hybrid k-means, window {w_show}"),
             rec,
             &hybrid.labels,
             w_show,
@@ -183,7 +187,7 @@ pub fn all(datasets: &[Dataset], results: &[DatasetResult], out: &Path) -> Resul
         &dir.join("fig9_hybrid.png"),
     )?;
     let mut c = labelled_scatter(
-        &format!("window {w_overlap}: tracking mode, positions from velocity"),
+        &format!("window {w_overlap}: tracking from velocity"),
         rec,
         &hybrid.labels,
         w_overlap,
@@ -301,7 +305,7 @@ pub fn street(root: &Path, out: &Path) -> Result<Option<String>> {
     if let Some(o) = figure_out {
         let w = o.windows.iter().rev().find(|w| w.objects.len() >= 2).map_or(0, |w| w.index);
         let c = labelled_scatter(
-            &format!("street recording, window {w}: hybrid k-means, automatic k"),
+            &format!("street, window {w}: k-means, auto k"),
             &rec,
             &o.labels,
             w,
