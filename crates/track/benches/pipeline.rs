@@ -1,7 +1,9 @@
 //! The whole pipeline (framing, DBSCAN with the elbow eps, k-means, hulls,
 //! tracking, per-event labels) on a DVSMOTION20-sized `hands` scene from
 //! evtrack-sim (190 APS frames, about 6 M events), default configuration.
-//! Throughput is events per second. Run: `cargo bench -p evtrack-track`
+//! Throughput is events per second; the `denoise_*` benches time the noise
+//! removal's three parts on the same windows (active pixels per second). Run:
+//! `cargo bench -p evtrack-track`
 //! (for one core: `taskset -c 0 cargo bench -p evtrack-track`).
 //!
 //! `EVTRACK_BENCH_FRAMES=N` shortens the scene. After the benchmark the peak
@@ -75,4 +77,64 @@ fn without_denoise(b: Bencher<'_, '_>) {
     let rec = &*REC;
     let cfg = PipelineConfig::from_toml("[denoise]\nmethod = \"none\"").unwrap();
     b.counter(ItemsCount::new(rec.events().len())).bench(|| black_box(run(black_box(rec), &cfg).unwrap()));
+}
+
+/// The scene's windows as the pipeline sees them: each window's distinct active pixels.
+static WINDOW_PIXELS: LazyLock<Vec<Vec<[u16; 2]>>> = LazyLock::new(|| {
+    let rec = &*REC;
+    let ws = evtrack_core::windows(rec, &evtrack_core::WindowRule::Aps { keep_tail: false }).expect("APS windows");
+    ws.iter()
+        .map(|w| {
+            let mut px: Vec<[u16; 2]> = rec.events()[w.range.clone()].iter().map(|e| [e.x, e.y]).collect();
+            px.sort_unstable_by_key(|p| (p[1], p[0]));
+            px.dedup();
+            px
+        })
+        .collect()
+});
+
+fn pixel_count() -> usize {
+    WINDOW_PIXELS.iter().map(Vec::len).sum()
+}
+
+/// Noise removal's first part on every window of the scene: the 12-NN mean curve
+/// (throughput in active pixels per second).
+#[divan::bench(sample_count = 5, sample_size = 1)]
+fn denoise_curve_all_windows(b: Bencher<'_, '_>) {
+    let ep = evtrack_denoise::ElbowParams::default();
+    b.counter(ItemsCount::new(pixel_count())).bench(|| {
+        for px in WINDOW_PIXELS.iter() {
+            black_box(evtrack_denoise::k_distance_curve_pixels(px, ep.k, ep.curve));
+        }
+    });
+}
+
+/// Kneedle (and its retry) on every window's curve.
+#[divan::bench(sample_count = 5, sample_size = 1)]
+fn denoise_kneedle_all_windows(b: Bencher<'_, '_>) {
+    let ep = evtrack_denoise::ElbowParams::default();
+    let curves: Vec<Vec<f64>> =
+        WINDOW_PIXELS.iter().map(|px| evtrack_denoise::k_distance_curve_pixels(px, ep.k, ep.curve)).collect();
+    b.counter(ItemsCount::new(pixel_count())).bench(|| {
+        for c in &curves {
+            black_box(evtrack_denoise::elbow_eps(c, &ep));
+        }
+    });
+}
+
+/// Exact DBSCAN on every window with the eps the pipeline uses there (elbow, lattice floor).
+#[divan::bench(sample_count = 5, sample_size = 1)]
+fn denoise_dbscan_all_windows(b: Bencher<'_, '_>) {
+    let ep = evtrack_denoise::ElbowParams::default();
+    let floor = evtrack_denoise::lattice_eps_floor(10);
+    let eps: Vec<f64> = WINDOW_PIXELS
+        .iter()
+        .map(|px| evtrack_denoise::elbow_eps(&evtrack_denoise::k_distance_curve_pixels(px, ep.k, ep.curve), &ep).eps)
+        .map(|e| if e.is_finite() && e >= floor { e } else { floor })
+        .collect();
+    b.counter(ItemsCount::new(pixel_count())).bench(|| {
+        for (px, &e) in WINDOW_PIXELS.iter().zip(&eps) {
+            black_box(evtrack_denoise::dbscan_pixels(px, e, 10).unwrap());
+        }
+    });
 }
