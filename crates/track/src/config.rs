@@ -141,8 +141,8 @@ pub fn clusters_name(c: &ClusterCount) -> String {
 /// |---|---|---|
 /// | window | `aps` (keep tail) | the paper's framing |
 /// | denoise | `dbscan` (elbow eps, MinPts 10, drop noise) | the paper; "without noise" rows of Table 1 are best |
-/// | algorithm | `kmeans` | simulated `hands`, 60 frames, seed 1, hybrid: k-means 92.67 %, BIRCH 92.66 %, minibatch 92.66 %, GMM 92.78 % per-event accuracy (`evtrack run --frames 60 --seed 1 --algorithm A`); k-means is within 0.11 points of the best and the fastest; in the paper BIRCH leads k-means by 0.15 |
-/// | mode | `hybrid` | above regular in every Table 1 column; here 92.67 % vs 92.32 % (k-means), and regular BIRCH/GMM switch ids (54 %) |
+/// | algorithm | `kmeans` | `cargo xtask repro` (`docs/results/sim_hands.md`: simulated `hands`, 190 windows, 3 seeds), hybrid after DBSCAN: k-means 93.27 ± 0.08 %, BIRCH 93.26, minibatch 93.26, GMM 93.20, CURE 61.85 % per-event accuracy; k-means is the best and the fastest (in the paper BIRCH leads k-means by 0.15) |
+/// | mode | `hybrid` | above regular in every Table 1 column, there and here (after DBSCAN, k-means: 93.27 % hybrid vs 67.05 ± 17.83 % regular, whose ids swap at the crossings) |
 /// | clusters | `2` | the hands experiment |
 /// | seed | 0 | |
 /// | tracker | [`TrackerParams::default`] | |
