@@ -440,16 +440,7 @@ pub fn roc(opts: &Options) -> Result<()> {
 
 /// `cargo xtask roc [--quick] [--out DIR]`.
 pub fn main(args: &[String], root: &Path) -> Result<()> {
-    let mut quick = false;
-    let mut out = None;
-    let mut it = args.iter();
-    while let Some(a) = it.next() {
-        match a.as_str() {
-            "--quick" => quick = true,
-            "--out" => out = Some(PathBuf::from(it.next().context("--out needs a directory")?)),
-            other => bail!("roc: unknown argument '{other}' (expected --quick, --out DIR)"),
-        }
-    }
+    let (quick, out) = crate::repro::quick_and_out("roc", args)?;
     let out = out.unwrap_or_else(|| {
         if quick { root.join("target").join("roc-quick") } else { root.join("docs").join("results") }
     });

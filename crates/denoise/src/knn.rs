@@ -46,13 +46,7 @@ pub(crate) fn knn_pixels(pixels: &[[u16; 2]], k: usize) -> Vec<f64> {
 
 /// The offset-walk kNN (fallback and cross-check of the bitset one).
 pub(crate) fn knn_pixels_walk(pixels: &[[u16; 2]], k: usize, mut out: Vec<f64>) -> Vec<f64> {
-    let (mut x0, mut y0, mut x1, mut y1) = (u16::MAX, u16::MAX, 0u16, 0u16);
-    for p in pixels {
-        x0 = x0.min(p[0]);
-        y0 = y0.min(p[1]);
-        x1 = x1.max(p[0]);
-        y1 = y1.max(p[1]);
-    }
+    let (x0, y0, x1, y1) = crate::lattice::bounding_box(pixels);
     let pad = MAX_R as usize;
     let w = (x1 - x0) as usize + 1 + 2 * pad;
     let h = (y1 - y0) as usize + 1 + 2 * pad;

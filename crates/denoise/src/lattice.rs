@@ -4,6 +4,18 @@
 
 use crate::dbscan::{Clustering, NOISE};
 
+/// `(x_min, y_min, x_max, y_max)` of non-empty pixels.
+pub(crate) fn bounding_box(pixels: &[[u16; 2]]) -> (u16, u16, u16, u16) {
+    let (mut x0, mut y0, mut x1, mut y1) = (u16::MAX, u16::MAX, 0u16, 0u16);
+    for p in pixels {
+        x0 = x0.min(p[0]);
+        y0 = y0.min(p[1]);
+        x1 = x1.max(p[0]);
+        y1 = y1.max(p[1]);
+    }
+    (x0, y0, x1, y1)
+}
+
 /// Row-major occupancy bitset over the bounding box of a point set, padded by `pad` empty pixels
 /// on every side so that segment queries never leave it.
 pub(crate) struct Bitset {
@@ -18,13 +30,7 @@ pub(crate) struct Bitset {
 impl Bitset {
     /// `None` when the box is too large for the number of points (the caller falls back).
     pub fn new(points: &[[u16; 2]], pad: i64, max_words: usize) -> Option<Self> {
-        let (mut x0, mut y0, mut x1, mut y1) = (u16::MAX, u16::MAX, 0u16, 0u16);
-        for p in points {
-            x0 = x0.min(p[0]);
-            y0 = y0.min(p[1]);
-            x1 = x1.max(p[0]);
-            y1 = y1.max(p[1]);
-        }
+        let (x0, y0, x1, y1) = bounding_box(points);
         let width = (x1 - x0) as usize + 1 + 2 * pad as usize;
         let rows = (y1 - y0) as usize + 1 + 2 * pad as usize;
         let wpr = width.div_ceil(64) + 1;
@@ -331,13 +337,7 @@ fn half_width_table(cache: &mut Vec<Vec<u32>>, h: usize) -> &[u32] {
 ///   galloping from the previous sparse pixel's and bisecting (the density varies slowly).
 fn knn_table(pixels: &[[u16; 2]], k: usize, walk: &[(i32, i32, i64)], out: &mut Vec<f64>) -> Option<bool> {
     let n = pixels.len();
-    let (mut x0, mut y0, mut x1, mut y1) = (u16::MAX, u16::MAX, 0u16, 0u16);
-    for p in pixels {
-        x0 = x0.min(p[0]);
-        y0 = y0.min(p[1]);
-        x1 = x1.max(p[0]);
-        y1 = y1.max(p[1]);
-    }
+    let (x0, y0, x1, y1) = bounding_box(pixels);
     let bw = (x1 - x0) as usize + 1;
     let bh = (y1 - y0) as usize + 1;
     const PAD: usize = 2;
@@ -447,13 +447,7 @@ fn knn_table(pixels: &[[u16; 2]], k: usize, walk: &[(i32, i32, i64)], out: &mut 
 /// cells (ties at the `k`-th distance cannot change the `k` distances).
 fn knn_cells(pixels: &[[u16; 2]], k: usize, walk: &[(i32, i32, i64)], out: &mut Vec<f64>) -> bool {
     let n = pixels.len();
-    let (mut x0, mut y0, mut x1, mut y1) = (u16::MAX, u16::MAX, 0u16, 0u16);
-    for p in pixels {
-        x0 = x0.min(p[0]);
-        y0 = y0.min(p[1]);
-        x1 = x1.max(p[0]);
-        y1 = y1.max(p[1]);
-    }
+    let (x0, y0, x1, y1) = bounding_box(pixels);
     let bw = (x1 - x0) as usize + 1;
     let bh = (y1 - y0) as usize + 1;
     let walk = &walk[..walk.partition_point(|o| o.2 <= WALK_D2)];

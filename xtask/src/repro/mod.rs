@@ -261,8 +261,9 @@ pub fn repro(opts: &Options) -> Result<()> {
     Ok(())
 }
 
-/// `cargo xtask repro [--quick] [--out DIR]`.
-pub fn main(args: &[String], root: &Path) -> Result<()> {
+/// The `[--quick] [--out DIR]` arguments of `cargo xtask repro` and `roc` (`cmd` names the
+/// command in errors).
+pub fn quick_and_out(cmd: &str, args: &[String]) -> Result<(bool, Option<PathBuf>)> {
     let mut quick = false;
     let mut out = None;
     let mut it = args.iter();
@@ -270,9 +271,15 @@ pub fn main(args: &[String], root: &Path) -> Result<()> {
         match a.as_str() {
             "--quick" => quick = true,
             "--out" => out = Some(PathBuf::from(it.next().context("--out needs a directory")?)),
-            other => bail!("repro: unknown argument '{other}' (expected --quick, --out DIR)"),
+            other => bail!("{cmd}: unknown argument '{other}' (expected --quick, --out DIR)"),
         }
     }
+    Ok((quick, out))
+}
+
+/// `cargo xtask repro [--quick] [--out DIR]`.
+pub fn main(args: &[String], root: &Path) -> Result<()> {
+    let (quick, out) = quick_and_out("repro", args)?;
     let results = root.join("docs").join("results");
     if quick {
         repro(&Options { quick: true, out: out.unwrap_or(results.join("quick")), root: root.to_path_buf() })
