@@ -561,12 +561,23 @@ impl<const D: usize> Grid<D> {
 /// `popcount` over the rows of the eps-disk); repeated pixels, large eps or very sparse boxes use
 /// the general grid.
 pub fn dbscan_pixels(pixels: &[[u16; 2]], eps: f64, min_pts: usize) -> Result<Clustering, DbscanError> {
+    dbscan_pixels_near(pixels, eps, min_pts, None)
+}
+
+/// [`dbscan_pixels`], optionally given each pixel's sorted nearest distances (flattened, `k` per
+/// pixel, input order) for the lattice path's core test.
+pub(crate) fn dbscan_pixels_near(
+    pixels: &[[u16; 2]],
+    eps: f64,
+    min_pts: usize,
+    near: Option<(&[f64], usize)>,
+) -> Result<Clustering, DbscanError> {
     check_args(eps, min_pts)?;
     if pixels.is_empty() {
         return Ok(Clustering { labels: Vec::new(), core: Vec::new(), n_clusters: 0 });
     }
     if eps > 0.0
-        && let Some(c) = crate::lattice::dbscan_lattice(pixels, eps_sq_bound(eps), min_pts)
+        && let Some(c) = crate::lattice::dbscan_lattice(pixels, eps_sq_bound(eps), min_pts, near)
     {
         return Ok(c);
     }
@@ -577,6 +588,35 @@ pub fn dbscan_pixels(pixels: &[[u16; 2]], eps: f64, min_pts: usize) -> Result<Cl
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The lattice path given the pixels' nearest distances (the elbow's k-NN) decides core points
+    /// and isolated noise from them: the result must be identical to counting, for MinPts below,
+    /// at and above k, and for eps exactly at lattice distances (ties).
+    #[test]
+    fn nearest_distance_hints_change_nothing() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(21);
+        for case in 0..20 {
+            let mut set = std::collections::BTreeSet::new();
+            let (cx, cy) = (rng.gen_range(20..300u16), rng.gen_range(20..220u16));
+            for _ in 0..rng.gen_range(50..2500) {
+                if rng.gen_bool(0.6) {
+                    set.insert([cx + rng.gen_range(0..30), cy + rng.gen_range(0..25)]);
+                } else {
+                    set.insert([rng.gen_range(0..346), rng.gen_range(0..260)]);
+                }
+            }
+            let px: Vec<[u16; 2]> = set.into_iter().collect();
+            let nb = crate::PixelNeighbours::new(&px, 12);
+            for eps in [1.0, 2f64.sqrt(), 2.0, 5f64.sqrt(), 3.0, rng.gen_range(1.0..6.0)] {
+                for min_pts in [1, 5, 10, 12, 13] {
+                    let plain = dbscan_pixels(&px, eps, min_pts).unwrap();
+                    let hinted = dbscan_pixels_near(&px, eps, min_pts, Some((nb.flat(), nb.k()))).unwrap();
+                    assert_eq!(plain, hinted, "case {case}, eps {eps}, MinPts {min_pts}");
+                }
+            }
+        }
+    }
 
     #[test]
     fn eps_bound_matches_sqrt_predicate() {

@@ -133,7 +133,7 @@ pub fn percentile_sorted(a: &[f64], p: f64) -> f64 {
     if gamma >= 0.5 { hi - diff * (1.0 - gamma) } else { lo + diff * gamma }
 }
 
-fn reduce(knn: Vec<f64>, k: usize, kind: CurveKind) -> Vec<f64> {
+fn reduce(knn: &[f64], k: usize, kind: CurveKind) -> Vec<f64> {
     let mut curve: Vec<f64> = match kind {
         CurveKind::MeanOfK => knn.chunks_exact(k).map(|c| numpy_sum(c) / k as f64).collect(),
         CurveKind::KthNeighbour => knn.chunks_exact(k).map(|c| c[k - 1]).collect(),
@@ -144,11 +144,55 @@ fn reduce(knn: Vec<f64>, k: usize, kind: CurveKind) -> Vec<f64> {
 
 /// The sorted k-distance curve of distinct pixels `[x, y]`; `k` is capped at the number of pixels.
 pub fn k_distance_curve_pixels(pixels: &[[u16; 2]], k: usize, kind: CurveKind) -> Vec<f64> {
-    let k = k.min(pixels.len());
-    if k == 0 {
-        return Vec::new();
+    PixelNeighbours::new(pixels, k).curve(kind)
+}
+
+/// Every distinct pixel's sorted distances to its `k` nearest pixels (itself included, first, at
+/// distance 0), computed once so that both the elbow's curve ([`PixelNeighbours::curve`]) and
+/// DBSCAN's core test ([`crate::ValidDbscanParams::denoise_neighbours`]) read them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PixelNeighbours {
+    pixels: Vec<[u16; 2]>,
+    k: usize,
+    dist: Vec<f64>,
+}
+
+impl PixelNeighbours {
+    /// The `k` nearest (capped at the number of pixels) of each of `pixels`, which must be
+    /// distinct.
+    pub fn new(pixels: &[[u16; 2]], k: usize) -> Self {
+        let k = k.min(pixels.len());
+        let dist = if k == 0 { Vec::new() } else { knn_pixels(pixels, k) };
+        PixelNeighbours { pixels: pixels.to_vec(), k, dist }
     }
-    reduce(knn_pixels(pixels, k), k, kind)
+
+    /// The pixels, in the order given.
+    pub fn pixels(&self) -> &[[u16; 2]] {
+        &self.pixels
+    }
+
+    /// Neighbours per pixel (the `k` asked for, capped at the number of pixels).
+    pub fn k(&self) -> usize {
+        self.k
+    }
+
+    /// Pixel `i`'s `k` sorted distances.
+    pub fn distances(&self, i: usize) -> &[f64] {
+        &self.dist[i * self.k..(i + 1) * self.k]
+    }
+
+    /// All distances, flattened (`k` per pixel).
+    pub(crate) fn flat(&self) -> &[f64] {
+        &self.dist
+    }
+
+    /// The sorted k-distance curve (see the module docs).
+    pub fn curve(&self, kind: CurveKind) -> Vec<f64> {
+        if self.k == 0 {
+            return Vec::new();
+        }
+        reduce(&self.dist, self.k, kind)
+    }
 }
 
 /// The sorted k-distance curve of finite points; `k` is capped at the number of points.
@@ -157,7 +201,7 @@ pub fn k_distance_curve<const D: usize>(points: &[[f64; D]], k: usize, kind: Cur
     if k == 0 {
         return Vec::new();
     }
-    reduce(knn_points(points, k), k, kind)
+    reduce(&knn_points(points, k), k, kind)
 }
 
 /// Applies the elbow rule to a sorted curve of `n_points` points (see the module docs).

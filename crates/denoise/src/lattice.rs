@@ -166,7 +166,18 @@ impl UnionFind {
 
 /// Exact DBSCAN on distinct integer pixels (same semantics as `dbscan`); `None` when the points
 /// are not distinct, eps is too large for the row-span method, or the bounding box is too sparse.
-pub(crate) fn dbscan_lattice(pixels: &[[u16; 2]], t2: f64, min_pts: usize) -> Option<Clustering> {
+///
+/// `near`: optionally each pixel's sorted distances to its `k` nearest pixels (self included),
+/// flattened in input order (`near.0[i * k .. (i + 1) * k]`, `near.1 = k`), as the elbow computed
+/// them. With `min_pts <= k` the core test reads the `min_pts`-th distance instead of counting
+/// (at least `min_pts` pixels within eps exactly when it is within eps), and a non-core pixel
+/// whose nearest other pixel is beyond eps is noise without a search.
+pub(crate) fn dbscan_lattice(
+    pixels: &[[u16; 2]],
+    t2: f64,
+    min_pts: usize,
+    near: Option<(&[f64], usize)>,
+) -> Option<Clustering> {
     let n = pixels.len();
     let r = t2.sqrt().floor() as i64;
     if r > 64 {
@@ -199,7 +210,21 @@ pub(crate) fn dbscan_lattice(pixels: &[[u16; 2]], t2: f64, min_pts: usize) -> Op
     core_bits.words = vec![0; occ.bits.words.len()];
     let mut core = vec![false; n];
     let need = min_pts as u32;
+    let lim = t2.floor();
+    // squared distance of pixel i's j-th nearest (exact: the distances are square roots of integers)
+    let near = near.filter(|(d, k)| *k >= 1 && d.len() == n * k);
+    let near_d2 = |i: usize, j: usize| near.map(|(d, k)| (d[i * k + j] * d[i * k + j]).round());
     for (s, &(x, y)) in sorted.iter().enumerate() {
+        if let Some((_, k)) = near
+            && min_pts >= 1
+            && min_pts <= k
+        {
+            if near_d2(orig[s] as usize, min_pts - 1).is_some_and(|d2| d2 <= lim) {
+                core[s] = true;
+                core_bits.set(x, y);
+            }
+            continue;
+        }
         let mut c = occ.bits.count(y, x - hw[0], x + hw[0]);
         let mut dy = 1;
         while c < need && dy <= r {
@@ -256,6 +281,10 @@ pub(crate) fn dbscan_lattice(pixels: &[[u16; 2]], t2: f64, min_pts: usize) -> Op
     // 4. border points: the lowest cluster number among core neighbours
     for (s, &(x, y)) in sorted.iter().enumerate() {
         if core[s] {
+            continue;
+        }
+        if near.is_some_and(|(_, k)| k >= 2) && near_d2(orig[s] as usize, 1).is_some_and(|d2| d2 > lim) {
+            // no other pixel within eps: noise (labels[] starts as NOISE)
             continue;
         }
         // (a run of adjacent core points is one cluster: its first point within reach suffices)

@@ -3,8 +3,8 @@
 use evtrack_core::{Event, Resolution};
 use thiserror::Error;
 
-use crate::dbscan::{Clustering, DbscanError, dbscan, dbscan_pixels};
-use crate::elbow::{ElbowParams, ElbowReport, Fallback, elbow_eps, k_distance_curve, k_distance_curve_pixels};
+use crate::dbscan::{Clustering, DbscanError, dbscan, dbscan_pixels_near};
+use crate::elbow::{ElbowParams, ElbowReport, Fallback, PixelNeighbours, elbow_eps, k_distance_curve};
 
 /// How eps is chosen.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -270,22 +270,44 @@ impl ValidDbscanParams {
         if self.params.space != Space::Pixels {
             return Err(DenoiseError::NotPixelSpace);
         }
-        let (eps, elbow, clustering) = self.pixel_dbscan(pixels)?;
+        let (eps, elbow, clustering) = self.pixel_dbscan(pixels, None)?;
         let keep = (0..pixels.len()).map(|i| self.keeps(&clustering, i)).collect();
         Ok(PixelReport { keep, eps, min_pts: self.min_pts, elbow, clustering })
     }
 
-    /// eps by the rule, then DBSCAN on distinct pixels.
-    fn pixel_dbscan(&self, pixels: &[[u16; 2]]) -> Result<(f64, Option<ElbowReport>, Clustering), DenoiseError> {
+    /// [`ValidDbscanParams::denoise_pixels`] on `nb`'s pixels, reusing their nearest distances
+    /// (for the elbow's curve when its `k` is `nb`'s, and for DBSCAN's core test when MinPts is
+    /// at most `nb`'s `k`): the same decisions, without searching the neighbours again.
+    pub fn denoise_neighbours(&self, nb: &PixelNeighbours) -> Result<PixelReport, DenoiseError> {
+        if self.params.space != Space::Pixels {
+            return Err(DenoiseError::NotPixelSpace);
+        }
+        let pixels = nb.pixels();
+        let (eps, elbow, clustering) = self.pixel_dbscan(pixels, Some(nb))?;
+        let keep = (0..pixels.len()).map(|i| self.keeps(&clustering, i)).collect();
+        Ok(PixelReport { keep, eps, min_pts: self.min_pts, elbow, clustering })
+    }
+
+    /// eps by the rule, then DBSCAN on distinct pixels (with their nearest distances if known).
+    fn pixel_dbscan(
+        &self,
+        pixels: &[[u16; 2]],
+        nb: Option<&PixelNeighbours>,
+    ) -> Result<(f64, Option<ElbowReport>, Clustering), DenoiseError> {
+        let mut own = None;
         let (eps, elbow) = match self.params.eps {
             EpsRule::Fixed(eps) => (eps, None),
             EpsRule::Elbow(ep) => {
-                let curve = k_distance_curve_pixels(pixels, ep.k, ep.curve);
-                let r = elbow_eps(&curve, &ep);
+                let nb = match nb {
+                    Some(nb) if nb.k() == ep.k.min(pixels.len()) => nb,
+                    _ => own.insert(PixelNeighbours::new(pixels, ep.k)),
+                };
+                let r = elbow_eps(&nb.curve(ep.curve), &ep);
                 (r.eps, Some(r))
             }
         };
-        Ok((eps, elbow, dbscan_pixels(pixels, eps, self.min_pts)?))
+        let near = own.as_ref().or(nb).map(|nb| (nb.flat(), nb.k()));
+        Ok((eps, elbow, dbscan_pixels_near(pixels, eps, self.min_pts, near)?))
     }
 
     /// Whether point `i` of a clustering survives by the [`Keep`] mode.
@@ -324,7 +346,7 @@ impl ValidDbscanParams {
                     map[i as usize] = rank as u32;
                 }
                 let event_point: Vec<u32> = events.iter().map(|e| map[res.index(e.x, e.y)]).collect();
-                let (eps, elbow, c) = self.pixel_dbscan(&pixels)?;
+                let (eps, elbow, c) = self.pixel_dbscan(&pixels, None)?;
                 (pixels, event_point, c, eps, elbow)
             }
             Space::EventsXyt { px_per_us } => {

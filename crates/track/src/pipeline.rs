@@ -6,8 +6,7 @@ use std::time::{Duration, Instant};
 use evtrack_cluster::{ClusterParams, ValidParams, select_k};
 use evtrack_core::{LabelRow, ObjectState, Recording, windows};
 use evtrack_denoise::{
-    DbscanParams, ElbowParams, EpsRule, PixelReport, Space, ValidDbscanParams, WindowReport, elbow_eps,
-    k_distance_curve_pixels,
+    DbscanParams, ElbowParams, EpsRule, PixelNeighbours, PixelReport, Space, ValidDbscanParams, WindowReport, elbow_eps,
 };
 
 use crate::TrackError;
@@ -271,7 +270,9 @@ pub fn run_with_progress(
         let mut fallback: Option<String> = None;
         let report = match (&denoiser, &elbow) {
             (Some(_), Some((ep, floor, p))) if !ev.is_empty() => {
-                let curve = k_distance_curve_pixels(&pixel_list, ep.k, ep.curve);
+                // the 12-NN serve the curve and then DBSCAN's core test
+                let near = PixelNeighbours::new(&pixel_list, ep.k);
+                let curve = near.curve(ep.curve);
                 let er = elbow_eps(&curve, ep);
                 fallback = er.fallback.as_ref().map(|f| format!("{f:?}"));
                 let mut eps = er.eps;
@@ -285,7 +286,7 @@ pub fn run_with_progress(
                 let fixed = DbscanParams { eps: EpsRule::Fixed(eps), ..*p };
                 let v = fixed.check().map_err(|e| TrackError::Config(format!("denoise: {e}")))?;
                 // the pixels are grouped already: DBSCAN on them, events inherit their pixel's
-                Some(Kept::Pixels(v.denoise_pixels(&pixel_list).map_err(derr)?))
+                Some(Kept::Pixels(v.denoise_neighbours(&near).map_err(derr)?))
             }
             (Some(d), _) if !ev.is_empty() => {
                 let r = d.denoise_window(ev, res).map_err(derr)?;
