@@ -249,6 +249,18 @@ pub(crate) fn dbscan_lattice(
         }
         // nothing has joined s yet (joins only look back): it is its own root until it joins
         let mut root = s as u32;
+        if runs && core_bits.get(x - 1, y) {
+            // the core point just left of s is within eps and has joined everything in its own
+            // half-disk; s's half-disk adds only the last column of each earlier row
+            root = uf.union_root(root, occ.index(x - 1, y) as u32);
+            for dy in 1..=r {
+                let qx = x + hw[dy];
+                if core_bits.get(qx, y - dy) {
+                    root = uf.union_root(root, occ.index(qx, y - dy) as u32);
+                }
+            }
+            continue;
+        }
         for dy in (1..=r).rev() {
             let w = hw[dy];
             core_bits.for_each_in(y - dy, x - w, x + w, runs, |qx| {
