@@ -253,8 +253,8 @@ pub(crate) fn dbscan_lattice(
             // the core point just left of s is within eps and has joined everything in its own
             // half-disk; s's half-disk adds only the last column of each earlier row
             root = uf.union_root(root, occ.index(x - 1, y) as u32);
-            for dy in 1..=r {
-                let qx = x + hw[dy];
+            for (dy, &w) in hw.iter().enumerate().skip(1) {
+                let qx = x + w;
                 if core_bits.get(qx, y - dy) {
                     root = uf.union_root(root, occ.index(qx, y - dy) as u32);
                 }
