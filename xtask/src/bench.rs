@@ -39,7 +39,7 @@ pub fn child(args: &[String]) -> Result<()> {
     let cfg = PipelineConfig::default();
     let o = run(&rec, &cfg)?;
     let t1 = Instant::now();
-    write_labels(&out, &o.label_rows(&rec))?;
+    write_labels(&out, o.label_rows_iter(&rec))?;
     let write_s = t1.elapsed().as_secs_f64();
     let t = o.timings;
     let j = serde_json::json!({
@@ -82,7 +82,7 @@ pub fn main(args: &[String], root: &Path) -> Result<()> {
     let mat = dir.join("hands.mat");
     write_recording(&mat, &sim.recording, OutFormat::MatV73)?;
     let gt = dir.join("hands_gt.csv");
-    write_labels(&gt, &sim.label_rows())?;
+    write_labels(&gt, sim.label_rows())?;
     let n = sim.recording.events().len();
     let decoded_bytes = std::mem::size_of_val(sim.recording.events());
 

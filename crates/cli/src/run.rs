@@ -109,8 +109,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             write_recording(&scene_path, &sim.recording, OutFormat::MatV7)
                 .with_context(|| format!("writing {}", scene_path.display()))?;
             let truth_path = args.out.join("truth_labels.csv");
-            write_labels(&truth_path, &sim.label_rows())
-                .with_context(|| format!("writing {}", truth_path.display()))?;
+            write_labels(&truth_path, sim.label_rows()).with_context(|| format!("writing {}", truth_path.display()))?;
             (sim.recording, Some(sim.labels), desc)
         }
     };
@@ -131,7 +130,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     bar.finish_and_clear();
 
     let labels_path = args.out.join("labels.csv");
-    write_labels(&labels_path, &out.label_rows(&rec)).with_context(|| format!("writing {}", labels_path.display()))?;
+    write_labels(&labels_path, out.label_rows_iter(&rec))
+        .with_context(|| format!("writing {}", labels_path.display()))?;
     let tracks_path = args.out.join("tracks.csv");
     write_tracks(&tracks_path, &out.tracks()).with_context(|| format!("writing {}", tracks_path.display()))?;
 

@@ -110,7 +110,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let gt = with_suffix(&args.out, "_gt.csv");
     let tracks = with_suffix(&args.out, "_tracks.csv");
     write_recording(&mat, &sim.recording, format)?;
-    write_labels(&gt, &sim.label_rows())?;
+    write_labels(&gt, sim.label_rows())?;
     write_tracks(&tracks, &sim.tracks)?;
     if args.save_scene {
         let path = with_suffix(&args.out, "_scene.toml");

@@ -10,6 +10,7 @@
 //! Writing is hand-rolled integer formatting into a large buffer (several
 //! million rows per second) and goes through [`crate::atomic_write`].
 
+use std::borrow::Borrow;
 use std::fs::File;
 use std::io::{self, BufRead, BufReader, Write};
 use std::path::{Path, PathBuf};
@@ -111,47 +112,71 @@ impl CsvError {
 
 /// Appends the decimal digits of `v`.
 #[inline]
-pub(crate) fn push_u64(buf: &mut Vec<u8>, mut v: u64) {
+pub(crate) fn push_u64(buf: &mut Vec<u8>, v: u64) {
     let mut tmp = [0u8; 20];
-    let mut i = tmp.len();
-    loop {
-        i -= 1;
-        tmp[i] = b'0' + (v % 10) as u8;
-        v /= 10;
-        if v == 0 {
-            break;
-        }
-    }
-    buf.extend_from_slice(&tmp[i..]);
+    let start = digits_before(&mut tmp, 20, v);
+    buf.extend_from_slice(&tmp[start..]);
 }
 
-/// Appends the decimal digits of `v`, with a leading `-` when negative.
+/// Two decimal digits per entry, `00` to `99`.
+const PAIRS: &[u8; 200] = b"\
+0001020304050607080910111213141516171819\
+2021222324252627282930313233343536373839\
+4041424344454647484950515253545556575859\
+6061626364656667686970717273747576777879\
+8081828384858687888990919293949596979899";
+
+/// Writes the decimal digits of `v` ending just before `end` in `buf`; returns where they start.
 #[inline]
-pub(crate) fn push_i64(buf: &mut Vec<u8>, v: i64) {
-    if v < 0 {
-        buf.push(b'-');
+fn digits_before(buf: &mut [u8], mut end: usize, mut v: u64) -> usize {
+    while v >= 100 {
+        let d = (v % 100) as usize * 2;
+        v /= 100;
+        buf[end - 2..end].copy_from_slice(&PAIRS[d..d + 2]);
+        end -= 2;
     }
-    push_u64(buf, v.unsigned_abs());
+    if v >= 10 {
+        let d = v as usize * 2;
+        buf[end - 2..end].copy_from_slice(&PAIRS[d..d + 2]);
+        end - 2
+    } else {
+        buf[end - 1] = b'0' + v as u8;
+        end - 1
+    }
 }
 
-/// Writes the header and one line per row to `w` (not flushed).
-pub fn write_labels_to<W: Write>(mut w: W, rows: &[LabelRow]) -> io::Result<()> {
+/// One row as `t_us,x,y,p,frame,label\n` into `out` (at most 64 bytes, built right to left).
+#[inline]
+fn push_row(out: &mut Vec<u8>, r: &LabelRow) {
+    let mut b = [0u8; 64];
+    let mut at = 64;
+    b[at - 1] = b'\n';
+    at = digits_before(&mut b, at - 1, r.label as u64);
+    b[at - 1] = b',';
+    at = digits_before(&mut b, at - 1, r.frame as u64);
+    b[at - 1] = b',';
+    b[at - 2] = if r.p { b'1' } else { b'0' };
+    b[at - 3] = b',';
+    at = digits_before(&mut b, at - 3, r.y as u64);
+    b[at - 1] = b',';
+    at = digits_before(&mut b, at - 1, r.x as u64);
+    b[at - 1] = b',';
+    at = digits_before(&mut b, at - 1, r.t_us.unsigned_abs());
+    if r.t_us < 0 {
+        at -= 1;
+        b[at] = b'-';
+    }
+    out.extend_from_slice(&b[at..]);
+}
+
+/// Writes the header and one line per row to `w` (not flushed). `rows` is a slice of rows or any
+/// iterator of them (so that a caller can stream rows without collecting them first).
+pub fn write_labels_to<W: Write, R: Borrow<LabelRow>>(mut w: W, rows: impl IntoIterator<Item = R>) -> io::Result<()> {
     let mut buf = Vec::with_capacity(1 << 16);
     buf.extend_from_slice(LABELS_HEADER.as_bytes());
     buf.push(b'\n');
     for r in rows {
-        push_i64(&mut buf, r.t_us);
-        buf.push(b',');
-        push_u64(&mut buf, r.x as u64);
-        buf.push(b',');
-        push_u64(&mut buf, r.y as u64);
-        buf.push(b',');
-        buf.push(if r.p { b'1' } else { b'0' });
-        buf.push(b',');
-        push_u64(&mut buf, r.frame as u64);
-        buf.push(b',');
-        push_u64(&mut buf, r.label as u64);
-        buf.push(b'\n');
+        push_row(&mut buf, r.borrow());
         if buf.len() >= (1 << 16) - 64 {
             w.write_all(&buf)?;
             buf.clear();
@@ -160,8 +185,9 @@ pub fn write_labels_to<W: Write>(mut w: W, rows: &[LabelRow]) -> io::Result<()> 
     w.write_all(&buf)
 }
 
-/// Writes a label file atomically (header [`LABELS_HEADER`], one row per entry).
-pub fn write_labels(path: &Path, rows: &[LabelRow]) -> Result<(), CsvError> {
+/// Writes a label file atomically (header [`LABELS_HEADER`], one row per entry of `rows`, a slice
+/// or an iterator of rows).
+pub fn write_labels<R: Borrow<LabelRow>>(path: &Path, rows: impl IntoIterator<Item = R>) -> Result<(), CsvError> {
     crate::atomic_write(path, |w| write_labels_to(w, rows))
         .map_err(|source| CsvError::Io { file: path.to_path_buf(), source })
 }
@@ -330,6 +356,28 @@ pub fn read_labels(path: &Path) -> Result<Vec<LabelRow>, CsvError> {
 mod tests {
     use super::*;
 
+    #[test]
+    fn rows_are_formatted_like_display() {
+        let rows = [
+            LabelRow { t_us: 0, x: 0, y: 0, p: false, frame: 0, label: 0 },
+            LabelRow { t_us: -1, x: 9, y: 10, p: true, frame: 99, label: 100 },
+            LabelRow { t_us: i64::MIN, x: u16::MAX, y: 345, p: true, frame: u32::MAX, label: u32::MAX },
+            LabelRow { t_us: i64::MAX, x: 1234, y: 259, p: false, frame: 12_345, label: 7 },
+        ];
+        let mut out = Vec::new();
+        write_labels_to(&mut out, rows).unwrap();
+        let mut want = format!("{LABELS_HEADER}\n");
+        for r in &rows {
+            want += &format!("{},{},{},{},{},{}\n", r.t_us, r.x, r.y, r.p as u8, r.frame, r.label);
+        }
+        assert_eq!(String::from_utf8(out).unwrap(), want);
+        for v in [0u64, 7, 10, 99, 100, 12_345, u64::MAX] {
+            let mut b = Vec::new();
+            push_u64(&mut b, v);
+            assert_eq!(b, v.to_string().into_bytes());
+        }
+    }
+
     fn row(t_us: i64, x: u16, y: u16, p: bool, frame: u32, label: u32) -> LabelRow {
         LabelRow { t_us, x, y, p, frame, label }
     }
@@ -396,13 +444,9 @@ mod tests {
     }
 
     #[test]
-    fn integer_formatting_matches_std() {
-        let mut buf = Vec::new();
+    fn integer_parsing_matches_std() {
         for v in [0i64, 1, 9, 10, 99, 100, 12345678901234, -1, -10, i64::MIN, i64::MAX] {
-            buf.clear();
-            push_i64(&mut buf, v);
-            assert_eq!(std::str::from_utf8(&buf).unwrap(), v.to_string());
-            assert_eq!(parse_i64(&buf), Some(v));
+            assert_eq!(parse_i64(v.to_string().as_bytes()), Some(v));
         }
         assert_eq!(parse_u64(b"18446744073709551616", u64::MAX), None);
         assert_eq!(parse_i64(b"9223372036854775808"), None);

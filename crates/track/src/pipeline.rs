@@ -93,11 +93,20 @@ impl RunOutput {
 
     /// One label row per event of `rec` (which must be the recording that was run).
     pub fn label_rows(&self, rec: &Recording) -> Vec<LabelRow> {
-        rec.events()
-            .iter()
-            .zip(self.labels.iter().zip(&self.frames))
-            .map(|(e, (&label, &frame))| LabelRow { t_us: e.t, x: e.x, y: e.y, p: e.p, frame, label })
-            .collect()
+        self.label_rows_iter(rec).collect()
+    }
+
+    /// The rows of [`RunOutput::label_rows`] one at a time (for writing them without holding
+    /// them all).
+    pub fn label_rows_iter<'a>(&'a self, rec: &'a Recording) -> impl Iterator<Item = LabelRow> + 'a {
+        rec.events().iter().zip(self.labels.iter().zip(&self.frames)).map(|(e, (&label, &frame))| LabelRow {
+            t_us: e.t,
+            x: e.x,
+            y: e.y,
+            p: e.p,
+            frame,
+            label,
+        })
     }
 
     /// Every window's object states in window order (the rows of tracks.csv).
