@@ -210,10 +210,11 @@ pub(crate) fn dbscan_lattice(
     core_bits.words = vec![0; occ.bits.words.len()];
     let mut core = vec![false; n];
     let need = min_pts as u32;
-    let lim = t2.floor();
-    // squared distance of pixel i's j-th nearest (exact: the distances are square roots of integers)
+    let lim = t2.floor() as i64;
+    // squared distance of pixel i's j-th nearest (exact: the distances are square roots of
+    // integers, so squaring and rounding to nearest gives the integer back)
     let near = near.filter(|(d, k)| *k >= 1 && d.len() == n * k);
-    let near_d2 = |i: usize, j: usize| near.map(|(d, k)| (d[i * k + j] * d[i * k + j]).round());
+    let near_d2 = |i: usize, j: usize| near.map(|(d, k)| (d[i * k + j] * d[i * k + j] + 0.5) as i64);
     for (s, &(x, y)) in sorted.iter().enumerate() {
         if let Some((_, k)) = near
             && min_pts >= 1
