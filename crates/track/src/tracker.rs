@@ -471,8 +471,9 @@ impl Tracker {
             let disp: Vec<[f64; 2]> = (0..n_tr)
                 .map(|i| [pred[i].0[0] - self.tracks[i].centroid[0], pred[i].0[1] - self.tracks[i].centroid[1]])
                 .collect();
+            let boxes: Vec<[f64; 4]> = pred.iter().map(|(_, h)| h.bbox()).collect();
             for (pi, &p) in pts.iter().enumerate() {
-                let mut t = nearest_track(&pred, p);
+                let mut t = nearest_track(&pred, &boxes, p);
                 if in_group[t]
                     && let Some(g) = &self.last_labels
                 {
@@ -959,11 +960,18 @@ pub(crate) fn row_extremes(pts: &[[f64; 2]], members: &[usize]) -> Vec<[f64; 2]>
     out
 }
 
-fn nearest_track(pred: &[([f64; 2], Hull)], p: [f64; 2]) -> usize {
+/// The predicted object nearest to `p`: smallest squared distance to its hull, ties (within
+/// 1e-9) by the nearest centroid. `boxes` are the hulls' bounding boxes: a hull whose box is
+/// clearly farther than the best so far cannot win and is not measured.
+fn nearest_track(pred: &[([f64; 2], Hull)], boxes: &[[f64; 4]], p: [f64; 2]) -> usize {
     let mut best = 0;
     let mut best_h = f64::INFINITY;
     let mut best_c = f64::INFINITY;
-    for (i, (c, h)) in pred.iter().enumerate() {
+    for (i, ((c, h), b)) in pred.iter().zip(boxes).enumerate() {
+        let (bx, by) = ((b[0] - p[0]).max(p[0] - b[2]).max(0.0), (b[1] - p[1]).max(p[1] - b[3]).max(0.0));
+        if bx * bx + by * by > best_h + 1e-6 {
+            continue;
+        }
         let dh = h.distance_sq(p);
         let dc = d2(*c, p);
         if dh < best_h - 1e-9 || ((dh - best_h).abs() <= 1e-9 && dc < best_c) {
