@@ -81,7 +81,11 @@
 //! pixel (a DAVIS346 indoors under artificial light; in bright light it drops
 //! to ~0.1 Hz, in dim light it exceeds 5 Hz) and 6 hot pixels at ~300 Hz.
 //! The paper's Table 1 gains about 10 accuracy points from removing noise,
-//! which needs a noise fraction of that order.
+//! which needs a noise fraction of that order. For comparison, the real
+//! DAVIS346 street recording (the `aedat` crate's test file, daylight) has
+//! only about 0.01 Hz per pixel of events with no neighbour within 20-50 ms
+//! (`evtrack denoise --method baf --dt-us 20000` keeps 76,160 of 78,830);
+//! DVSMOTION20's own rate could not be measured here.
 //!
 //! Measured (seed 1, test `hands_full_size_matches_dvsmotion20`, run with
 //! `EVTRACK_HEAVY=1`): 5,951,545 events, of which 5,115,820 signal, 820,677
