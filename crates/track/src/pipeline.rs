@@ -245,9 +245,9 @@ pub fn run_with_progress(
     let mut summaries = Vec::with_capacity(wins.len());
 
     // Pixel -> point index of the current window (`stamp` says which window wrote it).
-    // Per sensor pixel: (window that last saw it, its index in that window's `pixel_list`), side
-    // by side so that an event touches one cache line.
-    let mut seen = vec![(u32::MAX, 0u32); res.pixels()];
+    // Per sensor pixel: 1 + its index in the current window's `pixel_list`, 0 when the window
+    // has not seen it (reset through `pixel_list` after each window).
+    let mut seen = vec![0u32; res.pixels()];
     // Per event of the window: index of its pixel in `pixel_list`; per listed pixel: its point.
     let mut event_pixel: Vec<u32> = Vec::new();
     let mut pixel_point: Vec<u32> = Vec::new();
@@ -265,11 +265,14 @@ pub fn run_with_progress(
         event_pixel.clear();
         for e in ev {
             let s = &mut seen[res.index(e.x, e.y)];
-            if s.0 != g {
-                *s = (g, pixel_list.len() as u32);
+            if *s == 0 {
                 pixel_list.push([e.x, e.y]);
+                *s = pixel_list.len() as u32;
             }
-            event_pixel.push(s.1);
+            event_pixel.push(*s - 1);
+        }
+        for p in &pixel_list {
+            seen[res.index(p[0], p[1])] = 0;
         }
         timings.framing_s += t.elapsed().as_secs_f64();
 
