@@ -77,6 +77,18 @@ impl Bitset {
     /// `lo` starts at its first bit inside).
     #[inline(always)]
     pub fn for_each_in(&self, y: usize, lo: usize, hi: usize, run_starts: bool, mut f: impl FnMut(usize)) {
+        if hi - lo < 64 {
+            // the span as one word (read across the word boundary; rows have a spare last word)
+            let i = y * self.wpr + lo / 64;
+            let two = self.words[i] as u128 | (self.words.get(i + 1).copied().unwrap_or(0) as u128) << 64;
+            let m = (two >> (lo % 64)) as u64 & (u64::MAX >> (63 - (hi - lo)));
+            let mut bits = if run_starts { m & !(m << 1) } else { m };
+            while bits != 0 {
+                f(lo + bits.trailing_zeros() as usize);
+                bits &= bits - 1;
+            }
+            return;
+        }
         let row = y * self.wpr;
         let (wl, wh) = (lo / 64, hi / 64);
         let mut carry = 0u64;
