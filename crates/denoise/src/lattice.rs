@@ -55,9 +55,21 @@ impl Bitset {
         self.words[y * self.wpr + x / 64] >> (x % 64) & 1 == 1
     }
 
+    /// Row `y`, columns `lo..=hi` (fewer than 64) as one word, bit `j` = column `lo + j` (read
+    /// across a word boundary; every row has a spare last word).
+    #[inline(always)]
+    fn short_span(&self, y: usize, lo: usize, hi: usize) -> u64 {
+        let i = y * self.wpr + lo / 64;
+        let two = self.words[i] as u128 | (self.words.get(i + 1).copied().unwrap_or(0) as u128) << 64;
+        (two >> (lo % 64)) as u64 & (u64::MAX >> (63 - (hi - lo)))
+    }
+
     /// Number of set bits in row `y`, columns `lo..=hi`.
     #[inline]
     pub fn count(&self, y: usize, lo: usize, hi: usize) -> u32 {
+        if hi - lo < 64 {
+            return self.short_span(y, lo, hi).count_ones();
+        }
         let row = &self.words[y * self.wpr..(y + 1) * self.wpr];
         let (wl, wh) = (lo / 64, hi / 64);
         let ml = !0u64 << (lo % 64);
@@ -78,10 +90,7 @@ impl Bitset {
     #[inline(always)]
     pub fn for_each_in(&self, y: usize, lo: usize, hi: usize, run_starts: bool, mut f: impl FnMut(usize)) {
         if hi - lo < 64 {
-            // the span as one word (read across the word boundary; rows have a spare last word)
-            let i = y * self.wpr + lo / 64;
-            let two = self.words[i] as u128 | (self.words.get(i + 1).copied().unwrap_or(0) as u128) << 64;
-            let m = (two >> (lo % 64)) as u64 & (u64::MAX >> (63 - (hi - lo)));
+            let m = self.short_span(y, lo, hi);
             let mut bits = if run_starts { m & !(m << 1) } else { m };
             while bits != 0 {
                 f(lo + bits.trailing_zeros() as usize);
