@@ -364,6 +364,33 @@ pub(crate) fn knn_lattice(pixels: &[[u16; 2]], k: usize, walk: &[(i32, i32, i64)
     }
 }
 
+/// The offset walk: with `lin` the image offsets of integer displacements in order of distance
+/// and `dist` their lengths, appends the distances of the first `k` occupied ones around image
+/// index `b` (they are the `k` nearest) and returns `true`; `false`, writing nothing, when fewer
+/// than `k` are occupied. Branch-free: every offset's distance is written to `hits` (at least
+/// `min(k, lin.len())` long), the count advancing on a hit.
+#[inline]
+fn walk_nearest(
+    img: &[u8],
+    b: isize,
+    lin: &[isize],
+    dist: &[f64],
+    k: usize,
+    hits: &mut [f64],
+    out: &mut Vec<f64>,
+) -> bool {
+    let mut got = 0usize;
+    for (&o, &d) in lin.iter().zip(dist) {
+        hits[got] = d;
+        got += img[(b + o) as usize] as usize;
+        if got == k {
+            out.extend_from_slice(&hits[..k]);
+            return true;
+        }
+    }
+    false
+}
+
 /// Half-widths `floor(sqrt(2 h^2 - dy^2))` for `dy = 0..=floor(h sqrt 2)`: the rows of the disk of
 /// squared radius `2 h^2`, computed once per `h` and kept in `cache`.
 fn half_width_table(cache: &mut Vec<Vec<u32>>, h: usize) -> &[u32] {
@@ -449,14 +476,8 @@ fn knn_table(pixels: &[[u16; 2]], k: usize, walk: &[(i32, i32, i64)], out: &mut 
         let (x, y) = (ux as i64, uy as i64);
         if k <= 25 && square(x, y, 2) >= k {
             let b = ((uy + PAD) * iw + ux + PAD) as isize;
-            let mut got = 0usize;
-            for (&o, &d) in lin.iter().zip(&walk_dist) {
-                hits[got] = d;
-                got += img[(b + o) as usize] as usize;
-                if got == k {
-                    out.extend_from_slice(&hits[..k]);
-                    continue 'points;
-                }
+            if walk_nearest(&img, b, &lin, &walk_dist, k, &mut hits, out) {
+                continue 'points;
             }
             // (not reached: the 25 offsets cover the square; fall through to the row scan)
         }
@@ -518,7 +539,7 @@ fn knn_cells(pixels: &[[u16; 2]], k: usize, walk: &[(i32, i32, i64)], out: &mut 
     let pad = walk.iter().map(|o| o.0.abs().max(o.1.abs())).max().unwrap_or(0) as usize;
     let (iw, ih) = (bw + 2 * pad, bh + 2 * pad);
     let use_walk = !walk.is_empty() && iw * ih <= 64 * n + (1 << 20);
-    let mut img = if use_walk { vec![false; iw * ih] } else { Vec::new() };
+    let mut img = if use_walk { vec![0u8; iw * ih] } else { Vec::new() };
     // cells of side c (a power of two, at least CELL) with at most about 4n + 4096 cells
     let mut c = CELL;
     while bw.div_ceil(c) * bh.div_ceil(c) > 4 * n + 4096 {
@@ -545,10 +566,10 @@ fn knn_cells(pixels: &[[u16; 2]], k: usize, walk: &[(i32, i32, i64)], out: &mut 
     if use_walk {
         for &(x, y) in &local {
             let i = (y as usize + pad) * iw + x as usize + pad;
-            if img[i] {
+            if img[i] != 0 {
                 return false;
             }
-            img[i] = true;
+            img[i] = 1;
         }
     } else {
         let mut seen = local.clone();
@@ -567,16 +588,9 @@ fn knn_cells(pixels: &[[u16; 2]], k: usize, walk: &[(i32, i32, i64)], out: &mut 
         let own = cell((x, y));
         let dense = (start[own + 1] - start[own]) as usize * 4 >= c * c;
         if use_walk && dense {
-            // branch-free: write every offset's distance, advance only on a hit
             let b = ((y as usize + pad) * iw + x as usize + pad) as isize;
-            let mut got = 0usize;
-            for (&o, &d) in lin.iter().zip(&walk_dist) {
-                hits[got] = d;
-                got += img[(b + o) as usize] as usize;
-                if got == k {
-                    out.extend_from_slice(&hits[..k]);
-                    continue 'points;
-                }
+            if walk_nearest(&img, b, &lin, &walk_dist, k, &mut hits, out) {
+                continue 'points;
             }
         }
         let mut nb = 0usize;
