@@ -364,23 +364,16 @@ impl RepGrid {
         let (gx, gy) = self.coords(q);
         let rmax = self.nx.max(self.ny);
         for r in 0..=rmax {
-            let (xa, xb) = (gx as isize - r as isize, gx as isize + r as isize);
-            let (ya, yb) = (gy as isize - r as isize, gy as isize + r as isize);
-            for cy in ya.max(0)..=yb.min(self.ny as isize - 1) {
-                let edge_row = cy == ya || cy == yb;
-                let mut cx = xa.max(0);
-                while cx <= xb.min(self.nx as isize - 1) {
-                    for (o, p) in &self.cells[cy as usize * self.nx + cx as usize] {
-                        if *o != owner {
-                            let d = sqdist(q, p);
-                            if d < best.1 || (d == best.1 && (*o as usize) < best.0) {
-                                *best = (*o as usize, d);
-                            }
+            crate::grid::ring_cells(self.nx, self.ny, gx, gy, r, |c| {
+                for (o, p) in &self.cells[c] {
+                    if *o != owner {
+                        let d = sqdist(q, p);
+                        if d < best.1 || (d == best.1 && (*o as usize) < best.0) {
+                            *best = (*o as usize, d);
                         }
                     }
-                    cx = if edge_row || cx == xb { cx + 1 } else { xb };
                 }
-            }
+            });
             let lb = r as f64 * self.cell;
             if lb * lb > best.1 {
                 break;

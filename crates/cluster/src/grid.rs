@@ -75,30 +75,38 @@ impl Grid {
         let mut best = (usize::MAX, f64::INFINITY);
         let rmax = self.nx.max(self.ny);
         for r in 0..=rmax {
-            let (xa, xb) = (cx as isize - r as isize, cx as isize + r as isize);
-            let (ya, yb) = (cy as isize - r as isize, cy as isize + r as isize);
-            for gy in ya.max(0)..=yb.min(self.ny as isize - 1) {
-                let edge_row = gy == ya || gy == yb;
-                let mut gx = xa.max(0);
-                while gx <= xb.min(self.nx as isize - 1) {
-                    let c = gy as usize * self.nx + gx as usize;
-                    for &i in &self.items[self.start[c] as usize..self.start[c + 1] as usize] {
-                        let i = i as usize;
-                        let d = sqdist(q, &pts[i]);
-                        if d < best.1 || (d == best.1 && i < best.0) {
-                            best = (i, d);
-                        }
+            ring_cells(self.nx, self.ny, cx, cy, r, |c| {
+                for &i in &self.items[self.start[c] as usize..self.start[c + 1] as usize] {
+                    let i = i as usize;
+                    let d = sqdist(q, &pts[i]);
+                    if d < best.1 || (d == best.1 && i < best.0) {
+                        best = (i, d);
                     }
-                    // Inside rows only the two edge columns belong to ring r.
-                    gx = if edge_row || gx == xb { gx + 1 } else { xb };
                 }
-            }
+            });
             let bound = r as f64 * self.cell - out;
             if best.0 != usize::MAX && bound > 0.0 && best.1 < bound * bound {
                 break;
             }
         }
         best.0
+    }
+}
+
+/// Calls `f` with the index `cy * nx + cx` of every cell of an `nx x ny` grid at Chebyshev
+/// distance exactly `r` from cell `(gx, gy)` (clipped to the grid), row by row, left to right:
+/// the ring searches of the uniform grids here, in CURE and in the agglomerative clustering.
+pub(crate) fn ring_cells(nx: usize, ny: usize, gx: usize, gy: usize, r: usize, mut f: impl FnMut(usize)) {
+    let (xa, xb) = (gx as isize - r as isize, gx as isize + r as isize);
+    let (ya, yb) = (gy as isize - r as isize, gy as isize + r as isize);
+    for cy in ya.max(0)..=yb.min(ny as isize - 1) {
+        let edge_row = cy == ya || cy == yb;
+        let mut cx = xa.max(0);
+        while cx <= xb.min(nx as isize - 1) {
+            f(cy as usize * nx + cx as usize);
+            // Inside rows only the two edge columns belong to ring r.
+            cx = if edge_row || cx == xb { cx + 1 } else { xb };
+        }
     }
 }
 

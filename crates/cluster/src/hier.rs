@@ -204,18 +204,11 @@ impl DynGrid {
 
     /// Calls `f` on every id in the cells at Chebyshev distance exactly `r` from (gx, gy).
     fn ring(&self, gx: usize, gy: usize, r: usize, mut f: impl FnMut(u32)) {
-        let (xa, xb) = (gx as isize - r as isize, gx as isize + r as isize);
-        let (ya, yb) = (gy as isize - r as isize, gy as isize + r as isize);
-        for cy in ya.max(0)..=yb.min(self.ny as isize - 1) {
-            let edge_row = cy == ya || cy == yb;
-            let mut cx = xa.max(0);
-            while cx <= xb.min(self.nx as isize - 1) {
-                for &id in &self.cells[cy as usize * self.nx + cx as usize] {
-                    f(id);
-                }
-                cx = if edge_row || cx == xb { cx + 1 } else { xb };
+        crate::grid::ring_cells(self.nx, self.ny, gx, gy, r, |c| {
+            for &id in &self.cells[c] {
+                f(id);
             }
-        }
+        });
     }
 }
 

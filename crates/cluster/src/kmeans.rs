@@ -89,24 +89,7 @@ pub(crate) fn fit_kmeans(
     seed: u64,
 ) -> Result<Clustering, ClusterError> {
     if let (Some(w), KMeansBackend::Native) = (warm, p.backend) {
-        let mut centroids = w.to_vec();
-        let mut labels = Vec::with_capacity(points.len());
-        let (iters, converged, empty) = lloyd(points, None, &mut centroids, &mut labels, p.max_iter);
-        let inertia = inertia(points, &labels, &centroids);
-        return Ok(Clustering {
-            labels,
-            centroids,
-            diagnostics: Diagnostics {
-                iterations: iters,
-                inertia,
-                converged,
-                init: Init::Warm,
-                empty_clusters: empty,
-                summary_size: None,
-                log_likelihood: None,
-                reordered: false,
-            },
-        });
+        return Ok(lloyd_to_fixed_point(points, w.to_vec(), p.max_iter, Init::Warm));
     }
     let rng = ChaCha8Rng::seed_from_u64(seed);
     let (init, runs, init_kind) = match warm {
@@ -124,23 +107,29 @@ pub(crate) fn fit_kmeans(
     let model = valid.fit(&ds).map_err(|e| ClusterError::Linfa { algorithm: "k-means", message: e.to_string() })?;
     let mut centroids = Vec::with_capacity(k);
     from_array(model.centroids(), &mut centroids);
+    Ok(lloyd_to_fixed_point(points, centroids, p.max_iter, init_kind))
+}
+
+/// Exact Lloyd steps from `centroids` until the labels are stable (or `max_iter`), with the
+/// diagnostics of the result.
+fn lloyd_to_fixed_point(points: &[Point], mut centroids: Vec<Point>, max_iter: u64, init: Init) -> Clustering {
     let mut labels = Vec::with_capacity(points.len());
-    let (iters, converged, empty) = lloyd(points, None, &mut centroids, &mut labels, p.max_iter);
+    let (iters, converged, empty) = lloyd(points, None, &mut centroids, &mut labels, max_iter);
     let inertia = inertia(points, &labels, &centroids);
-    Ok(Clustering {
+    Clustering {
         labels,
         centroids,
         diagnostics: Diagnostics {
             iterations: iters,
             inertia,
             converged,
-            init: init_kind,
+            init,
             empty_clusters: empty,
             summary_size: None,
             log_likelihood: None,
             reordered: false,
         },
-    })
+    }
 }
 
 /// Minibatch k-means: batches of `batch_size` points from a seeded shuffle (reshuffled every epoch) are fed
