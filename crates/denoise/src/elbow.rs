@@ -144,7 +144,11 @@ fn reduce(knn: &[f64], k: usize, kind: CurveKind) -> Vec<f64> {
 
 /// The sorted k-distance curve of distinct pixels `[x, y]`; `k` is capped at the number of pixels.
 pub fn k_distance_curve_pixels(pixels: &[[u16; 2]], k: usize, kind: CurveKind) -> Vec<f64> {
-    PixelNeighbours::new(pixels, k).curve(kind)
+    let k = k.min(pixels.len());
+    if k == 0 {
+        return Vec::new();
+    }
+    reduce(&knn_pixels(pixels, k), k, kind)
 }
 
 /// Every distinct pixel's sorted distances to its `k` nearest pixels (itself included, first, at
