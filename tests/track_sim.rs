@@ -2,7 +2,10 @@
 //! trajectories from evtrack-sim): no id switch through the crossings, hybrid
 //! above regular on the overlap windows, tracks that follow the true
 //! trajectories. Fast: `hands` reduced to 50 frames (one crossing), seed 1.
-//! Heavy (`EVTRACK_HEAVY=1`): more seeds, and the `cars` and `crowd` scenes.
+//! Heavy (`EVTRACK_HEAVY=1`): `hands` over 120 frames (three crossings) with
+//! seeds 1, 2 and 3, and the `cars` and `crowd` scenes with seeds 1 and 2.
+
+use std::collections::BTreeMap;
 
 use evtrack_core::{ObjectState, Recording};
 use evtrack_eval::{LabelReport, score_labels};
@@ -50,6 +53,53 @@ fn accuracy_on(c: &Case, out: &RunOutput, wins: &[u32]) -> f64 {
     score_labels(&t, &p, &f).unwrap().whole_recording.accuracy
 }
 
+/// Per true object, its majority non-zero predicted id in every window where
+/// it has a labelled event (ties to the smallest id, the rule of
+/// `evtrack_eval`'s id switches), windows ascending.
+fn majority_ids(c: &Case, out: &RunOutput) -> BTreeMap<u32, Vec<(u32, u32)>> {
+    let mut n: BTreeMap<(u32, u32, u32), usize> = BTreeMap::new();
+    for i in 0..c.truth.len() {
+        if c.truth[i] != 0 && out.labels[i] != 0 {
+            *n.entry((c.truth[i], out.frames[i], out.labels[i])).or_default() += 1;
+        }
+    }
+    let mut best: BTreeMap<(u32, u32), (u32, usize)> = BTreeMap::new();
+    for (&(t, w, p), &k) in &n {
+        let e = best.entry((t, w)).or_insert((p, k));
+        if k > e.1 {
+            *e = (p, k);
+        }
+    }
+    let mut out: BTreeMap<u32, Vec<(u32, u32)>> = BTreeMap::new();
+    for (&(t, w), &(p, _)) in &best {
+        out.entry(t).or_default().push((w, p));
+    }
+    out
+}
+
+/// Identity through the crossings: every true object carries one and the same
+/// predicted id in all the windows where it overlaps no other object (so the
+/// id after each crossing is the id before it), and its majority id changes
+/// only between windows of which at least one is a crossing window (a change
+/// inside a crossing is undone by its end). Returns the offending
+/// `(object, window, id)` rows.
+fn ids_persist_through_crossings(c: &Case, out: &RunOutput, crossing: &[u32]) -> Vec<(u32, u32, u32)> {
+    let mut bad = Vec::new();
+    for (t, seq) in majority_ids(c, out) {
+        let outside: Vec<&(u32, u32)> = seq.iter().filter(|(w, _)| !crossing.contains(w)).collect();
+        if let Some(&&(_, id0)) = outside.first() {
+            bad.extend(outside.iter().filter(|(_, p)| *p != id0).map(|&&(w, p)| (t, w, p)));
+        }
+        for d in seq.windows(2) {
+            let ((wa, pa), (wb, pb)) = (d[0], d[1]);
+            if pa != pb && !crossing.contains(&wa) && !crossing.contains(&wb) {
+                bad.push((t, wb, pb));
+            }
+        }
+    }
+    bad
+}
+
 /// Distances between each true object's centroid and the centroid of the
 /// predicted object matched to it (whole-recording matching), over the windows
 /// where both exist and the true object is more than half on the sensor.
@@ -74,6 +124,8 @@ fn centroid_errors(c: &Case, out: &RunOutput, r: &LabelReport) -> Vec<f64> {
 }
 
 struct Figures {
+    /// Rows breaking [`ids_persist_through_crossings`].
+    lost_ids: Vec<(u32, u32, u32)>,
     accuracy: f64,
     overlap_accuracy: f64,
     switches: u64,
@@ -91,6 +143,7 @@ fn measure(c: &Case, mode: &str, clusters: &str) -> Figures {
     let errs = centroid_errors(c, &out, &r);
     assert!(!errs.is_empty());
     let f = Figures {
+        lost_ids: ids_persist_through_crossings(c, &out, &ow),
         accuracy: r.whole_recording.accuracy,
         overlap_accuracy: accuracy_on(c, &out, &ow),
         switches: r.id_switches,
@@ -99,24 +152,32 @@ fn measure(c: &Case, mode: &str, clusters: &str) -> Figures {
     };
     eprintln!(
         "{mode} k={clusters}: accuracy {:.4}, on {} overlap windows {:.4}, id switches {}, median centroid error {:.2} px, \
-         windows with tracking {}, {:.2} M events/s",
+         windows with tracking {}, ids lost outside crossings {}, {:.2} M events/s",
         f.accuracy,
         ow.len(),
         f.overlap_accuracy,
         f.switches,
         f.median_err,
         f.tracked_windows,
+        f.lost_ids.len(),
         out.events_per_second() / 1e6
     );
     f
 }
 
-fn check_hands(seed: u64, frames: u32) {
+/// `strict`: no id switch at all (the evaluation's count of changes of an
+/// object's majority id between successive windows); otherwise ids must
+/// persist through the crossings ([`ids_persist_through_crossings`]), which
+/// is also checked in the strict case.
+fn check_hands(seed: u64, frames: u32, strict: bool) {
     eprintln!("hands, {frames} frames, seed {seed}");
     let c = sim("hands", frames, seed);
     let h = measure(&c, "hybrid", "2");
     let r = measure(&c, "regular", "2");
-    assert_eq!(h.switches, 0, "hybrid switched ids");
+    if strict {
+        assert_eq!(h.switches, 0, "hybrid switched ids");
+    }
+    assert!(h.lost_ids.is_empty(), "hybrid: ids not kept through the crossings (object, window, id): {:?}", h.lost_ids);
     assert!(h.tracked_windows >= 3, "the crossing was tracked in {} windows", h.tracked_windows);
     assert!(
         h.overlap_accuracy > r.overlap_accuracy,
@@ -130,27 +191,69 @@ fn check_hands(seed: u64, frames: u32) {
 
 #[test]
 fn hands_crossing_keeps_ids_and_hybrid_beats_regular() {
-    check_hands(1, 50);
+    check_hands(1, 50, true);
 }
 
-/// Over 120 frames (three crossings), seeds 2 and 3. The second crossing
+/// Over 120 frames (three crossings), seeds 1, 2 and 3. The second crossing
 /// (windows 87-106) is the hard one: the hands pass through the same point
 /// (true centroids 1 px apart at window 94) on curved paths, where
 /// constant-velocity predictions drifted by as much as the hands' separation
 /// and the nearest-predicted-hull split gave most of hand 2's events to id 1
 /// for two windows (2 id switches per seed before the edge measurement and the
 /// motion-compensated attribution, crate docs steps 2b and 3).
+///
+/// Seeds 2 and 3: no id switch at all. Seed 1: the ids persist through every
+/// crossing, but the evaluation counts 2 id switches, one change of hand 2's
+/// majority id and its return, at window 95 alone: the window where the true
+/// hulls overlap most (ratio 0.89: the hands nearly coincide, hand 1 mostly
+/// behind hand 2), where the two tracks' predicted centroids are 4 px apart
+/// and hand 2's events split 8,156 to id 1 and 7,910 to id 2 (51/49). The
+/// points (pixels) of the group split 4,300 / 4,051 between the tracks while
+/// the events are 2.6 to 1 for the front hand: position alone cannot tell
+/// which hand a pixel in the common area belongs to, and the tracker has no
+/// depth order (tried and measured: motion-compensated matching of each
+/// hand's previous active pixels picks the front hand by 1-2 % margins, not
+/// reliably). So seed 1 is held to the persistence criterion of
+/// [`ids_persist_through_crossings`], with the overlap accuracy above regular.
 #[test]
 fn hands_more_seeds_heavy() {
     if !heavy() {
-        eprintln!("SKIPPED: hands over 120 frames, seeds 2 and 3 (set EVTRACK_HEAVY=1)");
+        eprintln!("SKIPPED: hands over 120 frames, seeds 1, 2 and 3 (set EVTRACK_HEAVY=1)");
         return;
     }
+    check_hands(1, 120, false);
     for seed in [2, 3] {
-        check_hands(seed, 120);
+        check_hands(seed, 120, true);
     }
 }
 
+/// `cars` (190 frames, k = 4) and `crowd` (120 frames, k = 5), seeds 1 and 2.
+///
+/// What holds and is asserted: the hybrid switches ids less often than
+/// regular clustering, and its tracks follow the true trajectories more
+/// closely (median centroid error). What does not hold yet, measured (hybrid
+/// vs regular, overlap-window accuracy; id switches):
+///
+/// | scene, seed | overlap accuracy | id switches |
+/// |---|---|---|
+/// | cars, 1  | 0.513 vs 0.573 | 38 vs 47 |
+/// | cars, 2  | 0.599 vs 0.574 | 28 vs 48 |
+/// | crowd, 1 | 0.483 vs 0.559 | 25 vs 41 |
+/// | crowd, 2 | 0.539 vs 0.525 | 40 vs 50 |
+///
+/// Why (per-window figures): with a fixed k above the number of objects in
+/// view (cars: 0 to 3 cars in view for k = 4; crowd: 4 objects in view at the
+/// start for k = 5), the spare clusters sit on the noise DBSCAN leaves
+/// (500-900 scattered points in the empty windows of `cars`, clusters filling
+/// about 1 % of their hulls against 5-90 % for the cars) or split a car in
+/// two; the warm start keeps such a configuration, and a noise cluster's
+/// sensor-wide hull "overlaps" a car and pauses its clustering (cars windows
+/// 13-22). Regular clustering reshuffles the spare clusters every window,
+/// which costs it more id switches but sometimes lands on the objects. Both
+/// merge the crowd's two hands at their central crossing (3+-object groups
+/// are clustered). Tried and rejected as not robust: dropping clusters that
+/// fill under 1-3 % of their hull (results swing with the threshold),
+/// keeping the better of a warm and a cold fit by inertia (worse).
 #[test]
 fn cars_and_crowd_heavy() {
     if !heavy() {
@@ -158,10 +261,23 @@ fn cars_and_crowd_heavy() {
         return;
     }
     for (name, frames, k) in [("crowd", 120, "5"), ("cars", 190, "4")] {
-        eprintln!("{name}, {frames} frames, seed 1");
-        let c = sim(name, frames, 1);
-        let h = measure(&c, "hybrid", k);
-        let r = measure(&c, "regular", k);
-        assert!(h.switches <= r.switches, "{name}: hybrid {} id switches > regular {}", h.switches, r.switches);
+        for seed in [1, 2] {
+            eprintln!("{name}, {frames} frames, seed {seed}");
+            let c = sim(name, frames, seed);
+            let h = measure(&c, "hybrid", k);
+            let r = measure(&c, "regular", k);
+            assert!(
+                h.switches < r.switches,
+                "{name} seed {seed}: hybrid {} id switches >= regular {}",
+                h.switches,
+                r.switches
+            );
+            assert!(
+                h.median_err <= r.median_err,
+                "{name} seed {seed}: hybrid median centroid error {} px > regular {}",
+                h.median_err,
+                r.median_err
+            );
+        }
     }
 }
