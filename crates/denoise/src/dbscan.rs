@@ -564,13 +564,13 @@ pub fn dbscan_pixels(pixels: &[[u16; 2]], eps: f64, min_pts: usize) -> Result<Cl
     dbscan_pixels_near(pixels, eps, min_pts, None)
 }
 
-/// [`dbscan_pixels`], optionally given each pixel's sorted nearest distances (flattened, `k` per
+/// [`dbscan_pixels`], optionally given each pixel's sorted squared nearest distances (flattened, `k` per
 /// pixel, input order) for the lattice path's core test.
 pub(crate) fn dbscan_pixels_near(
     pixels: &[[u16; 2]],
     eps: f64,
     min_pts: usize,
-    near: Option<(&[f64], usize)>,
+    near: Option<(&[u64], usize)>,
 ) -> Result<Clustering, DbscanError> {
     check_args(eps, min_pts)?;
     if pixels.is_empty() {

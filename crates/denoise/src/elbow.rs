@@ -134,12 +134,64 @@ pub fn percentile_sorted(a: &[f64], p: f64) -> f64 {
 }
 
 fn reduce(knn: &[f64], k: usize, kind: CurveKind) -> Vec<f64> {
-    let mut curve: Vec<f64> = match kind {
+    let curve: Vec<f64> = match kind {
         CurveKind::MeanOfK => knn.chunks_exact(k).map(|c| numpy_sum(c) / k as f64).collect(),
         CurveKind::KthNeighbour => knn.chunks_exact(k).map(|c| c[k - 1]).collect(),
     };
-    curve.sort_unstable_by(f64::total_cmp);
-    curve
+    sort_curve(curve)
+}
+
+/// Sorts a curve of non-negative values ascending: their IEEE bit patterns order as the values do,
+/// so they sort as integers.
+fn sort_curve(curve: Vec<f64>) -> Vec<f64> {
+    let mut bits: Vec<u64> = curve.into_iter().map(f64::to_bits).collect();
+    if bits.iter().all(|&b| b >> 63 == 0) {
+        bits.sort_unstable();
+        bits.into_iter().map(f64::from_bits).collect()
+    } else {
+        let mut c: Vec<f64> = bits.into_iter().map(f64::from_bits).collect();
+        c.sort_unstable_by(f64::total_cmp);
+        c
+    }
+}
+
+/// Square roots of the small integers, for the pixels' squared distances (the same correctly
+/// rounded `f64::sqrt`, looked up).
+const ROOTS: usize = 1 << 12;
+
+fn roots() -> &'static [f64; ROOTS] {
+    static T: std::sync::OnceLock<Box<[f64; ROOTS]>> = std::sync::OnceLock::new();
+    T.get_or_init(|| {
+        let mut t = Box::new([0.0; ROOTS]);
+        for (i, v) in t.iter_mut().enumerate() {
+            *v = (i as f64).sqrt();
+        }
+        t
+    })
+}
+
+/// [`reduce`] for squared pixel distances: each is rooted first, so the values are those of the
+/// distances themselves.
+fn reduce_sq(knn: &[u64], k: usize, kind: CurveKind) -> Vec<f64> {
+    let t = roots();
+    let root = |d2: u64| if (d2 as usize) < ROOTS { t[d2 as usize] } else { (d2 as f64).sqrt() };
+    // the values as IEEE bits (non-negative: they sort as integers)
+    let mut bits: Vec<u64> = match kind {
+        CurveKind::MeanOfK => {
+            let mut buf = vec![0.0; k];
+            knn.chunks_exact(k)
+                .map(|c| {
+                    for (b, &d2) in buf.iter_mut().zip(c) {
+                        *b = root(d2);
+                    }
+                    (numpy_sum(&buf) / k as f64).to_bits()
+                })
+                .collect()
+        }
+        CurveKind::KthNeighbour => knn.chunks_exact(k).map(|c| root(c[k - 1]).to_bits()).collect(),
+    };
+    bits.sort_unstable();
+    bits.into_iter().map(f64::from_bits).collect()
 }
 
 /// The sorted k-distance curve of distinct pixels `[x, y]`; `k` is capped at the number of pixels.
@@ -148,17 +200,18 @@ pub fn k_distance_curve_pixels(pixels: &[[u16; 2]], k: usize, kind: CurveKind) -
     if k == 0 {
         return Vec::new();
     }
-    reduce(&knn_pixels(pixels, k), k, kind)
+    reduce_sq(&knn_pixels(pixels, k), k, kind)
 }
 
-/// Every distinct pixel's sorted distances to its `k` nearest pixels (itself included, first, at
-/// distance 0), computed once so that both the elbow's curve ([`PixelNeighbours::curve`]) and
-/// DBSCAN's core test ([`crate::ValidDbscanParams::denoise_neighbours`]) read them.
+/// Every distinct pixel's sorted squared distances to its `k` nearest pixels (itself included,
+/// first, at 0), computed once so that both the elbow's curve ([`PixelNeighbours::curve`]) and
+/// DBSCAN's core test ([`crate::ValidDbscanParams::denoise_neighbours`]) read them. Pixel
+/// distances are square roots of integers: they are kept squared, exactly.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PixelNeighbours {
     pixels: Vec<[u16; 2]>,
     k: usize,
-    dist: Vec<f64>,
+    d2: Vec<u64>,
 }
 
 impl PixelNeighbours {
@@ -166,8 +219,8 @@ impl PixelNeighbours {
     /// distinct.
     pub fn new(pixels: &[[u16; 2]], k: usize) -> Self {
         let k = k.min(pixels.len());
-        let dist = if k == 0 { Vec::new() } else { knn_pixels(pixels, k) };
-        PixelNeighbours { pixels: pixels.to_vec(), k, dist }
+        let d2 = if k == 0 { Vec::new() } else { knn_pixels(pixels, k) };
+        PixelNeighbours { pixels: pixels.to_vec(), k, d2 }
     }
 
     /// The pixels, in the order given.
@@ -180,14 +233,14 @@ impl PixelNeighbours {
         self.k
     }
 
-    /// Pixel `i`'s `k` sorted distances.
-    pub fn distances(&self, i: usize) -> &[f64] {
-        &self.dist[i * self.k..(i + 1) * self.k]
+    /// Pixel `i`'s `k` sorted squared distances (the first is 0, the pixel itself).
+    pub fn squared_distances(&self, i: usize) -> &[u64] {
+        &self.d2[i * self.k..(i + 1) * self.k]
     }
 
-    /// All distances, flattened (`k` per pixel).
-    pub(crate) fn flat(&self) -> &[f64] {
-        &self.dist
+    /// All squared distances, flattened (`k` per pixel).
+    pub(crate) fn flat(&self) -> &[u64] {
+        &self.d2
     }
 
     /// The sorted k-distance curve (see the module docs).
@@ -195,7 +248,7 @@ impl PixelNeighbours {
         if self.k == 0 {
             return Vec::new();
         }
-        reduce(&self.dist, self.k, kind)
+        reduce_sq(&self.d2, self.k, kind)
     }
 }
 

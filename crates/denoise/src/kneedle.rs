@@ -19,35 +19,45 @@
 //! The knee index refers to the original curve; its value is `y[index]` (the unsmoothed curve).
 
 /// numpy's pairwise summation of a contiguous `f64` array (`np.add.reduce`).
+#[inline]
 pub(crate) fn numpy_sum(a: &[f64]) -> f64 {
+    if a.len() <= 128 { numpy_sum_block(a) } else { numpy_sum_pairwise(a) }
+}
+
+/// numpy's unrolled sum of at most 128 values: eight accumulators, then the rest one by one.
+#[inline(always)]
+fn numpy_sum_block(a: &[f64]) -> f64 {
     let n = a.len();
     if n < 8 {
         let mut r = 0.0;
         for &v in a {
             r += v;
         }
-        r
-    } else if n <= 128 {
-        let mut r = [0.0; 8];
-        r.copy_from_slice(&a[..8]);
-        let mut i = 8;
-        while i < n - n % 8 {
-            for j in 0..8 {
-                r[j] += a[i + j];
-            }
-            i += 8;
-        }
-        let mut res = ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]));
-        while i < n {
-            res += a[i];
-            i += 1;
-        }
-        res
-    } else {
-        let mut n2 = n / 2;
-        n2 -= n2 % 8;
-        numpy_sum(&a[..n2]) + numpy_sum(&a[n2..])
+        return r;
     }
+    let mut r = [0.0; 8];
+    r.copy_from_slice(&a[..8]);
+    let mut i = 8;
+    while i < n - n % 8 {
+        for j in 0..8 {
+            r[j] += a[i + j];
+        }
+        i += 8;
+    }
+    let mut res = ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]));
+    while i < n {
+        res += a[i];
+        i += 1;
+    }
+    res
+}
+
+/// numpy's pairwise split of more than 128 values (halves rounded down to a multiple of 8).
+fn numpy_sum_pairwise(a: &[f64]) -> f64 {
+    let n = a.len();
+    let mut n2 = n / 2;
+    n2 -= n2 % 8;
+    numpy_sum(&a[..n2]) + numpy_sum(&a[n2..])
 }
 
 /// Values of the least-squares polynomial of `degree` (at most 15) fitted to `(i, y[i])`,

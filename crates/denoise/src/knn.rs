@@ -1,9 +1,10 @@
 //! Exact k-nearest-neighbour distances (the point itself counts as its own first neighbour, at
 //! distance 0, as scikit-learn's `NearestNeighbors.kneighbors(X)` on the fitted `X`).
 //!
-//! Two implementations: one for distinct integer pixels (an occupancy image walked along integer
-//! offsets sorted by distance, so the first `k` occupied offsets are the `k` nearest), and one for
-//! general `f64` points (a uniform grid searched in rings of cells).
+//! Two implementations: one for distinct integer pixels, giving exact squared distances (the
+//! lattice searches of `crate::lattice`; an occupancy image walked along integer offsets sorted by
+//! distance as fallback and cross-check), and one for general `f64` points (a uniform grid
+//! searched in rings of cells).
 
 use std::sync::OnceLock;
 
@@ -29,9 +30,9 @@ fn offsets() -> &'static [(i32, i32, i64)] {
     })
 }
 
-/// Sorted distances to the `k` nearest pixels (self included) of every pixel, flattened
+/// Sorted squared distances to the `k` nearest pixels (self included) of every pixel, flattened
 /// (`out[i * k .. (i + 1) * k]`). Pixels must be distinct; `k <= pixels.len()`.
-pub(crate) fn knn_pixels(pixels: &[[u16; 2]], k: usize) -> Vec<f64> {
+pub(crate) fn knn_pixels(pixels: &[[u16; 2]], k: usize) -> Vec<u64> {
     let n = pixels.len();
     let mut out = Vec::with_capacity(n * k);
     if n == 0 || k == 0 {
@@ -45,7 +46,7 @@ pub(crate) fn knn_pixels(pixels: &[[u16; 2]], k: usize) -> Vec<f64> {
 }
 
 /// The offset-walk kNN (fallback and cross-check of the bitset one).
-pub(crate) fn knn_pixels_walk(pixels: &[[u16; 2]], k: usize, mut out: Vec<f64>) -> Vec<f64> {
+pub(crate) fn knn_pixels_walk(pixels: &[[u16; 2]], k: usize, mut out: Vec<u64>) -> Vec<u64> {
     let (x0, y0, x1, y1) = crate::lattice::bounding_box(pixels);
     let pad = MAX_R as usize;
     let w = (x1 - x0) as usize + 1 + 2 * pad;
@@ -64,7 +65,7 @@ pub(crate) fn knn_pixels_walk(pixels: &[[u16; 2]], k: usize, mut out: Vec<f64>) 
         let before = out.len();
         for (j, &o) in lin.iter().enumerate() {
             if occ[(b + o) as usize] {
-                out.push((offs[j].2 as f64).sqrt());
+                out.push(offs[j].2 as u64);
                 if out.len() - before == k {
                     break;
                 }
@@ -81,7 +82,7 @@ pub(crate) fn knn_pixels_walk(pixels: &[[u16; 2]], k: usize, mut out: Vec<f64>) 
             }));
             scratch.select_nth_unstable(k - 1);
             scratch[..k].sort_unstable();
-            out.extend(scratch[..k].iter().map(|&d2| (d2 as f64).sqrt()));
+            out.extend(scratch[..k].iter().map(|&d2| d2 as u64));
         }
     }
     out
@@ -237,8 +238,8 @@ mod tests {
         out
     }
 
-    /// Brute-force k smallest distances of distinct pixels, by squared integer distance.
-    fn brute_pixels(px: &[[u16; 2]], k: usize) -> Vec<f64> {
+    /// Brute-force k smallest squared distances of distinct pixels.
+    fn brute_pixels(px: &[[u16; 2]], k: usize) -> Vec<u64> {
         let mut out = Vec::new();
         let mut d2: Vec<i64> = Vec::new();
         for p in px {
@@ -248,7 +249,7 @@ mod tests {
                 dx * dx + dy * dy
             }));
             d2.sort_unstable();
-            out.extend(d2[..k].iter().map(|&v| (v as f64).sqrt()));
+            out.extend(d2[..k].iter().map(|&v| v as u64));
         }
         out
     }
@@ -313,8 +314,9 @@ mod tests {
             let k = rng.gen_range(1..12.min(n) + 1);
             let f: Vec<[f64; 2]> = px.iter().map(|p| [p[0] as f64, p[1] as f64]).collect();
             let want = brute(&f, k);
-            assert_eq!(knn_pixels(&px, k), want, "case {case}");
-            assert_eq!(knn_pixels_walk(&px, k, Vec::new()), want, "case {case} walk");
+            let root = |d2: Vec<u64>| d2.into_iter().map(|v| (v as f64).sqrt()).collect::<Vec<f64>>();
+            assert_eq!(root(knn_pixels(&px, k)), want, "case {case}");
+            assert_eq!(root(knn_pixels_walk(&px, k, Vec::new())), want, "case {case} walk");
             assert_eq!(knn_points(&f, k), want, "case {case}");
             let f3: Vec<[f64; 3]> = f.iter().map(|p| [p[0], p[1], rng.gen_range(0.0..20.0)]).collect();
             assert_eq!(knn_points(&f3, k), brute(&f3, k), "case {case} 3-D");

@@ -188,7 +188,7 @@ impl UnionFind {
 /// Exact DBSCAN on distinct integer pixels (same semantics as `dbscan`); `None` when the points
 /// are not distinct, eps is too large for the row-span method, or the bounding box is too sparse.
 ///
-/// `near`: optionally each pixel's sorted distances to its `k` nearest pixels (self included),
+/// `near`: optionally each pixel's sorted squared distances to its `k` nearest pixels (self included),
 /// flattened in input order (`near.0[i * k .. (i + 1) * k]`, `near.1 = k`), as the elbow computed
 /// them. With `min_pts <= k` the core test reads the `min_pts`-th distance instead of counting
 /// (at least `min_pts` pixels within eps exactly when it is within eps), and a non-core pixel
@@ -197,7 +197,7 @@ pub(crate) fn dbscan_lattice(
     pixels: &[[u16; 2]],
     t2: f64,
     min_pts: usize,
-    near: Option<(&[f64], usize)>,
+    near: Option<(&[u64], usize)>,
 ) -> Option<Clustering> {
     let n = pixels.len();
     let r = t2.sqrt().floor() as i64;
@@ -232,10 +232,9 @@ pub(crate) fn dbscan_lattice(
     let mut core = vec![false; n];
     let need = min_pts as u32;
     let lim = t2.floor() as i64;
-    // squared distance of pixel i's j-th nearest (exact: the distances are square roots of
-    // integers, so squaring and rounding to nearest gives the integer back)
+    // squared distance of pixel i's j-th nearest
     let near = near.filter(|(d, k)| *k >= 1 && d.len() == n * k);
-    let near_d2 = |i: usize, j: usize| near.map(|(d, k)| (d[i * k + j] * d[i * k + j] + 0.5) as i64);
+    let near_d2 = |i: usize, j: usize| near.map(|(d, k)| d[i * k + j].min(i64::MAX as u64) as i64);
     for (s, &(x, y)) in sorted.iter().enumerate() {
         if let Some((_, k)) = near
             && min_pts >= 1
@@ -351,36 +350,36 @@ const WALK_D2: i64 = 32;
 /// Side of the square cells of the sparse search (pixels).
 const CELL: usize = 8;
 
-/// Sorted distances to the `k` nearest pixels (self included) of every distinct pixel, flattened;
-/// `false` (and nothing written) when the pixels are not distinct.
+/// Sorted squared distances to the `k` nearest pixels (self included) of every distinct pixel,
+/// flattened; `false` (and nothing written) when the pixels are not distinct.
 ///
 /// When a table per pixel of the bounding box is affordable (at most `64 n + 2^20` pixels, always
 /// the case for a window of a DAVIS-sized sensor), [`knn_table`]; else the cell search
 /// [`knn_cells`].
-pub(crate) fn knn_lattice(pixels: &[[u16; 2]], k: usize, walk: &[(i32, i32, i64)], out: &mut Vec<f64>) -> bool {
-    match knn_table(pixels, k, walk, out) {
+pub(crate) fn knn_lattice(pixels: &[[u16; 2]], k: usize, walk: &[(i32, i32, i64)], out: &mut Vec<u64>) -> bool {
+    match knn_table(pixels, k, out) {
         Some(distinct) => distinct,
         None => knn_cells(pixels, k, walk, out),
     }
 }
 
 /// The offset walk: with `lin` the image offsets of integer displacements in order of distance
-/// and `dist` their lengths, appends the distances of the first `k` occupied ones around image
-/// index `b` (they are the `k` nearest) and returns `true`; `false`, writing nothing, when fewer
-/// than `k` are occupied. Branch-free: every offset's distance is written to `hits` (at least
-/// `min(k, lin.len())` long), the count advancing on a hit.
+/// and `d2` their squared lengths, appends the squared distances of the first `k` occupied ones
+/// around image index `b` (they are the `k` nearest) and returns `true`; `false`, writing nothing,
+/// when fewer than `k` are occupied. Branch-free: every offset's distance is written to `hits`
+/// (at least `min(k, lin.len())` long), the count advancing on a hit.
 #[inline]
 fn walk_nearest(
     img: &[u8],
     b: isize,
     lin: &[isize],
-    dist: &[f64],
+    d2: &[u64],
     k: usize,
-    hits: &mut [f64],
-    out: &mut Vec<f64>,
+    hits: &mut [u64],
+    out: &mut Vec<u64>,
 ) -> bool {
     let mut got = 0usize;
-    for (&o, &d) in lin.iter().zip(dist) {
+    for (&o, &d) in lin.iter().zip(d2) {
         hits[got] = d;
         got += img[(b + o) as usize] as usize;
         if got == k {
@@ -391,22 +390,87 @@ fn walk_nearest(
     false
 }
 
-/// Half-widths `floor(sqrt(2 h^2 - dy^2))` for `dy = 0..=floor(h sqrt 2)`: the rows of the disk of
-/// squared radius `2 h^2`, computed once per `h` and kept in `cache`.
-fn half_width_table(cache: &mut Vec<Vec<u32>>, h: usize) -> &[u32] {
+/// The 5 x 5 neighbourhood as a 25-bit word: bit `5 (dy + 2) + (dx + 2)` for offset `(dx, dy)`.
+/// Shells of equal squared length, nearest first: `(d2, mask)`; the centre (`d2 = 0`) is bit 12.
+const SHELLS: [(u64, u32); 5] = {
+    let mut masks = [0u32; 5];
+    let d2s = [1i32, 2, 4, 5, 8];
+    let mut dy = -2i32;
+    while dy <= 2 {
+        let mut dx = -2i32;
+        while dx <= 2 {
+            let d2 = dx * dx + dy * dy;
+            let mut s = 0;
+            while s < 5 {
+                if d2s[s] == d2 {
+                    masks[s] |= 1 << (5 * (dy + 2) + dx + 2);
+                }
+                s += 1;
+            }
+            dx += 1;
+        }
+        dy += 1;
+    }
+    [(1, masks[0]), (2, masks[1]), (4, masks[2]), (5, masks[3]), (8, masks[4])]
+};
+
+/// Largest half-side of the square search whose disk rows are read as single words (the disk's
+/// half-width `floor(h sqrt 2)`, 29, leaves a span of 59 columns) and whose squared distances
+/// (at most `2 h^2 = 882`) fit the 16-bit selection.
+const SHORT_H: i64 = 21;
+
+/// Empty pixels around the table search's bitset: the short search's disk (half-width and
+/// half-height `floor(SHORT_H sqrt 2) = 29`) never leaves it.
+const TABLE_PAD: usize = 30;
+
+/// `b` (ascending, padded with `i16::MAX`) with the candidates `cand` (all `>= 0`) inserted,
+/// keeping the 16 smallest: lane by lane `b[i] = min(b[i], max(b[i - 1], d))` with `b[-1] = 0`
+/// (branch-free; the compiler keeps the 16 lanes in two vector registers).
+#[inline]
+fn insert16(mut b: [i16; 16], cand: &[i16]) -> [i16; 16] {
+    for &d in cand {
+        let mut prev = [0i16; 16];
+        prev[1..].copy_from_slice(&b[..15]);
+        for i in 0..16 {
+            b[i] = b[i].min(prev[i].max(d));
+        }
+    }
+    b
+}
+
+/// The `N` smallest squared distances (self included) of a pixel whose 5 x 5 neighbourhood
+/// `word` (see [`SHELLS`]) holds at least `N` pixels: lane `j` is the sum over shells `s` of
+/// `d2_s - d2_{s-1}` for every shell that the `j` nearest do not fill (branch-free).
+#[inline]
+fn shell_fill<const N: usize>(word: u32) -> [u16; N] {
+    let mut f = [0u16; N];
+    let mut nearer = 1u16;
+    let mut prev = 0u16;
+    for &(d2, mask) in &SHELLS {
+        let step = d2 as u16 - prev;
+        for (j, v) in f.iter_mut().enumerate() {
+            *v += step * ((j as u16) >= nearer) as u16;
+        }
+        nearer += (word & mask).count_ones() as u16;
+        prev = d2 as u16;
+    }
+    f
+}
+
+/// Rows `(dy, half-width)` of the disk of squared radius `2 h^2` in order of `|dy|`
+/// (`0, -1, 1, -2, 2, ..`, up to `floor(h sqrt 2)`), computed once per `h` and kept in `cache`.
+fn disk_rows(cache: &mut Vec<Vec<(i32, u32)>>, h: usize) -> &[(i32, u32)] {
     if cache.len() <= h {
         cache.resize(h + 1, Vec::new());
     }
     if cache[h].is_empty() {
         let bound = 2 * (h as i64) * (h as i64);
-        let mut w = bound.isqrt();
-        let mut dy = 0i64;
-        while dy * dy <= bound {
-            while w * w + dy * dy > bound {
-                w -= 1;
+        for a in 0..=bound.isqrt() {
+            let w = (bound - a * a).isqrt() as u32;
+            cache[h].push((-a as i32, w));
+            if a > 0 {
+                cache[h].push((a as i32, w));
             }
-            cache[h].push(w as u32);
-            dy += 1;
         }
     }
     &cache[h]
@@ -414,82 +478,106 @@ fn half_width_table(cache: &mut Vec<Vec<u32>>, h: usize) -> &[u32] {
 
 /// The per-pixel table search of [`knn_lattice`]; `None` when the bounding box is too large.
 ///
-/// A summed-area table counts the pixels of any square in four reads. For each pixel `p`, let `h`
-/// be the smallest half-side with at least `k` pixels in the square of side `2h + 1` centred on
-/// `p` (a square that holds `k` pixels bounds the `k`-th distance by `h sqrt 2`):
-/// - `h <= 2`: the `k` nearest lie within the 25 offsets of squared length at most 8 (that disk
-///   is exactly the 5 x 5 square), so walking those offsets in order of distance in a byte image
-///   and taking the first `k` occupied ones gives the answer (branch-free: every offset's distance
-///   is written, the count advances on a hit);
-/// - else every pixel of the disk of squared radius `2 h^2` is read off the rows of an occupancy
-///   bitset (its half-widths per row computed once per `h`), and the `k` smallest squared
-///   distances are selected (the disk holds at least the square's `k` pixels). `h` is searched by
-///   galloping from the previous sparse pixel's and bisecting (the density varies slowly).
-fn knn_table(pixels: &[[u16; 2]], k: usize, walk: &[(i32, i32, i64)], out: &mut Vec<f64>) -> Option<bool> {
+/// Pixels are read off an occupancy bitset (rows of `u64` words) padded by [`TABLE_PAD`] empty
+/// pixels on every side.
+/// - Dense pixels: the 5 x 5 neighbourhood is read as one 25-bit word (five row spans). The
+///   offsets of squared length at most 8 are exactly that square, so when it holds at least `k`
+///   pixels the `k` nearest lie in it, and counting its pixels shell by shell (squared lengths
+///   0, 1, 2, 4, 5, 8, one mask each) gives the `k` sorted squared distances directly.
+/// - Others: a summed-area table counts the pixels of any square in four reads. With `h` the
+///   smallest half-side with at least `k` pixels in the square of side `2h + 1` centred on the
+///   pixel (found by galloping from the previous such pixel's `h` and bisecting; the density
+///   varies slowly), the square bounds the `k`-th distance by `h sqrt 2`, so every pixel of the
+///   disk of squared radius `2 h^2` is read off the bitset rows (per-row half-widths computed
+///   once per `h`) and the `k` smallest squared distances are selected. For `h <= SHORT_H` and
+///   `k <= 16` every row is one word inside the padding, its first two set bits are taken
+///   branch-free (more in the rare fuller rows) and the selection is a 16-lane insertion; the
+///   rows `|dy| <= h` are read first (they hold the square), and of the others only those with
+///   `dy^2` below the `k`-th smallest so far. Else the candidates are sorted.
+fn knn_table(pixels: &[[u16; 2]], k: usize, out: &mut Vec<u64>) -> Option<bool> {
     let n = pixels.len();
     let (x0, y0, x1, y1) = bounding_box(pixels);
     let bw = (x1 - x0) as usize + 1;
     let bh = (y1 - y0) as usize + 1;
-    const PAD: usize = 2;
-    let (iw, ih) = (bw + 2 * PAD, bh + 2 * PAD);
-    if k > n || iw * ih > 64 * n + (1 << 20) || walk.len() < 25 || walk[24].2 != 8 {
+    if k > n || bw * bh > 64 * n + (1 << 20) {
         return None;
     }
-    let walk = &walk[..25];
-    // byte image (padded for the walk), also the duplicate check; occupancy bitset rows
-    let mut img = vec![0u8; iw * ih];
-    let mut bits = Bitset::new(pixels, 0, usize::MAX)?;
-    let local: Vec<(usize, usize)> = pixels.iter().map(|p| ((p[0] - x0) as usize, (p[1] - y0) as usize)).collect();
+    const PAD: usize = TABLE_PAD;
+    let mut bits = Bitset::new(pixels, PAD as i64, usize::MAX)?;
+    let local: Vec<(u32, u32)> = pixels.iter().map(|p| ((p[0] - x0) as u32, (p[1] - y0) as u32)).collect();
     for &(x, y) in &local {
-        let i = (y + PAD) * iw + x + PAD;
-        if img[i] != 0 {
+        let (x, y) = (x as usize + PAD, y as usize + PAD);
+        if bits.get(x, y) {
             return Some(false);
         }
-        img[i] = 1;
         bits.set(x, y);
     }
-    // summed-area table: sat[(y + 1) * sw + x + 1] = pixels in [0, x] x [0, y]
+    // summed-area table: sat[(y + 1) * sw + x + 1] = pixels in [0, x] x [0, y] (local coordinates),
+    // built when the first pixel needs the wider search
     let sw = bw + 1;
-    let mut sat = vec![0u32; sw * (bh + 1)];
-    for y in 0..bh {
-        let mut row = 0u32;
-        for x in 0..bw {
-            row += img[(y + PAD) * iw + x + PAD] as u32;
-            sat[(y + 1) * sw + x + 1] = sat[y * sw + x + 1] + row;
+    let mut sat: Vec<u32> = Vec::new();
+    let build_sat = |sat: &mut Vec<u32>| {
+        sat.resize(sw * (bh + 1), 0);
+        for y in 0..bh {
+            let r = (y + PAD) * bits.wpr;
+            let (above, row) = sat[y * sw..(y + 2) * sw].split_at_mut(sw);
+            let mut acc = 0u32;
+            for (x, v) in row[1..].iter_mut().enumerate() {
+                let c = x + PAD;
+                acc += (bits.words[r + c / 64] >> (c % 64)) as u32 & 1;
+                *v = acc;
+            }
+            for (v, a) in row.iter_mut().zip(above.iter()) {
+                *v += a;
+            }
         }
-    }
+    };
     let (bwi, bhi) = (bw as i64, bh as i64);
-    let square = |x: i64, y: i64, h: i64| -> usize {
+    let square = |sat: &[u32], x: i64, y: i64, h: i64| -> usize {
         let (xl, xh) = ((x - h).max(0) as usize, (x + h).min(bwi - 1) as usize + 1);
         let (yl, yh) = ((y - h).max(0) as usize, (y + h).min(bhi - 1) as usize + 1);
         (sat[yh * sw + xh] + sat[yl * sw + xl] - sat[yl * sw + xh] - sat[yh * sw + xl]) as usize
     };
-    let lin: Vec<isize> = walk.iter().map(|&(dx, dy, _)| dy as isize * iw as isize + dx as isize).collect();
-    let walk_dist: Vec<f64> = walk.iter().map(|o| (o.2 as f64).sqrt()).collect();
-    let mut hits = [0.0f64; 25];
-    let mut cand: Vec<i64> = Vec::new();
-    let mut widths: Vec<Vec<u32>> = Vec::new();
+    // padded bitset columns and rows
+    let (pw, ph) = ((bw + 2 * PAD) as i64, (bh + 2 * PAD) as i64);
+    let mut cand: Vec<u64> = Vec::new();
+    // candidates of the short search: at most the disk's bounding square (59 x 59) plus two
+    // spare slots, indexed modulo the length
+    const SHORT_LEN: usize = 4096;
+    let mut short = vec![0i16; SHORT_LEN];
+    let mut rows_cache: Vec<Vec<(i32, u32)>> = Vec::new();
     let mut guess = 3i64;
     let hmax = bwi.max(bhi);
     out.reserve(n * k);
-    'points: for &(ux, uy) in &local {
-        let (x, y) = (ux as i64, uy as i64);
-        if k <= 25 && square(x, y, 2) >= k {
-            let b = ((uy + PAD) * iw + ux + PAD) as isize;
-            if walk_nearest(&img, b, &lin, &walk_dist, k, &mut hits, out) {
-                continue 'points;
+    for &(ux, uy) in &local {
+        let (px, py) = (ux as usize + PAD, uy as usize + PAD);
+        if k <= 25 {
+            let mut word = 0u32;
+            for r in 0..5 {
+                word |= (bits.short_span(py + r - 2, px - 2, px + 2) as u32) << (5 * r);
             }
-            // (not reached: the 25 offsets cover the square; fall through to the row scan)
+            if word.count_ones() as usize >= k {
+                if k <= 16 {
+                    out.extend(shell_fill::<16>(word)[..k].iter().map(|&d| d as u64));
+                } else {
+                    out.extend(shell_fill::<25>(word)[..k].iter().map(|&d| d as u64));
+                }
+                continue;
+            }
+        }
+        if sat.is_empty() {
+            build_sat(&mut sat);
         }
         // smallest h >= 3 with k pixels in the square: gallop from the last one, then bisect
+        let (x, y) = (ux as i64, uy as i64);
         let (mut lo, mut hi) = (2i64, guess.max(3));
-        while square(x, y, hi) < k {
+        while square(&sat, x, y, hi) < k {
             lo = hi;
             hi = (hi * 2).min(hmax);
         }
         while hi - lo > 1 {
             let mid = (lo + hi) / 2;
-            if square(x, y, mid) >= k {
+            if square(&sat, x, y, mid) >= k {
                 hi = mid;
             } else {
                 lo = mid;
@@ -497,26 +585,59 @@ fn knn_table(pixels: &[[u16; 2]], k: usize, walk: &[(i32, i32, i64)], out: &mut 
         }
         guess = hi;
         // every pixel of the disk of squared radius 2 h^2 (it holds at least k)
-        let hw = half_width_table(&mut widths, hi as usize);
-        cand.clear();
-        for (dy, &w) in hw.iter().enumerate() {
-            let (dy, w) = (dy as i64, w as i64);
-            let (lo, hi) = ((x - w).max(0) as usize, (x + w).min(bwi - 1) as usize);
-            let dy2 = dy * dy;
-            // row y - dy, and y + dy unless it is the same row
-            let rows = [y - dy, if dy == 0 { -1 } else { y + dy }];
-            for yy in rows {
-                if yy >= 0 && yy < bhi {
-                    bits.for_each_in(yy as usize, lo, hi, false, |qx| {
-                        let dx = qx as i64 - x;
-                        cand.push(dx * dx + dy2);
-                    });
+        let rows = disk_rows(&mut rows_cache, hi as usize);
+        let (cx, cy) = (px as i64, py as i64);
+        if hi <= SHORT_H && k <= 16 {
+            // the rows |dy| <= h first: they hold the square's k pixels, so their k-th smallest
+            // bounds the answer; then only the farther rows with dy^2 below that bound
+            let read = |short: &mut [i16], rows: &[(i32, u32)], mut m: usize| {
+                for &(dy, w) in rows {
+                    let (dy, w) = (dy as i64, w as i64);
+                    // inside the padding: no clipping
+                    let lo = cx - w;
+                    let row = bits.short_span((cy + dy) as usize, lo as usize, (cx + w) as usize);
+                    let dy2 = dy * dy;
+                    let a = lo + row.trailing_zeros() as i64 - cx;
+                    let rest = row & row.wrapping_sub(1);
+                    let b = lo + rest.trailing_zeros() as i64 - cx;
+                    short[m % SHORT_LEN] = (a * a + dy2) as i16;
+                    short[(m + 1) % SHORT_LEN] = (b * b + dy2) as i16;
+                    m += (row.count_ones() as usize).min(2);
+                    let mut more = rest & rest.wrapping_sub(1);
+                    while more != 0 {
+                        let d = lo + more.trailing_zeros() as i64 - cx;
+                        short[m % SHORT_LEN] = (d * d + dy2) as i16;
+                        m += 1;
+                        more &= more - 1;
+                    }
                 }
+                m
+            };
+            let near = 2 * hi as usize + 1;
+            let m = read(&mut short, &rows[..near], 0);
+            let best = insert16([i16::MAX; 16], &short[..m]);
+            let bound = best[k - 1] as i64;
+            let far = rows[near..].partition_point(|&(dy, _)| (dy as i64) * (dy as i64) < bound);
+            let m2 = read(&mut short, &rows[near..near + far], m);
+            let best = insert16(best, &short[m..m2]);
+            out.extend(best[..k].iter().map(|&d| d as u64));
+        } else {
+            cand.clear();
+            for &(dy, w) in rows {
+                let yy = cy + dy as i64;
+                if yy < 0 || yy >= ph {
+                    continue;
+                }
+                let (lo, hi) = ((cx - w as i64).max(0) as usize, (cx + w as i64).min(pw - 1) as usize);
+                let dy2 = (dy as i64 * dy as i64) as u64;
+                bits.for_each_in(yy as usize, lo, hi, false, |qx| {
+                    let dx = qx.abs_diff(px) as u64;
+                    cand.push(dx * dx + dy2);
+                });
             }
+            cand.sort_unstable();
+            out.extend_from_slice(&cand[..k]);
         }
-        // a few dozen candidates: a full sort is cheaper than selecting first
-        cand.sort_unstable();
-        out.extend(cand[..k].iter().map(|&d2| (d2 as f64).sqrt()));
     }
     Some(true)
 }
@@ -529,7 +650,7 @@ fn knn_table(pixels: &[[u16; 2]], k: usize, walk: &[(i32, i32, i64)], out: &mut 
 /// cell is skipped when its nearest pixel is not nearer than the current `k`-th, and the search
 /// stops once the `k`-th is not farther than the nearest pixel outside the searched block of
 /// cells (ties at the `k`-th distance cannot change the `k` distances).
-fn knn_cells(pixels: &[[u16; 2]], k: usize, walk: &[(i32, i32, i64)], out: &mut Vec<f64>) -> bool {
+fn knn_cells(pixels: &[[u16; 2]], k: usize, walk: &[(i32, i32, i64)], out: &mut Vec<u64>) -> bool {
     let n = pixels.len();
     let (x0, y0, x1, y1) = bounding_box(pixels);
     let bw = (x1 - x0) as usize + 1;
@@ -580,8 +701,8 @@ fn knn_cells(pixels: &[[u16; 2]], k: usize, walk: &[(i32, i32, i64)], out: &mut 
     }
     let lin: Vec<isize> = walk.iter().map(|&(dx, dy, _)| dy as isize * iw as isize + dx as isize).collect();
     let (gw, gh) = (ncx as i64, ncy as i64);
-    let walk_dist: Vec<f64> = walk.iter().map(|o| (o.2 as f64).sqrt()).collect();
-    let mut hits = vec![0.0f64; k.min(walk.len()).max(1)];
+    let walk_d2: Vec<u64> = walk.iter().map(|o| o.2 as u64).collect();
+    let mut hits = vec![0u64; k.min(walk.len()).max(1)];
     let mut best: Vec<i64> = vec![0; k];
     out.reserve(n * k);
     'points: for &(x, y) in &local {
@@ -589,7 +710,7 @@ fn knn_cells(pixels: &[[u16; 2]], k: usize, walk: &[(i32, i32, i64)], out: &mut 
         let dense = (start[own + 1] - start[own]) as usize * 4 >= c * c;
         if use_walk && dense {
             let b = ((y as usize + pad) * iw + x as usize + pad) as isize;
-            if walk_nearest(&img, b, &lin, &walk_dist, k, &mut hits, out) {
+            if walk_nearest(&img, b, &lin, &walk_d2, k, &mut hits, out) {
                 continue 'points;
             }
         }
@@ -659,7 +780,7 @@ fn knn_cells(pixels: &[[u16; 2]], k: usize, walk: &[(i32, i32, i64)], out: &mut 
             }
             r += 1;
         }
-        out.extend(best[..nb].iter().map(|&d2| (d2 as f64).sqrt()));
+        out.extend(best[..nb].iter().map(|&d2| d2 as u64));
     }
     true
 }
