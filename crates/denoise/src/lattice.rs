@@ -232,15 +232,24 @@ pub(crate) fn dbscan_lattice(
     let mut core = vec![false; n];
     let need = min_pts as u32;
     let lim = t2.floor() as i64;
-    // squared distance of pixel i's j-th nearest
+    // the hints, read once in input order and kept in raster order (bit 0: core by the
+    // min_pts-th distance, bit 1: no other pixel within eps; bit 2: the core bit is known)
     let near = near.filter(|(d, k)| *k >= 1 && d.len() == n * k);
-    let near_d2 = |i: usize, j: usize| near.map(|(d, k)| d[i * k + j].min(i64::MAX as u64) as i64);
+    let mut hint = vec![0u8; if near.is_some() { n } else { 0 }];
+    if let Some((d, k)) = near {
+        let core_known = min_pts >= 1 && min_pts <= k;
+        for (i, c) in d.chunks_exact(k).enumerate() {
+            let core = core_known && c[min_pts.max(1) - 1] <= lim as u64;
+            let alone = k >= 2 && c[1.min(k - 1)] > lim as u64;
+            hint[pos[i] as usize] = core as u8 | (alone as u8) << 1 | (core_known as u8) << 2;
+        }
+    }
+    const CORE: u8 = 1;
+    const ALONE: u8 = 2;
+    const CORE_KNOWN: u8 = 4;
     for (s, &(x, y)) in sorted.iter().enumerate() {
-        if let Some((_, k)) = near
-            && min_pts >= 1
-            && min_pts <= k
-        {
-            if near_d2(orig[s] as usize, min_pts - 1).is_some_and(|d2| d2 <= lim) {
+        if hint.get(s).is_some_and(|&h| h & CORE_KNOWN != 0) {
+            if hint[s] & CORE != 0 {
                 core[s] = true;
                 core_bits.set(x, y);
             }
@@ -316,7 +325,7 @@ pub(crate) fn dbscan_lattice(
         if core[s] {
             continue;
         }
-        if near.is_some_and(|(_, k)| k >= 2) && near_d2(orig[s] as usize, 1).is_some_and(|d2| d2 > lim) {
+        if hint.get(s).is_some_and(|&h| h & ALONE != 0) {
             // no other pixel within eps: noise (labels[] starts as NOISE)
             continue;
         }

@@ -235,7 +235,7 @@ pub fn run_with_progress(
         }
         _ => None,
     };
-    let mut pixel_list: Vec<[u16; 2]> = Vec::new();
+    let mut pixel_buf: Vec<[u16; 2]> = Vec::new();
     let mut clusterer = ClusterAdapter::new(config.cluster.clone())?;
     let mut tracker = Tracker::new(config.tracker.clone(), config.seed)?;
 
@@ -259,19 +259,26 @@ pub fn run_with_progress(
         let g = wi as u32;
         let ev = &events[w.range.clone()];
 
-        // The window's distinct active pixels (first-seen order), and each event's.
+        // The window's distinct active pixels (first-seen order), and each event's. Branch-free:
+        // every event writes its pixel at the next free slot, which only a first sighting takes.
         let t = Instant::now();
-        pixel_list.clear();
-        event_pixel.clear();
-        for e in ev {
-            let s = &mut seen[res.index(e.x, e.y)];
-            if *s == 0 {
-                pixel_list.push([e.x, e.y]);
-                *s = pixel_list.len() as u32;
-            }
-            event_pixel.push(*s - 1);
+        if pixel_buf.len() < ev.len() {
+            pixel_buf.resize(ev.len(), [0, 0]);
         }
-        for p in &pixel_list {
+        event_pixel.clear();
+        event_pixel.resize(ev.len(), 0);
+        let mut np = 0usize;
+        for (e, ep) in ev.iter().zip(event_pixel.iter_mut()) {
+            let s = &mut seen[res.index(e.x, e.y)];
+            pixel_buf[np] = [e.x, e.y];
+            let fresh = *s == 0;
+            np += fresh as usize;
+            let v = if fresh { np as u32 } else { *s };
+            *s = v;
+            *ep = v - 1;
+        }
+        let pixel_list = &pixel_buf[..np];
+        for p in pixel_list {
             seen[res.index(p[0], p[1])] = 0;
         }
         timings.framing_s += t.elapsed().as_secs_f64();
@@ -283,7 +290,7 @@ pub fn run_with_progress(
         let report = match (&denoiser, &elbow) {
             (Some(_), Some((ep, floor, p))) if !ev.is_empty() => {
                 // the 12-NN serve the curve and then DBSCAN's core test
-                let near = PixelNeighbours::new(&pixel_list, ep.k);
+                let near = PixelNeighbours::new(pixel_list, ep.k);
                 let curve = near.curve(ep.curve);
                 let er = elbow_eps(&curve, ep);
                 fallback = er.fallback.as_ref().map(|f| format!("{f:?}"));
@@ -318,27 +325,48 @@ pub fn run_with_progress(
         pixel_point.resize(pixel_list.len(), u32::MAX);
         let pixels = pixel_list.len();
         let mut kept_events = 0usize;
-        for (i, &q) in event_pixel.iter().enumerate() {
-            let q = q as usize;
-            let keep = match &report {
-                None => true,
-                Some(Kept::Events(r)) => r.keep[i],
-                Some(Kept::Pixels(r)) => r.keep[q],
-            };
-            if !keep {
-                event_point.push(u32::MAX);
-                continue;
+        match &report {
+            Some(Kept::Events(r)) => {
+                // per-event decisions: a pixel becomes a point at its first kept event
+                for (i, &q) in event_pixel.iter().enumerate() {
+                    let q = q as usize;
+                    if !r.keep[i] {
+                        event_point.push(u32::MAX);
+                        continue;
+                    }
+                    kept_events += 1;
+                    if pixel_point[q] == u32::MAX {
+                        pixel_point[q] = points.len() as u32;
+                        let [x, y] = pixel_list[q];
+                        points.push([x as f64, y as f64]);
+                    }
+                    event_point.push(pixel_point[q]);
+                }
             }
-            kept_events += 1;
-            if pixel_point[q] == u32::MAX {
-                pixel_point[q] = points.len() as u32;
-                let [x, y] = pixel_list[q];
-                points.push([x as f64, y as f64]);
-                weights.push(0.0);
+            _ => {
+                // per-pixel decisions: the kept pixels in first-seen order are the points (the
+                // first kept event of a kept pixel is its first event)
+                let keep = |q: usize| match &report {
+                    Some(Kept::Pixels(r)) => r.keep[q],
+                    _ => true,
+                };
+                for (q, &[x, y]) in pixel_list.iter().enumerate() {
+                    if keep(q) {
+                        pixel_point[q] = points.len() as u32;
+                        points.push([x as f64, y as f64]);
+                    }
+                }
+                event_point.extend(event_pixel.iter().map(|&q| pixel_point[q as usize]));
+                kept_events = event_point.iter().filter(|&&s| s != u32::MAX).count();
             }
-            let s = pixel_point[q];
-            weights[s as usize] += 1.0;
-            event_point.push(s);
+        }
+        if config.weight_by_events {
+            weights.resize(points.len(), 0.0);
+            for &s in &event_point {
+                if s != u32::MAX {
+                    weights[s as usize] += 1.0;
+                }
+            }
         }
         timings.framing_s += t.elapsed().as_secs_f64();
 
