@@ -27,7 +27,11 @@
 //! edge_margin_px = 3.0
 //! ```
 //!
-//! Every key is optional; missing keys take the default.
+//! Every key is optional; missing keys take the default. Setting
+//! `denoise.method` also sets the tracker's scatter test
+//! ([`TrackerParams::min_adjacent`], not a TOML key): off (0) with `none`, so
+//! that without noise removal every event gets an object's id, else its
+//! default 0.5.
 
 use std::str::FromStr;
 
@@ -145,7 +149,7 @@ pub fn clusters_name(c: &ClusterCount) -> String {
 /// | mode | `hybrid` | above regular in every Table 1 column, there and here (after DBSCAN, k-means: 93.27 % hybrid vs 67.05 ± 17.83 % regular, whose ids swap at the crossings) |
 /// | clusters | `2` | the hands experiment |
 /// | seed | 0 | |
-/// | tracker | [`TrackerParams::default`] | |
+/// | tracker | [`TrackerParams::default`] | the scatter test `min_adjacent` = 0.5 (off with `denoise = none`): `tests/track_sim.rs` `cars_heavy` (simulated `cars`, k = 4, seeds 1-3: hybrid overlap-window accuracy 0.680 / 0.793 / 0.701 against 0.513 / 0.599 / 0.721 without it and the velocity restart) |
 #[derive(Debug, Clone, PartialEq)]
 pub struct PipelineConfig {
     /// How the recording is cut into windows.
@@ -290,6 +294,14 @@ impl PipelineConfig {
             } else if d.eps.is_some() || d.min_pts.is_some() || d.eps_floor.is_some() {
                 return Err(TrackError::Config("denoise.eps / denoise.min_pts need method = \"dbscan\"".into()));
             }
+            if d.method.is_some() {
+                // The tracker's scatter test is noise removal too: off with
+                // `method = "none"` (every event then gets an object's id).
+                self.tracker.min_adjacent = match self.denoise {
+                    DenoiseChoice::None => 0.0,
+                    _ => TrackerParams::default().min_adjacent,
+                };
+            }
         }
         if let Some(t) = &f.tracker {
             let p = &mut self.tracker;
@@ -409,6 +421,11 @@ mod tests {
         assert_eq!(again, c);
         let d = PipelineConfig::default();
         assert_eq!(PipelineConfig::from_toml(&d.to_toml()).unwrap(), d);
+        // The scatter test follows the noise removal.
+        assert_eq!(c.tracker.min_adjacent, 0.5);
+        let n = PipelineConfig::from_toml("[denoise]\nmethod = \"none\"").unwrap();
+        assert_eq!(n.tracker.min_adjacent, 0.0);
+        assert_eq!(PipelineConfig::from_toml(&n.to_toml()).unwrap(), n);
     }
 
     #[test]

@@ -30,7 +30,12 @@
 //! exponentially smoothed with `alpha` ([`TrackerParams::velocity_alpha`], 0.5).
 //! It is updated when the object is clustered, and while tracked only on the
 //! axes where the edge measurement (step 2b below) moved it; otherwise it is
-//! held constant.
+//! held constant. A track clustered again after windows without points
+//! (`missed > 0`: it coasted on its prediction) restarts its velocity from
+//! zero samples: its coasted position is no measurement, and the displacement
+//! from it to the new cluster (often a different place, when the slot's
+//! cluster moved to another object or to noise) would be a spurious jump that
+//! later predictions, warm starts and overlap tests inherit.
 //!
 //! # The state machine ([`Tracker`])
 //!
@@ -103,7 +108,22 @@
 //!    the predicted, edge-corrected ones). The other points form the
 //!    clustering pool.
 //! 4. **Clustering the pool.** `k` = (fixed k) minus the grouped tracks, or the
-//!    silhouette choice over the automatic range. *Hybrid:* when `k` equals the
+//!    silhouette choice over the automatic range.
+//!    *Scattered clusters are not objects* ([`TrackerParams::min_adjacent`],
+//!    0.5; 0 turns it off): a cluster of at least 16 points in which fewer
+//!    than half of the points (a deterministic sample of at most 64) have an
+//!    active pixel among their 8 neighbours is noise that denoising left, not
+//!    an object: its points stay unattributed (label 0), it is not matched
+//!    to a track and starts none (its slot's track gets no point this
+//!    window). The edges of a moving object are contiguous (measured 0.8-1.0
+//!    on the hands, cars and crowd objects), while uniform noise that makes a
+//!    fraction `q` of the pixels active gives `1 - (1 - q)^8`, 0.5 only at
+//!    `q` = 8.3 %, about twice the simulator's indoor default (1.2 Hz per
+//!    pixel over a 40 ms window); the noise clusters of the simulated scenes
+//!    measure 0.1-0.4. This matters with a fixed k above the number of
+//!    objects in view: the spare clusters land on such noise, and before
+//!    this rule they became tracks whose sensor-wide hulls "overlapped" real
+//!    objects and paused their clustering. *Hybrid:* when `k` equals the
 //!    number of non-grouped tracks, the fit is warm-started from their predicted
 //!    centroids (or previous centroids, [`TrackerParams::warm_from_predicted`])
 //!    With fixed k, a warm centroid with no pool point within `gate_px` (its object left

@@ -88,6 +88,10 @@ pub struct TrackerParams {
     /// correction per window (default 3 px; 0 turns the correction off: pure
     /// constant-velocity prediction). See the crate docs, step 2b.
     pub edge_margin_px: f64,
+    /// A cluster is an object only when at least this fraction of its points
+    /// has an active pixel among its 8 neighbours (default 0.5; 0 turns the
+    /// test off). See the crate docs, step 4.
+    pub min_adjacent: f64,
 }
 
 impl Default for TrackerParams {
@@ -104,6 +108,7 @@ impl Default for TrackerParams {
             max_missed: 5,
             warm_from_predicted: true,
             edge_margin_px: 3.0,
+            min_adjacent: 0.5,
         }
     }
 }
@@ -128,6 +133,7 @@ impl TrackerParams {
         unit("velocity_alpha", self.velocity_alpha)?;
         unit("overlap_enter", self.overlap_enter)?;
         unit("overlap_exit", self.overlap_exit)?;
+        unit("min_adjacent", self.min_adjacent)?;
         if self.overlap_exit > self.overlap_enter {
             return Err(TrackError::Hysteresis { enter: self.overlap_enter, exit: self.overlap_exit });
         }
@@ -539,24 +545,40 @@ impl Tracker {
                 for (j, &l) in fit.labels.iter().enumerate() {
                     members[l].push(pool[j]);
                 }
-                // cluster c -> index into `free`
+                // Scattered clusters (noise the denoiser left) are not objects:
+                // their points stay unattributed and no track takes them.
+                let occ = if self.params.min_adjacent > 0.0 { Occupancy::new(pts) } else { None };
+                let objects: Vec<usize> = (0..k)
+                    .filter(|&c| {
+                        let m = &members[c];
+                        !m.is_empty()
+                            && (m.len() < ADJACENT_MIN_POINTS
+                                || occ.as_ref().is_none_or(|o| o.adjacent_fraction(pts, m) >= self.params.min_adjacent))
+                    })
+                    .collect();
+                // objects[r] -> index into `free`
                 let mapping: Vec<Option<usize>> =
                     if warm_ok && matches!(self.params.clusters, ClusterCount::Auto { .. }) {
-                        (0..k).map(Some).collect()
+                        objects.iter().map(|&c| Some(c)).collect()
                     } else {
                         let cols = free.len();
-                        let mut cost = Vec::with_capacity(k * cols);
-                        for c in &fit.centroids {
+                        let rows = objects.len();
+                        let mut cost = Vec::with_capacity(rows * cols);
+                        for &c in &objects {
                             for &f in &free {
-                                cost.push(dist(*c, pred[f].0));
+                                cost.push(dist(fit.centroids[c], pred[f].0));
                             }
                         }
-                        let mut m = hungarian(&cost, k, cols).map_err(|e| TrackError::Assign(e.to_string()))?;
+                        let mut m = if rows == 0 || cols == 0 {
+                            vec![None; rows]
+                        } else {
+                            hungarian(&cost, rows, cols).map_err(|e| TrackError::Assign(e.to_string()))?
+                        };
                         let auto = matches!(self.params.clusters, ClusterCount::Auto { .. });
                         if auto && !warm_ok {
-                            for (c, slot) in m.iter_mut().enumerate() {
+                            for (r, slot) in m.iter_mut().enumerate() {
                                 if let Some(f) = *slot
-                                    && cost[c * cols + f] > self.params.gate_px
+                                    && cost[r * cols + f] > self.params.gate_px
                                 {
                                     *slot = None;
                                 }
@@ -564,11 +586,9 @@ impl Tracker {
                         }
                         m
                     };
-                for (c, mem) in members.into_iter().enumerate() {
-                    if mem.is_empty() {
-                        continue;
-                    }
-                    match mapping[c] {
+                for (&c, slot) in objects.iter().zip(mapping) {
+                    let mem = std::mem::take(&mut members[c]);
+                    match slot {
                         Some(f) => assigned[free[f]] = Some(mem),
                         None => new_tracks.push(mem),
                     }
@@ -598,7 +618,13 @@ impl Tracker {
                 counts_by_track[i] = group_pts[i].len();
             } else if let Some(mem) = assigned[i].take() {
                 let (c, h) = object_geometry(pts, w.weights, &mem, buffer).expect("non-empty cluster");
-                t.velocity.update(t.centroid, c, dt, alpha);
+                if t.missed > 0 {
+                    // Re-acquired after windows without points: its coasted
+                    // position is no measurement, so its motion restarts.
+                    t.velocity = Velocity::new();
+                } else {
+                    t.velocity.update(t.centroid, c, dt, alpha);
+                }
                 t.edges = None;
                 t.centroid = c;
                 t.hull = h;
@@ -743,6 +769,78 @@ fn reseed_unsupported(pts: &[[f64; 2]], mut warm: Vec<[f64; 2]>, gate: f64) -> V
         }
     }
     warm
+}
+
+/// The window's points as a pixel occupancy bitmap (points rounded), for the
+/// scatter test of step 4 ([`Occupancy::adjacent_fraction`]).
+struct Occupancy {
+    x0: i64,
+    y0: i64,
+    w: usize,
+    h: usize,
+    bits: Vec<u64>,
+}
+
+/// Points sampled per cluster by [`Occupancy::adjacent_fraction`] (a
+/// deterministic stride): enough to tell the about 0.1-0.4 of scattered
+/// noise from the 0.8-1.0 of an object (standard error under 0.07).
+const ADJACENT_SAMPLE: usize = 64;
+
+/// Clusters of fewer points are not given the scatter test (too few to
+/// judge: the standard error of the fraction would exceed 0.125); they are
+/// objects.
+const ADJACENT_MIN_POINTS: usize = 16;
+
+impl Occupancy {
+    /// `None` without points or when they span more than 4096 px on an axis
+    /// (then no cluster is tested).
+    fn new(pts: &[[f64; 2]]) -> Option<Self> {
+        let (mut x0, mut y0, mut x1, mut y1) = (i64::MAX, i64::MAX, i64::MIN, i64::MIN);
+        for p in pts {
+            let (x, y) = (p[0].round() as i64, p[1].round() as i64);
+            x0 = x0.min(x);
+            y0 = y0.min(y);
+            x1 = x1.max(x);
+            y1 = y1.max(y);
+        }
+        if pts.is_empty() || x1 - x0 > 4095 || y1 - y0 > 4095 {
+            return None;
+        }
+        let (w, h) = ((x1 - x0 + 1) as usize, (y1 - y0 + 1) as usize);
+        let mut bits = vec![0u64; (w * h).div_ceil(64)];
+        for p in pts {
+            let i = (p[1].round() as i64 - y0) as usize * w + (p[0].round() as i64 - x0) as usize;
+            bits[i / 64] |= 1 << (i % 64);
+        }
+        Some(Self { x0, y0, w, h, bits })
+    }
+
+    fn get(&self, x: i64, y: i64) -> bool {
+        let (x, y) = (x - self.x0, y - self.y0);
+        if x < 0 || y < 0 || x >= self.w as i64 || y >= self.h as i64 {
+            return false;
+        }
+        let i = y as usize * self.w + x as usize;
+        self.bits[i / 64] >> (i % 64) & 1 == 1
+    }
+
+    /// Fraction of the points `members` of `pts` (a deterministic sample of
+    /// at most [`ADJACENT_SAMPLE`]) that have an active pixel among their 8
+    /// neighbours; 0 for no members.
+    fn adjacent_fraction(&self, pts: &[[f64; 2]], members: &[usize]) -> f64 {
+        if members.is_empty() {
+            return 0.0;
+        }
+        let step = members.len().div_ceil(ADJACENT_SAMPLE);
+        let (mut n, mut adjacent) = (0usize, 0usize);
+        for &m in members.iter().step_by(step) {
+            let (x, y) = (pts[m][0].round() as i64, pts[m][1].round() as i64);
+            n += 1;
+            let any = (-1..=1).any(|dy| (-1..=1).any(|dx| (dx != 0 || dy != 0) && self.get(x + dx, y + dy)));
+            adjacent += usize::from(any);
+        }
+        adjacent as f64 / n as f64
+    }
 }
 
 /// Points counted in from each side for an object's robust extent
@@ -1220,7 +1318,8 @@ pub(crate) mod tests {
         };
         let o = tr.step(&w(0, &[]), &mut Lloyd).unwrap();
         assert!(o.objects.is_empty() && o.labels.is_empty());
-        // One point with k = 2: one track made.
+        // One point with k = 2: one track made (too few points for the
+        // scatter test).
         let o = tr.step(&w(1, &[[1.0, 1.0]]), &mut Lloyd).unwrap();
         assert_eq!(o.labels, vec![1]);
         let o = tr.step(&w(2, &[]), &mut Lloyd).unwrap();
@@ -1275,6 +1374,33 @@ pub(crate) mod tests {
         assert_eq!(s[0].0, [0.0, 0.0]);
         let s = edge_shifts(&pred, &[0, 1], &tpl, &[2000, 100], &pts, 3.0);
         assert_eq!(s[0].0, [0.0, 0.0]);
+    }
+
+    #[test]
+    fn scattered_clusters_are_not_objects() {
+        // k = 2: one 10 x 10 object and 40 isolated pixels scattered far from it
+        // (no two of them adjacent): the second cluster is scatter, its points
+        // stay unattributed and no second track starts; with the test off it
+        // is an object.
+        let mut pts = blob([30.0, 30.0], 10);
+        let n_obj = pts.len();
+        pts.extend((0..40).map(|i| [100.0 + 3.0 * (i % 8) as f64, 60.0 + 3.0 * (i / 8) as f64]));
+        let occ = Occupancy::new(&pts).unwrap();
+        let obj: Vec<usize> = (0..n_obj).collect();
+        let noise: Vec<usize> = (n_obj..pts.len()).collect();
+        assert_eq!(occ.adjacent_fraction(&pts, &obj), 1.0);
+        assert_eq!(occ.adjacent_fraction(&pts, &noise), 0.0);
+        for (min_adjacent, tracks) in [(0.5, 1), (0.0, 2)] {
+            let params = TrackerParams { min_adjacent, ..TrackerParams::default() };
+            let mut tr = Tracker::new(params, 0).unwrap();
+            let w = WindowInput { index: 0, t_start_us: 0, t_end_us: 10_000, points: &pts, weights: None };
+            let o = tr.step(&w, &mut Lloyd).unwrap();
+            assert_eq!(o.objects.len(), tracks, "min_adjacent {min_adjacent}");
+            assert!(o.labels[..n_obj].iter().all(|&l| l == 1));
+            let unattributed = o.labels[n_obj..].iter().filter(|&&l| l == 0).count();
+            assert_eq!(unattributed, if tracks == 1 { 40 } else { 0 });
+        }
+        assert!(Tracker::new(TrackerParams { min_adjacent: 1.5, ..Default::default() }, 0).is_err());
     }
 
     #[test]
