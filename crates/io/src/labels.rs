@@ -145,39 +145,87 @@ fn digits_before(buf: &mut [u8], mut end: usize, mut v: u64) -> usize {
     }
 }
 
-/// One row as `t_us,x,y,p,frame,label\n` into `out` (at most 64 bytes, built right to left).
+/// The numbers below 1000: entry `v` holds the digits left-aligned, then the digit count in the
+/// last byte.
+const SMALL: [[u8; 4]; 1000] = {
+    let mut t = [[0u8; 4]; 1000];
+    let mut v = 0;
+    while v < 1000 {
+        let d = [b'0' + (v / 100) as u8, b'0' + (v / 10 % 10) as u8, b'0' + (v % 10) as u8];
+        let n = if v >= 100 {
+            3
+        } else if v >= 10 {
+            2
+        } else {
+            1
+        };
+        let mut i = 0;
+        while i < n {
+            t[v][i] = d[3 - n + i];
+            i += 1;
+        }
+        t[v][3] = n as u8;
+        v += 1;
+    }
+    t
+};
+
+/// Writes the decimal digits of `v` from `at` in `buf`; returns where they end. Below 1000 a
+/// table entry is copied whole (three bytes) and the end moved by its digit count, so varying
+/// lengths cost no branch; the bytes after the digits are left for the caller to overwrite.
+#[inline(always)]
+fn small_after(buf: &mut [u8], at: usize, v: u64) -> usize {
+    if v < 1000 {
+        let e = &SMALL[v as usize];
+        buf[at..at + 3].copy_from_slice(&e[..3]);
+        at + e[3] as usize
+    } else {
+        let mut t = [0u8; 20];
+        let s = digits_before(&mut t, 20, v);
+        buf[at..at + 20 - s].copy_from_slice(&t[s..]);
+        at + 20 - s
+    }
+}
+
+/// One row as `t_us,x,y,p,frame,label\n` appended to `out`: the time right-aligned before byte
+/// 21 of a scratch row, the other fields after it, then one fixed 64-byte copy (a row is at most
+/// 57 bytes) cut back to the row's length.
 #[inline]
 fn push_row(out: &mut Vec<u8>, r: &LabelRow) {
-    let mut b = [0u8; 64];
-    let mut at = 64;
-    b[at - 1] = b'\n';
-    at = digits_before(&mut b, at - 1, r.label as u64);
-    b[at - 1] = b',';
-    at = digits_before(&mut b, at - 1, r.frame as u64);
-    b[at - 1] = b',';
-    b[at - 2] = if r.p { b'1' } else { b'0' };
-    b[at - 3] = b',';
-    at = digits_before(&mut b, at - 3, r.y as u64);
-    b[at - 1] = b',';
-    at = digits_before(&mut b, at - 1, r.x as u64);
-    b[at - 1] = b',';
-    at = digits_before(&mut b, at - 1, r.t_us.unsigned_abs());
+    let mut b = [0u8; 96];
+    let mut start = digits_before(&mut b, 21, r.t_us.unsigned_abs());
     if r.t_us < 0 {
-        at -= 1;
-        b[at] = b'-';
+        start -= 1;
+        b[start] = b'-';
     }
-    out.extend_from_slice(&b[at..]);
+    b[21] = b',';
+    let mut at = small_after(&mut b, 22, r.x as u64);
+    b[at] = b',';
+    at = small_after(&mut b, at + 1, r.y as u64);
+    b[at] = b',';
+    b[at + 1] = if r.p { b'1' } else { b'0' };
+    b[at + 2] = b',';
+    at = small_after(&mut b, at + 3, r.frame as u64);
+    b[at] = b',';
+    at = small_after(&mut b, at + 1, r.label as u64);
+    b[at] = b'\n';
+    let len = at + 1 - start;
+    let n0 = out.len();
+    out.extend_from_slice(&b[start..start + 64]);
+    out.truncate(n0 + len);
 }
 
 /// Writes the header and one line per row to `w` (not flushed). `rows` is a slice of rows or any
 /// iterator of them (so that a caller can stream rows without collecting them first).
 pub fn write_labels_to<W: Write, R: Borrow<LabelRow>>(mut w: W, rows: impl IntoIterator<Item = R>) -> io::Result<()> {
-    let mut buf = Vec::with_capacity(1 << 16);
+    // chunks of 1 MiB: as large as the file writer's buffer, which then passes them on uncopied
+    const CHUNK: usize = 1 << 20;
+    let mut buf = Vec::with_capacity(CHUNK + 64);
     buf.extend_from_slice(LABELS_HEADER.as_bytes());
     buf.push(b'\n');
     for r in rows {
         push_row(&mut buf, r.borrow());
-        if buf.len() >= (1 << 16) - 64 {
+        if buf.len() >= CHUNK {
             w.write_all(&buf)?;
             buf.clear();
         }
@@ -366,6 +414,25 @@ mod tests {
         ];
         let mut out = Vec::new();
         write_labels_to(&mut out, rows).unwrap();
+        let mut want = format!("{LABELS_HEADER}\n");
+        for r in &rows {
+            want += &format!("{},{},{},{},{},{}\n", r.t_us, r.x, r.y, r.p as u8, r.frame, r.label);
+        }
+        assert_eq!(String::from_utf8(out).unwrap(), want);
+        // every small value (the table) and its neighbours past 999, in every field, with the
+        // other fields' lengths varying
+        let rows: Vec<LabelRow> = (0..1100u32)
+            .map(|v| LabelRow {
+                t_us: v as i64 * 7919,
+                x: v as u16,
+                y: (1099 - v) as u16,
+                p: v % 2 == 0,
+                frame: (v * 37) % 1100,
+                label: v,
+            })
+            .collect();
+        let mut out = Vec::new();
+        write_labels_to(&mut out, &rows).unwrap();
         let mut want = format!("{LABELS_HEADER}\n");
         for r in &rows {
             want += &format!("{},{},{},{},{},{}\n", r.t_us, r.x, r.y, r.p as u8, r.frame, r.label);
