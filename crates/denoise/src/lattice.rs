@@ -466,23 +466,80 @@ fn shell_fill<const N: usize>(word: u32) -> [u16; N] {
     f
 }
 
-/// Rows `(dy, half-width)` of the disk of squared radius `2 h^2` in order of `|dy|`
-/// (`0, -1, 1, -2, 2, ..`, up to `floor(h sqrt 2)`), computed once per `h` and kept in `cache`.
-fn disk_rows(cache: &mut Vec<Vec<(i32, u32)>>, h: usize) -> &[(i32, u32)] {
-    if cache.len() <= h {
-        cache.resize(h + 1, Vec::new());
-    }
-    if cache[h].is_empty() {
-        let bound = 2 * (h as i64) * (h as i64);
-        for a in 0..=bound.isqrt() {
-            let w = (bound - a * a).isqrt() as u32;
-            cache[h].push((-a as i32, w));
-            if a > 0 {
-                cache[h].push((a as i32, w));
+/// The disk of squared radius `2 h^2` for the short search, computed once per `h`: with
+/// `D = floor(h sqrt 2)`, `masks[a]` selects the columns of rows `dy = -a` and `a` within a span
+/// of `2 D + 1` columns centred on the pixel (bit `D + dx` for offset `dx`), and `sq[j]` is
+/// `(j - D)^2` (an empty span's trailing-zero count, 64, reads `sq[0]`, never counted).
+struct Disk {
+    masks: Vec<u64>,
+    sq: [i16; 64],
+}
+
+/// Length of the short search's candidate buffer: at least the disk's bounding square (59 x 59)
+/// plus two spare slots, a power of two so that indices taken modulo it need no bounds check.
+const SHORT_LEN: usize = 4096;
+
+/// The rows of one pixel's disk in the occupancy bitset: `words` (`wpr` per row), the word of the
+/// span's first column in the pixel's row (`centre`) and the span's bit offset in it (`sh`).
+struct DiskRows<'a> {
+    words: &'a [u64],
+    wpr: usize,
+    centre: usize,
+    sh: usize,
+    disk: &'a Disk,
+}
+
+impl DiskRows<'_> {
+    /// Appends to `short` from `m` the squared distances of the pixels in rows `-a` and `a` for
+    /// `a` in `rows`: each row's first two set bits branch-free, the rare others in a loop.
+    /// Returns the new count.
+    #[inline]
+    fn read(&self, short: &mut [i16; SHORT_LEN], rows: std::ops::Range<usize>, mut m: usize) -> usize {
+        let (words, sq, sh) = (self.words, &self.disk.sq, self.sh);
+        let span = |i: usize| {
+            let w = &words[i..i + 2];
+            ((w[0] as u128 | (w[1] as u128) << 64) >> sh) as u64
+        };
+        for a in rows {
+            let dy2 = (a * a) as i16;
+            let mask = self.disk.masks[a];
+            let below = span(self.centre + a * self.wpr) & mask & 0u64.wrapping_sub((a > 0) as u64);
+            for row in [span(self.centre - a * self.wpr) & mask, below] {
+                let rest = row & row.wrapping_sub(1);
+                short[m % SHORT_LEN] = sq[row.trailing_zeros() as usize % 64] + dy2;
+                short[(m + 1) % SHORT_LEN] = sq[rest.trailing_zeros() as usize % 64] + dy2;
+                m += (row.count_ones() as usize).min(2);
+                let mut more = rest & rest.wrapping_sub(1);
+                while more != 0 {
+                    short[m % SHORT_LEN] = sq[more.trailing_zeros() as usize % 64] + dy2;
+                    m += 1;
+                    more &= more - 1;
+                }
             }
         }
+        m
     }
-    &cache[h]
+}
+
+fn disk(cache: &mut Vec<Option<Disk>>, h: usize) -> &Disk {
+    if cache.len() <= h {
+        cache.resize_with(h + 1, || None);
+    }
+    cache[h].get_or_insert_with(|| {
+        let bound = 2 * (h as i64) * (h as i64);
+        let d = bound.isqrt();
+        let masks = (0..=d)
+            .map(|a| {
+                let w = (bound - a * a).isqrt();
+                (u64::MAX >> (63 - 2 * w)) << (d - w)
+            })
+            .collect();
+        let mut sq = [0i16; 64];
+        for (j, v) in sq.iter_mut().enumerate().take(2 * d as usize + 1) {
+            *v = ((j as i64 - d) * (j as i64 - d)) as i16;
+        }
+        Disk { masks, sq }
+    })
 }
 
 /// The per-pixel table search of [`knn_lattice`]; `None` when the bounding box is too large.
@@ -550,11 +607,9 @@ fn knn_table(pixels: &[[u16; 2]], k: usize, out: &mut Vec<u64>) -> Option<bool> 
     // padded bitset columns and rows
     let (pw, ph) = ((bw + 2 * PAD) as i64, (bh + 2 * PAD) as i64);
     let mut cand: Vec<u64> = Vec::new();
-    // candidates of the short search: at most the disk's bounding square (59 x 59) plus two
-    // spare slots, indexed modulo the length
-    const SHORT_LEN: usize = 4096;
-    let mut short = vec![0i16; SHORT_LEN];
-    let mut rows_cache: Vec<Vec<(i32, u32)>> = Vec::new();
+    // candidates of the short search
+    let mut short = [0i16; SHORT_LEN];
+    let mut disks: Vec<Option<Disk>> = Vec::new();
     let mut guess = 3i64;
     let hmax = bwi.max(bhi);
     out.reserve(n * k);
@@ -594,51 +649,38 @@ fn knn_table(pixels: &[[u16; 2]], k: usize, out: &mut Vec<u64>) -> Option<bool> 
         }
         guess = hi;
         // every pixel of the disk of squared radius 2 h^2 (it holds at least k)
-        let rows = disk_rows(&mut rows_cache, hi as usize);
         let (cx, cy) = (px as i64, py as i64);
         if hi <= SHORT_H && k <= 16 {
+            let dk = disk(&mut disks, hi as usize);
+            let d = dk.masks.len() - 1;
+            // the span of columns px - D ..= px + D of any row: two words from `col`, shifted
+            let lo = px - d;
+            let (col, sh) = (lo / 64, lo % 64);
+            let rows = DiskRows { words: &bits.words, wpr: bits.wpr, centre: py * bits.wpr + col, sh, disk: dk };
             // the rows |dy| <= h first: they hold the square's k pixels, so their k-th smallest
             // bounds the answer; then only the farther rows with dy^2 below that bound
-            let read = |short: &mut [i16], rows: &[(i32, u32)], mut m: usize| {
-                for &(dy, w) in rows {
-                    let (dy, w) = (dy as i64, w as i64);
-                    // inside the padding: no clipping
-                    let lo = cx - w;
-                    let row = bits.short_span((cy + dy) as usize, lo as usize, (cx + w) as usize);
-                    let dy2 = dy * dy;
-                    let a = lo + row.trailing_zeros() as i64 - cx;
-                    let rest = row & row.wrapping_sub(1);
-                    let b = lo + rest.trailing_zeros() as i64 - cx;
-                    short[m % SHORT_LEN] = (a * a + dy2) as i16;
-                    short[(m + 1) % SHORT_LEN] = (b * b + dy2) as i16;
-                    m += (row.count_ones() as usize).min(2);
-                    let mut more = rest & rest.wrapping_sub(1);
-                    while more != 0 {
-                        let d = lo + more.trailing_zeros() as i64 - cx;
-                        short[m % SHORT_LEN] = (d * d + dy2) as i16;
-                        m += 1;
-                        more &= more - 1;
-                    }
-                }
-                m
-            };
-            let near = 2 * hi as usize + 1;
-            let m = read(&mut short, &rows[..near], 0);
+            let h = hi as usize;
+            let m = rows.read(&mut short, 0..h + 1, 0);
             let best = insert16([i16::MAX; 16], &short[..m]);
-            let bound = best[k - 1] as i64;
-            let far = rows[near..].partition_point(|&(dy, _)| (dy as i64) * (dy as i64) < bound);
-            let m2 = read(&mut short, &rows[near..near + far], m);
+            let bound = best[k - 1] as usize;
+            let mut far = h + 1;
+            while far <= d && far * far < bound {
+                far += 1;
+            }
+            let m2 = rows.read(&mut short, h + 1..far, m);
             let best = insert16(best, &short[m..m2]);
             out.extend(best[..k].iter().map(|&d| d as u64));
         } else {
             cand.clear();
-            for &(dy, w) in rows {
-                let yy = cy + dy as i64;
+            let bound = 2 * hi * hi;
+            for dy in -bound.isqrt()..=bound.isqrt() {
+                let yy = cy + dy;
                 if yy < 0 || yy >= ph {
                     continue;
                 }
-                let (lo, hi) = ((cx - w as i64).max(0) as usize, (cx + w as i64).min(pw - 1) as usize);
-                let dy2 = (dy as i64 * dy as i64) as u64;
+                let w = (bound - dy * dy).isqrt();
+                let (lo, hi) = ((cx - w).max(0) as usize, (cx + w).min(pw - 1) as usize);
+                let dy2 = (dy * dy) as u64;
                 bits.for_each_in(yy as usize, lo, hi, false, |qx| {
                     let dx = qx.abs_diff(px) as u64;
                     cand.push(dx * dx + dy2);
