@@ -177,6 +177,22 @@ fn reduce_sq(knn: &[u64], k: usize, kind: CurveKind) -> Vec<f64> {
     let root = |d2: u64| if (d2 as usize) < ROOTS { t[d2 as usize] } else { (d2 as f64).sqrt() };
     // the values as IEEE bits (non-negative: they sort as integers)
     let mut bits: Vec<u64> = match kind {
+        CurveKind::MeanOfK if (8..16).contains(&k) => {
+            // numpy's sum of 8 to 15 values: the first eight pairwise, then the rest in order
+            knn.chunks_exact(k)
+                .map(|c| {
+                    let mut v = [0.0f64; 16];
+                    for (v, &d2) in v.iter_mut().zip(c) {
+                        *v = root(d2);
+                    }
+                    let mut r = ((v[0] + v[1]) + (v[2] + v[3])) + ((v[4] + v[5]) + (v[6] + v[7]));
+                    for &x in &v[8..k] {
+                        r += x;
+                    }
+                    (r / k as f64).to_bits()
+                })
+                .collect()
+        }
         CurveKind::MeanOfK => {
             let mut buf = vec![0.0; k];
             knn.chunks_exact(k)
@@ -305,6 +321,35 @@ mod tests {
         assert!((percentile_sorted(&a, 90.0) - 3.7).abs() < 1e-15);
         assert_eq!(percentile_sorted(&a, 100.0), 4.0);
         assert_eq!(percentile_sorted(&[5.0], 40.0), 5.0);
+    }
+
+    /// The pixel curve (squared lattice distances, rooted by table, summed by the fixed-size fast
+    /// path for 8 to 15 values) is bit-identical to the general one on the same points as `f64`.
+    #[test]
+    fn pixel_curve_matches_the_general_curve_bit_for_bit() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        for case in 0..6 {
+            let mut set = std::collections::BTreeSet::new();
+            let (cx, cy) = (rng.gen_range(40..300u16), rng.gen_range(40..220u16));
+            for _ in 0..400 {
+                set.insert((cx + rng.gen_range(0..30), cy + rng.gen_range(0..30)));
+            }
+            for _ in 0..rng.gen_range(50..300) {
+                set.insert((rng.gen_range(0..346u16), rng.gen_range(0..260u16)));
+            }
+            let px: Vec<[u16; 2]> = set.into_iter().map(|(x, y)| [x, y]).collect();
+            let f: Vec<[f64; 2]> = px.iter().map(|p| [p[0] as f64, p[1] as f64]).collect();
+            for k in [1, 5, 8, 12, 15, 16, 20] {
+                for kind in [CurveKind::MeanOfK, CurveKind::KthNeighbour] {
+                    let a = k_distance_curve_pixels(&px, k, kind);
+                    let b = k_distance_curve(&f, k, kind);
+                    let bits = |c: &[f64]| c.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+                    assert_eq!(bits(&a), bits(&b), "case {case}, k {k}, {kind:?}");
+                    assert_eq!(PixelNeighbours::new(&px, k).curve(kind), a);
+                }
+            }
+        }
     }
 
     #[test]
