@@ -21,7 +21,7 @@
 //! - Otherwise eps is the knee's value (no fallback): exactly the reference code's eps.
 
 use crate::kneedle::{Knee, kneedle_convex_increasing, numpy_sum};
-use crate::knn::{knn_pixels, knn_points};
+use crate::knn::{knn_pixels, knn_pixels_into, knn_points};
 
 /// How each point's `k` neighbour distances become one value of the curve.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -223,7 +223,7 @@ pub fn k_distance_curve_pixels(pixels: &[[u16; 2]], k: usize, kind: CurveKind) -
 /// first, at 0), computed once so that both the elbow's curve ([`PixelNeighbours::curve`]) and
 /// DBSCAN's core test ([`crate::ValidDbscanParams::denoise_neighbours`]) read them. Pixel
 /// distances are square roots of integers: they are kept squared, exactly.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct PixelNeighbours {
     pixels: Vec<[u16; 2]>,
     k: usize,
@@ -234,9 +234,18 @@ impl PixelNeighbours {
     /// The `k` nearest (capped at the number of pixels) of each of `pixels`, which must be
     /// distinct.
     pub fn new(pixels: &[[u16; 2]], k: usize) -> Self {
-        let k = k.min(pixels.len());
-        let d2 = if k == 0 { Vec::new() } else { knn_pixels(pixels, k) };
-        PixelNeighbours { pixels: pixels.to_vec(), k, d2 }
+        let mut nb = PixelNeighbours::default();
+        nb.recompute(pixels, k);
+        nb
+    }
+
+    /// Replaces the contents by [`PixelNeighbours::new`]`(pixels, k)`, reusing the allocations
+    /// (a caller that processes window after window avoids allocating a few hundred kB each).
+    pub fn recompute(&mut self, pixels: &[[u16; 2]], k: usize) {
+        self.k = k.min(pixels.len());
+        self.pixels.clear();
+        self.pixels.extend_from_slice(pixels);
+        knn_pixels_into(pixels, self.k, &mut self.d2);
     }
 
     /// The pixels, in the order given.

@@ -33,16 +33,22 @@ fn offsets() -> &'static [(i32, i32, i64)] {
 /// Sorted squared distances to the `k` nearest pixels (self included) of every pixel, flattened
 /// (`out[i * k .. (i + 1) * k]`). Pixels must be distinct; `k <= pixels.len()`.
 pub(crate) fn knn_pixels(pixels: &[[u16; 2]], k: usize) -> Vec<u64> {
-    let n = pixels.len();
-    let mut out = Vec::with_capacity(n * k);
-    if n == 0 || k == 0 {
-        return out;
+    let mut out = Vec::new();
+    knn_pixels_into(pixels, k, &mut out);
+    out
+}
+
+/// [`knn_pixels`] into `out` (cleared first; its allocation is reused).
+pub(crate) fn knn_pixels_into(pixels: &[[u16; 2]], k: usize, out: &mut Vec<u64>) {
+    out.clear();
+    if pixels.is_empty() || k == 0 {
+        return;
     }
-    if crate::lattice::knn_lattice(pixels, k, offsets(), &mut out) {
-        return out;
+    if crate::lattice::knn_lattice(pixels, k, offsets(), out) {
+        return;
     }
     out.clear();
-    knn_pixels_walk(pixels, k, out)
+    *out = knn_pixels_walk(pixels, k, std::mem::take(out));
 }
 
 /// The offset-walk kNN (fallback and cross-check of the bitset one).

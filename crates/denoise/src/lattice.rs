@@ -542,6 +542,11 @@ fn disk(cache: &mut Vec<Option<Disk>>, h: usize) -> &Disk {
     })
 }
 
+thread_local! {
+    /// The summed-area table of [`knn_table`], kept per thread for its allocation.
+    static SAT_SCRATCH: std::cell::Cell<Vec<u32>> = const { std::cell::Cell::new(Vec::new()) };
+}
+
 /// The per-pixel table search of [`knn_lattice`]; `None` when the bounding box is too large.
 ///
 /// Pixels are read off an occupancy bitset (rows of `u64` words) padded by [`TABLE_PAD`] empty
@@ -581,12 +586,17 @@ fn knn_table(pixels: &[[u16; 2]], k: usize, out: &mut Vec<u64>) -> Option<bool> 
     // summed-area table: sat[(y + 1) * sw + x + 1] = pixels in [0, x] x [0, y] (local coordinates),
     // built when the first pixel needs the wider search
     let sw = bw + 1;
-    let mut sat: Vec<u32> = Vec::new();
+    // (its allocation is reused across calls on a thread: a sensor-sized table is a few hundred
+    // kB, and allocating it afresh per window costs page faults)
+    let mut sat: Vec<u32> = SAT_SCRATCH.take();
+    let mut sat_built = false;
     let build_sat = |sat: &mut Vec<u32>| {
         sat.resize(sw * (bh + 1), 0);
+        sat[..sw].fill(0);
         for y in 0..bh {
             let r = (y + PAD) * bits.wpr;
             let (above, row) = sat[y * sw..(y + 2) * sw].split_at_mut(sw);
+            row[0] = 0;
             let mut acc = 0u32;
             for (x, v) in row[1..].iter_mut().enumerate() {
                 let c = x + PAD;
@@ -629,8 +639,9 @@ fn knn_table(pixels: &[[u16; 2]], k: usize, out: &mut Vec<u64>) -> Option<bool> 
                 continue;
             }
         }
-        if sat.is_empty() {
+        if !sat_built {
             build_sat(&mut sat);
+            sat_built = true;
         }
         // smallest h >= 3 with k pixels in the square: gallop from the last one, then bisect
         let (x, y) = (ux as i64, uy as i64);
@@ -690,6 +701,7 @@ fn knn_table(pixels: &[[u16; 2]], k: usize, out: &mut Vec<u64>) -> Option<bool> 
             out.extend_from_slice(&cand[..k]);
         }
     }
+    SAT_SCRATCH.set(sat);
     Some(true)
 }
 

@@ -6,6 +6,12 @@ use thiserror::Error;
 use crate::dbscan::{Clustering, DbscanError, dbscan, dbscan_pixels_near};
 use crate::elbow::{ElbowParams, ElbowReport, Fallback, PixelNeighbours, elbow_eps, k_distance_curve};
 
+thread_local! {
+    /// The neighbour table of the last window's elbow on this thread, kept for its allocations
+    /// (a few hundred kB per window; allocating them afresh costs page faults).
+    static NEIGHBOURS_SCRATCH: std::cell::Cell<PixelNeighbours> = std::cell::Cell::new(PixelNeighbours::default());
+}
+
 /// How eps is chosen.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum EpsRule {
@@ -300,14 +306,22 @@ impl ValidDbscanParams {
             EpsRule::Elbow(ep) => {
                 let nb = match nb {
                     Some(nb) if nb.k() == ep.k.min(pixels.len()) => nb,
-                    _ => own.insert(PixelNeighbours::new(pixels, ep.k)),
+                    _ => {
+                        let mut scratch = NEIGHBOURS_SCRATCH.take();
+                        scratch.recompute(pixels, ep.k);
+                        own.insert(scratch)
+                    }
                 };
                 let r = elbow_eps(&nb.curve(ep.curve), &ep);
                 (r.eps, Some(r))
             }
         };
         let near = own.as_ref().or(nb).map(|nb| (nb.flat(), nb.k()));
-        Ok((eps, elbow, dbscan_pixels_near(pixels, eps, self.min_pts, near)?))
+        let clustering = dbscan_pixels_near(pixels, eps, self.min_pts, near);
+        if let Some(scratch) = own {
+            NEIGHBOURS_SCRATCH.set(scratch);
+        }
+        Ok((eps, elbow, clustering?))
     }
 
     /// Whether point `i` of a clustering survives by the [`Keep`] mode.

@@ -236,6 +236,8 @@ pub fn run_with_progress(
         _ => None,
     };
     let mut pixel_buf: Vec<[u16; 2]> = Vec::new();
+    // the 12-NN table, reused window after window
+    let mut near = PixelNeighbours::default();
     let mut clusterer = ClusterAdapter::new(config.cluster.clone())?;
     let mut tracker = Tracker::new(config.tracker.clone(), config.seed)?;
 
@@ -290,7 +292,7 @@ pub fn run_with_progress(
         let report = match (&denoiser, &elbow) {
             (Some(_), Some((ep, floor, p))) if !ev.is_empty() => {
                 // the 12-NN serve the curve and then DBSCAN's core test
-                let near = PixelNeighbours::new(pixel_list, ep.k);
+                near.recompute(pixel_list, ep.k);
                 let curve = near.curve(ep.curve);
                 let er = elbow_eps(&curve, ep);
                 fallback = er.fallback.as_ref().map(|f| format!("{f:?}"));
