@@ -7,6 +7,9 @@ use crate::dbscan::{Clustering, DbscanError, dbscan, dbscan_pixels_near};
 use crate::elbow::{ElbowParams, ElbowReport, Fallback, PixelNeighbours, elbow_eps, k_distance_curve};
 
 thread_local! {
+    /// Pixel -> rank table of [`ValidDbscanParams::denoise_window`], all `u32::MAX` between
+    /// calls, kept per thread for its allocation (one entry per sensor pixel).
+    static PIXEL_MAP_SCRATCH: std::cell::Cell<Vec<u32>> = const { std::cell::Cell::new(Vec::new()) };
     /// The neighbour table of the last window's elbow on this thread, kept for its allocations
     /// (a few hundred kB per window; allocating them afresh costs page faults).
     static NEIGHBOURS_SCRATCH: std::cell::Cell<PixelNeighbours> = std::cell::Cell::new(PixelNeighbours::default());
@@ -344,7 +347,11 @@ impl ValidDbscanParams {
         let p = &self.params;
         let (pixels, event_point, clustering, eps, elbow) = match p.space {
             Space::Pixels => {
-                let mut map = vec![u32::MAX; res.pixels()];
+                // a per-sensor-pixel table, all u32::MAX between calls (kept per thread)
+                let mut map = PIXEL_MAP_SCRATCH.take();
+                if map.len() < res.pixels() {
+                    map.resize(res.pixels(), u32::MAX);
+                }
                 let mut active: Vec<u32> = Vec::new();
                 for e in events {
                     let i = res.index(e.x, e.y);
@@ -360,6 +367,10 @@ impl ValidDbscanParams {
                     map[i as usize] = rank as u32;
                 }
                 let event_point: Vec<u32> = events.iter().map(|e| map[res.index(e.x, e.y)]).collect();
+                for &i in &active {
+                    map[i as usize] = u32::MAX;
+                }
+                PIXEL_MAP_SCRATCH.set(map);
                 let (eps, elbow, c) = self.pixel_dbscan(&pixels, None)?;
                 (pixels, event_point, c, eps, elbow)
             }
