@@ -3,8 +3,9 @@
 //! above regular on the overlap windows, tracks that follow the true
 //! trajectories. Fast: `hands` reduced to 50 frames (one crossing), seed 1.
 //! Heavy (`EVTRACK_HEAVY=1`): `hands` over 120 frames (three crossings) with
-//! seeds 1, 2 and 3, and the `cars` scene with seeds 1, 2 and 3 (`crowd`:
-//! see [`cars_heavy`] for why it is not asserted yet).
+//! seeds 1, 2 and 3, the `cars` scene with seeds 1, 2 and 3, and the
+//! `crowd` scene with seeds 1, 2 and 3 (what is and is not met there: see
+//! [`crowd_heavy`]).
 
 use std::collections::BTreeMap;
 
@@ -135,7 +136,13 @@ struct Figures {
 }
 
 fn measure(c: &Case, mode: &str, clusters: &str) -> Figures {
-    let cfg = PipelineConfig::from_toml(&format!("mode = \"{mode}\"\nclusters = \"{clusters}\"")).unwrap();
+    measure_with(c, mode, clusters, "")
+}
+
+/// [`measure`] with extra TOML (e.g. a `[tracker]` table) appended to the configuration.
+fn measure_with(c: &Case, mode: &str, clusters: &str, extra: &str) -> Figures {
+    let toml = format!("mode = \"{mode}\"\nclusters = \"{clusters}\"\n{extra}");
+    let cfg = PipelineConfig::from_toml(&toml).unwrap();
     let out = run(&c.rec, &cfg).unwrap();
     assert_eq!(out.labels.len(), c.truth.len());
     let r = score_labels(&c.truth, &out.labels, &out.frames).unwrap();
@@ -152,8 +159,9 @@ fn measure(c: &Case, mode: &str, clusters: &str) -> Figures {
         tracked_windows: out.windows.iter().filter(|w| !w.overlaps.is_empty()).count(),
     };
     eprintln!(
-        "{mode} k={clusters}: accuracy {:.4}, on {} overlap windows {:.4}, id switches {}, median centroid error {:.2} px, \
+        "{mode} k={clusters}{}: accuracy {:.4}, on {} overlap windows {:.4}, id switches {}, median centroid error {:.2} px, \
          windows with tracking {}, ids lost outside crossings {}, {:.2} M events/s",
+        if extra.is_empty() { String::new() } else { format!(" ({})", extra.replace('\n', " ")) },
         f.accuracy,
         ow.len(),
         f.overlap_accuracy,
@@ -250,15 +258,7 @@ fn hands_more_seeds_heavy() {
 ///
 /// The id switches are not zero: with k above the cars in view, k-means
 /// splits a car in two when no noise cluster takes the spare slot, and the
-/// halves' majority flips. Not asserted, and left: the `crowd` scene (120
-/// frames, k = 5), where the hybrid is not above regular (seeds 1, 2, 3:
-/// overlap accuracy 0.605 vs 0.598, 0.547 vs 0.551, 0.510 vs 0.584; id
-/// switches 27 vs 26, 25 vs 29, 26 vs 26; before these changes 0.483 vs
-/// 0.559, 0.539 vs 0.525, 0.458 vs 0.532 and 25 vs 41, 40 vs 50, 72 vs 48).
-/// 73 of its 76 overlap windows are two-object overlaps (not 3+-object
-/// tangles); the objects start overlapping (two of them at the start, with
-/// k = 5 for 4 objects in view until the fifth enters at window 25) and
-/// overlap someone in 76 of 120 windows.
+/// halves' majority flips. The `crowd` scene: see [`crowd_heavy`].
 #[test]
 fn cars_heavy() {
     if !heavy() {
@@ -284,5 +284,84 @@ fn cars_heavy() {
             r.median_err
         );
         assert!(h.accuracy > r.accuracy, "seed {seed}: hybrid accuracy {} <= regular {}", h.accuracy, r.accuracy);
+    }
+}
+
+/// `crowd` (120 frames, k = 5: five objects, two hands, an ellipse, a
+/// low-contrast disc and a box, four in view until the ellipse enters at
+/// window 31), seeds 1, 2 and 3. Issue 7's requirement (hybrid above regular
+/// on the overlap windows, no more id switches) is **not met** with the
+/// default parameters: measured (hybrid vs regular)
+///
+/// | seed | overlap accuracy | id switches | per-window accuracy |
+/// |---|---|---|---|
+/// | 1 | 0.605 vs 0.598 | 27 vs 26 | 0.768 vs 0.779 |
+/// | 2 | 0.547 vs 0.551 | 25 vs 29 | 0.762 vs 0.778 |
+/// | 3 | 0.510 vs 0.584 | 26 vs 26 | 0.753 vs 0.782 |
+///
+/// Where it is lost (per-window, per-object traces of true and tracked
+/// centroids and hulls and of where each object's events go):
+/// - Not in the partitions: the per-window accuracy (each window matched
+///   alone, so ids do not count) is 0.75-0.78 for both modes, while the
+///   overlap-window accuracy (one matching over the 76 overlap windows) is
+///   0.51-0.61 for both: about a fifth of the events is lost to ids that
+///   move between objects (25-29 switches in either mode), as k = 5
+///   clusters are spread over objects of 1,000-4,500 events per window (a
+///   hand split in two, the low-contrast disc and the box in one cluster).
+/// - Without tracking at all (hybrid with `overlap_enter = 1`: warm starts
+///   only) the overlap accuracy is 0.566 / 0.583 / 0.569: warm starts are on
+///   par with regular; tracking moves it by +0.04 / -0.04 / -0.06.
+/// - Cluster hulls are 2-3 times the true hulls (a hand of 60 x 74 px gets a
+///   hull of up to 170 x 140 px: k-means gives every point DBSCAN kept,
+///   including scattered noise near the objects, to some cluster), so the
+///   predicted hulls "overlap" while the objects are 50 px apart. Seed 3:
+///   the hands are tracked from window 26 (their true hulls first overlap
+///   at window 35) with velocities from noisy centroids; the predictions
+///   pass through each other while the hands have not met, and when the
+///   overlap ends at window 34 the ids come back swapped (and one on the
+///   entering ellipse).
+///
+/// The touch test ([`evtrack_track::TrackerParams::entry_touch_px`], off by
+/// default) addresses the last point: a pair enters tracking only when its
+/// clusters touched in the previous window. With `entry_touch_px = 3`:
+/// crowd overlap accuracy 0.588 / 0.545 / 0.600 (regular 0.598 / 0.551 /
+/// 0.584), id switches 23 / 24 / 18 (regular 26 / 29 / 26); hands unchanged;
+/// cars overlap accuracy 0.680 / 0.793 / 0.697 (default 0.680 / 0.793 /
+/// 0.701), id switches 30 / 24 / 22 (default 28 / 15 / 26, regular 31 / 37 /
+/// 44), whole-scene accuracy 0.630 / 0.605 / 0.627 (default 0.646 / 0.650 /
+/// 0.723). Not the default: it trades cars' accuracy for crowd's ids, and
+/// crowd's overlap accuracy is still below regular on seeds 1 and 2.
+/// Rejected (measured, not better on all three seeds): hulls from the
+/// points with 1-4 active 8-neighbours only; robust-box overlap for entry;
+/// `overlap_enter` 0.2 / 0.5, `max_tracking_windows` 5 / 10,
+/// `warm_from_predicted = false`, `edge_margin_px = 0`.
+///
+/// Asserted: with the touch test, the hybrid switches ids less often than
+/// regular on every seed and its overlap accuracy is within 0.02 of
+/// regular's; the default hybrid's figures are measured and printed.
+#[test]
+fn crowd_heavy() {
+    if !heavy() {
+        eprintln!("SKIPPED: crowd scene, seeds 1, 2 and 3 (set EVTRACK_HEAVY=1)");
+        return;
+    }
+    for seed in [1, 2, 3] {
+        eprintln!("crowd, 120 frames, seed {seed}");
+        let c = sim("crowd", 120, seed);
+        let r = measure(&c, "regular", "5");
+        measure(&c, "hybrid", "5");
+        let t = measure_with(&c, "hybrid", "5", "[tracker]\nentry_touch_px = 3");
+        assert!(
+            t.switches < r.switches,
+            "seed {seed}: touch test {} id switches >= regular {}",
+            t.switches,
+            r.switches
+        );
+        assert!(
+            t.overlap_accuracy > r.overlap_accuracy - 0.02,
+            "seed {seed}: touch test overlap accuracy {} vs regular {}",
+            t.overlap_accuracy,
+            r.overlap_accuracy
+        );
     }
 }

@@ -25,6 +25,7 @@
 //! max_missed = 5
 //! warm_from_predicted = true
 //! edge_margin_px = 3.0
+//! entry_touch_px = 0        # off; written to the file form only when set
 //! ```
 //!
 //! Every key is optional; missing keys take the default. Setting
@@ -237,6 +238,8 @@ pub struct TrackerFile {
     pub max_missed: Option<u32>,
     pub warm_from_predicted: Option<bool>,
     pub edge_margin_px: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub entry_touch_px: Option<u32>,
 }
 
 impl PipelineConfig {
@@ -317,7 +320,8 @@ impl PipelineConfig {
                 gate_px,
                 max_missed,
                 warm_from_predicted,
-                edge_margin_px
+                edge_margin_px,
+                entry_touch_px
             );
         }
         self.check()
@@ -370,6 +374,7 @@ impl PipelineConfig {
                 max_missed: Some(t.max_missed),
                 warm_from_predicted: Some(t.warm_from_predicted),
                 edge_margin_px: Some(t.edge_margin_px),
+                entry_touch_px: (t.entry_touch_px > 0).then_some(t.entry_touch_px),
             }),
         }
     }

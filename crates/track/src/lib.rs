@@ -55,6 +55,18 @@
 //!    back to clustering and may not re-enter tracking until its ratio has first
 //!    dropped to `overlap_exit`.
 //!
+//!    *Touch test* ([`TrackerParams::entry_touch_px`], default 0: off): when
+//!    set to `n > 0`, a pair that was not overlapping may start only if, in
+//!    the previous window's labels, at least `n` pixels of one of the two had
+//!    an 8-neighbour labelled with the other (their clusters touched; k-means
+//!    splits two merging objects along a cut, whose two sides touch). Cluster
+//!    hulls include the scattered noise near an object that denoising kept
+//!    (on `crowd` 2-3 times the true hulls), so predicted hulls can meet
+//!    while the objects are still apart; the test keeps such pairs
+//!    clustered. When no label grid was kept for the previous window (no
+//!    pair was close), the test does not apply. It applies to entering only,
+//!    not to staying.
+//!
 //!    With fixed k, only tracks seen in the previous window (`missed == 0`)
 //!    take part (a track that got no point cannot occlude), and a group of
 //!    three or more objects is not tracked but clustered (velocity prediction is for a

@@ -92,6 +92,11 @@ pub struct TrackerParams {
     /// has an active pixel among its 8 neighbours (default 0.5; 0 turns the
     /// test off). See the crate docs, step 4.
     pub min_adjacent: f64,
+    /// Touch test for entering an overlap (default 0: off): a pair may start
+    /// overlapping only when, in the previous window, at least this many
+    /// pixels labelled with one of the two had an 8-neighbour labelled with
+    /// the other (their clusters touched). See the crate docs, step 2.
+    pub entry_touch_px: u32,
 }
 
 impl Default for TrackerParams {
@@ -109,6 +114,7 @@ impl Default for TrackerParams {
             warm_from_predicted: true,
             edge_margin_px: 3.0,
             min_adjacent: 0.5,
+            entry_touch_px: 0,
         }
     }
 }
@@ -273,6 +279,27 @@ impl LabelGrid {
         Some(Self { x0: b[0], y0: b[1], w, h, ids })
     }
 
+    /// How many pixels labelled `a` have an 8-neighbour labelled `b`
+    /// (counting stops at `enough`).
+    fn touching(&self, a: u32, b: u32, enough: usize) -> usize {
+        let mut n = 0;
+        for y in 0..self.h {
+            for x in 0..self.w {
+                if self.ids[y * self.w + x] != a {
+                    continue;
+                }
+                let (ys, xs) = (y.saturating_sub(1)..(y + 2).min(self.h), x.saturating_sub(1)..(x + 2).min(self.w));
+                if ys.clone().any(|yy| xs.clone().any(|xx| self.ids[yy * self.w + xx] == b)) {
+                    n += 1;
+                    if n >= enough {
+                        return n;
+                    }
+                }
+            }
+        }
+        n
+    }
+
     fn get(&self, p: [f64; 2]) -> u32 {
         let (x, y) = ((p[0].round() - self.x0), (p[1].round() - self.y0));
         if x < 0.0 || y < 0.0 || x >= self.w as f64 || y >= self.h as f64 {
@@ -387,6 +414,17 @@ impl Tracker {
                     }
                     let was = self.pairs.contains(&key);
                     let mut over = if was { r > self.params.overlap_exit } else { r >= self.params.overlap_enter };
+                    let touch = self.params.entry_touch_px as usize;
+                    if over
+                        && !was
+                        && touch > 0
+                        && let Some(g) = &self.last_labels
+                        && g.touching(self.tracks[i].id, self.tracks[j].id, touch) < touch
+                    {
+                        // Their clusters did not touch last window: the
+                        // predicted hulls meet, the objects do not yet.
+                        over = false;
+                    }
                     let limit = self.params.max_tracking_windows;
                     if over
                         && was
@@ -1401,6 +1439,48 @@ pub(crate) mod tests {
             assert_eq!(unattributed, if tracks == 1 { 40 } else { 0 });
         }
         assert!(Tracker::new(TrackerParams { min_adjacent: 1.5, ..Default::default() }, 0).is_err());
+    }
+
+    #[test]
+    fn touch_test_counts_adjacent_pixels_and_delays_entry() {
+        // Two 5 x 5 squares labelled 1 and 2, side by side (touching along a
+        // column of 5 pixels), and a third labelled 3 two pixels apart.
+        let mut pts = Vec::new();
+        let mut lab = Vec::new();
+        for (id, x0) in [(1u32, 0.0), (2, 5.0), (3, 12.0)] {
+            for p in blob([x0 + 2.0, 2.0], 5) {
+                pts.push(p);
+                lab.push(id);
+            }
+        }
+        let g = LabelGrid::new(&pts, &lab).unwrap();
+        assert_eq!(g.touching(1, 2, 100), 5);
+        assert_eq!(g.touching(2, 1, 3), 3, "stops at enough");
+        assert_eq!(g.touching(2, 3, 100), 0);
+        // The crossing squares: with the touch test the overlap is entered
+        // later (once k-means's two clusters touch), and ids still persist.
+        let first = |touch: u32| {
+            let params = TrackerParams { entry_touch_px: touch, ..TrackerParams::default() };
+            let mut tr = Tracker::new(params, 0).unwrap();
+            let mut first = None;
+            for t in 0..41 {
+                let (pts, truth) = crossing(t);
+                let w = WindowInput {
+                    index: t as u32,
+                    t_start_us: t as i64 * 10_000,
+                    t_end_us: (t as i64 + 1) * 10_000,
+                    points: &pts,
+                    weights: None,
+                };
+                let o = tr.step(&w, &mut Lloyd).unwrap();
+                assert_ne!(id_of_truth(&o, &truth, 1), id_of_truth(&o, &truth, 2), "window {t}");
+                if first.is_none() && !o.overlaps.is_empty() {
+                    first = Some(t);
+                }
+            }
+            first.expect("the crossing was tracked")
+        };
+        assert!(first(3) > first(0), "entry {} vs {}", first(3), first(0));
     }
 
     #[test]
