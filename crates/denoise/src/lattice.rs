@@ -597,11 +597,17 @@ fn knn_table(pixels: &[[u16; 2]], k: usize, out: &mut Vec<u64>) -> Option<bool> 
             let r = (y + PAD) * bits.wpr;
             let (above, row) = sat[y * sw..(y + 2) * sw].split_at_mut(sw);
             row[0] = 0;
+            // running count along the row, 64 columns per word (the row's bits from column PAD
+            // on, shifted down to start at bit 0)
             let mut acc = 0u32;
-            for (x, v) in row[1..].iter_mut().enumerate() {
-                let c = x + PAD;
-                acc += (bits.words[r + c / 64] >> (c % 64)) as u32 & 1;
-                *v = acc;
+            for (j, chunk) in row[1..].chunks_mut(64).enumerate() {
+                let c = PAD + 64 * j;
+                let (i, o) = (r + c / 64, c % 64);
+                let word = if o == 0 { bits.words[i] } else { bits.words[i] >> o | bits.words[i + 1] << (64 - o) };
+                for (b, v) in chunk.iter_mut().enumerate() {
+                    acc += (word >> b) as u32 & 1;
+                    *v = acc;
+                }
             }
             for (v, a) in row.iter_mut().zip(above.iter()) {
                 *v += a;
