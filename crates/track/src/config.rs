@@ -26,13 +26,14 @@
 //! warm_from_predicted = true
 //! edge_margin_px = 3.0
 //! entry_touch_px = 0        # off; written to the file form only when set
+//! min_adjacent = 0.5        # the scatter test; 0 with denoise.method = "none"
 //! ```
 //!
 //! Every key is optional; missing keys take the default. Setting
-//! `denoise.method` also sets the tracker's scatter test
-//! ([`TrackerParams::min_adjacent`], not a TOML key): off (0) with `none`, so
-//! that without noise removal every event gets an object's id, else its
-//! default 0.5.
+//! `denoise.method` also sets the default of the tracker's scatter test
+//! ([`TrackerParams::min_adjacent`]): off (0) with `none`, so that without
+//! noise removal every event gets an object's id, else 0.5; a
+//! `tracker.min_adjacent` key overrides it.
 
 use std::str::FromStr;
 
@@ -240,6 +241,8 @@ pub struct TrackerFile {
     pub edge_margin_px: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub entry_touch_px: Option<u32>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min_adjacent: Option<f64>,
 }
 
 impl PipelineConfig {
@@ -321,7 +324,8 @@ impl PipelineConfig {
                 max_missed,
                 warm_from_predicted,
                 edge_margin_px,
-                entry_touch_px
+                entry_touch_px,
+                min_adjacent
             );
         }
         self.check()
@@ -375,6 +379,7 @@ impl PipelineConfig {
                 warm_from_predicted: Some(t.warm_from_predicted),
                 edge_margin_px: Some(t.edge_margin_px),
                 entry_touch_px: (t.entry_touch_px > 0).then_some(t.entry_touch_px),
+                min_adjacent: Some(t.min_adjacent),
             }),
         }
     }
@@ -431,6 +436,12 @@ mod tests {
         let n = PipelineConfig::from_toml("[denoise]\nmethod = \"none\"").unwrap();
         assert_eq!(n.tracker.min_adjacent, 0.0);
         assert_eq!(PipelineConfig::from_toml(&n.to_toml()).unwrap(), n);
+        // an explicit key wins over the noise removal's default, and is range-checked
+        let e = PipelineConfig::from_toml("[denoise]\nmethod = \"none\"\n[tracker]\nmin_adjacent = 0.25").unwrap();
+        assert_eq!(e.tracker.min_adjacent, 0.25);
+        assert_eq!(PipelineConfig::from_toml(&e.to_toml()).unwrap(), e);
+        let bad = PipelineConfig::from_toml("[tracker]\nmin_adjacent = 2.0").unwrap_err().to_string();
+        assert!(bad.contains("min_adjacent"), "{bad}");
     }
 
     #[test]
