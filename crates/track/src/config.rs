@@ -156,7 +156,7 @@ pub fn clusters_name(c: &ClusterCount) -> String {
 pub struct PipelineConfig {
     /// How the recording is cut into windows.
     pub window: WindowRule,
-    /// Noise removal.
+    /// Noise removal ([`PipelineConfig::set_denoise`] also sets the scatter test's default).
     pub denoise: DenoiseChoice,
     /// Clustering algorithm and its parameters.
     pub cluster: ClusterParams,
@@ -254,6 +254,17 @@ impl PipelineConfig {
         Ok(c)
     }
 
+    /// Sets the noise removal, and with it the default of the tracker's scatter test
+    /// ([`TrackerParams::min_adjacent`]), which is noise removal too: off with
+    /// [`DenoiseChoice::None`] (every event then gets an object's id), else its default.
+    pub fn set_denoise(&mut self, denoise: DenoiseChoice) {
+        self.tracker.min_adjacent = match denoise {
+            DenoiseChoice::None => 0.0,
+            _ => TrackerParams::default().min_adjacent,
+        };
+        self.denoise = denoise;
+    }
+
     /// Overrides the fields set in `f`.
     pub fn apply(&mut self, f: &ConfigFile) -> Result<(), TrackError> {
         if let Some(w) = &f.window {
@@ -301,12 +312,7 @@ impl PipelineConfig {
                 return Err(TrackError::Config("denoise.eps / denoise.min_pts need method = \"dbscan\"".into()));
             }
             if d.method.is_some() {
-                // The tracker's scatter test is noise removal too: off with
-                // `method = "none"` (every event then gets an object's id).
-                self.tracker.min_adjacent = match self.denoise {
-                    DenoiseChoice::None => 0.0,
-                    _ => TrackerParams::default().min_adjacent,
-                };
+                self.set_denoise(self.denoise.clone());
             }
         }
         if let Some(t) = &f.tracker {

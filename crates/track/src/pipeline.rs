@@ -519,7 +519,7 @@ mod tests {
         let (rec, _) = crossing_recording();
         for alg in ["kmeans", "minibatch", "gmm", "birch", "cure"] {
             let mut cfg = PipelineConfig::from_toml(&format!("algorithm = \"{alg}\"")).unwrap();
-            cfg.denoise = DenoiseChoice::None;
+            cfg.set_denoise(DenoiseChoice::None);
             let out = run(&rec, &cfg).unwrap();
             assert!(out.labels.iter().all(|&l| l != 0), "{alg}: every pixel is clustered");
         }
