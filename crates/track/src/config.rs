@@ -147,8 +147,8 @@ pub fn clusters_name(c: &ClusterCount) -> String {
 /// |---|---|---|
 /// | window | `aps` (keep tail) | the paper's framing |
 /// | denoise | `dbscan` (elbow eps, MinPts 10, drop noise) | the paper; "without noise" rows of Table 1 are best |
-/// | algorithm | `kmeans` | `cargo xtask repro` (`docs/results/sim_hands.md`: simulated `hands`, 190 windows, 3 seeds), hybrid after DBSCAN: k-means 93.27 ± 0.08 %, BIRCH 93.26, minibatch 93.26, GMM 93.20, CURE 61.85 % per-event accuracy; k-means is the best and the fastest (in the paper BIRCH leads k-means by 0.15) |
-/// | mode | `hybrid` | above regular in every Table 1 column, there and here (after DBSCAN, k-means: 93.27 % hybrid vs 67.05 ± 17.83 % regular, whose ids swap at the crossings) |
+/// | algorithm | `kmeans` | `cargo xtask repro` (`docs/results/sim_hands.md`: simulated `hands`, 190 windows, 3 seeds), hybrid after DBSCAN: k-means 93.27 ± 0.08 %, BIRCH 93.26, minibatch 93.26, GMM 93.20, CURE 68.90 % per-event accuracy; k-means is the best and the fastest (in the paper BIRCH leads k-means by 0.15) |
+/// | mode | `hybrid` | after DBSCAN above regular for k-means, BIRCH, minibatch and GMM (k-means: 93.27 % hybrid vs 67.05 ± 17.82 % regular, whose ids swap at the crossings); below it only for CURE (68.90 vs 74.09); without noise removal neither mode tracks (both between 44 and 63 %) |
 /// | clusters | `2` | the hands experiment |
 /// | seed | 0 | |
 /// | tracker | [`TrackerParams::default`] | the scatter test `min_adjacent` = 0.5 (off with `denoise = none`): `tests/track_sim.rs` `cars_heavy` (simulated `cars`, k = 4, seeds 1-3: hybrid overlap-window accuracy 0.680 / 0.793 / 0.701 against 0.513 / 0.599 / 0.721 without it and the velocity restart) |
