@@ -273,6 +273,8 @@ pub(crate) fn dbscan_lattice(
     // a later point reaches it: joining the first point of each run within reach is enough.
     let mut uf = UnionFind((0..n as u32).collect());
     let runs = hw[0] > 0;
+    // the root of the last core point's set when it was done (no join since, when it is s - 1)
+    let mut last_root = 0u32;
     for (s, &(x, y)) in sorted.iter().enumerate() {
         if !core[s] {
             continue;
@@ -280,15 +282,20 @@ pub(crate) fn dbscan_lattice(
         // nothing has joined s yet (joins only look back): it is its own root until it joins
         let mut root = s as u32;
         if runs && core_bits.get(x - 1, y) {
-            // the core point just left of s is within eps and has joined everything in its own
-            // half-disk; s's half-disk adds only the last column of each earlier row
-            root = uf.union_root(root, occ.index(x - 1, y) as u32);
+            // the core point just left of s (raster position s - 1) is within eps and has
+            // joined everything in its own half-disk: s joins its set (whose root is the lower
+            // index), and s's half-disk adds only the last column of each earlier row, and only
+            // where that column starts a run (a core point right of a core point is in its set,
+            // and that one lies in the left point's half-disk)
+            uf.0[s] = last_root;
+            root = last_root;
             for (dy, &w) in hw.iter().enumerate().skip(1) {
                 let qx = x + w;
-                if core_bits.get(qx, y - dy) {
+                if core_bits.get(qx, y - dy) && !core_bits.get(qx - 1, y - dy) {
                     root = uf.union_root(root, occ.index(qx, y - dy) as u32);
                 }
             }
+            last_root = root;
             continue;
         }
         for dy in (1..=r).rev() {
@@ -302,6 +309,7 @@ pub(crate) fn dbscan_lattice(
                 root = uf.union_root(root, occ.index(qx, y) as u32);
             });
         }
+        last_root = root;
     }
     // 3. cluster numbers in order of the lowest input index
     let mut id = vec![NOISE; n];
