@@ -207,19 +207,27 @@ pub(crate) fn dbscan_lattice(
     let max_words = 32 * n + (1 << 16);
     let mut occ = Bitset::new(pixels, r.max(1), max_words)?;
     // sorted (row-major) position of each input point, detecting duplicates
-    let coords: Vec<(usize, usize)> = pixels.iter().map(|p| occ.coords(p)).collect();
+    // (u32 pairs: half the memory of usize ones, for these scattered writes)
+    let coords: Vec<(u32, u32)> = pixels
+        .iter()
+        .map(|p| {
+            let (x, y) = occ.coords(p);
+            (x as u32, y as u32)
+        })
+        .collect();
     for &(x, y) in &coords {
+        let (x, y) = (x as usize, y as usize);
         if occ.get(x, y) {
             return None;
         }
         occ.set(x, y);
     }
     let occ = Ranked::new(occ);
-    let mut sorted = vec![(0usize, 0usize); n];
+    let mut sorted = vec![(0u32, 0u32); n];
     let mut orig = vec![0u32; n];
     let mut pos = vec![0u32; n];
     for (i, &(x, y)) in coords.iter().enumerate() {
-        let s = occ.index(x, y);
+        let s = occ.index(x as usize, y as usize);
         sorted[s] = (x, y);
         orig[s] = i as u32;
         pos[i] = s as u32;
@@ -248,6 +256,7 @@ pub(crate) fn dbscan_lattice(
     const ALONE: u8 = 2;
     const CORE_KNOWN: u8 = 4;
     for (s, &(x, y)) in sorted.iter().enumerate() {
+        let (x, y) = (x as usize, y as usize);
         if hint.get(s).is_some_and(|&h| h & CORE_KNOWN != 0) {
             if hint[s] & CORE != 0 {
                 core[s] = true;
@@ -276,6 +285,7 @@ pub(crate) fn dbscan_lattice(
     // the root of the last core point's set when it was done (no join since, when it is s - 1)
     let mut last_root = 0u32;
     for (s, &(x, y)) in sorted.iter().enumerate() {
+        let (x, y) = (x as usize, y as usize);
         if !core[s] {
             continue;
         }
@@ -330,6 +340,7 @@ pub(crate) fn dbscan_lattice(
     }
     // 4. border points: the lowest cluster number among core neighbours
     for (s, &(x, y)) in sorted.iter().enumerate() {
+        let (x, y) = (x as usize, y as usize);
         if core[s] {
             continue;
         }
