@@ -1236,20 +1236,24 @@ pub(crate) mod tests {
         (pts, truth)
     }
 
+    /// Window `t` of [`crossing`] (10 ms windows) over its points.
+    fn crossing_window(t: usize, pts: &[[f64; 2]]) -> WindowInput<'_> {
+        WindowInput {
+            index: t as u32,
+            t_start_us: t as i64 * 10_000,
+            t_end_us: (t as i64 + 1) * 10_000,
+            points: pts,
+            weights: None,
+        }
+    }
+
     fn run(approach: Approach, clusters: ClusterCount) -> Vec<(WindowOutput, Vec<u32>)> {
         let params = TrackerParams { approach, clusters, ..TrackerParams::default() };
         let mut tr = Tracker::new(params, 0).unwrap();
         let mut out = Vec::new();
         for t in 0..41 {
             let (pts, truth) = crossing(t);
-            let w = WindowInput {
-                index: t as u32,
-                t_start_us: t as i64 * 10_000,
-                t_end_us: (t as i64 + 1) * 10_000,
-                points: &pts,
-                weights: None,
-            };
-            out.push((tr.step(&w, &mut Lloyd).unwrap(), truth));
+            out.push((tr.step(&crossing_window(t, &pts), &mut Lloyd).unwrap(), truth));
         }
         out
     }
@@ -1465,14 +1469,7 @@ pub(crate) mod tests {
             let mut first = None;
             for t in 0..41 {
                 let (pts, truth) = crossing(t);
-                let w = WindowInput {
-                    index: t as u32,
-                    t_start_us: t as i64 * 10_000,
-                    t_end_us: (t as i64 + 1) * 10_000,
-                    points: &pts,
-                    weights: None,
-                };
-                let o = tr.step(&w, &mut Lloyd).unwrap();
+                let o = tr.step(&crossing_window(t, &pts), &mut Lloyd).unwrap();
                 assert_ne!(id_of_truth(&o, &truth, 1), id_of_truth(&o, &truth, 2), "window {t}");
                 if first.is_none() && !o.overlaps.is_empty() {
                     first = Some(t);
