@@ -109,18 +109,15 @@ impl Hull {
             0 => f64::INFINITY,
             1 => d2(p, v[0]),
             2 => seg_d2(p, v[0], v[1]),
-            n => {
+            _ => {
                 // inside or on the boundary of the counter-clockwise hull: no edge has p on its
                 // right; only outside points need the distances to the edges
-                let edge = |i: usize| (v[i], v[(i + 1) % n]);
-                let outside = (0..n).any(|i| {
-                    let (a, b) = edge(i);
-                    (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0]) < 0.0
-                });
+                let edges = || v.iter().zip(v[1..].iter().chain(&v[..1]));
+                let outside = edges().any(|(a, b)| (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0]) < 0.0);
                 if !outside {
                     return 0.0;
                 }
-                (0..n).map(edge).map(|(a, b)| seg_d2(p, a, b)).fold(f64::INFINITY, f64::min)
+                edges().map(|(a, b)| seg_d2(p, *a, *b)).fold(f64::INFINITY, f64::min)
             }
         }
     }
