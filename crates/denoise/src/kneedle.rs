@@ -187,16 +187,20 @@ pub fn kneedle_convex_increasing(y: &[f64], s: f64, degree: usize) -> Option<Kne
     let span = hi - lo;
     let xspan = (n - 1) as f64;
     let mut ymax = f64::NEG_INFINITY;
+    let mut yn0 = Vec::with_capacity(n);
     for &v in &ds {
         let yn = (v - lo) / span;
         if yn.is_nan() {
             return None;
         }
         ymax = ymax.max(yn);
+        yn0.push(yn);
     }
-    // flipped: y_n[i] = ymax - y_n0[n-1-i], x_n[i] = 1 - x_n0[n-1-i]; d = y_n - x_n
-    let xn = |i: usize| 1.0 - (n - 1 - i) as f64 / xspan;
-    let d: Vec<f64> = (0..n).map(|i| (ymax - (ds[n - 1 - i] - lo) / span) - xn(i)).collect();
+    // flipped: y_n[i] = ymax - y_n0[n-1-i], x_n[i] = 1 - x_n0[n-1-i]; d = y_n - x_n (each
+    // normalised value divided once, as numpy's array division does)
+    let xn: Vec<f64> = (0..n).map(|i| 1.0 - (n - 1 - i) as f64 / xspan).collect();
+    let xn = |i: usize| xn[i];
+    let d: Vec<f64> = (0..n).map(|i| (ymax - yn0[n - 1 - i]) - xn(i)).collect();
     let prev = |i: usize| d[i.saturating_sub(1)];
     let next = |i: usize| d[(i + 1).min(n - 1)];
     let is_max = |i: usize| (d[i] >= prev(i)) & (d[i] >= next(i));
