@@ -597,16 +597,8 @@ mod tests {
         use rand::{Rng, SeedableRng};
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(21);
         for case in 0..20 {
-            let mut set = std::collections::BTreeSet::new();
-            let (cx, cy) = (rng.gen_range(20..300u16), rng.gen_range(20..220u16));
-            for _ in 0..rng.gen_range(50..2500) {
-                if rng.gen_bool(0.6) {
-                    set.insert([cx + rng.gen_range(0..30), cy + rng.gen_range(0..25)]);
-                } else {
-                    set.insert([rng.gen_range(0..346), rng.gen_range(0..260)]);
-                }
-            }
-            let px: Vec<[u16; 2]> = set.into_iter().collect();
+            let n = rng.gen_range(50..2500);
+            let px = crate::test_sets::blob_and_noise(&mut rng, n * 3 / 5, n * 2 / 5);
             let nb = crate::PixelNeighbours::new(&px, 12);
             for eps in [1.0, 2f64.sqrt(), 2.0, 5f64.sqrt(), 3.0, rng.gen_range(1.0..6.0)] {
                 for min_pts in [1, 5, 10, 12, 13] {

@@ -339,15 +339,8 @@ mod tests {
         use rand::{Rng, SeedableRng};
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
         for case in 0..6 {
-            let mut set = std::collections::BTreeSet::new();
-            let (cx, cy) = (rng.gen_range(40..300u16), rng.gen_range(40..220u16));
-            for _ in 0..400 {
-                set.insert((cx + rng.gen_range(0..30), cy + rng.gen_range(0..30)));
-            }
-            for _ in 0..rng.gen_range(50..300) {
-                set.insert((rng.gen_range(0..346u16), rng.gen_range(0..260u16)));
-            }
-            let px: Vec<[u16; 2]> = set.into_iter().map(|(x, y)| [x, y]).collect();
+            let noise = rng.gen_range(50..300);
+            let px = crate::test_sets::blob_and_noise(&mut rng, 400, noise);
             let f: Vec<[f64; 2]> = px.iter().map(|p| [p[0] as f64, p[1] as f64]).collect();
             for k in [1, 5, 8, 12, 15, 16, 20] {
                 for kind in [CurveKind::MeanOfK, CurveKind::KthNeighbour] {

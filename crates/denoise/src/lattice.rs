@@ -59,9 +59,7 @@ impl Bitset {
     /// across a word boundary; every row has a spare last word).
     #[inline(always)]
     fn short_span(&self, y: usize, lo: usize, hi: usize) -> u64 {
-        let i = y * self.wpr + lo / 64;
-        let two = self.words[i] as u128 | (self.words.get(i + 1).copied().unwrap_or(0) as u128) << 64;
-        (two >> (lo % 64)) as u64 & (u64::MAX >> (63 - (hi - lo)))
+        span64(&self.words, y * self.wpr + lo / 64, lo % 64) & (u64::MAX >> (63 - (hi - lo)))
     }
 
     /// Number of set bits in row `y`, columns `lo..=hi`.
@@ -117,6 +115,14 @@ impl Bitset {
             }
         }
     }
+}
+
+/// The 64 bits of `words` from bit `sh` of word `i` on (reading into word `i + 1`; a row's spare
+/// last word keeps that inside the row).
+#[inline(always)]
+fn span64(words: &[u64], i: usize, sh: usize) -> u64 {
+    let w = &words[i..i + 2];
+    ((w[0] as u128 | (w[1] as u128) << 64) >> sh) as u64
 }
 
 /// Global rank (number of set bits before each word), so that the row-major index of a set pixel
@@ -515,10 +521,7 @@ impl DiskRows<'_> {
     #[inline]
     fn read(&self, short: &mut [i16; SHORT_LEN], rows: std::ops::Range<usize>, mut m: usize) -> usize {
         let (words, sq, sh) = (self.words, &self.disk.sq, self.sh);
-        let span = |i: usize| {
-            let w = &words[i..i + 2];
-            ((w[0] as u128 | (w[1] as u128) << 64) >> sh) as u64
-        };
+        let span = |i: usize| span64(words, i, sh);
         for a in rows {
             let dy2 = (a * a) as i16;
             let mask = self.disk.masks[a];

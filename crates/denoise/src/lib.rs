@@ -65,3 +65,23 @@ pub use window::{
     DbscanParams, DenoiseError, EpsRule, Keep, MinPts, ParamError, PixelReport, Space, ValidDbscanParams, WindowReport,
     denoise_window,
 };
+
+/// Window-like pixel sets for the unit tests.
+#[cfg(test)]
+pub(crate) mod test_sets {
+    use rand::Rng;
+
+    /// Distinct pixels (sorted) of a DAVIS346 window: `blob` draws in a 30 x 25 box at a random
+    /// place, `noise` draws uniform over the sensor.
+    pub fn blob_and_noise(rng: &mut impl Rng, blob: usize, noise: usize) -> Vec<[u16; 2]> {
+        let mut set = std::collections::BTreeSet::new();
+        let (cx, cy) = (rng.gen_range(20..300u16), rng.gen_range(20..220u16));
+        for _ in 0..blob {
+            set.insert([cx + rng.gen_range(0..30), cy + rng.gen_range(0..25)]);
+        }
+        for _ in 0..noise {
+            set.insert([rng.gen_range(0..346), rng.gen_range(0..260)]);
+        }
+        set.into_iter().collect()
+    }
+}

@@ -276,23 +276,22 @@ impl ValidDbscanParams {
     /// Needs [`Space::Pixels`]; pixels must be distinct for the lattice fast path (duplicates are
     /// clustered correctly but slowly).
     pub fn denoise_pixels(&self, pixels: &[[u16; 2]]) -> Result<PixelReport, DenoiseError> {
-        if self.params.space != Space::Pixels {
-            return Err(DenoiseError::NotPixelSpace);
-        }
-        let (eps, elbow, clustering) = self.pixel_dbscan(pixels, None)?;
-        let keep = (0..pixels.len()).map(|i| self.keeps(&clustering, i)).collect();
-        Ok(PixelReport { keep, eps, min_pts: self.min_pts, elbow, clustering })
+        self.pixel_report(pixels, None)
     }
 
     /// [`ValidDbscanParams::denoise_pixels`] on `nb`'s pixels, reusing their nearest distances
     /// (for the elbow's curve when its `k` is `nb`'s, and for DBSCAN's core test when MinPts is
     /// at most `nb`'s `k`): the same decisions, without searching the neighbours again.
     pub fn denoise_neighbours(&self, nb: &PixelNeighbours) -> Result<PixelReport, DenoiseError> {
+        self.pixel_report(nb.pixels(), Some(nb))
+    }
+
+    /// [`ValidDbscanParams::denoise_pixels`], with the pixels' nearest distances if known.
+    fn pixel_report(&self, pixels: &[[u16; 2]], nb: Option<&PixelNeighbours>) -> Result<PixelReport, DenoiseError> {
         if self.params.space != Space::Pixels {
             return Err(DenoiseError::NotPixelSpace);
         }
-        let pixels = nb.pixels();
-        let (eps, elbow, clustering) = self.pixel_dbscan(pixels, Some(nb))?;
+        let (eps, elbow, clustering) = self.pixel_dbscan(pixels, nb)?;
         let keep = (0..pixels.len()).map(|i| self.keeps(&clustering, i)).collect();
         Ok(PixelReport { keep, eps, min_pts: self.min_pts, elbow, clustering })
     }
