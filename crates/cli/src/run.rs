@@ -210,7 +210,8 @@ fn summary_json(
     let eps: Vec<Option<f64>> = out.windows.iter().map(|w| w.eps).collect();
     json!({
         "input": input,
-        "parameters": cfg.to_file(),
+        // as run: the scatter test's threshold resolved from the noise removal
+        "parameters": PipelineConfig { tracker: cfg.tracker_params(), ..cfg.clone() }.to_file(),
         "events": n_events,
         "windows": out.windows.len(),
         "seconds": {

@@ -26,14 +26,14 @@
 //! warm_from_predicted = true
 //! edge_margin_px = 3.0
 //! entry_touch_px = 0        # off; written to the file form only when set
-//! min_adjacent = 0.5        # the scatter test; 0 with denoise.method = "none"
+//! min_adjacent = 0.5        # the scatter test; unset: 0.5, or 0 with denoise.method = "none"
 //! ```
 //!
-//! Every key is optional; missing keys take the default. Setting
-//! `denoise.method` also sets the default of the tracker's scatter test
-//! ([`TrackerParams::min_adjacent`]): off (0) with `none`, so that without
-//! noise removal every event gets an object's id, else 0.5; a
-//! `tracker.min_adjacent` key overrides it.
+//! Every key is optional; missing keys take the default. An unset
+//! `tracker.min_adjacent` (the tracker's scatter test,
+//! [`TrackerParams::min_adjacent`]) follows `denoise.method`, wherever that is
+//! set: off (0) with `none`, so that without noise removal every event gets an
+//! object's id, else 0.5 ([`PipelineConfig::tracker_params`]); a set key wins.
 
 use std::str::FromStr;
 
@@ -156,7 +156,8 @@ pub fn clusters_name(c: &ClusterCount) -> String {
 pub struct PipelineConfig {
     /// How the recording is cut into windows.
     pub window: WindowRule,
-    /// Noise removal ([`PipelineConfig::set_denoise`] also sets the scatter test's default).
+    /// Noise removal (also the default of the tracker's scatter test, see
+    /// [`PipelineConfig::tracker_params`]).
     pub denoise: DenoiseChoice,
     /// Clustering algorithm and its parameters.
     pub cluster: ClusterParams,
@@ -241,7 +242,7 @@ pub struct TrackerFile {
     pub edge_margin_px: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub entry_touch_px: Option<u32>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub min_adjacent: Option<f64>,
 }
 
@@ -254,15 +255,19 @@ impl PipelineConfig {
         Ok(c)
     }
 
-    /// Sets the noise removal, and with it the default of the tracker's scatter test
-    /// ([`TrackerParams::min_adjacent`]), which is noise removal too: off with
-    /// [`DenoiseChoice::None`] (every event then gets an object's id), else its default.
-    pub fn set_denoise(&mut self, denoise: DenoiseChoice) {
-        self.tracker.min_adjacent = match denoise {
-            DenoiseChoice::None => 0.0,
-            _ => TrackerParams::default().min_adjacent,
-        };
-        self.denoise = denoise;
+    /// The tracker's parameters as the pipeline runs them: an unset scatter test
+    /// ([`TrackerParams::min_adjacent`]) follows the noise removal, off with
+    /// [`DenoiseChoice::None`] (every event then gets an object's id), else
+    /// [`crate::tracker::DEFAULT_MIN_ADJACENT`].
+    pub fn tracker_params(&self) -> TrackerParams {
+        let mut t = self.tracker.clone();
+        if t.min_adjacent.is_none() {
+            t.min_adjacent = Some(match self.denoise {
+                DenoiseChoice::None => 0.0,
+                _ => crate::tracker::DEFAULT_MIN_ADJACENT,
+            });
+        }
+        t
     }
 
     /// Overrides the fields set in `f`.
@@ -311,9 +316,6 @@ impl PipelineConfig {
             } else if d.eps.is_some() || d.min_pts.is_some() || d.eps_floor.is_some() {
                 return Err(TrackError::Config("denoise.eps / denoise.min_pts need method = \"dbscan\"".into()));
             }
-            if d.method.is_some() {
-                self.set_denoise(self.denoise.clone());
-            }
         }
         if let Some(t) = &f.tracker {
             let p = &mut self.tracker;
@@ -330,9 +332,11 @@ impl PipelineConfig {
                 max_missed,
                 warm_from_predicted,
                 edge_margin_px,
-                entry_touch_px,
-                min_adjacent
+                entry_touch_px
             );
+            if t.min_adjacent.is_some() {
+                p.min_adjacent = t.min_adjacent;
+            }
         }
         self.check()
     }
@@ -385,7 +389,7 @@ impl PipelineConfig {
                 warm_from_predicted: Some(t.warm_from_predicted),
                 edge_margin_px: Some(t.edge_margin_px),
                 entry_touch_px: (t.entry_touch_px > 0).then_some(t.entry_touch_px),
-                min_adjacent: Some(t.min_adjacent),
+                min_adjacent: t.min_adjacent,
             }),
         }
     }
@@ -438,14 +442,28 @@ mod tests {
         let d = PipelineConfig::default();
         assert_eq!(PipelineConfig::from_toml(&d.to_toml()).unwrap(), d);
         // The scatter test follows the noise removal.
-        assert_eq!(c.tracker.min_adjacent, 0.5);
-        let n = PipelineConfig::from_toml("[denoise]\nmethod = \"none\"").unwrap();
-        assert_eq!(n.tracker.min_adjacent, 0.0);
+        assert_eq!(c.tracker_params().min_adjacent, Some(0.5));
+        let mut n = PipelineConfig::from_toml("[denoise]\nmethod = \"none\"").unwrap();
+        assert_eq!(n.tracker_params().min_adjacent, Some(0.0));
         assert_eq!(PipelineConfig::from_toml(&n.to_toml()).unwrap(), n);
-        // an explicit key wins over the noise removal's default, and is range-checked
-        let e = PipelineConfig::from_toml("[denoise]\nmethod = \"none\"\n[tracker]\nmin_adjacent = 0.25").unwrap();
-        assert_eq!(e.tracker.min_adjacent, 0.25);
+        // the noise removal chosen later (the CLI's options after the file) moves the default
+        n.apply(&ConfigFile {
+            denoise: Some(DenoiseFile { method: Some("dbscan".into()), ..Default::default() }),
+            ..Default::default()
+        })
+        .unwrap();
+        assert_eq!(n.tracker_params().min_adjacent, Some(0.5));
+        // an explicit key wins over the noise removal's default, also when the noise removal is
+        // set afterwards, and is range-checked
+        let mut e = PipelineConfig::from_toml("[denoise]\nmethod = \"none\"\n[tracker]\nmin_adjacent = 0.25").unwrap();
+        assert_eq!(e.tracker_params().min_adjacent, Some(0.25));
         assert_eq!(PipelineConfig::from_toml(&e.to_toml()).unwrap(), e);
+        e.apply(&ConfigFile {
+            denoise: Some(DenoiseFile { method: Some("dbscan".into()), ..Default::default() }),
+            ..Default::default()
+        })
+        .unwrap();
+        assert_eq!(e.tracker_params().min_adjacent, Some(0.25));
         let bad = PipelineConfig::from_toml("[tracker]\nmin_adjacent = 2.0").unwrap_err().to_string();
         assert!(bad.contains("min_adjacent"), "{bad}");
     }

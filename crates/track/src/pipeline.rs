@@ -239,14 +239,13 @@ pub fn run_with_progress(
     // the 12-NN table, reused window after window
     let mut near = PixelNeighbours::default();
     let mut clusterer = ClusterAdapter::new(config.cluster.clone())?;
-    let mut tracker = Tracker::new(config.tracker.clone(), config.seed)?;
+    let mut tracker = Tracker::new(config.tracker_params(), config.seed)?;
 
     let n_windows = wins.len() as u32;
     let mut labels = vec![0u32; events.len()];
     let mut frames = vec![n_windows; events.len()];
     let mut summaries = Vec::with_capacity(wins.len());
 
-    // Pixel -> point index of the current window (`stamp` says which window wrote it).
     // Per sensor pixel: 1 + its index in the current window's `pixel_list`, 0 when the window
     // has not seen it (reset through `pixel_list` after each window).
     let mut seen = vec![0u32; res.pixels()];
@@ -309,7 +308,14 @@ pub fn run_with_progress(
                 // the pixels are grouped already: DBSCAN on them, events inherit their pixel's
                 Some(Kept::Pixels(v.denoise_neighbours(&near).map_err(derr)?))
             }
+            (Some(d), _) if !ev.is_empty() && d.params().space == Space::Pixels => {
+                // a fixed eps on the pixels grouped above
+                let r = d.denoise_pixels(pixel_list).map_err(derr)?;
+                fallback = r.elbow.as_ref().and_then(|e| e.fallback.as_ref()).map(|f| format!("{f:?}"));
+                Some(Kept::Pixels(r))
+            }
             (Some(d), _) if !ev.is_empty() => {
+                // points in (x, y, scaled t): per-event decisions
                 let r = d.denoise_window(ev, res).map_err(derr)?;
                 fallback = r.fallback().map(|f| format!("{f:?}"));
                 Some(Kept::Events(r))
@@ -519,7 +525,7 @@ mod tests {
         let (rec, _) = crossing_recording();
         for alg in ["kmeans", "minibatch", "gmm", "birch", "cure"] {
             let mut cfg = PipelineConfig::from_toml(&format!("algorithm = \"{alg}\"")).unwrap();
-            cfg.set_denoise(DenoiseChoice::None);
+            cfg.denoise = DenoiseChoice::None;
             let out = run(&rec, &cfg).unwrap();
             assert!(out.labels.iter().all(|&l| l != 0), "{alg}: every pixel is clustered");
         }

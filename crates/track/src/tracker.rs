@@ -51,6 +51,9 @@ pub enum ClusterCount {
     },
 }
 
+/// The scatter test's threshold after noise removal ([`TrackerParams::min_adjacent`]).
+pub const DEFAULT_MIN_ADJACENT: f64 = 0.5;
+
 /// The tracker's tuning. [`TrackerParams::default`] is the documented default.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TrackerParams {
@@ -89,9 +92,11 @@ pub struct TrackerParams {
     /// constant-velocity prediction). See the crate docs, step 2b.
     pub edge_margin_px: f64,
     /// A cluster is an object only when at least this fraction of its points
-    /// has an active pixel among its 8 neighbours (default 0.5; 0 turns the
-    /// test off). See the crate docs, step 4.
-    pub min_adjacent: f64,
+    /// has an active pixel among its 8 neighbours (0 turns the test off). See
+    /// the crate docs, step 4. `None` (the default): [`DEFAULT_MIN_ADJACENT`]
+    /// after noise removal, 0 without it (the pipeline decides; the scatter test
+    /// is noise removal too).
+    pub min_adjacent: Option<f64>,
     /// Touch test for entering an overlap (default 0: off): a pair may start
     /// overlapping only when, in the previous window, at least this many
     /// pixels labelled with one of the two had an 8-neighbour labelled with
@@ -113,7 +118,7 @@ impl Default for TrackerParams {
             max_missed: 5,
             warm_from_predicted: true,
             edge_margin_px: 3.0,
-            min_adjacent: 0.5,
+            min_adjacent: None,
             entry_touch_px: 0,
         }
     }
@@ -139,7 +144,9 @@ impl TrackerParams {
         unit("velocity_alpha", self.velocity_alpha)?;
         unit("overlap_enter", self.overlap_enter)?;
         unit("overlap_exit", self.overlap_exit)?;
-        unit("min_adjacent", self.min_adjacent)?;
+        if let Some(v) = self.min_adjacent {
+            unit("min_adjacent", v)?;
+        }
         if self.overlap_exit > self.overlap_enter {
             return Err(TrackError::Hysteresis { enter: self.overlap_enter, exit: self.overlap_exit });
         }
@@ -585,13 +592,14 @@ impl Tracker {
                 }
                 // Scattered clusters (noise the denoiser left) are not objects:
                 // their points stay unattributed and no track takes them.
-                let occ = if self.params.min_adjacent > 0.0 { Occupancy::new(pts) } else { None };
+                let min_adjacent = self.params.min_adjacent.unwrap_or(DEFAULT_MIN_ADJACENT);
+                let occ = if min_adjacent > 0.0 { Occupancy::new(pts) } else { None };
                 let objects: Vec<usize> = (0..k)
                     .filter(|&c| {
                         let m = &members[c];
                         !m.is_empty()
                             && (m.len() < ADJACENT_MIN_POINTS
-                                || occ.as_ref().is_none_or(|o| o.adjacent_fraction(pts, m) >= self.params.min_adjacent))
+                                || occ.as_ref().is_none_or(|o| o.adjacent_fraction(pts, m) >= min_adjacent))
                     })
                     .collect();
                 // objects[r] -> index into `free`
@@ -1432,17 +1440,17 @@ pub(crate) mod tests {
         let noise: Vec<usize> = (n_obj..pts.len()).collect();
         assert_eq!(occ.adjacent_fraction(&pts, &obj), 1.0);
         assert_eq!(occ.adjacent_fraction(&pts, &noise), 0.0);
-        for (min_adjacent, tracks) in [(0.5, 1), (0.0, 2)] {
+        for (min_adjacent, tracks) in [(None, 1), (Some(0.5), 1), (Some(0.0), 2)] {
             let params = TrackerParams { min_adjacent, ..TrackerParams::default() };
             let mut tr = Tracker::new(params, 0).unwrap();
             let w = WindowInput { index: 0, t_start_us: 0, t_end_us: 10_000, points: &pts, weights: None };
             let o = tr.step(&w, &mut Lloyd).unwrap();
-            assert_eq!(o.objects.len(), tracks, "min_adjacent {min_adjacent}");
+            assert_eq!(o.objects.len(), tracks, "min_adjacent {min_adjacent:?}");
             assert!(o.labels[..n_obj].iter().all(|&l| l == 1));
             let unattributed = o.labels[n_obj..].iter().filter(|&&l| l == 0).count();
             assert_eq!(unattributed, if tracks == 1 { 40 } else { 0 });
         }
-        assert!(Tracker::new(TrackerParams { min_adjacent: 1.5, ..Default::default() }, 0).is_err());
+        assert!(Tracker::new(TrackerParams { min_adjacent: Some(1.5), ..Default::default() }, 0).is_err());
     }
 
     #[test]

@@ -162,7 +162,7 @@ pub fn config(algorithm: &str, hybrid: bool, denoised: bool, k: usize) -> Result
     c.cluster = evtrack_cluster::ClusterParams::new(parse_algorithm(algorithm)?);
     c.tracker.approach = if hybrid { Approach::Hybrid } else { Approach::Regular };
     if !denoised {
-        c.set_denoise(DenoiseChoice::None);
+        c.denoise = DenoiseChoice::None;
     }
     Ok(c)
 }
