@@ -229,6 +229,13 @@ pub struct PixelReport {
     pub clustering: Clustering,
 }
 
+impl PixelReport {
+    /// The elbow's fallback, if one applied.
+    pub fn fallback(&self) -> Option<&Fallback> {
+        self.elbow.as_ref().and_then(|e| e.fallback.as_ref())
+    }
+}
+
 /// What the noise removal did to one window.
 #[derive(Debug, Clone, PartialEq)]
 pub struct WindowReport {

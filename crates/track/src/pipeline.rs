@@ -311,7 +311,7 @@ pub fn run_with_progress(
             (Some(d), _) if !ev.is_empty() && d.params().space == Space::Pixels => {
                 // a fixed eps on the pixels grouped above
                 let r = d.denoise_pixels(pixel_list).map_err(derr)?;
-                fallback = r.elbow.as_ref().and_then(|e| e.fallback.as_ref()).map(|f| format!("{f:?}"));
+                fallback = r.fallback().map(|f| format!("{f:?}"));
                 Some(Kept::Pixels(r))
             }
             (Some(d), _) if !ev.is_empty() => {
