@@ -21,7 +21,8 @@
 //! - Otherwise eps is the knee's value (no fallback): exactly the reference code's eps.
 
 use crate::kneedle::{Knee, kneedle_convex_increasing, numpy_sum};
-use crate::knn::{knn_pixels, knn_pixels_into, knn_points};
+use crate::knn::{knn_pixels_into, knn_points};
+use crate::lattice::{NO_KEY, SHELL_KEYS};
 
 /// How each point's `k` neighbour distances become one value of the curve.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -172,42 +173,81 @@ fn roots() -> &'static [f64; ROOTS] {
 
 /// [`reduce`] for squared pixel distances: each is rooted first, so the values are those of the
 /// distances themselves.
-fn reduce_sq(knn: &[u64], k: usize, kind: CurveKind) -> Vec<f64> {
+///
+/// `keys` (empty, or one per pixel) are the lattice search's shell keys: pixels with the same key
+/// (other than `NO_KEY`) have the same distances, so their value is computed once, and they
+/// enter the sorted curve as one run per key (a counting sort; most pixels of a window are dense),
+/// merged with the other pixels' values, sorted. The multiset, and so the curve, is the same.
+fn reduce_sq(knn: &[u64], keys: &[u16], k: usize, kind: CurveKind) -> Vec<f64> {
     let t = roots();
     let root = |d2: u64| if (d2 as usize) < ROOTS { t[d2 as usize] } else { (d2 as f64).sqrt() };
-    // the values as IEEE bits (non-negative: they sort as integers)
-    let mut bits: Vec<u64> = match kind {
-        CurveKind::MeanOfK if (8..16).contains(&k) => {
-            // numpy's sum of 8 to 15 values: the first eight pairwise, then the rest in order
-            knn.chunks_exact(k)
-                .map(|c| {
-                    let mut v = [0.0f64; 16];
-                    for (v, &d2) in v.iter_mut().zip(c) {
-                        *v = root(d2);
-                    }
-                    let mut r = ((v[0] + v[1]) + (v[2] + v[3])) + ((v[4] + v[5]) + (v[6] + v[7]));
-                    for &x in &v[8..k] {
-                        r += x;
-                    }
-                    (r / k as f64).to_bits()
-                })
-                .collect()
+    let mut buf = vec![0.0; k];
+    // one pixel's value as IEEE bits (non-negative: the values sort as integers)
+    let mut value = |c: &[u64]| -> u64 {
+        match kind {
+            CurveKind::MeanOfK if (8..16).contains(&k) => {
+                // numpy's sum of 8 to 15 values: the first eight pairwise, then the rest in order
+                let mut v = [0.0f64; 16];
+                for (v, &d2) in v.iter_mut().zip(c) {
+                    *v = root(d2);
+                }
+                let mut r = ((v[0] + v[1]) + (v[2] + v[3])) + ((v[4] + v[5]) + (v[6] + v[7]));
+                for &x in &v[8..k] {
+                    r += x;
+                }
+                (r / k as f64).to_bits()
+            }
+            CurveKind::MeanOfK => {
+                for (b, &d2) in buf.iter_mut().zip(c) {
+                    *b = root(d2);
+                }
+                (numpy_sum(&buf) / k as f64).to_bits()
+            }
+            CurveKind::KthNeighbour => root(c[k - 1]).to_bits(),
         }
-        CurveKind::MeanOfK => {
-            let mut buf = vec![0.0; k];
-            knn.chunks_exact(k)
-                .map(|c| {
-                    for (b, &d2) in buf.iter_mut().zip(c) {
-                        *b = root(d2);
-                    }
-                    (numpy_sum(&buf) / k as f64).to_bits()
-                })
-                .collect()
-        }
-        CurveKind::KthNeighbour => knn.chunks_exact(k).map(|c| root(c[k - 1]).to_bits()).collect(),
     };
+    let n = knn.len() / k;
+    if keys.len() != n {
+        let mut bits: Vec<u64> = knn.chunks_exact(k).map(value).collect();
+        bits.sort_unstable();
+        return bits.into_iter().map(f64::from_bits).collect();
+    }
+    // per key: its first pixel, then (value, pixels)
+    let mut first = vec![u32::MAX; SHELL_KEYS];
+    let mut count = vec![0u32; SHELL_KEYS];
+    let mut used: Vec<u16> = Vec::new();
+    let mut bits: Vec<u64> = Vec::new();
+    for (i, (c, &key)) in knn.chunks_exact(k).zip(keys).enumerate() {
+        if key == NO_KEY {
+            bits.push(value(c));
+            continue;
+        }
+        let key = key as usize;
+        if first[key] == u32::MAX {
+            first[key] = i as u32;
+            used.push(key as u16);
+        }
+        count[key] += 1;
+    }
+    let mut runs: Vec<(u64, u32)> = used
+        .iter()
+        .map(|&key| {
+            let i = first[key as usize] as usize;
+            (value(&knn[i * k..(i + 1) * k]), count[key as usize])
+        })
+        .collect();
+    runs.sort_unstable();
     bits.sort_unstable();
-    bits.into_iter().map(f64::from_bits).collect()
+    let mut out = Vec::with_capacity(n);
+    let mut rest = bits.as_slice();
+    for (v, c) in runs {
+        let below = rest.partition_point(|&b| b < v);
+        out.extend(rest[..below].iter().map(|&b| f64::from_bits(b)));
+        rest = &rest[below..];
+        out.extend(std::iter::repeat_n(f64::from_bits(v), c as usize));
+    }
+    out.extend(rest.iter().map(|&b| f64::from_bits(b)));
+    out
 }
 
 /// The sorted k-distance curve of distinct pixels `[x, y]`; `k` is capped at the number of pixels.
@@ -216,7 +256,9 @@ pub fn k_distance_curve_pixels(pixels: &[[u16; 2]], k: usize, kind: CurveKind) -
     if k == 0 {
         return Vec::new();
     }
-    reduce_sq(&knn_pixels(pixels, k), k, kind)
+    let (mut d2, mut keys) = (Vec::new(), Vec::new());
+    knn_pixels_into(pixels, k, &mut d2, &mut keys);
+    reduce_sq(&d2, &keys, k, kind)
 }
 
 /// Every distinct pixel's sorted squared distances to its `k` nearest pixels (itself included,
@@ -228,6 +270,8 @@ pub struct PixelNeighbours {
     pixels: Vec<[u16; 2]>,
     k: usize,
     d2: Vec<u64>,
+    /// The lattice search's shell keys (one per pixel, or none), for the curve's counting sort.
+    keys: Vec<u16>,
 }
 
 impl PixelNeighbours {
@@ -245,7 +289,7 @@ impl PixelNeighbours {
         self.k = k.min(pixels.len());
         self.pixels.clear();
         self.pixels.extend_from_slice(pixels);
-        knn_pixels_into(pixels, self.k, &mut self.d2);
+        knn_pixels_into(pixels, self.k, &mut self.d2, &mut self.keys);
     }
 
     /// The pixels, in the order given.
@@ -273,7 +317,7 @@ impl PixelNeighbours {
         if self.k == 0 {
             return Vec::new();
         }
-        reduce_sq(&self.d2, self.k, kind)
+        reduce_sq(&self.d2, &self.keys, self.k, kind)
     }
 }
 
@@ -340,15 +384,26 @@ mod tests {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
         for case in 0..6 {
             let noise = rng.gen_range(50..300);
-            let px = crate::test_sets::blob_and_noise(&mut rng, 400, noise);
+            // a blob filled to about 42 % (even cases) or 86 % (odd: 5 x 5 neighbourhoods full)
+            let blob = if case % 2 == 0 { 400 } else { 1500 };
+            let px = crate::test_sets::blob_and_noise(&mut rng, blob, noise);
             let f: Vec<[f64; 2]> = px.iter().map(|p| [p[0] as f64, p[1] as f64]).collect();
-            for k in [1, 5, 8, 12, 15, 16, 20] {
+            for k in [1, 5, 8, 12, 15, 16, 20, 25, 30] {
+                // the dense pixels' shell keys (k <= 25) and the counting sort they allow ran
+                let nb = PixelNeighbours::new(&px, k);
+                let keyed = nb.keys.iter().filter(|&&key| key != NO_KEY).count();
+                if k > 25 {
+                    assert_eq!(keyed, 0, "case {case}, k {k}");
+                } else if k <= 12 || case % 2 == 1 {
+                    assert!(keyed > 0, "case {case}, k {k}: no keyed pixel");
+                }
                 for kind in [CurveKind::MeanOfK, CurveKind::KthNeighbour] {
                     let a = k_distance_curve_pixels(&px, k, kind);
                     let b = k_distance_curve(&f, k, kind);
                     let bits = |c: &[f64]| c.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
                     assert_eq!(bits(&a), bits(&b), "case {case}, k {k}, {kind:?}");
-                    assert_eq!(PixelNeighbours::new(&px, k).curve(kind), a);
+                    assert_eq!(nb.curve(kind), a);
+                    assert_eq!(reduce_sq(nb.flat(), &[], k, kind), a, "without keys");
                 }
             }
         }

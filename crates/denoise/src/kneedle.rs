@@ -177,30 +177,30 @@ pub fn kneedle_convex_increasing(y: &[f64], s: f64, degree: usize) -> Option<Kne
     if n < 2 {
         return None;
     }
-    let ds = polyfit_values(y, degree);
-    // normalise: x_n0[j] = j / (n - 1), y_n0 = (ds - min) / (max - min)
+    // the difference curve, built in place of the fitted values: d[i] = y_n[i] - x_n[i] with the
+    // normalised fit y_n0[j] = (ds[j] - min) / (max - min) flipped (y_n[i] = max(y_n0) -
+    // y_n0[n-1-i], where max(y_n0) = (max - min) / (max - min) = 1 exactly: the division by a
+    // positive span is monotonic) and x_n[i] = 1 - (n-1-i) / (n-1); each normalised value is
+    // divided once, as numpy's array division does
+    let mut d = polyfit_values(y, degree);
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    for &v in &ds {
+    let mut nan = false;
+    for &v in &d {
         lo = lo.min(v);
         hi = hi.max(v);
+        nan |= v.is_nan();
     }
     let span = hi - lo;
-    let xspan = (n - 1) as f64;
-    let mut ymax = f64::NEG_INFINITY;
-    let mut yn0 = Vec::with_capacity(n);
-    for &v in &ds {
-        let yn = (v - lo) / span;
-        if yn.is_nan() {
-            return None;
-        }
-        ymax = ymax.max(yn);
-        yn0.push(yn);
+    // kneed's normalisation divides by zero on a flat fit (or gives NaN on a non-finite one)
+    if nan || !span.is_finite() || span <= 0.0 {
+        return None;
     }
-    // flipped: y_n[i] = ymax - y_n0[n-1-i], x_n[i] = 1 - x_n0[n-1-i]; d = y_n - x_n (each
-    // normalised value divided once, as numpy's array division does)
-    let xn: Vec<f64> = (0..n).map(|i| 1.0 - (n - 1 - i) as f64 / xspan).collect();
-    let xn = |i: usize| xn[i];
-    let d: Vec<f64> = (0..n).map(|i| (ymax - yn0[n - 1 - i]) - xn(i)).collect();
+    let xspan = (n - 1) as f64;
+    let xn = |i: usize| 1.0 - (n - 1 - i) as f64 / xspan;
+    d.reverse();
+    for (i, v) in d.iter_mut().enumerate() {
+        *v = (1.0 - (*v - lo) / span) - xn(i);
+    }
     let prev = |i: usize| d[i.saturating_sub(1)];
     let next = |i: usize| d[(i + 1).min(n - 1)];
     let is_max = |i: usize| (d[i] >= prev(i)) & (d[i] >= next(i));

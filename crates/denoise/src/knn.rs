@@ -32,22 +32,27 @@ fn offsets() -> &'static [(i32, i32, i64)] {
 
 /// Sorted squared distances to the `k` nearest pixels (self included) of every pixel, flattened
 /// (`out[i * k .. (i + 1) * k]`). Pixels must be distinct; `k <= pixels.len()`.
+#[cfg(test)]
 pub(crate) fn knn_pixels(pixels: &[[u16; 2]], k: usize) -> Vec<u64> {
     let mut out = Vec::new();
-    knn_pixels_into(pixels, k, &mut out);
+    knn_pixels_into(pixels, k, &mut out, &mut Vec::new());
     out
 }
 
-/// [`knn_pixels`] into `out` (cleared first; its allocation is reused).
-pub(crate) fn knn_pixels_into(pixels: &[[u16; 2]], k: usize, out: &mut Vec<u64>) {
+/// [`knn_pixels`] into `out` (cleared first; its allocation is reused). `keys` receives the
+/// lattice search's shell keys (one per pixel, see `crate::lattice::knn_lattice`) or is left
+/// empty.
+pub(crate) fn knn_pixels_into(pixels: &[[u16; 2]], k: usize, out: &mut Vec<u64>, keys: &mut Vec<u16>) {
     out.clear();
+    keys.clear();
     if pixels.is_empty() || k == 0 {
         return;
     }
-    if crate::lattice::knn_lattice(pixels, k, offsets(), out) {
+    if crate::lattice::knn_lattice(pixels, k, offsets(), out, keys) {
         return;
     }
     out.clear();
+    keys.clear();
     *out = knn_pixels_walk(pixels, k, std::mem::take(out));
 }
 

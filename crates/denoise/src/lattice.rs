@@ -390,11 +390,40 @@ const CELL: usize = 8;
 /// When a table per pixel of the bounding box is affordable (at most `64 n + 2^20` pixels, always
 /// the case for a window of a DAVIS-sized sensor), [`knn_table`]; else the cell search
 /// [`knn_cells`].
-pub(crate) fn knn_lattice(pixels: &[[u16; 2]], k: usize, walk: &[(i32, i32, i64)], out: &mut Vec<u64>) -> bool {
-    match knn_table(pixels, k, out) {
+///
+/// `keys` receives, when the table search ran, one [`shell key`](shell_key) per pixel (its
+/// squared distances are then those of every other pixel with the same key) or [`NO_KEY`]; it is
+/// left empty otherwise.
+pub(crate) fn knn_lattice(
+    pixels: &[[u16; 2]],
+    k: usize,
+    walk: &[(i32, i32, i64)],
+    out: &mut Vec<u64>,
+    keys: &mut Vec<u16>,
+) -> bool {
+    keys.clear();
+    match knn_table(pixels, k, out, keys) {
         Some(distinct) => distinct,
-        None => knn_cells(pixels, k, walk, out),
+        None => {
+            keys.clear();
+            knn_cells(pixels, k, walk, out)
+        }
     }
+}
+
+/// The key of a pixel whose `k` nearest were not read off its 5 x 5 neighbourhood.
+pub(crate) const NO_KEY: u16 = u16::MAX;
+
+/// Number of distinct [`shell_key`]s.
+pub(crate) const SHELL_KEYS: usize = 5 * 5 * 5 * 9 * 5;
+
+/// The shell counts of a 5 x 5 neighbourhood `word` (see [`SHELLS`]: at most 4, 4, 4, 8 and 4
+/// pixels at squared distances 1, 2, 4, 5 and 8) as one number below [`SHELL_KEYS`]: two dense
+/// pixels with the same key have the same sorted squared distances to their `k` nearest.
+#[inline]
+fn shell_key(word: u32) -> u16 {
+    let c = |s: usize| (word & SHELLS[s].1).count_ones();
+    (c(0) + 5 * (c(1) + 5 * (c(2) + 5 * (c(3) + 9 * c(4))))) as u16
 }
 
 /// The offset walk: with `lin` the image offsets of integer displacements in order of distance
@@ -587,7 +616,7 @@ thread_local! {
 ///   branch-free (more in the rare fuller rows) and the selection is a 16-lane insertion; the
 ///   rows `|dy| <= h` are read first (they hold the square), and of the others only those with
 ///   `dy^2` below the `k`-th smallest so far. Else the candidates are sorted.
-fn knn_table(pixels: &[[u16; 2]], k: usize, out: &mut Vec<u64>) -> Option<bool> {
+fn knn_table(pixels: &[[u16; 2]], k: usize, out: &mut Vec<u64>, keys: &mut Vec<u16>) -> Option<bool> {
     let n = pixels.len();
     let (x0, y0, x1, y1) = bounding_box(pixels);
     let bw = (x1 - x0) as usize + 1;
@@ -651,6 +680,7 @@ fn knn_table(pixels: &[[u16; 2]], k: usize, out: &mut Vec<u64>) -> Option<bool> 
     let mut guess = 3i64;
     let hmax = bwi.max(bhi);
     out.reserve(n * k);
+    keys.reserve(n);
     for &(ux, uy) in &local {
         let (px, py) = (ux as usize + PAD, uy as usize + PAD);
         if k <= 25 {
@@ -664,9 +694,11 @@ fn knn_table(pixels: &[[u16; 2]], k: usize, out: &mut Vec<u64>) -> Option<bool> 
                 } else {
                     out.extend(shell_fill::<25>(word)[..k].iter().map(|&d| d as u64));
                 }
+                keys.push(shell_key(word));
                 continue;
             }
         }
+        keys.push(NO_KEY);
         if !sat_built {
             build_sat(&mut sat);
             sat_built = true;
