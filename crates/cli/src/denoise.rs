@@ -8,8 +8,7 @@ use anyhow::{Context, bail};
 use evtrack_core::{Event, Recording, Resolution, WindowRule, windows};
 use evtrack_denoise::{
     BackgroundActivityFilter, CurveKind, DbscanParams, ElbowParams, EpsRule, EventFilter, Fallback, HotPixelFilter,
-    HotPixelRule, Keep, MinPts, RefractoryFilter, Space, StcfFilter, elbow_eps, k_distance_curve_pixels,
-    lattice_eps_floor,
+    HotPixelRule, Keep, MinPts, RefractoryFilter, Space, StcfFilter,
 };
 use evtrack_io::{OutFormat, ReadOptions, atomic_write, read_recording, write_recording};
 use serde_json::{Value, json};
@@ -81,8 +80,14 @@ pub struct Args {
 }
 
 fn dbscan_params(args: &Args) -> anyhow::Result<DbscanParams> {
-    let elbow =
-        |curve| EpsRule::Elbow(ElbowParams { curve, cap_percentile: args.cap_percentile, ..Default::default() });
+    let elbow = |curve| {
+        EpsRule::Elbow(ElbowParams {
+            curve,
+            cap_percentile: args.cap_percentile,
+            lattice_floor: args.eps_floor,
+            ..Default::default()
+        })
+    };
     let eps = match args.eps.as_str() {
         "elbow" => elbow(CurveKind::MeanOfK),
         "elbow-kth" => elbow(CurveKind::KthNeighbour),
@@ -150,25 +155,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if args.method == "dbscan" {
         let raw = dbscan_params(&args)?;
         let params = raw.check().context("invalid DBSCAN parameters")?;
-        let floor = lattice_eps_floor(params.min_pts());
         for w in &wins {
             let ev = &events[w.range.clone()];
-            let r = match raw.eps {
-                EpsRule::Elbow(ep) if args.eps_floor && raw.space == Space::Pixels => {
-                    // the elbow as the library computes it, then DBSCAN with the raised eps
-                    let mut px: Vec<[u16; 2]> = ev.iter().map(|e| [e.x, e.y]).collect();
-                    px.sort_unstable_by_key(|p| (p[1], p[0]));
-                    px.dedup();
-                    let er = elbow_eps(&k_distance_curve_pixels(&px, ep.k, ep.curve), &ep);
-                    let fixed = DbscanParams { eps: EpsRule::Fixed(er.eps.max(floor).max(f64::MIN_POSITIVE)), ..raw };
-                    let mut r =
-                        fixed.check()?.denoise_window(ev, res).with_context(|| format!("window {}", w.index))?;
-                    r.elbow = Some(er);
-                    r
-                }
-                _ => params.denoise_window(ev, res).with_context(|| format!("window {}", w.index))?,
-            };
-            let floored = r.elbow.as_ref().is_some_and(|e| r.eps > e.eps);
+            let r = params.denoise_window(ev, res).with_context(|| format!("window {}", w.index))?;
+            let floored = r.lattice_floor.is_some();
             for (k, &kept) in keep[w.range.clone()].iter_mut().zip(&r.keep) {
                 *k = kept;
             }

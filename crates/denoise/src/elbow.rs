@@ -47,11 +47,26 @@ pub struct ElbowParams {
     pub degree: usize,
     /// Percentile (0 to 100) of the curve that caps eps and serves as the fallback (default 90).
     pub cap_percentile: f64,
+    /// When DBSCAN runs on pixels ([`crate::Space::Pixels`]): raise an elbow eps below
+    /// [`lattice_floor_for`]`(MinPts)` to that floor, the radius below which not even a fully
+    /// active pixel neighbourhood is a core point. On dense windows the elbow lands near 1.5 px,
+    /// where DBSCAN with MinPts 10 would remove every pixel. Default `false`: the reference code
+    /// has no floor. Either way an elbow eps that is not a finite number `> 0` (the curve of a
+    /// one-pixel window is 0) becomes the floor, or 1 px. Reported per window as `lattice_floor`
+    /// ([`crate::PixelReport`], [`crate::WindowReport`]).
+    pub lattice_floor: bool,
 }
 
 impl Default for ElbowParams {
     fn default() -> Self {
-        Self { k: 12, curve: CurveKind::MeanOfK, sensitivity: 1.0, degree: 7, cap_percentile: 90.0 }
+        Self {
+            k: 12,
+            curve: CurveKind::MeanOfK,
+            sensitivity: 1.0,
+            degree: 7,
+            cap_percentile: 90.0,
+            lattice_floor: false,
+        }
     }
 }
 
@@ -103,12 +118,27 @@ pub struct ElbowReport {
 /// The smallest eps at which a completely filled integer lattice gives every pixel at least
 /// `min_pts` neighbours (itself included): below it, DBSCAN on pixels finds no core point at all
 /// (for example an elbow eps of 1.6 with MinPts 10: the 3 x 3 disk holds only 9 pixels).
-/// Optional floor for elbow eps values; the reference code has none.
+/// 0 for `min_pts <= 1`.
 pub fn lattice_eps_floor(min_pts: usize) -> f64 {
     let r = (min_pts as f64).sqrt().ceil() as i64 + 1;
     let mut d2: Vec<i64> = (-r..=r).flat_map(|dx| (-r..=r).map(move |dy| dx * dx + dy * dy)).collect();
     d2.sort_unstable();
     (d2[min_pts.clamp(1, d2.len()) - 1] as f64).sqrt()
+}
+
+/// The floor [`ElbowParams::lattice_floor`] applies: [`lattice_eps_floor`]`(min_pts)`, and at
+/// least 1 px (the pixel spacing: a smaller eps joins no two pixels).
+pub fn lattice_floor_for(min_pts: usize) -> f64 {
+    lattice_eps_floor(min_pts).max(1.0)
+}
+
+/// The eps DBSCAN on pixels uses for an elbow eps `eps` (see [`ElbowParams::lattice_floor`]) and,
+/// when it differs, the value it was raised to: the floor when `floor` is on and `eps` is below
+/// it; an eps that is not a finite number `> 0` (the curve of a one-pixel window is 0) becomes
+/// the floor, or 1 px without it.
+pub fn apply_lattice_floor(eps: f64, floor: bool, min_pts: usize) -> (f64, Option<f64>) {
+    let f = if floor { lattice_floor_for(min_pts) } else { 1.0 };
+    if (floor && eps < f) || !(eps.is_finite() && eps > 0.0) { (f, Some(f)) } else { (eps, None) }
 }
 
 /// numpy's `percentile(a, p)` with the default "linear" method, for sorted `a`.

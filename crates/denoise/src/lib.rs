@@ -52,8 +52,8 @@ mod window;
 
 pub use dbscan::{Clustering, DbscanError, NOISE, PointKind, dbscan, dbscan_pixels};
 pub use elbow::{
-    CurveKind, ElbowParams, ElbowReport, Fallback, PixelNeighbours, elbow_eps, k_distance_curve,
-    k_distance_curve_pixels, lattice_eps_floor, percentile_sorted,
+    CurveKind, ElbowParams, ElbowReport, Fallback, PixelNeighbours, apply_lattice_floor, elbow_eps, k_distance_curve,
+    k_distance_curve_pixels, lattice_eps_floor, lattice_floor_for, percentile_sorted,
 };
 pub use filters::{
     BackgroundActivityFilter, Counters, EventFilter, FilterError, HotPixelFilter, HotPixelRule, RefractoryFilter,

@@ -4,7 +4,9 @@ use evtrack_core::{Event, Resolution};
 use thiserror::Error;
 
 use crate::dbscan::{Clustering, DbscanError, dbscan, dbscan_pixels_near};
-use crate::elbow::{ElbowParams, ElbowReport, Fallback, PixelNeighbours, elbow_eps, k_distance_curve};
+use crate::elbow::{
+    ElbowParams, ElbowReport, Fallback, PixelNeighbours, apply_lattice_floor, elbow_eps, k_distance_curve,
+};
 
 thread_local! {
     /// Pixel -> rank table of [`ValidDbscanParams::denoise_window`], all `u32::MAX` between
@@ -225,6 +227,8 @@ pub struct PixelReport {
     pub min_pts: usize,
     /// The elbow's outcome, `None` for a fixed eps.
     pub elbow: Option<ElbowReport>,
+    /// The floor eps was raised to from the elbow's ([`ElbowParams::lattice_floor`]), if it was.
+    pub lattice_floor: Option<f64>,
     /// DBSCAN's result on the pixels (same order).
     pub clustering: Clustering,
 }
@@ -247,6 +251,9 @@ pub struct WindowReport {
     pub min_pts: usize,
     /// The elbow's outcome, `None` for a fixed eps.
     pub elbow: Option<ElbowReport>,
+    /// The floor eps was raised to from the elbow's ([`ElbowParams::lattice_floor`], pixels
+    /// only), if it was.
+    pub lattice_floor: Option<f64>,
     /// The points clustered: the distinct active pixels in row-major order ([`Space::Pixels`]), or
     /// empty for [`Space::EventsXyt`] (the points are then the events themselves).
     pub pixels: Vec<[u16; 2]>,
@@ -298,18 +305,22 @@ impl ValidDbscanParams {
         if self.params.space != Space::Pixels {
             return Err(DenoiseError::NotPixelSpace);
         }
-        let (eps, elbow, clustering) = self.pixel_dbscan(pixels, nb)?;
+        let (eps, elbow, lattice_floor, clustering) = self.pixel_dbscan(pixels, nb)?;
         let keep = (0..pixels.len()).map(|i| self.keeps(&clustering, i)).collect();
-        Ok(PixelReport { keep, eps, min_pts: self.min_pts, elbow, clustering })
+        Ok(PixelReport { keep, eps, min_pts: self.min_pts, elbow, lattice_floor, clustering })
     }
 
-    /// eps by the rule, then DBSCAN on distinct pixels (with their nearest distances if known).
+    /// eps by the rule (raised by the lattice floor if asked: the eps, the elbow's report and the
+    /// floor if it applied), then DBSCAN on distinct pixels (with their nearest distances if
+    /// known).
+    #[allow(clippy::type_complexity)]
     fn pixel_dbscan(
         &self,
         pixels: &[[u16; 2]],
         nb: Option<&PixelNeighbours>,
-    ) -> Result<(f64, Option<ElbowReport>, Clustering), DenoiseError> {
+    ) -> Result<(f64, Option<ElbowReport>, Option<f64>, Clustering), DenoiseError> {
         let mut own = None;
+        let mut floor = None;
         let (eps, elbow) = match self.params.eps {
             EpsRule::Fixed(eps) => (eps, None),
             EpsRule::Elbow(ep) => {
@@ -322,7 +333,9 @@ impl ValidDbscanParams {
                     }
                 };
                 let r = elbow_eps(&nb.curve(ep.curve), &ep);
-                (r.eps, Some(r))
+                let eps;
+                (eps, floor) = apply_lattice_floor(r.eps, ep.lattice_floor, self.min_pts);
+                (eps, Some(r))
             }
         };
         let near = own.as_ref().or(nb).map(|nb| (nb.flat(), nb.k()));
@@ -330,7 +343,7 @@ impl ValidDbscanParams {
         if let Some(scratch) = own {
             NEIGHBOURS_SCRATCH.set(scratch);
         }
-        Ok((eps, elbow, clustering?))
+        Ok((eps, elbow, floor, clustering?))
     }
 
     /// Whether point `i` of a clustering survives by the [`Keep`] mode.
@@ -351,7 +364,7 @@ impl ValidDbscanParams {
             }
         }
         let p = &self.params;
-        let (pixels, event_point, clustering, eps, elbow) = match p.space {
+        let (pixels, event_point, clustering, eps, elbow, lattice_floor) = match p.space {
             Space::Pixels => {
                 // a per-sensor-pixel table, all u32::MAX between calls (kept per thread)
                 let mut map = PIXEL_MAP_SCRATCH.take();
@@ -377,8 +390,8 @@ impl ValidDbscanParams {
                     map[i as usize] = u32::MAX;
                 }
                 PIXEL_MAP_SCRATCH.set(map);
-                let (eps, elbow, c) = self.pixel_dbscan(&pixels, None)?;
-                (pixels, event_point, c, eps, elbow)
+                let (eps, elbow, floor, c) = self.pixel_dbscan(&pixels, None)?;
+                (pixels, event_point, c, eps, elbow, floor)
             }
             Space::EventsXyt { px_per_us } => {
                 let t0 = events.iter().map(|e| e.t).min().unwrap_or(0);
@@ -393,7 +406,7 @@ impl ValidDbscanParams {
                     }
                 };
                 let c = dbscan(&pts, eps, self.min_pts)?;
-                (Vec::new(), (0..events.len() as u32).collect(), c, eps, elbow)
+                (Vec::new(), (0..events.len() as u32).collect(), c, eps, elbow, None)
             }
         };
         let keep: Vec<bool> = event_point.iter().map(|&i| self.keeps(&clustering, i as usize)).collect();
@@ -403,6 +416,7 @@ impl ValidDbscanParams {
             eps,
             min_pts: self.min_pts,
             elbow,
+            lattice_floor,
             pixels,
             clustering,
             events_in: events.len(),
@@ -419,6 +433,41 @@ mod tests {
         let mut e = ElbowParams::default();
         f(&mut e);
         DbscanParams { eps: EpsRule::Elbow(e), ..Default::default() }
+    }
+
+    /// The lattice floor: a filled block's elbow eps (below 2 px) leaves MinPts 10 no core point
+    /// and removes every pixel; with the floor eps is 2 px, reported, and the block stays. The
+    /// same through `denoise_window` and `denoise_neighbours`. A one-pixel window's eps (0)
+    /// becomes 1 px, or the floor.
+    #[test]
+    fn lattice_floor_raises_a_dense_windows_eps() {
+        assert_eq!(crate::lattice_floor_for(1), 1.0);
+        assert_eq!(crate::lattice_floor_for(5), 1.0);
+        assert_eq!(crate::lattice_floor_for(9), 2f64.sqrt());
+        assert_eq!(crate::lattice_floor_for(10), 2.0);
+        assert_eq!(crate::lattice_floor_for(13), 2.0);
+        assert_eq!(crate::lattice_floor_for(14), 5f64.sqrt());
+        let px: Vec<[u16; 2]> = (0..30u16).flat_map(|y| (0..30u16).map(move |x| [100 + x, 80 + y])).collect();
+        let events: Vec<Event> =
+            px.iter().enumerate().map(|(i, p)| Event { t: i as i64, x: p[0], y: p[1], p: true }).collect();
+        let plain = elbow(|_| {}).check().unwrap();
+        let floored = elbow(|e| e.lattice_floor = true).check().unwrap();
+        let a = plain.denoise_pixels(&px).unwrap();
+        let elbow_eps = a.elbow.as_ref().unwrap().eps;
+        assert!(elbow_eps < 2.0, "the block's elbow eps {elbow_eps}");
+        assert_eq!((a.eps, a.lattice_floor), (elbow_eps, None));
+        assert!(a.keep.iter().all(|&k| !k), "no core point below the floor");
+        let b = floored.denoise_pixels(&px).unwrap();
+        assert_eq!((b.eps, b.lattice_floor), (2.0, Some(2.0)));
+        assert_eq!(b.elbow.as_ref().unwrap().eps, elbow_eps, "the elbow's own eps is reported");
+        assert!(b.keep.iter().all(|&k| k));
+        let w = floored.denoise_window(&events, Resolution::DAVIS346).unwrap();
+        assert_eq!((w.eps, w.lattice_floor, w.events_out), (2.0, Some(2.0), events.len()));
+        assert_eq!(floored.denoise_neighbours(&PixelNeighbours::new(&px, 12)).unwrap(), b);
+        for (p, want) in [(plain, 1.0), (floored, 2.0)] {
+            let one = p.denoise_pixels(&px[..1]).unwrap();
+            assert_eq!((one.eps, one.lattice_floor), (want, Some(want)));
+        }
     }
 
     /// `denoise_pixels` on the pixels in first-seen order keeps exactly the events

@@ -126,11 +126,10 @@ fn denoise_kneedle_all_windows(b: Bencher<'_, '_>) {
 #[divan::bench(sample_count = 5, sample_size = 1)]
 fn denoise_dbscan_all_windows(b: Bencher<'_, '_>) {
     let ep = evtrack_denoise::ElbowParams::default();
-    let floor = evtrack_denoise::lattice_eps_floor(10);
     let eps: Vec<f64> = WINDOW_PIXELS
         .iter()
         .map(|px| evtrack_denoise::elbow_eps(&evtrack_denoise::k_distance_curve_pixels(px, ep.k, ep.curve), &ep).eps)
-        .map(|e| if e.is_finite() && e >= floor { e } else { floor })
+        .map(|e| evtrack_denoise::apply_lattice_floor(e, true, 10).0)
         .collect();
     b.counter(ItemsCount::new(pixel_count())).bench(|| {
         for (px, &e) in WINDOW_PIXELS.iter().zip(&eps) {

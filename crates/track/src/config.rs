@@ -166,11 +166,12 @@ pub struct PipelineConfig {
     /// Weight centroids by events per pixel.
     pub weight_by_events: bool,
     /// With an elbow eps on pixels: never let eps fall below
-    /// [`crate::pipeline::grid_eps_floor`]`(MinPts)` (2 px for MinPts 10), the
-    /// radius below which even a fully active pixel neighbourhood is not a
+    /// [`evtrack_denoise::lattice_floor_for`]`(MinPts)` (2 px for MinPts 10),
+    /// the radius below which even a fully active pixel neighbourhood is not a
     /// core point. On dense windows the k-distance elbow lands near 1.5 px,
     /// and DBSCAN with MinPts 10 would then remove every pixel. Default true;
-    /// windows where it applied report `eps_fallback = "GridFloor"`.
+    /// the pipeline sets [`evtrack_denoise::ElbowParams::lattice_floor`] from
+    /// it. Windows where it applied report `eps_fallback = "GridFloor"`.
     pub eps_floor: bool,
     /// Seed of every random choice.
     pub seed: u64,

@@ -5,9 +5,7 @@ use std::time::{Duration, Instant};
 
 use evtrack_cluster::{ClusterParams, ValidParams, select_k};
 use evtrack_core::{LabelRow, ObjectState, Recording, windows};
-use evtrack_denoise::{
-    DbscanParams, ElbowParams, EpsRule, PixelNeighbours, PixelReport, Space, ValidDbscanParams, WindowReport, elbow_eps,
-};
+use evtrack_denoise::{EpsRule, Fallback, PixelNeighbours, PixelReport, Space, ValidDbscanParams, WindowReport};
 
 use crate::TrackError;
 use crate::config::{DenoiseChoice, PipelineConfig};
@@ -182,20 +180,15 @@ impl Clusterer for ClusterAdapter {
     }
 }
 
-/// The smallest radius `r` such that a disc of radius `r` on the pixel grid
-/// holds at least `min_pts` pixels (itself included): below it, not even a
-/// fully active neighbourhood is a DBSCAN core point. 1 for `min_pts <= 1`.
-pub fn grid_eps_floor(min_pts: usize) -> f64 {
-    let mut d2: Vec<i64> = Vec::new();
-    let r = (min_pts as f64).sqrt().ceil() as i64 + 1;
-    for dx in -r..=r {
-        for dy in -r..=r {
-            d2.push(dx * dx + dy * dy);
-        }
+/// A window's eps fallback as summary.json shows it: the elbow's (`Debug` form), and `GridFloor`
+/// (or `GridFloor after <the elbow's>`) when the lattice floor raised eps.
+fn fallback_text(elbow: Option<&Fallback>, lattice_floor: Option<f64>) -> Option<String> {
+    let f = elbow.map(|f| format!("{f:?}"));
+    match (lattice_floor, f) {
+        (Some(_), Some(f)) => Some(format!("GridFloor after {f}")),
+        (Some(_), None) => Some("GridFloor".to_string()),
+        (None, f) => f,
     }
-    d2.sort_unstable();
-    let i = min_pts.clamp(1, d2.len()) - 1;
-    (d2[i] as f64).sqrt().max(1.0)
 }
 
 /// Runs the pipeline on `rec`.
@@ -219,22 +212,22 @@ pub fn run_with_progress(
     let wins = windows(rec, &config.window).map_err(|e| TrackError::Window(e.to_string()))?;
     timings.framing_s += t.elapsed().as_secs_f64();
 
+    // an elbow eps takes its lattice floor from `PipelineConfig::eps_floor`
     let denoiser: Option<ValidDbscanParams> = match &config.denoise {
         DenoiseChoice::None => None,
-        DenoiseChoice::Dbscan(p) => Some(p.check().map_err(|e| TrackError::Config(format!("denoise: {e}")))?),
-    };
-    // With an elbow eps on pixels the elbow is computed here (same functions as
-    // evtrack-denoise), raised to the grid floor if asked (`PipelineConfig::eps_floor`),
-    // and DBSCAN runs once with that eps.
-    let elbow: Option<(ElbowParams, f64, DbscanParams)> = match &config.denoise {
-        DenoiseChoice::Dbscan(p) if matches!(p.eps, EpsRule::Elbow(_)) && p.space == Space::Pixels => {
-            let EpsRule::Elbow(ep) = p.eps else { unreachable!() };
-            let min_pts = denoiser.as_ref().map_or(10, |v| v.min_pts());
-            let floor = if config.eps_floor { grid_eps_floor(min_pts) } else { 0.0 };
-            Some((ep, floor, *p))
+        DenoiseChoice::Dbscan(p) => {
+            let mut p = *p;
+            if let EpsRule::Elbow(ep) = &mut p.eps {
+                ep.lattice_floor = config.eps_floor;
+            }
+            Some(p.check().map_err(|e| TrackError::Config(format!("denoise: {e}")))?)
         }
-        _ => None,
     };
+    // with an elbow eps on pixels: its k, for the window's nearest-neighbour table
+    let elbow_k: Option<usize> = denoiser.as_ref().and_then(|d| match d.params().eps {
+        EpsRule::Elbow(ep) if d.params().space == Space::Pixels => Some(ep.k),
+        _ => None,
+    });
     let mut pixel_buf: Vec<[u16; 2]> = Vec::new();
     // the 12-NN table, reused window after window
     let mut near = PixelNeighbours::default();
@@ -287,40 +280,25 @@ pub fn run_with_progress(
         // Noise removal.
         let t = Instant::now();
         let derr = |e: evtrack_denoise::DenoiseError| TrackError::Denoise { window: g, message: e.to_string() };
-        let mut fallback: Option<String> = None;
-        let report = match (&denoiser, &elbow) {
-            (Some(_), Some((ep, floor, p))) if !ev.is_empty() => {
-                // the 12-NN serve the curve and then DBSCAN's core test
-                near.recompute(pixel_list, ep.k);
-                let curve = near.curve(ep.curve);
-                let er = elbow_eps(&curve, ep);
-                fallback = er.fallback.as_ref().map(|f| format!("{f:?}"));
-                let mut eps = er.eps;
-                if eps < *floor || !(eps.is_finite() && eps > 0.0) {
-                    eps = floor.max(1.0);
-                    fallback = Some(match fallback {
-                        Some(f) => format!("GridFloor after {f}"),
-                        None => "GridFloor".to_string(),
-                    });
-                }
-                let fixed = DbscanParams { eps: EpsRule::Fixed(eps), ..*p };
-                let v = fixed.check().map_err(|e| TrackError::Config(format!("denoise: {e}")))?;
-                // the pixels are grouped already: DBSCAN on them, events inherit their pixel's
-                Some(Kept::Pixels(v.denoise_neighbours(&near).map_err(derr)?))
+        let report = match (&denoiser, elbow_k) {
+            (Some(d), Some(k)) if !ev.is_empty() => {
+                // the pixels are grouped already; their k-NN serve the elbow's curve and then
+                // DBSCAN's core test; events inherit their pixel's decision
+                near.recompute(pixel_list, k);
+                Some(Kept::Pixels(d.denoise_neighbours(&near).map_err(derr)?))
             }
+            // a fixed eps on the pixels grouped above
             (Some(d), _) if !ev.is_empty() && d.params().space == Space::Pixels => {
-                // a fixed eps on the pixels grouped above
-                let r = d.denoise_pixels(pixel_list).map_err(derr)?;
-                fallback = r.fallback().map(|f| format!("{f:?}"));
-                Some(Kept::Pixels(r))
+                Some(Kept::Pixels(d.denoise_pixels(pixel_list).map_err(derr)?))
             }
-            (Some(d), _) if !ev.is_empty() => {
-                // points in (x, y, scaled t): per-event decisions
-                let r = d.denoise_window(ev, res).map_err(derr)?;
-                fallback = r.fallback().map(|f| format!("{f:?}"));
-                Some(Kept::Events(r))
-            }
+            // points in (x, y, scaled t): per-event decisions
+            (Some(d), _) if !ev.is_empty() => Some(Kept::Events(d.denoise_window(ev, res).map_err(derr)?)),
             _ => None,
+        };
+        let fallback = match &report {
+            Some(Kept::Pixels(r)) => fallback_text(r.fallback(), r.lattice_floor),
+            Some(Kept::Events(r)) => fallback_text(r.fallback(), r.lattice_floor),
+            None => None,
         };
         timings.denoise_s += t.elapsed().as_secs_f64();
 
@@ -508,16 +486,6 @@ mod tests {
                 assert!(out.windows.iter().any(|w| !w.overlaps.is_empty()));
             }
         }
-    }
-
-    #[test]
-    fn grid_floor() {
-        assert_eq!(grid_eps_floor(1), 1.0);
-        assert_eq!(grid_eps_floor(5), 1.0);
-        assert_eq!(grid_eps_floor(9), 2f64.sqrt());
-        assert_eq!(grid_eps_floor(10), 2.0);
-        assert_eq!(grid_eps_floor(13), 2.0);
-        assert_eq!(grid_eps_floor(14), 5f64.sqrt());
     }
 
     #[test]
