@@ -41,6 +41,10 @@ pub fn child(args: &[String]) -> Result<()> {
     let t1 = Instant::now();
     write_labels(&out, o.label_rows_iter(&rec))?;
     let write_s = t1.elapsed().as_secs_f64();
+    // the same rows formatted into nothing: the formatting's share of the write
+    let t2 = Instant::now();
+    evtrack_io::write_labels_to(std::io::sink(), o.label_rows_iter(&rec))?;
+    let format_s = t2.elapsed().as_secs_f64();
     let t = o.timings;
     let j = serde_json::json!({
         "events": rec.events().len(),
@@ -53,6 +57,7 @@ pub fn child(args: &[String]) -> Result<()> {
         "labels_s": t.labels_s,
         "pipeline_s": t.total_s,
         "write_labels_s": write_s,
+        "format_labels_s": format_s,
         "peak_rss_bytes": peak_rss_bytes(),
     });
     println!("{j}");
@@ -118,18 +123,26 @@ pub fn main(args: &[String], root: &Path) -> Result<()> {
         ("hulls, overlaps, tracking", "tracking_s"),
         ("per-event labels", "labels_s"),
         ("pipeline total", "pipeline_s"),
-        ("write labels.csv", "write_labels_s"),
+        ("write labels.csv (format, write, fsync)", "write_labels_s"),
+        ("of which formatting the rows", "format_labels_s"),
     ] {
         let s = f(key);
         let _ = writeln!(md, "| {name} | {s:.3} | {:.1} |", n as f64 / s.max(1e-12) / 1e6);
     }
+    let write_s = f("write_labels_s");
+    let format_s = f("format_labels_s");
     let _ = writeln!(
         md,
-        "\nPipeline: **{:.1} M events/s**, {:.0} windows/s, {:.3} ms per window. Peak resident memory of the \
+        "\nPipeline: **{:.1} M events/s**, {:.0} windows/s, {:.3} ms per window. With writing labels.csv: \
+         **{:.1} M events/s** ({:.1} M events/s counting the rows' formatting but not the file's write and \
+         fsync, {:.3} s). Peak resident memory of the \
          process (read + run + write): **{:.0} MiB**, {:.2}x the decoded events ({:.0} MiB at {} bytes per event).\n",
         n as f64 / pipeline_s / 1e6,
         windows / pipeline_s,
         1000.0 * pipeline_s / windows,
+        n as f64 / (pipeline_s + write_s) / 1e6,
+        n as f64 / (pipeline_s + format_s) / 1e6,
+        write_s - format_s,
         peak / 1048576.0,
         peak / decoded_bytes as f64,
         decoded_bytes as f64 / 1048576.0,

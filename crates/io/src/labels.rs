@@ -187,27 +187,55 @@ fn small_after(buf: &mut [u8], at: usize, v: u64) -> usize {
     }
 }
 
-/// One row as `t_us,x,y,p,frame,label\n` appended to `out`: the time right-aligned before byte
-/// 21 of a scratch row, the other fields after it, then one fixed 64-byte copy (a row is at most
-/// 57 bytes) cut back to the row's length.
-#[inline]
-fn push_row(out: &mut Vec<u8>, r: &LabelRow) {
-    let mut b = [0u8; 96];
-    let mut start = digits_before(&mut b, 21, r.t_us.unsigned_abs());
-    if r.t_us < 0 {
-        start -= 1;
-        b[start] = b'-';
+/// The scratch row of [`push_row`], kept from row to row: the last time's digits stay
+/// right-aligned before byte 21, so that a time sharing all but its last two digits with the
+/// last one (the same `t / 100`: consecutive events mostly are microseconds apart) rewrites only
+/// those two.
+struct RowScratch {
+    b: [u8; 96],
+    /// Where the last time's text starts in `b`.
+    start: usize,
+    /// The last time's `t / 100` when it was at least 100 (so its digit count is fixed by it),
+    /// else `u64::MAX`.
+    high: u64,
+}
+
+impl RowScratch {
+    fn new() -> Self {
+        Self { b: [0; 96], start: 21, high: u64::MAX }
     }
+}
+
+/// One row as `t_us,x,y,p,frame,label\n` appended to `out`: the time right-aligned before byte
+/// 21 of the scratch row, the other fields after it, then one fixed 64-byte copy (a row is at
+/// most 57 bytes) cut back to the row's length.
+#[inline]
+fn push_row(out: &mut Vec<u8>, r: &LabelRow, s: &mut RowScratch) {
+    let b = &mut s.b;
+    let t = r.t_us;
+    if t >= 100 && t as u64 / 100 == s.high {
+        let d = (t as u64 % 100) as usize * 2;
+        b[19..21].copy_from_slice(&PAIRS[d..d + 2]);
+    } else {
+        let mut start = digits_before(b, 21, t.unsigned_abs());
+        if t < 0 {
+            start -= 1;
+            b[start] = b'-';
+        }
+        s.start = start;
+        s.high = if t >= 100 { t as u64 / 100 } else { u64::MAX };
+    }
+    let start = s.start;
     b[21] = b',';
-    let mut at = small_after(&mut b, 22, r.x as u64);
+    let mut at = small_after(b, 22, r.x as u64);
     b[at] = b',';
-    at = small_after(&mut b, at + 1, r.y as u64);
+    at = small_after(b, at + 1, r.y as u64);
     b[at] = b',';
     b[at + 1] = if r.p { b'1' } else { b'0' };
     b[at + 2] = b',';
-    at = small_after(&mut b, at + 3, r.frame as u64);
+    at = small_after(b, at + 3, r.frame as u64);
     b[at] = b',';
-    at = small_after(&mut b, at + 1, r.label as u64);
+    at = small_after(b, at + 1, r.label as u64);
     b[at] = b'\n';
     let len = at + 1 - start;
     let n0 = out.len();
@@ -223,8 +251,9 @@ pub fn write_labels_to<W: Write, R: Borrow<LabelRow>>(mut w: W, rows: impl IntoI
     let mut buf = Vec::with_capacity(CHUNK + 64);
     buf.extend_from_slice(LABELS_HEADER.as_bytes());
     buf.push(b'\n');
+    let mut scratch = RowScratch::new();
     for r in rows {
-        push_row(&mut buf, r.borrow());
+        push_row(&mut buf, r.borrow(), &mut scratch);
         if buf.len() >= CHUNK {
             w.write_all(&buf)?;
             buf.clear();
@@ -436,6 +465,23 @@ mod tests {
         let mut want = format!("{LABELS_HEADER}\n");
         for r in &rows {
             want += &format!("{},{},{},{},{},{}\n", r.t_us, r.x, r.y, r.p as u8, r.frame, r.label);
+        }
+        assert_eq!(String::from_utf8(out).unwrap(), want);
+        // times in runs sharing t / 100, across hundreds, digit counts and signs, backwards too
+        let mut times: Vec<i64> = vec![0, 1, 99, 100, 101, 150, 199, 200, 200, 99, 100, 5, -5, -100, -101, 100];
+        times.extend([998, 999, 1000, 1001, 99_999, 100_000, 100_099, 100_100, 100_000, 99_999, 7, 7]);
+        let mut t = 0i64;
+        for i in 0..5000 {
+            t += [0, 1, 1, 2, 3, 17, 40, 99, 101, 1000, 12_345][i * 7 % 11];
+            times.push(t);
+        }
+        times.extend([i64::MAX - 1, i64::MAX, i64::MIN, i64::MIN + 1, 1 << 40]);
+        let rows: Vec<LabelRow> = times.iter().map(|&t| row(t, 1, 2, true, 3, 4)).collect();
+        let mut out = Vec::new();
+        write_labels_to(&mut out, &rows).unwrap();
+        let mut want = format!("{LABELS_HEADER}\n");
+        for r in &rows {
+            want += &format!("{},1,2,1,3,4\n", r.t_us);
         }
         assert_eq!(String::from_utf8(out).unwrap(), want);
         for v in [0u64, 7, 10, 99, 100, 12_345, u64::MAX] {
