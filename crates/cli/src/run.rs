@@ -58,6 +58,16 @@ pub struct Args {
     /// Frames of the built-in scene.
     #[arg(long, value_name = "N", default_value_t = BUILTIN_FRAMES, conflicts_with = "input")]
     pub frames: u32,
+    /// Threads preparing windows (framing, noise removal) ahead of the tracker; 1 runs
+    /// everything on one core. The output is the same for any number. Default: the cores
+    /// available (at most 8).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..=256))]
+    pub threads: Option<u16>,
+}
+
+/// The default of `--threads`: the cores available to this process, at most 8.
+fn default_threads() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get().min(8))
 }
 
 /// Builds the configuration: defaults, then the file, then the options.
@@ -85,6 +95,7 @@ pub fn config_from(args: &Args) -> anyhow::Result<PipelineConfig> {
         tracker: None,
     };
     cfg.apply(&over).context("in the command-line options")?;
+    cfg.threads = args.threads.map_or_else(default_threads, usize::from);
     Ok(cfg)
 }
 
@@ -212,6 +223,7 @@ fn summary_json(
         "input": input,
         // as run: the scatter test's threshold resolved from the noise removal
         "parameters": PipelineConfig { tracker: cfg.tracker_params(), ..cfg.clone() }.to_file(),
+        "threads": cfg.threads,
         "events": n_events,
         "windows": out.windows.len(),
         "seconds": {

@@ -4,7 +4,7 @@
 use std::time::{Duration, Instant};
 
 use evtrack_cluster::{ClusterParams, ValidParams, select_k};
-use evtrack_core::{LabelRow, ObjectState, Recording, windows};
+use evtrack_core::{LabelRow, ObjectState, Recording, Window, windows};
 use evtrack_denoise::{EpsRule, Fallback, PixelNeighbours, PixelReport, Space, ValidDbscanParams, WindowReport};
 
 use crate::TrackError;
@@ -197,6 +197,12 @@ pub fn run(rec: &Recording, config: &PipelineConfig) -> Result<RunOutput, TrackE
 }
 
 /// [`run`], calling `progress(windows_done, windows_total)` after every window.
+///
+/// With [`PipelineConfig::threads`] above 1, that many worker threads prepare the windows
+/// (framing and noise removal, which depend on nothing but the window) ahead of the calling
+/// thread, which runs the tracker on them in window order: the output is the same for any number
+/// of threads. The stage seconds of [`StageTimings`] are then summed over the threads, and may
+/// add up to more than `total_s`.
 pub fn run_with_progress(
     rec: &Recording,
     config: &PipelineConfig,
@@ -205,7 +211,6 @@ pub fn run_with_progress(
     let t_total = Instant::now();
     config.check()?;
     let mut timings = StageTimings::default();
-    let res = rec.resolution();
     let events = rec.events();
 
     let t = Instant::now();
@@ -223,35 +228,126 @@ pub fn run_with_progress(
             Some(p.check().map_err(|e| TrackError::Config(format!("denoise: {e}")))?)
         }
     };
-    // with an elbow eps on pixels: its k, for the window's nearest-neighbour table
-    let elbow_k: Option<usize> = denoiser.as_ref().and_then(|d| match d.params().eps {
-        EpsRule::Elbow(ep) if d.params().space == Space::Pixels => Some(ep.k),
-        _ => None,
-    });
-    let mut pixel_buf: Vec<[u16; 2]> = Vec::new();
-    // the 12-NN table, reused window after window
-    let mut near = PixelNeighbours::default();
-    let mut clusterer = ClusterAdapter::new(config.cluster.clone())?;
-    let mut tracker = Tracker::new(config.tracker_params(), config.seed)?;
+    let mut seq = Sequential {
+        config,
+        clusterer: ClusterAdapter::new(config.cluster.clone())?,
+        tracker: Tracker::new(config.tracker_params(), config.seed)?,
+        labels: vec![0u32; events.len()],
+        frames: vec![wins.len() as u32; events.len()],
+        summaries: Vec::with_capacity(wins.len()),
+        timings,
+    };
+    let threads = config.threads.max(1);
+    if threads == 1 || wins.len() < 2 {
+        let mut prep = Preparer::new(rec, denoiser.as_ref(), config.weight_by_events);
+        let mut p = Prepared::default();
+        for (wi, w) in wins.iter().enumerate() {
+            prep.prepare(w, &mut p)?;
+            seq.take(w, &p)?;
+            progress(wi + 1, wins.len());
+        }
+    } else {
+        let denoiser = denoiser.as_ref();
+        std::thread::scope(|s| -> Result<(), TrackError> {
+            // worker j prepares windows j, j + threads, ...; at most two ahead each
+            let mut inbox = Vec::with_capacity(threads);
+            for j in 0..threads {
+                let (tx, rx) = std::sync::mpsc::sync_channel::<Result<Prepared, TrackError>>(2);
+                inbox.push(rx);
+                let wins = &wins;
+                s.spawn(move || {
+                    let mut prep = Preparer::new(rec, denoiser, config.weight_by_events);
+                    for w in wins.iter().skip(j).step_by(threads) {
+                        let mut p = Prepared::default();
+                        let r = prep.prepare(w, &mut p).map(|()| p);
+                        let failed = r.is_err();
+                        // a closed inbox: the tracker stopped (an error), so stop too
+                        if tx.send(r).is_err() || failed {
+                            break;
+                        }
+                    }
+                });
+            }
+            for (wi, w) in wins.iter().enumerate() {
+                // a worker only hangs up early after sending an error, or by panicking (which
+                // the scope then propagates)
+                let Ok(p) = inbox[wi % threads].recv() else { break };
+                seq.take(w, &p?)?;
+                progress(wi + 1, wins.len());
+            }
+            Ok(())
+        })?;
+    }
+    let Sequential { labels, frames, summaries, mut timings, .. } = seq;
+    timings.total_s = t_total.elapsed().as_secs_f64();
+    Ok(RunOutput { labels, frames, windows: summaries, timings })
+}
 
-    let n_windows = wins.len() as u32;
-    let mut labels = vec![0u32; events.len()];
-    let mut frames = vec![n_windows; events.len()];
-    let mut summaries = Vec::with_capacity(wins.len());
+/// A window ready for the tracker: its points (active pixels) after noise removal, and for each
+/// of its events its point (`u32::MAX` when removed).
+#[derive(Debug, Default)]
+struct Prepared {
+    points: Vec<[f64; 2]>,
+    /// Events per point, when centroids are weighted by them.
+    weights: Vec<f64>,
+    event_point: Vec<u32>,
+    /// Distinct active pixels before noise removal.
+    pixels: usize,
+    kept_events: usize,
+    eps: Option<f64>,
+    fallback: Option<String>,
+    framing_s: f64,
+    denoise_s: f64,
+}
 
-    // Per sensor pixel: 1 + its index in the current window's `pixel_list`, 0 when the window
-    // has not seen it (reset through `pixel_list` after each window).
-    let mut seen = vec![0u32; res.pixels()];
-    // Per event of the window: index of its pixel in `pixel_list`; per listed pixel: its point.
-    let mut event_pixel: Vec<u32> = Vec::new();
-    let mut pixel_point: Vec<u32> = Vec::new();
-    let mut points: Vec<[f64; 2]> = Vec::new();
-    let mut weights: Vec<f64> = Vec::new();
-    let mut event_point: Vec<u32> = Vec::new();
+/// Framing and noise removal of windows, one after the other on one thread, with the scratch
+/// tables they reuse.
+struct Preparer<'a> {
+    events: &'a [evtrack_core::Event],
+    res: evtrack_core::Resolution,
+    denoiser: Option<&'a ValidDbscanParams>,
+    /// With an elbow eps on pixels: its k, for the window's nearest-neighbour table.
+    elbow_k: Option<usize>,
+    weight_by_events: bool,
+    /// Per sensor pixel: 1 + its index in the current window's pixel list, 0 when the window has
+    /// not seen it (reset through the list after each window).
+    seen: Vec<u32>,
+    pixel_buf: Vec<[u16; 2]>,
+    /// Per event of the window: the index of its pixel in the pixel list.
+    event_pixel: Vec<u32>,
+    /// Per listed pixel: its point.
+    pixel_point: Vec<u32>,
+    /// The k-NN table, reused window after window.
+    near: PixelNeighbours,
+}
 
-    for (wi, w) in wins.iter().enumerate() {
-        let g = wi as u32;
-        let ev = &events[w.range.clone()];
+impl<'a> Preparer<'a> {
+    fn new(rec: &'a Recording, denoiser: Option<&'a ValidDbscanParams>, weight_by_events: bool) -> Self {
+        let elbow_k = denoiser.and_then(|d| match d.params().eps {
+            EpsRule::Elbow(ep) if d.params().space == Space::Pixels => Some(ep.k),
+            _ => None,
+        });
+        let res = rec.resolution();
+        Self {
+            events: rec.events(),
+            res,
+            denoiser,
+            elbow_k,
+            weight_by_events,
+            seen: vec![0u32; res.pixels()],
+            pixel_buf: Vec::new(),
+            event_pixel: Vec::new(),
+            pixel_point: Vec::new(),
+            near: PixelNeighbours::default(),
+        }
+    }
+
+    /// Fills `out` (cleared first, its allocations reused) for window `w`.
+    fn prepare(&mut self, w: &Window, out: &mut Prepared) -> Result<(), TrackError> {
+        let g = w.index as u32;
+        let ev = &self.events[w.range.clone()];
+        let res = self.res;
+        let (seen, pixel_buf, event_pixel) = (&mut self.seen, &mut self.pixel_buf, &mut self.event_pixel);
 
         // The window's distinct active pixels (first-seen order), and each event's. Branch-free:
         // every event writes its pixel at the next free slot, which only a first sighting takes.
@@ -275,17 +371,17 @@ pub fn run_with_progress(
         for p in pixel_list {
             seen[res.index(p[0], p[1])] = 0;
         }
-        timings.framing_s += t.elapsed().as_secs_f64();
+        out.framing_s = t.elapsed().as_secs_f64();
 
         // Noise removal.
         let t = Instant::now();
         let derr = |e: evtrack_denoise::DenoiseError| TrackError::Denoise { window: g, message: e.to_string() };
-        let report = match (&denoiser, elbow_k) {
+        let report = match (self.denoiser, self.elbow_k) {
             (Some(d), Some(k)) if !ev.is_empty() => {
                 // the pixels are grouped already; their k-NN serve the elbow's curve and then
                 // DBSCAN's core test; events inherit their pixel's decision
-                near.recompute(pixel_list, k);
-                Some(Kept::Pixels(d.denoise_neighbours(&near).map_err(derr)?))
+                self.near.recompute(pixel_list, k);
+                Some(Kept::Pixels(d.denoise_neighbours(&self.near).map_err(derr)?))
             }
             // a fixed eps on the pixels grouped above
             (Some(d), _) if !ev.is_empty() && d.params().space == Space::Pixels => {
@@ -295,22 +391,26 @@ pub fn run_with_progress(
             (Some(d), _) if !ev.is_empty() => Some(Kept::Events(d.denoise_window(ev, res).map_err(derr)?)),
             _ => None,
         };
-        let fallback = match &report {
+        out.fallback = match &report {
             Some(Kept::Pixels(r)) => fallback_text(r.fallback(), r.lattice_floor),
             Some(Kept::Events(r)) => fallback_text(r.fallback(), r.lattice_floor),
             None => None,
         };
-        timings.denoise_s += t.elapsed().as_secs_f64();
+        out.eps = report.as_ref().map(|r| match r {
+            Kept::Events(r) => r.eps,
+            Kept::Pixels(r) => r.eps,
+        });
+        out.denoise_s = t.elapsed().as_secs_f64();
 
         // Active pixels of the kept events (the clustering's points, first-seen order).
         let t = Instant::now();
+        let (points, event_point, pixel_point) = (&mut out.points, &mut out.event_point, &mut self.pixel_point);
         points.clear();
-        weights.clear();
+        out.weights.clear();
         event_point.clear();
         pixel_point.clear();
         pixel_point.resize(pixel_list.len(), u32::MAX);
-        let pixels = pixel_list.len();
-        let mut kept_events = 0usize;
+        out.pixels = pixel_list.len();
         match &report {
             Some(Kept::Events(r)) => {
                 // per-event decisions: a pixel becomes a point at its first kept event
@@ -320,7 +420,6 @@ pub fn run_with_progress(
                         event_point.push(u32::MAX);
                         continue;
                     }
-                    kept_events += 1;
                     if pixel_point[q] == u32::MAX {
                         pixel_point[q] = points.len() as u32;
                         let [x, y] = pixel_list[q];
@@ -343,67 +442,83 @@ pub fn run_with_progress(
                     }
                 }
                 event_point.extend(event_pixel.iter().map(|&q| pixel_point[q as usize]));
-                kept_events = event_point.iter().filter(|&&s| s != u32::MAX).count();
             }
         }
-        if config.weight_by_events {
-            weights.resize(points.len(), 0.0);
-            for &s in &event_point {
+        out.kept_events = event_point.iter().filter(|&&s| s != u32::MAX).count();
+        if self.weight_by_events {
+            out.weights.resize(points.len(), 0.0);
+            for &s in event_point.iter() {
                 if s != u32::MAX {
-                    weights[s as usize] += 1.0;
+                    out.weights[s as usize] += 1.0;
                 }
             }
         }
-        timings.framing_s += t.elapsed().as_secs_f64();
+        out.framing_s += t.elapsed().as_secs_f64();
+        Ok(())
+    }
+}
+
+/// The tracker and everything that follows it, window after window in order.
+struct Sequential<'a> {
+    config: &'a PipelineConfig,
+    clusterer: ClusterAdapter,
+    tracker: Tracker,
+    labels: Vec<u32>,
+    frames: Vec<u32>,
+    summaries: Vec<WindowSummary>,
+    timings: StageTimings,
+}
+
+impl Sequential<'_> {
+    /// The tracker step on prepared window `w`, its events' labels and its summary.
+    fn take(&mut self, w: &Window, p: &Prepared) -> Result<(), TrackError> {
+        let g = w.index as u32;
+        self.timings.framing_s += p.framing_s;
+        self.timings.denoise_s += p.denoise_s;
 
         // Tracker step (clustering time measured inside the adapter).
         let t = Instant::now();
-        let before = clusterer.spent();
-        clusterer.set_window(g);
+        let before = self.clusterer.spent();
+        self.clusterer.set_window(g);
         let input = WindowInput {
             index: g,
             t_start_us: w.t_start,
             t_end_us: w.t_end,
-            points: &points,
-            weights: config.weight_by_events.then_some(&weights[..]),
+            points: &p.points,
+            weights: self.config.weight_by_events.then_some(&p.weights[..]),
         };
-        let out = tracker.step(&input, &mut clusterer)?;
+        let out = self.tracker.step(&input, &mut self.clusterer)?;
         let step = t.elapsed();
-        let clustering = clusterer.spent() - before;
-        timings.clustering_s += clustering.as_secs_f64();
-        timings.tracking_s += step.saturating_sub(clustering).as_secs_f64();
+        let clustering = self.clusterer.spent() - before;
+        self.timings.clustering_s += clustering.as_secs_f64();
+        self.timings.tracking_s += step.saturating_sub(clustering).as_secs_f64();
 
         // Per-event labels.
         let t = Instant::now();
-        for (k, &s) in event_point.iter().enumerate() {
-            let i = w.range.start + k;
-            frames[i] = g;
-            labels[i] = if s == u32::MAX { 0 } else { out.labels[s as usize] };
+        let labels = &mut self.labels[w.range.clone()];
+        for ((l, f), &s) in labels.iter_mut().zip(&mut self.frames[w.range.clone()]).zip(&p.event_point) {
+            *f = g;
+            *l = if s == u32::MAX { 0 } else { out.labels[s as usize] };
         }
-        timings.labels_s += t.elapsed().as_secs_f64();
+        self.timings.labels_s += t.elapsed().as_secs_f64();
 
-        summaries.push(WindowSummary {
+        self.summaries.push(WindowSummary {
             index: g,
             t_start_us: w.t_start,
             t_end_us: w.t_end,
-            events: ev.len(),
-            pixels,
-            points: points.len(),
-            events_kept: kept_events,
-            eps: report.as_ref().map(|r| match r {
-                Kept::Events(r) => r.eps,
-                Kept::Pixels(r) => r.eps,
-            }),
-            eps_fallback: fallback,
+            events: w.range.len(),
+            pixels: p.pixels,
+            points: p.points.len(),
+            events_kept: p.kept_events,
+            eps: p.eps,
+            eps_fallback: p.fallback.clone(),
             objects: out.objects,
             counts: out.counts,
             overlaps: out.overlaps,
             ended: out.ended,
         });
-        progress(wi + 1, wins.len());
+        Ok(())
     }
-    timings.total_s = t_total.elapsed().as_secs_f64();
-    Ok(RunOutput { labels, frames, windows: summaries, timings })
 }
 
 #[cfg(test)]
@@ -448,6 +563,37 @@ mod tests {
             }
         }
         (Recording::new(Resolution::new(160, 100), ev, aps).unwrap(), truth)
+    }
+
+    /// Windows prepared by worker threads give exactly the single-threaded output (labels,
+    /// frames, every window's summary) and the same progress calls, with the elbow (the
+    /// default), a fixed eps, no noise removal, count windows, and noise removal in (x, y, t).
+    #[test]
+    fn threads_change_nothing() {
+        let (rec, _) = crossing_recording();
+        for extra in ["", "[denoise]\neps = 2.5", "[denoise]\nmethod = \"none\"", "window = \"count:700\""] {
+            let mut cfg = PipelineConfig::from_toml(&format!("mode = \"hybrid\"\n{extra}")).unwrap();
+            let one = run(&rec, &cfg).unwrap();
+            for threads in [2, 3, 7] {
+                cfg.threads = threads;
+                let mut done = Vec::new();
+                let many = run_with_progress(&rec, &cfg, &mut |d, n| done.push((d, n))).unwrap();
+                assert_eq!((&many.labels, &many.frames, &many.windows), (&one.labels, &one.frames, &one.windows));
+                let n = one.windows.len();
+                assert_eq!(done, (1..=n).map(|d| (d, n)).collect::<Vec<_>>(), "progress in window order");
+            }
+        }
+        let mut cfg = PipelineConfig {
+            denoise: DenoiseChoice::Dbscan(evtrack_denoise::DbscanParams {
+                space: Space::EventsXyt { px_per_us: 0.001 },
+                ..Default::default()
+            }),
+            ..Default::default()
+        };
+        let one = run(&rec, &cfg).unwrap();
+        cfg.threads = 2;
+        let many = run(&rec, &cfg).unwrap();
+        assert_eq!((&many.labels, &many.windows), (&one.labels, &one.windows));
     }
 
     #[test]
