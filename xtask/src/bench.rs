@@ -46,9 +46,17 @@ pub fn child(args: &[String]) -> Result<()> {
     evtrack_io::write_labels_to(std::io::sink(), o.label_rows_iter(&rec))?;
     let format_s = t2.elapsed().as_secs_f64();
     let t = o.timings;
+    let (events, windows) = (rec.events().len(), o.windows.len());
+    drop(o);
+    // the same run with worker threads preparing the windows (same output)
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get().min(8));
+    let threaded = PipelineConfig { threads, ..cfg };
+    let threaded_s = run(&rec, &threaded)?.timings.total_s;
     let j = serde_json::json!({
-        "events": rec.events().len(),
-        "windows": o.windows.len(),
+        "events": events,
+        "windows": windows,
+        "threads": threads,
+        "pipeline_threaded_s": threaded_s,
         "load_s": load_s,
         "framing_s": t.framing_s,
         "denoise_s": t.denoise_s,
@@ -130,19 +138,26 @@ pub fn main(args: &[String], root: &Path) -> Result<()> {
         let _ = writeln!(md, "| {name} | {s:.3} | {:.1} |", n as f64 / s.max(1e-12) / 1e6);
     }
     let write_s = f("write_labels_s");
+    let threaded_s = f("pipeline_threaded_s");
     let format_s = f("format_labels_s");
     let _ = writeln!(
         md,
         "\nPipeline: **{:.1} M events/s**, {:.0} windows/s, {:.3} ms per window. With writing labels.csv: \
          **{:.1} M events/s** ({:.1} M events/s counting the rows' formatting but not the file's write and \
-         fsync, {:.3} s). Peak resident memory of the \
-         process (read + run + write): **{:.0} MiB**, {:.2}x the decoded events ({:.0} MiB at {} bytes per event).\n",
+         fsync, {:.3} s). With {} threads preparing the windows (`evtrack run`'s default here; same output): \
+         {:.3} s, **{:.1} M events/s**, {:.3} ms per window. Peak resident memory of the \
+         process (read, both runs, write): **{:.0} MiB**, {:.2}x the decoded events ({:.0} MiB at {} bytes per \
+         event).\n",
         n as f64 / pipeline_s / 1e6,
         windows / pipeline_s,
         1000.0 * pipeline_s / windows,
         n as f64 / (pipeline_s + write_s) / 1e6,
         n as f64 / (pipeline_s + format_s) / 1e6,
         write_s - format_s,
+        j["threads"].as_u64().unwrap_or(0),
+        threaded_s,
+        n as f64 / threaded_s / 1e6,
+        1000.0 * threaded_s / windows,
         peak / 1048576.0,
         peak / decoded_bytes as f64,
         decoded_bytes as f64 / 1048576.0,
@@ -174,11 +189,14 @@ pub fn main(args: &[String], root: &Path) -> Result<()> {
                  on the same events (12-NN elbow with kneed, DBSCAN min_samples 10 keeping core points, k-means \
                  fitted once then `predict`; file reading excluded):\n\n| | seconds | ms per window | M events/s |\n|---|---|---|---|\n\
                  | scikit-learn reference | {ps:.2} | {pw:.2} | {:.3} |\n| evtrack | {pipeline_s:.3} | {:.3} | {:.1} |\n\n\
-                 evtrack is **{:.0}x** faster per window. Stages of the reference (s): {}.\n",
+                 evtrack is **{:.0}x** faster per window on one core ({:.0}x with {} threads). Stages of the \
+                 reference (s): {}.\n",
                 n as f64 / ps / 1e6,
                 1000.0 * pipeline_s / windows,
                 n as f64 / pipeline_s / 1e6,
                 ps / pipeline_s,
+                ps / threaded_s,
+                j["threads"].as_u64().unwrap_or(0),
                 p["stages"]
             );
         } else {
