@@ -109,15 +109,38 @@ impl Hull {
             0 => f64::INFINITY,
             1 => d2(p, v[0]),
             2 => seg_d2(p, v[0], v[1]),
-            _ => {
-                // inside or on the boundary of the counter-clockwise hull: no edge has p on its
-                // right; only outside points need the distances to the edges
-                let edges = || v.iter().zip(v[1..].iter().chain(&v[..1]));
-                let outside = edges().any(|(a, b)| (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0]) < 0.0);
-                if !outside {
-                    return 0.0;
+            n => {
+                // (> 0: p strictly left of a -> b, the inner side of a counter-clockwise edge)
+                let left = |a: [f64; 2], b: [f64; 2]| (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0]);
+                // strictly inside: the fan of triangles from v[0] bisected for p's (log n)
+                let v0 = v[0];
+                if left(v0, v[1]) > 0.0 && left(v[n - 1], v0) > 0.0 {
+                    let (mut lo, mut hi) = (1, n - 1);
+                    while hi - lo > 1 {
+                        let mid = (lo + hi) / 2;
+                        if left(v0, v[mid]) > 0.0 {
+                            lo = mid;
+                        } else {
+                            hi = mid;
+                        }
+                    }
+                    if left(v[lo], v[lo + 1]) > 0.0 {
+                        return 0.0;
+                    }
                 }
-                edges().map(|(a, b)| seg_d2(p, *a, *b)).fold(f64::INFINITY, f64::min)
+                // Else p is on the boundary when no edge has it on its right. Outside, its nearest
+                // boundary point lies on an edge that has p on its right (a nearest point inside an
+                // edge is seen along the edge's outward normal; a nearest vertex ends such an
+                // edge), so only those edges are measured, in one pass.
+                let mut best = f64::INFINITY;
+                let mut a = v[v.len() - 1];
+                for &b in v {
+                    if left(a, b) < 0.0 {
+                        best = best.min(seg_d2(p, a, b));
+                    }
+                    a = b;
+                }
+                if best.is_finite() { best } else { 0.0 }
             }
         }
     }
@@ -337,6 +360,38 @@ mod tests {
             assert!((h.distance(p) - g).abs() < 1e-9, "{p:?}: {} vs {g}", h.distance(p));
         }
         assert_eq!(h.distance([2.0, 2.0]), 0.0);
+        // random hulls (a few to a few hundred points, with and without the footprint buffer)
+        // and points inside, on and around them
+        // (a fixed-seed 64-bit LCG: uniform in [lo, hi))
+        let mut state = 3u64;
+        let mut uniform = |lo: f64, hi: f64| {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            lo + (hi - lo) * ((state >> 11) as f64 / (1u64 << 53) as f64)
+        };
+        let mut checked = 0;
+        for case in 0..200 {
+            let n = uniform(1.0, 300.0) as usize;
+            let (cx, cy, r) = (uniform(0.0, 300.0), uniform(0.0, 200.0), uniform(1.0, 60.0));
+            let pts: Vec<[f64; 2]> =
+                (0..n).map(|_| [(cx + uniform(-r, r)).round(), (cy + uniform(-r, r)).round()]).collect();
+            let Some(h) = Hull::from_points(&pts, if case % 2 == 0 { 0.5 } else { 0.0 }) else { continue };
+            if h.vertices().len() < 3 {
+                continue;
+            }
+            let poly = h.to_polygon();
+            for _ in 0..50 {
+                let p = [cx + uniform(-2.0 * r, 2.0 * r), cy + uniform(-2.0 * r, 2.0 * r)];
+                let g = Euclidean.distance(&Point::new(p[0], p[1]), &poly);
+                let inside = geo::Contains::contains(&poly, &Point::new(p[0], p[1]));
+                let d = h.distance(p);
+                assert!((d - if inside { 0.0 } else { g }).abs() < 1e-9, "case {case}, {p:?}: {d} vs geo {g}");
+            }
+            for &v in h.vertices() {
+                assert_eq!(h.distance_sq(v), 0.0, "case {case}: a vertex is on the hull");
+            }
+            checked += 1;
+        }
+        assert!(checked > 150, "{checked} hulls checked");
     }
 
     #[test]
