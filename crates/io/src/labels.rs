@@ -171,13 +171,14 @@ const SMALL: [[u8; 4]; 1000] = {
 };
 
 /// Writes the decimal digits of `v` from `at` in `buf`; returns where they end. Below 1000 a
-/// table entry is copied whole (three bytes) and the end moved by its digit count, so varying
-/// lengths cost no branch; the bytes after the digits are left for the caller to overwrite.
+/// table entry is copied whole (four bytes, one store) and the end moved by its digit count, so
+/// varying lengths cost no branch; the bytes after the digits are left for the caller to
+/// overwrite.
 #[inline(always)]
 fn small_after(buf: &mut [u8], at: usize, v: u64) -> usize {
     if v < 1000 {
         let e = &SMALL[v as usize];
-        buf[at..at + 3].copy_from_slice(&e[..3]);
+        buf[at..at + 4].copy_from_slice(e);
         at + e[3] as usize
     } else {
         let mut t = [0u8; 20];
@@ -187,7 +188,7 @@ fn small_after(buf: &mut [u8], at: usize, v: u64) -> usize {
     }
 }
 
-/// The scratch row of [`push_row`], kept from row to row: the last time's digits stay
+/// The scratch row of [`put_row`], kept from row to row: the last time's digits stay
 /// right-aligned before byte 21, so that a time sharing all but its last two digits with the
 /// last one (the same `t / 100`: consecutive events mostly are microseconds apart) rewrites only
 /// those two.
@@ -206,11 +207,11 @@ impl RowScratch {
     }
 }
 
-/// One row as `t_us,x,y,p,frame,label\n` appended to `out`: the time right-aligned before byte
-/// 21 of the scratch row, the other fields after it, then one fixed 64-byte copy (a row is at
-/// most 57 bytes) cut back to the row's length.
-#[inline]
-fn push_row(out: &mut Vec<u8>, r: &LabelRow, s: &mut RowScratch) {
+/// One row as `t_us,x,y,p,frame,label\n` at the start of `out` (at least 64 bytes): the time
+/// right-aligned before byte 21 of the scratch row, the other fields after it, then one fixed
+/// 64-byte copy (a row is at most 57 bytes); returns the row's length.
+#[inline(always)]
+fn put_row(out: &mut [u8], r: &LabelRow, s: &mut RowScratch) -> usize {
     let b = &mut s.b;
     let t = r.t_us;
     if t >= 100 && t as u64 / 100 == s.high {
@@ -237,29 +238,30 @@ fn push_row(out: &mut Vec<u8>, r: &LabelRow, s: &mut RowScratch) {
     b[at] = b',';
     at = small_after(b, at + 1, r.label as u64);
     b[at] = b'\n';
-    let len = at + 1 - start;
-    let n0 = out.len();
-    out.extend_from_slice(&b[start..start + 64]);
-    out.truncate(n0 + len);
+    out[..64].copy_from_slice(&b[start..start + 64]);
+    at + 1 - start
 }
 
 /// Writes the header and one line per row to `w` (not flushed). `rows` is a slice of rows or any
 /// iterator of them (so that a caller can stream rows without collecting them first).
 pub fn write_labels_to<W: Write, R: Borrow<LabelRow>>(mut w: W, rows: impl IntoIterator<Item = R>) -> io::Result<()> {
-    // chunks of 1 MiB: as large as the file writer's buffer, which then passes them on uncopied
+    // chunks of 1 MiB (as large as the file writer's buffer, which then passes them on
+    // uncopied), the rows written in place: a row starts below CHUNK and takes at most 64 bytes
     const CHUNK: usize = 1 << 20;
-    let mut buf = Vec::with_capacity(CHUNK + 64);
-    buf.extend_from_slice(LABELS_HEADER.as_bytes());
-    buf.push(b'\n');
+    let mut buf = vec![0u8; CHUNK + 64];
+    let header = LABELS_HEADER.len();
+    buf[..header].copy_from_slice(LABELS_HEADER.as_bytes());
+    buf[header] = b'\n';
+    let mut pos = header + 1;
     let mut scratch = RowScratch::new();
     for r in rows {
-        push_row(&mut buf, r.borrow(), &mut scratch);
-        if buf.len() >= CHUNK {
-            w.write_all(&buf)?;
-            buf.clear();
+        pos += put_row(&mut buf[pos..pos + 64], r.borrow(), &mut scratch);
+        if pos >= CHUNK {
+            w.write_all(&buf[..pos])?;
+            pos = 0;
         }
     }
-    w.write_all(&buf)
+    w.write_all(&buf[..pos])
 }
 
 /// Writes a label file atomically (header [`LABELS_HEADER`], one row per entry of `rows`, a slice
@@ -476,12 +478,16 @@ mod tests {
             times.push(t);
         }
         times.extend([i64::MAX - 1, i64::MAX, i64::MIN, i64::MIN + 1, 1 << 40]);
-        let rows: Vec<LabelRow> = times.iter().map(|&t| row(t, 1, 2, true, 3, 4)).collect();
+        // past the 1 MiB chunks: rows of about 45 bytes
+        times.extend((0..80_000i64).map(|i| 1_000_000_000_000 + 37 * i));
+        let rows: Vec<LabelRow> =
+            times.iter().enumerate().map(|(i, &t)| row(t, i as u16, 2, true, 3, i as u32 * 7)).collect();
         let mut out = Vec::new();
         write_labels_to(&mut out, &rows).unwrap();
+        assert!(out.len() > 2 << 20, "{} bytes: more than two chunks", out.len());
         let mut want = format!("{LABELS_HEADER}\n");
         for r in &rows {
-            want += &format!("{},1,2,1,3,4\n", r.t_us);
+            want += &format!("{},{},2,1,3,{}\n", r.t_us, r.x, r.label);
         }
         assert_eq!(String::from_utf8(out).unwrap(), want);
         for v in [0u64, 7, 10, 99, 100, 12_345, u64::MAX] {
