@@ -4,18 +4,18 @@
 //! trajectories. Fast: `hands` reduced to 50 frames (one crossing), seed 1.
 //! Heavy (`EVTRACK_HEAVY=1`): `hands` over 120 frames (three crossings) with
 //! seeds 1, 2 and 3, the `cars` scene with seeds 1, 2 and 3, and the
-//! `crowd` scene with seeds 1, 2 and 3 (what is and is not met there: see
-//! [`crowd_heavy`]).
-
-use std::collections::BTreeMap;
+//! `crowd` scene with seeds 1, 2 and 3 (measured figures and rejected
+//! variants: see [`cars_heavy`] and [`crowd_heavy`]).
 
 use evtrack_core::{ObjectState, Recording};
-use evtrack_eval::{LabelReport, score_labels};
+use evtrack_eval::{LabelReport, majority_ids, score_labels};
 use evtrack_sim::{Scene, simulate};
 use evtrack_tests::heavy;
 use evtrack_track::{Hull, PipelineConfig, RunOutput, overlap_ratio, run};
 
 struct Case {
+    /// Scene, frames and seed, for the printed figures.
+    name: String,
     rec: Recording,
     truth: Vec<u32>,
     tracks: Vec<ObjectState>,
@@ -24,7 +24,7 @@ struct Case {
 fn sim(name: &str, frames: u32, seed: u64) -> Case {
     let scene = Scene::named(name).unwrap().with_frames(frames);
     let s = simulate(&scene, seed).unwrap();
-    Case { rec: s.recording, truth: s.labels, tracks: s.tracks }
+    Case { name: format!("{name}/{frames}/{seed}"), rec: s.recording, truth: s.labels, tracks: s.tracks }
 }
 
 /// Windows where the true hulls of two objects overlap (ratio > 0).
@@ -55,30 +55,6 @@ fn accuracy_on(c: &Case, out: &RunOutput, wins: &[u32]) -> f64 {
     score_labels(&t, &p, &f).unwrap().whole_recording.accuracy
 }
 
-/// Per true object, its majority non-zero predicted id in every window where
-/// it has a labelled event (ties to the smallest id, the rule of
-/// `evtrack_eval`'s id switches), windows ascending.
-fn majority_ids(c: &Case, out: &RunOutput) -> BTreeMap<u32, Vec<(u32, u32)>> {
-    let mut n: BTreeMap<(u32, u32, u32), usize> = BTreeMap::new();
-    for i in 0..c.truth.len() {
-        if c.truth[i] != 0 && out.labels[i] != 0 {
-            *n.entry((c.truth[i], out.frames[i], out.labels[i])).or_default() += 1;
-        }
-    }
-    let mut best: BTreeMap<(u32, u32), (u32, usize)> = BTreeMap::new();
-    for (&(t, w, p), &k) in &n {
-        let e = best.entry((t, w)).or_insert((p, k));
-        if k > e.1 {
-            *e = (p, k);
-        }
-    }
-    let mut out: BTreeMap<u32, Vec<(u32, u32)>> = BTreeMap::new();
-    for (&(t, w), &(p, _)) in &best {
-        out.entry(t).or_default().push((w, p));
-    }
-    out
-}
-
 /// Identity through the crossings: every true object carries one and the same
 /// predicted id in all the windows where it overlaps no other object (so the
 /// id after each crossing is the id before it), and its majority id changes
@@ -87,7 +63,7 @@ fn majority_ids(c: &Case, out: &RunOutput) -> BTreeMap<u32, Vec<(u32, u32)>> {
 /// `(object, window, id)` rows.
 fn ids_persist_through_crossings(c: &Case, out: &RunOutput, crossing: &[u32]) -> Vec<(u32, u32, u32)> {
     let mut bad = Vec::new();
-    for (t, seq) in majority_ids(c, out) {
+    for (t, seq) in majority_ids(&c.truth, &out.labels, &out.frames).unwrap() {
         let outside: Vec<&(u32, u32)> = seq.iter().filter(|(w, _)| !crossing.contains(w)).collect();
         if let Some(&&(_, id0)) = outside.first() {
             bad.extend(outside.iter().filter(|(_, p)| *p != id0).map(|&&(w, p)| (t, w, p)));
@@ -135,13 +111,9 @@ struct Figures {
     tracked_windows: usize,
 }
 
+/// The figures of a run with the default parameters but `mode` and `clusters`.
 fn measure(c: &Case, mode: &str, clusters: &str) -> Figures {
-    measure_with(c, mode, clusters, "")
-}
-
-/// [`measure`] with extra TOML (e.g. a `[tracker]` table) appended to the configuration.
-fn measure_with(c: &Case, mode: &str, clusters: &str, extra: &str) -> Figures {
-    let toml = format!("mode = \"{mode}\"\nclusters = \"{clusters}\"\n{extra}");
+    let toml = format!("mode = \"{mode}\"\nclusters = \"{clusters}\"\n");
     let cfg = PipelineConfig::from_toml(&toml).unwrap();
     let out = run(&c.rec, &cfg).unwrap();
     assert_eq!(out.labels.len(), c.truth.len());
@@ -159,9 +131,9 @@ fn measure_with(c: &Case, mode: &str, clusters: &str, extra: &str) -> Figures {
         tracked_windows: out.windows.iter().filter(|w| !w.overlaps.is_empty()).count(),
     };
     eprintln!(
-        "{mode} k={clusters}{}: accuracy {:.4}, on {} overlap windows {:.4}, id switches {}, median centroid error {:.2} px, \
+        "{} {mode} k={clusters}: accuracy {:.4}, on {} overlap windows {:.4}, id switches {}, median centroid error {:.2} px, \
          windows with tracking {}, ids lost outside crossings {}, {:.2} M events/s",
-        if extra.is_empty() { String::new() } else { format!(" ({})", extra.replace('\n', " ")) },
+        c.name,
         f.accuracy,
         ow.len(),
         f.overlap_accuracy,
@@ -237,28 +209,34 @@ fn hands_more_seeds_heavy() {
 }
 
 /// `cars` (190 frames, k = 4: five cars, zero to three in view at a time),
-/// seeds 1, 2 and 3: the hybrid is above regular clustering on the overlap
-/// windows (per-event accuracy), switches ids less often, follows the true
-/// trajectories more closely (median centroid error) and is more accurate
-/// over the whole scene. Measured (hybrid vs regular):
+/// seeds 1, 2 and 3, default parameters: the hybrid is above regular
+/// clustering on the overlap windows (per-event accuracy), switches ids far
+/// less often (at most 12 times per seed), follows the true trajectories
+/// more closely (median centroid error) and is more accurate over the whole
+/// scene. Measured (hybrid vs regular; accuracy: whole scene, one matching):
 ///
 /// | seed | overlap accuracy | id switches | accuracy |
 /// |---|---|---|---|
-/// | 1 | 0.680 vs 0.534 | 28 vs 31 | 0.646 vs 0.457 |
-/// | 2 | 0.793 vs 0.512 | 15 vs 37 | 0.650 vs 0.481 |
-/// | 3 | 0.701 vs 0.520 | 26 vs 44 | 0.723 vs 0.496 |
+/// | 1 | 0.865 vs 0.539 | 5 vs 36 | 0.699 vs 0.532 |
+/// | 2 | 0.904 vs 0.554 | 11 vs 47 | 0.700 vs 0.527 |
+/// | 3 | 0.880 vs 0.540 | 7 vs 40 | 0.703 vs 0.525 |
 ///
-/// Before the scatter test and the velocity restart (crate docs, steps 4 and
-/// the velocity section), seed 1 was 0.513 vs 0.573 on the overlap windows
-/// with 38 vs 47 id switches: the spare cluster (k = 4 with fewer cars in
-/// view) sat on the noise DBSCAN leaves (500-900 scattered points in the
-/// empty windows), became a track whose sensor-wide hull "overlapped" a car
-/// and paused its clustering (windows 13-22), and slot tracks re-acquired
-/// after coasting took velocities of thousands of px/s from the jump.
-///
-/// The id switches are not zero: with k above the cars in view, k-means
-/// splits a car in two when no noise cluster takes the spare slot, and the
-/// halves' majority flips. The `crowd` scene: see [`crowd_heavy`].
+/// Before the body points, the fragment rule and the stray-point rule (crate
+/// docs, step 4) it was 0.680 / 0.793 / 0.701 vs 0.534 / 0.512 / 0.520, with
+/// 28 / 15 / 26 vs 31 / 37 / 44 id switches and accuracy 0.646 / 0.650 /
+/// 0.723 vs 0.457 / 0.481 / 0.496: with k above the cars in view, k-means
+/// split a car in two when no noise cluster took the spare slot, and the
+/// halves' majority flipped. A car is vertical bands of events (its edges
+/// and window bands) 3-4 px apart, so 8-connected body points make two to
+/// four components per car; linking body points up to 4 px apart makes one
+/// (measured with exact distance links, of which the 4 px cells of the
+/// default are a cheaper superset with the same figures to 0.002: 3 px
+/// 0.736 / 0.705 / 0.873 with 20 / 14 / 9 switches; 5 px as 4 px).
+/// Before that, the scatter test and the velocity restart had moved seed 1
+/// from 0.513 vs 0.573 with 38 vs 47 id switches (the spare cluster on the
+/// noise DBSCAN leaves became a track whose sensor-wide hull "overlapped" a
+/// car, and re-acquired slot tracks took velocities of thousands of px/s).
+/// The other measured variants are listed at [`crowd_heavy`].
 #[test]
 fn cars_heavy() {
     if !heavy() {
@@ -276,7 +254,9 @@ fn cars_heavy() {
             h.overlap_accuracy,
             r.overlap_accuracy
         );
+        assert!(h.overlap_accuracy > 0.85, "seed {seed}: hybrid overlap accuracy {}", h.overlap_accuracy);
         assert!(h.switches < r.switches, "seed {seed}: hybrid {} id switches >= regular {}", h.switches, r.switches);
+        assert!(h.switches <= 12, "seed {seed}: hybrid {} id switches", h.switches);
         assert!(
             h.median_err <= r.median_err,
             "seed {seed}: hybrid median centroid error {} px > regular {}",
@@ -289,56 +269,62 @@ fn cars_heavy() {
 
 /// `crowd` (120 frames, k = 5: five objects, two hands, an ellipse, a
 /// low-contrast disc and a box, four in view until the ellipse enters at
-/// window 31), seeds 1, 2 and 3. Issue 7's requirement (hybrid above regular
-/// on the overlap windows, no more id switches) is **not met** with the
-/// default parameters: measured (hybrid vs regular)
+/// window 31), seeds 1, 2 and 3, default parameters: the hybrid is above
+/// regular on the overlap windows, switches ids less often, is more accurate
+/// over the scene and follows the true trajectories at least as closely.
+/// Measured (hybrid vs regular; median centroid error in px):
 ///
-/// | seed | overlap accuracy | id switches | per-window accuracy |
-/// |---|---|---|---|
-/// | 1 | 0.605 vs 0.598 | 27 vs 26 | 0.768 vs 0.779 |
-/// | 2 | 0.547 vs 0.551 | 25 vs 29 | 0.762 vs 0.778 |
-/// | 3 | 0.510 vs 0.584 | 26 vs 26 | 0.753 vs 0.782 |
+/// | seed | overlap accuracy | id switches | accuracy | centroid error |
+/// |---|---|---|---|---|
+/// | 1 | 0.587 vs 0.537 | 23 vs 26 | 0.603 vs 0.542 | 11.3 vs 11.7 |
+/// | 2 | 0.676 vs 0.491 | 28 vs 29 | 0.703 vs 0.457 | 10.0 vs 39.1 |
+/// | 3 | 0.795 vs 0.563 | 16 vs 25 | 0.824 vs 0.525 | 8.8 vs 17.1 |
 ///
-/// Where it is lost (per-window, per-object traces of true and tracked
-/// centroids and hulls and of where each object's events go):
-/// - Not in the partitions: the per-window accuracy (each window matched
-///   alone, so ids do not count) is 0.75-0.78 for both modes, while the
-///   overlap-window accuracy (one matching over the 76 overlap windows) is
-///   0.51-0.61 for both: about a fifth of the events is lost to ids that
-///   move between objects (25-29 switches in either mode), as k = 5
-///   clusters are spread over objects of 1,000-4,500 events per window (a
-///   hand split in two, the low-contrast disc and the box in one cluster).
-/// - Without tracking at all (hybrid with `overlap_enter = 1`: warm starts
-///   only) the overlap accuracy is 0.566 / 0.583 / 0.569: warm starts are on
-///   par with regular; tracking moves it by +0.04 / -0.04 / -0.06.
-/// - Cluster hulls are 2-3 times the true hulls (a hand of 60 x 74 px gets a
-///   hull of up to 170 x 140 px: k-means gives every point DBSCAN kept,
-///   including scattered noise near the objects, to some cluster), so the
-///   predicted hulls "overlap" while the objects are 50 px apart. Seed 3:
-///   the hands are tracked from window 26 (their true hulls first overlap
-///   at window 35) with velocities from noisy centroids; the predictions
-///   pass through each other while the hands have not met, and when the
-///   overlap ends at window 34 the ids come back swapped (and one on the
-///   entering ellipse).
+/// Before the body points, the fragment rule and the stray-point rule (crate
+/// docs, step 4) the requirement was not met: 0.605 / 0.547 / 0.510 vs
+/// 0.598 / 0.551 / 0.584, with 27 / 25 / 26 vs 26 / 29 / 26 id switches and
+/// accuracy 0.585 / 0.512 / 0.466 vs 0.629 / 0.453 / 0.525. k = 5 clusters
+/// were spread over 4 objects in view (a hand split in two, the
+/// low-contrast disc and the box in one cluster), and cluster hulls were 2-3
+/// times the true hulls (k-means gave every point DBSCAN kept, scattered
+/// noise included, to some cluster), so predicted hulls "overlapped" while
+/// the objects were 50 px apart and tracking started early on noisy
+/// velocities. The ids still move between objects about 16-28 times per
+/// seed: the objects touch often (the disc and the box from window 0, the
+/// hands through a long crossing), and linked components do not tell two
+/// touching objects that were never seen apart from one.
 ///
-/// The touch test ([`evtrack_track::TrackerParams::entry_touch_px`], off by
-/// default) addresses the last point: a pair enters tracking only when its
-/// clusters touched in the previous window. With `entry_touch_px = 3`:
-/// crowd overlap accuracy 0.588 / 0.545 / 0.600 (regular 0.598 / 0.551 /
-/// 0.584), id switches 23 / 24 / 18 (regular 26 / 29 / 26); hands unchanged;
-/// cars overlap accuracy 0.680 / 0.793 / 0.697 (default 0.680 / 0.793 /
-/// 0.701), id switches 30 / 24 / 22 (default 28 / 15 / 26, regular 31 / 37 /
-/// 44), whole-scene accuracy 0.630 / 0.605 / 0.627 (default 0.646 / 0.650 /
-/// 0.723). Not the default: it trades cars' accuracy for crowd's ids, and
-/// crowd's overlap accuracy is still below regular on seeds 1 and 2.
-/// Rejected (measured, not better on all three seeds): hulls from the
-/// points with 1-4 active 8-neighbours only; robust-box overlap for entry;
-/// `overlap_enter` 0.2 / 0.5, `max_tracking_windows` 5 / 10,
+/// Measured and rejected (hybrid vs regular, both with the variant, before
+/// the stray-point rule, which changes labels only: seeds 1 / 2 / 3):
+/// - body geometry only, the fit on all points, no fragment rule: crowd
+///   seed 1 0.585 vs 0.570, 17 vs 29 switches; cars seed 1 0.665 vs 0.515
+///   with a hybrid centroid error above regular's;
+/// - the fit on body points without the fragment rule
+///   (`fragment_link_px = 0`): crowd 0.479 / 0.598 / 0.511 vs 0.518 /
+///   0.471 / 0.544; cars 0.736 / 0.750 / 0.559, 19 / 15 / 20 switches (the
+///   spare clusters, no longer on noise, split objects);
+/// - the fragment rule on 8-connected body points (link 1 px): crowd 0.482
+///   / 0.598 / 0.511; cars 0.676 / 0.775 / 0.559, 22 / 15 / 20 switches;
+/// - body geometry and the fragment rule, the fit on all points: cars 0.933
+///   / 0.880 / 0.882 with 3 / 4 / 5 switches, but crowd seed 3 0.523 vs
+///   0.593;
+/// - non-body points all labelled noise (instead of the stray distance):
+///   crowd seed 3 0.582 vs 0.631;
+/// - `body_neighbours = 3`: crowd seed 1 0.589 vs 0.659;
+/// - the fragment rule in regular mode too: regular cars 0.772 / 0.772 /
+///   0.774, 8 / 13 / 9 switches; regular crowd 0.488 / 0.529 / 0.580, 30 /
+///   25 / 23 switches (so crowd seed 2: hybrid 28 switches vs 25); regular
+///   is kept the paper's baseline, each window clustered alone with k
+///   clusters;
+/// - 100 instead of 50 body points to be established: the same figures;
+/// - the touch test (`entry_touch_px = 3`) on top: crowd 0.668 / 0.669 /
+///   0.563 with 26 / 26 / 19 switches (hybrid 23 / 28 / 16); cars
+///   unchanged.
+///
+/// Before this change (hulls with the scattered noise) also rejected: hulls
+/// from the points with 1-4 active 8-neighbours only; robust-box overlap for
+/// entry; `overlap_enter` 0.2 / 0.5, `max_tracking_windows` 5 / 10,
 /// `warm_from_predicted = false`, `edge_margin_px = 0`.
-///
-/// Asserted: with the touch test, the hybrid switches ids less often than
-/// regular on every seed and its overlap accuracy is within 0.02 of
-/// regular's; the default hybrid's figures are measured and printed.
 #[test]
 fn crowd_heavy() {
     if !heavy() {
@@ -348,20 +334,22 @@ fn crowd_heavy() {
     for seed in [1, 2, 3] {
         eprintln!("crowd, 120 frames, seed {seed}");
         let c = sim("crowd", 120, seed);
+        let h = measure(&c, "hybrid", "5");
         let r = measure(&c, "regular", "5");
-        measure(&c, "hybrid", "5");
-        let t = measure_with(&c, "hybrid", "5", "[tracker]\nentry_touch_px = 3");
         assert!(
-            t.switches < r.switches,
-            "seed {seed}: touch test {} id switches >= regular {}",
-            t.switches,
-            r.switches
-        );
-        assert!(
-            t.overlap_accuracy > r.overlap_accuracy - 0.02,
-            "seed {seed}: touch test overlap accuracy {} vs regular {}",
-            t.overlap_accuracy,
+            h.overlap_accuracy > r.overlap_accuracy,
+            "seed {seed}: overlap windows: hybrid {} <= regular {}",
+            h.overlap_accuracy,
             r.overlap_accuracy
         );
+        assert!(h.switches < r.switches, "seed {seed}: hybrid {} id switches >= regular {}", h.switches, r.switches);
+        assert!(h.accuracy > r.accuracy, "seed {seed}: hybrid accuracy {} <= regular {}", h.accuracy, r.accuracy);
+        assert!(
+            h.median_err <= r.median_err,
+            "seed {seed}: hybrid median centroid error {} px > regular {}",
+            h.median_err,
+            r.median_err
+        );
+        assert!(h.median_err < 15.0, "seed {seed}: hybrid median centroid error {} px", h.median_err);
     }
 }

@@ -390,12 +390,12 @@ fn scores(cells: &[Cell], class: impl Fn(&Cell) -> ClassKey) -> LabelScores {
     }
 }
 
-/// Id switches from the labels: for every true object, its majority non-zero
-/// predicted id per window (ties to the smallest id), and the number of changes
-/// of it between consecutive windows where it is defined.
-fn id_switches(cells: &[Cell]) -> Vec<ObjectSwitches> {
-    // (t, w) -> (best p, best n); cells are sorted by (w, t, p), so the first
-    // maximum seen is the smallest id.
+/// The per-window majority table: `(true id, window) -> (majority non-zero
+/// predicted id, its events)` for every true object (id >= 1) and window where
+/// at least one of its events has a non-zero predicted id; ties go to the
+/// smallest predicted id.
+fn majority_table(cells: &[Cell]) -> BTreeMap<(u32, u32), (u32, u64)> {
+    // cells are sorted by (w, t, p), so the first maximum seen is the smallest id.
     let mut best: BTreeMap<(u32, u32), (u32, u64)> = BTreeMap::new();
     for c in cells.iter().filter(|c| c.t != 0 && c.p != 0) {
         let e = best.entry((c.t, c.w)).or_insert((c.p, c.n));
@@ -403,6 +403,40 @@ fn id_switches(cells: &[Cell]) -> Vec<ObjectSwitches> {
             *e = (c.p, c.n);
         }
     }
+    best
+}
+
+/// Per true object (id >= 1, ascending), its majority non-zero predicted id in
+/// every window where at least one of its events has a non-zero predicted id,
+/// as `(window, predicted id)` pairs, windows ascending. Ties go to the
+/// smallest predicted id. This is the table the id switches of
+/// [`score_labels`] count changes in ([`LabelReport::id_switches`]).
+///
+/// `truth`, `pred` and `window` are as in [`score_labels`] (same lengths, at
+/// least one event).
+///
+/// ```
+/// use evtrack_eval::majority_ids;
+/// let truth = [1, 1, 1, 1, 1, 0];
+/// let pred = [5, 5, 6, 6, 0, 5];
+/// let window = [0, 0, 0, 1, 1, 1];
+/// let m = majority_ids(&truth, &pred, &window).unwrap();
+/// assert_eq!(m.get(&1), Some(&vec![(0, 5), (1, 6)]));
+/// ```
+pub fn majority_ids(truth: &[u32], pred: &[u32], window: &[u32]) -> Result<BTreeMap<u32, Vec<(u32, u32)>>, EvalError> {
+    check_lengths(truth, pred, window)?;
+    let mut out: BTreeMap<u32, Vec<(u32, u32)>> = BTreeMap::new();
+    for (&(t, w), &(p, _)) in &majority_table(&contingency(truth, pred, window)) {
+        out.entry(t).or_default().push((w, p));
+    }
+    Ok(out)
+}
+
+/// Id switches from the labels: for every true object, its majority non-zero
+/// predicted id per window ([`majority_table`]), and the number of changes
+/// of it between consecutive windows where it is defined.
+fn id_switches(cells: &[Cell]) -> Vec<ObjectSwitches> {
+    let best = majority_table(cells);
     let mut out: BTreeMap<u32, ObjectSwitches> = BTreeMap::new();
     let mut last: HashMap<u32, u32> = HashMap::new();
     for (&(t, _w), &(p, _)) in &best {
@@ -538,4 +572,29 @@ pub fn score_label_rows(truth: &[LabelRow], pred: &[LabelRow]) -> Result<LabelRe
     let p: Vec<u32> = pred.iter().map(|r| r.label).collect();
     let w: Vec<u32> = truth.iter().map(|r| r.frame).collect();
     score_labels(&t, &p, &w)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn majority_ids_are_the_table_the_switches_count() {
+        // Object 1: ids 5, 5, 6 (tie 6/7 -> 6), 5 over windows 0..=3; object 2
+        // only detected in window 2; noise and removed events are ignored.
+        let truth = [1, 1, 1, 1, 1, 1, 1, 2, 0, 2];
+        let pred = [5, 5, 7, 6, 0, 5, 0, 9, 5, 0];
+        let window = [0, 1, 2, 2, 2, 3, 3, 2, 1, 0];
+        let m = majority_ids(&truth, &pred, &window).unwrap();
+        assert_eq!(m[&1], vec![(0, 5), (1, 5), (2, 6), (3, 5)]);
+        assert_eq!(m[&2], vec![(2, 9)]);
+        assert_eq!(m.len(), 2);
+        let r = score_labels(&truth, &pred, &window).unwrap();
+        for o in &r.id_switches_per_object {
+            let seq = &m[&o.object];
+            let changes = seq.windows(2).filter(|d| d[0].1 != d[1].1).count() as u64;
+            assert_eq!((o.switches, o.windows_detected), (changes, seq.len() as u64));
+        }
+        assert!(majority_ids(&truth, &pred[..3], &window).is_err());
+    }
 }

@@ -160,7 +160,7 @@ pub use denoise::{DenoiseRates, RocPoint, denoise_rates, roc_auc};
 pub use error::EvalError;
 pub use labels::{
     ClassKey, ClassScores, ConfusionMatrix, IdPair, LabelReport, LabelScores, ObjectIou, ObjectSwitches, WindowScores,
-    check_same_events, match_ids, score_label_rows, score_labels,
+    check_same_events, majority_ids, match_ids, score_label_rows, score_labels,
 };
 pub use report::{Averages, MetricsReport};
 pub use tracking::{DEFAULT_MATCH_THRESHOLD_PX, TrackingMetrics, TrackingParams, score_tracks};

@@ -27,13 +27,18 @@
 //! edge_margin_px = 3.0
 //! entry_touch_px = 0        # off; written to the file form only when set
 //! min_adjacent = 0.5        # the scatter test; unset: 0.5, or 0 with denoise.method = "none"
+//! body_neighbours = 2       # body points: at least 2 active 8-neighbours (0: all points)
+//! fragment_link_px = 4      # hybrid, fixed k: linked clusters are fragments of one object (0: off)
+//! stray_px = 3.0            # stray points; unset: 3.0, or 0 (off) with denoise.method = "none"
 //! ```
 //!
 //! Every key is optional; missing keys take the default. An unset
 //! `tracker.min_adjacent` (the tracker's scatter test,
-//! [`TrackerParams::min_adjacent`]) follows `denoise.method`, wherever that is
-//! set: off (0) with `none`, so that without noise removal every event gets an
-//! object's id, else 0.5 ([`PipelineConfig::tracker_params`]); a set key wins.
+//! [`TrackerParams::min_adjacent`]) or `tracker.stray_px` (its stray-point
+//! rule, [`TrackerParams::stray_px`]) follows `denoise.method`, wherever that
+//! is set: off (0) with `none`, so that without noise removal every event gets
+//! an object's id, else 0.5 and 3.0 ([`PipelineConfig::tracker_params`]); a
+//! set key wins.
 
 use std::str::FromStr;
 
@@ -151,7 +156,7 @@ pub fn clusters_name(c: &ClusterCount) -> String {
 /// | mode | `hybrid` | after DBSCAN above regular for k-means, BIRCH, minibatch and GMM (k-means: 93.27 % hybrid vs 67.05 ± 17.82 % regular, whose ids swap at the crossings); below it only for CURE (68.90 vs 74.09); without noise removal neither mode tracks (both between 44 and 63 %) |
 /// | clusters | `2` | the hands experiment |
 /// | seed | 0 | |
-/// | tracker | [`TrackerParams::default`] | the scatter test `min_adjacent` = 0.5 (off with `denoise = none`): `tests/track_sim.rs` `cars_heavy` (simulated `cars`, k = 4, seeds 1-3: hybrid overlap-window accuracy 0.680 / 0.793 / 0.701 against 0.513 / 0.599 / 0.721 without it and the velocity restart) |
+/// | tracker | [`TrackerParams::default`] | the scatter test `min_adjacent` = 0.5 (off with `denoise = none`), the body points (`body_neighbours` = 2), the fragment rule (`fragment_link_px` = 4) and the stray-point rule (`stray_px` = 3, off with `denoise = none`): `tests/track_sim.rs` `cars_heavy` and `crowd_heavy` (simulated `cars`, k = 4, and `crowd`, k = 5, seeds 1-3: hybrid overlap-window accuracy 0.865 / 0.904 / 0.880 and 0.587 / 0.676 / 0.795, 5 / 11 / 7 and 23 / 28 / 16 id switches; before the last three rules 0.680 / 0.793 / 0.701 and 0.605 / 0.547 / 0.510, 28 / 15 / 26 and 27 / 25 / 26) |
 #[derive(Debug, Clone, PartialEq)]
 pub struct PipelineConfig {
     /// How the recording is cut into windows.
@@ -252,6 +257,12 @@ pub struct TrackerFile {
     pub entry_touch_px: Option<u32>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub min_adjacent: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub body_neighbours: Option<u32>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fragment_link_px: Option<u32>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stray_px: Option<f64>,
 }
 
 impl PipelineConfig {
@@ -264,16 +275,19 @@ impl PipelineConfig {
     }
 
     /// The tracker's parameters as the pipeline runs them: an unset scatter test
-    /// ([`TrackerParams::min_adjacent`]) follows the noise removal, off with
+    /// ([`TrackerParams::min_adjacent`]) or stray-point rule
+    /// ([`TrackerParams::stray_px`]) follows the noise removal, off with
     /// [`DenoiseChoice::None`] (every event then gets an object's id), else
-    /// [`crate::tracker::DEFAULT_MIN_ADJACENT`].
+    /// [`crate::tracker::DEFAULT_MIN_ADJACENT`] and
+    /// [`crate::tracker::DEFAULT_STRAY_PX`].
     pub fn tracker_params(&self) -> TrackerParams {
         let mut t = self.tracker.clone();
+        let denoised = !matches!(self.denoise, DenoiseChoice::None);
         if t.min_adjacent.is_none() {
-            t.min_adjacent = Some(match self.denoise {
-                DenoiseChoice::None => 0.0,
-                _ => crate::tracker::DEFAULT_MIN_ADJACENT,
-            });
+            t.min_adjacent = Some(if denoised { crate::tracker::DEFAULT_MIN_ADJACENT } else { 0.0 });
+        }
+        if t.stray_px.is_none() {
+            t.stray_px = Some(if denoised { crate::tracker::DEFAULT_STRAY_PX } else { 0.0 });
         }
         t
     }
@@ -340,8 +354,13 @@ impl PipelineConfig {
                 max_missed,
                 warm_from_predicted,
                 edge_margin_px,
-                entry_touch_px
+                entry_touch_px,
+                body_neighbours,
+                fragment_link_px
             );
+            if t.stray_px.is_some() {
+                p.stray_px = t.stray_px;
+            }
             if t.min_adjacent.is_some() {
                 p.min_adjacent = t.min_adjacent;
             }
@@ -398,6 +417,9 @@ impl PipelineConfig {
                 edge_margin_px: Some(t.edge_margin_px),
                 entry_touch_px: (t.entry_touch_px > 0).then_some(t.entry_touch_px),
                 min_adjacent: t.min_adjacent,
+                body_neighbours: Some(t.body_neighbours),
+                fragment_link_px: Some(t.fragment_link_px),
+                stray_px: t.stray_px,
             }),
         }
     }
@@ -449,10 +471,12 @@ mod tests {
         assert_eq!(again, c);
         let d = PipelineConfig::default();
         assert_eq!(PipelineConfig::from_toml(&d.to_toml()).unwrap(), d);
-        // The scatter test follows the noise removal.
+        // The scatter test and the stray-point rule follow the noise removal.
         assert_eq!(c.tracker_params().min_adjacent, Some(0.5));
+        assert_eq!(c.tracker_params().stray_px, Some(3.0));
         let mut n = PipelineConfig::from_toml("[denoise]\nmethod = \"none\"").unwrap();
         assert_eq!(n.tracker_params().min_adjacent, Some(0.0));
+        assert_eq!(n.tracker_params().stray_px, Some(0.0));
         assert_eq!(PipelineConfig::from_toml(&n.to_toml()).unwrap(), n);
         // the noise removal chosen later (the CLI's options after the file) moves the default
         n.apply(&ConfigFile {
@@ -474,6 +498,17 @@ mod tests {
         assert_eq!(e.tracker_params().min_adjacent, Some(0.25));
         let bad = PipelineConfig::from_toml("[tracker]\nmin_adjacent = 2.0").unwrap_err().to_string();
         assert!(bad.contains("min_adjacent"), "{bad}");
+        let s = PipelineConfig::from_toml(
+            "[denoise]\nmethod = \"none\"\n[tracker]\nstray_px = 5.0\nbody_neighbours = 3\nfragment_link_px = 0",
+        )
+        .unwrap();
+        assert_eq!(s.tracker_params().stray_px, Some(5.0));
+        assert_eq!((s.tracker.body_neighbours, s.tracker.fragment_link_px), (3, 0));
+        assert_eq!(PipelineConfig::from_toml(&s.to_toml()).unwrap(), s);
+        for bad in ["stray_px = -1.0", "body_neighbours = 9"] {
+            let e = PipelineConfig::from_toml(&format!("[tracker]\n{bad}")).unwrap_err().to_string();
+            assert!(e.contains(bad.split(' ').next().unwrap()), "{e}");
+        }
     }
 
     #[test]

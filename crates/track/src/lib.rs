@@ -59,13 +59,12 @@
 //!    set to `n > 0`, a pair that was not overlapping may start only if, in
 //!    the previous window's labels, at least `n` pixels of one of the two had
 //!    an 8-neighbour labelled with the other (their clusters touched; k-means
-//!    splits two merging objects along a cut, whose two sides touch). Cluster
-//!    hulls include the scattered noise near an object that denoising kept
-//!    (on `crowd` 2-3 times the true hulls), so predicted hulls can meet
-//!    while the objects are still apart; the test keeps such pairs
-//!    clustered. When no label grid was kept for the previous window (no
-//!    pair was close), the test does not apply. It applies to entering only,
-//!    not to staying.
+//!    splits two merging objects along a cut, whose two sides touch). It was
+//!    made for hulls that included the scattered noise near an object (on
+//!    `crowd` 2-3 times the true hulls, before the body points of step 4),
+//!    whose predictions met while the objects were still apart. When no
+//!    label grid was kept for the previous window (no pair was close), the
+//!    test does not apply. It applies to entering only, not to staying.
 //!
 //!    With fixed k, only tracks seen in the previous window (`missed == 0`)
 //!    take part (a track that got no point cannot occlude), and a group of
@@ -96,8 +95,8 @@
 //!    crossings into bounces). A member is measured only while its predicted
 //!    box holds at least half the points its template's box held (an object
 //!    that left the view is not pulled into the others), not on a side where
-//!    its prediction reaches the window's outermost points (the sensor's
-//!    border: the object may be partly out of view), and a group only
+//!    its prediction reaches within the margin of the sensor's border (the
+//!    object may be partly out of view), and a group only
 //!    while every member's predicted step per window is at most a tenth of its
 //!    template's width and height (faster "objects" are clusters jumping
 //!    between objects, as in tangles, whose prediction is left alone).
@@ -121,6 +120,45 @@
 //!    clustering pool.
 //! 4. **Clustering the pool.** `k` = (fixed k) minus the grouped tracks, or the
 //!    silhouette choice over the automatic range.
+//!    *Body points* ([`TrackerParams::body_neighbours`], 2; 0: every point
+//!    is body): a point with at least 2 active pixels among its 8 neighbours
+//!    (in the whole window) is in an object's body; the others are scattered
+//!    noise that denoising kept (on the simulated `crowd`, 98 % of the
+//!    object pixels are body and 86 % of the kept noise pixels are not;
+//!    `cars` 99 % and 96 %, `hands` 99.9 % and 63 %). The fit
+//!    sees the pool's body points only (when there are at least `k`), so
+//!    that noise neither pulls centroids nor takes clusters; every other pool
+//!    point then joins the cluster of the nearest fitted centroid. Every
+//!    object's centroid, hull and edge template (step 2b) are those of its
+//!    body points (of all its points when it has none), so hulls follow the
+//!    objects instead of the noise around them (on `crowd` they were 2-3
+//!    times the true hulls, and predicted hulls "overlapped" 50 px apart).
+//!    *Stray points* ([`TrackerParams::stray_px`], 3 px after noise removal,
+//!    0 = off without it): a point that is not body and lies farther than
+//!    that from its object's hull (clustered: the body hull; tracked, step
+//!    3: the predicted hull) is noise, label 0; it still counts as the
+//!    object's point for the scatter test and the counts.
+//!    *Fragments* ([`TrackerParams::fragment_link_px`], 4 px; 0: off; hybrid
+//!    with fixed k only): a fixed k is an upper bound on the objects, and the
+//!    clusters left over when fewer objects are in view split objects (a car
+//!    in two halves whose majority flips, a hand in two). The body points
+//!    are chained into *linked components*: the sensor is cut into 4 x 4 px
+//!    cells, and body points in the same or 8-adjacent cells are linked (so
+//!    points at most 4 px apart on each axis always are, points 8 px or more
+//!    apart only through others: it bridges the gaps between an object's
+//!    edge and texture bands, 3-4 px on the cars, in one pass over the
+//!    points and the cells); two clusters whose body
+//!    points lie mostly in one component are one object and merged (the
+//!    larger keeps; after merging, the clusters are matched to the tracks
+//!    anew), unless the tracks they were matched to are known *distinct*:
+//!    in some window both were established (at least 50 body points,
+//!    clustered or tracked) and in different components, or were tracked as
+//!    an overlapping pair, and both have stayed established in every window
+//!    since. Two objects that meet (crossing or passing) were apart before,
+//!    so they stay two; a spare cluster's piece of an object is merged back
+//!    into it before the spare track can become established. Not in
+//!    regular mode: it clusters each window alone (measured with it there
+//!    too: `tests/track_sim.rs` `crowd_heavy`).
 //!    *Scattered clusters are not objects* ([`TrackerParams::min_adjacent`],
 //!    0.5; 0 turns it off): a cluster of at least 16 points in which fewer
 //!    than half of the points (a deterministic sample of at most 64) have an

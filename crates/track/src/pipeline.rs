@@ -236,6 +236,7 @@ pub fn run_with_progress(
         frames: vec![wins.len() as u32; events.len()],
         summaries: Vec::with_capacity(wins.len()),
         timings,
+        res: rec.resolution(),
     };
     let threads = config.threads.max(1);
     if threads == 1 || wins.len() < 2 {
@@ -467,6 +468,7 @@ struct Sequential<'a> {
     frames: Vec<u32>,
     summaries: Vec<WindowSummary>,
     timings: StageTimings,
+    res: evtrack_core::Resolution,
 }
 
 impl Sequential<'_> {
@@ -486,6 +488,7 @@ impl Sequential<'_> {
             t_end_us: w.t_end,
             points: &p.points,
             weights: self.config.weight_by_events.then_some(&p.weights[..]),
+            resolution: self.res,
         };
         let out = self.tracker.step(&input, &mut self.clusterer)?;
         let step = t.elapsed();

@@ -6,7 +6,7 @@
 
 use std::collections::HashSet;
 
-use evtrack_core::{ObjectState, TrackMode, hungarian};
+use evtrack_core::{ObjectState, Resolution, TrackMode, hungarian};
 
 use crate::TrackError;
 use crate::geometry::{Hull, centroid, overlap_ratio};
@@ -53,6 +53,21 @@ pub enum ClusterCount {
 
 /// The scatter test's threshold after noise removal ([`TrackerParams::min_adjacent`]).
 pub const DEFAULT_MIN_ADJACENT: f64 = 0.5;
+
+/// Default of [`TrackerParams::body_neighbours`].
+pub const DEFAULT_BODY_NEIGHBOURS: u32 = 2;
+
+/// The stray-point rule's distance after noise removal ([`TrackerParams::stray_px`]).
+pub const DEFAULT_STRAY_PX: f64 = 3.0;
+
+/// Default of [`TrackerParams::fragment_link_px`].
+pub const DEFAULT_FRAGMENT_LINK_PX: u32 = 4;
+
+/// Body points a track needs in a window to count as an established object
+/// there (for the fragment rule: [`Tracker`]'s pairs of distinct objects).
+/// Fragments of scattered noise that passed the scatter test hold a few
+/// dozen; the objects of the simulated scenes hold hundreds to thousands.
+const ESTABLISHED_POINTS: usize = 50;
 
 /// The tracker's tuning. [`TrackerParams::default`] is the documented default.
 #[derive(Debug, Clone, PartialEq)]
@@ -102,6 +117,27 @@ pub struct TrackerParams {
     /// pixels labelled with one of the two had an 8-neighbour labelled with
     /// the other (their clusters touched). See the crate docs, step 2.
     pub entry_touch_px: u32,
+    /// A point is in its object's *body* when at least this many of its 8
+    /// neighbour pixels are active (default 2; 0: every point is). The
+    /// clustering fit and each object's geometry (centroid, hull, edge
+    /// template) use the body points only; the other points (scattered noise
+    /// that denoising kept) take the label of the nearest fitted centroid.
+    /// See the crate docs, step 4.
+    pub body_neighbours: u32,
+    /// Hybrid with fixed k: clusters whose body points are linked (in the
+    /// same or 8-adjacent square cells of this side, chained; so two body
+    /// points at most this many pixels apart on each axis always are) are
+    /// fragments of one object and merged, unless their tracks are known to
+    /// be distinct objects (default 4 px; 0 turns the merging off). See the
+    /// crate docs, step 4.
+    pub fragment_link_px: u32,
+    /// A point that is not a body point (see `body_neighbours`) and lies
+    /// farther than this from its object's hull (clustered: the body's hull;
+    /// tracked: the predicted hull) is scattered noise: label 0 (0 turns the
+    /// rule off: such points take their object's id). `None` (the default):
+    /// [`DEFAULT_STRAY_PX`] after noise removal, 0 without it (the pipeline
+    /// decides, as for `min_adjacent`). See the crate docs, step 4.
+    pub stray_px: Option<f64>,
 }
 
 impl Default for TrackerParams {
@@ -120,6 +156,9 @@ impl Default for TrackerParams {
             edge_margin_px: 3.0,
             min_adjacent: None,
             entry_touch_px: 0,
+            body_neighbours: DEFAULT_BODY_NEIGHBOURS,
+            fragment_link_px: DEFAULT_FRAGMENT_LINK_PX,
+            stray_px: None,
         }
     }
 }
@@ -147,6 +186,11 @@ impl TrackerParams {
         if let Some(v) = self.min_adjacent {
             unit("min_adjacent", v)?;
         }
+        if let Some(v) = self.stray_px
+            && !(v.is_finite() && v >= 0.0)
+        {
+            return Err(TrackError::OutOfRange { name: "stray_px", value: v, accepted: "a finite value >= 0" });
+        }
         if self.overlap_exit > self.overlap_enter {
             return Err(TrackError::Hysteresis { enter: self.overlap_enter, exit: self.overlap_exit });
         }
@@ -160,6 +204,13 @@ impl TrackerParams {
         nonneg("hull_buffer", self.hull_buffer)?;
         nonneg("gate_px", self.gate_px)?;
         nonneg("edge_margin_px", self.edge_margin_px)?;
+        if self.body_neighbours > 8 {
+            return Err(TrackError::OutOfRange {
+                name: "body_neighbours",
+                value: f64::from(self.body_neighbours),
+                accepted: "0..=8 (of the 8 neighbour pixels)",
+            });
+        }
         Ok(())
     }
 }
@@ -202,6 +253,9 @@ pub struct WindowInput<'a> {
     pub points: &'a [[f64; 2]],
     /// Optional weights (events per pixel) for weighted centroids.
     pub weights: Option<&'a [f64]>,
+    /// The sensor's size (the pixel grid of the points; points off it have
+    /// no neighbours, and its border is where objects leave the view).
+    pub resolution: Resolution,
 }
 
 /// Two objects found overlapping in a window.
@@ -253,66 +307,172 @@ pub struct Tracker {
     next_id: u32,
     last_t: Option<f64>,
     pairs: HashSet<(u32, u32)>,
+    /// Pairs of tracks known to be distinct objects (the fragment rule, step
+    /// 4): both established, in different linked components, in some window
+    /// since which both have stayed established.
+    distinct: HashSet<(u32, u32)>,
     suppressed: HashSet<(u32, u32)>,
     seed: u64,
-    last_labels: Option<LabelGrid>,
+    /// This window's points (kept between windows for its allocation).
+    grid: PixelGrid,
+    /// The previous window's points and labels.
+    last_labels: LabelGrid,
 }
 
-/// The previous window's point labels on a pixel grid (points rounded).
-#[derive(Debug, Clone)]
-struct LabelGrid {
-    x0: f64,
-    y0: f64,
+/// The window's points on the sensor's pixel grid (points rounded; points
+/// off the sensor are left out): per pixel, the index of the point on it.
+/// One grid serves the scatter test (active 8-neighbours), the touch test and
+/// the motion-compensated vote (the previous window's grid with its labels,
+/// [`LabelGrid`]) and the body points (their neighbours counted on an
+/// occupancy bitmap, 1 bit per pixel, small enough to stay in cache). The
+/// allocation is kept across windows; filling clears only the pixels the
+/// previous fill set.
+#[derive(Debug, Clone, Default)]
+struct PixelGrid {
     w: usize,
     h: usize,
-    ids: Vec<u32>,
+    /// Point index + 1 per pixel (0: no point).
+    cell: Vec<u32>,
+    /// The pixels set, in point order (the first point on each pixel).
+    set: Vec<u32>,
+    /// Occupancy, `words` 64-bit words per row; pixel `x` is bit `x + 1`
+    /// (a zero bit on either side of every row, and a spare word).
+    bits: Vec<u64>,
+    words: usize,
+    /// Column and row of every point of the last fill (`u16::MAX`: off the grid).
+    at: Vec<[u16; 2]>,
+}
+
+impl PixelGrid {
+    /// Puts `pts` on the `res` grid (the first point on a pixel holds it).
+    fn fill(&mut self, res: Resolution, pts: &[[f64; 2]]) {
+        let (w, h) = (res.width as usize, res.height as usize);
+        if (w, h) != (self.w, self.h) {
+            let words = (w + 2).div_ceil(64) + 1;
+            *self =
+                Self { w, h, cell: vec![0; w * h], set: Vec::new(), bits: vec![0; words * h], words, at: Vec::new() };
+        } else {
+            for &c in &self.set {
+                self.cell[c as usize] = 0;
+            }
+            self.set.clear();
+            self.bits.fill(0);
+        }
+        self.at.clear();
+        for (i, &p) in pts.iter().enumerate() {
+            let xy = self.xy(p);
+            self.at.push(xy.map_or([u16::MAX; 2], |(x, y)| [x as u16, y as u16]));
+            if let Some((x, y)) = xy {
+                let c = y * w + x;
+                if self.cell[c] == 0 {
+                    self.cell[c] = i as u32 + 1;
+                    self.set.push(c as u32);
+                    self.bits[y * self.words + (x + 1) / 64] |= 1 << ((x + 1) % 64);
+                }
+            }
+        }
+    }
+
+    /// The pixel of `p` (rounded), `None` off the grid.
+    fn index(&self, p: [f64; 2]) -> Option<usize> {
+        self.xy(p).map(|(x, y)| y * self.w + x)
+    }
+
+    /// The column and row of `p` (rounded), `None` off the grid.
+    fn xy(&self, p: [f64; 2]) -> Option<(usize, usize)> {
+        let (x, y) = (p[0].round(), p[1].round());
+        (x >= 0.0 && y >= 0.0 && x < self.w as f64 && y < self.h as f64).then_some((x as usize, y as usize))
+    }
+
+    /// The point on pixel `c`.
+    fn point(&self, c: usize) -> Option<usize> {
+        self.cell[c].checked_sub(1).map(|i| i as usize)
+    }
+
+    /// The points on the (up to 8) pixels around pixel `c`.
+    fn neighbours(&self, c: usize) -> impl Iterator<Item = usize> + '_ {
+        let (x, y) = (c % self.w, c / self.w);
+        let (x0, x1) = (x.saturating_sub(1), (x + 1).min(self.w - 1));
+        let (y0, y1) = (y.saturating_sub(1), (y + 1).min(self.h - 1));
+        (y0..=y1)
+            .flat_map(move |yy| (x0..=x1).map(move |xx| yy * self.w + xx))
+            .filter(move |&n| n != c)
+            .filter_map(|n| self.point(n))
+    }
+
+    /// How many of the (up to 8) pixels around the occupied pixel `(x, y)`
+    /// hold a point.
+    fn count_neighbours(&self, x: usize, y: usize) -> usize {
+        // Bits x .. x + 2 of a row are the pixels x - 1 ..= x + 1.
+        let (i, sh) = (x / 64, x % 64);
+        let three = |row: usize| {
+            let r = &self.bits[row * self.words..];
+            let v = if sh > 61 { (r[i] >> sh) | (r[i + 1] << (64 - sh)) } else { r[i] >> sh };
+            (v & 7).count_ones() as usize
+        };
+        let mut n = three(y) - 1;
+        if y > 0 {
+            n += three(y - 1);
+        }
+        if y + 1 < self.h {
+            n += three(y + 1);
+        }
+        n
+    }
+
+    /// Whether the pixel of `p` has a point among its 8 neighbours.
+    fn has_neighbour(&self, p: [f64; 2]) -> bool {
+        self.index(p).is_some_and(|c| self.neighbours(c).next().is_some())
+    }
+
+    /// Fraction of the points `members` of `pts` (a deterministic sample of
+    /// at most [`ADJACENT_SAMPLE`]) that have an active pixel among their 8
+    /// neighbours; 0 for no members.
+    fn adjacent_fraction(&self, pts: &[[f64; 2]], members: &[usize]) -> f64 {
+        if members.is_empty() {
+            return 0.0;
+        }
+        let step = members.len().div_ceil(ADJACENT_SAMPLE);
+        let (mut n, mut adjacent) = (0usize, 0usize);
+        for &m in members.iter().step_by(step) {
+            n += 1;
+            adjacent += usize::from(self.has_neighbour(pts[m]));
+        }
+        adjacent as f64 / n as f64
+    }
+}
+
+/// The previous window's points ([`PixelGrid`]) with their labels, when kept
+/// (`kept`: the window may track a group, see the end of [`Tracker::step`]).
+#[derive(Debug, Clone, Default)]
+struct LabelGrid {
+    grid: PixelGrid,
+    labels: Vec<u32>,
+    kept: bool,
 }
 
 impl LabelGrid {
-    fn new(pts: &[[f64; 2]], labels: &[u32]) -> Option<Self> {
-        let mut b = [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY];
-        for p in pts {
-            let (x, y) = (p[0].round(), p[1].round());
-            b = [b[0].min(x), b[1].min(y), b[2].max(x), b[3].max(y)];
-        }
-        if !b[0].is_finite() || b[2] - b[0] > 4095.0 || b[3] - b[1] > 4095.0 {
-            return None;
-        }
-        let (w, h) = ((b[2] - b[0]) as usize + 1, (b[3] - b[1]) as usize + 1);
-        let mut ids = vec![0u32; w * h];
-        for (p, &l) in pts.iter().zip(labels) {
-            ids[(p[1].round() - b[1]) as usize * w + (p[0].round() - b[0]) as usize] = l;
-        }
-        Some(Self { x0: b[0], y0: b[1], w, h, ids })
-    }
-
     /// How many pixels labelled `a` have an 8-neighbour labelled `b`
     /// (counting stops at `enough`).
     fn touching(&self, a: u32, b: u32, enough: usize) -> usize {
         let mut n = 0;
-        for y in 0..self.h {
-            for x in 0..self.w {
-                if self.ids[y * self.w + x] != a {
-                    continue;
-                }
-                let (ys, xs) = (y.saturating_sub(1)..(y + 2).min(self.h), x.saturating_sub(1)..(x + 2).min(self.w));
-                if ys.clone().any(|yy| xs.clone().any(|xx| self.ids[yy * self.w + xx] == b)) {
-                    n += 1;
-                    if n >= enough {
-                        return n;
-                    }
+        for &c in &self.grid.set {
+            let c = c as usize;
+            if self.grid.point(c).is_some_and(|i| self.labels[i] == a)
+                && self.grid.neighbours(c).any(|j| self.labels[j] == b)
+            {
+                n += 1;
+                if n >= enough {
+                    return n;
                 }
             }
         }
         n
     }
 
+    /// The label of the point on the pixel of `p` (0: none).
     fn get(&self, p: [f64; 2]) -> u32 {
-        let (x, y) = ((p[0].round() - self.x0), (p[1].round() - self.y0));
-        if x < 0.0 || y < 0.0 || x >= self.w as f64 || y >= self.h as f64 {
-            return 0;
-        }
-        self.ids[y as usize * self.w + x as usize]
+        self.grid.index(p).and_then(|c| self.grid.point(c)).map_or(0, |i| self.labels[i])
     }
 }
 
@@ -328,8 +488,10 @@ impl Tracker {
             last_t: None,
             pairs: HashSet::new(),
             suppressed: HashSet::new(),
+            distinct: HashSet::new(),
             seed,
-            last_labels: None,
+            grid: PixelGrid::default(),
+            last_labels: LabelGrid::default(),
         })
     }
 
@@ -383,6 +545,24 @@ impl Tracker {
         let tc = (w.t_start_us as f64 + w.t_end_us as f64) * 0.5e-6;
         let seed = self.seed ^ (w.index as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15);
         let mut labels = vec![0u32; pts.len()];
+        let mut grid = std::mem::take(&mut self.grid);
+        grid.fill(w.resolution, pts);
+        // Body points (step 4), and with the fragment rule their linked components.
+        let bn = self.params.body_neighbours as usize;
+        let body: Vec<bool> = if bn > 0 {
+            grid.at.iter().map(|&[x, y]| x != u16::MAX && grid.count_neighbours(x as usize, y as usize) >= bn).collect()
+        } else {
+            vec![true; pts.len()]
+        };
+        let fixed_k = matches!(self.params.clusters, ClusterCount::Fixed(_));
+        let fragments = self.params.approach == Approach::Hybrid && fixed_k && self.params.fragment_link_px > 0;
+        let comp: Vec<u32> =
+            if fragments { components(&grid, &body, self.params.fragment_link_px as usize) } else { Vec::new() };
+        // The body of a set of points (all of them when none is body).
+        let body_of = |m: &[usize]| -> Vec<usize> {
+            let b: Vec<usize> = m.iter().copied().filter(|&i| body[i]).collect();
+            if b.is_empty() { m.to_vec() } else { b }
+        };
         let dt = match self.last_t {
             Some(t) if !self.tracks.is_empty() => tc - t,
             _ => 0.0,
@@ -403,7 +583,6 @@ impl Tracker {
         let mut in_group = vec![false; n_tr];
         let mut overlaps = Vec::new();
         let mut new_pairs = HashSet::new();
-        let fixed_k = matches!(self.params.clusters, ClusterCount::Fixed(_));
         let mut parent_snapshot: Vec<usize> = (0..n_tr).collect();
         if self.params.approach == Approach::Hybrid {
             let parent = &mut parent_snapshot;
@@ -425,8 +604,8 @@ impl Tracker {
                     if over
                         && !was
                         && touch > 0
-                        && let Some(g) = &self.last_labels
-                        && g.touching(self.tracks[i].id, self.tracks[j].id, touch) < touch
+                        && self.last_labels.kept
+                        && self.last_labels.touching(self.tracks[i].id, self.tracks[j].id, touch) < touch
                     {
                         // Their clusters did not touch last window: the
                         // predicted hulls meet, the objects do not yet.
@@ -500,7 +679,7 @@ impl Tracker {
                 if !plausible {
                     continue;
                 }
-                let shifts = edge_shifts(&pred, members, &tpl, &tpl_n, pts, self.params.edge_margin_px);
+                let shifts = edge_shifts(&pred, members, &tpl, &tpl_n, pts, w.resolution, self.params.edge_margin_px);
                 for (&i, (s, m)) in members.iter().zip(shifts) {
                     measured[i] = m;
                     if s != [0.0, 0.0] {
@@ -525,9 +704,8 @@ impl Tracker {
             let boxes: Vec<[f64; 4]> = pred.iter().map(|(_, h)| h.bbox()).collect();
             for (pi, &p) in pts.iter().enumerate() {
                 let mut t = nearest_track(&pred, &boxes, p);
-                if in_group[t]
-                    && let Some(g) = &self.last_labels
-                {
+                if in_group[t] && self.last_labels.kept {
+                    let g = &self.last_labels;
                     // Motion-compensated previous labels: a grouped track
                     // votes when the previous window's label at p - d (its
                     // displacement) is its own id; a single vote decides.
@@ -541,7 +719,9 @@ impl Tracker {
                     }
                 }
                 if in_group[t] {
-                    labels[pi] = self.tracks[t].id;
+                    if body[pi] || stray_near(&pred[t].1, p, self.params.stray_px.unwrap_or(DEFAULT_STRAY_PX)) {
+                        labels[pi] = self.tracks[t].id;
+                    }
                     group_pts[t].push(pi);
                 } else {
                     pool.push(pi);
@@ -581,38 +761,63 @@ impl Tracker {
                         w
                     }
                 });
-                let fit = clusterer.fit(&pool_pts, k, warm.as_deref(), seed)?;
-                if fit.labels.len() != pool_pts.len() || fit.centroids.len() != k || fit.labels.iter().any(|&l| l >= k)
-                {
-                    return Err(TrackError::BadClustering { points: pool_pts.len(), k });
+                // The fit sees the body points only (when there are at least
+                // k); the others take the nearest fitted centroid's cluster.
+                let body_pool: Vec<usize> =
+                    if bn > 0 { (0..pool.len()).filter(|&j| body[pool[j]]).collect() } else { Vec::new() };
+                let use_body = body_pool.len() >= k && body_pool.len() < pool.len();
+                let fit_pts: Vec<[f64; 2]> =
+                    if use_body { body_pool.iter().map(|&j| pool_pts[j]).collect() } else { pool_pts.clone() };
+                let fit = clusterer.fit(&fit_pts, k, warm.as_deref(), seed)?;
+                if fit.labels.len() != fit_pts.len() || fit.centroids.len() != k || fit.labels.iter().any(|&l| l >= k) {
+                    return Err(TrackError::BadClustering { points: fit_pts.len(), k });
                 }
                 let mut members: Vec<Vec<usize>> = vec![Vec::new(); k];
-                for (j, &l) in fit.labels.iter().enumerate() {
-                    members[l].push(pool[j]);
+                if use_body {
+                    let mut lab = vec![usize::MAX; pool.len()];
+                    for (&j, &l) in body_pool.iter().zip(&fit.labels) {
+                        lab[j] = l;
+                    }
+                    for (j, l) in lab.iter_mut().enumerate() {
+                        if *l == usize::MAX {
+                            let p = pool_pts[j];
+                            *l = (0..k)
+                                .min_by(|&a, &b| d2(p, fit.centroids[a]).total_cmp(&d2(p, fit.centroids[b])))
+                                .unwrap_or(0);
+                        }
+                    }
+                    for (j, &l) in lab.iter().enumerate() {
+                        members[l].push(pool[j]);
+                    }
+                } else {
+                    for (j, &l) in fit.labels.iter().enumerate() {
+                        members[l].push(pool[j]);
+                    }
                 }
                 // Scattered clusters (noise the denoiser left) are not objects:
                 // their points stay unattributed and no track takes them.
                 let min_adjacent = self.params.min_adjacent.unwrap_or(DEFAULT_MIN_ADJACENT);
-                let occ = if min_adjacent > 0.0 { Occupancy::new(pts) } else { None };
+
                 let objects: Vec<usize> = (0..k)
                     .filter(|&c| {
                         let m = &members[c];
                         !m.is_empty()
                             && (m.len() < ADJACENT_MIN_POINTS
-                                || occ.as_ref().is_none_or(|o| o.adjacent_fraction(pts, m) >= min_adjacent))
+                                || min_adjacent <= 0.0
+                                || grid.adjacent_fraction(pts, m) >= min_adjacent)
                     })
                     .collect();
                 // objects[r] -> index into `free`
-                let mapping: Vec<Option<usize>> =
-                    if warm_ok && matches!(self.params.clusters, ClusterCount::Auto { .. }) {
+                let map_objects = |objects: &[usize], cent: &[[f64; 2]]| -> Result<Vec<Option<usize>>, TrackError> {
+                    Ok(if warm_ok && matches!(self.params.clusters, ClusterCount::Auto { .. }) {
                         objects.iter().map(|&c| Some(c)).collect()
                     } else {
                         let cols = free.len();
                         let rows = objects.len();
                         let mut cost = Vec::with_capacity(rows * cols);
-                        for &c in &objects {
+                        for &c in objects {
                             for &f in &free {
-                                cost.push(dist(fit.centroids[c], pred[f].0));
+                                cost.push(dist(cent[c], pred[f].0));
                             }
                         }
                         let mut m = if rows == 0 || cols == 0 {
@@ -631,7 +836,61 @@ impl Tracker {
                             }
                         }
                         m
-                    };
+                    })
+                };
+                let mut cent = fit.centroids.clone();
+                let mut objects = objects;
+                let mut mapping = map_objects(&objects, &cent)?;
+                if fragments && objects.len() > 1 {
+                    // Fragments: clusters whose bodies lie mostly in one linked
+                    // component are one object (the larger keeps), unless the
+                    // tracks they were matched to are known distinct objects.
+                    let dom: Vec<Option<u32>> = objects.iter().map(|&c| dominant(&comp, &members[c])).collect();
+                    let n = objects.len();
+                    let mut par: Vec<usize> = (0..n).collect();
+                    for a in 0..n {
+                        for b in a + 1..n {
+                            if dom[a].is_none() || dom[a] != dom[b] {
+                                continue;
+                            }
+                            if let (Some(fa), Some(fb)) = (mapping[a], mapping[b])
+                                && self.distinct.contains(&pair_key(self.tracks[free[fa]].id, self.tracks[free[fb]].id))
+                            {
+                                continue;
+                            }
+                            let (ra, rb) = (find(&mut par, a), find(&mut par, b));
+                            if ra != rb {
+                                if members[objects[ra]].len() >= members[objects[rb]].len() {
+                                    par[rb] = ra
+                                } else {
+                                    par[ra] = rb
+                                }
+                            }
+                        }
+                    }
+                    let mut merged = false;
+                    for r in 0..n {
+                        let root = find(&mut par, r);
+                        if root != r {
+                            let m = std::mem::take(&mut members[objects[r]]);
+                            members[objects[root]].extend(m);
+                            merged = true;
+                        }
+                    }
+                    if merged {
+                        objects.retain(|&c| !members[c].is_empty());
+                        for &c in &objects {
+                            let b = body_of(&members[c]);
+                            let mut sx = [0.0, 0.0];
+                            for &i in &b {
+                                sx[0] += pts[i][0];
+                                sx[1] += pts[i][1];
+                            }
+                            cent[c] = [sx[0] / b.len() as f64, sx[1] / b.len() as f64];
+                        }
+                        mapping = map_objects(&objects, &cent)?;
+                    }
+                }
                 for (&c, slot) in objects.iter().zip(mapping) {
                     let mem = std::mem::take(&mut members[c]);
                     match slot {
@@ -643,6 +902,7 @@ impl Tracker {
         }
 
         // 5. Update the tracks.
+        let stray = self.params.stray_px.unwrap_or(DEFAULT_STRAY_PX);
         let alpha = self.params.velocity_alpha;
         let buffer = self.params.hull_buffer;
         // Clustered this window: (id, members, centroid), for the edge templates.
@@ -663,7 +923,7 @@ impl Tracker {
                 t.missed = if group_pts[i].is_empty() { t.missed + 1 } else { 0 };
                 counts_by_track[i] = group_pts[i].len();
             } else if let Some(mem) = assigned[i].take() {
-                let (c, h) = object_geometry(pts, w.weights, &mem, buffer).expect("non-empty cluster");
+                let (c, h) = object_geometry(pts, w.weights, &body_of(&mem), buffer).expect("non-empty cluster");
                 if t.missed > 0 {
                     // Re-acquired after windows without points: its coasted
                     // position is no measurement, so its motion restarts.
@@ -678,7 +938,9 @@ impl Tracker {
                 t.tracking_windows = 0;
                 t.missed = 0;
                 for &p in &mem {
-                    labels[p] = t.id;
+                    if body[p] || stray_near(&t.hull, pts[p], stray) {
+                        labels[p] = t.id;
+                    }
                 }
                 counts_by_track[i] = mem.len();
                 clustered.push((t.id, mem, c));
@@ -703,7 +965,7 @@ impl Tracker {
                 // without points that has been missing
                 // longest (then: farthest from the cluster) ends to free its
                 // slot. Without such a track the points stay unattributed.
-                let (c, _) = object_geometry(pts, w.weights, &mem, buffer).expect("non-empty cluster");
+                let (c, _) = object_geometry(pts, w.weights, &body_of(&mem), buffer).expect("non-empty cluster");
                 let victim = (0..n_tr.min(self.tracks.len()))
                     .filter(|&i| counts_by_track[i] == 0 && !ended.contains(&self.tracks[i].id))
                     .max_by(|&a, &b| {
@@ -713,11 +975,13 @@ impl Tracker {
                 let Some(v) = victim else { continue };
                 ended.push(self.tracks[v].id);
             }
-            let (c, h) = object_geometry(pts, w.weights, &mem, buffer).expect("non-empty cluster");
+            let (c, h) = object_geometry(pts, w.weights, &body_of(&mem), buffer).expect("non-empty cluster");
             let id = self.next_id;
             self.next_id += 1;
             for &p in &mem {
-                labels[p] = id;
+                if body[p] || stray_near(&h, pts[p], stray) {
+                    labels[p] = id;
+                }
             }
             counts_map.push((id, mem.len()));
             self.tracks.push(Track {
@@ -750,6 +1014,43 @@ impl Tracker {
             if !ended.is_empty() {
                 self.pairs.retain(|(a, b)| !ended.contains(a) && !ended.contains(b));
                 self.suppressed.retain(|(a, b)| !ended.contains(a) && !ended.contains(b));
+                self.distinct.retain(|(a, b)| !ended.contains(a) && !ended.contains(b));
+            }
+        }
+        // The fragment rule's distinct pairs: tracks established this window
+        // (clustered or tracked with at least ESTABLISHED_POINTS body points)
+        // in different linked components, or tracked as an overlapping pair.
+        // A pair stays distinct while both stay established.
+        if fragments {
+            let big = |m: &[usize]| m.iter().filter(|&&i| body[i]).count() >= ESTABLISHED_POINTS;
+            let mut doms: Vec<(u32, u32)> = Vec::new();
+            for (id, mem, _) in &clustered {
+                if big(mem)
+                    && let Some(d) = dominant(&comp, mem)
+                {
+                    doms.push((*id, d));
+                }
+            }
+            for (i, t) in self.tracks.iter().enumerate().take(n_tr) {
+                if in_group[i]
+                    && big(&group_pts[i])
+                    && let Some(d) = dominant(&comp, &group_pts[i])
+                {
+                    doms.push((t.id, d));
+                }
+            }
+            self.distinct.retain(|(a, b)| doms.iter().any(|d| d.0 == *a) && doms.iter().any(|d| d.0 == *b));
+            for o in &overlaps {
+                if doms.iter().any(|d| d.0 == o.a) && doms.iter().any(|d| d.0 == o.b) {
+                    self.distinct.insert((o.a, o.b));
+                }
+            }
+            for a in 0..doms.len() {
+                for b in a + 1..doms.len() {
+                    if doms[a].1 != doms[b].1 {
+                        self.distinct.insert(pair_key(doms[a].0, doms[b].0));
+                    }
+                }
             }
         }
         if !self.tracks.is_empty() {
@@ -758,17 +1059,21 @@ impl Tracker {
         // The label grid is kept only when the next window may track a group
         // (some pair tracked now or about to meet), so other windows pay nothing.
         // The same holds for the edge templates of the objects clustered here.
-        self.last_labels = None;
+        self.last_labels.kept = false;
         if self.params.approach == Approach::Hybrid && (!self.pairs.is_empty() || self.pairs_close(dt)) {
-            self.last_labels = LabelGrid::new(pts, &labels);
+            std::mem::swap(&mut self.last_labels.grid, &mut grid);
+            self.last_labels.labels.clone_from(&labels);
+            self.last_labels.kept = true;
             if self.params.edge_margin_px > 0.0 {
                 for (id, mem, c) in &clustered {
                     if let Some(t) = self.tracks.iter_mut().find(|t| t.id == *id) {
-                        t.edges = track_edges(pts, mem, *c);
+                        t.edges = track_edges(pts, &body_of(mem), *c);
                     }
                 }
             }
         }
+
+        self.grid = grid;
 
         let mut order: Vec<usize> = (0..self.tracks.len()).collect();
         order.sort_by_key(|&i| self.tracks[i].id);
@@ -817,17 +1122,7 @@ fn reseed_unsupported(pts: &[[f64; 2]], mut warm: Vec<[f64; 2]>, gate: f64) -> V
     warm
 }
 
-/// The window's points as a pixel occupancy bitmap (points rounded), for the
-/// scatter test of step 4 ([`Occupancy::adjacent_fraction`]).
-struct Occupancy {
-    x0: i64,
-    y0: i64,
-    w: usize,
-    h: usize,
-    bits: Vec<u64>,
-}
-
-/// Points sampled per cluster by [`Occupancy::adjacent_fraction`] (a
+/// Points sampled per cluster by [`PixelGrid::adjacent_fraction`] (a
 /// deterministic stride): enough to tell the about 0.1-0.4 of scattered
 /// noise from the 0.8-1.0 of an object (standard error under 0.07).
 const ADJACENT_SAMPLE: usize = 64;
@@ -836,58 +1131,6 @@ const ADJACENT_SAMPLE: usize = 64;
 /// judge: the standard error of the fraction would exceed 0.125); they are
 /// objects.
 const ADJACENT_MIN_POINTS: usize = 16;
-
-impl Occupancy {
-    /// `None` without points or when they span more than 4096 px on an axis
-    /// (then no cluster is tested).
-    fn new(pts: &[[f64; 2]]) -> Option<Self> {
-        let (mut x0, mut y0, mut x1, mut y1) = (i64::MAX, i64::MAX, i64::MIN, i64::MIN);
-        for p in pts {
-            let (x, y) = (p[0].round() as i64, p[1].round() as i64);
-            x0 = x0.min(x);
-            y0 = y0.min(y);
-            x1 = x1.max(x);
-            y1 = y1.max(y);
-        }
-        if pts.is_empty() || x1 - x0 > 4095 || y1 - y0 > 4095 {
-            return None;
-        }
-        let (w, h) = ((x1 - x0 + 1) as usize, (y1 - y0 + 1) as usize);
-        let mut bits = vec![0u64; (w * h).div_ceil(64)];
-        for p in pts {
-            let i = (p[1].round() as i64 - y0) as usize * w + (p[0].round() as i64 - x0) as usize;
-            bits[i / 64] |= 1 << (i % 64);
-        }
-        Some(Self { x0, y0, w, h, bits })
-    }
-
-    fn get(&self, x: i64, y: i64) -> bool {
-        let (x, y) = (x - self.x0, y - self.y0);
-        if x < 0 || y < 0 || x >= self.w as i64 || y >= self.h as i64 {
-            return false;
-        }
-        let i = y as usize * self.w + x as usize;
-        self.bits[i / 64] >> (i % 64) & 1 == 1
-    }
-
-    /// Fraction of the points `members` of `pts` (a deterministic sample of
-    /// at most [`ADJACENT_SAMPLE`]) that have an active pixel among their 8
-    /// neighbours; 0 for no members.
-    fn adjacent_fraction(&self, pts: &[[f64; 2]], members: &[usize]) -> f64 {
-        if members.is_empty() {
-            return 0.0;
-        }
-        let step = members.len().div_ceil(ADJACENT_SAMPLE);
-        let (mut n, mut adjacent) = (0usize, 0usize);
-        for &m in members.iter().step_by(step) {
-            let (x, y) = (pts[m][0].round() as i64, pts[m][1].round() as i64);
-            n += 1;
-            let any = (-1..=1).any(|dy| (-1..=1).any(|dx| (dx != 0 || dy != 0) && self.get(x + dx, y + dy)));
-            adjacent += usize::from(any);
-        }
-        adjacent as f64 / n as f64
-    }
-}
 
 /// Points counted in from each side for an object's robust extent
 /// ([`rank_extent`]): stray pixels left by noise removal around an object
@@ -974,14 +1217,15 @@ fn track_edges(pts: &[[f64; 2]], members: &[usize], c: [f64; 2]) -> Option<([f64
 /// outermost prediction out to the edge turns crossings into bounces. A
 /// member is not measured while its predicted robust box holds fewer than
 /// [`MIN_SUPPORT`] of its template's `tpl_n` points, nor on a side where its
-/// predicted edge reaches within `margin` of the window's outermost point
-/// (the sensor's border).
+/// predicted edge reaches within `margin` of the sensor's border (the
+/// outermost pixels of `res`).
 fn edge_shifts(
     pred: &[([f64; 2], Hull)],
     members: &[usize],
     tpl: &[[f64; 4]],
     tpl_n: &[usize],
     pts: &[[f64; 2]],
+    res: Resolution,
     margin: f64,
 ) -> Vec<([f64; 2], [bool; 2])> {
     let n = members.len();
@@ -992,12 +1236,10 @@ fn edge_shifts(
         u = [u[0].min(b[0]), u[1].min(b[1]), u[2].max(b[2]), u[3].max(b[3])];
     }
     let u = [u[0] - margin, u[1] - margin, u[2] + margin, u[3] + margin];
-    // One pass: the points in the union box, and the window's outermost
-    // points (they stand for the sensor's borders).
-    let mut g = [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY];
+    // The sensor's outermost pixel centres.
+    let g = [0.0, 0.0, f64::from(res.width) - 1.0, f64::from(res.height) - 1.0];
     let mut near = Vec::new();
     for (i, p) in pts.iter().enumerate() {
-        g = [g[0].min(p[0]), g[1].min(p[1]), g[2].max(p[0]), g[3].max(p[1])];
         if p[0] >= u[0] && p[0] <= u[2] && p[1] >= u[1] && p[1] <= u[3] {
             near.push(i);
         }
@@ -1127,6 +1369,113 @@ fn nearest_track(pred: &[([f64; 2], Hull)], boxes: &[[f64; 4]], p: [f64; 2]) -> 
     best
 }
 
+/// Whether `p` lies within `d` px of hull `h` (always for `d` = 0: the
+/// stray-point rule off).
+fn stray_near(h: &Hull, p: [f64; 2], d: f64) -> bool {
+    if d <= 0.0 {
+        return true;
+    }
+    let b = h.bbox();
+    if p[0] < b[0] - d || p[0] > b[2] + d || p[1] < b[1] - d || p[1] > b[3] + d {
+        return false;
+    }
+    h.distance_sq(p) <= d * d
+}
+
+/// The linked components of the body points: the sensor is cut into square
+/// cells of side `s` px, and body points in the same or in 8-adjacent cells
+/// are linked (so points at most `s` px apart on each axis always are, points
+/// more than `2 s - 1` px apart only through others); a component is a chain
+/// of links. Per point of the grid's last fill (`body` flags them), its component's number (`u32::MAX`: not a body point
+/// or off the grid), numbered from 0 in the order of first appearance.
+fn components(grid: &PixelGrid, body: &[bool], s: usize) -> Vec<u32> {
+    let s = s.max(1);
+    let (cw, ch) = (grid.w.div_ceil(s), grid.h.div_ceil(s));
+    // Cell column and row of every pixel column and row (no division per point).
+    let (cx, cy): (Vec<usize>, Vec<usize>) =
+        ((0..grid.w).map(|x| x / s).collect(), (0..grid.h).map(|y| y / s).collect());
+    let mut parent: Vec<u32> = vec![u32::MAX; cw * ch];
+    // Per point its cell (u32::MAX: not body or off the grid).
+    let cell: Vec<u32> = grid
+        .at
+        .iter()
+        .zip(body)
+        .map(|(&[x, y], &b)| {
+            if !b || x == u16::MAX {
+                return u32::MAX;
+            }
+            let c = cy[y as usize] * cw + cx[x as usize];
+            parent[c] = c as u32;
+            c as u32
+        })
+        .collect();
+    fn root(parent: &mut [u32], mut i: usize) -> usize {
+        while parent[i] as usize != i {
+            parent[i] = parent[parent[i] as usize];
+            i = parent[i] as usize;
+        }
+        i
+    }
+    for y in 0..ch {
+        for x in 0..cw {
+            let c = y * cw + x;
+            if parent[c] == u32::MAX {
+                continue;
+            }
+            // The occupied neighbours after c in raster order.
+            let mut next = [None; 4];
+            if x + 1 < cw {
+                next[0] = Some(c + 1);
+            }
+            if y + 1 < ch {
+                next[1] = Some(c + cw);
+                if x > 0 {
+                    next[2] = Some(c + cw - 1);
+                }
+                if x + 1 < cw {
+                    next[3] = Some(c + cw + 1);
+                }
+            }
+            for n in next.into_iter().flatten() {
+                if parent[n] != u32::MAX {
+                    let (a, b) = (root(&mut parent, c), root(&mut parent, n));
+                    if a != b {
+                        parent[a.max(b)] = a.min(b) as u32;
+                    }
+                }
+            }
+        }
+    }
+    let mut number = vec![u32::MAX; cw * ch];
+    let mut count = 0u32;
+    cell.iter()
+        .map(|&c| {
+            if c == u32::MAX {
+                return u32::MAX;
+            }
+            let r = root(&mut parent, c as usize);
+            if number[r] == u32::MAX {
+                number[r] = count;
+                count += 1;
+            }
+            number[r]
+        })
+        .collect()
+}
+
+/// The component ([`components`]) holding most of the body points among
+/// `members` (ties: the smallest number); `None` without body points.
+fn dominant(comp: &[u32], members: &[usize]) -> Option<u32> {
+    let mut n: Vec<(u32, u32)> = Vec::new(); // (component, count), few entries
+    for c in members.iter().map(|&i| comp[i]).filter(|&c| c != u32::MAX) {
+        match n.iter_mut().find(|e| e.0 == c) {
+            Some(e) => e.1 += 1,
+            None => n.push((c, 1)),
+        }
+    }
+    n.into_iter().max_by(|a, b| a.1.cmp(&b.1).then(b.0.cmp(&a.0))).map(|e| e.0)
+}
+
 fn pair_key(a: u32, b: u32) -> (u32, u32) {
     if a < b { (a, b) } else { (b, a) }
 }
@@ -1212,6 +1561,9 @@ pub(crate) mod tests {
         }
     }
 
+    /// The sensor of the unit tests' windows.
+    pub(crate) const RES: Resolution = Resolution { width: 346, height: 260 };
+
     /// A filled square of side `s` px centred at `c`.
     pub(crate) fn blob(c: [f64; 2], s: i32) -> Vec<[f64; 2]> {
         let mut v = Vec::new();
@@ -1252,6 +1604,7 @@ pub(crate) mod tests {
             t_end_us: (t as i64 + 1) * 10_000,
             points: pts,
             weights: None,
+            resolution: RES,
         }
     }
 
@@ -1341,6 +1694,7 @@ pub(crate) mod tests {
                 t_end_us: t as i64 * 1000 + 1000,
                 points: &pts,
                 weights: None,
+                resolution: RES,
             };
             let o = tr.step(&w, &mut Lloyd).unwrap();
             ids_seen.push(o.objects.iter().map(|s| s.id).collect::<Vec<_>>());
@@ -1365,6 +1719,7 @@ pub(crate) mod tests {
             t_end_us: i as i64 * 10 + 10,
             points: p,
             weights: None,
+            resolution: RES,
         };
         let o = tr.step(&w(0, &[]), &mut Lloyd).unwrap();
         assert!(o.objects.is_empty() && o.labels.is_empty());
@@ -1403,26 +1758,33 @@ pub(crate) mod tests {
         assert_eq!(e, [38.0, 37.0, 65.0, 63.0]);
         assert!(rank_extent(&pts[..50], 0..50).is_none(), "fewer than 4 x EDGE_RANK points");
 
-        // Two members with the same template; the union spans 35..=65 on x;
-        // two far pixels stand for the sensor's extent.
-        let mut pts = blob([50.0, 50.0], 30);
-        pts.extend([[0.0, 0.0], [300.0, 200.0]]);
+        // Two members with the same template; the union spans 35..=65 on x.
+        let pts = blob([50.0, 50.0], 30);
         let tpl = [[-12.0, -12.0, 13.0, 13.0]; 2];
         let hull = |c: [f64; 2]| Hull::from_points(&blob(c, 30), 0.5).unwrap();
         // Member 0 predicted 2 px too far left (sticks out), member 1 inside.
         let pred = vec![([48.0, 50.0], hull([48.0, 50.0])), ([50.0, 50.0], hull([50.0, 50.0]))];
-        let s = edge_shifts(&pred, &[0, 1], &tpl, &[100, 100], &pts, 3.0);
+        let s = edge_shifts(&pred, &[0, 1], &tpl, &[100, 100], &pts, RES, 3.0);
         assert_eq!(s[0], ([2.0, 0.0], [true, false]));
         assert_eq!(s[1], ([0.0, 0.0], [false, false]), "inside the union: not moved");
         // A prediction far outside is moved by at most the margin.
         let pred = vec![([40.0, 50.0], hull([40.0, 50.0])), ([50.0, 50.0], hull([50.0, 50.0]))];
-        let s = edge_shifts(&pred, &[0, 1], &tpl, &[100, 100], &pts, 3.0);
+        let s = edge_shifts(&pred, &[0, 1], &tpl, &[100, 100], &pts, RES, 3.0);
         assert_eq!(s[0].0, [3.0, 0.0]);
-        // Not where the prediction reaches the sensor's border (object leaving
-        // the view), nor without support (fewer points than half its template).
-        let s = edge_shifts(&pred, &[0, 1], &tpl, &[100, 100], &pts[..pts.len() - 2], 3.0);
-        assert_eq!(s[0].0, [0.0, 0.0]);
-        let s = edge_shifts(&pred, &[0, 1], &tpl, &[2000, 100], &pts, 3.0);
+        // Not where the prediction reaches within the margin of the sensor's
+        // border (object leaving the view): the scene moved left so that
+        // member 0's predicted left edge (x = 28 - shift) is 8 px, then 2 px,
+        // from the border at x = 0.
+        let moved = |dx: f64| {
+            let p: Vec<[f64; 2]> = pts.iter().map(|p| [p[0] - dx, p[1]]).collect();
+            let q: Vec<([f64; 2], Hull)> =
+                pred.iter().map(|(c, h)| ([c[0] - dx, c[1]], h.translated(-dx, 0.0))).collect();
+            edge_shifts(&q, &[0, 1], &tpl, &[100, 100], &p, RES, 3.0)
+        };
+        assert_eq!(moved(20.0)[0].0, [3.0, 0.0]);
+        assert_eq!(moved(26.0)[0].0, [0.0, 0.0]);
+        // Nor without support (fewer points than half its template).
+        let s = edge_shifts(&pred, &[0, 1], &tpl, &[2000, 100], &pts, RES, 3.0);
         assert_eq!(s[0].0, [0.0, 0.0]);
     }
 
@@ -1435,15 +1797,18 @@ pub(crate) mod tests {
         let mut pts = blob([30.0, 30.0], 10);
         let n_obj = pts.len();
         pts.extend((0..40).map(|i| [100.0 + 3.0 * (i % 8) as f64, 60.0 + 3.0 * (i / 8) as f64]));
-        let occ = Occupancy::new(&pts).unwrap();
+        let mut occ = PixelGrid::default();
+        occ.fill(RES, &pts);
         let obj: Vec<usize> = (0..n_obj).collect();
         let noise: Vec<usize> = (n_obj..pts.len()).collect();
         assert_eq!(occ.adjacent_fraction(&pts, &obj), 1.0);
         assert_eq!(occ.adjacent_fraction(&pts, &noise), 0.0);
         for (min_adjacent, tracks) in [(None, 1), (Some(0.5), 1), (Some(0.0), 2)] {
-            let params = TrackerParams { min_adjacent, ..TrackerParams::default() };
+            // The body rule off: the fit sees the scattered pixels too.
+            let params = TrackerParams { min_adjacent, body_neighbours: 0, ..TrackerParams::default() };
             let mut tr = Tracker::new(params, 0).unwrap();
-            let w = WindowInput { index: 0, t_start_us: 0, t_end_us: 10_000, points: &pts, weights: None };
+            let w =
+                WindowInput { index: 0, t_start_us: 0, t_end_us: 10_000, points: &pts, weights: None, resolution: RES };
             let o = tr.step(&w, &mut Lloyd).unwrap();
             assert_eq!(o.objects.len(), tracks, "min_adjacent {min_adjacent:?}");
             assert!(o.labels[..n_obj].iter().all(|&l| l == 1));
@@ -1451,6 +1816,66 @@ pub(crate) mod tests {
             assert_eq!(unattributed, if tracks == 1 { 40 } else { 0 });
         }
         assert!(Tracker::new(TrackerParams { min_adjacent: Some(1.5), ..Default::default() }, 0).is_err());
+    }
+
+    #[test]
+    fn body_points_make_the_geometry_and_fragments_merge() {
+        // An 11 x 11 object (x, y in 25..=35), an isolated pixel 2.5 px from
+        // its hull, and 40 isolated pixels far from it.
+        let mut pts = blob([30.0, 30.0], 11);
+        pts.push([38.0, 30.0]);
+        let n_obj = pts.len();
+        pts.extend((0..40).map(|i| [100.0 + 3.0 * (i % 8) as f64, 60.0 + 3.0 * (i / 8) as f64]));
+        let step = |params: TrackerParams| {
+            let mut tr = Tracker::new(params, 0).unwrap();
+            let w =
+                WindowInput { index: 0, t_start_us: 0, t_end_us: 10_000, points: &pts, weights: None, resolution: RES };
+            tr.step(&w, &mut Lloyd).unwrap()
+        };
+        // Defaults: k = 2 is fitted to the object's points alone (the isolated
+        // pixels are no body), which splits it; the two halves are linked, so
+        // they are one object. The isolated pixels join the nearest cluster,
+        // but the centroid and the hull are the object's, and those farther
+        // than 3 px from its hull are strays (label 0).
+        let o = step(TrackerParams::default());
+        assert_eq!(o.objects.len(), 1);
+        assert!(o.labels[..n_obj].iter().all(|&l| l == 1) && o.labels[n_obj..].iter().all(|&l| l == 0));
+        assert_eq!(o.objects[0].centroid, [30.0, 30.0]);
+        assert_eq!(Hull::from_ccw(o.objects[0].hull.clone()).bbox(), [24.5, 24.5, 35.5, 35.5]);
+        let o = step(TrackerParams { stray_px: Some(0.0), ..TrackerParams::default() });
+        assert!(o.labels.iter().all(|&l| l == 1), "the stray rule off");
+        assert_eq!(o.objects[0].centroid, [30.0, 30.0]);
+        // Without the fragment rule the two halves are two objects, both
+        // inside the object.
+        let o = step(TrackerParams { fragment_link_px: 0, ..TrackerParams::default() });
+        assert_eq!(o.objects.len(), 2);
+        for s in &o.objects {
+            let b = Hull::from_ccw(s.hull.clone()).bbox();
+            assert!(b[0] >= 24.5 && b[1] >= 24.5 && b[2] <= 35.5 && b[3] <= 35.5, "{b:?}");
+        }
+        // Without the body rule (and the scatter test) the isolated pixels
+        // are a cluster of their own.
+        let o = step(TrackerParams { body_neighbours: 0, min_adjacent: Some(0.0), ..TrackerParams::default() });
+        assert_eq!(o.objects.len(), 2);
+        assert!(o.labels[..n_obj].iter().all(|&l| l == 1) && o.labels[n_obj..].iter().all(|&l| l == 2));
+        assert!(Tracker::new(TrackerParams { body_neighbours: 9, ..Default::default() }, 0).is_err());
+        assert!(Tracker::new(TrackerParams { stray_px: Some(f64::NAN), ..Default::default() }, 0).is_err());
+    }
+
+    #[test]
+    fn linked_components_bridge_small_gaps() {
+        // Body points on three columns: x = 0 and x = 3 (a 2-pixel gap), and
+        // x = 9 (a 5-pixel gap); every point has 2 body neighbours.
+        let pts: Vec<[f64; 2]> = [0.0, 3.0, 9.0].iter().flat_map(|&x| (0..5).map(move |y| [x, y as f64])).collect();
+        let mut g = PixelGrid::default();
+        g.fill(RES, &pts);
+        let body = vec![true; pts.len()];
+        let c = components(&g, &body, 1);
+        assert_eq!((c[0], c[5], c[10]), (0, 1, 2));
+        let c = components(&g, &body, 4);
+        assert_eq!((c[0], c[5], c[10]), (0, 0, 1));
+        assert_eq!(dominant(&c, &[0, 5, 10, 11]), Some(0), "ties: the smallest");
+        assert_eq!(dominant(&c, &[10, 11, 0]), Some(1));
     }
 
     #[test]
@@ -1465,7 +1890,8 @@ pub(crate) mod tests {
                 lab.push(id);
             }
         }
-        let g = LabelGrid::new(&pts, &lab).unwrap();
+        let mut g = LabelGrid { labels: lab, kept: true, ..LabelGrid::default() };
+        g.grid.fill(RES, &pts);
         assert_eq!(g.touching(1, 2, 100), 5);
         assert_eq!(g.touching(2, 1, 3), 3, "stops at enough");
         assert_eq!(g.touching(2, 3, 100), 0);

@@ -35,37 +35,34 @@ impl Velocity {
     }
 
     /// Folds in the displacement `prev -> now` over `dt_s` seconds (ignored when
-    /// `dt_s` is not positive and finite). `alpha` is clamped to `[0, 1]`.
+    /// `dt_s` is not positive and finite, or the raw velocity is not finite).
+    /// `alpha` is clamped to `[0, 1]`.
     pub fn update(&mut self, prev: [f64; 2], now: [f64; 2], dt_s: f64, alpha: f64) {
-        if !(dt_s.is_finite() && dt_s > 0.0) {
-            return;
-        }
-        let raw = [(now[0] - prev[0]) / dt_s, (now[1] - prev[1]) / dt_s];
-        if !(raw[0].is_finite() && raw[1].is_finite()) {
-            return;
-        }
-        if self.samples == 0 {
-            self.v = raw;
-        } else {
-            let a = alpha.clamp(0.0, 1.0);
-            self.v = [a * raw[0] + (1.0 - a) * self.v[0], a * raw[1] + (1.0 - a) * self.v[1]];
-        }
-        self.samples += 1;
+        self.fold(prev, now, dt_s, alpha, [true, true]);
     }
 
     /// [`Velocity::update`] on the axes where `axes` is true only (`[x, y]`);
     /// the other components keep their value. Needs an earlier measurement
     /// (ignored on a velocity without samples).
     pub fn update_axes(&mut self, prev: [f64; 2], now: [f64; 2], dt_s: f64, alpha: f64, axes: [bool; 2]) {
-        if self.samples == 0 || !(dt_s.is_finite() && dt_s > 0.0) {
+        if self.samples > 0 {
+            self.fold(prev, now, dt_s, alpha, axes);
+        }
+    }
+
+    /// The common body: the raw velocity on the `axes` blended in (the first
+    /// sample is taken as it is).
+    fn fold(&mut self, prev: [f64; 2], now: [f64; 2], dt_s: f64, alpha: f64, axes: [bool; 2]) {
+        if !(dt_s.is_finite() && dt_s > 0.0) {
             return;
         }
-        let a = alpha.clamp(0.0, 1.0);
-        for k in 0..2 {
-            let raw = (now[k] - prev[k]) / dt_s;
-            if axes[k] && raw.is_finite() {
-                self.v[k] = a * raw + (1.0 - a) * self.v[k];
-            }
+        let raw = [(now[0] - prev[0]) / dt_s, (now[1] - prev[1]) / dt_s];
+        if (0..2).any(|k| axes[k] && !raw[k].is_finite()) {
+            return;
+        }
+        let a = if self.samples == 0 { 1.0 } else { alpha.clamp(0.0, 1.0) };
+        for k in (0..2).filter(|&k| axes[k]) {
+            self.v[k] = a * raw[k] + (1.0 - a) * self.v[k];
         }
         self.samples += 1;
     }
@@ -104,5 +101,10 @@ mod tests {
         v.update([0.0, 0.0], [0.0, 2.0], 0.01, 0.5);
         v.update_axes([0.0, 2.0], [10.0, 9.0], 0.01, 0.5, [true, false]);
         assert_eq!(v.get(), [500.0, 200.0]);
+        assert_eq!(v.samples(), 2);
+        // A non-finite raw velocity is ignored (on a measured axis).
+        v.update([0.0, 0.0], [f64::INFINITY, 0.0], 0.01, 0.5);
+        v.update_axes([0.0, 0.0], [0.0, f64::NAN], 0.01, 0.5, [false, true]);
+        assert_eq!((v.get(), v.samples()), ([500.0, 200.0], 2));
     }
 }
