@@ -380,7 +380,9 @@ impl PixelGrid {
 
     /// The column and row of `p` (rounded), `None` off the grid.
     fn xy(&self, p: [f64; 2]) -> Option<(usize, usize)> {
-        let (x, y) = (p[0].round(), p[1].round());
+        // Points are usually pixel centres: integers need no rounding.
+        let r = |v: f64| if v == v.trunc() { v } else { v.round() };
+        let (x, y) = (r(p[0]), r(p[1]));
         (x >= 0.0 && y >= 0.0 && x < self.w as f64 && y < self.h as f64).then_some((x as usize, y as usize))
     }
 
@@ -556,8 +558,10 @@ impl Tracker {
         };
         let fixed_k = matches!(self.params.clusters, ClusterCount::Fixed(_));
         let fragments = self.params.approach == Approach::Hybrid && fixed_k && self.params.fragment_link_px > 0;
-        let comp: Vec<u32> =
-            if fragments { components(&grid, &body, self.params.fragment_link_px as usize) } else { Vec::new() };
+        // The linked components, computed when first needed (not in windows
+        // where every pair of clusters or tracks is already known distinct).
+        let link = self.params.fragment_link_px as usize;
+        let mut comp: Option<Vec<u32>> = None;
         // The body of a set of points (all of them when none is body).
         let body_of = |m: &[usize]| -> Vec<usize> {
             let b: Vec<usize> = m.iter().copied().filter(|&i| body[i]).collect();
@@ -774,20 +778,19 @@ impl Tracker {
                 }
                 let mut members: Vec<Vec<usize>> = vec![Vec::new(); k];
                 if use_body {
-                    let mut lab = vec![usize::MAX; pool.len()];
-                    for (&j, &l) in body_pool.iter().zip(&fit.labels) {
-                        lab[j] = l;
-                    }
-                    for (j, l) in lab.iter_mut().enumerate() {
-                        if *l == usize::MAX {
+                    // body_pool is in pool order: fit label f of body point f.
+                    let mut f = 0;
+                    for (j, &pi) in pool.iter().enumerate() {
+                        let l = if body[pi] {
+                            f += 1;
+                            fit.labels[f - 1]
+                        } else {
                             let p = pool_pts[j];
-                            *l = (0..k)
+                            (0..k)
                                 .min_by(|&a, &b| d2(p, fit.centroids[a]).total_cmp(&d2(p, fit.centroids[b])))
-                                .unwrap_or(0);
-                        }
-                    }
-                    for (j, &l) in lab.iter().enumerate() {
-                        members[l].push(pool[j]);
+                                .unwrap_or(0)
+                        };
+                        members[l].push(pi);
                     }
                 } else {
                     for (j, &l) in fit.labels.iter().enumerate() {
@@ -841,21 +844,21 @@ impl Tracker {
                 let mut cent = fit.centroids.clone();
                 let mut objects = objects;
                 let mut mapping = map_objects(&objects, &cent)?;
-                if fragments && objects.len() > 1 {
+                let n = objects.len();
+                let known_distinct = |a: usize, b: usize| {
+                    matches!((mapping[a], mapping[b]), (Some(fa), Some(fb))
+                        if self.distinct.contains(&pair_key(self.tracks[free[fa]].id, self.tracks[free[fb]].id)))
+                };
+                if fragments && (0..n).any(|a| (a + 1..n).any(|b| !known_distinct(a, b))) {
                     // Fragments: clusters whose bodies lie mostly in one linked
                     // component are one object (the larger keeps), unless the
                     // tracks they were matched to are known distinct objects.
-                    let dom: Vec<Option<u32>> = objects.iter().map(|&c| dominant(&comp, &members[c])).collect();
-                    let n = objects.len();
+                    let comp = comp.get_or_insert_with(|| components(&grid, &body, link));
+                    let dom: Vec<Option<u32>> = objects.iter().map(|&c| dominant(comp, &members[c])).collect();
                     let mut par: Vec<usize> = (0..n).collect();
                     for a in 0..n {
                         for b in a + 1..n {
-                            if dom[a].is_none() || dom[a] != dom[b] {
-                                continue;
-                            }
-                            if let (Some(fa), Some(fb)) = (mapping[a], mapping[b])
-                                && self.distinct.contains(&pair_key(self.tracks[free[fa]].id, self.tracks[free[fb]].id))
-                            {
+                            if dom[a].is_none() || dom[a] != dom[b] || known_distinct(a, b) {
                                 continue;
                             }
                             let (ra, rb) = (find(&mut par, a), find(&mut par, b));
@@ -905,7 +908,8 @@ impl Tracker {
         let stray = self.params.stray_px.unwrap_or(DEFAULT_STRAY_PX);
         let alpha = self.params.velocity_alpha;
         let buffer = self.params.hull_buffer;
-        // Clustered this window: (id, members, centroid), for the edge templates.
+        // Clustered this window: (id, body members, centroid), for the edge
+        // templates and the distinct pairs.
         let mut clustered: Vec<(u32, Vec<usize>, [f64; 2])> = Vec::new();
         let mut counts_by_track = vec![0usize; n_tr];
         for i in 0..n_tr {
@@ -923,7 +927,8 @@ impl Tracker {
                 t.missed = if group_pts[i].is_empty() { t.missed + 1 } else { 0 };
                 counts_by_track[i] = group_pts[i].len();
             } else if let Some(mem) = assigned[i].take() {
-                let (c, h) = object_geometry(pts, w.weights, &body_of(&mem), buffer).expect("non-empty cluster");
+                let b = body_of(&mem);
+                let (c, h) = object_geometry(pts, w.weights, &b, buffer).expect("non-empty cluster");
                 if t.missed > 0 {
                     // Re-acquired after windows without points: its coasted
                     // position is no measurement, so its motion restarts.
@@ -943,7 +948,7 @@ impl Tracker {
                     }
                 }
                 counts_by_track[i] = mem.len();
-                clustered.push((t.id, mem, c));
+                clustered.push((t.id, b, c));
             } else {
                 // No points: coast on the prediction.
                 t.centroid = pc;
@@ -975,7 +980,8 @@ impl Tracker {
                 let Some(v) = victim else { continue };
                 ended.push(self.tracks[v].id);
             }
-            let (c, h) = object_geometry(pts, w.weights, &body_of(&mem), buffer).expect("non-empty cluster");
+            let b = body_of(&mem);
+            let (c, h) = object_geometry(pts, w.weights, &b, buffer).expect("non-empty cluster");
             let id = self.next_id;
             self.next_id += 1;
             for &p in &mem {
@@ -994,7 +1000,7 @@ impl Tracker {
                 tracking_windows: 0,
                 edges: None,
             });
-            clustered.push((id, mem, c));
+            clustered.push((id, b, c));
         }
 
         // 6. End lost tracks (automatic k), and the tracks that gave their
@@ -1023,32 +1029,38 @@ impl Tracker {
         // A pair stays distinct while both stay established.
         if fragments {
             let big = |m: &[usize]| m.iter().filter(|&&i| body[i]).count() >= ESTABLISHED_POINTS;
-            let mut doms: Vec<(u32, u32)> = Vec::new();
-            for (id, mem, _) in &clustered {
-                if big(mem)
-                    && let Some(d) = dominant(&comp, mem)
-                {
-                    doms.push((*id, d));
+            // Established this window: (id, its body points).
+            let mut est: Vec<(u32, &[usize])> = Vec::new();
+            for (id, b, _) in &clustered {
+                if big(b) {
+                    est.push((*id, b));
                 }
             }
             for (i, t) in self.tracks.iter().enumerate().take(n_tr) {
-                if in_group[i]
-                    && big(&group_pts[i])
-                    && let Some(d) = dominant(&comp, &group_pts[i])
-                {
-                    doms.push((t.id, d));
+                if in_group[i] && big(&group_pts[i]) {
+                    est.push((t.id, &group_pts[i]));
                 }
             }
-            self.distinct.retain(|(a, b)| doms.iter().any(|d| d.0 == *a) && doms.iter().any(|d| d.0 == *b));
+            let is_est = |id: u32| est.iter().any(|e| e.0 == id);
+            self.distinct.retain(|&(a, b)| is_est(a) && is_est(b));
             for o in &overlaps {
-                if doms.iter().any(|d| d.0 == o.a) && doms.iter().any(|d| d.0 == o.b) {
+                if is_est(o.a) && is_est(o.b) {
                     self.distinct.insert((o.a, o.b));
                 }
             }
-            for a in 0..doms.len() {
-                for b in a + 1..doms.len() {
-                    if doms[a].1 != doms[b].1 {
-                        self.distinct.insert(pair_key(doms[a].0, doms[b].0));
+            let pending = |d: &HashSet<(u32, u32)>| {
+                (0..est.len()).any(|a| (a + 1..est.len()).any(|b| !d.contains(&pair_key(est[a].0, est[b].0))))
+            };
+            if pending(&self.distinct) {
+                let comp = comp.get_or_insert_with(|| components(&grid, &body, link));
+                let doms: Vec<(u32, Option<u32>)> = est.iter().map(|&(id, m)| (id, dominant(comp, m))).collect();
+                for a in 0..doms.len() {
+                    for b in a + 1..doms.len() {
+                        if let (Some(da), Some(db)) = (doms[a].1, doms[b].1)
+                            && da != db
+                        {
+                            self.distinct.insert(pair_key(doms[a].0, doms[b].0));
+                        }
                     }
                 }
             }
@@ -1067,7 +1079,7 @@ impl Tracker {
             if self.params.edge_margin_px > 0.0 {
                 for (id, mem, c) in &clustered {
                     if let Some(t) = self.tracks.iter_mut().find(|t| t.id == *id) {
-                        t.edges = track_edges(pts, &body_of(mem), *c);
+                        t.edges = track_edges(pts, mem, *c);
                     }
                 }
             }
@@ -1446,6 +1458,13 @@ fn components(grid: &PixelGrid, body: &[bool], s: usize) -> Vec<u32> {
             }
         }
     }
+    // Every occupied cell points at its root, then the roots are numbered in
+    // the order the points first reach them.
+    for c in 0..parent.len() {
+        if parent[c] != u32::MAX {
+            parent[c] = root(&mut parent, c) as u32;
+        }
+    }
     let mut number = vec![u32::MAX; cw * ch];
     let mut count = 0u32;
     cell.iter()
@@ -1453,7 +1472,7 @@ fn components(grid: &PixelGrid, body: &[bool], s: usize) -> Vec<u32> {
             if c == u32::MAX {
                 return u32::MAX;
             }
-            let r = root(&mut parent, c as usize);
+            let r = parent[c as usize] as usize;
             if number[r] == u32::MAX {
                 number[r] = count;
                 count += 1;
