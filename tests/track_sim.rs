@@ -188,7 +188,9 @@ fn hands_crossing_keeps_ids_and_hybrid_beats_regular() {
 /// majority id and its return, at window 95 alone: the window where the true
 /// hulls overlap most (ratio 0.89: the hands nearly coincide, hand 1 mostly
 /// behind hand 2), where the two tracks' predicted centroids are 4 px apart
-/// and hand 2's events split 8,156 to id 1 and 7,910 to id 2 (51/49). The
+/// and hand 2's events split 8,156 to id 1 and 7,910 to id 2 (51/49;
+/// counted before the body points and the stray-point rule of the crate
+/// docs' step 4, with which the 2 switches remain). The
 /// points (pixels) of the group split 4,300 / 4,051 between the tracks while
 /// the events are 2.6 to 1 for the front hand: position alone cannot tell
 /// which hand a pixel in the common area belongs to, and the tracker has no
