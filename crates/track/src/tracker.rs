@@ -320,7 +320,8 @@ pub struct Tracker {
 }
 
 /// The window's points on the sensor's pixel grid (points rounded; points
-/// off the sensor are left out): per pixel, the index of the point on it.
+/// off the sensor are left out): an occupancy bitmap, and, when the window's
+/// labels are kept, per pixel the index of the point on it.
 /// One grid serves the scatter test (active 8-neighbours), the touch test and
 /// the motion-compensated vote (the previous window's grid with its labels,
 /// [`LabelGrid`]) and the body points (their neighbours counted on an
@@ -344,7 +345,9 @@ struct PixelGrid {
 }
 
 impl PixelGrid {
-    /// Puts `pts` on the `res` grid (the first point on a pixel holds it).
+    /// Puts `pts` on the `res` grid: their pixels and the occupancy bitmap.
+    /// The per-pixel point indices ([`PixelGrid::fill_cells`]) are left stale
+    /// until asked for.
     fn fill(&mut self, res: Resolution, pts: &[[f64; 2]]) {
         let (w, h) = (res.width as usize, res.height as usize);
         if (w, h) != (self.w, self.h) {
@@ -352,22 +355,31 @@ impl PixelGrid {
             *self =
                 Self { w, h, cell: vec![0; w * h], set: Vec::new(), bits: vec![0; words * h], words, at: Vec::new() };
         } else {
-            for &c in &self.set {
-                self.cell[c as usize] = 0;
-            }
-            self.set.clear();
             self.bits.fill(0);
         }
         self.at.clear();
-        for (i, &p) in pts.iter().enumerate() {
+        for &p in pts {
             let xy = self.xy(p);
             self.at.push(xy.map_or([u16::MAX; 2], |(x, y)| [x as u16, y as u16]));
             if let Some((x, y)) = xy {
-                let c = y * w + x;
+                self.bits[y * self.words + (x + 1) / 64] |= 1 << ((x + 1) % 64);
+            }
+        }
+    }
+
+    /// The per-pixel point indices of the last fill (the first point on a
+    /// pixel holds it), for [`LabelGrid`]; the previous ones are cleared.
+    fn fill_cells(&mut self) {
+        for &c in &self.set {
+            self.cell[c as usize] = 0;
+        }
+        self.set.clear();
+        for (i, &[x, y]) in self.at.iter().enumerate() {
+            if x != u16::MAX {
+                let c = y as usize * self.w + x as usize;
                 if self.cell[c] == 0 {
                     self.cell[c] = i as u32 + 1;
                     self.set.push(c as u32);
-                    self.bits[y * self.words + (x + 1) / 64] |= 1 << ((x + 1) % 64);
                 }
             }
         }
@@ -402,8 +414,8 @@ impl PixelGrid {
             .filter_map(|n| self.point(n))
     }
 
-    /// How many of the (up to 8) pixels around the occupied pixel `(x, y)`
-    /// hold a point.
+    /// How many of the (up to 8) pixels around pixel `(x, y)` hold a point
+    /// (on the occupancy bitmap).
     fn count_neighbours(&self, x: usize, y: usize) -> usize {
         // Bits x .. x + 2 of a row are the pixels x - 1 ..= x + 1.
         let (i, sh) = (x / 64, x % 64);
@@ -412,7 +424,8 @@ impl PixelGrid {
             let v = if sh > 61 { (r[i] >> sh) | (r[i + 1] << (64 - sh)) } else { r[i] >> sh };
             (v & 7).count_ones() as usize
         };
-        let mut n = three(y) - 1;
+        let own = (self.bits[y * self.words + (x + 1) / 64] >> ((x + 1) % 64) & 1) as usize;
+        let mut n = three(y) - own;
         if y > 0 {
             n += three(y - 1);
         }
@@ -424,7 +437,7 @@ impl PixelGrid {
 
     /// Whether the pixel of `p` has a point among its 8 neighbours.
     fn has_neighbour(&self, p: [f64; 2]) -> bool {
-        self.index(p).is_some_and(|c| self.neighbours(c).next().is_some())
+        self.xy(p).is_some_and(|(x, y)| self.count_neighbours(x, y) > 0)
     }
 
     /// Fraction of the points `members` of `pts` (a deterministic sample of
@@ -1073,6 +1086,7 @@ impl Tracker {
         // The same holds for the edge templates of the objects clustered here.
         self.last_labels.kept = false;
         if self.params.approach == Approach::Hybrid && (!self.pairs.is_empty() || self.pairs_close(dt)) {
+            grid.fill_cells();
             std::mem::swap(&mut self.last_labels.grid, &mut grid);
             self.last_labels.labels.clone_from(&labels);
             self.last_labels.kept = true;
@@ -1911,6 +1925,7 @@ pub(crate) mod tests {
         }
         let mut g = LabelGrid { labels: lab, kept: true, ..LabelGrid::default() };
         g.grid.fill(RES, &pts);
+        g.grid.fill_cells();
         assert_eq!(g.touching(1, 2, 100), 5);
         assert_eq!(g.touching(2, 1, 3), 3, "stops at enough");
         assert_eq!(g.touching(2, 3, 100), 0);
