@@ -416,21 +416,22 @@ impl PixelGrid {
 
     /// How many of the (up to 8) pixels around pixel `(x, y)` hold a point
     /// (on the occupancy bitmap).
+    #[inline]
     fn count_neighbours(&self, x: usize, y: usize) -> usize {
-        // Bits x .. x + 2 of a row are the pixels x - 1 ..= x + 1.
+        // Bits x .. x + 2 of a row are the pixels x - 1 ..= x + 1, read from two words (every
+        // row has a spare last word); in the pixel's own row only x - 1 and x + 1 count.
         let (i, sh) = (x / 64, x % 64);
-        let three = |row: usize| {
-            let r = &self.bits[row * self.words..];
-            let v = if sh > 61 { (r[i] >> sh) | (r[i + 1] << (64 - sh)) } else { r[i] >> sh };
-            (v & 7).count_ones() as usize
+        let three = |row: usize, mask: u64| {
+            let k = row * self.words + i;
+            let v = ((self.bits[k] as u128 | (self.bits[k + 1] as u128) << 64) >> sh) as u64;
+            (v & mask).count_ones() as usize
         };
-        let own = (self.bits[y * self.words + (x + 1) / 64] >> ((x + 1) % 64) & 1) as usize;
-        let mut n = three(y) - own;
+        let mut n = three(y, 0b101);
         if y > 0 {
-            n += three(y - 1);
+            n += three(y - 1, 0b111);
         }
         if y + 1 < self.h {
-            n += three(y + 1);
+            n += three(y + 1, 0b111);
         }
         n
     }
@@ -1534,6 +1535,35 @@ fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
+
+    /// The grid's 8-neighbour counts equal a brute-force count on every pixel, across 64-bit
+    /// word boundaries and at the sensor's edges.
+    #[test]
+    fn grid_neighbour_counts_match_brute_force() {
+        let res = Resolution::new(131, 7);
+        let mut state = 7u64;
+        let mut pts: Vec<[f64; 2]> = Vec::new();
+        for y in 0..7 {
+            for x in 0..131 {
+                state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                if state >> 62 == 0 || x == 0 || x == 130 || x == 63 || x == 64 {
+                    pts.push([x as f64, y as f64]);
+                }
+            }
+        }
+        let on: std::collections::HashSet<(i64, i64)> = pts.iter().map(|p| (p[0] as i64, p[1] as i64)).collect();
+        let mut grid = PixelGrid::default();
+        grid.fill(res, &pts);
+        for y in 0..7i64 {
+            for x in 0..131i64 {
+                let want = (-1..=1)
+                    .flat_map(|dy| (-1..=1).map(move |dx| (x + dx, y + dy)))
+                    .filter(|&q| q != (x, y) && on.contains(&q))
+                    .count();
+                assert_eq!(grid.count_neighbours(x as usize, y as usize), want, "pixel ({x}, {y})");
+            }
+        }
+    }
 
     /// A plain Lloyd k-means for the unit tests (k-means++-free: cold starts
     /// take the points farthest apart), so this module is tested alone.
