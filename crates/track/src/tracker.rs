@@ -395,7 +395,13 @@ impl PixelGrid {
         // Points are usually pixel centres: integers need no rounding.
         let r = |v: f64| if v == v.trunc() { v } else { v.round() };
         let (x, y) = (r(p[0]), r(p[1]));
-        (x >= 0.0 && y >= 0.0 && x < self.w as f64 && y < self.h as f64).then_some((x as usize, y as usize))
+        // (NaN fails here; integers from here on: the casts are exact below 2^63 and saturate
+        // above, off the grid either way)
+        if !(x >= 0.0 && y >= 0.0) {
+            return None;
+        }
+        let (x, y) = (x as i64, y as i64);
+        (x < self.w as i64 && y < self.h as i64).then_some((x as usize, y as usize))
     }
 
     /// The point on pixel `c`.
