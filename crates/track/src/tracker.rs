@@ -442,6 +442,57 @@ impl PixelGrid {
         n
     }
 
+    /// The pixels with at least `at_least` (1 to 8) points among their 8 neighbours, as a
+    /// bitmap laid out like the occupancy's (pixel `x` of row `y` at bit `x + 1` of the row's
+    /// words): the 8 neighbour bitmaps of a word are summed bit-sliced (carry-save adders into
+    /// a 4-bit count per pixel) and the count compared with `at_least` the same way, 64 pixels
+    /// at a time.
+    fn neighbour_mask(&self, at_least: usize) -> Vec<u64> {
+        let (wpr, h) = (self.words, self.h);
+        let mut out = vec![0u64; self.bits.len()];
+        let row = |y: usize| &self.bits[y * wpr..(y + 1) * wpr];
+        let zero = vec![0u64; wpr];
+        // a full adder on 64 lanes: (sum, carry)
+        let add3 = |a: u64, b: u64, c: u64| (a ^ b ^ c, (a & b) | (c & (a ^ b)));
+        let k = at_least as u64;
+        for y in 0..h {
+            let above = if y > 0 { row(y - 1) } else { &zero[..] };
+            let below = if y + 1 < h { row(y + 1) } else { &zero[..] };
+            let here = row(y);
+            // the row's bits seen from one pixel to the left (west) and to the right (east)
+            let west = |r: &[u64], j: usize| r[j] << 1 | if j > 0 { r[j - 1] >> 63 } else { 0 };
+            let east = |r: &[u64], j: usize| r[j] >> 1 | if j + 1 < wpr { r[j + 1] << 63 } else { 0 };
+            for j in 0..wpr {
+                let (s1, c1) = add3(west(above, j), above[j], east(above, j));
+                let (s2, c2) = add3(west(below, j), below[j], east(below, j));
+                let (wh, eh) = (west(here, j), east(here, j));
+                let (s3, c3) = (wh ^ eh, wh & eh);
+                let (b0, c4) = add3(s1, s2, s3);
+                // four carries of weight 2
+                let (t, c5) = add3(c1, c2, c3);
+                let (b1, c6) = (t ^ c4, t & c4);
+                let (b2, b3) = (c5 ^ c6, c5 & c6);
+                // count >= k, most significant bit first
+                let (mut gt, mut eq) = (0u64, !0u64);
+                for (i, bit) in [b3, b2, b1, b0].into_iter().enumerate() {
+                    if k >> (3 - i) & 1 == 0 {
+                        gt |= eq & bit;
+                        eq &= !bit;
+                    } else {
+                        eq &= bit;
+                    }
+                }
+                out[y * wpr + j] = gt | eq;
+            }
+        }
+        out
+    }
+
+    /// Whether pixel `(x, y)` is set in a bitmap of [`PixelGrid::neighbour_mask`]'s layout.
+    fn mask_get(&self, mask: &[u64], x: usize, y: usize) -> bool {
+        mask[y * self.words + (x + 1) / 64] >> ((x + 1) % 64) & 1 == 1
+    }
+
     /// Whether the pixel of `p` has a point among its 8 neighbours.
     fn has_neighbour(&self, p: [f64; 2]) -> bool {
         self.xy(p).is_some_and(|(x, y)| self.count_neighbours(x, y) > 0)
@@ -572,7 +623,8 @@ impl Tracker {
         // Body points (step 4), and with the fragment rule their linked components.
         let bn = self.params.body_neighbours as usize;
         let body: Vec<bool> = if bn > 0 {
-            grid.at.iter().map(|&[x, y]| x != u16::MAX && grid.count_neighbours(x as usize, y as usize) >= bn).collect()
+            let mask = grid.neighbour_mask(bn);
+            grid.at.iter().map(|&[x, y]| x != u16::MAX && grid.mask_get(&mask, x as usize, y as usize)).collect()
         } else {
             vec![true; pts.len()]
         };
@@ -1552,7 +1604,10 @@ pub(crate) mod tests {
         for y in 0..7 {
             for x in 0..131 {
                 state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-                if state >> 62 == 0 || x == 0 || x == 130 || x == 63 || x == 64 {
+                // a quarter of the pixels at random, whole columns at the word boundaries and the
+                // edges, and a full block (counts up to 8)
+                let block = (1..=5).contains(&y) && (90..100).contains(&x);
+                if state >> 62 == 0 || x == 0 || x == 130 || x == 63 || x == 64 || block {
                     pts.push([x as f64, y as f64]);
                 }
             }
@@ -1567,6 +1622,16 @@ pub(crate) mod tests {
                     .filter(|&q| q != (x, y) && on.contains(&q))
                     .count();
                 assert_eq!(grid.count_neighbours(x as usize, y as usize), want, "pixel ({x}, {y})");
+            }
+        }
+        // the bit-sliced masks agree with the counts for every threshold
+        for k in 1..=8 {
+            let mask = grid.neighbour_mask(k);
+            for y in 0..7 {
+                for x in 0..131 {
+                    let want = grid.count_neighbours(x, y) >= k;
+                    assert_eq!(grid.mask_get(&mask, x, y), want, "k {k}, pixel ({x}, {y})");
+                }
             }
         }
     }
