@@ -42,6 +42,16 @@ pub enum TrackError {
         /// Weights.
         weights: usize,
     },
+    /// A point with a coordinate that is not a finite number.
+    #[error("point {index} is ({x}, {y}); expected finite coordinates (pixels)")]
+    NonFinitePoint {
+        /// Index of the point in the window.
+        index: usize,
+        /// Its x.
+        x: f64,
+        /// Its y.
+        y: f64,
+    },
     /// A clusterer returned a result of the wrong shape.
     #[error("the clustering of {points} points into {k} clusters returned labels or centroids of the wrong shape")]
     BadClustering {

@@ -615,6 +615,12 @@ impl Tracker {
         {
             return Err(TrackError::WeightsLength { points: pts.len(), weights: ws.len() });
         }
+        // (every object's hull and centroid need finite points: a cluster of NaNs has neither)
+        if let Some(index) = pts.iter().position(|p| !(p[0].is_finite() && p[1].is_finite())) {
+            let [x, y] = pts[index];
+            return Err(TrackError::NonFinitePoint { index, x, y });
+        }
+        let stray = self.params.stray_px.unwrap_or(DEFAULT_STRAY_PX);
         let tc = (w.t_start_us as f64 + w.t_end_us as f64) * 0.5e-6;
         let seed = self.seed ^ (w.index as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15);
         let mut labels = vec![0u32; pts.len()];
@@ -795,7 +801,7 @@ impl Tracker {
                     }
                 }
                 if in_group[t] {
-                    if body[pi] || stray_near(&pred[t].1, p, self.params.stray_px.unwrap_or(DEFAULT_STRAY_PX)) {
+                    if body[pi] || stray_near(&pred[t].1, p, stray) {
                         labels[pi] = self.tracks[t].id;
                     }
                     group_pts[t].push(pi);
@@ -955,13 +961,10 @@ impl Tracker {
                     if merged {
                         objects.retain(|&c| !members[c].is_empty());
                         for &c in &objects {
-                            let b = body_of(&members[c]);
-                            let mut sx = [0.0, 0.0];
-                            for &i in &b {
-                                sx[0] += pts[i][0];
-                                sx[1] += pts[i][1];
+                            let b: Vec<[f64; 2]> = body_of(&members[c]).iter().map(|&i| pts[i]).collect();
+                            if let Some(m) = centroid(&b, None) {
+                                cent[c] = m;
                             }
-                            cent[c] = [sx[0] / b.len() as f64, sx[1] / b.len() as f64];
                         }
                         mapping = map_objects(&objects, &cent)?;
                     }
@@ -977,7 +980,6 @@ impl Tracker {
         }
 
         // 5. Update the tracks.
-        let stray = self.params.stray_px.unwrap_or(DEFAULT_STRAY_PX);
         let alpha = self.params.velocity_alpha;
         let buffer = self.params.hull_buffer;
         // Clustered this window: (id, body members, centroid), for the edge
@@ -1877,6 +1879,11 @@ pub(crate) mod tests {
         let bad = WindowInput { weights: Some(&[1.0, 2.0]), ..w(3, &[]) };
         let bad = WindowInput { points: &pts, ..bad };
         assert!(matches!(tr.step(&bad, &mut Lloyd), Err(TrackError::WeightsLength { .. })));
+        // a window of NaN points is refused, naming the point (it would have no hull)
+        let nan = [[1.0, 2.0], [f64::NAN, 3.0], [f64::NAN, f64::NAN]];
+        let e = tr.step(&WindowInput { points: &nan, ..w(4, &[]) }, &mut Lloyd).unwrap_err();
+        assert!(matches!(e, TrackError::NonFinitePoint { index: 1, .. }), "{e}");
+        assert!(e.to_string().contains("point 1"), "{e}");
     }
 
     #[test]
