@@ -277,6 +277,15 @@ impl WindowReport {
     }
 }
 
+/// [`ValidDbscanParams::pixel_dbscan`]'s outcome: the eps used, the elbow's report, the floor eps
+/// was raised to (if it was), and DBSCAN's result.
+struct PixelDbscan {
+    eps: f64,
+    elbow: Option<ElbowReport>,
+    lattice_floor: Option<f64>,
+    clustering: Clustering,
+}
+
 /// Denoises one window (checks `params` first; see [`ValidDbscanParams::denoise_window`]).
 pub fn denoise_window(events: &[Event], res: Resolution, params: &DbscanParams) -> Result<WindowReport, DenoiseError> {
     params.check()?.denoise_window(events, res)
@@ -305,20 +314,14 @@ impl ValidDbscanParams {
         if self.params.space != Space::Pixels {
             return Err(DenoiseError::NotPixelSpace);
         }
-        let (eps, elbow, lattice_floor, clustering) = self.pixel_dbscan(pixels, nb)?;
+        let PixelDbscan { eps, elbow, lattice_floor, clustering } = self.pixel_dbscan(pixels, nb)?;
         let keep = (0..pixels.len()).map(|i| self.keeps(&clustering, i)).collect();
         Ok(PixelReport { keep, eps, min_pts: self.min_pts, elbow, lattice_floor, clustering })
     }
 
-    /// eps by the rule (raised by the lattice floor if asked: the eps, the elbow's report and the
-    /// floor if it applied), then DBSCAN on distinct pixels (with their nearest distances if
-    /// known).
-    #[allow(clippy::type_complexity)]
-    fn pixel_dbscan(
-        &self,
-        pixels: &[[u16; 2]],
-        nb: Option<&PixelNeighbours>,
-    ) -> Result<(f64, Option<ElbowReport>, Option<f64>, Clustering), DenoiseError> {
+    /// eps by the rule (raised by the lattice floor if asked), then DBSCAN on distinct pixels
+    /// (with their nearest distances if known).
+    fn pixel_dbscan(&self, pixels: &[[u16; 2]], nb: Option<&PixelNeighbours>) -> Result<PixelDbscan, DenoiseError> {
         let mut own = None;
         let mut floor = None;
         let (eps, elbow) = match self.params.eps {
@@ -343,7 +346,7 @@ impl ValidDbscanParams {
         if let Some(scratch) = own {
             NEIGHBOURS_SCRATCH.set(scratch);
         }
-        Ok((eps, elbow, floor, clustering?))
+        Ok(PixelDbscan { eps, elbow, lattice_floor: floor, clustering: clustering? })
     }
 
     /// Whether point `i` of a clustering survives by the [`Keep`] mode.
@@ -390,8 +393,8 @@ impl ValidDbscanParams {
                     map[i as usize] = u32::MAX;
                 }
                 PIXEL_MAP_SCRATCH.set(map);
-                let (eps, elbow, floor, c) = self.pixel_dbscan(&pixels, None)?;
-                (pixels, event_point, c, eps, elbow, floor)
+                let r = self.pixel_dbscan(&pixels, None)?;
+                (pixels, event_point, r.clustering, r.eps, r.elbow, r.lattice_floor)
             }
             Space::EventsXyt { px_per_us } => {
                 let t0 = events.iter().map(|e| e.t).min().unwrap_or(0);
