@@ -245,28 +245,50 @@ fn cars_heavy() {
         eprintln!("SKIPPED: cars scene, seeds 1, 2 and 3 (set EVTRACK_HEAVY=1)");
         return;
     }
+    for (seed, h) in hybrid_beats_regular("cars", 190, "4") {
+        assert!(h.overlap_accuracy > 0.85, "seed {seed}: hybrid overlap accuracy {}", h.overlap_accuracy);
+        assert!(h.switches <= 12, "seed {seed}: hybrid {} id switches", h.switches);
+    }
+}
+
+/// Seeds 1, 2 and 3 of `scene` over `frames` frames with `k` clusters: the
+/// hybrid is above regular on the overlap windows and over the scene,
+/// switches ids less often and has a median centroid error no larger.
+/// Returns the hybrid's figures per seed.
+fn hybrid_beats_regular(scene: &str, frames: u32, k: &str) -> Vec<(u64, Figures)> {
+    let mut out = Vec::new();
     for seed in [1, 2, 3] {
-        eprintln!("cars, 190 frames, seed {seed}");
-        let c = sim("cars", 190, seed);
-        let h = measure(&c, "hybrid", "4");
-        let r = measure(&c, "regular", "4");
+        eprintln!("{scene}, {frames} frames, seed {seed}");
+        let c = sim(scene, frames, seed);
+        let h = measure(&c, "hybrid", k);
+        let r = measure(&c, "regular", k);
         assert!(
             h.overlap_accuracy > r.overlap_accuracy,
-            "seed {seed}: overlap windows: hybrid {} <= regular {}",
+            "{scene} seed {seed}: overlap windows: hybrid {} <= regular {}",
             h.overlap_accuracy,
             r.overlap_accuracy
         );
-        assert!(h.overlap_accuracy > 0.85, "seed {seed}: hybrid overlap accuracy {}", h.overlap_accuracy);
-        assert!(h.switches < r.switches, "seed {seed}: hybrid {} id switches >= regular {}", h.switches, r.switches);
-        assert!(h.switches <= 12, "seed {seed}: hybrid {} id switches", h.switches);
+        assert!(
+            h.switches < r.switches,
+            "{scene} seed {seed}: hybrid {} id switches >= regular {}",
+            h.switches,
+            r.switches
+        );
         assert!(
             h.median_err <= r.median_err,
-            "seed {seed}: hybrid median centroid error {} px > regular {}",
+            "{scene} seed {seed}: hybrid median centroid error {} px > regular {}",
             h.median_err,
             r.median_err
         );
-        assert!(h.accuracy > r.accuracy, "seed {seed}: hybrid accuracy {} <= regular {}", h.accuracy, r.accuracy);
+        assert!(
+            h.accuracy > r.accuracy,
+            "{scene} seed {seed}: hybrid accuracy {} <= regular {}",
+            h.accuracy,
+            r.accuracy
+        );
+        out.push((seed, h));
     }
+    out
 }
 
 /// `crowd` (120 frames, k = 5: five objects, two hands, an ellipse, a
@@ -333,25 +355,7 @@ fn crowd_heavy() {
         eprintln!("SKIPPED: crowd scene, seeds 1, 2 and 3 (set EVTRACK_HEAVY=1)");
         return;
     }
-    for seed in [1, 2, 3] {
-        eprintln!("crowd, 120 frames, seed {seed}");
-        let c = sim("crowd", 120, seed);
-        let h = measure(&c, "hybrid", "5");
-        let r = measure(&c, "regular", "5");
-        assert!(
-            h.overlap_accuracy > r.overlap_accuracy,
-            "seed {seed}: overlap windows: hybrid {} <= regular {}",
-            h.overlap_accuracy,
-            r.overlap_accuracy
-        );
-        assert!(h.switches < r.switches, "seed {seed}: hybrid {} id switches >= regular {}", h.switches, r.switches);
-        assert!(h.accuracy > r.accuracy, "seed {seed}: hybrid accuracy {} <= regular {}", h.accuracy, r.accuracy);
-        assert!(
-            h.median_err <= r.median_err,
-            "seed {seed}: hybrid median centroid error {} px > regular {}",
-            h.median_err,
-            r.median_err
-        );
+    for (seed, h) in hybrid_beats_regular("crowd", 120, "5") {
         assert!(h.median_err < 15.0, "seed {seed}: hybrid median centroid error {} px", h.median_err);
     }
 }
