@@ -479,22 +479,21 @@ mod tests {
         assert_eq!(n.tracker_params().stray_px, Some(0.0));
         assert_eq!(PipelineConfig::from_toml(&n.to_toml()).unwrap(), n);
         // the noise removal chosen later (the CLI's options after the file) moves the default
-        n.apply(&ConfigFile {
-            denoise: Some(DenoiseFile { method: Some("dbscan".into()), ..Default::default() }),
-            ..Default::default()
-        })
-        .unwrap();
+        let to_dbscan = |c: &mut PipelineConfig| {
+            c.apply(&ConfigFile {
+                denoise: Some(DenoiseFile { method: Some("dbscan".into()), ..Default::default() }),
+                ..Default::default()
+            })
+            .unwrap()
+        };
+        to_dbscan(&mut n);
         assert_eq!(n.tracker_params().min_adjacent, Some(0.5));
         // an explicit key wins over the noise removal's default, also when the noise removal is
         // set afterwards, and is range-checked
         let mut e = PipelineConfig::from_toml("[denoise]\nmethod = \"none\"\n[tracker]\nmin_adjacent = 0.25").unwrap();
         assert_eq!(e.tracker_params().min_adjacent, Some(0.25));
         assert_eq!(PipelineConfig::from_toml(&e.to_toml()).unwrap(), e);
-        e.apply(&ConfigFile {
-            denoise: Some(DenoiseFile { method: Some("dbscan".into()), ..Default::default() }),
-            ..Default::default()
-        })
-        .unwrap();
+        to_dbscan(&mut e);
         assert_eq!(e.tracker_params().min_adjacent, Some(0.25));
         let bad = PipelineConfig::from_toml("[tracker]\nmin_adjacent = 2.0").unwrap_err().to_string();
         assert!(bad.contains("min_adjacent"), "{bad}");

@@ -326,8 +326,9 @@ pub struct Tracker {
 /// the motion-compensated vote (the previous window's grid with its labels,
 /// [`LabelGrid`]) and the body points (their neighbours counted on an
 /// occupancy bitmap, 1 bit per pixel, small enough to stay in cache). The
-/// allocation is kept across windows; filling clears only the pixels the
-/// previous fill set.
+/// allocations are kept across windows: a fill clears the bitmap, and the
+/// per-pixel indices are cleared through the pixels the previous
+/// [`PixelGrid::fill_cells`] set.
 #[derive(Debug, Clone, Default)]
 struct PixelGrid {
     w: usize,
