@@ -31,11 +31,13 @@
 
 use geo::{Area, BooleanOps, Coord, LineString, Polygon};
 
-/// A convex hull: counter-clockwise vertices (not closed) and its area.
+/// A convex hull: counter-clockwise vertices (not closed), its area and its bounding box.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Hull {
     vertices: Vec<[f64; 2]>,
     area: f64,
+    /// `[min_x, min_y, max_x, max_y]` of the vertices (infinite for no vertex).
+    bbox: [f64; 4],
 }
 
 impl Hull {
@@ -74,7 +76,8 @@ impl Hull {
     /// (not checked). Used for hulls read back from files.
     pub fn from_ccw(vertices: Vec<[f64; 2]>) -> Hull {
         let area = shoelace(&vertices).abs();
-        Hull { vertices, area }
+        let bbox = bounding_box(&vertices);
+        Hull { vertices, area, bbox }
     }
 
     /// Vertices, counter-clockwise, not closed (the first is not repeated).
@@ -94,7 +97,9 @@ impl Hull {
 
     /// The hull moved by `(dx, dy)`.
     pub fn translated(&self, dx: f64, dy: f64) -> Hull {
-        Hull { vertices: self.vertices.iter().map(|v| [v[0] + dx, v[1] + dy]).collect(), area: self.area }
+        let vertices: Vec<[f64; 2]> = self.vertices.iter().map(|v| [v[0] + dx, v[1] + dy]).collect();
+        let bbox = bounding_box(&vertices);
+        Hull { vertices, area: self.area, bbox }
     }
 
     /// Euclidean distance from `p` to the hull: 0 inside or on the boundary.
@@ -104,6 +109,25 @@ impl Hull {
 
     /// Squared distance from `p` to the hull (0 inside or on the boundary).
     pub fn distance_sq(&self, p: [f64; 2]) -> f64 {
+        self.nearest_sq(p, f64::NEG_INFINITY)
+    }
+
+    /// Whether `p` lies within distance `d` of the hull (inside or on it included): the same
+    /// answer as `distance_sq(p) <= d * d`, sooner. A point outside the bounding box grown by `d`
+    /// is rejected without a look at the edges, and the edges stop at the first one within `d`.
+    pub fn within(&self, p: [f64; 2], d: f64) -> bool {
+        let b = &self.bbox;
+        if p[0] < b[0] - d || p[0] > b[2] + d || p[1] < b[1] - d || p[1] > b[3] + d {
+            return false;
+        }
+        let d2 = d * d;
+        self.nearest_sq(p, d2) <= d2
+    }
+
+    /// [`Hull::distance_sq`], except that once an edge within squared distance `stop` is found
+    /// that edge's squared distance is returned (so the result is `<= stop` exactly when the
+    /// distance is).
+    fn nearest_sq(&self, p: [f64; 2], stop: f64) -> f64 {
         let v = &self.vertices;
         match v.len() {
             0 => f64::INFINITY,
@@ -137,6 +161,9 @@ impl Hull {
                 for &b in v {
                     if left(a, b) < 0.0 {
                         best = best.min(seg_d2(p, a, b));
+                        if best <= stop {
+                            return best;
+                        }
                     }
                     a = b;
                 }
@@ -162,14 +189,7 @@ impl Hull {
 
     /// Axis-aligned bounding box `[min_x, min_y, max_x, max_y]`.
     pub fn bbox(&self) -> [f64; 4] {
-        let mut b = [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY];
-        for v in &self.vertices {
-            b[0] = b[0].min(v[0]);
-            b[1] = b[1].min(v[1]);
-            b[2] = b[2].max(v[0]);
-            b[3] = b[3].max(v[1]);
-        }
-        b
+        self.bbox
     }
 
     fn bbox_intersects(&self, other: &Hull) -> bool {
@@ -177,6 +197,18 @@ impl Hull {
         let b = other.bbox();
         a[0] <= b[2] && b[0] <= a[2] && a[1] <= b[3] && b[1] <= a[3]
     }
+}
+
+/// `[min_x, min_y, max_x, max_y]` of `vertices` (infinite, min above max, for none).
+fn bounding_box(vertices: &[[f64; 2]]) -> [f64; 4] {
+    let mut b = [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY];
+    for v in vertices {
+        b[0] = b[0].min(v[0]);
+        b[1] = b[1].min(v[1]);
+        b[2] = b[2].max(v[0]);
+        b[3] = b[3].max(v[1]);
+    }
+    b
 }
 
 /// The overlap ratio of two hulls, in `[0, 1]`:
@@ -385,6 +417,13 @@ mod tests {
                 let inside = geo::Contains::contains(&poly, &Point::new(p[0], p[1]));
                 let d = h.distance(p);
                 assert!((d - if inside { 0.0 } else { g }).abs() < 1e-9, "case {case}, {p:?}: {d} vs geo {g}");
+                // within: the same answer as the distance, also at the distance itself and on
+                // translated copies (whose bounding box moves with them)
+                for r in [0.0, 1.0, 3.0, d, 0.5 * d] {
+                    assert_eq!(h.within(p, r), h.distance_sq(p) <= r * r, "case {case}, {p:?}, r {r}");
+                }
+                let t = h.translated(-3.25, 7.5);
+                assert_eq!(t.within([p[0] - 3.25, p[1] + 7.5], 3.0), t.distance_sq([p[0] - 3.25, p[1] + 7.5]) <= 9.0);
             }
             for &v in h.vertices() {
                 assert_eq!(h.distance_sq(v), 0.0, "case {case}: a vertex is on the hull");

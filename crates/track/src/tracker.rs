@@ -1460,14 +1460,7 @@ fn nearest_track(pred: &[([f64; 2], Hull)], boxes: &[[f64; 4]], p: [f64; 2]) -> 
 /// Whether `p` lies within `d` px of hull `h` (always for `d` = 0: the
 /// stray-point rule off).
 fn stray_near(h: &Hull, p: [f64; 2], d: f64) -> bool {
-    if d <= 0.0 {
-        return true;
-    }
-    let b = h.bbox();
-    if p[0] < b[0] - d || p[0] > b[2] + d || p[1] < b[1] - d || p[1] > b[3] + d {
-        return false;
-    }
-    h.distance_sq(p) <= d * d
+    d <= 0.0 || h.within(p, d)
 }
 
 /// The linked components of the body points: the sensor is cut into square
