@@ -180,11 +180,12 @@ pub struct PipelineConfig {
     pub eps_floor: bool,
     /// Seed of every random choice.
     pub seed: u64,
-    /// Threads that prepare windows (framing, noise removal) ahead of the
-    /// tracker, which runs on the calling thread (see
-    /// [`crate::run_with_progress`]); 1 (the default, and for 0): everything on
-    /// the calling thread. The output does not depend on it. Not part of the
-    /// configuration file: it changes how fast, not what.
+    /// Threads in all, the calling thread included: with more than 1, the
+    /// others prepare windows (framing, noise removal) ahead of the tracker,
+    /// which runs on the calling thread and prepares windows too while it
+    /// waits (see [`crate::run_with_progress`]); 1 (the default, and for 0):
+    /// everything on the calling thread. The output does not depend on it. Not
+    /// part of the configuration file: it changes how fast, not what.
     pub threads: usize,
 }
 

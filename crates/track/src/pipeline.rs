@@ -180,6 +180,119 @@ impl Clusterer for ClusterAdapter {
     }
 }
 
+/// The windows prepared ahead of the tracker when several threads run (see
+/// [`run_with_progress`]).
+struct Queue {
+    /// The next window no thread has claimed.
+    next: usize,
+    /// Windows the tracker has taken (`0..taken`).
+    taken: usize,
+    /// Prepared windows (or their errors) the tracker has not taken yet.
+    ready: std::collections::BTreeMap<usize, Result<Prepared, TrackError>>,
+    /// Taken windows' buffers, for reuse.
+    spare: Vec<Prepared>,
+    /// The tracker stopped: claim nothing more.
+    stop: bool,
+    /// A worker panicked: the window it held never comes (the scope re-raises the panic).
+    panicked: bool,
+}
+
+/// [`Queue`] behind a lock, with the condition variable every change of it signals.
+struct Shared {
+    state: std::sync::Mutex<Queue>,
+    changed: std::sync::Condvar,
+    /// Windows claimed at most this far past the tracker (bounds the prepared windows held).
+    ahead: usize,
+    /// Number of windows.
+    windows: usize,
+}
+
+impl Shared {
+    fn lock(&self) -> std::sync::MutexGuard<'_, Queue> {
+        // a thread that panicked holding the lock panicked in this module's few lines below, which
+        // do not leave the queue half-changed; the scope re-raises its panic anyway
+        self.state.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    /// The next window to prepare, with a buffer for it; `None` when there is none to claim
+    /// (all claimed, or the tracker stopped). With `wait`, blocks while the next window is too
+    /// far ahead of the tracker; without, returns `None` then.
+    fn claim(&self, wait: bool) -> Option<(usize, Prepared)> {
+        let mut q = self.lock();
+        loop {
+            if q.stop || q.next >= self.windows {
+                return None;
+            }
+            if q.next < q.taken + self.ahead {
+                let j = q.next;
+                q.next += 1;
+                return Some((j, q.spare.pop().unwrap_or_default()));
+            }
+            if !wait {
+                return None;
+            }
+            q = self.changed.wait(q).unwrap_or_else(|e| e.into_inner());
+        }
+    }
+
+    /// Hands window `j`'s preparation to the tracker.
+    fn put(&self, j: usize, r: Result<Prepared, TrackError>) {
+        self.lock().ready.insert(j, r);
+        self.changed.notify_all();
+    }
+
+    /// Window `wi` if it is prepared (the tracker takes the windows in order); `Err(())` when a
+    /// worker panicked, so that it may never be.
+    fn take(&self, wi: usize) -> Result<Option<Result<Prepared, TrackError>>, ()> {
+        let mut q = self.lock();
+        let Some(r) = q.ready.remove(&wi) else {
+            return if q.panicked { Err(()) } else { Ok(None) };
+        };
+        q.taken = wi + 1;
+        drop(q);
+        self.changed.notify_all();
+        Ok(Some(r))
+    }
+
+    /// Blocks until window `wi` is prepared or a change may let the caller claim one (or a worker
+    /// panicked).
+    fn wait_for(&self, wi: usize) {
+        let q = self.lock();
+        let claimable = q.next < self.windows && q.next < q.taken + self.ahead;
+        if !q.ready.contains_key(&wi) && !claimable && !q.panicked {
+            drop(self.changed.wait(q).unwrap_or_else(|e| e.into_inner()));
+        }
+    }
+
+    /// Returns a taken window's buffers for reuse.
+    fn recycle(&self, p: Prepared) {
+        self.lock().spare.push(p);
+    }
+}
+
+/// Stops the workers when the tracker's thread leaves the scope.
+struct StopOnDrop<'a>(&'a Shared);
+
+impl Drop for StopOnDrop<'_> {
+    fn drop(&mut self) {
+        self.0.lock().stop = true;
+        self.0.changed.notify_all();
+    }
+}
+
+/// Tells the tracker's thread when a worker unwinds from a panic (it would otherwise wait for
+/// that worker's window).
+struct FlagPanic<'a>(&'a Shared);
+
+impl Drop for FlagPanic<'_> {
+    fn drop(&mut self) {
+        if std::thread::panicking() {
+            self.0.lock().panicked = true;
+            self.0.changed.notify_all();
+        }
+    }
+}
+
 /// A window's eps fallback as summary.json shows it: the elbow's (`Debug` form), and `GridFloor`
 /// (or `GridFloor after <the elbow's>`) when the lattice floor raised eps.
 fn fallback_text(elbow: Option<&Fallback>, lattice_floor: Option<f64>) -> Option<String> {
@@ -198,10 +311,11 @@ pub fn run(rec: &Recording, config: &PipelineConfig) -> Result<RunOutput, TrackE
 
 /// [`run`], calling `progress(windows_done, windows_total)` after every window.
 ///
-/// With [`PipelineConfig::threads`] above 1, that many worker threads prepare the windows
+/// With [`PipelineConfig::threads`] `T` above 1, `T - 1` worker threads prepare the windows
 /// (framing and noise removal, which depend on nothing but the window) ahead of the calling
-/// thread, which runs the tracker on them in window order: the output is the same for any number
-/// of threads. The stage seconds of [`StageTimings`] are then summed over the threads, and may
+/// thread, which runs the tracker on them in window order and, whenever the window it needs is
+/// not ready, prepares the next unclaimed one itself (so `T` threads in all share the work, at
+/// most `2 T` windows ahead of the tracker): the output is the same for any number of threads. The stage seconds of [`StageTimings`] are then summed over the threads, and may
 /// add up to more than `total_s`.
 pub fn run_with_progress(
     rec: &Recording,
@@ -249,31 +363,58 @@ pub fn run_with_progress(
         }
     } else {
         let denoiser = denoiser.as_ref();
+        let shared = Shared {
+            state: std::sync::Mutex::new(Queue {
+                next: 0,
+                taken: 0,
+                ready: std::collections::BTreeMap::new(),
+                spare: Vec::new(),
+                stop: false,
+                panicked: false,
+            }),
+            changed: std::sync::Condvar::new(),
+            ahead: 2 * threads,
+            windows: wins.len(),
+        };
         std::thread::scope(|s| -> Result<(), TrackError> {
-            // worker j prepares windows j, j + threads, ...; at most two ahead each
-            let mut inbox = Vec::with_capacity(threads);
-            for j in 0..threads {
-                let (tx, rx) = std::sync::mpsc::sync_channel::<Result<Prepared, TrackError>>(2);
-                inbox.push(rx);
-                let wins = &wins;
+            // the workers stop at the next window they would claim once the calling thread stops,
+            // however it stops (an error returned below, or a panic)
+            let _stop = StopOnDrop(&shared);
+            for _ in 1..threads {
+                let (shared, wins) = (&shared, &wins);
                 s.spawn(move || {
+                    let _flag = FlagPanic(shared);
                     let mut prep = Preparer::new(rec, denoiser, config.weight_by_events);
-                    for w in wins.iter().skip(j).step_by(threads) {
-                        let mut p = Prepared::default();
-                        let r = prep.prepare(w, &mut p).map(|()| p);
+                    while let Some((j, mut p)) = shared.claim(true) {
+                        let r = prep.prepare(&wins[j], &mut p).map(|()| p);
                         let failed = r.is_err();
-                        // a closed inbox: the tracker stopped (an error), so stop too
-                        if tx.send(r).is_err() || failed {
+                        shared.put(j, r);
+                        if failed {
                             break;
                         }
                     }
                 });
             }
+            // the calling thread tracks the windows in order, and prepares the next unclaimed one
+            // whenever the window it needs is not ready yet
+            let mut prep = Preparer::new(rec, denoiser, config.weight_by_events);
             for (wi, w) in wins.iter().enumerate() {
-                // a worker only hangs up early after sending an error, or by panicking (which
-                // the scope then propagates)
-                let Ok(p) = inbox[wi % threads].recv() else { break };
-                seq.take(w, &p?)?;
+                let p = loop {
+                    match shared.take(wi) {
+                        Ok(Some(r)) => break r?,
+                        Ok(None) => {}
+                        // (leaving the scope re-raises the worker's panic)
+                        Err(()) => return Ok(()),
+                    }
+                    if let Some((j, mut p)) = shared.claim(false) {
+                        let r = prep.prepare(&wins[j], &mut p).map(|()| p);
+                        shared.put(j, r);
+                    } else {
+                        shared.wait_for(wi);
+                    }
+                };
+                seq.take(w, &p)?;
+                shared.recycle(p);
                 progress(wi + 1, wins.len());
             }
             Ok(())
