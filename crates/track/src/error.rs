@@ -85,4 +85,10 @@ pub enum TrackError {
     /// The configuration text is not valid.
     #[error("invalid pipeline configuration: {0}")]
     Config(String),
+    /// The caller's per-window callback asked the run to stop.
+    #[error("the run was stopped by its caller after window {window}")]
+    Stopped {
+        /// The last window done.
+        window: u32,
+    },
 }

@@ -222,7 +222,9 @@ pub mod velocity;
 pub use config::{ConfigFile, DenoiseChoice, DenoiseFile, PipelineConfig, TrackerFile};
 pub use error::TrackError;
 pub use geometry::{Hull, centroid, overlap_ratio};
-pub use pipeline::{ClusterAdapter, RunOutput, StageTimings, WindowSummary, run, run_with_progress};
+pub use pipeline::{
+    ClusterAdapter, Progress, RunOutput, StageTimings, WindowSummary, run, run_with_progress, run_with_sink,
+};
 pub use tracker::{
     Approach, ClusterCount, ClusterFit, Clusterer, OverlapPair, Tracker, TrackerParams, WindowInput, WindowOutput,
 };

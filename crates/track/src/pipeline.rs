@@ -1,6 +1,7 @@
 //! The whole pipeline on a recording: framing, noise removal, clustering,
 //! hulls, tracking and per-event labels, with per-stage timings.
 
+use std::ops::ControlFlow;
 use std::time::{Duration, Instant};
 
 use evtrack_cluster::{ClusterParams, ValidParams, select_k};
@@ -310,17 +311,47 @@ pub fn run(rec: &Recording, config: &PipelineConfig) -> Result<RunOutput, TrackE
 }
 
 /// [`run`], calling `progress(windows_done, windows_total)` after every window.
+pub fn run_with_progress(
+    rec: &Recording,
+    config: &PipelineConfig,
+    progress: &mut dyn FnMut(usize, usize),
+) -> Result<RunOutput, TrackError> {
+    run_with_sink(rec, config, &mut |p| {
+        progress(p.windows_done, p.windows_total);
+        ControlFlow::Continue(())
+    })
+}
+
+/// How far a run is, as [`run_with_sink`] tells its caller after every window.
+#[derive(Debug, Clone, Copy)]
+pub struct Progress<'a> {
+    /// Windows done (tracked, their events labelled).
+    pub windows_done: usize,
+    /// Windows in all.
+    pub windows_total: usize,
+    /// The labels of the events `0..labels.len()` of the recording (input order): final, as
+    /// [`RunOutput::labels`] will hold them. They reach the first event of the next window (all
+    /// events after the last one), so a caller can write them out while the run goes on.
+    pub labels: &'a [u32],
+    /// The same events' windows, as [`RunOutput::frames`] will hold them.
+    pub frames: &'a [u32],
+}
+
+/// [`run`], calling `sink` after every window with the events whose labels are final so far
+/// ([`Progress`]); when `sink` returns [`ControlFlow::Break`], the run stops with
+/// [`TrackError::Stopped`].
 ///
 /// With [`PipelineConfig::threads`] `T` above 1, `T - 1` worker threads prepare the windows
 /// (framing and noise removal, which depend on nothing but the window) ahead of the calling
 /// thread, which runs the tracker on them in window order and, whenever the window it needs is
 /// not ready, prepares the next unclaimed one itself (so `T` threads in all share the work, at
-/// most `2 T` windows ahead of the tracker): the output is the same for any number of threads. The stage seconds of [`StageTimings`] are then summed over the threads, and may
-/// add up to more than `total_s`.
-pub fn run_with_progress(
+/// most `2 T` windows ahead of the tracker): the output is the same for any number of threads.
+/// The stage seconds of [`StageTimings`] are then summed over the threads, and may add up to
+/// more than `total_s`. `sink` always runs on the calling thread.
+pub fn run_with_sink(
     rec: &Recording,
     config: &PipelineConfig,
-    progress: &mut dyn FnMut(usize, usize),
+    sink: &mut dyn FnMut(&Progress<'_>) -> ControlFlow<()>,
 ) -> Result<RunOutput, TrackError> {
     let t_total = Instant::now();
     config.check()?;
@@ -359,7 +390,7 @@ pub fn run_with_progress(
         for (wi, w) in wins.iter().enumerate() {
             prep.prepare(w, &mut p)?;
             seq.take(w, &p)?;
-            progress(wi + 1, wins.len());
+            seq.tell(&wins, wi, sink)?;
         }
     } else {
         let denoiser = denoiser.as_ref();
@@ -415,7 +446,7 @@ pub fn run_with_progress(
                 };
                 seq.take(w, &p)?;
                 shared.recycle(p);
-                progress(wi + 1, wins.len());
+                seq.tell(&wins, wi, sink)?;
             }
             Ok(())
         })?;
@@ -613,6 +644,28 @@ struct Sequential<'a> {
 }
 
 impl Sequential<'_> {
+    /// Tells `sink` that window `wi` of `wins` is done: the events before the next window's first
+    /// (all after the last window) are final. Windows are in time order, their events in
+    /// increasing ranges.
+    fn tell(
+        &self,
+        wins: &[Window],
+        wi: usize,
+        sink: &mut dyn FnMut(&Progress<'_>) -> ControlFlow<()>,
+    ) -> Result<(), TrackError> {
+        let upto = wins.get(wi + 1).map_or(self.labels.len(), |w| w.range.start);
+        let p = Progress {
+            windows_done: wi + 1,
+            windows_total: wins.len(),
+            labels: &self.labels[..upto],
+            frames: &self.frames[..upto],
+        };
+        match sink(&p) {
+            ControlFlow::Continue(()) => Ok(()),
+            ControlFlow::Break(()) => Err(TrackError::Stopped { window: wi as u32 }),
+        }
+    }
+
     /// The tracker step on prepared window `w`, its events' labels and its summary.
     fn take(&mut self, w: &Window, p: &Prepared) -> Result<(), TrackError> {
         let g = w.index as u32;
@@ -738,6 +791,47 @@ mod tests {
         cfg.threads = 2;
         let many = run(&rec, &cfg).unwrap();
         assert_eq!((&many.labels, &many.windows), (&one.labels, &one.windows));
+    }
+
+    #[test]
+    fn sink_sees_final_labels_in_order_and_can_stop() {
+        let (rec, _) = crossing_recording();
+        for window in ["", "window = \"count:700\""] {
+            let mut cfg = PipelineConfig::from_toml(&format!("mode = \"hybrid\"\n{window}")).unwrap();
+            let all = run(&rec, &cfg).unwrap();
+            for threads in [1, 3] {
+                cfg.threads = threads;
+                let mut seen: Vec<(usize, Vec<u32>, Vec<u32>)> = Vec::new();
+                let out = run_with_sink(&rec, &cfg, &mut |p| {
+                    seen.push((p.windows_done, p.labels.to_vec(), p.frames.to_vec()));
+                    ControlFlow::Continue(())
+                })
+                .unwrap();
+                assert!((&out.labels, &out.frames, &out.windows) == (&all.labels, &all.frames, &all.windows));
+                let n = out.windows.len();
+                assert_eq!(seen.iter().map(|s| s.0).collect::<Vec<_>>(), (1..=n).collect::<Vec<_>>());
+                let mut before = 0;
+                for (done, labels, frames) in &seen {
+                    // a growing prefix, already final, reaching the next window
+                    assert!(labels.len() >= before && labels.len() == frames.len());
+                    assert!(labels[..] == out.labels[..labels.len()], "window {done}: labels not final");
+                    assert!(frames[..] == out.frames[..frames.len()], "window {done}: frames not final");
+                    if *done < n {
+                        assert!(frames.iter().all(|&f| (f as usize) < *done), "window {done}");
+                    }
+                    before = labels.len();
+                }
+                assert_eq!(before, rec.events().len(), "the last call covers every event");
+                // stopping after the third window
+                let mut calls = 0;
+                let r = run_with_sink(&rec, &cfg, &mut |p| {
+                    calls += 1;
+                    if p.windows_done == 3 { ControlFlow::Break(()) } else { ControlFlow::Continue(()) }
+                });
+                assert!(matches!(r, Err(TrackError::Stopped { window: 2 })), "{r:?}");
+                assert_eq!(calls, 3);
+            }
+        }
     }
 
     #[test]
