@@ -245,23 +245,65 @@ fn put_row(out: &mut [u8], r: &LabelRow, s: &mut RowScratch) -> usize {
 /// Writes the header and one line per row to `w` (not flushed). `rows` is a slice of rows or any
 /// iterator of them (so that a caller can stream rows without collecting them first).
 pub fn write_labels_to<W: Write, R: Borrow<LabelRow>>(mut w: W, rows: impl IntoIterator<Item = R>) -> io::Result<()> {
-    // chunks of 1 MiB (as large as the file writer's buffer, which then passes them on
-    // uncopied), the rows written in place: a row starts below CHUNK and takes at most 64 bytes
+    let mut lw = LabelsWriter::new();
+    lw.rows(&mut w, rows)?;
+    lw.finish(&mut w)
+}
+
+/// A label file written piece by piece: [`LabelsWriter::rows`] as often as rows come (for
+/// example after every window of a run), then [`LabelsWriter::finish`]. The bytes are those of
+/// [`write_labels_to`] with all the rows at once, however they are split.
+pub struct LabelsWriter {
+    /// 1 MiB chunks (as large as the file writer's buffer, which then passes them on uncopied),
+    /// the rows written in place: a row starts below `CHUNK` and takes at most 64 bytes.
+    buf: Vec<u8>,
+    pos: usize,
+    scratch: RowScratch,
+}
+
+impl LabelsWriter {
     const CHUNK: usize = 1 << 20;
-    let mut buf = vec![0u8; CHUNK + 64];
-    let header = LABELS_HEADER.len();
-    buf[..header].copy_from_slice(LABELS_HEADER.as_bytes());
-    buf[header] = b'\n';
-    let mut pos = header + 1;
-    let mut scratch = RowScratch::new();
-    for r in rows {
-        pos += put_row(&mut buf[pos..pos + 64], r.borrow(), &mut scratch);
-        if pos >= CHUNK {
-            w.write_all(&buf[..pos])?;
-            pos = 0;
-        }
+
+    /// A writer holding the header line.
+    pub fn new() -> Self {
+        let mut buf = vec![0u8; Self::CHUNK + 64];
+        let header = LABELS_HEADER.len();
+        buf[..header].copy_from_slice(LABELS_HEADER.as_bytes());
+        buf[header] = b'\n';
+        Self { buf, pos: header + 1, scratch: RowScratch::new() }
     }
-    w.write_all(&buf[..pos])
+
+    /// Formats `rows` (a slice or an iterator), passing every full chunk on to `w`.
+    pub fn rows<W: Write, R: Borrow<LabelRow>>(
+        &mut self,
+        w: &mut W,
+        rows: impl IntoIterator<Item = R>,
+    ) -> io::Result<()> {
+        let (buf, mut pos, scratch) = (&mut self.buf, self.pos, &mut self.scratch);
+        for r in rows {
+            pos += put_row(&mut buf[pos..pos + 64], r.borrow(), scratch);
+            if pos >= Self::CHUNK {
+                if let Err(e) = w.write_all(&buf[..pos]) {
+                    self.pos = 0;
+                    return Err(e);
+                }
+                pos = 0;
+            }
+        }
+        self.pos = pos;
+        Ok(())
+    }
+
+    /// Passes the rest on to `w` (not flushed).
+    pub fn finish<W: Write>(self, w: &mut W) -> io::Result<()> {
+        w.write_all(&self.buf[..self.pos])
+    }
+}
+
+impl Default for LabelsWriter {
+    fn default() -> Self {
+        Self::new()
+    }
 }
 
 /// Writes a label file atomically (header [`LABELS_HEADER`], one row per entry of `rows`, a slice
@@ -490,6 +532,20 @@ mod tests {
             want += &format!("{},{},2,1,3,{}\n", r.t_us, r.x, r.label);
         }
         assert_eq!(String::from_utf8(out).unwrap(), want);
+        // the same bytes written piece by piece (empty pieces, single rows, pieces across chunks)
+        let mut pieces = Vec::new();
+        let mut lw = LabelsWriter::new();
+        let mut at = 0;
+        for len in [0usize, 1, 1, 0, 2, 13, 999, 40_000, 0, 3, 50_000].iter().cycle() {
+            let end = (at + len).min(rows.len());
+            lw.rows(&mut pieces, &rows[at..end]).unwrap();
+            at = end;
+            if at == rows.len() {
+                break;
+            }
+        }
+        lw.finish(&mut pieces).unwrap();
+        assert!(String::from_utf8(pieces).unwrap() == want, "piecewise writing changed the bytes");
         for v in [0u64, 7, 10, 99, 100, 12_345, u64::MAX] {
             let mut b = Vec::new();
             push_u64(&mut b, v);
