@@ -2,11 +2,14 @@
 //! built-in simulated scene), writing labels.csv, tracks.csv and summary.json.
 
 use std::io::IsTerminal as _;
+use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
-use evtrack_io::{OutFormat, ReadOptions, atomic_write, read_recording, write_labels, write_recording, write_tracks};
-use evtrack_track::{ConfigFile, DenoiseFile, PipelineConfig, RunOutput, run_with_progress};
+use evtrack_io::{
+    LabelsWriter, OutFormat, ReadOptions, atomic_write, read_recording, write_labels, write_recording, write_tracks,
+};
+use evtrack_track::{ConfigFile, DenoiseFile, PipelineConfig, RunOutput, run_with_sink};
 use serde_json::json;
 
 /// Frames of the built-in scene when no input is given (a few seconds of work).
@@ -134,15 +137,41 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} windows {elapsed_precise} eta {eta}")
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
-    let out = run_with_progress(&rec, &cfg, &mut |done, total| {
-        bar.set_length(total as u64);
-        bar.set_position(done as u64);
-    })?;
-    bar.finish_and_clear();
-
+    // labels.csv is written while the run goes on: after every window, the rows of the events
+    // whose labels are final (into the temporary file, renamed only once it is complete)
     let labels_path = args.out.join("labels.csv");
-    write_labels(&labels_path, out.label_rows_iter(&rec))
-        .with_context(|| format!("writing {}", labels_path.display()))?;
+    let mut run_result = None;
+    let written = atomic_write(&labels_path, |w| {
+        let mut rows = LabelsWriter::new();
+        let mut done_rows = 0usize;
+        let mut write_error = None;
+        let r = run_with_sink(&rec, &cfg, &mut |p| {
+            bar.set_length(p.windows_total as u64);
+            bar.set_position(p.windows_done as u64);
+            if let Err(e) = rows.rows(w, p.label_rows(&rec, done_rows)) {
+                write_error = Some(e);
+                return ControlFlow::Break(());
+            }
+            done_rows = p.labels.len();
+            ControlFlow::Continue(())
+        });
+        if let Some(e) = write_error {
+            return Err(e);
+        }
+        let finished = match &r {
+            // (the events after the last window, or all of them without a window)
+            Ok(out) => rows.rows(w, out.label_rows_iter(&rec).skip(done_rows)).and_then(|()| rows.finish(w)),
+            Err(_) => Err(std::io::Error::other("the run failed")),
+        };
+        run_result = Some(r);
+        finished
+    });
+    bar.finish_and_clear();
+    // the run's own error first: it is why labels.csv was not written
+    let out = run_result.transpose()?;
+    written.with_context(|| format!("writing {}", labels_path.display()))?;
+    // (atomic_write succeeds only after running the closure)
+    let out = out.context("labels.csv was written without a run")?;
     let tracks_path = args.out.join("tracks.csv");
     write_tracks(&tracks_path, &out.tracks()).with_context(|| format!("writing {}", tracks_path.display()))?;
 
@@ -173,7 +202,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let summary_path = args.out.join("summary.json");
     write_json(&summary_path, &summary)?;
     println!(
-        "{} events, {} windows in {:.3} s ({:.2} M events/s); wrote {}, {}, {}",
+        "{} events, {} windows in {:.3} s ({:.2} M events/s, writing labels.csv included); wrote {}, {}, {}",
         n_events,
         out.windows.len(),
         out.timings.total_s,
@@ -232,6 +261,8 @@ fn summary_json(
             "clustering": t.clustering_s,
             "tracking": t.tracking_s,
             "labels": t.labels_s,
+            // writing labels.csv during the run (included in the total)
+            "labels_csv": t.sink_s,
             "total": t.total_s,
         },
         "events_per_second": out.events_per_second(),

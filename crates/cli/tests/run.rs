@@ -67,6 +67,46 @@ fn builtin_scene_then_file_with_config() {
     assert!(lines(&out2.join("labels.csv")).iter().skip(1).all(|l| !l.ends_with(",0")));
 }
 
+/// labels.csv is written while the run goes on (the rows of every finished window, then the
+/// events after the last window): byte for byte what the library's run gives, for any number of
+/// threads, with nothing left beside it.
+#[test]
+fn labels_written_during_the_run_are_the_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    let first = dir.path().join("first");
+    let o = evtrack(&["run", "--out", first.to_str().unwrap(), "--frames", "12", "--seed", "5"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let scene = first.join("scene.mat");
+    let rec = evtrack_io::read_recording(&scene, &evtrack_io::ReadOptions::default()).unwrap().recording;
+    for (threads, window) in [("1", "aps-drop-tail"), ("3", "aps-drop-tail"), ("2", "count:3000")] {
+        let cfg = evtrack_track::PipelineConfig::from_toml(&format!("window = \"{window}\"")).unwrap();
+        let lib = evtrack_track::run(&rec, &cfg).unwrap();
+        // (the tail after the last APS frame is in no window: frame = number of windows)
+        if window == "aps-drop-tail" {
+            assert!(lib.frames.last() == Some(&(lib.windows.len() as u32)), "a tail outside every window");
+        }
+        let mut want = Vec::new();
+        evtrack_io::write_labels_to(&mut want, lib.label_rows_iter(&rec)).unwrap();
+        let out = dir.path().join(format!("t{threads}-{}", window.replace(':', "")));
+        let o = evtrack(&[
+            "run",
+            scene.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--threads",
+            threads,
+            "--window",
+            window,
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        assert!(std::fs::read(out.join("labels.csv")).unwrap() == want, "{threads} threads, {window}: labels.csv");
+        let mut names: Vec<String> =
+            std::fs::read_dir(&out).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+        names.sort();
+        assert_eq!(names, ["labels.csv", "summary.json", "tracks.csv"], "{threads} threads, {window}");
+    }
+}
+
 #[test]
 fn bad_options_say_what_is_accepted() {
     let dir = tempfile::tempdir().unwrap();

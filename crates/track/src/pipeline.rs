@@ -60,6 +60,8 @@ pub struct StageTimings {
     pub tracking_s: f64,
     /// Building per-event labels from per-pixel labels.
     pub labels_s: f64,
+    /// In the caller's per-window callback ([`run_with_sink`]): writing the labels out, say.
+    pub sink_s: f64,
     /// Whole run.
     pub total_s: f64,
 }
@@ -98,14 +100,7 @@ impl RunOutput {
     /// The rows of [`RunOutput::label_rows`] one at a time (for writing them without holding
     /// them all).
     pub fn label_rows_iter<'a>(&'a self, rec: &'a Recording) -> impl Iterator<Item = LabelRow> + 'a {
-        rec.events().iter().zip(self.labels.iter().zip(&self.frames)).map(|(e, (&label, &frame))| LabelRow {
-            t_us: e.t,
-            x: e.x,
-            y: e.y,
-            p: e.p,
-            frame,
-            label,
-        })
+        label_rows(rec.events(), &self.labels, &self.frames)
     }
 
     /// Every window's object states in window order (the rows of tracks.csv).
@@ -335,6 +330,31 @@ pub struct Progress<'a> {
     pub labels: &'a [u32],
     /// The same events' windows, as [`RunOutput::frames`] will hold them.
     pub frames: &'a [u32],
+}
+
+impl Progress<'_> {
+    /// The rows of the final events `from..` (events of `rec`, the recording run on), as
+    /// [`RunOutput::label_rows_iter`] gives them.
+    pub fn label_rows<'a>(&'a self, rec: &'a Recording, from: usize) -> impl Iterator<Item = LabelRow> + 'a {
+        let from = from.min(self.labels.len());
+        label_rows(&rec.events()[from..], &self.labels[from..], &self.frames[from..])
+    }
+}
+
+/// One label row per event, from its label and window.
+fn label_rows<'a>(
+    events: &'a [evtrack_core::Event],
+    labels: &'a [u32],
+    frames: &'a [u32],
+) -> impl Iterator<Item = LabelRow> + 'a {
+    events.iter().zip(labels.iter().zip(frames)).map(|(e, (&label, &frame))| LabelRow {
+        t_us: e.t,
+        x: e.x,
+        y: e.y,
+        p: e.p,
+        frame,
+        label,
+    })
 }
 
 /// [`run`], calling `sink` after every window with the events whose labels are final so far
@@ -648,7 +668,7 @@ impl Sequential<'_> {
     /// (all after the last window) are final. Windows are in time order, their events in
     /// increasing ranges.
     fn tell(
-        &self,
+        &mut self,
         wins: &[Window],
         wi: usize,
         sink: &mut dyn FnMut(&Progress<'_>) -> ControlFlow<()>,
@@ -660,7 +680,10 @@ impl Sequential<'_> {
             labels: &self.labels[..upto],
             frames: &self.frames[..upto],
         };
-        match sink(&p) {
+        let t = Instant::now();
+        let flow = sink(&p);
+        self.timings.sink_s += t.elapsed().as_secs_f64();
+        match flow {
             ControlFlow::Continue(()) => Ok(()),
             ControlFlow::Break(()) => Err(TrackError::Stopped { window: wi as u32 }),
         }
