@@ -7,7 +7,8 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
 use evtrack_io::{
-    LabelsWriter, OutFormat, ReadOptions, atomic_write, read_recording, write_labels, write_recording, write_tracks,
+    OutFormat, ReadOptions, atomic_write, read_recording, write_labels, write_labels_while, write_recording,
+    write_tracks,
 };
 use evtrack_track::{ConfigFile, DenoiseFile, PipelineConfig, RunOutput, run_with_sink};
 use serde_json::json;
@@ -138,40 +139,24 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
     // labels.csv is written while the run goes on: after every window, the rows of the events
-    // whose labels are final (into the temporary file, renamed only once it is complete)
+    // whose labels are final
     let labels_path = args.out.join("labels.csv");
-    let mut run_result = None;
-    let written = atomic_write(&labels_path, |w| {
-        let mut rows = LabelsWriter::new();
-        let mut done_rows = 0usize;
-        let mut write_error = None;
-        let r = run_with_sink(&rec, &cfg, &mut |p| {
+    let out = write_labels_while(&labels_path, |sink| -> anyhow::Result<RunOutput> {
+        let out = run_with_sink(&rec, &cfg, &mut |p| {
             bar.set_length(p.windows_total as u64);
             bar.set_position(p.windows_done as u64);
-            if let Err(e) = rows.rows(w, p.label_rows(&rec, done_rows)) {
-                write_error = Some(e);
-                return ControlFlow::Break(());
+            if sink.push(p.label_rows(&rec, sink.rows_written())) {
+                ControlFlow::Continue(())
+            } else {
+                ControlFlow::Break(())
             }
-            done_rows = p.labels.len();
-            ControlFlow::Continue(())
-        });
-        if let Some(e) = write_error {
-            return Err(e);
-        }
-        let finished = match &r {
-            // (the events after the last window, or all of them without a window)
-            Ok(out) => rows.rows(w, out.label_rows_iter(&rec).skip(done_rows)).and_then(|()| rows.finish(w)),
-            Err(_) => Err(std::io::Error::other("the run failed")),
-        };
-        run_result = Some(r);
-        finished
+        })?;
+        // (the events after the last window, or all of them without a window)
+        sink.push(out.label_rows_iter(&rec).skip(sink.rows_written()));
+        Ok(out)
     });
     bar.finish_and_clear();
-    // the run's own error first: it is why labels.csv was not written
-    let out = run_result.transpose()?;
-    written.with_context(|| format!("writing {}", labels_path.display()))?;
-    // (atomic_write succeeds only after running the closure)
-    let out = out.context("labels.csv was written without a run")?;
+    let out = out.with_context(|| format!("running the pipeline and writing {}", labels_path.display()))?;
     let tracks_path = args.out.join("tracks.csv");
     write_tracks(&tracks_path, &out.tracks()).with_context(|| format!("writing {}", tracks_path.display()))?;
 

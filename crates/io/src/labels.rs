@@ -250,6 +250,72 @@ pub fn write_labels_to<W: Write, R: Borrow<LabelRow>>(mut w: W, rows: impl IntoI
     lw.finish(&mut w)
 }
 
+/// Writes the label file `path` atomically while `produce` runs: `produce` hands the rows to the
+/// [`LabelSink`] as they become known (in file order), and the file appears, complete, once it
+/// returns `Ok`. When `produce` fails, or writing does, no file is left; a write error (say, a
+/// full disk) is the error returned, as [`CsvError::Io`] naming `path`, even when `produce`
+/// then stopped with an error of its own.
+pub fn write_labels_while<T, E: From<CsvError>>(
+    path: &Path,
+    produce: impl FnOnce(&mut LabelSink<'_>) -> Result<T, E>,
+) -> Result<T, E> {
+    let mut produced = None;
+    let mut write_error = None;
+    let written = crate::atomic_write(path, |w| {
+        let mut sink = LabelSink { w, rows: LabelsWriter::new(), written: 0, error: None };
+        let r = produce(&mut sink);
+        let LabelSink { w, rows, error, .. } = sink;
+        let finished = match (&r, error) {
+            (_, Some(e)) => {
+                write_error = Some(io::Error::new(e.kind(), e.to_string()));
+                Err(e)
+            }
+            (Ok(_), None) => rows.finish(w),
+            (Err(_), None) => Err(io::Error::other("the labels' producer failed")),
+        };
+        produced = Some(r);
+        finished
+    });
+    let io_error = |source| E::from(CsvError::Io { file: path.to_path_buf(), source });
+    if let Some(e) = write_error {
+        return Err(io_error(e));
+    }
+    match (produced, written) {
+        (Some(Err(e)), _) => Err(e),
+        (_, Err(e)) => Err(io_error(e)),
+        (Some(Ok(t)), Ok(())) => Ok(t),
+        // (atomic_write succeeds only after running its closure)
+        (None, Ok(())) => Err(io_error(io::Error::other("nothing was written"))),
+    }
+}
+
+/// Where [`write_labels_while`]'s producer puts the rows.
+pub struct LabelSink<'a> {
+    w: &'a mut io::BufWriter<std::fs::File>,
+    rows: LabelsWriter,
+    written: usize,
+    error: Option<io::Error>,
+}
+
+impl LabelSink<'_> {
+    /// Appends `rows`; `false` once writing has failed (nothing more is written: the producer
+    /// should stop, and [`write_labels_while`] reports the error).
+    pub fn push<R: Borrow<LabelRow>>(&mut self, rows: impl IntoIterator<Item = R>) -> bool {
+        if self.error.is_none() {
+            match self.rows.rows(self.w, rows) {
+                Ok(n) => self.written += n,
+                Err(e) => self.error = Some(e),
+            }
+        }
+        self.error.is_none()
+    }
+
+    /// Rows appended so far (the header not counted).
+    pub fn rows_written(&self) -> usize {
+        self.written
+    }
+}
+
 /// A label file written piece by piece: [`LabelsWriter::rows`] as often as rows come (for
 /// example after every window of a run), then [`LabelsWriter::finish`]. The bytes are those of
 /// [`write_labels_to`] with all the rows at once, however they are split.
@@ -273,14 +339,17 @@ impl LabelsWriter {
         Self { buf, pos: header + 1, scratch: RowScratch::new() }
     }
 
-    /// Formats `rows` (a slice or an iterator), passing every full chunk on to `w`.
+    /// Formats `rows` (a slice or an iterator), passing every full chunk on to `w`; returns how
+    /// many rows there were.
     pub fn rows<W: Write, R: Borrow<LabelRow>>(
         &mut self,
         w: &mut W,
         rows: impl IntoIterator<Item = R>,
-    ) -> io::Result<()> {
+    ) -> io::Result<usize> {
         let (buf, mut pos, scratch) = (&mut self.buf, self.pos, &mut self.scratch);
+        let mut n = 0;
         for r in rows {
+            n += 1;
             pos += put_row(&mut buf[pos..pos + 64], r.borrow(), scratch);
             if pos >= Self::CHUNK {
                 if let Err(e) = w.write_all(&buf[..pos]) {
@@ -291,7 +360,7 @@ impl LabelsWriter {
             }
         }
         self.pos = pos;
-        Ok(())
+        Ok(n)
     }
 
     /// Passes the rest on to `w` (not flushed).
@@ -551,6 +620,41 @@ mod tests {
             push_u64(&mut b, v);
             assert_eq!(b, v.to_string().into_bytes());
         }
+    }
+
+    #[test]
+    fn written_while_produced_or_not_at_all() {
+        let dir = tempfile::tempdir().unwrap();
+        let rows: Vec<LabelRow> = (0..3000).map(|i| row(10 * i, (i % 300) as u16, 7, i % 2 == 0, 1, 2)).collect();
+        let whole = dir.path().join("whole.csv");
+        write_labels(&whole, &rows).unwrap();
+        let piecewise = dir.path().join("piecewise.csv");
+        let n = write_labels_while(&piecewise, |sink| -> Result<usize, CsvError> {
+            for piece in rows.chunks(700) {
+                assert!(sink.push(piece));
+            }
+            Ok(sink.rows_written())
+        })
+        .unwrap();
+        assert_eq!(n, rows.len());
+        assert!(std::fs::read(&piecewise).unwrap() == std::fs::read(&whole).unwrap());
+        // a failing producer: its error, and no file (nor a temporary one) left
+        let failed = dir.path().join("failed.csv");
+        let r = write_labels_while(&failed, |sink| -> Result<(), CsvError> {
+            sink.push(&rows[..10]);
+            Err(CsvError::Empty { file: "producer".into(), expected: "its own error" })
+        });
+        assert!(matches!(r, Err(CsvError::Empty { expected: "its own error", .. })), "{r:?}");
+        let mut names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+        names.sort();
+        assert_eq!(names, ["piecewise.csv", "whole.csv"]);
+        // a directory that is not there: the write error, naming the file
+        let nowhere = dir.path().join("missing").join("labels.csv");
+        let r = write_labels_while(&nowhere, |sink| -> Result<(), CsvError> {
+            sink.push(&rows[..10]);
+            Ok(())
+        });
+        assert!(matches!(&r, Err(CsvError::Io { file, .. }) if file == &nowhere), "{r:?}");
     }
 
     fn row(t_us: i64, x: u16, y: u16, p: bool, frame: u32, label: u32) -> LabelRow {

@@ -26,6 +26,9 @@ pub use convert::{
     SortReport, TimeUnit,
 };
 pub use error::IoError;
-pub use labels::{CsvError, LABELS_HEADER, LabelsWriter, read_labels, read_labels_from, write_labels, write_labels_to};
+pub use labels::{
+    CsvError, LABELS_HEADER, LabelSink, LabelsWriter, read_labels, read_labels_from, write_labels, write_labels_to,
+    write_labels_while,
+};
 pub use recording::{Loaded, OutFormat, davis_struct, read_recording, read_recording_bytes, write_recording};
 pub use tracks::{TRACKS_HEADER, read_tracks, read_tracks_from, write_tracks, write_tracks_to};
