@@ -8,6 +8,7 @@
 //! pipeline's own: reading the file, running, writing the labels.
 
 use std::fmt::Write as _;
+use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Instant;
@@ -50,8 +51,11 @@ pub fn child(args: &[String]) -> Result<()> {
     drop(o);
     // the same run with worker threads preparing the windows (same output)
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get().min(8));
-    let threaded = PipelineConfig { threads, ..cfg };
+    let threaded = PipelineConfig { threads, ..cfg.clone() };
     let threaded_s = run(&rec, &threaded)?.timings.total_s;
+    // as `evtrack run` does it: labels.csv written during the run (until renamed into place)
+    let streamed_1_s = run_writing_labels(&rec, &cfg, &out)?;
+    let streamed_s = run_writing_labels(&rec, &threaded, &out)?;
     let j = serde_json::json!({
         "events": events,
         "windows": windows,
@@ -66,10 +70,30 @@ pub fn child(args: &[String]) -> Result<()> {
         "pipeline_s": t.total_s,
         "write_labels_s": write_s,
         "format_labels_s": format_s,
+        "streamed_1_s": streamed_1_s,
+        "streamed_s": streamed_s,
         "peak_rss_bytes": peak_rss_bytes(),
     });
     println!("{j}");
     Ok(())
+}
+
+/// Seconds to run `cfg` on `rec` writing `out` (labels.csv) during the run, the file's sync and
+/// rename included, as `evtrack run` does.
+fn run_writing_labels(rec: &evtrack_core::Recording, cfg: &PipelineConfig, out: &Path) -> Result<f64> {
+    let t = Instant::now();
+    evtrack_io::write_labels_while(out, |sink| -> Result<()> {
+        let o = evtrack_track::run_with_sink(rec, cfg, &mut |p| {
+            if sink.push(p.label_rows(rec, sink.rows_written())) {
+                ControlFlow::Continue(())
+            } else {
+                ControlFlow::Break(())
+            }
+        })?;
+        sink.push(o.label_rows_iter(rec).skip(sink.rows_written()));
+        Ok(())
+    })?;
+    Ok(t.elapsed().as_secs_f64())
 }
 
 /// `cargo xtask bench [--frames N]`.
@@ -162,6 +186,16 @@ pub fn main(args: &[String], root: &Path) -> Result<()> {
         peak / decoded_bytes as f64,
         decoded_bytes as f64 / 1048576.0,
         std::mem::size_of::<evtrack_core::Event>()
+    );
+    let (streamed_1_s, streamed_s) = (f("streamed_1_s"), f("streamed_s"));
+    let _ = writeln!(
+        md,
+        "As `evtrack run` does it, labels.csv written during the run (rows of every finished window; the \
+         file's sync and rename included): one core {streamed_1_s:.3} s, **{:.1} M events/s**; {} threads \
+         {streamed_s:.3} s, **{:.1} M events/s**.\n",
+        n as f64 / streamed_1_s / 1e6,
+        j["threads"].as_u64().unwrap_or(0),
+        n as f64 / streamed_s / 1e6,
     );
     let _ = writeln!(
         md,
