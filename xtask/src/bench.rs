@@ -96,6 +96,49 @@ fn run_writing_labels(rec: &evtrack_core::Recording, cfg: &PipelineConfig, out: 
     Ok(t.elapsed().as_secs_f64())
 }
 
+/// The anchors' baseline case side by side: 33 ms windows of about 5k events on a DAVIS346 (the
+/// `cars` scene), evtrack on one core (best of three runs, no file written) against the
+/// scikit-learn reference on the same windows.
+fn anchors_case(md: &mut String, script: &Path, dir: &Path) -> Result<()> {
+    eprintln!("bench: the anchors' case, 33 ms windows of the cars scene, side by side");
+    let scene = Scene::named("cars").map_err(|e| anyhow::anyhow!("{e}"))?;
+    let rec = simulate(&scene, SEED).map_err(|e| anyhow::anyhow!("{e}"))?.recording;
+    let cfg = PipelineConfig::from_toml("window = \"time:33000\"")?;
+    let mut best = f64::INFINITY;
+    let mut out = None;
+    for _ in 0..3 {
+        let o = run(&rec, &cfg)?;
+        best = best.min(o.timings.total_s);
+        out = Some(o);
+    }
+    let out = out.context("three runs")?;
+    let labels = dir.join("cars_33ms_labels.csv");
+    write_labels(&labels, out.label_rows_iter(&rec))?;
+    let o = Command::new("python3").arg(script).arg(&labels).output()?;
+    if !o.status.success() {
+        let _ =
+            writeln!(md, "The scikit-learn reference failed on the cars scene: {}", String::from_utf8_lossy(&o.stderr));
+        return Ok(());
+    }
+    let p: serde_json::Value = serde_json::from_slice(&o.stdout)?;
+    let pw = p["ms_per_window"].as_f64().unwrap_or(f64::NAN);
+    let (n, w) = (rec.events().len(), out.windows.len());
+    let ours = 1000.0 * best / w as f64;
+    let _ = writeln!(
+        md,
+        "\n## The anchors' case: 33 ms windows of about 5k events\n\n`../shared/docs/anchors.md` quotes the paper's \
+         code at about 79 ms per 33 ms window of about 5k events. The `cars` scene (346 x 260, seed {SEED}) cut \
+         into 33 ms windows gives {w} windows of {:.0} events on average. The reference script on them: \
+         **{pw:.1} ms** per window (scikit-learn may use both cores); evtrack, default pipeline on one core: \
+         **{ours:.2} ms** per window ({:.1} M events/s), **{:.0}x** faster. Stages of the reference (s): {}.\n",
+        n as f64 / w as f64,
+        n as f64 / best / 1e6,
+        pw / ours,
+        p["stages"]
+    );
+    Ok(())
+}
+
 /// `cargo xtask bench [--frames N]`.
 pub fn main(args: &[String], root: &Path) -> Result<()> {
     let mut frames = None;
@@ -236,6 +279,7 @@ pub fn main(args: &[String], root: &Path) -> Result<()> {
         } else {
             let _ = writeln!(md, "The scikit-learn reference failed: {}", String::from_utf8_lossy(&o.stderr));
         }
+        anchors_case(&mut md, &script, &dir)?;
     } else {
         let msg = "Python with scikit-learn, kneed and numpy is not available: the side-by-side comparison was \
                    skipped (`pip install scikit-learn kneed numpy`, then rerun `cargo xtask bench`).";
