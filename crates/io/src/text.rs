@@ -11,7 +11,8 @@ use evtrack_core::{Recording, Resolution};
 
 use crate::IoError;
 use crate::convert::{
-    Col, CoordinateBase, Decision, FieldReport, InFormat, Origin, ReadOptions, ReadReport, SensorSize, Spec, assemble,
+    Col, CoordinateBase, Decision, FieldReport, InFormat, Origin, ReadOptions, ReadReport, SensorSize, Spec, TimeUnit,
+    assemble,
 };
 use crate::mat::{MatClass, NumericArray, NumericData, StoredType};
 
@@ -21,12 +22,49 @@ fn text_err(file: &Path, line: usize, message: impl Into<String>) -> IoError {
 
 fn column_of(name: &str) -> Option<Col> {
     Some(match name.trim().trim_matches('"').to_ascii_lowercase().as_str() {
-        "t" | "ts" | "time" | "timestamp" | "t_s" | "t_us" => Col::T,
+        "t" | "ts" | "time" | "timestamp" | "t_s" | "t_ms" | "t_us" | "t_ns" => Col::T,
         "x" => Col::X,
         "y" => Col::Y,
         "p" | "pol" | "polarity" | "on" => Col::P,
         _ => return None,
     })
+}
+
+/// The time unit a header's time column names (`t_s`, `t_ms`, `t_us`, `t_ns`), if it names one.
+fn unit_of(name: &str) -> Option<TimeUnit> {
+    Some(match name.trim().trim_matches('"').to_ascii_lowercase().as_str() {
+        "t_s" => TimeUnit::Seconds,
+        "t_ms" => TimeUnit::Milliseconds,
+        "t_us" => TimeUnit::Microseconds,
+        "t_ns" => TimeUnit::Nanoseconds,
+        _ => return None,
+    })
+}
+
+/// Parses the sensor size of a `# ... resolution WxH` comment. `Ok(None)` when the comment
+/// does not give one (no `resolution` word, or no number after it); an error when it starts to
+/// give one (a digit follows) but is not `WIDTHxHEIGHT` with both in 1..=65535, so that a
+/// mistyped size is not silently replaced by one inferred from the coordinates.
+fn resolution_comment(comment: &str, file: &Path, line: usize) -> Result<Option<Resolution>, IoError> {
+    let Some(r) = comment.split("resolution").nth(1) else { return Ok(None) };
+    let r = r.trim().trim_start_matches([':', '=']).trim();
+    if !r.starts_with(|c: char| c.is_ascii_digit()) {
+        return Ok(None);
+    }
+    let token = r.split(|c: char| c.is_whitespace() || c == ';' || c == ',').next().unwrap_or(r);
+    let size = token.split_once(['x', 'X']).and_then(|(w, h)| Some((w.parse::<u16>().ok()?, h.parse::<u16>().ok()?)));
+    match size {
+        Some((w, h)) if w > 0 && h > 0 => Ok(Some(Resolution::new(w, h))),
+        _ => Err(text_err(
+            file,
+            line,
+            format!(
+                "resolution comment `{}` gives the size `{token}`; expected `resolution WIDTHxHEIGHT` with both in \
+                 1..=65535 (e.g. `# resolution 346x260`)",
+                comment.trim()
+            ),
+        )),
+    }
 }
 
 /// Whether `line` looks like data (`t x y p` numbers) rather than a header.
@@ -42,7 +80,9 @@ pub(crate) fn read_text(bytes: &[u8], file: &Path, opts: &ReadOptions) -> Result
     })?;
     let mut order = [Col::T, Col::X, Col::Y, Col::P];
     let mut header: Option<String> = None;
-    let mut res_comment: Option<Resolution> = None;
+    let mut res_comment: Option<(Resolution, usize)> = None;
+    // The unit named by the header's time column (`t_us`, ...), with the column's name.
+    let mut header_unit: Option<(TimeUnit, String)> = None;
     let mut t_int: Vec<i64> = Vec::new();
     let mut t_f: Option<Vec<f64>> = None;
     let mut cols: [Vec<f64>; 3] = [Vec::new(), Vec::new(), Vec::new()];
@@ -55,15 +95,8 @@ pub(crate) fn read_text(bytes: &[u8], file: &Path, opts: &ReadOptions) -> Result
             continue;
         }
         if let Some(c) = line.strip_prefix('#').or_else(|| line.strip_prefix('%')) {
-            if let Some(r) = c.split("resolution").nth(1) {
-                let r = r.trim().trim_start_matches([':', '=']).trim();
-                let dims: Vec<&str> =
-                    r.split(|ch: char| ch == 'x' || ch.is_whitespace()).filter(|s| !s.is_empty()).collect();
-                if let [w, h, ..] = dims.as_slice()
-                    && let (Ok(w), Ok(h)) = (w.parse::<u16>(), h.parse::<u16>())
-                {
-                    res_comment = Some(Resolution::new(w, h));
-                }
+            if let Some(r) = resolution_comment(c, file, ln)? {
+                res_comment = Some((r, ln));
             }
             continue;
         }
@@ -95,6 +128,9 @@ pub(crate) fn read_text(bytes: &[u8], file: &Path, opts: &ReadOptions) -> Result
             }
             for (k, c) in o.into_iter().enumerate() {
                 order[k] = c.unwrap_or(Col::T);
+                if c == Some(Col::T) {
+                    header_unit = unit_of(names[k]).map(|u| (u, names[k].trim().trim_matches('"').to_string()));
+                }
             }
             header = Some(line.to_string());
             csv = line.contains(',');
@@ -174,9 +210,14 @@ pub(crate) fn read_text(bytes: &[u8], file: &Path, opts: &ReadOptions) -> Result
     ];
     let mut o = opts.clone();
     if o.resolution.is_none()
-        && let Some(r) = res_comment
+        && let Some((r, _)) = res_comment
     {
         o.resolution = Some(r);
+    }
+    if o.time_unit.is_none()
+        && let Some((u, _)) = &header_unit
+    {
+        o.time_unit = Some(*u);
     }
     let mk = |v: Vec<f64>| NumericArray {
         class: MatClass::Double,
@@ -204,12 +245,30 @@ pub(crate) fn read_text(bytes: &[u8], file: &Path, opts: &ReadOptions) -> Result
         };
         Ok(slots[k].take().unwrap_or_else(|| mk(Vec::new())))
     };
-    let rec = assemble(spec, &mut fetch, &o, &mut report)?;
-    if opts.resolution.is_none() && res_comment.is_some() {
+    let comment = res_comment.filter(|_| opts.resolution.is_none());
+    let rec = assemble(spec, &mut fetch, &o, &mut report).map_err(|e| match (e, comment) {
+        // The size came from the file, not from an option: say so.
+        (IoError::OutOfSensor { file, index, x, y, width, height, detail }, Some((r, line))) => {
+            let given = format!("given as {}x{}", r.width, r.height);
+            let from = format!("from the file's `# resolution {}x{}` comment (line {line})", r.width, r.height);
+            IoError::OutOfSensor { file, index, x, y, width, height, detail: detail.replacen(&given, &from, 1) }
+        }
+        (e, _) => e,
+    })?;
+    if let Some((_, line)) = comment {
         report.resolution = Decision {
             value: SensorSize { width: rec.resolution().width, height: rec.resolution().height },
             origin: Origin::Format,
-            reason: "from the file's `# resolution WxH` comment".into(),
+            reason: format!("from the file's `# resolution WxH` comment (line {line})"),
+        };
+    }
+    if opts.time_unit.is_none()
+        && let Some((u, name)) = header_unit
+    {
+        report.time_unit = Decision {
+            value: u,
+            origin: Origin::Format,
+            reason: format!("the header names the time column `{name}`: {u}"),
         };
     }
     Ok((rec, report))
@@ -248,4 +307,71 @@ pub(crate) fn write_text<W: Write>(w: &mut W, rec: &Recording, csv: bool) -> std
         w.write_all(line.as_bytes())?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use std::path::Path;
+
+    use crate::convert::{Origin, ReadOptions, TimeUnit};
+    use crate::{IoError, read_recording_bytes};
+
+    fn read(text: &str, opts: &ReadOptions) -> Result<crate::Loaded, IoError> {
+        read_recording_bytes(text.as_bytes().to_vec(), Path::new("ev.csv"), opts)
+    }
+
+    fn times(l: &crate::Loaded) -> Vec<i64> {
+        l.recording.events().iter().map(|e| e.t).collect()
+    }
+
+    #[test]
+    fn a_header_naming_the_time_unit_decides_it() {
+        // whole seconds: without the header's unit these read as 1 and 2 microseconds
+        let l = read("t_s,x,y,p\n1,1,2,1\n2,2,2,0\n", &ReadOptions::default()).unwrap();
+        assert_eq!(times(&l), vec![1_000_000, 2_000_000]);
+        assert_eq!((l.report.time_unit.value, l.report.time_unit.origin), (TimeUnit::Seconds, Origin::Format));
+        assert!(l.report.time_unit.reason.contains("`t_s`"), "{}", l.report.time_unit.reason);
+        // fractional microseconds: without the header's unit these read as seconds
+        let l = read("x,y,t_us,p\n1,2,100.5,1\n2,2,200.25,0\n", &ReadOptions::default()).unwrap();
+        assert_eq!(times(&l), vec![101, 200]);
+        assert_eq!(l.report.time_unit.value, TimeUnit::Microseconds);
+        let l = read("t_ms,x,y,p\n1.5,1,2,1\n", &ReadOptions::default()).unwrap();
+        assert_eq!(times(&l), vec![1500]);
+        let l = read("t_ns,x,y,p\n1500,1,2,1\n", &ReadOptions::default()).unwrap();
+        assert_eq!(times(&l), vec![2]);
+        // an explicit option still wins
+        let opts = ReadOptions { time_unit: Some(TimeUnit::Milliseconds), ..Default::default() };
+        let l = read("t_s,x,y,p\n1,1,2,1\n", &opts).unwrap();
+        assert_eq!((times(&l), l.report.time_unit.origin), (vec![1000], Origin::Override));
+        // a header without a unit keeps the detection
+        let l = read("t,x,y,p\n1,1,2,1\n", &ReadOptions::default()).unwrap();
+        assert_eq!((times(&l), l.report.time_unit.origin), (vec![1], Origin::Detected));
+    }
+
+    #[test]
+    fn a_mistyped_resolution_comment_is_an_error_naming_its_line() {
+        let opts = ReadOptions::default();
+        for bad in ["70000x10", "0x5", "346x", "346x260x3", "12"] {
+            let text = format!("# evtrack events\n# resolution {bad}\n0.1 1 2 1\n");
+            let e = read(&text, &opts).unwrap_err();
+            let msg = e.to_string();
+            assert!(matches!(e, IoError::Text { line: 2, .. }), "{bad}: {msg}");
+            assert!(msg.contains("ev.csv:2") && msg.contains(bad) && msg.contains("WIDTHxHEIGHT"), "{msg}");
+        }
+        // comments that give no size are still ignored
+        let l = read("# resolution unknown\n# the resolution: see README\n0.1 1 2 1\n", &opts).unwrap();
+        assert_eq!((l.report.width, l.report.height), (2, 3));
+        // the writer's own comment
+        let l = read("# evtrack events: t [s] x y p; resolution 8x4\n0.1 1 2 1\n", &opts).unwrap();
+        assert_eq!((l.report.width, l.report.height, l.report.resolution.origin), (8, 4, Origin::Format));
+        assert!(l.report.resolution.reason.contains("line 1"), "{}", l.report.resolution.reason);
+    }
+
+    #[test]
+    fn an_event_off_a_commented_sensor_names_the_comment_not_an_option() {
+        let e = read("# resolution 10x10\n0.1 1 2 1\n0.2 30 2 1\n", &ReadOptions::default()).unwrap_err();
+        let msg = e.to_string();
+        assert!(matches!(e, IoError::OutOfSensor { index: 1, x: 30, .. }), "{msg}");
+        assert!(msg.contains("`# resolution 10x10` comment (line 1)") && !msg.contains("given as"), "{msg}");
+    }
 }
