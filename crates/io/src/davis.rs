@@ -126,6 +126,14 @@ fn listing(src: &dyn Source, path: &[&str]) -> Result<Vec<String>, IoError> {
 
 fn expect_numeric(src: &dyn Source, file: &Path, path: &[&str], expected: &str) -> Result<(), IoError> {
     match src.node(path)? {
+        // An event field is a column or a row: a matrix would be read in MATLAB's column-major
+        // order, which no recorder writes, so it is refused rather than flattened.
+        Some(Node::Numeric { dims, .. }) if dims.iter().filter(|&&d| d > 1).count() > 1 => Err(IoError::Shape {
+            file: file.to_path_buf(),
+            field: path.join("."),
+            dims,
+            expected: "a vector (N x 1 or 1 x N) with one value per event".into(),
+        }),
         Some(Node::Numeric { .. }) => Ok(()),
         Some(other) => Err(IoError::UnsupportedClass {
             file: file.to_path_buf(),
@@ -261,5 +269,122 @@ pub(crate) fn locate(src: &dyn Source, file: &Path) -> Result<Layout, IoError> {
             field: "davis (struct with dvs.x, dvs.y, dvs.p, dvs.t) or top-level variables x, y, p, t".into(),
             present: listing(src, &[])?,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::path::Path;
+
+    use crate::mat::{
+        MatClass, MatValue, NumericArray, NumericData, StoredType, StructArray, V5Options, V73Options, write_v5,
+        write_v73,
+    };
+    use crate::{IoError, ReadOptions, read_recording_bytes};
+
+    fn arr(dims: Vec<usize>, v: Vec<f64>) -> MatValue {
+        MatValue::Numeric(NumericArray {
+            class: MatClass::Double,
+            stored: StoredType::Double,
+            dims,
+            data: NumericData::F64(v),
+        })
+    }
+
+    fn st(fields: Vec<(&str, MatValue)>) -> MatValue {
+        let (names, vals): (Vec<_>, Vec<_>) = fields.into_iter().map(|(n, v)| (n.to_string(), v)).unzip();
+        MatValue::Struct(StructArray { dims: vec![1, 1], field_names: names, elements: vec![vals] })
+    }
+
+    /// A davis struct of 6 events whose x has the shape `x_dims`.
+    fn davis(x_dims: Vec<usize>) -> Vec<(String, MatValue)> {
+        let dvs = st(vec![
+            ("x", arr(x_dims, vec![1.0, 2.0, 3.0, 4.0, 5.0, 6.0])),
+            ("y", arr(vec![6, 1], vec![1.0, 1.0, 2.0, 2.0, 3.0, 3.0])),
+            ("p", arr(vec![6, 1], vec![0.0, 1.0, 0.0, 1.0, 0.0, 1.0])),
+            ("t", arr(vec![6, 1], vec![0.1, 0.2, 0.3, 0.4, 0.5, 0.6])),
+        ]);
+        vec![("davis".into(), st(vec![("dvs", dvs), ("size", arr(vec![1, 2], vec![4.0, 8.0]))]))]
+    }
+
+    fn read_v5(vars: &[(String, MatValue)]) -> Result<crate::Loaded, IoError> {
+        let mut out = Vec::new();
+        write_v5(&mut out, vars, &V5Options { compress: false, ..V5Options::default() }).unwrap();
+        read_recording_bytes(out, Path::new("m.mat"), &ReadOptions::default())
+    }
+
+    fn read_v73(vars: &[(String, MatValue)]) -> Result<crate::Loaded, IoError> {
+        let mut out = Vec::new();
+        write_v73(&mut out, vars, &V73Options::default()).unwrap();
+        read_recording_bytes(out, Path::new("m.mat"), &ReadOptions::default())
+    }
+
+    #[test]
+    fn an_event_field_that_is_a_matrix_is_refused_not_flattened() {
+        for read in [read_v5, read_v73] {
+            for good in [vec![6, 1], vec![1, 6]] {
+                assert_eq!(read(&davis(good)).unwrap().recording.events().len(), 6);
+            }
+            let e = read(&davis(vec![2, 3])).unwrap_err();
+            let msg = e.to_string();
+            assert!(
+                matches!(&e, IoError::Shape { field, dims, .. } if field == "davis.dvs.x" && *dims == [2, 3]),
+                "{msg}"
+            );
+            assert_eq!(
+                msg,
+                "m.mat: `davis.dvs.x` is a 2x3 array, expected a vector (N x 1 or 1 x N) with one value per event"
+            );
+        }
+    }
+
+    #[test]
+    fn a_v73_dataset_of_a_type_matlab_does_not_write_names_its_storage() {
+        use hdf5_pure::{AttrValue, Datatype, DatatypeByteOrder, FloatingPointLayout};
+        let half = Datatype::FloatingPoint {
+            size: 2,
+            byte_order: DatatypeByteOrder::LittleEndian,
+            layout: FloatingPointLayout {
+                bit_offset: 0,
+                bit_precision: 16,
+                exponent_location: 10,
+                exponent_size: 5,
+                mantissa_location: 0,
+                mantissa_size: 10,
+                exponent_bias: 15,
+            },
+        };
+        let class = |c: &str| AttrValue::String(c.into());
+        let mut fb = hdf5_pure::FileBuilder::new();
+        fb.with_userblock(512);
+        let mut davis = fb.create_group("davis");
+        davis.set_attr("MATLAB_class", class("struct"));
+        let mut dvs = davis.create_group("dvs");
+        dvs.set_attr("MATLAB_class", class("struct"));
+        // x as IEEE half floats 1.0 and 2.0, labelled double
+        dvs.create_dataset("x")
+            .with_raw_data(half, vec![0x00, 0x3c, 0x00, 0x40], 2)
+            .with_shape(&[1, 2])
+            .set_attr("MATLAB_class", class("double"));
+        for f in ["y", "p", "t"] {
+            dvs.create_dataset(f)
+                .with_f64_data(&[1.0, 1.0])
+                .with_shape(&[1, 2])
+                .set_attr("MATLAB_class", class("double"));
+        }
+        davis.add_group(dvs.finish());
+        fb.add_group(davis.finish());
+        let mut bytes = fb.finish().unwrap();
+        let mut head = [b' '; 128];
+        head[..30].copy_from_slice(b"MATLAB 7.3 MAT-file, test only");
+        head[116..124].fill(0);
+        head[124..].copy_from_slice(&[0x00, 0x02, b'I', b'M']);
+        bytes[..128].copy_from_slice(&head);
+        let e = read_recording_bytes(bytes, Path::new("h.mat"), &ReadOptions::default()).unwrap_err();
+        let msg = e.to_string();
+        assert!(matches!(e, IoError::UnsupportedClass { .. }), "{msg}");
+        // not "has class double, expected ... double"
+        assert!(msg.starts_with("h.mat: `davis.dvs.x` has class double stored as HDF5 "), "{msg}");
+        assert!(msg.contains("which MATLAB does not write"), "{msg}");
     }
 }

@@ -99,6 +99,19 @@ pub enum IoError {
         /// What is there instead (names with their classes).
         present: Vec<String>,
     },
+    /// An array has a shape its field cannot have (an event field that is a matrix, not a vector).
+    #[error("{}: `{field}` is a {} array, expected {expected}", file.display(),
+        dims.iter().map(|d| d.to_string()).collect::<Vec<_>>().join("x"))]
+    Shape {
+        /// The file.
+        file: PathBuf,
+        /// The field (`davis.dvs.x`).
+        field: String,
+        /// Its dimensions, as MATLAB gives them.
+        dims: Vec<usize>,
+        /// What would be accepted.
+        expected: String,
+    },
     /// The event fields do not all have the same number of values.
     #[error("{}: event fields have different lengths: {}", file.display(),
         lengths.iter().map(|(n, l)| format!("{n} has {l}")).collect::<Vec<_>>().join(", "))]

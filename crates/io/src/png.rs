@@ -167,12 +167,25 @@ fn decode_error(e: png::DecodingError) -> ImageError {
     }
 }
 
+/// The largest image [`decode_png_rgb`] decodes, in pixels (8192 x 8192: masks are sensor-sized).
+pub const MAX_DECODED_PIXELS: u64 = 1 << 26;
+
 /// Decodes any PNG from a stream to RGB8 (see the module docs for the
 /// conversion). Errors name [`STREAM_NAME`].
 pub fn decode_png_rgb<R: BufRead + Seek>(r: R) -> Result<RgbImage, ImageError> {
     let mut dec = png::Decoder::new(r);
     dec.set_transformations(png::Transformations::EXPAND | png::Transformations::STRIP_16);
     let mut reader = dec.read_info().map_err(decode_error)?;
+    let (w, h) = (reader.info().width, reader.info().height);
+    if u64::from(w) * u64::from(h) > MAX_DECODED_PIXELS {
+        // Checked before anything is allocated: a 20-byte header can claim 4 billion squared pixels.
+        return Err(ImageError::Size {
+            file: STREAM_NAME.into(),
+            width: w,
+            height: h,
+            limit: "at most 67108864 pixels (8192x8192) are decoded",
+        });
+    }
     let size = reader.output_buffer_size().ok_or_else(|| {
         let info = reader.info();
         ImageError::Size {
@@ -264,6 +277,33 @@ mod tests {
             w.write_image_data(data).unwrap();
         }
         out
+    }
+
+    #[test]
+    fn a_header_claiming_a_huge_image_is_refused_before_allocating() {
+        // a valid 1x1 gray PNG whose IHDR then claims 100000 x 100000 pixels (30 GB as RGB)
+        let mut png = encode_raw(1, 1, png::ColorType::Grayscale, png::BitDepth::Eight, &[7]);
+        png[16..24].copy_from_slice(&[0, 1, 0x86, 0xa0, 0, 1, 0x86, 0xa0]);
+        let crc = crc32(&png[12..29]);
+        png[29..33].copy_from_slice(&crc.to_be_bytes());
+        let e = decode_png_rgb(Cursor::new(png)).unwrap_err().with_file(Path::new("mask.png"));
+        assert!(matches!(e, ImageError::Size { width: 100_000, height: 100_000, .. }), "{e}");
+        assert!(e.to_string().starts_with("mask.png: image size 100000x100000"), "{e}");
+        // the largest accepted size still decodes (a 8192 x 8192 gray image)
+        let big = encode_raw(8192, 8192, png::ColorType::Grayscale, png::BitDepth::Eight, &vec![9; 8192 * 8192]);
+        assert_eq!(decode_png_rgb(Cursor::new(big)).unwrap().pixels.len(), 8192 * 8192 * 3);
+    }
+
+    /// The CRC-32 of PNG chunks (ISO 3309).
+    fn crc32(bytes: &[u8]) -> u32 {
+        let mut c = !0u32;
+        for &b in bytes {
+            c ^= u32::from(b);
+            for _ in 0..8 {
+                c = if c & 1 != 0 { 0xedb8_8320 ^ (c >> 1) } else { c >> 1 };
+            }
+        }
+        !c
     }
 
     #[test]

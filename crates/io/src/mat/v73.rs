@@ -418,7 +418,13 @@ impl Source for V73Source {
         let dtype = guard(&self.path, || ds.dtype())?;
         let shape = guard(&self.path, || ds.shape())?;
         let Some(stored) = stored_of(&dtype) else {
-            return Ok(Some(Node::Other { class: class_name.unwrap_or_else(|| format!("HDF5 {dtype}")) }));
+            // Name the storage too: `MATLAB_class = "double"` over half floats would otherwise
+            // read as "has class double, expected ... double".
+            let class = match class_name {
+                Some(c) => format!("{c} stored as HDF5 {dtype}, which MATLAB does not write"),
+                None => format!("HDF5 {dtype}"),
+            };
+            return Ok(Some(Node::Other { class }));
         };
         let class = match class_name.as_deref() {
             None => class_from_stored(stored),
