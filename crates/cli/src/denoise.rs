@@ -1,7 +1,7 @@
 //! `evtrack denoise`: noise removal on a recording, writing the kept events and a per-window report.
 
 use std::io::Write as _;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use anyhow::{Context, bail};
@@ -138,8 +138,17 @@ fn fallback_json(f: Option<&Fallback>) -> Value {
 
 /// Runs the subcommand.
 pub fn run(args: Args) -> anyhow::Result<()> {
+    // The output's format and the report's directory are checked before any work.
+    let format = OutFormat::from_path(&args.out)?;
+    if let Some(path) = &args.report {
+        let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        if !dir.is_dir() {
+            bail!("--report {}: the directory {} does not exist", path.display(), dir.display());
+        }
+    }
     let loaded = read_recording(&args.input, &ReadOptions::default())
         .with_context(|| format!("reading the recording {}", args.input.display()))?;
+    crate::info::check_sensor(&args.input, &loaded)?;
     let rec = loaded.recording;
     let res = rec.resolution();
     let rule: WindowRule = match &args.window {
@@ -203,7 +212,6 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let kept: Vec<Event> = events.iter().zip(&keep).filter(|(_, k)| **k).map(|(e, _)| *e).collect();
     let n_out = kept.len();
     let out_rec = Recording::new(res, kept, rec.aps_timestamps().to_vec()).context("building the output recording")?;
-    let format = OutFormat::from_path(&args.out)?;
     write_recording(&args.out, &out_rec, format)?;
     let in_windows: usize = wins.iter().map(|w| w.len()).sum();
     eprintln!(

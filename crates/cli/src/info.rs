@@ -79,6 +79,31 @@ fn parse_format(s: &str) -> Result<InFormat, String> {
     })
 }
 
+/// The largest sensor (in pixels) the subcommands that keep per-pixel maps accept: 4096 x 4096,
+/// far above the event cameras in use (about one megapixel), so that a corrupt or mistyped
+/// size (`davis.size = [65535 65535]`) is an error instead of a 16 GB allocation that aborts.
+pub const MAX_SENSOR_PIXELS: usize = 1 << 24;
+
+/// Refuses a recording whose sensor is too large for per-pixel maps ([`MAX_SENSOR_PIXELS`]),
+/// naming the file, the size and where the size came from.
+pub fn check_sensor(path: &Path, l: &Loaded) -> anyhow::Result<()> {
+    let r = l.recording.resolution();
+    if r.pixels() > MAX_SENSOR_PIXELS {
+        anyhow::bail!(
+            "{}: the sensor is {}x{} ({} pixels; resolution {}), but per-pixel maps are kept for at most \
+             {MAX_SENSOR_PIXELS} pixels (4096x4096); if the size is wrong, rewrite the file with the real one: \
+             `evtrack convert --resolution WxH {} OUT`",
+            path.display(),
+            r.width,
+            r.height,
+            r.pixels(),
+            l.report.resolution.reason,
+            path.display()
+        );
+    }
+    Ok(())
+}
+
 /// Reads a recording with a spinner on long reads (shown only on a terminal).
 pub fn load(path: &Path, opts: &ReadOptions) -> anyhow::Result<Loaded> {
     let spinner = indicatif::ProgressBar::new_spinner();

@@ -212,6 +212,17 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             r.label = ids[res.index(r.x, r.y)];
         }
     }
+    if found == 0 {
+        bail!(
+            "{} holds none of the {} masks frame_00000.png .. frame_{:05}.png (one per window of {}, rule {}): \
+             nothing to label",
+            args.masks.display(),
+            ws.len(),
+            ws.len().saturating_sub(1),
+            args.input.display(),
+            args.window
+        );
+    }
     if !missing.is_empty() {
         let shown: Vec<String> = missing.iter().take(10).map(|i| format!("frame_{i:05}.png")).collect();
         tracing::warn!(

@@ -75,8 +75,53 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            eprintln!("error: {}", chain_text(&e));
             ExitCode::FAILURE
         }
+    }
+}
+
+/// The error and its causes joined by `: `, each text once: a cause already contained in an
+/// earlier text is left out, and a cause containing the previous text replaces it (errors that
+/// print their source, and contexts that repeat the file an error names, would otherwise show
+/// the same words two to four times).
+fn chain_text(e: &anyhow::Error) -> String {
+    let mut parts: Vec<String> = Vec::new();
+    for cause in e.chain() {
+        let text = cause.to_string();
+        if parts.iter().any(|p| p.contains(&text)) {
+            continue;
+        }
+        match parts.last_mut() {
+            Some(last) if text.contains(last.as_str()) => *last = text,
+            _ => parts.push(text),
+        }
+    }
+    parts.join(": ")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::chain_text;
+
+    #[test]
+    fn each_text_of_the_chain_is_shown_once() {
+        let os = std::io::Error::new(std::io::ErrorKind::ReadOnlyFilesystem, "writing ro/labels.csv: read-only");
+        #[derive(Debug)]
+        struct Named(std::io::Error);
+        impl std::fmt::Display for Named {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                write!(f, "ro/labels.csv: {}", self.0)
+            }
+        }
+        impl std::error::Error for Named {
+            fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+                Some(&self.0)
+            }
+        }
+        let e = anyhow::Error::new(Named(os)).context("writing ro/labels.csv");
+        assert_eq!(chain_text(&e), "ro/labels.csv: writing ro/labels.csv: read-only");
+        let e = anyhow::anyhow!("cannot tell the time unit").context("reading the recording a.txt");
+        assert_eq!(chain_text(&e), "reading the recording a.txt: cannot tell the time unit");
     }
 }

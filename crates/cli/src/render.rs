@@ -54,17 +54,30 @@ pub struct Args {
     /// GIF frame delay in hundredths of a second.
     #[arg(long, value_name = "CS", default_value_t = 4)]
     pub gif_delay: u16,
-    /// Velocity arrows show the displacement over this many seconds.
-    #[arg(long, value_name = "S", default_value_t = 0.25)]
+    /// Velocity arrows show the displacement over this many seconds (0 hides them).
+    #[arg(long, value_name = "S", default_value_t = 0.25, value_parser = parse_arrow_seconds)]
     pub arrow_seconds: f64,
 }
 
+/// A finite, non-negative number of seconds (NaN would silently draw no arrow).
+fn parse_arrow_seconds(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() && v >= 0.0 => Ok(v),
+        _ => Err(format!("`{s}`: expected a finite number of seconds >= 0")),
+    }
+}
+
 /// Reads a recording with default options, naming the file on error.
+/// The sensor must fit in per-pixel maps ([`crate::info::check_sensor`]).
 pub(crate) fn load_recording(path: &Path) -> anyhow::Result<Recording> {
     let loaded = read_recording(path, &ReadOptions::default())
         .with_context(|| format!("reading the recording {}", path.display()))?;
+    crate::info::check_sensor(path, &loaded)?;
     Ok(loaded.recording)
 }
+
+/// The largest image drawn, in pixels (16384 x 16384: a 1280 x 720 sensor at scale 16 fits).
+const MAX_IMAGE_PIXELS: u64 = 1 << 28;
 
 /// Checks that `labels` holds exactly the recording's events, in order.
 pub(crate) fn check_labels_match(
@@ -189,6 +202,20 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         Some(p) => {
             let rows = read_labels(p)?;
             check_labels_match(events, &rows, p, &args.input)?;
+            // Windows are consecutive time ranges and the rows are in recording order, so the
+            // frame never goes back; a row that does is corrupt (and could ask for a million
+            // empty frames).
+            if let Some(i) = (1..rows.len()).find(|&i| rows[i].frame < rows[i - 1].frame) {
+                bail!(
+                    "{} line {}: frame {} after frame {} on line {}: the `frame` column never decreases (one row \
+                     per event in recording order, windows in time order)",
+                    p.display(),
+                    i + 2,
+                    rows[i].frame,
+                    rows[i - 1].frame,
+                    i + 1
+                );
+            }
             Some(rows)
         }
         None => None,
@@ -239,10 +266,34 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if frames.is_empty() {
         bail!("{} has no events: nothing to render", args.input.display());
     }
+    if let (Some(p), Some((&w, _))) = (tracks_path(&args), by_window.last_key_value())
+        && w as usize >= frames.len()
+    {
+        bail!(
+            "{}: objects in window {w}, but {} has {} windows ({}): the tracks must come from the same recording \
+             and window rule",
+            p.display(),
+            args.input.display(),
+            frames.len(),
+            match &args.labels {
+                Some(l) => format!("the `frame` column of {}", l.display()),
+                None => format!("window rule {}", args.window.clone().unwrap_or_default()),
+            }
+        );
+    }
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating the output directory {}", args.out.display()))?;
     let scale = args.scale.unwrap_or(if label_rows.is_some() || !tracks.is_empty() { 2 } else { 1 });
     let (w, h) = (res.width as u32 * scale, res.height as u32 * scale);
+    if u64::from(w) * u64::from(h) > MAX_IMAGE_PIXELS {
+        bail!(
+            "--scale {scale} makes {w}x{h} images of the {}x{} sensor of {}, more than {MAX_IMAGE_PIXELS} pixels; \
+             give a smaller --scale",
+            res.width,
+            res.height,
+            args.input.display()
+        );
+    }
     let gif_path = args.out.join("run.gif");
     let mut gif = if args.gif { Some(GifWriter::new(&gif_path, w, h, args.gif_delay)?) } else { None };
     for f in &frames {

@@ -113,6 +113,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         Some(p) => {
             let loaded = read_recording(p, &ReadOptions::default())
                 .with_context(|| format!("reading the recording {}", p.display()))?;
+            crate::info::check_sensor(p, &loaded)?;
             (loaded.recording, None, p.display().to_string())
         }
         None => {

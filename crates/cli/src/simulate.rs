@@ -98,6 +98,16 @@ fn load_scene(args: &Args) -> anyhow::Result<Scene> {
 pub fn run(args: Args) -> anyhow::Result<()> {
     let format = OutFormat::mat_version(&args.mat_version).map_err(anyhow::Error::msg)?;
     let scene = load_scene(&args)?;
+    // PREFIX names files: a directory (or a path ending in `/`) would give the hidden DIR/.mat.
+    let ends_in_separator = args.out.as_os_str().to_string_lossy().ends_with(std::path::is_separator);
+    if args.out.is_dir() || ends_in_separator || args.out.file_name().is_none() {
+        bail!(
+            "--out {}: expected a file prefix such as {} (writes PREFIX.mat, PREFIX_gt.csv, PREFIX_tracks.csv), \
+             not a directory",
+            args.out.display(),
+            Path::new(&args.out).join(&scene.name).display()
+        );
+    }
     if let Some(dir) = args.out.parent().filter(|d| !d.as_os_str().is_empty())
         && !dir.is_dir()
     {
