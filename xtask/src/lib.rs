@@ -2,6 +2,7 @@
 //! from `cargo xtask` and from xtask's own tests (the results freshness test).
 
 pub mod bench;
+pub mod compare;
 pub mod repro;
 pub mod roc;
 

@@ -25,6 +25,11 @@ const COMMANDS: &[(&str, &str)] = &[
         "roc",
         "denoising ROC sweep (filters and DBSCAN) on the simulated scenes -> docs/results/denoise_roc.* [--quick] [--out DIR]",
     ),
+    (
+        "compare",
+        "score a method of your own (a shell command) on the repro's datasets beside evtrack -> target/compare/ \
+         --method NAME=COMMAND [--quick] [--out DIR]",
+    ),
     // @@help
 ];
 
@@ -42,6 +47,7 @@ fn main() -> Result<()> {
         "fetch-fixtures" => fetch::main(rest, &workspace_root()),
         "fuzz" => fuzz::main(rest, &workspace_root()),
         "roc" => xtask::roc::main(rest, &workspace_root()),
+        "compare" => xtask::compare::main(rest, &workspace_root()),
         // @@dispatch
         "help" | "-h" | "--help" => {
             print_help();

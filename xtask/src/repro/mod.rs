@@ -134,13 +134,7 @@ pub fn dvsmotion20(root: &Path) -> Result<Option<Dataset>> {
     let loaded = evtrack_io::read_recording(&mat, &evtrack_io::ReadOptions::default())
         .with_context(|| format!("reading {}", mat.display()))?;
     let rows = evtrack_io::read_labels(&gt).with_context(|| format!("reading {}", gt.display()))?;
-    let ev = loaded.recording.events();
-    if rows.len() != ev.len() {
-        bail!("{} has {} rows but {} has {} events", gt.display(), rows.len(), mat.display(), ev.len());
-    }
-    if let Some(i) = rows.iter().zip(ev).position(|(r, e)| (r.t_us, r.x, r.y, r.p) != (e.t, e.x, e.y, e.p)) {
-        bail!("{} row {} does not match event {i} of {}", gt.display(), i + 2, mat.display());
-    }
+    crate::compare::check_rows(&rows, &loaded.recording, &gt).with_context(|| format!("against {}", mat.display()))?;
     Ok(Some(Dataset {
         key: "dvsmotion20_hands".into(),
         title: "DVSMOTION20 hands".into(),

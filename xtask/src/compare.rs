@@ -1,0 +1,262 @@
+//! `cargo xtask compare`: a method of one's own on the datasets of `cargo xtask repro`, scored
+//! the same way and set beside evtrack's default pipeline.
+//!
+//! A method is a shell command (run with `sh -c`) with two placeholders:
+//! - `{events}`: a CSV with the label file's header `t_us,x,y,p,frame,label`, one row per event
+//!   of the recording in time order, `frame` the APS window of the event (the paper's windows)
+//!   and `label` 0;
+//! - `{out}`: where the method writes the same rows, in the same order, with its labels (0 for
+//!   noise, any other number for an object; the ids need not match the truth's, they are
+//!   matched as in Table 1). It may change `frame` to its own windows: the per-window figures
+//!   use them.
+//!
+//! `{mat}` is also offered: the same recording as a MAT v7.3 file with the DVSMOTION20 `davis`
+//! struct, for methods that read those.
+//!
+//! Every dataset of the reproduction (the simulated scenes with their seeds, DVSMOTION20 hands
+//! when placed in `data/`) is written once under the output directory, every method is run on
+//! every recording, and `compare.md` and `compare.json` there hold, per dataset, the per-event
+//! accuracy, the macro precision, recall and F1, the label id switches and the seconds of each
+//! method and of evtrack (hybrid k-means after DBSCAN, k from the truth, as Table 1's cell).
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::Instant;
+
+use anyhow::{Context, Result, bail};
+use evtrack_core::{LabelRow, Recording, WindowRule, windows};
+use evtrack_eval::{LabelReport, score_labels};
+use evtrack_io::{OutFormat, read_labels, write_labels, write_recording};
+use evtrack_track::run;
+
+use crate::repro::{self, Dataset};
+
+/// One method: a name and its command line.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Method {
+    /// Name shown in the tables.
+    pub name: String,
+    /// Shell command with `{events}`, `{out}` and `{mat}` placeholders.
+    pub command: String,
+}
+
+/// One method's figures on one dataset (means over its recordings).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Row {
+    /// Dataset key (as in `docs/results`).
+    pub dataset: String,
+    /// Method name (`evtrack` for the reference row).
+    pub method: String,
+    /// Per-event accuracy, whole-recording id matching.
+    pub accuracy: f64,
+    /// Macro-averaged precision.
+    pub precision_macro: f64,
+    /// Macro-averaged recall.
+    pub recall_macro: f64,
+    /// Macro-averaged F1.
+    pub f1_macro: f64,
+    /// Label id switches, summed over the recordings.
+    pub id_switches: u64,
+    /// Seconds, summed over the recordings (for a command: the whole process).
+    pub seconds: f64,
+}
+
+/// Parses `NAME=COMMAND`.
+pub fn parse_method(s: &str) -> Result<Method> {
+    let Some((name, command)) = s.split_once('=') else {
+        bail!("--method expects NAME=COMMAND (for example mine='python3 my.py {{events}} {{out}}'), got '{s}'");
+    };
+    let (name, command) = (name.trim(), command.trim());
+    if name.is_empty() || name.contains(['|', '\n']) {
+        bail!("--method: the name before '=' must be non-empty, without '|' or line breaks (got '{name}')");
+    }
+    if !command.contains("{out}") {
+        bail!("--method {name}: the command must write its labels to {{out}} (got '{command}')");
+    }
+    Ok(Method { name: name.to_string(), command: command.to_string() })
+}
+
+/// The rows of the `{events}` file of `rec`: label 0, frame = APS window (events after the last
+/// APS frame are in the last window).
+pub fn event_rows(rec: &Recording) -> Result<Vec<LabelRow>> {
+    let wins = windows(rec, &WindowRule::Aps { keep_tail: true }).context("cutting the recording into APS windows")?;
+    let mut frame = vec![0u32; rec.events().len()];
+    for w in &wins {
+        frame[w.range.clone()].fill(w.index as u32);
+    }
+    Ok(rec
+        .events()
+        .iter()
+        .zip(frame)
+        .map(|(e, f)| LabelRow { t_us: e.t, x: e.x, y: e.y, p: e.p, frame: f, label: 0 })
+        .collect())
+}
+
+/// Checks that label rows are the events of `rec`, in order.
+pub fn check_rows(rows: &[LabelRow], rec: &Recording, file: &Path) -> Result<()> {
+    let ev = rec.events();
+    if rows.len() != ev.len() {
+        bail!(
+            "{} has {} rows; the recording has {} events (one row per event, in order)",
+            file.display(),
+            rows.len(),
+            ev.len()
+        );
+    }
+    if let Some(i) = rows.iter().zip(ev).position(|(r, e)| (r.t_us, r.x, r.y, r.p) != (e.t, e.x, e.y, e.p)) {
+        let (r, e) = (&rows[i], &ev[i]);
+        bail!(
+            "{} row {} is (t_us {}, x {}, y {}, p {}) but event {i} of the recording is (t_us {}, x {}, y {}, p {})",
+            file.display(),
+            i + 2,
+            r.t_us,
+            r.x,
+            r.y,
+            r.p as u8,
+            e.t,
+            e.x,
+            e.y,
+            e.p as u8
+        );
+    }
+    Ok(())
+}
+
+fn row(dataset: &str, method: &str, reports: &[LabelReport], seconds: f64) -> Row {
+    let m = |f: fn(&LabelReport) -> f64| repro::mean(reports.iter().map(f));
+    Row {
+        dataset: dataset.to_string(),
+        method: method.to_string(),
+        accuracy: m(|r| r.whole_recording.accuracy),
+        precision_macro: m(|r| r.whole_recording.precision_macro),
+        recall_macro: m(|r| r.whole_recording.recall_macro),
+        f1_macro: m(|r| r.whole_recording.f1_macro),
+        id_switches: reports.iter().map(|r| r.id_switches).sum(),
+        seconds,
+    }
+}
+
+/// Runs `methods` and evtrack's default on `datasets`, writing inputs and outputs under `dir`.
+pub fn compare(datasets: &[Dataset], methods: &[Method], dir: &Path) -> Result<Vec<Row>> {
+    let mut rows = Vec::new();
+    for ds in datasets {
+        // evtrack: Table 1's hybrid k-means cell after DBSCAN
+        let cfg = repro::config("kmeans", true, true, ds.objects())?;
+        let (mut reports, mut seconds) = (Vec::new(), 0.0);
+        for l in &ds.runs {
+            let t = Instant::now();
+            let out = run(&l.recording, &cfg).with_context(|| format!("evtrack on {}", ds.key))?;
+            seconds += t.elapsed().as_secs_f64();
+            reports.push(score_labels(&l.truth, &out.labels, &out.frames)?);
+        }
+        rows.push(row(&ds.key, "evtrack", &reports, seconds));
+        // the recordings as files, once
+        let mut inputs = Vec::new();
+        for (i, l) in ds.runs.iter().enumerate() {
+            let stem = dir.join(format!("{}_{}", ds.key, i + 1));
+            let (events, mat) = (stem.with_extension("events.csv"), stem.with_extension("mat"));
+            write_labels(&events, event_rows(&l.recording)?)?;
+            write_recording(&mat, &l.recording, OutFormat::MatV73)?;
+            inputs.push((stem, events, mat));
+        }
+        for m in methods {
+            let (mut reports, mut seconds) = (Vec::new(), 0.0);
+            for (l, (stem, events, mat)) in ds.runs.iter().zip(&inputs) {
+                let out = PathBuf::from(format!("{}.{}.labels.csv", stem.display(), m.name));
+                let _ = std::fs::remove_file(&out);
+                let cmd = m
+                    .command
+                    .replace("{events}", &shell_quote(events))
+                    .replace("{mat}", &shell_quote(mat))
+                    .replace("{out}", &shell_quote(&out));
+                eprintln!("compare: {} on {}: {cmd}", m.name, stem.display());
+                let t = Instant::now();
+                let status = Command::new("sh")
+                    .arg("-c")
+                    .arg(&cmd)
+                    .status()
+                    .with_context(|| format!("starting sh for {}", m.name))?;
+                seconds += t.elapsed().as_secs_f64();
+                if !status.success() {
+                    bail!("method {} failed on {} ({status}): {cmd}", m.name, stem.display());
+                }
+                let pred = read_labels(&out).with_context(|| format!("method {}'s output", m.name))?;
+                check_rows(&pred, &l.recording, &out).with_context(|| format!("method {}'s output", m.name))?;
+                let labels: Vec<u32> = pred.iter().map(|r| r.label).collect();
+                let frames: Vec<u32> = pred.iter().map(|r| r.frame).collect();
+                reports.push(score_labels(&l.truth, &labels, &frames)?);
+            }
+            rows.push(row(&ds.key, &m.name, &reports, seconds));
+        }
+    }
+    Ok(rows)
+}
+
+/// `path` in single quotes for `sh`.
+fn shell_quote(path: &Path) -> String {
+    format!("'{}'", path.display().to_string().replace('\'', "'\\''"))
+}
+
+/// The Markdown table of `rows`.
+pub fn markdown(rows: &[Row], datasets: &[Dataset]) -> String {
+    let mut md = String::from(
+        "# Methods compared on the datasets of `cargo xtask repro`\n\nWritten by `cargo xtask compare`. Per-event scores \
+         in percent, ids matched once for the whole recording (Hungarian), precision, recall and F1 macro-averaged over \
+         the classes (noise included), as in Table 1; means over a dataset's recordings, id switches and seconds summed. \
+         `evtrack`: hybrid k-means after DBSCAN noise removal, k from the truth.\n",
+    );
+    for ds in datasets {
+        let _ = writeln!(md, "\n## {}\n\n{}.\n", ds.title, ds.description);
+        let _ = writeln!(
+            md,
+            "| method | accuracy | precision | recall | F1 | id switches | seconds |\n|---|---|---|---|---|---|---|"
+        );
+        for r in rows.iter().filter(|r| r.dataset == ds.key) {
+            let _ = writeln!(
+                md,
+                "| {} | {:.2} | {:.2} | {:.2} | {:.2} | {} | {:.2} |",
+                r.method,
+                100.0 * r.accuracy,
+                100.0 * r.precision_macro,
+                100.0 * r.recall_macro,
+                100.0 * r.f1_macro,
+                r.id_switches,
+                r.seconds
+            );
+        }
+    }
+    md
+}
+
+/// `cargo xtask compare --method NAME=COMMAND [--method ...] [--quick] [--out DIR]`.
+pub fn main(args: &[String], root: &Path) -> Result<()> {
+    let (mut methods, mut quick, mut out) = (Vec::new(), false, None);
+    let mut it = args.iter();
+    while let Some(a) = it.next() {
+        match a.as_str() {
+            "--method" => methods.push(parse_method(it.next().context("--method needs NAME=COMMAND")?)?),
+            "--quick" => quick = true,
+            "--out" => out = Some(PathBuf::from(it.next().context("--out needs a directory")?)),
+            other => bail!("compare: unknown argument '{other}' (expected --method NAME=COMMAND, --quick, --out DIR)"),
+        }
+    }
+    if methods.is_empty() {
+        bail!("compare: give at least one --method NAME=COMMAND (see `cargo xtask help`)");
+    }
+    let dir = out.unwrap_or_else(|| root.join("target").join("compare"));
+    std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+    let mut datasets = Vec::new();
+    if !quick {
+        datasets.extend(repro::dvsmotion20(root)?);
+    }
+    datasets.extend(repro::simulated(quick)?);
+    let rows = compare(&datasets, &methods, &dir)?;
+    let md = markdown(&rows, &datasets);
+    evtrack_io::atomic_write(&dir.join("compare.md"), |w| std::io::Write::write_all(w, md.as_bytes()))?;
+    let json = serde_json::to_vec_pretty(&rows)?;
+    evtrack_io::atomic_write(&dir.join("compare.json"), |w| std::io::Write::write_all(w, &json))?;
+    println!("{md}");
+    eprintln!("compare: wrote {} and compare.json", dir.join("compare.md").display());
+    Ok(())
+}
