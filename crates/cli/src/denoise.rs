@@ -79,6 +79,9 @@ pub struct Args {
     pub report: Option<PathBuf>,
 }
 
+/// The largest `--space xyt:S` (pixels per microsecond).
+const MAX_XYT_SCALE: f64 = 1e6;
+
 fn dbscan_params(args: &Args) -> anyhow::Result<DbscanParams> {
     let elbow = |curve| {
         EpsRule::Elbow(ElbowParams {
@@ -108,6 +111,11 @@ fn dbscan_params(args: &Args) -> anyhow::Result<DbscanParams> {
     let space = match args.space.as_str() {
         "pixels" => Space::Pixels,
         s => match s.strip_prefix("xyt:").map(str::parse::<f64>) {
+            // Above this, a long recording's scaled times squared overflow to infinity and the
+            // neighbour search never ends; 1e6 pixels per microsecond already means time alone.
+            Some(Ok(px_per_us)) if px_per_us > MAX_XYT_SCALE => {
+                bail!("--space '{s}': the time scale can be at most {MAX_XYT_SCALE:e} pixels per microsecond")
+            }
             Some(Ok(px_per_us)) => Space::EventsXyt { px_per_us },
             _ => bail!("--space '{s}': expected pixels or xyt:S (S pixels per microsecond, e.g. xyt:0.001)"),
         },

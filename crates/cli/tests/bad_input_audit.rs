@@ -173,3 +173,16 @@ fn an_error_chain_says_each_thing_once() {
     let err = fails(&evtrack(&["label", s(&rec), "--masks", s(&masks), "--window", "count:10", "--out", s(d.path())]));
     assert_eq!(err.matches("(os error").count(), 1, "the OS error is shown once: {err}");
 }
+
+#[test]
+fn denoise_refuses_a_time_scale_whose_squares_overflow() {
+    let d = tempfile::tempdir().unwrap();
+    let (rec, _, _) = labelled(d.path());
+    let out = d.path().join("kept.mat");
+    // xyt:1e160 on a 0.04 s recording made every distance infinite: the search never ended
+    let err = fails(&evtrack(&["denoise", s(&rec), "--out", s(&out), "--window", "count:10", "--space", "xyt:1e160"]));
+    assert!(err.contains("--space 'xyt:1e160'") && err.contains("at most 1e6 pixels per microsecond"), "{err}");
+    assert!(!out.exists());
+    let o = evtrack(&["denoise", s(&rec), "--out", s(&out), "--window", "count:10", "--space", "xyt:0.001"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+}
