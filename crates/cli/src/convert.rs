@@ -4,7 +4,7 @@
 
 use std::path::PathBuf;
 
-use anyhow::Context;
+use anyhow::{Context, bail};
 use evtrack_io::{OutFormat, write_recording};
 
 use crate::info::{ReadArgs, load};
@@ -27,9 +27,17 @@ pub struct Args {
 
 /// Runs `evtrack convert`.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let format = match args.mat_version {
-        Some(f) => f,
-        None => OutFormat::from_path(&args.output)?,
+    let format = match (args.mat_version, OutFormat::from_path(&args.output)) {
+        // The extension asks for text: a MAT file named .csv would be a surprise.
+        (Some(f), Ok(ext @ (OutFormat::Text | OutFormat::Csv))) => bail!(
+            "{}: --mat-version asks for {}, but the extension asks for {}; name the output .mat, or drop \
+             --mat-version",
+            args.output.display(),
+            f.name(),
+            ext.name()
+        ),
+        (Some(f), _) => f,
+        (None, ext) => ext?,
     };
     let l = load(&args.input, &args.read.options())?;
     if let Some(s) = &l.report.sorted {

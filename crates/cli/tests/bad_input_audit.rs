@@ -186,3 +186,16 @@ fn denoise_refuses_a_time_scale_whose_squares_overflow() {
     let o = evtrack(&["denoise", s(&rec), "--out", s(&out), "--window", "count:10", "--space", "xyt:0.001"]);
     assert!(o.status.success(), "{}", stderr(&o));
 }
+
+#[test]
+fn convert_refuses_a_mat_version_for_a_text_output() {
+    let d = tempfile::tempdir().unwrap();
+    let (rec, _, _) = labelled(d.path());
+    let out = d.path().join("out.csv");
+    // it wrote an HDF5 file named out.csv
+    let err = fails(&evtrack(&["convert", s(&rec), s(&out), "--mat-version", "7.3"]));
+    assert!(err.contains("out.csv") && err.contains("--mat-version") && err.contains("CSV"), "{err}");
+    assert!(!out.exists());
+    let mat = d.path().join("out.mat");
+    assert!(evtrack(&["convert", s(&rec), s(&mat), "--mat-version", "7.3"]).status.success());
+}
