@@ -164,6 +164,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         None if rec.aps_timestamps().is_empty() => WindowRule::Time { t_a_us: 33_000 },
         None => WindowRule::default(),
     };
+    crate::info::check_window_count(&args.input, &rec, &rule)?;
     let wins = windows(&rec, &rule).context("cutting the recording into windows")?;
     let events = rec.events();
     let mut keep = vec![false; events.len()];

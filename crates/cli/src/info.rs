@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
-use evtrack_core::Resolution;
+use evtrack_core::{Resolution, WindowRule};
 use evtrack_io::{CoordinateBase, InFormat, Loaded, PolarityEncoding, ReadOptions, TimeUnit, read_recording};
 
 /// Show what a recording file holds and how it would be read.
@@ -99,6 +99,28 @@ pub fn check_sensor(path: &Path, l: &Loaded) -> anyhow::Result<()> {
             r.pixels(),
             l.report.resolution.reason,
             path.display()
+        );
+    }
+    Ok(())
+}
+
+/// The most windows a `time:US` rule may cut a recording into (empty windows count: they are
+/// kept so that the window index follows time). A run keeps about 5 KB per window and render
+/// draws one image each, so `time:1` over a ten-second recording would need 50 GB.
+pub const MAX_TIME_WINDOWS: i128 = 1_000_000;
+
+/// Refuses a `time:US` rule that cuts `rec` into more than [`MAX_TIME_WINDOWS`] windows,
+/// before any window is made.
+pub fn check_window_count(path: &Path, rec: &evtrack_core::Recording, rule: &WindowRule) -> anyhow::Result<()> {
+    let (WindowRule::Time { t_a_us }, Some((first, last))) = (rule, rec.time_range()) else { return Ok(()) };
+    let span = i128::from(last) - i128::from(first);
+    let n = span / i128::from(*t_a_us) + 1;
+    if n > MAX_TIME_WINDOWS {
+        anyhow::bail!(
+            "{}: --window {rule} cuts its {span} us into {n} windows (empty ones included), more than \
+             {MAX_TIME_WINDOWS}; give a longer accumulation time (at least time:{}) or count:N",
+            path.display(),
+            span / MAX_TIME_WINDOWS + 1
         );
     }
     Ok(())

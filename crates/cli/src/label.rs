@@ -178,6 +178,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     };
     let rec = load_recording(&args.input)?;
     let res = rec.resolution();
+    crate::info::check_window_count(&args.input, &rec, &args.window)?;
     let ws = windows(&rec, &args.window).with_context(|| format!("cutting {} into windows", args.input.display()))?;
     let events = rec.events();
     let tail_frame = ws.len() as u32;

@@ -257,6 +257,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
         None => {
             let rule = args.window.clone().unwrap_or_default();
+            crate::info::check_window_count(&args.input, &rec, &rule)?;
             let ws = windows(&rec, &rule).with_context(|| format!("cutting {} into windows", args.input.display()))?;
             ws.iter()
                 .map(|w| Frame { index: w.index, events: events[w.range.clone()].iter().collect(), labels: None })

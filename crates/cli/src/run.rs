@@ -114,6 +114,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             let loaded = read_recording(p, &ReadOptions::default())
                 .with_context(|| format!("reading the recording {}", p.display()))?;
             crate::info::check_sensor(p, &loaded)?;
+            crate::info::check_window_count(p, &loaded.recording, &cfg.window)?;
             (loaded.recording, None, p.display().to_string())
         }
         None => {

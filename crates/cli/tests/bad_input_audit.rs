@@ -199,3 +199,28 @@ fn convert_refuses_a_mat_version_for_a_text_output() {
     let mat = d.path().join("out.mat");
     assert!(evtrack(&["convert", s(&rec), s(&mat), "--mat-version", "7.3"]).status.success());
 }
+
+#[test]
+fn a_time_rule_that_makes_millions_of_windows_is_refused() {
+    let d = tempfile::tempdir().unwrap();
+    let rec = d.path().join("gap.txt");
+    // two events 10 s apart: time:1 made 10 million windows (run: about 50 GB; render: 10 million PNGs)
+    std::fs::write(&rec, "# resolution 10x10\n0 1 1 1\n10000000 2 2 0\n").unwrap();
+    let out = d.path().join("out");
+    let masks = d.path().join("masks");
+    std::fs::create_dir(&masks).unwrap();
+    let cases: [Vec<&str>; 4] = [
+        vec!["run", s(&rec), "--out", s(&out), "--window", "time:1"],
+        vec!["render", s(&rec), "--out", s(&out), "--window", "time:1"],
+        vec!["denoise", s(&rec), "--out", "x.mat", "--window", "time:1"],
+        vec!["label", s(&rec), "--masks", s(&masks), "--out", "l.csv", "--window", "time:1"],
+    ];
+    for args in cases {
+        let err = fails(&evtrack(&args));
+        assert!(err.contains("gap.txt: --window time:1 cuts its 10000000 us into 10000001 windows"), "{args:?}: {err}");
+        assert!(err.contains("at least time:11"), "{err}");
+    }
+    assert!(!out.exists() || std::fs::read_dir(&out).unwrap().next().is_none(), "nothing written");
+    let o = evtrack(&["run", s(&rec), "--out", s(&out), "--window", "time:100000"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+}
