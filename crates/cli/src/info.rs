@@ -104,24 +104,41 @@ pub fn check_sensor(path: &Path, l: &Loaded) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// The most windows a `time:US` rule may cut a recording into (empty windows count: they are
-/// kept so that the window index follows time). A run keeps about 5 KB per window and render
-/// draws one image each, so `time:1` over a ten-second recording would need 50 GB.
-pub const MAX_TIME_WINDOWS: i128 = 1_000_000;
+/// The most windows a `time:US` or `count:N` rule may cut a recording into (empty time windows
+/// count: they are kept so that the window index follows time). A run keeps about 5 KB per
+/// window and render draws one image each, so `time:1` over a ten-second recording would need
+/// 50 GB.
+pub const MAX_WINDOWS: i128 = 1_000_000;
 
-/// Refuses a `time:US` rule that cuts `rec` into more than [`MAX_TIME_WINDOWS`] windows,
-/// before any window is made.
+/// Refuses a `time:US` or `count:N` rule that cuts `rec` into more than [`MAX_WINDOWS`]
+/// windows, before any window is made.
 pub fn check_window_count(path: &Path, rec: &evtrack_core::Recording, rule: &WindowRule) -> anyhow::Result<()> {
-    let (WindowRule::Time { t_a_us }, Some((first, last))) = (rule, rec.time_range()) else { return Ok(()) };
-    let span = i128::from(last) - i128::from(first);
-    let n = span / i128::from(*t_a_us) + 1;
-    if n > MAX_TIME_WINDOWS {
-        anyhow::bail!(
-            "{}: --window {rule} cuts its {span} us into {n} windows (empty ones included), more than \
-             {MAX_TIME_WINDOWS}; give a longer accumulation time (at least time:{}) or count:N",
-            path.display(),
-            span / MAX_TIME_WINDOWS + 1
-        );
+    match (rule, rec.time_range()) {
+        (WindowRule::Time { t_a_us }, Some((first, last))) => {
+            let span = i128::from(last) - i128::from(first);
+            let n = span / i128::from(*t_a_us) + 1;
+            if n > MAX_WINDOWS {
+                anyhow::bail!(
+                    "{}: --window {rule} cuts its {span} us into {n} windows (empty ones included), more than \
+                     {MAX_WINDOWS}; give a longer accumulation time (at least time:{}) or count:N",
+                    path.display(),
+                    span / MAX_WINDOWS + 1
+                );
+            }
+        }
+        (WindowRule::Count { n }, _) => {
+            let events = rec.events().len();
+            let windows = events.div_ceil(*n) as i128;
+            if windows > MAX_WINDOWS {
+                anyhow::bail!(
+                    "{}: --window {rule} cuts its {events} events into {windows} windows, more than {MAX_WINDOWS}; \
+                     give more events per window (at least count:{})",
+                    path.display(),
+                    events.div_ceil(MAX_WINDOWS as usize)
+                );
+            }
+        }
+        _ => {}
     }
     Ok(())
 }

@@ -221,6 +221,15 @@ fn a_time_rule_that_makes_millions_of_windows_is_refused() {
         assert!(err.contains("at least time:11"), "{err}");
     }
     assert!(!out.exists() || std::fs::read_dir(&out).unwrap().next().is_none(), "nothing written");
+    // count:N is bounded the same way (a window per event of a long recording)
+    let many = d.path().join("many.txt");
+    let mut text = String::from("# resolution 10x10\n");
+    for i in 0..1_000_001 {
+        text += &format!("{i} 1 1 1\n");
+    }
+    std::fs::write(&many, text).unwrap();
+    let err = fails(&evtrack(&["render", s(&many), "--out", s(&out), "--window", "count:1"]));
+    assert!(err.contains("count:1 cuts its 1000001 events into 1000001 windows") && err.contains("count:2"), "{err}");
     let o = evtrack(&["run", s(&rec), "--out", s(&out), "--window", "time:100000"]);
     assert!(o.status.success(), "{}", stderr(&o));
 }
