@@ -91,7 +91,43 @@ fn load_scene(args: &Args) -> anyhow::Result<Scene> {
         scene = scene.with_hot_pixels(n);
     }
     scene.validate()?;
+    check_size(&scene)?;
     Ok(scene)
+}
+
+/// The most background-noise events a simulation may be asked for (their expected number):
+/// 10^8 events already take about 4 GB with their labels.
+const MAX_NOISE_EVENTS: f64 = 1e8;
+
+/// Refuses a sensor too large for per-pixel maps and a noise rate whose events would not fit in
+/// memory, before anything is simulated (both aborted on a failed allocation).
+fn check_size(scene: &Scene) -> anyhow::Result<()> {
+    let pixels = usize::from(scene.width) * usize::from(scene.height);
+    if pixels > crate::info::MAX_SENSOR_PIXELS {
+        bail!(
+            "scene {}: the sensor is {}x{} ({pixels} pixels), but per-pixel maps are kept for at most {} pixels \
+             (4096x4096); give a smaller --resolution",
+            scene.name,
+            scene.width,
+            scene.height,
+            crate::info::MAX_SENSOR_PIXELS
+        );
+    }
+    let seconds = f64::from(scene.frames) / scene.fps;
+    let n = &scene.noise;
+    let expected = (n.ba_hz * pixels as f64 + f64::from(n.hot_pixels) * n.hot_pixel_hz) * seconds;
+    if expected > MAX_NOISE_EVENTS {
+        bail!(
+            "scene {}: {} Hz of background activity on {pixels} pixels (and {} hot pixels at {} Hz) for {seconds} s \
+             is about {expected:.3e} noise events, more than {MAX_NOISE_EVENTS:e}; lower --noise-hz, the hot \
+             pixels or --frames",
+            scene.name,
+            n.ba_hz,
+            n.hot_pixels,
+            n.hot_pixel_hz
+        );
+    }
+    Ok(())
 }
 
 /// Runs `evtrack simulate`.

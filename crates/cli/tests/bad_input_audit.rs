@@ -233,3 +233,17 @@ fn a_time_rule_that_makes_millions_of_windows_is_refused() {
     let o = evtrack(&["run", s(&rec), "--out", s(&out), "--window", "time:100000"]);
     assert!(o.status.success(), "{}", stderr(&o));
 }
+
+#[test]
+fn simulate_refuses_a_sensor_or_a_noise_rate_that_cannot_fit_in_memory() {
+    let d = tempfile::tempdir().unwrap();
+    let prefix = d.path().join("sim");
+    // both aborted on a failed allocation (34 GB and 6 GB)
+    let err = fails(&evtrack(&["simulate", "--frames", "2", "--resolution", "65535x65535", "--out", s(&prefix)]));
+    assert!(err.contains("65535x65535") && err.contains("4096x4096") && err.contains("--resolution"), "{err}");
+    let err = fails(&evtrack(&["simulate", "--frames", "2", "--noise-hz", "1e12", "--out", s(&prefix)]));
+    assert!(err.contains("noise events") && err.contains("--noise-hz"), "{err}");
+    assert_eq!(std::fs::read_dir(d.path()).unwrap().count(), 0, "no file written");
+    let o = evtrack(&["simulate", "--frames", "1", "--noise-hz", "5", "--out", s(&prefix)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+}
