@@ -78,6 +78,8 @@ pub(crate) fn read_text(bytes: &[u8], file: &Path, opts: &ReadOptions) -> Result
         let line = bytes[..e.valid_up_to()].iter().filter(|&&b| b == b'\n').count() + 1;
         text_err(file, line, format!("not UTF-8 text ({e}); expected lines `t x y p`"))
     })?;
+    // A byte-order mark (spreadsheet exports) is not part of the first line.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut order = [Col::T, Col::X, Col::Y, Col::P];
     let mut header: Option<String> = None;
     let mut res_comment: Option<(Resolution, usize)> = None;
@@ -104,6 +106,16 @@ pub(crate) fn read_text(bytes: &[u8], file: &Path, opts: &ReadOptions) -> Result
             let names: Vec<&str> =
                 line.split(|c: char| c == ',' || c == ';' || c.is_whitespace()).filter(|s| !s.is_empty()).collect();
             let mapped: Vec<Option<Col>> = names.iter().map(|n| column_of(n)).collect();
+            if mapped.iter().all(Option::is_none) {
+                return Err(text_err(
+                    file,
+                    ln,
+                    format!(
+                        "`{line}` is neither an event (4 numbers `t x y p`, separated by spaces, tabs or commas) \
+                         nor a header naming the columns t, x, y, p"
+                    ),
+                ));
+            }
             let mut o = Vec::new();
             for c in [Col::T, Col::X, Col::Y, Col::P] {
                 if !mapped.contains(&Some(c)) {
@@ -365,6 +377,22 @@ mod tests {
         let l = read("# evtrack events: t [s] x y p; resolution 8x4\n0.1 1 2 1\n", &opts).unwrap();
         assert_eq!((l.report.width, l.report.height, l.report.resolution.origin), (8, 4, Origin::Format));
         assert!(l.report.resolution.reason.contains("line 1"), "{}", l.report.resolution.reason);
+    }
+
+    #[test]
+    fn a_byte_order_mark_is_skipped_and_a_line_that_is_no_header_says_so() {
+        let opts = ReadOptions::default();
+        let l = read("\u{feff}t,x,y,p\r\n0.1,1,2,1\r\n", &opts).unwrap();
+        assert_eq!(times(&l), vec![100_000]);
+        let l = read("\u{feff}0.1 1 2 1\n", &opts).unwrap();
+        assert_eq!(times(&l), vec![100_000]);
+        for bad in ["0x10 1 2 1", "0.1;1;2;1", "0.1 1 2 true"] {
+            let e = read(&format!("{bad}\n"), &opts).unwrap_err().to_string();
+            assert!(e.starts_with(&format!("ev.csv:1: `{bad}` is neither an event")), "{e}");
+        }
+        // a header naming some columns still says which one is missing
+        let e = read("t,x,y\n0.1,1,2\n", &opts).unwrap_err().to_string();
+        assert!(e.contains("lacks a P column"), "{e}");
     }
 
     #[test]
