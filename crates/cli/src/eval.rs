@@ -42,6 +42,9 @@ pub struct Args {
 pub fn run(args: Args) -> anyhow::Result<()> {
     let pred = evtrack_io::read_labels(&args.pred).with_context(|| "reading the predicted labels (--pred)")?;
     let gt = evtrack_io::read_labels(&args.gt).with_context(|| "reading the ground-truth labels (--gt)")?;
+    for (rows, path, what) in [(&pred, &args.pred, "--pred"), (&gt, &args.gt, "--gt")] {
+        check_id_count(rows, path, what)?;
+    }
     let report = score_label_rows(&gt, &pred).with_context(|| {
         format!("scoring {} (prediction) against {} (ground truth)", args.pred.display(), args.gt.display())
     })?;
@@ -77,6 +80,23 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         println!("{text}");
     } else {
         print!("{}", table(&report, metrics.tracking.as_ref(), &args));
+    }
+    Ok(())
+}
+
+/// The most distinct labels a file may hold: the scores keep a dense confusion matrix over the
+/// ids and match them in cubic time (51,000 distinct ids aborted on a 21 GB allocation).
+pub const MAX_IDS: usize = 1000;
+
+fn check_id_count(rows: &[evtrack_core::LabelRow], path: &std::path::Path, what: &str) -> anyhow::Result<()> {
+    let ids: std::collections::BTreeSet<u32> = rows.iter().map(|r| r.label).collect();
+    if ids.len() > MAX_IDS {
+        anyhow::bail!(
+            "{} ({what}): {} distinct labels, at most {MAX_IDS} are scored (one object id per tracked object, 0 for \
+             noise); is the `label` column an event index?",
+            path.display(),
+            ids.len()
+        );
     }
     Ok(())
 }

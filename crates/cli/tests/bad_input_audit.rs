@@ -247,3 +247,21 @@ fn simulate_refuses_a_sensor_or_a_noise_rate_that_cannot_fit_in_memory() {
     let o = evtrack(&["simulate", "--frames", "1", "--noise-hz", "5", "--out", s(&prefix)]);
     assert!(o.status.success(), "{}", stderr(&o));
 }
+
+#[test]
+fn eval_refuses_a_label_file_with_thousands_of_distinct_ids() {
+    let d = tempfile::tempdir().unwrap();
+    let (mut gt, mut pred) = (String::from("t_us,x,y,p,frame,label\n"), String::from("t_us,x,y,p,frame,label\n"));
+    for i in 0..1500 {
+        gt += &format!("{i},1,1,1,{},{}\n", i / 100, i % 3);
+        // a distinct id per event: a dense 1500 x 1500 confusion, 51k ids aborted on 21 GB
+        pred += &format!("{i},1,1,1,{},{}\n", i / 100, i + 1);
+    }
+    let (g, p) = (d.path().join("gt.csv"), d.path().join("pred.csv"));
+    std::fs::write(&g, gt).unwrap();
+    std::fs::write(&p, pred).unwrap();
+    let err = fails(&evtrack(&["eval", "--pred", s(&p), "--gt", s(&g)]));
+    assert!(err.contains("pred.csv (--pred): 1500 distinct labels, at most 1000"), "{err}");
+    let o = evtrack(&["eval", "--pred", s(&g), "--gt", s(&g)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+}
