@@ -65,6 +65,17 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         (Some(p), Some(g)) => {
             let pt = evtrack_io::read_tracks(p).with_context(|| "reading the predicted tracks (--tracks)")?;
             let gtt = evtrack_io::read_tracks(g).with_context(|| "reading the ground-truth tracks (--gt-tracks)")?;
+            for (states, path, what) in [(&pt, p, "--tracks"), (&gtt, g, "--gt-tracks")] {
+                let ids: std::collections::BTreeSet<u32> = states.iter().map(|o| o.id).collect();
+                if ids.len() > MAX_IDS {
+                    anyhow::bail!(
+                        "{} ({what}): {} distinct object ids, at most {MAX_IDS} are scored (the id matching is cubic \
+                         in them)",
+                        path.display(),
+                        ids.len()
+                    );
+                }
+            }
             let params = TrackingParams { match_threshold_px: args.match_threshold };
             Some(
                 score_tracks(&gtt, &pt, &params)

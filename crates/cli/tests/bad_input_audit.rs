@@ -264,4 +264,13 @@ fn eval_refuses_a_label_file_with_thousands_of_distinct_ids() {
     assert!(err.contains("pred.csv (--pred): 1500 distinct labels, at most 1000"), "{err}");
     let o = evtrack(&["eval", "--pred", s(&g), "--gt", s(&g)]);
     assert!(o.status.success(), "{}", stderr(&o));
+    // 3000 tracked ids took 33 s to match (cubic), 10000 some twenty minutes
+    let mut tracks = String::from("frame,id,mode,cx,cy,vx,vy,hull\n");
+    for i in 0..1001 {
+        tracks += &format!("0,{},truth,{}.0,1.0,0,0,\n", i + 1, i);
+    }
+    let t = d.path().join("many_tracks.csv");
+    std::fs::write(&t, tracks).unwrap();
+    let err = fails(&evtrack(&["eval", "--pred", s(&g), "--gt", s(&g), "--tracks", s(&t), "--gt-tracks", s(&t)]));
+    assert!(err.contains("many_tracks.csv (--tracks): 1001 distinct object ids, at most 1000"), "{err}");
 }
