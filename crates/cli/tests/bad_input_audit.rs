@@ -169,9 +169,14 @@ fn an_error_chain_says_each_thing_once() {
     let masks = d.path().join("masks");
     std::fs::create_dir(&masks).unwrap();
     evtrack_io::png::write_gray_png_raw(&masks.join("frame_00000.png"), 20, 10, &[0; 200]).unwrap();
-    // the output is an existing directory: the rename fails
-    let err = fails(&evtrack(&["label", s(&rec), "--masks", s(&masks), "--window", "count:10", "--out", s(d.path())]));
+    // the output's directory does not exist
+    let out = d.path().join("no_such_dir").join("gt.csv");
+    let err = fails(&evtrack(&["label", s(&rec), "--masks", s(&masks), "--window", "count:10", "--out", s(&out)]));
     assert_eq!(err.matches("(os error").count(), 1, "the OS error is shown once: {err}");
+    assert_eq!(err.matches("gt.csv").count(), 2, "{err}");
+    // an existing directory is not replaced
+    let err = fails(&evtrack(&["label", s(&rec), "--masks", s(&masks), "--window", "count:10", "--out", s(d.path())]));
+    assert!(err.contains("it exists and is a directory; it is not replaced"), "{err}");
 }
 
 #[test]

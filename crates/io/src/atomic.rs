@@ -10,10 +10,23 @@ use std::path::{Path, PathBuf};
 /// file beside `path` (`.<name>.<pid>.<n>.tmp`); only if it succeeds is the
 /// file synced and renamed to `path`. On error the temporary file is removed
 /// and `path` is untouched. The error names the destination.
+///
+/// An existing `path` that is not a regular file (a directory, a device such as `/dev/stdout`
+/// or `/dev/null`, a pipe or a socket, also behind a symbolic link) is refused: the rename
+/// would replace it with a plain file.
 pub fn atomic_write<F>(path: &Path, write: F) -> io::Result<()>
 where
     F: FnOnce(&mut BufWriter<File>) -> io::Result<()>,
 {
+    if let Ok(meta) = fs::metadata(path)
+        && !meta.is_file()
+    {
+        let what = if meta.is_dir() { "a directory" } else { "not a regular file (a device, pipe or socket)" };
+        return Err(io::Error::new(
+            io::ErrorKind::InvalidInput,
+            format!("writing {}: it exists and is {what}; it is not replaced (give a file path)", path.display()),
+        ));
+    }
     let tmp = temp_path(path)?;
     let result = (|| {
         let file = File::create(&tmp)?;
@@ -61,5 +74,37 @@ mod tests {
         assert_eq!(fs::read(&p).unwrap(), b"hello", "destination untouched");
         let leftovers: Vec<_> = fs::read_dir(dir.path()).unwrap().collect();
         assert_eq!(leftovers.len(), 1, "no temporary file left behind");
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn refuses_to_replace_what_is_not_a_regular_file() {
+        use std::os::unix::fs::FileTypeExt;
+        let dir = tempfile::tempdir().unwrap();
+        // a socket stands for /dev/stdout or /dev/null, which the rename replaced with a file
+        let sock = dir.path().join("out.sock");
+        let _listener = std::os::unix::net::UnixListener::bind(&sock).unwrap();
+        let link = dir.path().join("stdout");
+        std::os::unix::fs::symlink(&sock, &link).unwrap();
+        for p in [&sock, &link] {
+            let err = atomic_write(p, |w| w.write_all(b"x")).unwrap_err();
+            assert_eq!(err.kind(), io::ErrorKind::InvalidInput);
+            assert!(
+                err.to_string().contains("not a regular file") && err.to_string().contains("not replaced"),
+                "{err}"
+            );
+        }
+        assert!(fs::metadata(&sock).unwrap().file_type().is_socket(), "the socket is still there");
+        assert!(fs::symlink_metadata(&link).unwrap().file_type().is_symlink(), "the link is still there");
+        let err = atomic_write(dir.path(), |w| w.write_all(b"x")).unwrap_err();
+        assert!(err.to_string().contains("is a directory"), "{err}");
+        // a symbolic link to a regular file is written through as before (replaced by the file)
+        let target = dir.path().join("t.txt");
+        fs::write(&target, b"old").unwrap();
+        let to_file = dir.path().join("to_file");
+        std::os::unix::fs::symlink(&target, &to_file).unwrap();
+        atomic_write(&to_file, |w| w.write_all(b"new")).unwrap();
+        assert_eq!(fs::read(&to_file).unwrap(), b"new");
+        assert_eq!(fs::read_dir(dir.path()).unwrap().count(), 4, "no temporary file left behind");
     }
 }
