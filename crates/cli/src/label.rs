@@ -5,8 +5,9 @@
 //! over its frame in any image editor), sensor-sized, any PNG colour type.
 //! Every event of window `i` gets the id of the mask colour at its pixel; a
 //! window without a mask file gets label 0 for all its events (with a
-//! warning). Events after the last window (only with `aps-drop-tail`) get
-//! label 0 and frame index = number of windows.
+//! warning; a directory holding none of the masks is an error). Events after
+//! the last window (only with `aps-drop-tail`) get label 0 and frame index =
+//! number of windows.
 //!
 //! # Colour-to-id rule (deterministic across files)
 //!
