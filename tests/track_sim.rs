@@ -300,9 +300,19 @@ fn hybrid_beats_regular(scene: &str, frames: u32, k: &str) -> Vec<(u64, Figures)
 ///
 /// | seed | overlap accuracy | id switches | accuracy | centroid error |
 /// |---|---|---|---|---|
-/// | 1 | 0.587 vs 0.537 | 23 vs 26 | 0.603 vs 0.542 | 11.3 vs 11.7 |
-/// | 2 | 0.676 vs 0.491 | 28 vs 29 | 0.703 vs 0.457 | 10.0 vs 39.1 |
-/// | 3 | 0.795 vs 0.563 | 16 vs 25 | 0.824 vs 0.525 | 8.8 vs 17.1 |
+/// | 1 | 0.716 vs 0.593 | 18 vs 26 | 0.726 vs 0.596 | 10.6 vs 11.1 |
+/// | 2 | 0.826 vs 0.546 | 13 vs 29 | 0.846 vs 0.511 | 9.2 vs 36.5 |
+/// | 3 | 0.725 vs 0.618 | 13 vs 25 | 0.669 vs 0.578 | 9.8 vs 15.2 |
+///
+/// Before the part rule (crate docs, step 4: linked clumps of fewer than 8
+/// body points are no part of an object's geometry; it applies to both
+/// approaches) the hybrid had 0.587 / 0.676 / 0.795 vs 0.537 / 0.491 / 0.563
+/// on the overlap windows with 23 / 28 / 16 vs 26 / 29 / 25 id switches: noise
+/// clumps that passed as body points stretched hulls across half the sensor.
+/// Measured for its threshold (hybrid, `evtrack run`, seeds 1 / 2 / 3, label
+/// id switches; cars and hands alike or better for every value): 3: 24 / 25
+/// / 17; 5: 27 / 11 / 12; 8: 15 / 13 / 13; a tenth of the object's body
+/// points: 15 / 15 / 12, but cars 9 / 9 / 11 instead of 7 / 7 / 9.
 ///
 /// Before the body points, the fragment rule and the stray-point rule (crate
 /// docs, step 4) the requirement was not met: 0.605 / 0.547 / 0.510 vs
@@ -313,7 +323,7 @@ fn hybrid_beats_regular(scene: &str, frames: u32, k: &str) -> Vec<(u64, Figures)
 /// times the true hulls (k-means gave every point DBSCAN kept, scattered
 /// noise included, to some cluster), so predicted hulls "overlapped" while
 /// the objects were 50 px apart and tracking started early on noisy
-/// velocities. The ids still move between objects about 16-28 times per
+/// velocities. The ids still move between objects about 13-18 times per
 /// seed: the objects touch often (the disc and the box from window 0, the
 /// hands through a long crossing), and linked components do not tell two
 /// touching objects that were never seen apart from one.

@@ -29,6 +29,7 @@
 //! min_adjacent = 0.5        # the scatter test; unset: 0.5, or 0 with denoise.method = "none"
 //! body_neighbours = 2       # body points: at least 2 active 8-neighbours (0: all points)
 //! fragment_link_px = 4      # hybrid, fixed k: linked clusters are fragments of one object (0: off)
+//! part_min_points = 8       # geometry leaves out linked clumps of fewer body points (0: off)
 //! stray_px = 3.0            # stray points; unset: 3.0, or 0 (off) with denoise.method = "none"
 //! ```
 //!
@@ -152,11 +153,11 @@ pub fn clusters_name(c: &ClusterCount) -> String {
 /// |---|---|---|
 /// | window | `aps` (keep tail) | the paper's framing |
 /// | denoise | `dbscan` (elbow eps, MinPts 10, drop noise) | the paper; "without noise" rows of Table 1 are best |
-/// | algorithm | `kmeans` | `cargo xtask repro` (`docs/results/sim_hands.md`: simulated `hands`, 190 windows, 3 seeds), hybrid after DBSCAN: k-means 93.72 ± 0.02 %, BIRCH 93.73 ± 0.03, minibatch 93.72, GMM 93.71, CURE 92.01 % per-event accuracy: k-means and BIRCH are level within the seeds' spread (in the paper BIRCH leads by 0.15); on `cars` (k = 4) k-means, BIRCH and GMM are within 0.06 (70.52 to 70.58 %; minibatch 70.03), on `crowd` (k = 5) BIRCH leads (66.74 vs 58.70 %). k-means stays the default because its clustering is about 35x faster on the hands bench (0.015 s against about 0.5 s for BIRCH over 190 windows: BIRCH would halve the pipeline's events per second) |
-/// | mode | `hybrid` | after DBSCAN above regular for all five (k-means: 93.72 % hybrid vs 92.10 ± 0.02 % regular; cars 70.52 vs 52.71; crowd 58.70 vs 49.38); without noise removal both are near 81 % on hands (k-means 81.15 hybrid, 81.32 regular: the fit on body points ignores most scattered noise, but the hybrid gains nothing) |
+/// | algorithm | `kmeans` | `cargo xtask repro` (`docs/results/sim_hands.md`: simulated `hands`, 190 windows, 3 seeds), hybrid after DBSCAN: k-means 94.27 ± 0.03 %, BIRCH 94.29 ± 0.02, minibatch 94.27, GMM 94.28, CURE 92.53 % per-event accuracy: k-means, BIRCH, minibatch and GMM are level within the seeds' spread (in the paper BIRCH leads by 0.15); on `cars` (k = 4) k-means, BIRCH and GMM are within 0.01 (71.19 to 71.20 %; minibatch 70.70), on `crowd` (k = 5) minibatch leads (75.53 %, k-means 71.28, BIRCH 59.14). k-means stays the default: level or ahead but on `crowd`'s one seed, where minibatch's lead is within what one id swap moves, and its clustering is about 35x faster than BIRCH's on the hands bench (0.015 s against about 0.5 s over 190 windows: BIRCH would halve the pipeline's events per second) |
+/// | mode | `hybrid` | after DBSCAN above regular for all five (k-means: 94.27 % hybrid vs 92.94 ± 0.03 % regular; cars 71.19 vs 55.92; crowd 71.28 vs 53.92); without noise removal both are near 82 % on hands (k-means 82.52 hybrid, 81.32 regular: the fit on body points ignores most scattered noise) |
 /// | clusters | `2` | the hands experiment |
 /// | seed | 0 | |
-/// | tracker | [`TrackerParams::default`] | the scatter test `min_adjacent` = 0.5 (off with `denoise = none`), the body points (`body_neighbours` = 2), the fragment rule (`fragment_link_px` = 4) and the stray-point rule (`stray_px` = 3, off with `denoise = none`): `tests/track_sim.rs` `cars_heavy` and `crowd_heavy` (simulated `cars`, k = 4, and `crowd`, k = 5, seeds 1-3: hybrid overlap-window accuracy 0.865 / 0.904 / 0.880 and 0.587 / 0.676 / 0.795, 5 / 11 / 7 and 23 / 28 / 16 id switches; before the last three rules 0.680 / 0.793 / 0.701 and 0.605 / 0.547 / 0.510, 28 / 15 / 26 and 27 / 25 / 26) |
+/// | tracker | [`TrackerParams::default`] | the scatter test `min_adjacent` = 0.5 (off with `denoise = none`), the body points (`body_neighbours` = 2), the fragment rule (`fragment_link_px` = 4), the part rule (`part_min_points` = 8) and the stray-point rule (`stray_px` = 3, off with `denoise = none`): `tests/track_sim.rs` `cars_heavy` and `crowd_heavy` (simulated `cars`, k = 4, and `crowd`, k = 5, seeds 1-3: hybrid overlap-window accuracy 0.866 / 0.905 / 0.882 and 0.716 / 0.826 / 0.725, 5 / 11 / 7 and 18 / 13 / 13 id switches; without the part rule 0.865 / 0.904 / 0.880 and 0.587 / 0.676 / 0.795, 5 / 11 / 7 and 23 / 28 / 16; before the body, fragment and stray rules 0.680 / 0.793 / 0.701 and 0.605 / 0.547 / 0.510, 28 / 15 / 26 and 27 / 25 / 26) |
 #[derive(Debug, Clone, PartialEq)]
 pub struct PipelineConfig {
     /// How the recording is cut into windows.
@@ -263,6 +264,8 @@ pub struct TrackerFile {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub fragment_link_px: Option<u32>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub part_min_points: Option<u32>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub stray_px: Option<f64>,
 }
 
@@ -357,7 +360,8 @@ impl PipelineConfig {
                 edge_margin_px,
                 entry_touch_px,
                 body_neighbours,
-                fragment_link_px
+                fragment_link_px,
+                part_min_points
             );
             if t.stray_px.is_some() {
                 p.stray_px = t.stray_px;
@@ -420,6 +424,7 @@ impl PipelineConfig {
                 min_adjacent: t.min_adjacent,
                 body_neighbours: Some(t.body_neighbours),
                 fragment_link_px: Some(t.fragment_link_px),
+                part_min_points: Some(t.part_min_points),
                 stray_px: t.stray_px,
             }),
         }
@@ -499,9 +504,12 @@ mod tests {
         let bad = PipelineConfig::from_toml("[tracker]\nmin_adjacent = 2.0").unwrap_err().to_string();
         assert!(bad.contains("min_adjacent"), "{bad}");
         let s = PipelineConfig::from_toml(
-            "[denoise]\nmethod = \"none\"\n[tracker]\nstray_px = 5.0\nbody_neighbours = 3\nfragment_link_px = 0",
+            "[denoise]\nmethod = \"none\"\n[tracker]\nstray_px = 5.0\nbody_neighbours = 3\nfragment_link_px = 0\n\
+             part_min_points = 0",
         )
         .unwrap();
+        assert_eq!(s.tracker.part_min_points, 0);
+        assert_eq!(PipelineConfig::default().tracker.part_min_points, 8);
         assert_eq!(s.tracker_params().stray_px, Some(5.0));
         assert_eq!((s.tracker.body_neighbours, s.tracker.fragment_link_px), (3, 0));
         assert_eq!(PipelineConfig::from_toml(&s.to_toml()).unwrap(), s);

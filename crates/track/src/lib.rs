@@ -133,6 +133,14 @@
 //!    body points (of all its points when it has none), so hulls follow the
 //!    objects instead of the noise around them (on `crowd` they were 2-3
 //!    times the true hulls, and predicted hulls "overlapped" 50 px apart).
+//!    *Parts* ([`TrackerParams::part_min_points`], 8; 0: off): of those body
+//!    points, the ones in a linked component (the cells of the fragment rule
+//!    below) holding fewer than 8 of the object's body points are left out
+//!    of its centroid and hull, and the stray-point rule treats them as it
+//!    treats non-body points. Some of the kept noise is body too (14 % on
+//!    `crowd`, 37 % on `hands`, above: active neighbours by chance), in clumps
+//!    of a few pixels spread over the sensor, and a cluster that took a few
+//!    of them had a hull reaching across half the sensor on `crowd`.
 //!    *Stray points* ([`TrackerParams::stray_px`], 3 px after noise removal,
 //!    0 = off without it): a point that is not body and lies farther than
 //!    that from its object's hull (clustered: the body hull; tracked, step

@@ -63,6 +63,9 @@ pub const DEFAULT_STRAY_PX: f64 = 3.0;
 /// Default of [`TrackerParams::fragment_link_px`].
 pub const DEFAULT_FRAGMENT_LINK_PX: u32 = 4;
 
+/// Default of [`TrackerParams::part_min_points`].
+pub const DEFAULT_PART_MIN_POINTS: u32 = 8;
+
 /// Body points a track needs in a window to count as an established object
 /// there (for the fragment rule: [`Tracker`]'s pairs of distinct objects).
 /// Fragments of scattered noise that passed the scatter test hold a few
@@ -131,6 +134,13 @@ pub struct TrackerParams {
     /// be distinct objects (default 4 px; 0 turns the merging off). See the
     /// crate docs, step 4.
     pub fragment_link_px: u32,
+    /// An object's centroid and hull leave out its body points in linked
+    /// components (cells as for `fragment_link_px`, at least 1 px) of fewer
+    /// than this many of its body points: clumps of noise that happen to
+    /// have active neighbours, scattered over the sensor, would stretch the
+    /// hull far beyond the object (default 8; 0: every body point counts).
+    /// See the crate docs, step 4.
+    pub part_min_points: u32,
     /// A point that is not a body point (see `body_neighbours`) and lies
     /// farther than this from its object's hull (clustered: the body's hull;
     /// tracked: the predicted hull) is scattered noise: label 0 (0 turns the
@@ -158,6 +168,7 @@ impl Default for TrackerParams {
             entry_touch_px: 0,
             body_neighbours: DEFAULT_BODY_NEIGHBOURS,
             fragment_link_px: DEFAULT_FRAGMENT_LINK_PX,
+            part_min_points: DEFAULT_PART_MIN_POINTS,
             stray_px: None,
         }
     }
@@ -1003,7 +1014,11 @@ impl Tracker {
                 counts_by_track[i] = group_pts[i].len();
             } else if let Some(mem) = assigned[i].take() {
                 let b = body_of(&mem);
-                let (c, h) = object_geometry(pts, w.weights, &b, buffer).expect("non-empty cluster");
+                let comp = comp.get_or_insert_with(|| components(&grid, &body, link.max(1)));
+                let g = main_parts(comp, &b, self.params.part_min_points as usize);
+                let left = left_out(&b, &g);
+                let left_out = |p: usize| left.binary_search(&p).is_ok();
+                let (c, h) = object_geometry(pts, w.weights, &g, buffer).expect("non-empty cluster");
                 if t.missed > 0 {
                     // Re-acquired after windows without points: its coasted
                     // position is no measurement, so its motion restarts.
@@ -1018,7 +1033,7 @@ impl Tracker {
                 t.tracking_windows = 0;
                 t.missed = 0;
                 for &p in &mem {
-                    if body[p] || stray_near(&t.hull, pts[p], stray) {
+                    if (body[p] && !left_out(p)) || stray_near(&t.hull, pts[p], stray) {
                         labels[p] = t.id;
                     }
                 }
@@ -1056,11 +1071,15 @@ impl Tracker {
                 ended.push(self.tracks[v].id);
             }
             let b = body_of(&mem);
-            let (c, h) = object_geometry(pts, w.weights, &b, buffer).expect("non-empty cluster");
+            let comp = comp.get_or_insert_with(|| components(&grid, &body, link.max(1)));
+            let g = main_parts(comp, &b, self.params.part_min_points as usize);
+            let left = left_out(&b, &g);
+            let left_out = |p: usize| left.binary_search(&p).is_ok();
+            let (c, h) = object_geometry(pts, w.weights, &g, buffer).expect("non-empty cluster");
             let id = self.next_id;
             self.next_id += 1;
             for &p in &mem {
-                if body[p] || stray_near(&h, pts[p], stray) {
+                if (body[p] && !left_out(p)) || stray_near(&h, pts[p], stray) {
                     labels[p] = id;
                 }
             }
@@ -1375,6 +1394,41 @@ fn edge_shifts(
 
 /// Centroid and hull of the points `members` of `pts`. Points on integer rows
 /// are reduced to each row's extreme points before the hull (same hull).
+/// The points of `members` in the linked components (`comp`, numbered from 0) that hold at
+/// least `min` of them ([`TrackerParams::part_min_points`]); all of `members` when `min` is 0 or
+/// no component is that large.
+fn main_parts(comp: &[u32], members: &[usize], min: usize) -> Vec<usize> {
+    if min == 0 {
+        return members.to_vec();
+    }
+    let n = members.iter().map(|&m| comp[m]).filter(|&c| c != u32::MAX).max().map_or(0, |c| c as usize + 1);
+    let mut count = vec![0usize; n];
+    for &m in members {
+        if comp[m] != u32::MAX {
+            count[comp[m] as usize] += 1;
+        }
+    }
+    let out: Vec<usize> =
+        members.iter().copied().filter(|&m| comp[m] != u32::MAX && count[comp[m] as usize] >= min).collect();
+    if out.is_empty() { members.to_vec() } else { out }
+}
+
+/// The points of `all` not in `kept` (a subsequence of it), sorted: the body points
+/// [`main_parts`] left out, which the stray-point rule then treats as it treats non-body points.
+fn left_out(all: &[usize], kept: &[usize]) -> Vec<usize> {
+    let mut k = kept.iter().peekable();
+    let mut out = Vec::new();
+    for &p in all {
+        if k.peek() == Some(&&p) {
+            k.next();
+        } else {
+            out.push(p);
+        }
+    }
+    out.sort_unstable();
+    out
+}
+
 fn object_geometry(
     pts: &[[f64; 2]],
     weights: Option<&[f64]>,
@@ -1995,6 +2049,36 @@ pub(crate) mod tests {
         assert!(o.labels[..n_obj].iter().all(|&l| l == 1) && o.labels[n_obj..].iter().all(|&l| l == 2));
         assert!(Tracker::new(TrackerParams { body_neighbours: 9, ..Default::default() }, 0).is_err());
         assert!(Tracker::new(TrackerParams { stray_px: Some(f64::NAN), ..Default::default() }, 0).is_err());
+    }
+
+    #[test]
+    fn small_clumps_are_no_part_of_the_geometry() {
+        // An 11 x 11 object and three 2 x 2 clumps of noise (each pixel a body point: 3 active
+        // neighbours) 20-40 px away, all one cluster (k = 1)
+        let mut pts = blob([30.0, 30.0], 11);
+        for c in [[60.0, 30.0], [30.0, 60.0], [70.0, 70.0]] {
+            pts.extend([[c[0], c[1]], [c[0] + 1.0, c[1]], [c[0], c[1] + 1.0], [c[0] + 1.0, c[1] + 1.0]]);
+        }
+        let step = |part_min_points: u32| {
+            let params =
+                TrackerParams { clusters: ClusterCount::Fixed(1), part_min_points, ..TrackerParams::default() };
+            let mut tr = Tracker::new(params, 0).unwrap();
+            let w =
+                WindowInput { index: 0, t_start_us: 0, t_end_us: 10_000, points: &pts, weights: None, resolution: RES };
+            tr.step(&w, &mut Lloyd).unwrap()
+        };
+        // by default (8) the clumps of 4 are left out: the object's own centroid and hull
+        let o = step(DEFAULT_PART_MIN_POINTS);
+        assert_eq!(o.objects[0].centroid, [30.0, 30.0]);
+        assert_eq!(Hull::from_ccw(o.objects[0].hull.clone()).bbox(), [24.5, 24.5, 35.5, 35.5]);
+        // clumps far from that hull are strays; off (0) they stretch the hull and pull the centroid
+        assert!(o.labels[121..].iter().all(|&l| l == 0));
+        let o = step(0);
+        assert_eq!(Hull::from_ccw(o.objects[0].hull.clone()).bbox(), [24.5, 24.5, 71.5, 71.5]);
+        assert!(o.objects[0].centroid[0] > 31.0);
+        // a threshold no component reaches keeps every body point
+        let o = step(1000);
+        assert_eq!(Hull::from_ccw(o.objects[0].hull.clone()).bbox(), [24.5, 24.5, 71.5, 71.5]);
     }
 
     #[test]
