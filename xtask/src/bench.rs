@@ -42,9 +42,11 @@ pub fn child(args: &[String]) -> Result<()> {
     let t1 = Instant::now();
     write_labels(&out, o.label_rows_iter(&rec))?;
     let write_s = t1.elapsed().as_secs_f64();
-    // the same rows formatted into nothing: the formatting's share of the write
+    // the same rows formatted into nothing: the formatting's share of the write (through
+    // `black_box`: into `io::sink()` the compiler drops the copies into the chunk buffer, which
+    // halved this figure)
     let t2 = Instant::now();
-    evtrack_io::write_labels_to(std::io::sink(), o.label_rows_iter(&rec))?;
+    evtrack_io::write_labels_to(Opaque, o.label_rows_iter(&rec))?;
     let format_s = t2.elapsed().as_secs_f64();
     let t = o.timings;
     let (events, windows) = (rec.events().len(), o.windows.len());
@@ -76,6 +78,18 @@ pub fn child(args: &[String]) -> Result<()> {
     });
     println!("{j}");
     Ok(())
+}
+
+/// A writer that takes every byte and keeps none, opaquely to the optimiser.
+struct Opaque;
+
+impl std::io::Write for Opaque {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        Ok(std::hint::black_box(buf).len())
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
 }
 
 /// Seconds to run `cfg` on `rec` writing `out` (labels.csv) during the run, the file's sync and
