@@ -160,12 +160,31 @@ pub(crate) fn knn_points<const D: usize>(points: &[[f64; D]], k: usize) -> Vec<f
         }
     }
     let max_ring = max_c.iter().copied().max().unwrap_or(0) + 1;
+    // Rings visit (2r + 1)^(D - 1) cells or more: when points lie along one axis of a wide grid
+    // (events spread in time with `xyt`) almost all of them are empty, and ring after ring could
+    // visit billions. Past this many cell visits for one point, every point is measured instead
+    // (the same distances, so the same answer).
+    let visit_limit = 4 * keys.len() + 64;
+    let sq_dist = |p: &[f64; D], b: &[f64; D]| {
+        let mut s = 0.0;
+        for d in 0..D {
+            let v = p[d] - b[d];
+            s += v * v;
+        }
+        s
+    };
     let mut cand: Vec<f64> = Vec::new();
     for (i, p) in points.iter().enumerate() {
         let c = cells[i];
         cand.clear();
         let mut r = 0i64;
+        let mut visits = 0usize;
         loop {
+            if visits > visit_limit {
+                cand.clear();
+                cand.extend(points.iter().map(|b| sq_dist(p, b)));
+                break;
+            }
             // visit the cells at Chebyshev distance exactly r: all combinations of the first
             // D - 1 offsets; along the last axis every offset when one of them is on the ring,
             // else only -r and +r
@@ -184,15 +203,10 @@ pub(crate) fn knn_points<const D: usize>(points: &[[f64; D]], k: usize) -> Vec<f
                 let last = c[D - 1];
                 let mut visit = |z: i64, cand: &mut Vec<f64>| {
                     q[D - 1] = last + z;
+                    visits += 1;
                     if let Ok(j) = keys.binary_search(&q) {
                         for &m in &order[start[j]..start[j + 1]] {
-                            let b = &points[m as usize];
-                            let mut s = 0.0;
-                            for d in 0..D {
-                                let v = p[d] - b[d];
-                                s += v * v;
-                            }
-                            cand.push(s);
+                            cand.push(sq_dist(p, &points[m as usize]));
                         }
                     }
                 };
@@ -247,6 +261,18 @@ mod tests {
             out.extend_from_slice(&d[..k]);
         }
         out
+    }
+
+    #[test]
+    fn points_along_one_axis_of_a_wide_grid_are_quick_and_exact() {
+        // events 1 ms apart in (x, y, t) with 1 px per microsecond: the grid is 1 x 1 x ~700
+        // cells wide, and its rings used to visit billions of empty cells (a 10-minute hang)
+        let pts: Vec<[f64; 3]> = (0..40).map(|i| [(i % 3) as f64, (i % 2) as f64, 1000.0 * i as f64]).collect();
+        for k in [1, 10, 12, 40] {
+            assert_eq!(knn_points(&pts, k), brute(&pts, k), "k {k}");
+        }
+        let line: Vec<[f64; 2]> = (0..300).map(|i| [0.0, (i * i) as f64]).collect();
+        assert_eq!(knn_points(&line, 12), brute(&line, 12));
     }
 
     /// Brute-force k smallest squared distances of distinct pixels.
