@@ -106,8 +106,15 @@ pub fn config_from(args: &Args) -> anyhow::Result<PipelineConfig> {
 /// Runs the subcommand.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let cfg = config_from(&args)?;
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("creating the output directory {}", args.out.display()))?;
+    // the output directory is made once the input is known to be good (a bad input leaves no
+    // empty directory behind); what cannot become one is refused first
+    if args.out.exists() && !args.out.is_dir() {
+        bail!("the output directory {} exists and is not a directory", args.out.display());
+    }
+    let make_out = || {
+        std::fs::create_dir_all(&args.out)
+            .with_context(|| format!("creating the output directory {}", args.out.display()))
+    };
 
     let (rec, truth, input_desc) = match &args.input {
         Some(p) => {
@@ -115,9 +122,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 .with_context(|| format!("reading the recording {}", p.display()))?;
             crate::info::check_sensor(p, &loaded)?;
             crate::info::check_window_count(p, &loaded.recording, &cfg.window)?;
+            make_out()?;
             (loaded.recording, None, p.display().to_string())
         }
         None => {
+            make_out()?;
             let scene = evtrack_sim::Scene::named(&args.scene)?.with_frames(args.frames);
             let sim = evtrack_sim::simulate(&scene, cfg.seed)?;
             let desc = format!("built-in scene {} ({} frames, seed {})", args.scene, args.frames, cfg.seed);

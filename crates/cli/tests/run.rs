@@ -117,4 +117,14 @@ fn bad_options_say_what_is_accepted() {
     let o = evtrack(&["run", "--out", dir.path().to_str().unwrap(), "--clusters", "0"]);
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("auto"));
+    // a bad input leaves no (empty) output directory; an --out that is a file is refused
+    let bad = dir.path().join("bad.txt");
+    std::fs::write(&bad, "garbage\n").unwrap();
+    let out = dir.path().join("never");
+    let o = evtrack(&["run", bad.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("bad.txt"));
+    assert!(!out.exists(), "the output directory was made for a bad input");
+    let o = evtrack(&["run", "--out", bad.to_str().unwrap(), "--frames", "3"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("is not a directory"), "{err}");
 }
