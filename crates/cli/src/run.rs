@@ -83,22 +83,42 @@ pub fn config_from(args: &Args) -> anyhow::Result<PipelineConfig> {
         }
         None => PipelineConfig::default(),
     };
-    let over = ConfigFile {
-        window: args.window.clone(),
-        algorithm: args.algorithm.clone(),
-        mode: args.mode.clone(),
-        clusters: args.clusters.clone(),
-        seed: args.seed,
+    // each option applied alone, so that an error names it
+    let none = ConfigFile {
+        window: None,
+        algorithm: None,
+        mode: None,
+        clusters: None,
+        seed: None,
         weight_by_events: None,
-        denoise: args.denoise.as_ref().map(|m| DenoiseFile {
-            method: Some(m.clone()),
-            eps: None,
-            min_pts: None,
-            eps_floor: None,
-        }),
+        denoise: None,
         tracker: None,
     };
-    cfg.apply(&over).context("in the command-line options")?;
+    let options = [
+        ("--window", args.window.clone(), ConfigFile { window: args.window.clone(), ..none.clone() }),
+        ("--algorithm", args.algorithm.clone(), ConfigFile { algorithm: args.algorithm.clone(), ..none.clone() }),
+        ("--mode", args.mode.clone(), ConfigFile { mode: args.mode.clone(), ..none.clone() }),
+        ("--clusters", args.clusters.clone(), ConfigFile { clusters: args.clusters.clone(), ..none.clone() }),
+        ("--seed", args.seed.map(|s| s.to_string()), ConfigFile { seed: args.seed, ..none.clone() }),
+        (
+            "--denoise",
+            args.denoise.clone(),
+            ConfigFile {
+                denoise: args.denoise.as_ref().map(|m| DenoiseFile {
+                    method: Some(m.clone()),
+                    eps: None,
+                    min_pts: None,
+                    eps_floor: None,
+                }),
+                ..none.clone()
+            },
+        ),
+    ];
+    for (name, value, over) in options {
+        if let Some(v) = value {
+            cfg.apply(&over).with_context(|| format!("in the option {name} {v}"))?;
+        }
+    }
     cfg.threads = args.threads.map_or_else(default_threads, usize::from);
     Ok(cfg)
 }

@@ -117,6 +117,10 @@ fn bad_options_say_what_is_accepted() {
     let o = evtrack(&["run", "--out", dir.path().to_str().unwrap(), "--clusters", "0"]);
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("auto"));
+    // the option at fault is named
+    let o = evtrack(&["run", "--out", dir.path().to_str().unwrap(), "--window", "time:0"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("--window time:0") && err.contains("positive"), "{err}");
     // a bad input leaves no (empty) output directory; an --out that is a file is refused
     let bad = dir.path().join("bad.txt");
     std::fs::write(&bad, "garbage\n").unwrap();
