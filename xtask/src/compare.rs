@@ -93,36 +93,6 @@ pub fn event_rows(rec: &Recording) -> Result<Vec<LabelRow>> {
         .collect())
 }
 
-/// Checks that label rows are the events of `rec`, in order.
-pub fn check_rows(rows: &[LabelRow], rec: &Recording, file: &Path) -> Result<()> {
-    let ev = rec.events();
-    if rows.len() != ev.len() {
-        bail!(
-            "{} has {} rows; the recording has {} events (one row per event, in order)",
-            file.display(),
-            rows.len(),
-            ev.len()
-        );
-    }
-    if let Some(i) = rows.iter().zip(ev).position(|(r, e)| (r.t_us, r.x, r.y, r.p) != (e.t, e.x, e.y, e.p)) {
-        let (r, e) = (&rows[i], &ev[i]);
-        bail!(
-            "{} row {} is (t_us {}, x {}, y {}, p {}) but event {i} of the recording is (t_us {}, x {}, y {}, p {})",
-            file.display(),
-            i + 2,
-            r.t_us,
-            r.x,
-            r.y,
-            r.p as u8,
-            e.t,
-            e.x,
-            e.y,
-            e.p as u8
-        );
-    }
-    Ok(())
-}
-
 fn row(dataset: &str, method: &str, reports: &[LabelReport], seconds: f64) -> Row {
     let m = |f: fn(&LabelReport) -> f64| repro::mean(reports.iter().map(f));
     Row {
@@ -182,7 +152,8 @@ pub fn compare(datasets: &[Dataset], methods: &[Method], dir: &Path) -> Result<V
                     bail!("method {} failed on {} ({status}): {cmd}", m.name, stem.display());
                 }
                 let pred = read_labels(&out).with_context(|| format!("method {}'s output", m.name))?;
-                check_rows(&pred, &l.recording, &out).with_context(|| format!("method {}'s output", m.name))?;
+                evtrack_io::check_label_rows(&pred, l.recording.events(), &out)
+                    .with_context(|| format!("method {}'s output", m.name))?;
                 let labels: Vec<u32> = pred.iter().map(|r| r.label).collect();
                 let frames: Vec<u32> = pred.iter().map(|r| r.frame).collect();
                 reports.push(score_labels(&l.truth, &labels, &frames)?);

@@ -15,7 +15,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
-use evtrack_core::{Event, LabelRow, ObjectState, Recording, TrackMode, WindowRule, render_frame, windows};
+use evtrack_core::{Event, ObjectState, Recording, TrackMode, WindowRule, render_frame, windows};
 use evtrack_io::{GifWriter, ReadOptions, read_labels, read_recording, read_tracks, write_gray_png, write_rgb_png};
 use evtrack_viz::{Canvas, colors, id_color};
 
@@ -78,44 +78,6 @@ pub(crate) fn load_recording(path: &Path) -> anyhow::Result<Recording> {
 
 /// The largest image drawn, in pixels (16384 x 16384: a 1280 x 720 sensor at scale 16 fits).
 const MAX_IMAGE_PIXELS: u64 = 1 << 28;
-
-/// Checks that `labels` holds exactly the recording's events, in order.
-pub(crate) fn check_labels_match(
-    events: &[Event],
-    labels: &[LabelRow],
-    labels_path: &Path,
-    rec_path: &Path,
-) -> anyhow::Result<()> {
-    if labels.len() != events.len() {
-        bail!(
-            "{} has {} rows but the recording {} has {} events: the labels file must hold one row per event, in order",
-            labels_path.display(),
-            labels.len(),
-            rec_path.display(),
-            events.len()
-        );
-    }
-    if let Some(i) = events.iter().zip(labels).position(|(e, l)| (e.t, e.x, e.y, e.p) != (l.t_us, l.x, l.y, l.p)) {
-        let (e, l) = (&events[i], &labels[i]);
-        bail!(
-            "{} line {} is event t_us={} x={} y={} p={} but event {} of the recording {} is t_us={} x={} y={} p={}: \
-             the labels file must hold the recording's events in order",
-            labels_path.display(),
-            i + 2,
-            l.t_us,
-            l.x,
-            l.y,
-            l.p as u8,
-            i,
-            rec_path.display(),
-            e.t,
-            e.x,
-            e.y,
-            e.p as u8
-        );
-    }
-    Ok(())
-}
 
 /// The tracks file to use: the explicit one, or one beside the labels file.
 fn tracks_path(args: &Args) -> Option<PathBuf> {
@@ -201,7 +163,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let label_rows = match &args.labels {
         Some(p) => {
             let rows = read_labels(p)?;
-            check_labels_match(events, &rows, p, &args.input)?;
+            evtrack_io::check_label_rows(&rows, events, p)
+                .with_context(|| format!("against the recording {}", args.input.display()))?;
             // Windows are consecutive time ranges and the rows are in recording order, so the
             // frame never goes back; a row that does is corrupt (and could ask for a million
             // empty frames).

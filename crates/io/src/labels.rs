@@ -89,6 +89,39 @@ pub enum CsvError {
         /// The text found.
         found: String,
     },
+    /// A label file's rows are not the events of the recording it labels.
+    #[error("{}: {detail}; a label file holds the recording's events, one row per event, in order", file.display())]
+    NotTheEvents {
+        /// The label file.
+        file: PathBuf,
+        /// The first difference: the counts, or the first row that differs and its event.
+        detail: String,
+    },
+}
+
+/// Checks that `rows` (read from the label file `file`) are `events`, in order: the same time,
+/// column, row and polarity row by row.
+pub fn check_label_rows(rows: &[LabelRow], events: &[evtrack_core::Event], file: &Path) -> Result<(), CsvError> {
+    let detail = if rows.len() != events.len() {
+        format!("{} rows, but the recording has {} events", rows.len(), events.len())
+    } else if let Some(i) = rows.iter().zip(events).position(|(r, e)| (r.t_us, r.x, r.y, r.p) != (e.t, e.x, e.y, e.p)) {
+        let (r, e) = (&rows[i], &events[i]);
+        format!(
+            "line {} is the event t_us={} x={} y={} p={}, but event {i} of the recording is t_us={} x={} y={} p={}",
+            i + 2,
+            r.t_us,
+            r.x,
+            r.y,
+            r.p as u8,
+            e.t,
+            e.x,
+            e.y,
+            e.p as u8
+        )
+    } else {
+        return Ok(());
+    };
+    Err(CsvError::NotTheEvents { file: file.to_path_buf(), detail })
 }
 
 impl CsvError {
@@ -99,7 +132,8 @@ impl CsvError {
             | CsvError::Empty { file, .. }
             | CsvError::Header { file, .. }
             | CsvError::Columns { file, .. }
-            | CsvError::Field { file, .. } => file,
+            | CsvError::Field { file, .. }
+            | CsvError::NotTheEvents { file, .. } => file,
         };
         *f = path.to_path_buf();
         self

@@ -134,7 +134,8 @@ pub fn dvsmotion20(root: &Path) -> Result<Option<Dataset>> {
     let loaded = evtrack_io::read_recording(&mat, &evtrack_io::ReadOptions::default())
         .with_context(|| format!("reading {}", mat.display()))?;
     let rows = evtrack_io::read_labels(&gt).with_context(|| format!("reading {}", gt.display()))?;
-    crate::compare::check_rows(&rows, &loaded.recording, &gt).with_context(|| format!("against {}", mat.display()))?;
+    evtrack_io::check_label_rows(&rows, loaded.recording.events(), &gt)
+        .with_context(|| format!("against {}", mat.display()))?;
     Ok(Some(Dataset {
         key: "dvsmotion20_hands".into(),
         title: "DVSMOTION20 hands".into(),
