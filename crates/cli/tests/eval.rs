@@ -101,7 +101,7 @@ fn different_events_are_rejected_naming_the_row() {
     let out = eval(&["--pred", pred.to_str().unwrap(), "--gt", &gt]);
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("event row 3") && err.contains("y=7"), "{err}");
+    assert!(err.contains("event 3 (1-based; line 4 of a label file") && err.contains("y=7"), "{err}");
 
     let short = labels(dir.path(), "short.csv", &[(0, 1)]);
     let out = eval(&["--pred", &short, "--gt", &gt]);

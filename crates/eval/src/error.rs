@@ -19,8 +19,8 @@ pub enum EvalError {
     },
     /// Two label files do not hold the same events in the same order.
     #[error(
-        "event row {row} (1-based) differs: the prediction has t_us={} x={} y={} p={}, the ground truth t_us={} x={} y={} p={}; both must hold the same events in the same order",
-        pred.0, pred.1, pred.2, u8::from(pred.3), truth.0, truth.1, truth.2, u8::from(truth.3)
+        "event {row} (1-based; line {} of a label file, after its header) differs: the prediction has t_us={} x={} y={} p={}, the ground truth t_us={} x={} y={} p={}; both must hold the same events in the same order",
+        row + 1, pred.0, pred.1, pred.2, u8::from(pred.3), truth.0, truth.1, truth.2, u8::from(truth.3)
     )]
     EventMismatch {
         /// 1-based row (event) number.

@@ -263,6 +263,6 @@ fn label_rows_must_hold_the_same_events() {
     let bad = [row(0, 1, 0, 1), row(1, 5, 0, 2), row(2, 1, 1, 1)];
     let e = check_same_events(&truth, &bad).unwrap_err();
     assert_eq!(e, EvalError::EventMismatch { row: 2, truth: (1, 3, 1, false), pred: (1, 3, 5, false) });
-    assert!(e.to_string().contains("event row 2"), "{e}");
+    assert!(e.to_string().contains("event 2 (1-based; line 3 of a label file"), "{e}");
     assert!(matches!(score_label_rows(&truth, &bad[..2]), Err(EvalError::LengthMismatch { found: 2, .. })));
 }
