@@ -7,8 +7,8 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
 use evtrack_io::{
-    OutFormat, ReadOptions, atomic_write, read_recording, write_labels, write_labels_while, write_recording,
-    write_tracks,
+    OutFormat, ReadOptions, Staged, read_recording, stage_labels_while, stage_write, write_labels, write_recording,
+    write_tracks_to,
 };
 use evtrack_track::{ConfigFile, DenoiseFile, PipelineConfig, RunOutput, run_with_sink};
 use serde_json::json;
@@ -172,7 +172,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     // labels.csv is written while the run goes on: after every window, the rows of the events
     // whose labels are final
     let labels_path = args.out.join("labels.csv");
-    let out = write_labels_while(&labels_path, |sink| -> anyhow::Result<RunOutput> {
+    // labels.csv, tracks.csv and summary.json are staged beside their destinations and appear
+    // together at the end: a failure on the way leaves a previous run's set whole
+    let staged = stage_labels_while(&labels_path, |sink| -> anyhow::Result<RunOutput> {
         let out = run_with_sink(&rec, &cfg, &mut |p| {
             bar.set_length(p.windows_total as u64);
             bar.set_position(p.windows_done as u64);
@@ -187,9 +189,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         Ok(out)
     });
     bar.finish_and_clear();
-    let out = out.with_context(|| format!("running the pipeline and writing {}", labels_path.display()))?;
+    let (out, labels_staged) =
+        staged.with_context(|| format!("running the pipeline and writing {}", labels_path.display()))?;
     let tracks_path = args.out.join("tracks.csv");
-    write_tracks(&tracks_path, &out.tracks()).with_context(|| format!("writing {}", tracks_path.display()))?;
+    let tracks_staged = stage_write(&tracks_path, |w| write_tracks_to(w, &out.tracks()))
+        .with_context(|| format!("writing {}", tracks_path.display()))?;
 
     let accuracy = match &truth {
         Some(t) => {
@@ -216,7 +220,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     };
     let summary = summary_json(&cfg, &out, n_events, &input_desc, accuracy);
     let summary_path = args.out.join("summary.json");
-    write_json(&summary_path, &summary)?;
+    let summary_staged = stage_json(&summary_path, &summary)?;
+    for staged in [labels_staged, tracks_staged, summary_staged] {
+        let path = staged.path().to_path_buf();
+        staged.commit().with_context(|| format!("writing {}", path.display()))?;
+    }
     println!(
         "{} events, {} windows in {:.3} s ({:.2} M events/s, writing labels.csv included); wrote {}, {}, {}",
         n_events,
@@ -288,8 +296,8 @@ fn summary_json(
     })
 }
 
-fn write_json(path: &Path, v: &serde_json::Value) -> anyhow::Result<()> {
-    atomic_write(path, |w| {
+fn stage_json(path: &Path, v: &serde_json::Value) -> anyhow::Result<Staged> {
+    stage_write(path, |w| {
         serde_json::to_writer_pretty(&mut *w, v).map_err(std::io::Error::other)?;
         std::io::Write::write_all(w, b"\n")
     })

@@ -18,6 +18,17 @@ pub fn atomic_write<F>(path: &Path, write: F) -> io::Result<()>
 where
     F: FnOnce(&mut BufWriter<File>) -> io::Result<()>,
 {
+    stage_write(path, write)?.commit()
+}
+
+/// [`atomic_write`] up to the rename: the complete, synced temporary file, renamed to its
+/// destination by [`Staged::commit`] (and removed if it is dropped uncommitted). Several files
+/// staged first and committed together appear together: a failure while writing any of them
+/// leaves every destination as it was (a set of outputs is never half old, half new).
+pub fn stage_write<F>(path: &Path, write: F) -> io::Result<Staged>
+where
+    F: FnOnce(&mut BufWriter<File>) -> io::Result<()>,
+{
     if let Ok(meta) = fs::metadata(path)
         && !meta.is_file()
     {
@@ -27,20 +38,50 @@ where
             format!("writing {}: it exists and is {what}; it is not replaced (give a file path)", path.display()),
         ));
     }
-    let tmp = temp_path(path)?;
+    let staged = Staged { tmp: temp_path(path)?, path: path.to_path_buf(), committed: false };
     let result = (|| {
-        let file = File::create(&tmp)?;
+        let file = File::create(&staged.tmp)?;
         let mut w = BufWriter::with_capacity(1 << 20, file);
         write(&mut w)?;
         let file = w.into_inner().map_err(|e| e.into_error())?;
-        file.sync_all()?;
-        fs::rename(&tmp, path)
+        file.sync_all()
     })();
-    if let Err(e) = result {
-        let _ = fs::remove_file(&tmp);
-        return Err(io::Error::new(e.kind(), format!("writing {}: {e}", path.display())));
+    match result {
+        Ok(()) => Ok(staged),
+        // (dropping `staged` removes the temporary file)
+        Err(e) => Err(io::Error::new(e.kind(), format!("writing {}: {e}", path.display()))),
     }
-    Ok(())
+}
+
+/// A complete file waiting beside its destination ([`stage_write`]).
+#[derive(Debug)]
+pub struct Staged {
+    tmp: PathBuf,
+    path: PathBuf,
+    committed: bool,
+}
+
+impl Staged {
+    /// The destination.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Renames the file to its destination.
+    pub fn commit(mut self) -> io::Result<()> {
+        fs::rename(&self.tmp, &self.path)
+            .map_err(|e| io::Error::new(e.kind(), format!("writing {}: {e}", self.path.display())))?;
+        self.committed = true;
+        Ok(())
+    }
+}
+
+impl Drop for Staged {
+    fn drop(&mut self) {
+        if !self.committed {
+            let _ = fs::remove_file(&self.tmp);
+        }
+    }
 }
 
 fn temp_path(path: &Path) -> io::Result<PathBuf> {
@@ -58,6 +99,37 @@ fn temp_path(path: &Path) -> io::Result<PathBuf> {
 mod tests {
     use super::*;
     use std::io::Write;
+
+    #[test]
+    fn staged_files_appear_together_on_commit_or_not_at_all() {
+        let dir = tempfile::tempdir().unwrap();
+        let (a, b) = (dir.path().join("a.csv"), dir.path().join("b.json"));
+        fs::write(&a, b"old a").unwrap();
+        fs::write(&b, b"old b").unwrap();
+        let names = || {
+            let mut v: Vec<String> = fs::read_dir(dir.path())
+                .unwrap()
+                .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+                .collect();
+            v.sort();
+            v
+        };
+        // the second file fails: the first is dropped, uncommitted, and both keep the old text
+        let first = stage_write(&a, |w| w.write_all(b"new a")).unwrap();
+        assert_eq!(fs::read(&a).unwrap(), b"old a", "nothing appears before commit");
+        assert!(stage_write(&b, |_| Err(io::Error::other("disk full"))).is_err());
+        drop(first);
+        assert_eq!((fs::read(&a).unwrap(), fs::read(&b).unwrap()), (b"old a".to_vec(), b"old b".to_vec()));
+        assert_eq!(names(), ["a.csv", "b.json"], "no temporary file left");
+        // both staged, then committed
+        let first = stage_write(&a, |w| w.write_all(b"new a")).unwrap();
+        let second = stage_write(&b, |w| w.write_all(b"new b")).unwrap();
+        assert_eq!(second.path(), b.as_path());
+        first.commit().unwrap();
+        second.commit().unwrap();
+        assert_eq!((fs::read(&a).unwrap(), fs::read(&b).unwrap()), (b"new a".to_vec(), b"new b".to_vec()));
+        assert_eq!(names(), ["a.csv", "b.json"]);
+    }
 
     #[test]
     fn writes_whole_file_or_nothing() {

@@ -293,9 +293,20 @@ pub fn write_labels_while<T, E: From<CsvError>>(
     path: &Path,
     produce: impl FnOnce(&mut LabelSink<'_>) -> Result<T, E>,
 ) -> Result<T, E> {
+    let (t, staged) = stage_labels_while(path, produce)?;
+    staged.commit().map_err(|source| E::from(CsvError::Io { file: path.to_path_buf(), source }))?;
+    Ok(t)
+}
+
+/// [`write_labels_while`] up to the rename ([`crate::stage_write`]): the complete label file,
+/// which appears at `path` on [`crate::Staged::commit`] (with the other outputs of a run, say).
+pub fn stage_labels_while<T, E: From<CsvError>>(
+    path: &Path,
+    produce: impl FnOnce(&mut LabelSink<'_>) -> Result<T, E>,
+) -> Result<(T, crate::Staged), E> {
     let mut produced = None;
     let mut write_error = None;
-    let written = crate::atomic_write(path, |w| {
+    let written = crate::stage_write(path, |w| {
         let mut sink = LabelSink { w, rows: LabelsWriter::new(), written: 0, error: None };
         let r = produce(&mut sink);
         let LabelSink { w, rows, error, .. } = sink;
@@ -317,9 +328,9 @@ pub fn write_labels_while<T, E: From<CsvError>>(
     match (produced, written) {
         (Some(Err(e)), _) => Err(e),
         (_, Err(e)) => Err(io_error(e)),
-        (Some(Ok(t)), Ok(())) => Ok(t),
-        // (atomic_write succeeds only after running its closure)
-        (None, Ok(())) => Err(io_error(io::Error::other("nothing was written"))),
+        (Some(Ok(t)), Ok(staged)) => Ok((t, staged)),
+        // (stage_write succeeds only after running its closure)
+        (None, Ok(_)) => Err(io_error(io::Error::other("nothing was written"))),
     }
 }
 

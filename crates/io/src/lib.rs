@@ -20,15 +20,15 @@ pub mod tracks;
 pub use self::gif::{GifFrame, GifWriter, gif_palette, read_gif, write_gif};
 pub use self::png::{ImageError, RgbImage, read_png_rgb, write_gray_png, write_rgb_png};
 pub use aedat4::AEDAT4_MAGIC;
-pub use atomic::atomic_write;
+pub use atomic::{Staged, atomic_write, stage_write};
 pub use convert::{
     CoordinateBase, Decision, FieldReport, InFormat, Origin, PolarityEncoding, ReadOptions, ReadReport, SensorSize,
     SortReport, TimeUnit,
 };
 pub use error::IoError;
 pub use labels::{
-    CsvError, LABELS_HEADER, LabelSink, LabelsWriter, check_label_rows, read_labels, read_labels_from, write_labels,
-    write_labels_to, write_labels_while,
+    CsvError, LABELS_HEADER, LabelSink, LabelsWriter, check_label_rows, read_labels, read_labels_from,
+    stage_labels_while, write_labels, write_labels_to, write_labels_while,
 };
 pub use recording::{Loaded, OutFormat, davis_struct, read_recording, read_recording_bytes, write_recording};
 pub use tracks::{TRACKS_HEADER, read_tracks, read_tracks_from, write_tracks, write_tracks_to};
