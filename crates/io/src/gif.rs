@@ -202,6 +202,15 @@ pub fn read_gif(path: &Path) -> Result<Vec<GifFrame>, ImageError> {
     opts.set_color_output(gif::ColorOutput::RGBA);
     let mut dec = opts.read_info(BufReader::new(file)).map_err(bad)?;
     let (sw, sh) = (dec.width() as usize, dec.height() as usize);
+    if (sw as u64) * (sh as u64) > crate::png::MAX_DECODED_PIXELS {
+        // checked before allocating: a 13-byte header can claim a 65535 x 65535 screen (12.9 GB)
+        return Err(ImageError::Size {
+            file: path.to_path_buf(),
+            width: sw as u32,
+            height: sh as u32,
+            limit: "at most 67108864 pixels (8192x8192) are decoded",
+        });
+    }
     let mut screen = vec![0u8; sw * sh * 3];
     let mut out = Vec::new();
     while let Some(f) = dec.read_next_frame().map_err(bad)? {
@@ -254,6 +263,22 @@ mod tests {
         assert_eq!(frames[1].image.pixels, f1);
         assert_eq!(frames[1].delay_cs, 7);
         assert_eq!((frames[0].image.width, frames[0].image.height), (w, h));
+    }
+
+    #[test]
+    fn a_huge_screen_is_refused_before_allocating() {
+        // a small GIF whose header then claims a 65535 x 65535 screen
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("huge.gif");
+        write_gif(&p, 2, 2, [[0u8; 12].as_slice()], 5).unwrap();
+        let mut b = std::fs::read(&p).unwrap();
+        b[6..10].copy_from_slice(&[0xff; 4]);
+        std::fs::write(&p, &b).unwrap();
+        let e = read_gif(&p).unwrap_err();
+        assert!(
+            matches!(e, ImageError::Size { width: 65535, height: 65535, .. }) && e.to_string().contains("huge.gif"),
+            "{e}"
+        );
     }
 
     #[test]
