@@ -9,7 +9,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
-use evtrack_io::{OutFormat, write_labels, write_recording, write_tracks};
+use evtrack_io::{OutFormat, stage_recording};
 use evtrack_sim::{Scene, simulate};
 
 /// Arguments of `evtrack simulate`.
@@ -155,14 +155,28 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let mat = with_suffix(&args.out, ".mat");
     let gt = with_suffix(&args.out, "_gt.csv");
     let tracks = with_suffix(&args.out, "_tracks.csv");
-    write_recording(&mat, &sim.recording, format)?;
-    write_labels(&gt, sim.label_rows())?;
-    write_tracks(&tracks, &sim.tracks)?;
+    // the files are staged beside their destinations and appear together (a failure on the way
+    // leaves none of them new)
+    let mut staged = vec![stage_recording(&mat, &sim.recording, format)?];
+    staged.push(
+        evtrack_io::stage_write(&gt, |w| evtrack_io::write_labels_to(w, sim.label_rows()))
+            .with_context(|| format!("writing {}", gt.display()))?,
+    );
+    staged.push(
+        evtrack_io::stage_write(&tracks, |w| evtrack_io::write_tracks_to(w, &sim.tracks))
+            .with_context(|| format!("writing {}", tracks.display()))?,
+    );
     if args.save_scene {
         let path = with_suffix(&args.out, "_scene.toml");
         let text = scene.to_toml()?;
-        evtrack_io::atomic_write(&path, |w| w.write_all(text.as_bytes()))
-            .with_context(|| format!("writing {}", path.display()))?;
+        staged.push(
+            evtrack_io::stage_write(&path, |w| w.write_all(text.as_bytes()))
+                .with_context(|| format!("writing {}", path.display()))?,
+        );
+    }
+    for s in staged {
+        let path = s.path().to_path_buf();
+        s.commit().with_context(|| format!("writing {}", path.display()))?;
     }
     let n = sim.labels.len();
     let noise = sim.stats.noise_events();

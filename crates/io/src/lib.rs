@@ -30,5 +30,7 @@ pub use labels::{
     CsvError, LABELS_HEADER, LabelSink, LabelsWriter, check_label_rows, read_labels, read_labels_from,
     stage_labels_while, write_labels, write_labels_to, write_labels_while,
 };
-pub use recording::{Loaded, OutFormat, davis_struct, read_recording, read_recording_bytes, write_recording};
+pub use recording::{
+    Loaded, OutFormat, davis_struct, read_recording, read_recording_bytes, stage_recording, write_recording,
+};
 pub use tracks::{TRACKS_HEADER, read_tracks, read_tracks_from, write_tracks, write_tracks_to};

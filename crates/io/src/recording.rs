@@ -370,11 +370,21 @@ pub fn davis_struct(rec: &Recording) -> MatValue {
 /// Writes a recording atomically (temporary file, then rename) in `format`:
 /// the `davis` struct for the MAT formats (see [`davis_struct`]), lines for text.
 pub fn write_recording(path: &Path, rec: &Recording, format: OutFormat) -> Result<(), IoError> {
+    stage_recording(path, rec, format)?.commit().map_err(|e| IoError::Write {
+        file: path.to_path_buf(),
+        format: format.name().into(),
+        reason: e.to_string(),
+    })
+}
+
+/// [`write_recording`] up to the rename ([`crate::stage_write`]): the complete file, which
+/// appears at `path` on [`crate::Staged::commit`] (with the other outputs of a command).
+pub fn stage_recording(path: &Path, rec: &Recording, format: OutFormat) -> Result<crate::Staged, IoError> {
     tracing::info!(file = %path.display(), format = format.name(), events = rec.events().len(), "writing recording");
     let res = match format {
         OutFormat::MatV5 | OutFormat::MatV7 | OutFormat::MatV73 | OutFormat::MatV73Deflate => {
             let vars = vec![("davis".to_string(), davis_struct(rec))];
-            crate::atomic_write(path, |w| match format {
+            crate::stage_write(path, |w| match format {
                 OutFormat::MatV5 => write_v5(w, &vars, &V5Options { compress: false, ..V5Options::default() }),
                 OutFormat::MatV7 => write_v5(w, &vars, &V5Options::default()),
                 OutFormat::MatV73 => write_v73(w, &vars, &V73Options { deflate: None }),
@@ -388,7 +398,7 @@ pub fn write_recording(path: &Path, rec: &Recording, format: OutFormat) -> Resul
                     "text output holds no APS frame timestamps; they are dropped"
                 );
             }
-            crate::atomic_write(path, |w| write_text(w, rec, format == OutFormat::Csv))
+            crate::stage_write(path, |w| write_text(w, rec, format == OutFormat::Csv))
         }
     };
     res.map_err(|e| IoError::Write { file: path.to_path_buf(), format: format.name().into(), reason: e.to_string() })
