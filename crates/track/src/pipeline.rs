@@ -177,7 +177,7 @@ impl Clusterer for ClusterAdapter {
 }
 
 /// The windows prepared ahead of the tracker when several threads run (see
-/// [`run_with_progress`]).
+/// [`run_with_sink`]).
 struct Queue {
     /// The next window no thread has claimed.
     next: usize,
@@ -231,10 +231,15 @@ impl Shared {
         }
     }
 
-    /// Hands window `j`'s preparation to the tracker.
-    fn put(&self, j: usize, r: Result<Prepared, TrackError>) {
+    /// Claims the next window ([`Shared::claim`]), prepares it with `prep` and hands it (or its
+    /// error) to the tracker; `None` when there was none to claim, else whether it failed.
+    fn prepare_next(&self, prep: &mut Preparer<'_>, wins: &[Window], wait: bool) -> Option<bool> {
+        let (j, mut p) = self.claim(wait)?;
+        let r = prep.prepare(&wins[j], &mut p).map(|()| p);
+        let failed = r.is_err();
         self.lock().ready.insert(j, r);
         self.changed.notify_all();
+        Some(failed)
     }
 
     /// Window `wi` if it is prepared (the tracker takes the windows in order); `Err(())` when a
@@ -337,7 +342,8 @@ impl Progress<'_> {
     /// [`RunOutput::label_rows_iter`] gives them.
     pub fn label_rows<'a>(&'a self, rec: &'a Recording, from: usize) -> impl Iterator<Item = LabelRow> + 'a {
         let from = from.min(self.labels.len());
-        label_rows(&rec.events()[from..], &self.labels[from..], &self.frames[from..])
+        // (another recording than the one run on gives as many rows as both have, not a panic)
+        label_rows(rec.events().get(from..).unwrap_or(&[]), &self.labels[from..], &self.frames[from..])
     }
 }
 
@@ -436,14 +442,8 @@ pub fn run_with_sink(
                 s.spawn(move || {
                     let _flag = FlagPanic(shared);
                     let mut prep = Preparer::new(rec, denoiser, config.weight_by_events);
-                    while let Some((j, mut p)) = shared.claim(true) {
-                        let r = prep.prepare(&wins[j], &mut p).map(|()| p);
-                        let failed = r.is_err();
-                        shared.put(j, r);
-                        if failed {
-                            break;
-                        }
-                    }
+                    // (a window that failed ends the run: stop there)
+                    while shared.prepare_next(&mut prep, wins, true) == Some(false) {}
                 });
             }
             // the calling thread tracks the windows in order, and prepares the next unclaimed one
@@ -457,10 +457,7 @@ pub fn run_with_sink(
                         // (leaving the scope re-raises the worker's panic)
                         Err(()) => return Ok(()),
                     }
-                    if let Some((j, mut p)) = shared.claim(false) {
-                        let r = prep.prepare(&wins[j], &mut p).map(|()| p);
-                        shared.put(j, r);
-                    } else {
+                    if shared.prepare_next(&mut prep, &wins, false).is_none() {
                         shared.wait_for(wi);
                     }
                 };

@@ -994,6 +994,28 @@ impl Tracker {
         // 5. Update the tracks.
         let alpha = self.params.velocity_alpha;
         let buffer = self.params.hull_buffer;
+        // An object's body points, its centroid and hull (of its main parts: the part rule), and
+        // the body points the part rule left out (sorted).
+        let min_part = self.params.part_min_points as usize;
+        let geometry = |mem: &[usize], comp: &mut Option<Vec<u32>>| {
+            let b = body_of(mem);
+            let (g, left) = if min_part == 0 {
+                (b.clone(), Vec::new())
+            } else {
+                main_parts(comp.get_or_insert_with(|| components(&grid, &body, link.max(1))), &b, min_part)
+            };
+            let (c, h) = object_geometry(pts, w.weights, &g, buffer).expect("non-empty cluster");
+            (b, c, h, left)
+        };
+        // Labels its points `id`: the body points of its main parts, and the others within the
+        // stray distance of its hull.
+        let label_object = |labels: &mut [u32], mem: &[usize], left: &[usize], h: &Hull, id: u32| {
+            for &p in mem {
+                if (body[p] && left.binary_search(&p).is_err()) || stray_near(h, pts[p], stray) {
+                    labels[p] = id;
+                }
+            }
+        };
         // Clustered this window: (id, body members, centroid), for the edge
         // templates and the distinct pairs.
         let mut clustered: Vec<(u32, Vec<usize>, [f64; 2])> = Vec::new();
@@ -1013,12 +1035,7 @@ impl Tracker {
                 t.missed = if group_pts[i].is_empty() { t.missed + 1 } else { 0 };
                 counts_by_track[i] = group_pts[i].len();
             } else if let Some(mem) = assigned[i].take() {
-                let b = body_of(&mem);
-                let comp = comp.get_or_insert_with(|| components(&grid, &body, link.max(1)));
-                let g = main_parts(comp, &b, self.params.part_min_points as usize);
-                let left = left_out(&b, &g);
-                let left_out = |p: usize| left.binary_search(&p).is_ok();
-                let (c, h) = object_geometry(pts, w.weights, &g, buffer).expect("non-empty cluster");
+                let (b, c, h, left) = geometry(&mem, &mut comp);
                 if t.missed > 0 {
                     // Re-acquired after windows without points: its coasted
                     // position is no measurement, so its motion restarts.
@@ -1032,11 +1049,7 @@ impl Tracker {
                 t.mode = TrackMode::Clustering;
                 t.tracking_windows = 0;
                 t.missed = 0;
-                for &p in &mem {
-                    if (body[p] && !left_out(p)) || stray_near(&t.hull, pts[p], stray) {
-                        labels[p] = t.id;
-                    }
-                }
+                label_object(&mut labels, &mem, &left, &t.hull, t.id);
                 counts_by_track[i] = mem.len();
                 clustered.push((t.id, b, c));
             } else {
@@ -1070,19 +1083,10 @@ impl Tracker {
                 let Some(v) = victim else { continue };
                 ended.push(self.tracks[v].id);
             }
-            let b = body_of(&mem);
-            let comp = comp.get_or_insert_with(|| components(&grid, &body, link.max(1)));
-            let g = main_parts(comp, &b, self.params.part_min_points as usize);
-            let left = left_out(&b, &g);
-            let left_out = |p: usize| left.binary_search(&p).is_ok();
-            let (c, h) = object_geometry(pts, w.weights, &g, buffer).expect("non-empty cluster");
+            let (b, c, h, left) = geometry(&mem, &mut comp);
             let id = self.next_id;
             self.next_id += 1;
-            for &p in &mem {
-                if (body[p] && !left_out(p)) || stray_near(&h, pts[p], stray) {
-                    labels[p] = id;
-                }
-            }
+            label_object(&mut labels, &mem, &left, &h, id);
             counts_map.push((id, mem.len()));
             self.tracks.push(Track {
                 id,
@@ -1394,13 +1398,10 @@ fn edge_shifts(
 
 /// Centroid and hull of the points `members` of `pts`. Points on integer rows
 /// are reduced to each row's extreme points before the hull (same hull).
-/// The points of `members` in the linked components (`comp`, numbered from 0) that hold at
-/// least `min` of them ([`TrackerParams::part_min_points`]); all of `members` when `min` is 0 or
-/// no component is that large.
-fn main_parts(comp: &[u32], members: &[usize], min: usize) -> Vec<usize> {
-    if min == 0 {
-        return members.to_vec();
-    }
+/// `members` split into those in the linked components (`comp`, numbered from 0) that hold at
+/// least `min` of them ([`TrackerParams::part_min_points`]) and the others (sorted); all of
+/// them are kept when no component is that large.
+fn main_parts(comp: &[u32], members: &[usize], min: usize) -> (Vec<usize>, Vec<usize>) {
     let n = members.iter().map(|&m| comp[m]).filter(|&c| c != u32::MAX).max().map_or(0, |c| c as usize + 1);
     let mut count = vec![0usize; n];
     for &m in members {
@@ -1408,25 +1409,13 @@ fn main_parts(comp: &[u32], members: &[usize], min: usize) -> Vec<usize> {
             count[comp[m] as usize] += 1;
         }
     }
-    let out: Vec<usize> =
-        members.iter().copied().filter(|&m| comp[m] != u32::MAX && count[comp[m] as usize] >= min).collect();
-    if out.is_empty() { members.to_vec() } else { out }
-}
-
-/// The points of `all` not in `kept` (a subsequence of it), sorted: the body points
-/// [`main_parts`] left out, which the stray-point rule then treats as it treats non-body points.
-fn left_out(all: &[usize], kept: &[usize]) -> Vec<usize> {
-    let mut k = kept.iter().peekable();
-    let mut out = Vec::new();
-    for &p in all {
-        if k.peek() == Some(&&p) {
-            k.next();
-        } else {
-            out.push(p);
-        }
+    let (kept, mut left): (Vec<usize>, Vec<usize>) =
+        members.iter().partition(|&&m| comp[m] != u32::MAX && count[comp[m] as usize] >= min);
+    if kept.is_empty() {
+        return (members.to_vec(), Vec::new());
     }
-    out.sort_unstable();
-    out
+    left.sort_unstable();
+    (kept, left)
 }
 
 fn object_geometry(
