@@ -8,7 +8,6 @@
 //! pipeline's own: reading the file, running, writing the labels.
 
 use std::fmt::Write as _;
-use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Instant;
@@ -97,14 +96,8 @@ impl std::io::Write for Opaque {
 fn run_writing_labels(rec: &evtrack_core::Recording, cfg: &PipelineConfig, out: &Path) -> Result<f64> {
     let t = Instant::now();
     evtrack_io::write_labels_while(out, |sink| -> Result<()> {
-        let o = evtrack_track::run_with_sink(rec, cfg, &mut |p| {
-            if sink.push(p.label_rows(rec, sink.rows_written())) {
-                ControlFlow::Continue(())
-            } else {
-                ControlFlow::Break(())
-            }
-        })?;
-        sink.push(o.label_rows_iter(rec).skip(sink.rows_written()));
+        let o = evtrack_track::run_with_sink(rec, cfg, &mut |p| sink.push(p.label_rows(rec, sink.rows_written())))?;
+        let _ = sink.push(o.label_rows_iter(rec).skip(sink.rows_written()));
         Ok(())
     })?;
     Ok(t.elapsed().as_secs_f64())

@@ -2,13 +2,12 @@
 //! built-in simulated scene), writing labels.csv, tracks.csv and summary.json.
 
 use std::io::IsTerminal as _;
-use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
 use evtrack_io::{
-    OutFormat, ReadOptions, Staged, read_recording, stage_labels_while, stage_write, write_labels, write_recording,
-    write_tracks_to,
+    OutFormat, ReadOptions, Staged, commit_all, read_recording, stage_labels_while, stage_write, write_labels,
+    write_recording, write_tracks_to,
 };
 use evtrack_track::{ConfigFile, DenoiseFile, PipelineConfig, RunOutput, run_with_sink};
 use serde_json::json;
@@ -84,33 +83,19 @@ pub fn config_from(args: &Args) -> anyhow::Result<PipelineConfig> {
         None => PipelineConfig::default(),
     };
     // each option applied alone, so that an error names it
-    let none = ConfigFile {
-        window: None,
-        algorithm: None,
-        mode: None,
-        clusters: None,
-        seed: None,
-        weight_by_events: None,
-        denoise: None,
-        tracker: None,
-    };
+    let file = ConfigFile::default;
     let options = [
-        ("--window", args.window.clone(), ConfigFile { window: args.window.clone(), ..none.clone() }),
-        ("--algorithm", args.algorithm.clone(), ConfigFile { algorithm: args.algorithm.clone(), ..none.clone() }),
-        ("--mode", args.mode.clone(), ConfigFile { mode: args.mode.clone(), ..none.clone() }),
-        ("--clusters", args.clusters.clone(), ConfigFile { clusters: args.clusters.clone(), ..none.clone() }),
-        ("--seed", args.seed.map(|s| s.to_string()), ConfigFile { seed: args.seed, ..none.clone() }),
+        ("--window", args.window.clone(), ConfigFile { window: args.window.clone(), ..file() }),
+        ("--algorithm", args.algorithm.clone(), ConfigFile { algorithm: args.algorithm.clone(), ..file() }),
+        ("--mode", args.mode.clone(), ConfigFile { mode: args.mode.clone(), ..file() }),
+        ("--clusters", args.clusters.clone(), ConfigFile { clusters: args.clusters.clone(), ..file() }),
+        ("--seed", args.seed.map(|s| s.to_string()), ConfigFile { seed: args.seed, ..file() }),
         (
             "--denoise",
             args.denoise.clone(),
             ConfigFile {
-                denoise: args.denoise.as_ref().map(|m| DenoiseFile {
-                    method: Some(m.clone()),
-                    eps: None,
-                    min_pts: None,
-                    eps_floor: None,
-                }),
-                ..none.clone()
+                denoise: args.denoise.as_ref().map(|m| DenoiseFile { method: Some(m.clone()), ..Default::default() }),
+                ..file()
             },
         ),
     ];
@@ -169,23 +154,20 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} windows {elapsed_precise} eta {eta}")
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
-    // labels.csv is written while the run goes on: after every window, the rows of the events
-    // whose labels are final
+    // labels.csv is written while the run goes on (after every window, the rows of the events
+    // whose labels are final); it, tracks.csv and summary.json are staged beside their
+    // destinations and appear together at the end: a failure on the way leaves a previous run's
+    // set whole
     let labels_path = args.out.join("labels.csv");
-    // labels.csv, tracks.csv and summary.json are staged beside their destinations and appear
-    // together at the end: a failure on the way leaves a previous run's set whole
     let staged = stage_labels_while(&labels_path, |sink| -> anyhow::Result<RunOutput> {
         let out = run_with_sink(&rec, &cfg, &mut |p| {
             bar.set_length(p.windows_total as u64);
             bar.set_position(p.windows_done as u64);
-            if sink.push(p.label_rows(&rec, sink.rows_written())) {
-                ControlFlow::Continue(())
-            } else {
-                ControlFlow::Break(())
-            }
+            sink.push(p.label_rows(&rec, sink.rows_written()))
         })?;
         // (the events after the last window, or all of them without a window)
-        sink.push(out.label_rows_iter(&rec).skip(sink.rows_written()));
+        // (a write error, if any, is reported by the staging)
+        let _ = sink.push(out.label_rows_iter(&rec).skip(sink.rows_written()));
         Ok(out)
     });
     bar.finish_and_clear();
@@ -221,10 +203,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let summary = summary_json(&cfg, &out, n_events, &input_desc, accuracy);
     let summary_path = args.out.join("summary.json");
     let summary_staged = stage_json(&summary_path, &summary)?;
-    for staged in [labels_staged, tracks_staged, summary_staged] {
-        let path = staged.path().to_path_buf();
-        staged.commit().with_context(|| format!("writing {}", path.display()))?;
-    }
+    // (each error names its file)
+    commit_all([labels_staged, tracks_staged, summary_staged])?;
     println!(
         "{} events, {} windows in {:.3} s ({:.2} M events/s, writing labels.csv included); wrote {}, {}, {}",
         n_events,

@@ -174,10 +174,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 .with_context(|| format!("writing {}", path.display()))?,
         );
     }
-    for s in staged {
-        let path = s.path().to_path_buf();
-        s.commit().with_context(|| format!("writing {}", path.display()))?;
-    }
+    // (each error names its file)
+    evtrack_io::commit_all(staged)?;
     let n = sim.labels.len();
     let noise = sim.stats.noise_events();
     println!(

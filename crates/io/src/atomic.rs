@@ -76,6 +76,12 @@ impl Staged {
     }
 }
 
+/// Commits a set of staged files, in order ([`Staged::commit`]); the first failure stops it
+/// (the files not yet renamed are then removed as they drop).
+pub fn commit_all(staged: impl IntoIterator<Item = Staged>) -> io::Result<()> {
+    staged.into_iter().try_for_each(Staged::commit)
+}
+
 impl Drop for Staged {
     fn drop(&mut self) {
         if !self.committed {
@@ -125,8 +131,7 @@ mod tests {
         let first = stage_write(&a, |w| w.write_all(b"new a")).unwrap();
         let second = stage_write(&b, |w| w.write_all(b"new b")).unwrap();
         assert_eq!(second.path(), b.as_path());
-        first.commit().unwrap();
-        second.commit().unwrap();
+        commit_all([first, second]).unwrap();
         assert_eq!((fs::read(&a).unwrap(), fs::read(&b).unwrap()), (b"new a".to_vec(), b"new b".to_vec()));
         assert_eq!(names(), ["a.csv", "b.json"]);
     }

@@ -13,6 +13,7 @@
 use std::borrow::Borrow;
 use std::fs::File;
 use std::io::{self, BufRead, BufReader, Write};
+use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 
 use evtrack_core::LabelRow;
@@ -343,16 +344,17 @@ pub struct LabelSink<'a> {
 }
 
 impl LabelSink<'_> {
-    /// Appends `rows`; `false` once writing has failed (nothing more is written: the producer
-    /// should stop, and [`write_labels_while`] reports the error).
-    pub fn push<R: Borrow<LabelRow>>(&mut self, rows: impl IntoIterator<Item = R>) -> bool {
+    /// Appends `rows`; [`ControlFlow::Break`] once writing has failed (nothing more is written:
+    /// the producer should stop, and [`write_labels_while`] reports the error). The result is
+    /// what a per-window callback such as `evtrack_track::run_with_sink`'s returns.
+    pub fn push<R: Borrow<LabelRow>>(&mut self, rows: impl IntoIterator<Item = R>) -> ControlFlow<()> {
         if self.error.is_none() {
             match self.rows.rows(self.w, rows) {
                 Ok(n) => self.written += n,
                 Err(e) => self.error = Some(e),
             }
         }
-        self.error.is_none()
+        if self.error.is_none() { ControlFlow::Continue(()) } else { ControlFlow::Break(()) }
     }
 
     /// Rows appended so far (the header not counted).
@@ -676,7 +678,7 @@ mod tests {
         let piecewise = dir.path().join("piecewise.csv");
         let n = write_labels_while(&piecewise, |sink| -> Result<usize, CsvError> {
             for piece in rows.chunks(700) {
-                assert!(sink.push(piece));
+                assert!(sink.push(piece).is_continue());
             }
             Ok(sink.rows_written())
         })
@@ -686,7 +688,7 @@ mod tests {
         // a failing producer: its error, and no file (nor a temporary one) left
         let failed = dir.path().join("failed.csv");
         let r = write_labels_while(&failed, |sink| -> Result<(), CsvError> {
-            sink.push(&rows[..10]);
+            let _ = sink.push(&rows[..10]);
             Err(CsvError::Empty { file: "producer".into(), expected: "its own error" })
         });
         assert!(matches!(r, Err(CsvError::Empty { expected: "its own error", .. })), "{r:?}");
@@ -696,7 +698,7 @@ mod tests {
         // a directory that is not there: the write error, naming the file
         let nowhere = dir.path().join("missing").join("labels.csv");
         let r = write_labels_while(&nowhere, |sink| -> Result<(), CsvError> {
-            sink.push(&rows[..10]);
+            let _ = sink.push(&rows[..10]);
             Ok(())
         });
         assert!(matches!(&r, Err(CsvError::Io { file, .. }) if file == &nowhere), "{r:?}");
