@@ -121,13 +121,18 @@ pub fn compare(datasets: &[Dataset], methods: &[Method], dir: &Path) -> Result<V
             reports.push(score_labels(&l.truth, &out.labels, &out.frames)?);
         }
         rows.push(row(&ds.key, "evtrack", &reports, seconds));
-        // the recordings as files, once
+        // the recordings as files, once (before the methods: a file no method reads is not written)
         let mut inputs = Vec::new();
         for (i, l) in ds.runs.iter().enumerate() {
             let stem = dir.join(format!("{}_{}", ds.key, i + 1));
             let (events, mat) = (stem.with_extension("events.csv"), stem.with_extension("mat"));
-            write_labels(&events, event_rows(&l.recording)?)?;
-            write_recording(&mat, &l.recording, OutFormat::MatV73)?;
+            // (each form only when some command reads it)
+            if methods.iter().any(|m| m.command.contains("{events}")) {
+                write_labels(&events, event_rows(&l.recording)?)?;
+            }
+            if methods.iter().any(|m| m.command.contains("{mat}")) {
+                write_recording(&mat, &l.recording, OutFormat::MatV73)?;
+            }
             inputs.push((stem, events, mat));
         }
         for m in methods {

@@ -35,6 +35,10 @@ fn commands_are_scored_beside_evtrack_and_bad_ones_are_named() {
     let md = markdown(&rows, &datasets);
     assert!(md.contains("| halves |") && md.contains("## Simulated `hands` scene"), "{md}");
 
+    // {mat} is the recording as a MAT file, written for the commands that name it
+    let mat = compare(&datasets, &[method("mat", "test -s {mat} && cp {events} {out}")], dir.path()).unwrap();
+    assert!((mat[1].accuracy - noise_share).abs() < 1e-12);
+
     // a command that fails, and one that drops rows: errors that name the method and what is wrong
     let err = compare(&datasets, &[method("broken", "exit 3; {out}")], dir.path()).unwrap_err();
     assert!(format!("{err:#}").contains("method broken failed"), "{err:#}");
