@@ -43,7 +43,7 @@ pub struct Args {
     /// Noise removal: dbscan (paper: drop DBSCAN noise), dbscan-core (reference: keep core points) or none.
     #[arg(long, value_name = "METHOD")]
     pub denoise: Option<String>,
-    /// Number of objects K, or auto (silhouette, 1 to 6), or auto:MIN-MAX.
+    /// Number of objects K (at most 64), or auto (silhouette, 1 to 6), or auto:MIN-MAX.
     #[arg(long, value_name = "K|auto")]
     pub clusters: Option<String>,
     /// Windows: aps, aps-drop-tail, time:US or count:N.

@@ -117,6 +117,10 @@ fn bad_options_say_what_is_accepted() {
     let o = evtrack(&["run", "--out", dir.path().to_str().unwrap(), "--clusters", "0"]);
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("auto"));
+    // a k far above the objects is refused at once, not run for hours
+    let o = evtrack(&["run", "--out", dir.path().to_str().unwrap(), "--clusters", "5000"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("--clusters 5000") && err.contains("at most 64"), "{err}");
     // the option at fault is named
     let o = evtrack(&["run", "--out", dir.path().to_str().unwrap(), "--window", "time:0"]);
     let err = String::from_utf8_lossy(&o.stderr);

@@ -5,7 +5,7 @@
 //! window = "aps"            # aps | aps-drop-tail | time:US | count:N
 //! algorithm = "kmeans"      # kmeans | minibatch | gmm | birch | cure
 //! mode = "hybrid"           # hybrid | regular
-//! clusters = "2"            # K | auto | auto:MIN-MAX
+//! clusters = "2"            # K (1 to 64) | auto | auto:MIN-MAX
 //! seed = 0
 //! weight_by_events = false  # weighted centroids (events per pixel)
 //!
@@ -49,7 +49,7 @@ use evtrack_denoise::{DbscanParams, EpsRule, Keep, MinPts};
 use serde::{Deserialize, Serialize};
 
 use crate::TrackError;
-use crate::tracker::{Approach, ClusterCount, TrackerParams};
+use crate::tracker::{Approach, ClusterCount, MAX_CLUSTERS, TrackerParams};
 
 /// Noise removal before clustering.
 #[derive(Debug, Clone, PartialEq)]
@@ -130,11 +130,21 @@ pub fn parse_clusters(s: &str) -> Result<ClusterCount, TrackError> {
         if min == 0 || max < min {
             return Err(bad());
         }
-        return Ok(ClusterCount::Auto { min, max });
+        return bounded(ClusterCount::Auto { min, max });
     }
     match s.parse::<usize>() {
-        Ok(k) if k >= 1 => Ok(ClusterCount::Fixed(k)),
+        Ok(k) if k >= 1 => bounded(ClusterCount::Fixed(k)),
         _ => Err(bad()),
+    }
+}
+
+/// `c`, or the error of a k above [`MAX_CLUSTERS`].
+fn bounded(c: ClusterCount) -> Result<ClusterCount, TrackError> {
+    match c {
+        ClusterCount::Fixed(k) | ClusterCount::Auto { max: k, .. } if k > MAX_CLUSTERS => {
+            Err(TrackError::TooManyClusters { k, max: MAX_CLUSTERS })
+        }
+        _ => Ok(c),
     }
 }
 
@@ -526,6 +536,8 @@ mod tests {
             ("mode = \"fast\"", "hybrid or regular"),
             ("clusters = \"0\"", "expected K"),
             ("clusters = \"auto:3-2\"", "expected K"),
+            ("clusters = \"65\"", "expected at most 64"),
+            ("clusters = \"auto:2-1000\"", "1000 clusters is more than"),
             ("window = \"fps\"", "expected aps"),
             ("colour = 1", "unknown field"),
             ("[denoise]\nmethod = \"none\"\neps = 3.0", "need method"),
@@ -542,6 +554,8 @@ mod tests {
         assert_eq!(parse_clusters("3").unwrap(), ClusterCount::Fixed(3));
         assert_eq!(parse_clusters("auto").unwrap(), ClusterCount::Auto { min: 1, max: 6 });
         assert!(parse_clusters("x").is_err());
+        assert_eq!(parse_clusters("64").unwrap(), ClusterCount::Fixed(MAX_CLUSTERS));
+        assert!(matches!(parse_clusters("65"), Err(TrackError::TooManyClusters { k: 65, max: 64 })));
         assert_eq!(DenoiseChoice::parse("none").unwrap(), DenoiseChoice::None);
         assert_eq!(DenoiseChoice::parse("dbscan-core").unwrap().name(), "dbscan-core");
         for a in ["kmeans", "minibatch", "gmm", "birch", "cure"] {

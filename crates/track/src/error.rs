@@ -16,6 +16,17 @@ pub enum TrackError {
         /// Largest k.
         max: usize,
     },
+    /// A k (fixed, or the top of an automatic range) above [`crate::MAX_CLUSTERS`].
+    #[error(
+        "{k} clusters is more than this method handles; expected at most {max} (a window with fewer tracked \
+         objects than k is clustered cold, with k-means++ restarts, in time growing with k)"
+    )]
+    TooManyClusters {
+        /// The k given.
+        k: usize,
+        /// The largest k accepted.
+        max: usize,
+    },
     /// A parameter outside its accepted range.
     #[error("parameter {name} = {value} is out of range; accepted: {accepted}")]
     OutOfRange {

@@ -234,6 +234,7 @@ pub use pipeline::{
     ClusterAdapter, Progress, RunOutput, StageTimings, WindowSummary, run, run_with_progress, run_with_sink,
 };
 pub use tracker::{
-    Approach, ClusterCount, ClusterFit, Clusterer, OverlapPair, Tracker, TrackerParams, WindowInput, WindowOutput,
+    Approach, ClusterCount, ClusterFit, Clusterer, MAX_CLUSTERS, OverlapPair, Tracker, TrackerParams, WindowInput,
+    WindowOutput,
 };
 pub use velocity::Velocity;

@@ -35,6 +35,15 @@ impl Approach {
     }
 }
 
+/// The largest k accepted, fixed or as the top of an automatic range.
+///
+/// The method clusters the active pixels of each window into k objects; a window with fewer tracked
+/// objects than k (objects entering, or a k above the objects there are) is clustered cold with
+/// k-means++ restarts, whose cost grows with k: on the simulated `hands` (2 objects, 60 frames),
+/// k = 2 takes 0.15 s and k = 20 about 19 s. 64 objects is well beyond the scenes this method is
+/// made for.
+pub const MAX_CLUSTERS: usize = 64;
+
 /// How many clusters each window has.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ClusterCount {
@@ -181,6 +190,9 @@ impl TrackerParams {
             ClusterCount::Fixed(0) => return Err(TrackError::ZeroClusters),
             ClusterCount::Auto { min, max } if min == 0 || max < min => {
                 return Err(TrackError::BadClusterRange { min, max });
+            }
+            ClusterCount::Fixed(k) | ClusterCount::Auto { max: k, .. } if k > MAX_CLUSTERS => {
+                return Err(TrackError::TooManyClusters { k, max: MAX_CLUSTERS });
             }
             _ => {}
         }
@@ -1906,6 +1918,8 @@ pub(crate) mod tests {
         for bad in [
             TrackerParams { clusters: ClusterCount::Fixed(0), ..Default::default() },
             TrackerParams { clusters: ClusterCount::Auto { min: 3, max: 2 }, ..Default::default() },
+            TrackerParams { clusters: ClusterCount::Fixed(MAX_CLUSTERS + 1), ..Default::default() },
+            TrackerParams { clusters: ClusterCount::Auto { min: 1, max: MAX_CLUSTERS + 1 }, ..Default::default() },
             TrackerParams { overlap_enter: 0.1, overlap_exit: 0.2, ..Default::default() },
             TrackerParams { velocity_alpha: 1.5, ..Default::default() },
             TrackerParams { hull_buffer: f64::NAN, ..Default::default() },
