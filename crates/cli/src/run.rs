@@ -58,7 +58,7 @@ pub struct Args {
     /// Built-in scene used without IN: hands, cars or crowd.
     #[arg(long, value_name = "NAME", default_value = "hands", conflicts_with = "input")]
     pub scene: String,
-    /// Frames of the built-in scene.
+    /// Frames of the built-in scene (25 per second; a scene of more than 100 M events is refused).
     #[arg(long, value_name = "N", default_value_t = BUILTIN_FRAMES, conflicts_with = "input")]
     pub frames: u32,
     /// Threads in all: the tracker's thread and N - 1 more, which share the framing and noise

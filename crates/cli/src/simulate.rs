@@ -27,7 +27,8 @@ pub struct Args {
     /// Background activity (shot + leak noise) in Hz per pixel.
     #[arg(long)]
     noise_hz: Option<f64>,
-    /// Number of APS frames (the duration is frames / fps; paths keep their timing).
+    /// Number of APS frames (the duration is frames / fps; paths keep their timing; a scene of more than
+    /// 100 M events is refused).
     #[arg(long)]
     frames: Option<u32>,
     /// APS frame rate in frames per second.

@@ -9,7 +9,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::shape::{Part, clip_to_rect, convex_hull};
-use crate::{Scene, SimError, SimStats, Simulation};
+use crate::{MAX_EVENTS, Scene, SimError, SimStats, Simulation};
 
 /// Rows per band: bands are simulated independently (pixels do not interact),
 /// each from its own random stream, so the output does not depend on threads.
@@ -337,6 +337,9 @@ struct Ctx<'a> {
     duration_us: f64,
     half_blur: f32,
     inv_blur: f32,
+    /// Events made so far by all bands, and the most allowed ([`crate::MAX_EVENTS`]).
+    made: &'a AtomicUsize,
+    limit: usize,
 }
 
 /// One event before sorting: time, pixel, polarity, label.
@@ -391,7 +394,14 @@ fn simulate_band(ctx: &Ctx<'_>, band: usize) -> BandOut {
     let refr = sp.refractory_us;
     let jit = sp.jitter_us;
     let last = ctx.duration_us - 1.0;
+    let mut counted = 0;
     for step in 1..ctx.poses.len() {
+        // a scene past the event budget stops every band (the caller reports it)
+        let made = ctx.made.fetch_add(out.events.len() - counted, Ordering::Relaxed) + out.events.len() - counted;
+        counted = out.events.len();
+        if made > ctx.limit {
+            return out;
+        }
         let (prev, cur) = (&ctx.poses[step - 1], &ctx.poses[step]);
         let t0 = (step - 1) as f64 * ctx.dt_us;
         let dt = (step as f64 * ctx.dt_us).min(ctx.duration_us) - t0;
@@ -451,7 +461,8 @@ fn simulate_band(ctx: &Ctx<'_>, band: usize) -> BandOut {
 }
 
 /// Background activity, hot pixels and flicker (label 0).
-fn noise_events(scene: &Scene, seed: u64, stats: &mut SimStats) -> Vec<Raw> {
+/// Stops once it holds more than `room` events (the caller then reports the scene as too large).
+fn noise_events(scene: &Scene, seed: u64, stats: &mut SimStats, room: usize) -> Vec<Raw> {
     let (w, h) = (u32::from(scene.width), u32::from(scene.height));
     let pixels = f64::from(w) * f64::from(h);
     let dur = scene.duration_us();
@@ -463,7 +474,7 @@ fn noise_events(scene: &Scene, seed: u64, stats: &mut SimStats) -> Vec<Raw> {
         let mut r = rng(seed, STREAM_NOISE);
         let mean_gap = 1e6 / (nz.ba_hz * pixels);
         let mut t = exponential(&mut r, mean_gap);
-        while t < dur {
+        while t < dur && out.len() <= room {
             let k = r.gen_range(0..w * h);
             let leak = r.r#gen::<f64>() < nz.leak_fraction;
             let p_on = if leak { nz.leak_on_probability } else { 0.5 };
@@ -490,7 +501,7 @@ fn noise_events(scene: &Scene, seed: u64, stats: &mut SimStats) -> Vec<Raw> {
             let rate = nz.hot_pixel_hz * r.gen_range(0.5..1.5);
             let mean_gap = 1e6 / rate;
             let mut t = exponential(&mut r, mean_gap);
-            while t < dur {
+            while t < dur && out.len() <= room {
                 out.push(Raw { t: t as i64, x, y, p: r.r#gen::<bool>(), label: 0 });
                 stats.hot_pixel_events += 1;
                 t += exponential(&mut r, mean_gap);
@@ -506,7 +517,7 @@ fn noise_events(scene: &Scene, seed: u64, stats: &mut SimStats) -> Vec<Raw> {
         let mut edge = 0u64;
         loop {
             let te = half * edge as f64;
-            if te >= dur {
+            if te >= dur || out.len() > room {
                 break;
             }
             let on = edge.is_multiple_of(2);
@@ -534,9 +545,20 @@ fn noise_events(scene: &Scene, seed: u64, stats: &mut SimStats) -> Vec<Raw> {
 
 /// Runs the simulation. See [`crate::simulate`].
 pub(crate) fn run(scene: &Scene, seed: u64) -> Result<Simulation, SimError> {
+    run_limited(scene, seed, MAX_EVENTS)
+}
+
+/// [`run`] with at most `limit` events.
+fn run_limited(scene: &Scene, seed: u64, limit: usize) -> Result<Simulation, SimError> {
     scene.validate()?;
     let duration_us = scene.duration_us();
     let duration_s = duration_us * 1e-6;
+    let too_many = || SimError::TooManyEvents { limit, duration_s };
+    // background activity alone expected at twice the budget: no need to make it to know
+    let pixels = f64::from(scene.width) * f64::from(scene.height);
+    if scene.noise.ba_hz * pixels * duration_s > 2.0 * limit as f64 {
+        return Err(too_many());
+    }
     let sp = &scene.sensor;
     let vmax = scene.objects.iter().map(|o| o.max_edge_speed(duration_s)).fold(0.0, f64::max);
     let dt_us = if vmax > 0.0 { (sp.max_step_px / vmax * 1e6).min(sp.max_step_us) } else { sp.max_step_us }.max(20.0);
@@ -565,7 +587,10 @@ pub(crate) fn run(scene: &Scene, seed: u64) -> Result<Simulation, SimError> {
         })
         .collect();
     let bg = background_texture(scene, seed);
+    let made = AtomicUsize::new(0);
     let ctx = Ctx {
+        made: &made,
+        limit,
         scene,
         seed,
         poses: &poses,
@@ -604,7 +629,14 @@ pub(crate) fn run(scene: &Scene, seed: u64) -> Result<Simulation, SimError> {
         stats.signal_events += b.events.len() as u64;
         raw.extend(b.events);
     }
-    raw.extend(noise_events(scene, seed, &mut stats));
+    if raw.len() > limit {
+        return Err(too_many());
+    }
+    let noise = noise_events(scene, seed, &mut stats, limit - raw.len());
+    if raw.len() + noise.len() > limit {
+        return Err(too_many());
+    }
+    raw.extend(noise);
     raw.sort_by_key(|e| e.t);
     let labels: Vec<u32> = raw.iter().map(|e| e.label).collect();
     let events: Vec<Event> = raw.iter().map(|e| Event::new(e.t, e.x, e.y, e.p)).collect();
@@ -674,6 +706,23 @@ pub(crate) fn truth_tracks(scene: &Scene, rec: &Recording) -> Vec<ObjectState> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_event_budget_stops_a_scene_early() {
+        let scene = Scene::named("hands").unwrap().with_frames(10);
+        let made = run(&scene, 1).unwrap().recording.events().len();
+        // the bands stop (signal alone is over the limit), or the noise does
+        for limit in [made / 4, made - 10] {
+            let e = run_limited(&scene, 1, limit).err();
+            assert!(matches!(e, Some(SimError::TooManyEvents { limit: l, .. }) if l == limit), "{limit}: {e:?}");
+        }
+        assert_eq!(run_limited(&scene, 1, made).unwrap().recording.events().len(), made);
+        // background activity far over the budget is refused before any is made
+        let mut noisy = Scene::named("empty").unwrap().with_frames(90_000);
+        noisy.noise.ba_hz = 50.0;
+        let e = run(&noisy, 1).unwrap_err();
+        assert!(e.to_string().contains("more than 100000000 events in its 3600 s"), "{e}");
+    }
 
     #[test]
     fn fast_math_is_accurate_enough() {

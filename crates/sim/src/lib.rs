@@ -113,6 +113,11 @@ use thiserror::Error;
 pub use scene::{Background, Flicker, Grating, NoiseParams, ObjectSpec, PathSpec, Scene, SensorParams, ShapeSpec};
 pub use shape::{Part, Shape, clip_to_rect, convex_hull, signed_area};
 
+/// The most events a simulation makes: 100 million, about 17 times the simulated `hands` scene's 190
+/// frames (5.95 M events, 7.6 s), and about 4.4 GB while the simulator sorts them; a scene that would make
+/// more stops early with [`SimError::TooManyEvents`] rather than running the machine out of memory.
+pub const MAX_EVENTS: usize = 100_000_000;
+
 /// Why a scene could not be built or simulated.
 #[derive(Debug, Error, PartialEq)]
 pub enum SimError {
@@ -139,6 +144,17 @@ pub enum SimError {
         value: String,
         /// What is accepted.
         expected: String,
+    },
+    /// The scene makes more events than [`MAX_EVENTS`].
+    #[error(
+        "the scene makes more than {limit} events in its {duration_s} s, and the simulator holds them all in \
+         memory (about 44 bytes each while sorting); expected fewer frames, a smaller sensor or less noise"
+    )]
+    TooManyEvents {
+        /// [`MAX_EVENTS`].
+        limit: usize,
+        /// The scene's duration in seconds.
+        duration_s: f64,
     },
     /// The generated events did not form a valid recording (a bug).
     #[error("internal error, the simulated events are not a valid recording: {0}")]
