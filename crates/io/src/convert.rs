@@ -18,7 +18,8 @@
 //!   means 1-based, which 0-based data cannot reach. Otherwise the format's
 //!   convention decides and the report says so: 1-based for MAT files
 //!   (MATLAB indexes from 1), 0-based for text; AEDAT4 is always 0-based.
-//! - **Resolution.** `davis.size = [a b]` is read as `[height width]` (the
+//! - **Resolution.** `davis.size = [a b]` (or `[a b c]` with `c` a channel count of 1 or 3, noted in the
+//!   report) is read as `[height width]` (the
 //!   MATLAB/DAVIS order, `[260 346]` for a DAVIS346) unless only `[width
 //!   height]` fits the largest coordinates; without a size, from the largest
 //!   coordinates (reported as inferred).
@@ -744,10 +745,20 @@ fn polarity_of(p: NumericArray, enc: PolarityEncoding, name: &str, file: &Path) 
     Ok(out)
 }
 
-/// Sensor size values from `davis.size`: the first two values, whole and in 1..=65535.
-fn size_values(name: &str, a: &NumericArray, file: &Path) -> Result<(u16, u16), IoError> {
-    if a.data.len() < 2 {
-        return Err(bad(file, name, 0, format!("{} values", a.data.len()), "two values [height width]"));
+/// Sensor size values from `davis.size`: two values, whole and in 1..=65535, or three when the third is a
+/// channel count of 1 or 3 (MATLAB's `size` of a grey or RGB frame; a note in `notes` says it was read so).
+fn size_values(name: &str, a: &NumericArray, file: &Path, notes: &mut Vec<String>) -> Result<(u16, u16), IoError> {
+    let expected = "two values [height width] (or [height width channels] with 1 or 3 channels)";
+    match a.data.len() {
+        2 => {}
+        3 => {
+            let c = a.data.get_f64(2).unwrap_or(f64::NAN);
+            if c != 1.0 && c != 3.0 {
+                return Err(bad(file, name, 2, c, expected));
+            }
+            notes.push(format!("{name} has three values: the third ({c}) read as the frame's channel count"));
+        }
+        n => return Err(bad(file, name, 0, format!("{n} values"), expected)),
     }
     let mut out = [0u16; 2];
     for (i, o) in out.iter_mut().enumerate() {
@@ -832,7 +843,9 @@ pub(crate) fn assemble(
 
     // Size, base and resolution.
     let size = match &spec.size {
-        Some((name, a)) => Some((name.clone(), size_values(name, &normalize(a.clone(), name, file)?, file)?)),
+        Some((name, a)) => {
+            Some((name.clone(), size_values(name, &normalize(a.clone(), name, file)?, file, &mut report.notes)?))
+        }
         None => None,
     };
     let (base, base_origin, base_reason) = decide_base(&spec, opts, size.as_ref(), (min_x, max_x, min_y, max_y));

@@ -199,3 +199,22 @@ fn polarity_outside_the_known_encodings() {
     let e = read(davis(with(good_dvs(), "p", col(&[0.0, 7.0, 1.0])))).unwrap_err();
     assert!(matches!(&e, IoError::BadValue { field, index: 1, .. } if field == "davis.dvs.p"), "{e}");
 }
+
+#[test]
+fn a_size_of_three_values_is_read_only_with_a_channel_count() {
+    let sized = |size: &[f64]| mat(vec![("davis", st(vec![("dvs", st(good_dvs())), ("size", col(size))]))]);
+    // [height width channels], as MATLAB's size() of a grey or RGB frame gives it: read, with a note
+    for c in [1.0, 3.0] {
+        let l = read(sized(&[4.0, 5.0, c])).unwrap();
+        assert_eq!((l.recording.resolution().width, l.recording.resolution().height), (5, 4));
+        assert!(l.report.notes.iter().any(|n| n.contains("davis.size has three values")), "{:?}", l.report.notes);
+    }
+    // anything else names the field and the value at fault
+    let e = read(sized(&[4.0, 5.0, 7.0])).unwrap_err();
+    let msg = e.to_string();
+    assert!(msg.contains("davis.size") && msg.contains('7') && msg.contains("[height width channels]"), "{msg}");
+    for size in [&[4.0][..], &[4.0, 5.0, 1.0, 1.0]] {
+        let e = read(sized(size)).unwrap_err().to_string();
+        assert!(e.contains(&format!("{} values", size.len())) && e.contains("two values [height width]"), "{e}");
+    }
+}
