@@ -10,13 +10,19 @@
 //! `PREFIX_gt.csv`) adds each object's hull in red, its centroid, a velocity
 //! arrow, its id, and the window's mode (`tracking` when any object of the
 //! window is tracked through an overlap, otherwise `clustering`, or `truth`).
+//!
+//! The files are written as one set: each is staged beside its destination and
+//! all are renamed once every one is complete, so an error part way leaves the
+//! output directory as it was.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
 use evtrack_core::{Event, ObjectState, Recording, TrackMode, WindowRule, render_frame, windows};
-use evtrack_io::{GifWriter, ReadOptions, read_labels, read_recording, read_tracks, write_gray_png, write_rgb_png};
+use evtrack_io::{
+    GifWriter, ReadOptions, commit_all, read_labels, read_recording, read_tracks, stage_gray_png, stage_rgb_png,
+};
 use evtrack_viz::{Canvas, colors, id_color};
 
 /// Draw each window of a recording as a PNG (the synthetic frame, or events
@@ -260,6 +266,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     let gif_path = args.out.join("run.gif");
     let mut gif = if args.gif { Some(GifWriter::new(&gif_path, w, h, args.gif_delay)?) } else { None };
+    // Every file is staged and all are renamed at the end: a failure part way (a full disk, say)
+    // leaves no half-rendered set of frames behind, and a rerun's frames appear all at once.
+    let mut staged = Vec::with_capacity(frames.len() + 1);
     for f in &frames {
         let path = args.out.join(format!("frame_{:05}.png", f.index));
         let objects = by_window.get(&(f.index as u32)).map_or(&[][..], |v| v.as_slice());
@@ -269,9 +278,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             let frame = render_frame(&owned, res);
             let c = Canvas::from_frame(&frame).upscale(scale);
             if scale == 1 {
-                write_gray_png(&path, &frame)?;
+                staged.push(stage_gray_png(&path, &frame)?);
             } else {
-                write_rgb_png(&path, c.width(), c.height(), c.pixels())?;
+                staged.push(stage_rgb_png(&path, c.width(), c.height(), c.pixels())?);
             }
             if let Some(g) = gif.as_mut() {
                 g.add_frame(c.pixels())?;
@@ -306,14 +315,18 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             caption.push_str(&format!("  {mode}"));
         }
         c.text_boxed(2, 2, &caption, [colors::WHITE, colors::BLACK], ts);
-        write_rgb_png(&path, c.width(), c.height(), c.pixels())?;
+        staged.push(stage_rgb_png(&path, c.width(), c.height(), c.pixels())?);
         if let Some(g) = gif.as_mut() {
             g.add_frame(c.pixels())?;
         }
     }
     let n = frames.len();
+    let animated = gif.is_some();
     if let Some(g) = gif {
-        g.finish()?;
+        staged.push(g.finish_staged()?);
+    }
+    commit_all(staged)?;
+    if animated {
         eprintln!("wrote {n} frames to {} and {}", args.out.display(), gif_path.display());
     } else {
         eprintln!("wrote {n} frames to {}", args.out.display());

@@ -182,6 +182,17 @@ fn render_writes_the_synthetic_frames_and_a_gif() {
     let img = read_png_rgb(&out2.join("frame_00001.png")).unwrap();
     assert_eq!((img.width, img.height), (180, 120));
     assert!(!out2.join("frame_00002.png").exists());
+
+    // A failure part way leaves no frame at all (the set is staged and renamed at the end):
+    // here the last window's file name is taken by a directory.
+    let out3 = d.path().join("frames3");
+    std::fs::create_dir_all(out3.join(format!("frame_{:05}.png", ws.len() - 1))).unwrap();
+    let o = evtrack(&["render", s(&rec_path), "--out", s(&out3), "--gif"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("is a directory"), "{err}");
+    let left: Vec<String> =
+        std::fs::read_dir(&out3).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
+    assert_eq!(left, [format!("frame_{:05}.png", ws.len() - 1)], "only the directory is left");
 }
 
 #[test]

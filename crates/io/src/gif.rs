@@ -158,9 +158,16 @@ impl GifWriter {
 
     /// Finishes the animation and writes the file atomically.
     pub fn finish(self) -> Result<(), ImageError> {
+        let path = self.path.clone();
+        self.finish_staged()?.commit().map_err(|source| ImageError::Io { file: path, source })
+    }
+
+    /// [`GifWriter::finish`] up to the rename ([`crate::stage_write`]), to commit the animation
+    /// together with other files ([`crate::commit_all`]).
+    pub fn finish_staged(self) -> Result<crate::Staged, ImageError> {
         let path = self.path;
         let bytes = self.encoder.into_inner().map_err(|e| encode_error(e).with_file(&path))?;
-        crate::atomic_write(&path, |w| io::Write::write_all(w, &bytes))
+        crate::stage_write(&path, |w| io::Write::write_all(w, &bytes))
             .map_err(|source| ImageError::Io { file: path.clone(), source })
     }
 }

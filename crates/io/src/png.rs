@@ -15,6 +15,7 @@ use std::path::{Path, PathBuf};
 use evtrack_core::FrameImage;
 use thiserror::Error;
 
+use crate::Staged;
 use crate::labels::STREAM_NAME;
 
 /// An 8-bit RGB image, row-major, 3 bytes per pixel.
@@ -143,21 +144,41 @@ pub fn encode_rgb_png<W: Write>(w: W, width: u32, height: u32, rgb: &[u8]) -> Re
 
 /// Writes an RGB8 image (`width * height * 3` bytes, row-major) as PNG, atomically.
 pub fn write_rgb_png(path: &Path, width: u32, height: u32, rgb: &[u8]) -> Result<(), ImageError> {
+    commit(path, stage_rgb_png(path, width, height, rgb)?)
+}
+
+/// [`write_rgb_png`] up to the rename ([`crate::stage_write`]): a set of frames staged first and
+/// committed together ([`crate::commit_all`]) appears only once all of them are written.
+pub fn stage_rgb_png(path: &Path, width: u32, height: u32, rgb: &[u8]) -> Result<Staged, ImageError> {
     check_buffer(width, height, 3, rgb.len()).map_err(|e| e.with_file(path))?;
-    crate::atomic_write(path, |w| encode(w, width, height, png::ColorType::Rgb, rgb))
+    crate::stage_write(path, |w| encode(w, width, height, png::ColorType::Rgb, rgb))
         .map_err(|source| ImageError::Io { file: path.to_path_buf(), source })
 }
 
 /// Writes an 8-bit grayscale image (`width * height` bytes) as PNG, atomically.
 pub fn write_gray_png_raw(path: &Path, width: u32, height: u32, gray: &[u8]) -> Result<(), ImageError> {
+    commit(path, stage_gray_png_raw(path, width, height, gray)?)
+}
+
+/// [`write_gray_png_raw`] up to the rename (see [`stage_rgb_png`]).
+pub fn stage_gray_png_raw(path: &Path, width: u32, height: u32, gray: &[u8]) -> Result<Staged, ImageError> {
     check_buffer(width, height, 1, gray.len()).map_err(|e| e.with_file(path))?;
-    crate::atomic_write(path, |w| encode(w, width, height, png::ColorType::Grayscale, gray))
+    crate::stage_write(path, |w| encode(w, width, height, png::ColorType::Grayscale, gray))
         .map_err(|source| ImageError::Io { file: path.to_path_buf(), source })
 }
 
 /// Writes a synthetic frame (core's [`FrameImage`]) as a grayscale PNG, atomically.
 pub fn write_gray_png(path: &Path, img: &FrameImage) -> Result<(), ImageError> {
-    write_gray_png_raw(path, img.width as u32, img.height as u32, &img.pixels)
+    commit(path, stage_gray_png(path, img)?)
+}
+
+/// [`write_gray_png`] up to the rename (see [`stage_rgb_png`]).
+pub fn stage_gray_png(path: &Path, img: &FrameImage) -> Result<Staged, ImageError> {
+    stage_gray_png_raw(path, img.width as u32, img.height as u32, &img.pixels)
+}
+
+fn commit(path: &Path, staged: Staged) -> Result<(), ImageError> {
+    staged.commit().map_err(|source| ImageError::Io { file: path.to_path_buf(), source })
 }
 
 fn decode_error(e: png::DecodingError) -> ImageError {
