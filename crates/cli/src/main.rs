@@ -50,6 +50,28 @@ enum Command {
     Eval(eval::Args),
 }
 
+/// On Ctrl-C (`SIGINT`), `SIGTERM` or `SIGHUP`, removes the temporary files of the outputs being
+/// written (`evtrack_io::remove_pending`) and exits with 128 + the signal's number, as a shell
+/// reports a killed program. Outputs already renamed into place are complete and stay; none is left
+/// half written, and no `.<name>.<pid>.<n>.tmp` is left beside them.
+fn remove_unfinished_outputs_on_signal() {
+    use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
+    let mut signals = match signal_hook::iterator::Signals::new([SIGINT, SIGTERM, SIGHUP]) {
+        Ok(s) => s,
+        Err(e) => {
+            tracing::warn!("no signal handler ({e}): an interrupted run may leave temporary files");
+            return;
+        }
+    };
+    std::thread::spawn(move || {
+        if let Some(sig) = signals.forever().next() {
+            let n = evtrack_io::remove_pending();
+            eprintln!("interrupted (signal {sig}): removed {n} unfinished output file(s)");
+            std::process::exit(128 + sig);
+        }
+    });
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let level = match cli.verbose {
@@ -61,6 +83,7 @@ fn main() -> ExitCode {
     let filter = tracing_subscriber::EnvFilter::try_from_env("EVTRACK_LOG")
         .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new(level));
     tracing_subscriber::fmt().with_env_filter(filter).with_writer(std::io::stderr).init();
+    remove_unfinished_outputs_on_signal();
     let result: anyhow::Result<()> = match cli.command {
         // @@dispatch (one arm per subcommand)
         Command::Denoise(a) => denoise::run(a),

@@ -136,3 +136,44 @@ fn bad_options_say_what_is_accepted() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success() && err.contains("is not a directory"), "{err}");
 }
+
+/// Ctrl-C or SIGTERM part way through a run: exit status 128 + the signal, no temporary file left,
+/// and no labels.csv, tracks.csv or summary.json (they appear together, complete, or not at all).
+#[test]
+fn an_interrupted_run_leaves_no_temporary_files() {
+    for (sig, code) in [("-INT", 130), ("-TERM", 143)] {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("out");
+        let mut child = Command::new(env!("CARGO_BIN_EXE_evtrack"))
+            .args(["run", "--out", out.to_str().unwrap(), "--frames", "120", "--threads", "1"])
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        // wait until labels.csv is being written (its temporary file is there)
+        let writing = || {
+            std::fs::read_dir(&out)
+                .is_ok_and(|d| d.flatten().any(|e| e.file_name().to_string_lossy().starts_with(".labels.csv.")))
+        };
+        let t0 = std::time::Instant::now();
+        while !writing() {
+            assert!(child.try_wait().unwrap().is_none(), "the run ended before labels.csv was being written");
+            assert!(t0.elapsed().as_secs() < 120, "labels.csv never started");
+            std::thread::sleep(std::time::Duration::from_millis(1));
+        }
+        let kill = Command::new("kill").args([sig, &child.id().to_string()]).status().unwrap();
+        assert!(kill.success());
+        let o = child.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(code), "{sig}: {err}");
+        assert!(err.contains("interrupted") && err.contains("removed"), "{err}");
+        let mut left: Vec<String> =
+            std::fs::read_dir(&out).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+        left.sort();
+        // the built-in scene's recording and truth were complete before the run started
+        assert!(left.iter().all(|n| !n.ends_with(".tmp")), "{sig}: {left:?}");
+        for name in ["labels.csv", "tracks.csv", "summary.json"] {
+            assert!(!left.iter().any(|n| n == name), "{sig}: {name} appeared: {left:?}");
+        }
+    }
+}

@@ -5,6 +5,34 @@
 use std::fs::{self, File};
 use std::io::{self, BufWriter};
 use std::path::{Path, PathBuf};
+use std::sync::{Mutex, MutexGuard, PoisonError};
+
+/// The temporary files of this process not yet renamed or removed (see [`remove_pending`]).
+static PENDING: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+fn pending() -> MutexGuard<'static, Vec<PathBuf>> {
+    // the list stays usable after a panic elsewhere: it is only pushed to and removed from
+    PENDING.lock().unwrap_or_else(PoisonError::into_inner)
+}
+
+fn forget(tmp: &Path) {
+    let mut p = pending();
+    if let Some(i) = p.iter().rposition(|q| q == tmp) {
+        p.swap_remove(i);
+    }
+}
+
+/// Removes every temporary file this process has staged ([`stage_write`], [`atomic_write`]) and
+/// not yet renamed or removed, and returns how many it removed. For a program stopped by a signal
+/// (Ctrl-C, `SIGTERM`), which unwinds nothing: its handler calls this before exiting, so that no
+/// `.<name>.<pid>.<n>.tmp` is left beside the outputs. A file being written stays incomplete and is
+/// removed; one whose rename is under way is either renamed or removed, never half written.
+pub fn remove_pending() -> usize {
+    let mut p = pending();
+    let n = p.iter().filter(|t| fs::remove_file(t).is_ok()).count();
+    p.clear();
+    n
+}
 
 /// Writes `path` atomically: `write` fills a buffered writer on a temporary
 /// file beside `path` (`.<name>.<pid>.<n>.tmp`); only if it succeeds is the
@@ -39,6 +67,7 @@ where
         ));
     }
     let staged = Staged { tmp: temp_path(path)?, path: path.to_path_buf(), committed: false };
+    pending().push(staged.tmp.clone());
     let result = (|| {
         let file = File::create(&staged.tmp)?;
         let mut w = BufWriter::with_capacity(1 << 20, file);
@@ -72,6 +101,7 @@ impl Staged {
         fs::rename(&self.tmp, &self.path)
             .map_err(|e| io::Error::new(e.kind(), format!("writing {}: {e}", self.path.display())))?;
         self.committed = true;
+        forget(&self.tmp);
         Ok(())
     }
 }
@@ -86,6 +116,7 @@ impl Drop for Staged {
     fn drop(&mut self) {
         if !self.committed {
             let _ = fs::remove_file(&self.tmp);
+            forget(&self.tmp);
         }
     }
 }

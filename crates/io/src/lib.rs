@@ -20,7 +20,7 @@ pub mod tracks;
 pub use self::gif::{GifFrame, GifWriter, gif_palette, read_gif, write_gif};
 pub use self::png::{ImageError, RgbImage, read_png_rgb, stage_gray_png, stage_rgb_png, write_gray_png, write_rgb_png};
 pub use aedat4::AEDAT4_MAGIC;
-pub use atomic::{Staged, atomic_write, commit_all, stage_write};
+pub use atomic::{Staged, atomic_write, commit_all, remove_pending, stage_write};
 pub use convert::{
     CoordinateBase, Decision, FieldReport, InFormat, Origin, PolarityEncoding, ReadOptions, ReadReport, SensorSize,
     SortReport, TimeUnit,
