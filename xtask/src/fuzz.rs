@@ -1,5 +1,5 @@
 //! `cargo xtask fuzz [--seconds N] [--target NAME]`: runs each cargo-fuzz
-//! target of `fuzz/` (one per binary reader: mat_v5, mat_v73, aedat4, text)
+//! target of `fuzz/` (one per binary reader: mat_v5, mat_v73, aedat4, text, prophesee)
 //! for a bounded time, with corpora seeded from `fixtures/mat/` and the
 //! aedat crate's street recording.
 //!
@@ -15,7 +15,7 @@ use std::process::Command;
 use anyhow::{Context, Result, bail};
 
 /// The cargo-fuzz targets in `fuzz/fuzz_targets/`.
-pub const TARGETS: &[&str] = &["mat_v5", "mat_v73", "aedat4", "text"];
+pub const TARGETS: &[&str] = &["mat_v5", "mat_v73", "aedat4", "text", "prophesee"];
 
 fn cargo() -> std::ffi::OsString {
     std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into())
@@ -116,6 +116,14 @@ fn seed_corpus(root: &Path, target: &str, corpus: &Path) -> Result<()> {
                     pos += 8 + u32::from_le_bytes([b[pos + 4], b[pos + 5], b[pos + 6], b[pos + 7]]) as usize;
                 }
                 std::fs::write(corpus.join("street_head.aedat4"), &b[..pos.min(b.len())])?;
+            }
+        }
+        "prophesee" => {
+            // the first 4 kB of each RAW sample of ../shared/data (header and the first words)
+            for name in ["expelliarmus_evt2_sample.raw", "expelliarmus_evt3_sample.raw", "faery_evt2_640x480.raw"] {
+                if let Ok(b) = std::fs::read(root.join("../shared/data").join(name)) {
+                    std::fs::write(corpus.join(name), &b[..b.len().min(4096)])?;
+                }
             }
         }
         _ => {

@@ -23,7 +23,7 @@ use serde_json::{Value, json};
 /// only groups the report. OUT's format follows its extension (.mat, .txt, .csv).
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Input recording (MAT v5/v7/v7.3 davis struct, AEDAT4, text or CSV).
+    /// Input recording (MAT v5/v7/v7.3 davis struct, AEDAT4, Prophesee RAW EVT 2.0/3.0, text or CSV).
     pub input: PathBuf,
     /// Output recording with the kept events (.mat, .txt or .csv).
     #[arg(long, value_name = "OUT")]

@@ -11,7 +11,8 @@ use evtrack_io::{CoordinateBase, InFormat, Loaded, PolarityEncoding, ReadOptions
 /// Show what a recording file holds and how it would be read.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// The recording (MAT v5/v7/v7.3 davis struct or x, y, p, t variables; AEDAT4; text `t x y p`; CSV).
+    /// The recording (MAT v5/v7/v7.3 davis struct or x, y, p, t variables; AEDAT4; Prophesee RAW EVT 2.0/3.0;
+    /// text `t x y p`; CSV).
     pub file: PathBuf,
     /// Print JSON (keys: format, version, events, width, height, t_first_us, t_last_us, aps_frames,
     /// fields, time_unit, coordinate_base, polarity, resolution, ...).
@@ -36,7 +37,7 @@ pub struct ReadArgs {
     /// Polarity encoding of the file, instead of detecting it: 0,1 or -1,1 or 1,2.
     #[arg(long, value_name = "ENC", allow_hyphen_values = true)]
     pub polarity: Option<PolarityEncoding>,
-    /// Input format, instead of detecting it: mat-v5, mat-v7.3, aedat4 or text.
+    /// Input format, instead of detecting it: mat-v5, mat-v7.3, aedat4, text, evt2 or evt3.
     #[arg(long = "input-format", value_name = "FMT", value_parser = parse_format)]
     pub format: Option<InFormat>,
     /// Sort events stably by time when timestamps go backwards (default: refuse, naming the event).
@@ -75,7 +76,9 @@ fn parse_format(s: &str) -> Result<InFormat, String> {
         "mat-v7.3" | "v7.3" => InFormat::MatV73,
         "aedat4" => InFormat::Aedat4,
         "text" | "txt" | "csv" => InFormat::Text,
-        _ => return Err(format!("unknown input format `{s}`: expected mat-v5, mat-v7.3, aedat4 or text")),
+        "evt2" => InFormat::Evt2,
+        "evt3" => InFormat::Evt3,
+        _ => return Err(format!("unknown input format `{s}`: expected mat-v5, mat-v7.3, aedat4, text, evt2 or evt3")),
     })
 }
 

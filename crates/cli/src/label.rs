@@ -43,7 +43,7 @@ use crate::render::load_recording;
 /// pixels row by row).
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Input recording (MAT v5/v7/v7.3 davis struct, AEDAT4, text or CSV).
+    /// Input recording (MAT v5/v7/v7.3 davis struct, AEDAT4, Prophesee RAW EVT 2.0/3.0, text or CSV).
     pub input: PathBuf,
     /// Directory of masks frame_00000.png, frame_00001.png, ... (one per window).
     #[arg(long, value_name = "DIR")]

@@ -36,7 +36,7 @@ enum Command {
     Denoise(denoise::Args),
     /// Show what a recording holds: format, fields and classes, events, resolution, time range, detected unit/base/polarity (--json).
     Info(info::Args),
-    /// Convert a recording between MAT v5/v7/v7.3, AEDAT4 (in), text and CSV (--mat-version 5|7|7.3).
+    /// Convert a recording between MAT v5/v7/v7.3, AEDAT4 and Prophesee RAW EVT 2.0/3.0 (in), text and CSV (--mat-version 5|7|7.3).
     Convert(convert::Args),
     /// Find and track the moving objects of a recording (the hybrid method); without input, a built-in scene.
     Run(run::Args),

@@ -30,7 +30,7 @@ use evtrack_viz::{Canvas, colors, id_color};
 /// animated GIF of the whole run.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Input recording (MAT v5/v7/v7.3 davis struct, AEDAT4, text or CSV).
+    /// Input recording (MAT v5/v7/v7.3 davis struct, AEDAT4, Prophesee RAW EVT 2.0/3.0, text or CSV).
     pub input: PathBuf,
     /// Output directory (created if needed): frame_00000.png, ... and run.gif.
     #[arg(long, value_name = "DIR")]

@@ -28,7 +28,7 @@ pub const BUILTIN_FRAMES: u32 = 60;
 /// line options override the --config file, which overrides the defaults.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Input recording (MAT v5/v7/v7.3 davis struct, AEDAT4, text or CSV).
+    /// Input recording (MAT v5/v7/v7.3 davis struct, AEDAT4, Prophesee RAW EVT 2.0/3.0, text or CSV).
     /// Without it, the built-in `hands` scene is simulated.
     pub input: Option<PathBuf>,
     /// Output directory (created if needed).

@@ -1,4 +1,5 @@
-//! `evtrack info` and `evtrack convert` end to end on the committed MAT fixtures.
+//! `evtrack info` and `evtrack convert` end to end on the committed MAT fixtures, and `info` and `run`
+//! on the Prophesee RAW samples of `../shared/data`.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -60,4 +61,51 @@ fn bad_input_exits_non_zero_with_the_reason() {
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("broken.mat") && err.contains("truncated"), "{err}");
+}
+
+/// `../shared/data/<name>`, or `None` with a SKIPPED line when it is absent.
+fn shared(name: &str) -> Option<PathBuf> {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data").join(name);
+    if p.is_file() {
+        Some(p)
+    } else {
+        eprintln!("SKIPPED: {} is absent", p.display());
+        None
+    }
+}
+
+#[test]
+fn prophesee_raw_files_are_read_and_run() {
+    if let Some(evt3) = shared("expelliarmus_evt3_sample.raw") {
+        let out = evtrack(&["info", "--json", evt3.to_str().unwrap()]);
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        assert_eq!((v["format"].as_str(), v["events"].as_u64()), (Some("evt3"), Some(219_596)));
+        assert_eq!((v["width"].as_u64(), v["height"].as_u64()), (Some(1280), Some(720)));
+    }
+    let Some(evt2) = shared("expelliarmus_evt2_sample.raw") else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let out_dir = dir.path().join("run");
+    // no APS frames: the default window rule is refused with the way out
+    let o = evtrack(&["run", evt2.to_str().unwrap(), "--out", out_dir.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("--window time:US"), "{err}");
+    // one blob moving on a circle, in 5 ms windows: one track through all 11 windows
+    let o = evtrack(&[
+        "run",
+        evt2.to_str().unwrap(),
+        "--out",
+        out_dir.to_str().unwrap(),
+        "--window",
+        "time:5000",
+        "--clusters",
+        "1",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let labels = std::fs::read_to_string(out_dir.join("labels.csv")).unwrap();
+    assert_eq!(labels.lines().count(), 539_481 + 1, "one row per event");
+    let tracks = std::fs::read_to_string(out_dir.join("tracks.csv")).unwrap();
+    let rows: Vec<&str> = tracks.lines().skip(1).collect();
+    assert_eq!(rows.len(), 11, "{tracks}");
+    assert!(rows.iter().all(|r| r.split(',').nth(1) == Some("1")), "one id throughout: {tracks}");
 }

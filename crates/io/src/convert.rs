@@ -219,6 +219,12 @@ pub enum InFormat {
     /// Text `t x y p` (RPG) or CSV with a header.
     #[serde(rename = "text")]
     Text,
+    /// Prophesee RAW, EVT 2.0 encoding.
+    #[serde(rename = "evt2")]
+    Evt2,
+    /// Prophesee RAW, EVT 3.0 encoding.
+    #[serde(rename = "evt3")]
+    Evt3,
 }
 
 impl std::fmt::Display for InFormat {
@@ -228,6 +234,8 @@ impl std::fmt::Display for InFormat {
             Self::MatV73 => "mat-v7.3",
             Self::Aedat4 => "aedat4",
             Self::Text => "text",
+            Self::Evt2 => "evt2",
+            Self::Evt3 => "evt3",
         })
     }
 }

@@ -9,6 +9,7 @@ mod atomic;
 mod convert;
 mod davis;
 mod error;
+mod evt;
 pub mod gif;
 pub mod labels;
 pub mod mat;

@@ -11,6 +11,7 @@ use crate::IoError;
 use crate::aedat4::{AEDAT4_MAGIC, read_aedat4};
 use crate::convert::{Col, CoordinateBase, FieldReport, InFormat, ReadOptions, ReadReport, Spec, assemble};
 use crate::davis::{Node, Source, V5Source, dotted, locate};
+use crate::evt::{read_evt, sniff_evt};
 use crate::mat::{
     Endian, MatClass, MatValue, MatVersion, NumericArray, NumericData, StoredType, StructArray, V5Options, V73Options,
     V73Source, detect_version, header_text, parse_v5, write_v5, write_v73,
@@ -38,6 +39,9 @@ fn sniff(head: &[u8], path: &Path) -> Result<InFormat, IoError> {
     if head.starts_with(AEDAT4_MAGIC) {
         return Ok(InFormat::Aedat4);
     }
+    if let Some(enc) = sniff_evt(head) {
+        return enc.map_err(|reason| IoError::UnknownFormat { file: path.to_path_buf(), reason });
+    }
     if head.len() >= 520 && &head[512..520] == HDF5_MAGIC {
         return Ok(InFormat::MatV73);
     }
@@ -55,6 +59,18 @@ fn sniff(head: &[u8], path: &Path) -> Result<InFormat, IoError> {
                     });
                 }
                 Some("txt" | "csv") => return Ok(InFormat::Text),
+                Some("raw") => {
+                    return Err(IoError::UnknownFormat {
+                        file: path.to_path_buf(),
+                        reason: "named .raw but no Prophesee RAW header (`% evt 3.0`, ...) at its start".into(),
+                    });
+                }
+                Some("dat") => {
+                    return Err(IoError::UnknownFormat {
+                        file: path.to_path_buf(),
+                        reason: "Prophesee .dat files are not read (RAW EVT 2.0 and EVT 3.0 are)".into(),
+                    });
+                }
                 _ => {}
             }
         }
@@ -73,7 +89,7 @@ fn sniff(head: &[u8], path: &Path) -> Result<InFormat, IoError> {
 }
 
 /// Reads a recording: MAT v5/v7 (Level 5) or v7.3 (HDF5) holding the `davis`
-/// struct or top-level `x`, `y`, `p`, `t`; AEDAT4; or text `t x y p` / CSV.
+/// struct or top-level `x`, `y`, `p`, `t`; AEDAT4; Prophesee RAW (EVT 2.0, EVT 3.0); or text `t x y p` / CSV.
 /// The format comes from `opts.format`, else the magic bytes, else the
 /// extension. Time unit, coordinate base, polarity encoding and resolution are
 /// detected (or taken from `opts`) and reported with their reasons.
@@ -151,6 +167,10 @@ fn read_bytes_as(bytes: Vec<u8>, path: &Path, opts: &ReadOptions, format: InForm
         }
         InFormat::Text => {
             let (recording, report) = read_text(&bytes, path, opts)?;
+            Ok(Loaded { recording, report })
+        }
+        InFormat::Evt2 | InFormat::Evt3 => {
+            let (recording, report) = read_evt(&bytes, path, opts)?;
             Ok(Loaded { recording, report })
         }
     }

@@ -166,3 +166,38 @@ fn aedat4_reader_survives_mutations() {
     assert!(l.recording.events().len() > 100, "the seed holds events");
     run(InFormat::Aedat4, "aedat4", &[seed], 150, 4);
 }
+
+#[test]
+fn prophesee_readers_survive_mutations() {
+    let words16 = |ws: &[u16]| ws.iter().flat_map(|w| w.to_le_bytes()).collect::<Vec<u8>>();
+    let words32 = |ws: &[u32]| ws.iter().flat_map(|w| w.to_le_bytes()).collect::<Vec<u8>>();
+    let mut evt3 = b"% evt 3.0\n% geometry 64x16\n% end\n".to_vec();
+    evt3.extend(words16(&[0x8001, 0x6002, 0x0003, 0x2805, 0x3002, 0x4fff, 0x58ff, 0x6010, 0x8000, 0x2001, 0xa001]));
+    let mut evt2 = b"% evt 2.0\n% format EVT2;height=480;width=640\n".to_vec();
+    let cd = |on: u32, low: u32, x: u32, y: u32| on << 28 | low << 22 | x << 11 | y;
+    evt2.extend(words32(&[0x8000_0002, cd(1, 1, 7, 3), cd(0, 2, 3, 9), 0x8000_0003, cd(1, 5, 639, 479), 0xe000_0000]));
+    let (mut seeds3, mut seeds2) = (vec![evt3], vec![evt2]);
+    // the first 4 kB of the real samples too, when ../shared/data is there
+    let shared = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data");
+    for name in ["expelliarmus_evt3_sample.raw", "expelliarmus_evt2_sample.raw", "faery_evt2_640x480.raw"] {
+        let seeds = if name.contains("evt3") { &mut seeds3 } else { &mut seeds2 };
+        match std::fs::read(shared.join(name)) {
+            Ok(b) => {
+                // the header's `%` lines, then a whole number of words
+                let mut header = 0;
+                while b.get(header) == Some(&b'%') {
+                    header += b[header..].iter().position(|&c| c == b'\n').unwrap() + 1;
+                }
+                let word = if name.contains("evt3") { 2 } else { 4 };
+                seeds.push(b[..header + (4096 - header) / word * word].to_vec());
+            }
+            Err(_) => eprintln!("SKIPPED seed: {} is absent", shared.join(name).display()),
+        }
+    }
+    for s in seeds3.iter().chain(&seeds2) {
+        let r = read_recording_bytes(s.clone(), Path::new("seed.raw"), &ReadOptions::default());
+        assert!(r.is_ok(), "a seed does not read: {:?}", r.err());
+    }
+    run(InFormat::Evt3, "raw", &seeds3, 300, 5);
+    run(InFormat::Evt2, "raw", &seeds2, 300, 6);
+}
