@@ -23,7 +23,7 @@
 //! moves on: the camera re-sends time lows a few microseconds back at every millisecond, so its
 //! timestamps run ahead by 4096 us per such step (53.9 ms for a recording of 8.8 ms). The events, their
 //! order, pixels and polarities are the reference's exactly; the tests check that its timestamps differ
-//! from these by exactly that count (`tests/io_prophesee.rs`).
+//! from these by exactly that count (`tests/io_shared.rs`).
 //!
 //! CD events before the first time high (their time is unknown) and EVT 3.0 events before the first
 //! `EVT_ADDR_Y` (their row is unknown) are dropped, as OpenEB does, and the report says how many.
