@@ -38,6 +38,10 @@ pub struct Hull {
     area: f64,
     /// `[min_x, min_y, max_x, max_y]` of the vertices (infinite for no vertex).
     bbox: [f64; 4],
+    /// Per vertex `i` the edge arriving at it, `[dx, dy, dx^2 + dy^2]` with `[dx, dy]` =
+    /// `v[i] - v[i - 1]` (`v[n - 1]` before `v[0]`), computed once from the vertices so the
+    /// distance queries, which take them edge by edge, reuse the very values they would compute.
+    edges: Vec<[f64; 3]>,
 }
 
 impl Hull {
@@ -77,7 +81,8 @@ impl Hull {
     pub fn from_ccw(vertices: Vec<[f64; 2]>) -> Hull {
         let area = shoelace(&vertices).abs();
         let bbox = bounding_box(&vertices);
-        Hull { vertices, area, bbox }
+        let edges = edge_vectors(&vertices);
+        Hull { vertices, area, bbox, edges }
     }
 
     /// Vertices, counter-clockwise, not closed (the first is not repeated).
@@ -99,7 +104,9 @@ impl Hull {
     pub fn translated(&self, dx: f64, dy: f64) -> Hull {
         let vertices: Vec<[f64; 2]> = self.vertices.iter().map(|v| [v[0] + dx, v[1] + dy]).collect();
         let bbox = bounding_box(&vertices);
-        Hull { vertices, area: self.area, bbox }
+        // (from the moved vertices: their differences may round differently from the originals')
+        let edges = edge_vectors(&vertices);
+        Hull { vertices, area: self.area, bbox, edges }
     }
 
     /// Euclidean distance from `p` to the hull: 0 inside or on the boundary.
@@ -136,9 +143,13 @@ impl Hull {
             n => {
                 // (> 0: p strictly left of a -> b, the inner side of a counter-clockwise edge)
                 let left = |a: [f64; 2], b: [f64; 2]| (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0]);
+                // The same for the hull's edge `i` (from v[i - 1] to v[i]), with its stored
+                // difference: the same value, bit for bit.
+                let e = &self.edges;
+                let left_of_edge = |i: usize, a: [f64; 2]| e[i][0] * (p[1] - a[1]) - e[i][1] * (p[0] - a[0]);
                 // strictly inside: the fan of triangles from v[0] bisected for p's (log n)
                 let v0 = v[0];
-                if left(v0, v[1]) > 0.0 && left(v[n - 1], v0) > 0.0 {
+                if left_of_edge(1, v0) > 0.0 && left_of_edge(0, v[n - 1]) > 0.0 {
                     let (mut lo, mut hi) = (1, n - 1);
                     while hi - lo > 1 {
                         let mid = (lo + hi) / 2;
@@ -148,7 +159,7 @@ impl Hull {
                             hi = mid;
                         }
                     }
-                    if left(v[lo], v[lo + 1]) > 0.0 {
+                    if left_of_edge(lo + 1, v[lo]) > 0.0 {
                         return 0.0;
                     }
                 }
@@ -157,10 +168,17 @@ impl Hull {
                 // edge is seen along the edge's outward normal; a nearest vertex ends such an
                 // edge), so only those edges are measured, in one pass.
                 let mut best = f64::INFINITY;
-                let mut a = v[v.len() - 1];
-                for &b in v {
-                    if left(a, b) < 0.0 {
-                        best = best.min(seg_d2(p, a, b));
+                let mut a = v[n - 1];
+                for (&b, &[ex, ey, len2]) in v.iter().zip(e) {
+                    // (left(a, b) and seg_d2(p, a, b), on the stored edge)
+                    let (ax, ay) = (p[0] - a[0], p[1] - a[1]);
+                    if ex * ay - ey * ax < 0.0 {
+                        best = best.min(if len2 <= 0.0 {
+                            d2(p, a)
+                        } else {
+                            let t = ((ax * ex + ay * ey) / len2).clamp(0.0, 1.0);
+                            d2(p, [a[0] + t * ex, a[1] + t * ey])
+                        });
                         if best <= stop {
                             return best;
                         }
@@ -170,6 +188,11 @@ impl Hull {
                 if best.is_finite() { best } else { 0.0 }
             }
         }
+    }
+
+    /// The rows of [`InnerRows`] for this hull: for many distance queries against one hull.
+    pub(crate) fn inner_rows(&self) -> InnerRows {
+        InnerRows::new(self)
     }
 
     /// Area of the intersection with `other` (geo `BooleanOps`); 0 when either
@@ -197,6 +220,111 @@ impl Hull {
         let b = other.bbox();
         a[0] <= b[2] && b[0] <= a[2] && a[1] <= b[3] && b[1] <= a[3]
     }
+}
+
+/// Per integer row `y` of a hull's bounding box, a range of `x` in which every point `(x, y)` is
+/// certainly found strictly inside the hull by [`Hull::distance_sq`] (which then returns 0): a
+/// lookup in place of its inside test, for the many points of a window measured against the
+/// same hulls.
+///
+/// # Why a point in a row's range gets distance 0, exactly as without the rows
+///
+/// The inside test returns 0 when three values `L_i(p) = ex_i (p_y - a_y) - ey_i (p_x - a_x)`
+/// computed in floating point are positive, each for a hull edge `i` (from vertex `a`, stored
+/// difference `[ex_i, ey_i]`; which edges depends on the bisection, but they are hull edges).
+/// Computed exactly, `L_i` is affine in `p`, so on a row's segment `[lo, hi]` it is at least its
+/// smaller value at the two ends. A row's range is kept only when, for *every* edge, the
+/// floating-point `L_i` at both ends exceeds `t_i = 1e-9 S (|ex_i| + |ey_i|)`, `S` the largest
+/// coordinate magnitude of the bounding box plus 1. The rounding error of the floating-point
+/// `L_i` at any point of the box is below `4 u (|ex_i| |p_y - a_y| + |ey_i| |p_x - a_x|) <=
+/// 8 u S (|ex_i| + |ey_i|)` (`u` = 2^-53), far below `t_i / 2`; so every point of the segment has
+/// an exact `L_i` above `t_i` minus one error and a computed `L_i` above `t_i` minus two: positive,
+/// for every edge, so for the three the test looks at. Ranges are first computed with twice
+/// the margin so that the check nearly always passes; a row that fails it is left empty.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct InnerRows {
+    /// The first row.
+    y0: i64,
+    /// `[lo, hi]` per row from `y0` (empty: `lo > hi`).
+    rows: Vec<[f64; 2]>,
+}
+
+impl InnerRows {
+    /// Rows larger than this many are not tabulated (no hull of a sensor is that tall).
+    const MAX_ROWS: f64 = 65536.0;
+
+    fn new(h: &Hull) -> InnerRows {
+        let (v, e, b) = (&h.vertices, &h.edges, h.bbox);
+        if v.len() < 3 || !b.iter().all(|c| c.is_finite() && c.abs() < 1e9) || b[3] - b[1] > Self::MAX_ROWS {
+            return InnerRows::default();
+        }
+        let s = b.iter().fold(0.0f64, |m, c| m.max(c.abs())) + 1.0;
+        // The edges as (start vertex, difference, check threshold).
+        let prev = |i: usize| v[(i + v.len() - 1) % v.len()];
+        let edges: Vec<([f64; 2], [f64; 2], f64)> =
+            (0..v.len()).map(|i| (prev(i), [e[i][0], e[i][1]], 1e-9 * s * (e[i][0].abs() + e[i][1].abs()))).collect();
+        // (thresholds far from underflow, so that the relative error bound holds; a hull with a
+        // zero-length or vanishing edge is not tabulated)
+        if edges.iter().any(|&(_, _, t)| t.is_nan() || t < 1e-200) {
+            return InnerRows::default();
+        }
+        // (the same expression as in Hull::nearest_sq's inside test)
+        let left = |a: [f64; 2], ex: f64, ey: f64, p: [f64; 2]| ex * (p[1] - a[1]) - ey * (p[0] - a[0]);
+        let (y0, y1) = (b[1].ceil() as i64, b[3].floor() as i64);
+        let rows = (y0..=y1)
+            .map(|yi| {
+                let y = yi as f64;
+                let (mut lo, mut hi) = (b[0], b[2]);
+                for &(a, [ex, ey], t) in &edges {
+                    // L = c - ey (x - a_x) >= 2 t: a bound on x on one side (ey != 0), or
+                    // none / no x at all (ey = 0)
+                    let c = ex * (y - a[1]) - 2.0 * t;
+                    if ey > 0.0 {
+                        hi = hi.min(a[0] + c / ey);
+                    } else if ey < 0.0 {
+                        lo = lo.max(a[0] + c / ey);
+                    } else if c.is_nan() || c < 0.0 {
+                        return [1.0, 0.0];
+                    }
+                }
+                let certain = lo <= hi
+                    && edges
+                        .iter()
+                        .all(|&(a, [ex, ey], t)| left(a, ex, ey, [lo, y]) > t && left(a, ex, ey, [hi, y]) > t);
+                if certain { [lo, hi] } else { [1.0, 0.0] }
+            })
+            .collect();
+        InnerRows { y0, rows }
+    }
+
+    /// Whether `p` is on a tabulated row within its range (then [`Hull::distance_sq`] is 0).
+    #[inline]
+    pub(crate) fn contains(&self, p: [f64; 2]) -> bool {
+        // (the row must be p's y exactly: a whole number, which the cast gives back)
+        let yi = p[1] as i64;
+        if yi as f64 != p[1] {
+            return false;
+        }
+        match self.rows.get(yi.wrapping_sub(self.y0) as usize) {
+            Some(&[lo, hi]) => p[0] >= lo && p[0] <= hi,
+            None => false,
+        }
+    }
+}
+
+/// Per vertex the edge arriving at it, see [`Hull`]'s `edges`.
+fn edge_vectors(v: &[[f64; 2]]) -> Vec<[f64; 3]> {
+    let mut a = match v.last() {
+        Some(&a) => a,
+        None => return Vec::new(),
+    };
+    v.iter()
+        .map(|&b| {
+            let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+            a = b;
+            [dx, dy, dx * dx + dy * dy]
+        })
+        .collect()
 }
 
 /// `[min_x, min_y, max_x, max_y]` of `vertices` (infinite, min above max, for none).
@@ -431,6 +559,57 @@ mod tests {
             checked += 1;
         }
         assert!(checked > 150, "{checked} hulls checked");
+    }
+
+    /// A point the inner rows hold gets distance 0 from the hull (the rows' promise), on random
+    /// hulls at fractional offsets (as predicted hulls are), at the rows' end points and on every
+    /// pixel around; and the rows hold nearly every pixel the inside test finds inside.
+    #[test]
+    fn inner_rows_hold_only_points_at_distance_zero() {
+        let mut state = 5u64;
+        let mut uniform = |lo: f64, hi: f64| {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            lo + (hi - lo) * ((state >> 11) as f64 / (1u64 << 53) as f64)
+        };
+        let (mut inside, mut held) = (0usize, 0usize);
+        for case in 0..120 {
+            let n = uniform(1.0, 200.0) as usize;
+            let (cx, cy, r) = (uniform(0.0, 300.0), uniform(0.0, 200.0), uniform(1.0, 40.0));
+            let pts: Vec<[f64; 2]> =
+                (0..n).map(|_| [(cx + uniform(-r, r)).round(), (cy + uniform(-r, r)).round()]).collect();
+            let Some(h) = Hull::from_points(&pts, if case % 3 == 0 { 0.0 } else { 0.5 }) else { continue };
+            // whole, half and arbitrary offsets
+            let (dx, dy) = match case % 4 {
+                0 => (0.0, 0.0),
+                1 => (0.5, -0.5),
+                _ => (uniform(-3.0, 3.0), uniform(-3.0, 3.0)),
+            };
+            let h = h.translated(dx, dy);
+            let rows = h.inner_rows();
+            let b = h.bbox();
+            for (i, &[lo, hi]) in rows.rows.iter().enumerate() {
+                let y = (rows.y0 + i as i64) as f64;
+                for p in [[lo, y], [hi, y], [(lo + hi) * 0.5, y]] {
+                    if rows.contains(p) {
+                        assert_eq!(h.distance_sq(p), 0.0, "case {case}: {p:?} held, not inside");
+                    }
+                }
+            }
+            for y in (b[1].floor() as i64 - 1)..=(b[3].ceil() as i64 + 1) {
+                for x in (b[0].floor() as i64 - 1)..=(b[2].ceil() as i64 + 1) {
+                    let p = [x as f64, y as f64];
+                    let d = h.distance_sq(p);
+                    if rows.contains(p) {
+                        assert_eq!(d, 0.0, "case {case}: {p:?} held, not inside");
+                        held += 1;
+                    }
+                    inside += usize::from(d == 0.0);
+                    // off the rows: a fractional y is never held
+                    assert!(!rows.contains([p[0], p[1] + 0.25]));
+                }
+            }
+        }
+        assert!(held as f64 > 0.8 * inside as f64, "{held} of {inside} inside pixels held");
     }
 
     #[test]

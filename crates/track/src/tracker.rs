@@ -9,7 +9,7 @@ use std::collections::HashSet;
 use evtrack_core::{ObjectState, Resolution, TrackMode, hungarian};
 
 use crate::TrackError;
-use crate::geometry::{Hull, centroid, overlap_ratio};
+use crate::geometry::{Hull, InnerRows, centroid, overlap_ratio};
 use crate::velocity::Velocity;
 
 /// Regular (each window clustered alone) or hybrid (warm starts + tracking
@@ -416,16 +416,7 @@ impl PixelGrid {
 
     /// The column and row of `p` (rounded), `None` off the grid.
     fn xy(&self, p: [f64; 2]) -> Option<(usize, usize)> {
-        // Points are usually pixel centres: integers need no rounding.
-        let r = |v: f64| if v == v.trunc() { v } else { v.round() };
-        let (x, y) = (r(p[0]), r(p[1]));
-        // (NaN fails here; integers from here on: the casts are exact below 2^63 and saturate
-        // above, off the grid either way)
-        if !(x >= 0.0 && y >= 0.0) {
-            return None;
-        }
-        let (x, y) = (x as i64, y as i64);
-        (x < self.w as i64 && y < self.h as i64).then_some((x as usize, y as usize))
+        Some((pixel_of(p[0], self.w)?, pixel_of(p[1], self.h)?))
     }
 
     /// The point on pixel `c`.
@@ -665,8 +656,10 @@ impl Tracker {
         let link = self.params.fragment_link_px as usize;
         let mut comp: Option<Vec<u32>> = None;
         // The body of a set of points (all of them when none is body).
+        // (vectors sized up front here and below: a filtered collect grows by reallocation)
         let body_of = |m: &[usize]| -> Vec<usize> {
-            let b: Vec<usize> = m.iter().copied().filter(|&i| body[i]).collect();
+            let mut b = Vec::with_capacity(m.len());
+            b.extend(m.iter().copied().filter(|&i| body[i]));
             if b.is_empty() { m.to_vec() } else { b }
         };
         let dt = match self.last_t {
@@ -808,8 +801,12 @@ impl Tracker {
                 .map(|i| [pred[i].0[0] - self.tracks[i].centroid[0], pred[i].0[1] - self.tracks[i].centroid[1]])
                 .collect();
             let boxes: Vec<[f64; 4]> = pred.iter().map(|(_, h)| h.bbox()).collect();
+            let inner: Vec<InnerRows> = pred.iter().map(|(_, h)| h.inner_rows()).collect();
+            // The grouped track of every point (u32::MAX: the pool), then the members sized
+            // up front.
+            let mut owner = vec![u32::MAX; pts.len()];
             for (pi, &p) in pts.iter().enumerate() {
-                let mut t = nearest_track(&pred, &boxes, p);
+                let mut t = nearest_track(&pred, &boxes, &inner, p);
                 if in_group[t] && self.last_labels.kept {
                     let g = &self.last_labels;
                     // Motion-compensated previous labels: a grouped track
@@ -828,9 +825,20 @@ impl Tracker {
                     if body[pi] || stray_near(&pred[t].1, p, stray) {
                         labels[pi] = self.tracks[t].id;
                     }
-                    group_pts[t].push(pi);
-                } else {
-                    pool.push(pi);
+                    owner[pi] = t as u32;
+                }
+            }
+            let mut sizes = vec![0usize; n_tr];
+            for &t in owner.iter().filter(|&&t| t != u32::MAX) {
+                sizes[t as usize] += 1;
+            }
+            for (g, &n) in group_pts.iter_mut().zip(&sizes) {
+                g.reserve_exact(n);
+            }
+            for (pi, &t) in owner.iter().enumerate() {
+                match group_pts.get_mut(t as usize) {
+                    Some(g) => g.push(pi),
+                    None => pool.push(pi),
                 }
             }
         } else {
@@ -869,8 +877,11 @@ impl Tracker {
                 });
                 // The fit sees the body points only (when there are at least
                 // k); the others take the nearest fitted centroid's cluster.
-                let body_pool: Vec<usize> =
-                    if bn > 0 { (0..pool.len()).filter(|&j| body[pool[j]]).collect() } else { Vec::new() };
+                let mut body_pool: Vec<usize> = Vec::new();
+                if bn > 0 {
+                    body_pool.reserve_exact(pool.len());
+                    body_pool.extend((0..pool.len()).filter(|&j| body[pool[j]]));
+                }
                 let use_body = body_pool.len() >= k && body_pool.len() < pool.len();
                 let fit_pts: Vec<[f64; 2]> =
                     if use_body { body_pool.iter().map(|&j| pool_pts[j]).collect() } else { pool_pts.clone() };
@@ -878,26 +889,37 @@ impl Tracker {
                 if fit.labels.len() != fit_pts.len() || fit.centroids.len() != k || fit.labels.iter().any(|&l| l >= k) {
                     return Err(TrackError::BadClustering { points: fit_pts.len(), k });
                 }
-                let mut members: Vec<Vec<usize>> = vec![Vec::new(); k];
-                if use_body {
+                // The cluster of every pool point, then the members (in pool order) sized up front.
+                let nearest_labels: Vec<usize>;
+                let pool_labels: &[usize] = if use_body {
                     // body_pool is in pool order: fit label f of body point f.
                     let mut f = 0;
-                    for (j, &pi) in pool.iter().enumerate() {
-                        let l = if body[pi] {
-                            f += 1;
-                            fit.labels[f - 1]
-                        } else {
-                            let p = pool_pts[j];
-                            (0..k)
-                                .min_by(|&a, &b| d2(p, fit.centroids[a]).total_cmp(&d2(p, fit.centroids[b])))
-                                .unwrap_or(0)
-                        };
-                        members[l].push(pi);
-                    }
+                    nearest_labels = pool
+                        .iter()
+                        .enumerate()
+                        .map(|(j, &pi)| {
+                            if body[pi] {
+                                f += 1;
+                                fit.labels[f - 1]
+                            } else {
+                                let p = pool_pts[j];
+                                (0..k)
+                                    .min_by(|&a, &b| d2(p, fit.centroids[a]).total_cmp(&d2(p, fit.centroids[b])))
+                                    .unwrap_or(0)
+                            }
+                        })
+                        .collect();
+                    &nearest_labels
                 } else {
-                    for (j, &l) in fit.labels.iter().enumerate() {
-                        members[l].push(pool[j]);
-                    }
+                    &fit.labels
+                };
+                let mut sizes = vec![0usize; k];
+                for &l in pool_labels {
+                    sizes[l] += 1;
+                }
+                let mut members: Vec<Vec<usize>> = sizes.iter().map(|&n| Vec::with_capacity(n)).collect();
+                for (&pi, &l) in pool.iter().zip(pool_labels) {
+                    members[l].push(pi);
                 }
                 // Scattered clusters (noise the denoiser left) are not objects:
                 // their points stay unattributed and no track takes them.
@@ -1270,6 +1292,58 @@ const MIN_SUPPORT: f64 = 0.5;
 /// width (height), for which a group is edge-measured.
 const MAX_STEP: f64 = 0.1;
 
+/// 2^52: every `f64` of at least this magnitude is an integer, and below it the truncating
+/// cast to `i64` and back is exact.
+const F64_ALL_INTEGERS: f64 = 4_503_599_627_370_496.0;
+
+/// The pixel `v.round()` (half away from zero) on an axis of `n` pixels, `None` when that is
+/// off the axis (below 0, at or above `n`) or `v` is NaN.
+///
+/// Integer arithmetic instead of `f64::round`, which on the x86-64 baseline (no SSE4.1) is a
+/// call into libm: below 2^52 in magnitude `t = v as i64` truncates exactly and `v - t` is the
+/// exact fractional part (the low bits of `v`), so `t` plus or minus one when that part reaches
+/// one half is exactly `round(v)`. At or above 2^52 (and for infinities and NaN) `v` is off any
+/// grid of at most `u16::MAX` pixels, or not a number: `None` either way, as with the rounding.
+#[inline]
+fn pixel_of(v: f64, n: usize) -> Option<usize> {
+    if v.abs() < F64_ALL_INTEGERS {
+        let t = v as i64;
+        let f = v - t as f64;
+        let r = t + i64::from(f >= 0.5) - i64::from(f <= -0.5);
+        (r >= 0 && (r as u64) < n as u64).then_some(r as usize)
+    } else {
+        None
+    }
+}
+
+/// `v.floor()` without the libm call `f64::floor` is on the x86-64 baseline: below 2^52 in
+/// magnitude the truncating cast is exact, and truncation is the floor except for negative
+/// non-integers (one less); at or above 2^52 (and for infinities and NaN) `v` is its own floor.
+/// Integers are returned as they are (so -0.0 stays -0.0, as with `floor`).
+#[inline]
+fn floor_exact(v: f64) -> f64 {
+    if v.abs() < F64_ALL_INTEGERS {
+        let t = v as i64 as f64;
+        if t == v {
+            v
+        } else if t > v {
+            t - 1.0
+        } else {
+            t
+        }
+    } else {
+        v
+    }
+}
+
+/// Whether `v` is a whole number, the same answer as `v.fract() == 0.0` (which calls libm's
+/// `trunc` on the x86-64 baseline): below 2^52 in magnitude exactly when the truncating cast
+/// gives it back, above every finite value is whole.
+#[inline]
+fn is_whole(v: f64) -> bool {
+    if v.abs() < F64_ALL_INTEGERS { v as i64 as f64 == v } else { v.is_finite() }
+}
+
 /// The robust extent `[x_lo, y_lo, x_hi, y_hi]` of the points `idx` of `pts`:
 /// on each axis the pixel column (row) at which the [`EDGE_RANK`]-th point is
 /// reached counting from either side (coordinates floored to the pixel; `hi`
@@ -1279,7 +1353,7 @@ fn rank_extent(pts: &[[f64; 2]], idx: impl Iterator<Item = usize> + Clone) -> Op
     let mut b = [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY];
     let mut n = 0usize;
     for i in idx.clone() {
-        let (x, y) = (pts[i][0].floor(), pts[i][1].floor());
+        let (x, y) = (floor_exact(pts[i][0]), floor_exact(pts[i][1]));
         b = [b[0].min(x), b[1].min(y), b[2].max(x), b[3].max(y)];
         n += 1;
     }
@@ -1290,8 +1364,8 @@ fn rank_extent(pts: &[[f64; 2]], idx: impl Iterator<Item = usize> + Clone) -> Op
     let mut hx = vec![0u32; wx];
     let mut hy = vec![0u32; wy];
     for i in idx {
-        hx[(pts[i][0].floor() - b[0]) as usize] += 1;
-        hy[(pts[i][1].floor() - b[1]) as usize] += 1;
+        hx[(floor_exact(pts[i][0]) - b[0]) as usize] += 1;
+        hy[(floor_exact(pts[i][1]) - b[1]) as usize] += 1;
     }
     // Bin at which the running count from one end reaches EDGE_RANK.
     let reach = |h: &[u32], from_top: bool| {
@@ -1421,8 +1495,14 @@ fn main_parts(comp: &[u32], members: &[usize], min: usize) -> (Vec<usize>, Vec<u
             count[comp[m] as usize] += 1;
         }
     }
-    let (kept, mut left): (Vec<usize>, Vec<usize>) =
-        members.iter().partition(|&&m| comp[m] != u32::MAX && count[comp[m] as usize] >= min);
+    let (mut kept, mut left) = (Vec::with_capacity(members.len()), Vec::new());
+    for &m in members {
+        if comp[m] != u32::MAX && count[comp[m] as usize] >= min {
+            kept.push(m);
+        } else {
+            left.push(m);
+        }
+    }
     if kept.is_empty() {
         return (members.to_vec(), Vec::new());
     }
@@ -1461,7 +1541,7 @@ pub(crate) fn row_extremes(pts: &[[f64; 2]], members: &[usize]) -> Vec<[f64; 2]>
     let mut integer_rows = true;
     for &m in members {
         let y = pts[m][1];
-        integer_rows &= y.fract() == 0.0;
+        integer_rows &= is_whole(y);
         y0 = y0.min(y);
         y1 = y1.max(y);
     }
@@ -1491,8 +1571,10 @@ pub(crate) fn row_extremes(pts: &[[f64; 2]], members: &[usize]) -> Vec<[f64; 2]>
 
 /// The predicted object nearest to `p`: smallest squared distance to its hull, ties (within
 /// 1e-9) by the nearest centroid. `boxes` are the hulls' bounding boxes: a hull whose box is
-/// clearly farther than the best so far cannot win and is not measured.
-fn nearest_track(pred: &[([f64; 2], Hull)], boxes: &[[f64; 4]], p: [f64; 2]) -> usize {
+/// clearly farther than the best so far cannot win and is not measured. `inner` are the hulls'
+/// [`InnerRows`]: a point in them is at distance 0 (what [`Hull::distance_sq`] would return)
+/// without the hull's inside test.
+fn nearest_track(pred: &[([f64; 2], Hull)], boxes: &[[f64; 4]], inner: &[InnerRows], p: [f64; 2]) -> usize {
     let mut best = 0;
     let mut best_h = f64::INFINITY;
     let mut best_c = f64::INFINITY;
@@ -1501,7 +1583,7 @@ fn nearest_track(pred: &[([f64; 2], Hull)], boxes: &[[f64; 4]], p: [f64; 2]) -> 
         if bx * bx + by * by > best_h + 1e-6 {
             continue;
         }
-        let dh = h.distance_sq(p);
+        let dh = if inner[i].contains(p) { 0.0 } else { h.distance_sq(p) };
         let dc = d2(*c, p);
         if dh < best_h - 1e-9 || ((dh - best_h).abs() <= 1e-9 && dc < best_c) {
             best = i;
@@ -1684,6 +1766,58 @@ pub(crate) mod tests {
                     assert_eq!(grid.mask_get(&mask, x, y), want, "k {k}, pixel ({x}, {y})");
                 }
             }
+        }
+    }
+
+    /// The integer fast paths give what `f64::round`, `f64::floor` and `f64::fract` would, on
+    /// halves, near-halves, signed zeros, both sides of 2^52 and 2^63, infinities and NaN.
+    #[test]
+    fn integer_rounding_matches_std() {
+        let reference_pixel = |v: f64, n: usize| {
+            let x = v.round();
+            (x >= 0.0 && (x as i64) < n as i64).then_some(x as usize)
+        };
+        let mut vals = vec![
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            0.49999999999999994,
+            -0.49999999999999994,
+            1.5,
+            2.5,
+            -1.5,
+            345.5,
+            345.49999999999994,
+            346.0,
+            F64_ALL_INTEGERS,
+            F64_ALL_INTEGERS - 0.5,
+            -F64_ALL_INTEGERS + 0.5,
+            2f64.powi(63),
+            -(2f64.powi(63)),
+            1e300,
+            -1e300,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            f64::MIN_POSITIVE,
+            -f64::MIN_POSITIVE,
+        ];
+        let mut state = 11u64;
+        for _ in 0..20_000 {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            let u = (state >> 11) as f64 / (1u64 << 53) as f64;
+            vals.push((u - 0.3) * 500.0);
+            vals.push(((u - 0.5) * 1000.0).round() + 0.5);
+            vals.push(f64::from_bits(state));
+        }
+        for &v in &vals {
+            for n in [1, 346, 65535] {
+                assert_eq!(pixel_of(v, n), reference_pixel(v, n), "pixel of {v:e} on {n}");
+            }
+            let f = floor_exact(v);
+            assert!(f.to_bits() == v.floor().to_bits() || (f.is_nan() && v.is_nan()), "floor {v:e}");
+            assert_eq!(is_whole(v), v.fract() == 0.0, "whole {v:e}");
         }
     }
 
