@@ -140,52 +140,105 @@ impl Hull {
             0 => f64::INFINITY,
             1 => d2(p, v[0]),
             2 => seg_d2(p, v[0], v[1]),
-            n => {
-                // (> 0: p strictly left of a -> b, the inner side of a counter-clockwise edge)
-                let left = |a: [f64; 2], b: [f64; 2]| (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0]);
-                // The same for the hull's edge `i` (from v[i - 1] to v[i]), with its stored
-                // difference: the same value, bit for bit.
-                let e = &self.edges;
-                let left_of_edge = |i: usize, a: [f64; 2]| e[i][0] * (p[1] - a[1]) - e[i][1] * (p[0] - a[0]);
-                // strictly inside: the fan of triangles from v[0] bisected for p's (log n)
-                let v0 = v[0];
-                if left_of_edge(1, v0) > 0.0 && left_of_edge(0, v[n - 1]) > 0.0 {
-                    let (mut lo, mut hi) = (1, n - 1);
-                    while hi - lo > 1 {
-                        let mid = (lo + hi) / 2;
-                        if left(v0, v[mid]) > 0.0 {
-                            lo = mid;
-                        } else {
-                            hi = mid;
-                        }
-                    }
-                    if left_of_edge(lo + 1, v[lo]) > 0.0 {
-                        return 0.0;
-                    }
+            _ => match self.strictly_inside(p) {
+                Ok(()) => 0.0,
+                Err(_) => self.boundary_sq(p, stop),
+            },
+        }
+    }
+
+    /// The inside test of [`Hull::nearest_sq`] (3 or more vertices): `Ok` when `p` is strictly
+    /// inside, else `Err` with an edge (index into `edges`) the test found `p` not strictly left
+    /// of, or the outer edge of the fan triangle towards `p`.
+    #[inline]
+    fn strictly_inside(&self, p: [f64; 2]) -> Result<(), usize> {
+        let (v, n) = (&self.vertices, self.vertices.len());
+        // (> 0: p strictly left of a -> b, the inner side of a counter-clockwise edge)
+        let left = |a: [f64; 2], b: [f64; 2]| (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0]);
+        // The same for the hull's edge `i` (from v[i - 1] to v[i]), with its stored
+        // difference: the same value, bit for bit.
+        let e = &self.edges;
+        let left_of_edge = |i: usize, a: [f64; 2]| e[i][0] * (p[1] - a[1]) - e[i][1] * (p[0] - a[0]);
+        // (a comparison that a NaN fails, as the tests below)
+        let inner_side = |i: usize, a: [f64; 2]| left_of_edge(i, a) > 0.0;
+        // strictly inside: the fan of triangles from v[0] bisected for p's (log n)
+        let v0 = v[0];
+        if !inner_side(1, v0) {
+            return Err(1);
+        }
+        if !inner_side(0, v[n - 1]) {
+            return Err(0);
+        }
+        let (mut lo, mut hi) = (1, n - 1);
+        while hi - lo > 1 {
+            let mid = (lo + hi) / 2;
+            if left(v0, v[mid]) > 0.0 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        if inner_side(lo + 1, v[lo]) { Ok(()) } else { Err(lo + 1) }
+    }
+
+    /// The squared distance of a point not strictly inside (3 or more vertices) to the
+    /// boundary, with [`Hull::nearest_sq`]'s `stop`.
+    fn boundary_sq(&self, p: [f64; 2], stop: f64) -> f64 {
+        let v = &self.vertices;
+        // p is on the boundary when no edge has it on its right. Outside, its nearest
+        // boundary point lies on an edge that has p on its right (a nearest point inside an
+        // edge is seen along the edge's outward normal; a nearest vertex ends such an
+        // edge), so only those edges are measured, in one pass.
+        let mut best = f64::INFINITY;
+        let mut a = v[v.len() - 1];
+        for (&b, &[ex, ey, len2]) in v.iter().zip(&self.edges) {
+            // (left(a, b) and seg_d2(p, a, b), on the stored edge)
+            let (ax, ay) = (p[0] - a[0], p[1] - a[1]);
+            if ex * ay - ey * ax < 0.0 {
+                best = best.min(if len2 <= 0.0 {
+                    d2(p, a)
+                } else {
+                    let t = ((ax * ex + ay * ey) / len2).clamp(0.0, 1.0);
+                    d2(p, [a[0] + t * ex, a[1] + t * ey])
+                });
+                if best <= stop {
+                    return best;
                 }
-                // Else p is on the boundary when no edge has it on its right. Outside, its nearest
-                // boundary point lies on an edge that has p on its right (a nearest point inside an
-                // edge is seen along the edge's outward normal; a nearest vertex ends such an
-                // edge), so only those edges are measured, in one pass.
-                let mut best = f64::INFINITY;
-                let mut a = v[n - 1];
-                for (&b, &[ex, ey, len2]) in v.iter().zip(e) {
-                    // (left(a, b) and seg_d2(p, a, b), on the stored edge)
-                    let (ax, ay) = (p[0] - a[0], p[1] - a[1]);
-                    if ex * ay - ey * ax < 0.0 {
-                        best = best.min(if len2 <= 0.0 {
-                            d2(p, a)
-                        } else {
-                            let t = ((ax * ex + ay * ey) / len2).clamp(0.0, 1.0);
-                            d2(p, [a[0] + t * ex, a[1] + t * ey])
-                        });
-                        if best <= stop {
-                            return best;
-                        }
-                    }
-                    a = b;
-                }
-                if best.is_finite() { best } else { 0.0 }
+            }
+            a = b;
+        }
+        if best.is_finite() { best } else { 0.0 }
+    }
+
+    /// [`Hull::distance_sq`], or [`f64::INFINITY`] when that is certainly above `limit` (a
+    /// squared distance): for a caller that only needs the distance when it is at most `limit`.
+    ///
+    /// Shortcut: the inside test runs as in [`Hull::distance_sq`] (a point it finds inside gets
+    /// 0, as there). Else it names an edge `i` with `p` not strictly on its inner side; when the
+    /// same floating-point `L_i` (see [`InnerRows`]) is negative and `L_i^2 >= r^2 |e_i|^2` with
+    /// `r = sqrt(limit) + 1e-3`, `p` lies at least about `r` beyond the edge's line, which bounds
+    /// the whole hull: every edge [`Hull::distance_sq`] would measure is then farther than
+    /// `sqrt(limit) + 1e-3` less rounding errors of order `u S` (`u` = 2^-53, `S` the coordinate
+    /// magnitude, at most 1e7 here), so its squared distance exceeds `limit`, and the scan of
+    /// the edges is skipped. Hulls or points with coordinates beyond 1e7, and limits of 1e12 or
+    /// more, take the full query.
+    pub(crate) fn distance_sq_unless_beyond(&self, p: [f64; 2], limit: f64) -> f64 {
+        const MARGIN: f64 = 1e-3;
+        const SMALL: f64 = 1e7;
+        let n = self.vertices.len();
+        let b = self.bbox;
+        let small = b.iter().all(|c| c.abs() <= SMALL) && p[0].abs() <= SMALL && p[1].abs() <= SMALL;
+        if n < 3 || !small || !(0.0..1e12).contains(&limit) {
+            return self.distance_sq(p);
+        }
+        match self.strictly_inside(p) {
+            Ok(()) => 0.0,
+            Err(i) => {
+                let a = self.vertices[(i + n - 1) % n];
+                let [ex, ey, len2] = self.edges[i];
+                let l = ex * (p[1] - a[1]) - ey * (p[0] - a[0]);
+                let r = limit.sqrt() + MARGIN;
+                if l < 0.0 && l * l >= r * r * len2 { f64::INFINITY } else { self.boundary_sq(p, f64::NEG_INFINITY) }
             }
         }
     }
@@ -610,6 +663,45 @@ mod tests {
             }
         }
         assert!(held as f64 > 0.8 * inside as f64, "{held} of {inside} inside pixels held");
+    }
+
+    /// `distance_sq_unless_beyond` gives the distance, or infinity only when the distance is
+    /// above the limit: on random hulls at fractional offsets, pixels around them and limits from
+    /// 0 to beyond the distances.
+    #[test]
+    fn distance_unless_beyond_is_the_distance_or_beyond() {
+        let mut state = 9u64;
+        let mut uniform = |lo: f64, hi: f64| {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            lo + (hi - lo) * ((state >> 11) as f64 / (1u64 << 53) as f64)
+        };
+        let (mut skipped, mut checked) = (0usize, 0usize);
+        for case in 0..80 {
+            let n = uniform(1.0, 200.0) as usize;
+            let (cx, cy, r) = (uniform(0.0, 300.0), uniform(0.0, 200.0), uniform(1.0, 40.0));
+            let pts: Vec<[f64; 2]> =
+                (0..n).map(|_| [(cx + uniform(-r, r)).round(), (cy + uniform(-r, r)).round()]).collect();
+            let Some(h) = Hull::from_points(&pts, if case % 3 == 0 { 0.0 } else { 0.5 }) else { continue };
+            let h = h.translated(uniform(-3.0, 3.0), if case % 2 == 0 { 0.5 } else { uniform(-3.0, 3.0) });
+            let b = h.bbox();
+            for y in (b[1].floor() as i64 - 6)..=(b[3].ceil() as i64 + 6) {
+                for x in (b[0].floor() as i64 - 6)..=(b[2].ceil() as i64 + 6) {
+                    let p = [x as f64, y as f64];
+                    let d = h.distance_sq(p);
+                    for limit in [0.0, 1e-9, 0.25, d, d * 0.999, uniform(0.0, 50.0)] {
+                        let u = h.distance_sq_unless_beyond(p, limit);
+                        if u == f64::INFINITY {
+                            assert!(d > limit, "case {case}, {p:?}, limit {limit}: {d} skipped");
+                            skipped += 1;
+                        } else {
+                            assert_eq!(u.to_bits(), d.to_bits(), "case {case}, {p:?}, limit {limit}");
+                        }
+                        checked += 1;
+                    }
+                }
+            }
+        }
+        assert!(skipped > checked / 4, "{skipped} of {checked} skipped");
     }
 
     #[test]

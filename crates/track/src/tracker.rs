@@ -1570,28 +1570,49 @@ pub(crate) fn row_extremes(pts: &[[f64; 2]], members: &[usize]) -> Vec<[f64; 2]>
 }
 
 /// The predicted object nearest to `p`: smallest squared distance to its hull, ties (within
-/// 1e-9) by the nearest centroid. `boxes` are the hulls' bounding boxes: a hull whose box is
-/// clearly farther than the best so far cannot win and is not measured. `inner` are the hulls'
-/// [`InnerRows`]: a point in them is at distance 0 (what [`Hull::distance_sq`] would return)
-/// without the hull's inside test.
+/// 1e-9) by the nearest centroid: the hulls are taken in order and hull `i` becomes the best
+/// when its distance is below the best's by more than 1e-9, or within 1e-9 of it with a nearer
+/// centroid. `boxes` are the hulls' bounding boxes: a hull whose box is clearly farther than the
+/// best so far cannot win and is not measured. `inner` are the hulls' [`InnerRows`].
+///
+/// Fast paths, with the same result as the rule above measured in full:
+/// - a point in a hull's inner rows is at distance 0 from it (what [`Hull::distance_sq`] gives);
+/// - once a best is known, a hull is only asked for its distance when within 1e-9 of the best's
+///   ([`Hull::distance_sq_unless_beyond`]): a farther one changes nothing;
+/// - when `p` is in the inner rows of hull `j` and every hull before it is farther than 1e-9,
+///   whatever the rule did before `j`, its best was farther than 1e-9, so `j` (at distance 0)
+///   becomes the best at its turn: the rule resumes there.
 fn nearest_track(pred: &[([f64; 2], Hull)], boxes: &[[f64; 4]], inner: &[InnerRows], p: [f64; 2]) -> usize {
-    let mut best = 0;
-    let mut best_h = f64::INFINITY;
-    let mut best_c = f64::INFINITY;
-    for (i, ((c, h), b)) in pred.iter().zip(boxes).enumerate() {
-        let (bx, by) = ((b[0] - p[0]).max(p[0] - b[2]).max(0.0), (b[1] - p[1]).max(p[1] - b[3]).max(0.0));
-        if bx * bx + by * by > best_h + 1e-6 {
-            continue;
+    // The rule from hull `from` on, with the best so far.
+    let resume = |from: usize, mut best: usize, mut best_h: f64, mut best_c: f64| {
+        for i in from..pred.len() {
+            let ((c, h), b) = (&pred[i], &boxes[i]);
+            let (bx, by) = ((b[0] - p[0]).max(p[0] - b[2]).max(0.0), (b[1] - p[1]).max(p[1] - b[3]).max(0.0));
+            if bx * bx + by * by > best_h + 1e-6 {
+                continue;
+            }
+            let dh = if inner[i].contains(p) {
+                0.0
+            } else if best_h.is_finite() {
+                h.distance_sq_unless_beyond(p, best_h + 1e-9)
+            } else {
+                h.distance_sq(p)
+            };
+            let dc = d2(*c, p);
+            if dh < best_h - 1e-9 || ((dh - best_h).abs() <= 1e-9 && dc < best_c) {
+                best = i;
+                best_h = dh;
+                best_c = dc;
+            }
         }
-        let dh = if inner[i].contains(p) { 0.0 } else { h.distance_sq(p) };
-        let dc = d2(*c, p);
-        if dh < best_h - 1e-9 || ((dh - best_h).abs() <= 1e-9 && dc < best_c) {
-            best = i;
-            best_h = dh;
-            best_c = dc;
-        }
+        best
+    };
+    if let Some(j) = (0..pred.len()).find(|&j| inner[j].contains(p))
+        && (0..j).all(|i| pred[i].1.distance_sq_unless_beyond(p, 1e-9) > 1e-9)
+    {
+        return resume(j + 1, j, 0.0, d2(pred[j].0, p));
     }
-    best
+    resume(0, 0, f64::INFINITY, f64::INFINITY)
 }
 
 /// Whether `p` lies within `d` px of hull `h` (always for `d` = 0: the
@@ -1819,6 +1840,65 @@ pub(crate) mod tests {
             assert!(f.to_bits() == v.floor().to_bits() || (f.is_nan() && v.is_nan()), "floor {v:e}");
             assert_eq!(is_whole(v), v.fract() == 0.0, "whole {v:e}");
         }
+    }
+
+    /// `nearest_track` with its fast paths picks what the plain rule picks (every hull measured
+    /// in full unless its box is clearly farther than the best): two to four hulls, overlapping,
+    /// nested, touching and apart, at fractional offsets, on every pixel around them.
+    #[test]
+    fn nearest_track_matches_the_plain_rule() {
+        let plain = |pred: &[([f64; 2], Hull)], boxes: &[[f64; 4]], p: [f64; 2]| {
+            let (mut best, mut best_h, mut best_c) = (0, f64::INFINITY, f64::INFINITY);
+            for (i, ((c, h), b)) in pred.iter().zip(boxes).enumerate() {
+                let (bx, by) = ((b[0] - p[0]).max(p[0] - b[2]).max(0.0), (b[1] - p[1]).max(p[1] - b[3]).max(0.0));
+                if bx * bx + by * by > best_h + 1e-6 {
+                    continue;
+                }
+                let (dh, dc) = (h.distance_sq(p), d2(*c, p));
+                if dh < best_h - 1e-9 || ((dh - best_h).abs() <= 1e-9 && dc < best_c) {
+                    (best, best_h, best_c) = (i, dh, dc);
+                }
+            }
+            best
+        };
+        let mut state = 21u64;
+        let mut uniform = |lo: f64, hi: f64| {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            lo + (hi - lo) * ((state >> 11) as f64 / (1u64 << 53) as f64)
+        };
+        let mut points = 0;
+        for case in 0..60 {
+            let k = 2 + case % 3;
+            let pred: Vec<([f64; 2], Hull)> = (0..k)
+                .map(|m| {
+                    // nested (same centre), touching (whole offsets) or overlapping blobs
+                    let c = match case % 4 {
+                        0 => [60.0, 60.0],
+                        1 => [40.0 + 11.0 * m as f64, 60.0],
+                        _ => [uniform(40.0, 80.0), uniform(40.0, 80.0)],
+                    };
+                    let side = [11, 5, 21][m % 3];
+                    let h = Hull::from_points(&blob(c, side), 0.5).unwrap();
+                    let (dx, dy) = if case % 5 == 0 { (0.5, 0.0) } else { (uniform(-2.0, 2.0), uniform(-2.0, 2.0)) };
+                    ([c[0] + dx, c[1] + dy], h.translated(dx, dy))
+                })
+                .collect();
+            let boxes: Vec<[f64; 4]> = pred.iter().map(|(_, h)| h.bbox()).collect();
+            let inner: Vec<InnerRows> = pred.iter().map(|(_, h)| h.inner_rows()).collect();
+            for y in 20..100 {
+                for x in 20..100 {
+                    for p in [[x as f64, y as f64], [x as f64 + 0.5, y as f64 - 0.25]] {
+                        assert_eq!(
+                            nearest_track(&pred, &boxes, &inner, p),
+                            plain(&pred, &boxes, p),
+                            "case {case}, {p:?}"
+                        );
+                        points += 1;
+                    }
+                }
+            }
+        }
+        assert!(points > 100_000);
     }
 
     /// A plain Lloyd k-means for the unit tests (k-means++-free: cold starts
