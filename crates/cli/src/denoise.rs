@@ -10,7 +10,7 @@ use evtrack_denoise::{
     BackgroundActivityFilter, CurveKind, DbscanParams, ElbowParams, EpsRule, EventFilter, Fallback, HotPixelFilter,
     HotPixelRule, Keep, MinPts, RefractoryFilter, Space, StcfFilter,
 };
-use evtrack_io::{OutFormat, ReadOptions, atomic_write, read_recording, write_recording};
+use evtrack_io::{OutFormat, atomic_write, write_recording};
 use serde_json::{Value, json};
 
 /// Remove noise events from a recording.
@@ -25,6 +25,9 @@ use serde_json::{Value, json};
 pub struct Args {
     /// Input recording (MAT v5/v7/v7.3 davis struct, AEDAT4, Prophesee RAW EVT 2.0/3.0, text or CSV).
     pub input: PathBuf,
+    /// How to read the input (overrides of what the reader detects).
+    #[command(flatten)]
+    pub read: crate::info::ReadArgs,
     /// Output recording with the kept events (.mat, .txt or .csv).
     #[arg(long, value_name = "OUT")]
     pub out: PathBuf,
@@ -154,10 +157,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             bail!("--report {}: the directory {} does not exist", path.display(), dir.display());
         }
     }
-    let loaded = read_recording(&args.input, &ReadOptions::default())
-        .with_context(|| format!("reading the recording {}", args.input.display()))?;
-    crate::info::check_sensor(&args.input, &loaded)?;
-    let rec = loaded.recording;
+    let rec = crate::info::load_checked(&args.input, &args.read)?.recording;
     let res = rec.resolution();
     let rule: WindowRule = match &args.window {
         Some(s) => s.parse().with_context(|| format!("--window '{s}'"))?,

@@ -146,6 +146,14 @@ pub fn check_window_count(path: &Path, rec: &evtrack_core::Recording, rule: &Win
     Ok(())
 }
 
+/// Reads a recording for a subcommand that keeps per-pixel maps (run, render, label, denoise):
+/// [`load`], then [`check_sensor`].
+pub fn load_checked(path: &Path, read: &ReadArgs) -> anyhow::Result<Loaded> {
+    let loaded = load(path, &read.options())?;
+    check_sensor(path, &loaded)?;
+    Ok(loaded)
+}
+
 /// Reads a recording with a spinner on long reads (shown only on a terminal).
 pub fn load(path: &Path, opts: &ReadOptions) -> anyhow::Result<Loaded> {
     let spinner = indicatif::ProgressBar::new_spinner();
@@ -153,7 +161,7 @@ pub fn load(path: &Path, opts: &ReadOptions) -> anyhow::Result<Loaded> {
     spinner.enable_steady_tick(std::time::Duration::from_millis(120));
     let res = read_recording(path, opts);
     spinner.finish_and_clear();
-    let l = res.with_context(|| format!("cannot read {}", path.display()))?;
+    let l = res.with_context(|| format!("reading the recording {}", path.display()))?;
     tracing::info!(
         events = l.report.events,
         width = l.report.width,

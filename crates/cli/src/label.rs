@@ -33,8 +33,6 @@ use evtrack_core::{LabelRow, WindowRule, windows};
 use evtrack_io::{read_png_rgb, write_labels};
 use evtrack_viz::{ID_PALETTE, Rgb};
 
-use crate::render::load_recording;
-
 /// Make per-event ground truth from masks: one PNG per window
 /// (DIR/frame_00000.png, ...), sensor-sized, each object painted in its own
 /// colour. Gray/black/white = background (0); evtrack's palette colour i =
@@ -45,6 +43,9 @@ use crate::render::load_recording;
 pub struct Args {
     /// Input recording (MAT v5/v7/v7.3 davis struct, AEDAT4, Prophesee RAW EVT 2.0/3.0, text or CSV).
     pub input: PathBuf,
+    /// How to read the input (overrides of what the reader detects).
+    #[command(flatten)]
+    pub read: crate::info::ReadArgs,
     /// Directory of masks frame_00000.png, frame_00001.png, ... (one per window).
     #[arg(long, value_name = "DIR")]
     pub masks: PathBuf,
@@ -177,7 +178,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
         None => Vec::new(),
     };
-    let rec = load_recording(&args.input)?;
+    let rec = crate::info::load_checked(&args.input, &args.read)?.recording;
     let res = rec.resolution();
     crate::info::check_window_count(&args.input, &rec, &args.window)?;
     let ws = windows(&rec, &args.window).with_context(|| format!("cutting {} into windows", args.input.display()))?;

@@ -19,10 +19,8 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
-use evtrack_core::{Event, ObjectState, Recording, TrackMode, WindowRule, render_frame, windows};
-use evtrack_io::{
-    GifWriter, ReadOptions, commit_all, read_labels, read_recording, read_tracks, stage_gray_png, stage_rgb_png,
-};
+use evtrack_core::{Event, ObjectState, TrackMode, WindowRule, render_frame, windows};
+use evtrack_io::{GifWriter, commit_all, read_labels, read_tracks, stage_gray_png, stage_rgb_png};
 use evtrack_viz::{Canvas, colors, id_color};
 
 /// Draw each window of a recording as a PNG (the synthetic frame, or events
@@ -32,6 +30,9 @@ use evtrack_viz::{Canvas, colors, id_color};
 pub struct Args {
     /// Input recording (MAT v5/v7/v7.3 davis struct, AEDAT4, Prophesee RAW EVT 2.0/3.0, text or CSV).
     pub input: PathBuf,
+    /// How to read the input (overrides of what the reader detects).
+    #[command(flatten)]
+    pub read: crate::info::ReadArgs,
     /// Output directory (created if needed): frame_00000.png, ... and run.gif.
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
@@ -71,15 +72,6 @@ fn parse_arrow_seconds(s: &str) -> Result<f64, String> {
         Ok(v) if v.is_finite() && v >= 0.0 => Ok(v),
         _ => Err(format!("`{s}`: expected a finite number of seconds >= 0")),
     }
-}
-
-/// Reads a recording with default options, naming the file on error.
-/// The sensor must fit in per-pixel maps ([`crate::info::check_sensor`]).
-pub(crate) fn load_recording(path: &Path) -> anyhow::Result<Recording> {
-    let loaded = read_recording(path, &ReadOptions::default())
-        .with_context(|| format!("reading the recording {}", path.display()))?;
-    crate::info::check_sensor(path, &loaded)?;
-    Ok(loaded.recording)
 }
 
 /// The largest image drawn, in pixels (16384 x 16384: a 1280 x 720 sensor at scale 16 fits).
@@ -163,7 +155,7 @@ fn window_mode(objects: &[&ObjectState]) -> Option<&'static str> {
 
 /// Runs `evtrack render`.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let rec = load_recording(&args.input)?;
+    let rec = crate::info::load_checked(&args.input, &args.read)?.recording;
     let res = rec.resolution();
     let events = rec.events();
     let label_rows = match &args.labels {

@@ -6,8 +6,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
 use evtrack_io::{
-    OutFormat, ReadOptions, Staged, commit_all, read_recording, stage_labels_while, stage_write, write_labels,
-    write_recording, write_tracks_to,
+    OutFormat, Staged, commit_all, stage_labels_while, stage_write, write_labels, write_recording, write_tracks_to,
 };
 use evtrack_track::{ConfigFile, DenoiseFile, PipelineConfig, RunOutput, run_with_sink};
 use serde_json::json;
@@ -31,6 +30,9 @@ pub struct Args {
     /// Input recording (MAT v5/v7/v7.3 davis struct, AEDAT4, Prophesee RAW EVT 2.0/3.0, text or CSV).
     /// Without it, the built-in `hands` scene is simulated.
     pub input: Option<PathBuf>,
+    /// How to read the input (overrides of what the reader detects).
+    #[command(flatten)]
+    pub read: crate::info::ReadArgs,
     /// Output directory (created if needed).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
@@ -121,11 +123,15 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             .with_context(|| format!("creating the output directory {}", args.out.display()))
     };
 
+    if args.input.is_none() && args.read.options() != evtrack_io::ReadOptions::default() {
+        anyhow::bail!(
+            "--time-unit, --coordinate-base, --resolution, --polarity, --input-format and --sort say how to read an \
+             input file, and none was given (the built-in scene is simulated)"
+        );
+    }
     let (rec, truth, input_desc) = match &args.input {
         Some(p) => {
-            let loaded = read_recording(p, &ReadOptions::default())
-                .with_context(|| format!("reading the recording {}", p.display()))?;
-            crate::info::check_sensor(p, &loaded)?;
+            let loaded = crate::info::load_checked(p, &args.read)?;
             crate::info::check_window_count(p, &loaded.recording, &cfg.window)?;
             make_out()?;
             (loaded.recording, None, p.display().to_string())

@@ -121,6 +121,22 @@ fn bad_options_say_what_is_accepted() {
     let o = evtrack(&["run", "--out", dir.path().to_str().unwrap(), "--clusters", "5000"]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success() && err.contains("--clusters 5000") && err.contains("at most 64"), "{err}");
+    // reader overrides apply to an input file, and are applied to it
+    let o = evtrack(&["run", "--out", dir.path().to_str().unwrap(), "--resolution", "8x8"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("none was given"), "{err}");
+    let txt = dir.path().join("five.txt");
+    std::fs::write(&txt, "0.001 1 1 1\n0.002 2 2 0\n0.003 5 3 1\n").unwrap();
+    let o = evtrack(&[
+        "run",
+        txt.to_str().unwrap(),
+        "--out",
+        dir.path().join("r").to_str().unwrap(),
+        "--resolution",
+        "4x4",
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("five.txt") && err.contains("4x4"), "{err}");
     // the option at fault is named
     let o = evtrack(&["run", "--out", dir.path().to_str().unwrap(), "--window", "time:0"]);
     let err = String::from_utf8_lossy(&o.stderr);

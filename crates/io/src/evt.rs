@@ -315,7 +315,7 @@ pub(crate) fn read_evt(bytes: &[u8], file: &Path, opts: &ReadOptions) -> Result<
                 reason: "the RAW header has no `geometry`, no `format` with width and height, and no known \
                          `plugin_name`"
                     .into(),
-                hint: "give it (`evtrack convert --resolution WxH IN OUT.mat`, or ReadOptions::resolution)".into(),
+                hint: "give it (`--resolution WxH`)".into(),
             });
         }
     };
