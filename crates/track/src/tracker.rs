@@ -382,13 +382,15 @@ impl PixelGrid {
             self.bits.fill(0);
         }
         self.at.clear();
-        for &p in pts {
-            let xy = self.xy(p);
-            self.at.push(xy.map_or([u16::MAX; 2], |(x, y)| [x as u16, y as u16]));
-            if let Some((x, y)) = xy {
-                self.bits[y * self.words + (x + 1) / 64] |= 1 << ((x + 1) % 64);
+        // (one extend of known length: no capacity check per point)
+        let (w, h, words, bits) = (self.w, self.h, self.words, &mut self.bits);
+        self.at.extend(pts.iter().map(|&p| match (pixel_of(p[0], w), pixel_of(p[1], h)) {
+            (Some(x), Some(y)) => {
+                bits[y * words + (x + 1) / 64] |= 1 << ((x + 1) % 64);
+                [x as u16, y as u16]
             }
-        }
+            _ => [u16::MAX; 2],
+        }));
     }
 
     /// The per-pixel point indices of the last fill (the first point on a
@@ -1306,6 +1308,13 @@ const F64_ALL_INTEGERS: f64 = 4_503_599_627_370_496.0;
 /// grid of at most `u16::MAX` pixels, or not a number: `None` either way, as with the rounding.
 #[inline]
 fn pixel_of(v: f64, n: usize) -> Option<usize> {
+    // Whole numbers (pixel centres, the usual points) first: their own pixel. (The cast
+    // saturates and sends NaN to 0, so it gives `v` back exactly when `v` is a whole number in
+    // the i32 range.)
+    let w = v as i32;
+    if f64::from(w) == v {
+        return (w >= 0 && (w as usize) < n).then_some(w as usize);
+    }
     if v.abs() < F64_ALL_INTEGERS {
         let t = v as i64;
         let f = v - t as f64;
@@ -1349,23 +1358,25 @@ fn is_whole(v: f64) -> bool {
 /// reached counting from either side (coordinates floored to the pixel; `hi`
 /// is the far side of that pixel, `lo` its near side, like a footprint).
 /// `None` for fewer than `4 * EDGE_RANK` points or a span over 65,536 px.
-fn rank_extent(pts: &[[f64; 2]], idx: impl Iterator<Item = usize> + Clone) -> Option<[f64; 4]> {
+fn rank_extent(pts: &[[f64; 2]], idx: impl Iterator<Item = usize>) -> Option<[f64; 4]> {
     let mut b = [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY];
-    let mut n = 0usize;
-    for i in idx.clone() {
-        let (x, y) = (floor_exact(pts[i][0]), floor_exact(pts[i][1]));
-        b = [b[0].min(x), b[1].min(y), b[2].max(x), b[3].max(y)];
-        n += 1;
-    }
-    if n < 4 * EDGE_RANK || b[2] - b[0] > 65535.0 || b[3] - b[1] > 65535.0 {
+    // the floored points, kept for the histograms
+    let floored: Vec<[f64; 2]> = idx
+        .map(|i| {
+            let (x, y) = (floor_exact(pts[i][0]), floor_exact(pts[i][1]));
+            b = [b[0].min(x), b[1].min(y), b[2].max(x), b[3].max(y)];
+            [x, y]
+        })
+        .collect();
+    if floored.len() < 4 * EDGE_RANK || b[2] - b[0] > 65535.0 || b[3] - b[1] > 65535.0 {
         return None;
     }
     let (wx, wy) = ((b[2] - b[0]) as usize + 1, (b[3] - b[1]) as usize + 1);
     let mut hx = vec![0u32; wx];
     let mut hy = vec![0u32; wy];
-    for i in idx {
-        hx[(floor_exact(pts[i][0]) - b[0]) as usize] += 1;
-        hy[(floor_exact(pts[i][1]) - b[1]) as usize] += 1;
+    for &[x, y] in &floored {
+        hx[(x - b[0]) as usize] += 1;
+        hy[(y - b[1]) as usize] += 1;
     }
     // Bin at which the running count from one end reaches EDGE_RANK.
     let reach = |h: &[u32], from_top: bool| {
