@@ -1646,19 +1646,14 @@ fn components(grid: &PixelGrid, body: &[bool], s: usize) -> Vec<u32> {
         ((0..grid.w).map(|x| x / s).collect(), (0..grid.h).map(|y| y / s).collect());
     let mut parent: Vec<u32> = vec![u32::MAX; cw * ch];
     // Per point its cell (u32::MAX: not body or off the grid).
-    let cell: Vec<u32> = grid
-        .at
-        .iter()
-        .zip(body)
-        .map(|(&[x, y], &b)| {
-            if !b || x == u16::MAX {
-                return u32::MAX;
-            }
+    let mut cell = vec![u32::MAX; grid.at.len()];
+    for ((k, &[x, y]), &b) in cell.iter_mut().zip(&grid.at).zip(body) {
+        if b && x != u16::MAX {
             let c = cy[y as usize] * cw + cx[x as usize];
             parent[c] = c as u32;
-            c as u32
-        })
-        .collect();
+            *k = c as u32;
+        }
+    }
     fn root(parent: &mut [u32], mut i: usize) -> usize {
         while parent[i] as usize != i {
             parent[i] = parent[parent[i] as usize];
@@ -1705,19 +1700,16 @@ fn components(grid: &PixelGrid, body: &[bool], s: usize) -> Vec<u32> {
     }
     let mut number = vec![u32::MAX; cw * ch];
     let mut count = 0u32;
-    cell.iter()
-        .map(|&c| {
-            if c == u32::MAX {
-                return u32::MAX;
-            }
-            let r = parent[c as usize] as usize;
-            if number[r] == u32::MAX {
-                number[r] = count;
-                count += 1;
-            }
-            number[r]
-        })
-        .collect()
+    // (in place: each point's cell becomes its component's number)
+    for c in cell.iter_mut().filter(|c| **c != u32::MAX) {
+        let r = parent[*c as usize] as usize;
+        if number[r] == u32::MAX {
+            number[r] = count;
+            count += 1;
+        }
+        *c = number[r];
+    }
+    cell
 }
 
 /// The component ([`components`]) holding most of the body points among
