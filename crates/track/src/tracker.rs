@@ -564,6 +564,77 @@ impl LabelGrid {
     fn get(&self, p: [f64; 2]) -> u32 {
         self.grid.index(p).and_then(|c| self.grid.point(c)).map_or(0, |i| self.labels[i])
     }
+
+    /// `get([p[0] - d[0], p[1] - d[1]])` for `p` on pixel `at` exactly (a whole-number point),
+    /// with `steps` = [`VoteStep::of`] of `d`'s two coordinates: the pixel is found without
+    /// rounding.
+    #[inline]
+    fn get_moved(&self, p: [f64; 2], at: [u16; 2], steps: &[VoteStep; 2]) -> u32 {
+        let (x, y) = (steps[0].pixel(p[0], at[0]), steps[1].pixel(p[1], at[1]));
+        let g = &self.grid;
+        if x >= 0 && y >= 0 && (x as usize) < g.w && (y as usize) < g.h {
+            g.point(y as usize * g.w + x as usize).map_or(0, |i| self.labels[i])
+        } else {
+            0
+        }
+    }
+}
+
+/// How a whole number `p` (at most `u16::MAX`, a pixel) minus a displacement `d` rounds (as in
+/// [`pixel_of`]: half away from zero), worked out once per displacement: with `-d = floor(-d) +
+/// f`, `f` in `[0, 1)`, the exact `p - d` is `p + floor(-d) + f`.
+///
+/// - `f` more than 1e-9 from 0.5: it rounds to `p + floor(-d)`, plus one when `f > 0.5`, and
+///   so does the computed `p - d` (off by at most half an ulp of a magnitude below 2^21, 2^-32;
+///   rounding changes only at halves);
+/// - `f` exactly 0.5: `p - d` is exact (a half below 2^21 in magnitude) and rounds up when
+///   positive (`p > d`), down when negative;
+/// - otherwise (or `d` at or beyond 2^20 in magnitude) it is rounded as it is.
+#[derive(Debug, Clone, Copy)]
+enum VoteStep {
+    /// `p + offset`.
+    Offset(i64),
+    /// `p + floor(-d)`, plus one when `p > d`.
+    Half { floor: i64, d: f64 },
+    /// Round `p - d` itself.
+    Round(f64),
+}
+
+impl VoteStep {
+    fn of(d: f64) -> VoteStep {
+        if d.abs() >= f64::from(1u32 << 20) || d.is_nan() {
+            return VoteStep::Round(d);
+        }
+        let fl = (-d).floor();
+        let f = -d - fl;
+        if f == 0.5 {
+            VoteStep::Half { floor: fl as i64, d }
+        } else if (f - 0.5).abs() > 1e-9 {
+            VoteStep::Offset(fl as i64 + i64::from(f > 0.5))
+        } else {
+            VoteStep::Round(d)
+        }
+    }
+
+    /// The pixel (possibly off the grid: negative or too large) of `p - d`, `p` = `at` exactly.
+    #[inline]
+    fn pixel(self, p: f64, at: u16) -> i64 {
+        match self {
+            VoteStep::Offset(o) => i64::from(at) + o,
+            VoteStep::Half { floor, d } => i64::from(at) + floor + i64::from(p > d),
+            VoteStep::Round(d) => {
+                // (as pixel_of, on an unbounded axis; NaN and huge values fall off the grid)
+                let v = p - d;
+                if v.abs() < F64_ALL_INTEGERS {
+                    let t = v as i64;
+                    let f = v - t as f64;
+                    t + i64::from(f >= 0.5) - i64::from(f <= -0.5)
+                } else {
+                    -1
+                }
+            }
+        }
+    }
 }
 
 impl Tracker {
@@ -802,6 +873,7 @@ impl Tracker {
             let disp: Vec<[f64; 2]> = (0..n_tr)
                 .map(|i| [pred[i].0[0] - self.tracks[i].centroid[0], pred[i].0[1] - self.tracks[i].centroid[1]])
                 .collect();
+            let steps: Vec<[VoteStep; 2]> = disp.iter().map(|d| [VoteStep::of(d[0]), VoteStep::of(d[1])]).collect();
             let boxes: Vec<[f64; 4]> = pred.iter().map(|(_, h)| h.bbox()).collect();
             let inner: Vec<InnerRows> = pred.iter().map(|(_, h)| h.inner_rows()).collect();
             // The grouped track of every point (u32::MAX: the pool), then the members sized
@@ -811,16 +883,31 @@ impl Tracker {
                 let mut t = nearest_track(&pred, &boxes, &inner, p);
                 if in_group[t] && self.last_labels.kept {
                     let g = &self.last_labels;
+                    // (p on its own pixel, a whole number: p - d found through the vote steps)
+                    let at = grid.at[pi];
+                    let whole = at[0] != u16::MAX && f64::from(at[0]) == p[0] && f64::from(at[1]) == p[1];
                     // Motion-compensated previous labels: a grouped track
                     // votes when the previous window's label at p - d (its
                     // displacement) is its own id; a single vote decides.
-                    let mut votes = (0..n_tr).filter(|&j| {
-                        in_group[j]
+                    let (mut vote, mut votes) = (t, 0);
+                    for j in 0..n_tr {
+                        if in_group[j]
                             && roots[j] == roots[t]
-                            && g.get([p[0] - disp[j][0], p[1] - disp[j][1]]) == self.tracks[j].id
-                    });
-                    if let (Some(j), None) = (votes.next(), votes.next()) {
-                        t = j;
+                            && if whole {
+                                g.get_moved(p, at, &steps[j])
+                            } else {
+                                g.get([p[0] - disp[j][0], p[1] - disp[j][1]])
+                            } == self.tracks[j].id
+                        {
+                            vote = j;
+                            votes += 1;
+                            if votes > 1 {
+                                break;
+                            }
+                        }
+                    }
+                    if votes == 1 {
+                        t = vote;
                     }
                 }
                 if in_group[t] {
@@ -1902,6 +1989,41 @@ pub(crate) mod tests {
             }
         }
         assert!(points > 100_000);
+    }
+
+    /// The label grid read at `p - d` through the vote steps equals the plain rounding, for
+    /// whole-number points on and off the grid and displacements at, near and away from halves.
+    #[test]
+    fn moved_label_lookup_matches_rounding() {
+        let res = Resolution::new(40, 30);
+        let pts: Vec<[f64; 2]> = (0..30).flat_map(|y| (0..40).map(move |x| [x as f64, y as f64])).collect();
+        let mut g = LabelGrid { labels: (1..=pts.len() as u32).collect(), kept: true, ..LabelGrid::default() };
+        g.grid.fill(res, &pts);
+        g.grid.fill_cells();
+        let mut state = 3u64;
+        let mut uniform = |lo: f64, hi: f64| {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            lo + (hi - lo) * ((state >> 11) as f64 / (1u64 << 53) as f64)
+        };
+        // points beyond the grid on either side: their own pixels are off it, so the lookups
+        // are made from a grid of the larger sensor
+        let wide: Vec<[f64; 2]> = (0..60).flat_map(|y| (0..70).map(move |x| [x as f64, y as f64])).collect();
+        let mut big = PixelGrid::default();
+        big.fill(Resolution::new(70, 60), &wide);
+        for k in 0..300 {
+            let d = match k % 5 {
+                0 => [uniform(-5.0, 5.0), uniform(-5.0, 5.0)],
+                1 => [0.5, -1.5],
+                2 => [2.5 + 1e-12, -0.5 - 3e-10],
+                3 => [-35.5, 20.5],
+                _ => [uniform(-3.0, 3.0).round() + 0.5 + uniform(-2e-9, 2e-9), 0.0],
+            };
+            let steps = [VoteStep::of(d[0]), VoteStep::of(d[1])];
+            for (i, &p) in wide.iter().enumerate() {
+                let at = big.at[i];
+                assert_eq!(g.get_moved(p, at, &steps), g.get([p[0] - d[0], p[1] - d[1]]), "{p:?} - {d:?}");
+            }
+        }
     }
 
     /// A plain Lloyd k-means for the unit tests (k-means++-free: cold starts
