@@ -371,8 +371,9 @@ struct PixelGrid {
 impl PixelGrid {
     /// Puts `pts` on the `res` grid: their pixels and the occupancy bitmap.
     /// The per-pixel point indices ([`PixelGrid::fill_cells`]) are left stale
-    /// until asked for.
-    fn fill(&mut self, res: Resolution, pts: &[[f64; 2]]) {
+    /// until asked for. Returns whether some point is off the grid (every NaN or
+    /// infinite one is).
+    fn fill(&mut self, res: Resolution, pts: &[[f64; 2]]) -> bool {
         let (w, h) = (res.width as usize, res.height as usize);
         if (w, h) != (self.w, self.h) {
             let words = (w + 2).div_ceil(64) + 1;
@@ -384,13 +385,18 @@ impl PixelGrid {
         self.at.clear();
         // (one extend of known length: no capacity check per point)
         let (w, h, words, bits) = (self.w, self.h, self.words, &mut self.bits);
+        let mut off = false;
         self.at.extend(pts.iter().map(|&p| match (pixel_of(p[0], w), pixel_of(p[1], h)) {
             (Some(x), Some(y)) => {
                 bits[y * words + (x + 1) / 64] |= 1 << ((x + 1) % 64);
                 [x as u16, y as u16]
             }
-            _ => [u16::MAX; 2],
+            _ => {
+                off = true;
+                [u16::MAX; 2]
+            }
         }));
+        off
     }
 
     /// The per-pixel point indices of the last fill (the first point on a
@@ -703,8 +709,14 @@ impl Tracker {
         {
             return Err(TrackError::WeightsLength { points: pts.len(), weights: ws.len() });
         }
-        // (every object's hull and centroid need finite points: a cluster of NaNs has neither)
-        if let Some(index) = pts.iter().position(|p| !(p[0].is_finite() && p[1].is_finite())) {
+        let mut grid = std::mem::take(&mut self.grid);
+        // (every object's hull and centroid need finite points: a cluster of NaNs has neither;
+        // a NaN or infinite point is off the grid, so the search runs only when the fill found
+        // points off it)
+        if grid.fill(w.resolution, pts)
+            && let Some(index) = pts.iter().position(|p| !(p[0].is_finite() && p[1].is_finite()))
+        {
+            self.grid = grid;
             let [x, y] = pts[index];
             return Err(TrackError::NonFinitePoint { index, x, y });
         }
@@ -712,8 +724,6 @@ impl Tracker {
         let tc = (w.t_start_us as f64 + w.t_end_us as f64) * 0.5e-6;
         let seed = self.seed ^ (w.index as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15);
         let mut labels = vec![0u32; pts.len()];
-        let mut grid = std::mem::take(&mut self.grid);
-        grid.fill(w.resolution, pts);
         // Body points (step 4), and with the fragment rule their linked components.
         let bn = self.params.body_neighbours as usize;
         let body: Vec<bool> = if bn > 0 {
@@ -1440,6 +1450,18 @@ fn is_whole(v: f64) -> bool {
     if v.abs() < F64_ALL_INTEGERS { v as i64 as f64 == v } else { v.is_finite() }
 }
 
+/// `v` when below `bound`, else `bound` (a NaN `v` leaves `bound` as it is).
+#[inline]
+fn lesser(v: f64, bound: f64) -> f64 {
+    if v < bound { v } else { bound }
+}
+
+/// `v` when above `bound`, else `bound` (a NaN `v` leaves `bound` as it is).
+#[inline]
+fn greater(v: f64, bound: f64) -> f64 {
+    if v > bound { v } else { bound }
+}
+
 /// The robust extent `[x_lo, y_lo, x_hi, y_hi]` of the points `idx` of `pts`:
 /// on each axis the pixel column (row) at which the [`EDGE_RANK`]-th point is
 /// reached counting from either side (coordinates floored to the pixel; `hi`
@@ -1451,7 +1473,9 @@ fn rank_extent(pts: &[[f64; 2]], idx: impl Iterator<Item = usize>) -> Option<[f6
     let floored: Vec<[f64; 2]> = idx
         .map(|i| {
             let (x, y) = (floor_exact(pts[i][0]), floor_exact(pts[i][1]));
-            b = [b[0].min(x), b[1].min(y), b[2].max(x), b[3].max(y)];
+            // (plain comparisons, one instruction each, not f64::min/max; they differ only on
+            // NaN, skipped by both, and on the sign of a zero bound, which no result shows)
+            b = [lesser(x, b[0]), lesser(y, b[1]), greater(x, b[2]), greater(y, b[3])];
             [x, y]
         })
         .collect();
@@ -1640,8 +1664,9 @@ pub(crate) fn row_extremes(pts: &[[f64; 2]], members: &[usize]) -> Vec<[f64; 2]>
     for &m in members {
         let y = pts[m][1];
         integer_rows &= is_whole(y);
-        y0 = y0.min(y);
-        y1 = y1.max(y);
+        // (as in rank_extent: the sign of a zero y0 never shows, y0 + r is +0.0 either way)
+        y0 = lesser(y, y0);
+        y1 = greater(y, y1);
     }
     if !integer_rows || members.len() < 16 || y1 - y0 > 65535.0 {
         return members.iter().map(|&m| pts[m]).collect();
