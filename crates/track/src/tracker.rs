@@ -1422,7 +1422,7 @@ fn pixel_of(v: f64, n: usize) -> Option<usize> {
     }
 }
 
-/// `v.floor()` without the libm call `f64::floor` is on the x86-64 baseline: below 2^52 in
+/// `v.floor()` without the libm call `f64::floor` compiles to on the x86-64 baseline: below 2^52 in
 /// magnitude the truncating cast is exact, and truncation is the floor except for negative
 /// non-integers (one less); at or above 2^52 (and for infinities and NaN) `v` is its own floor.
 /// Integers are returned as they are (so -0.0 stays -0.0, as with `floor`).
@@ -1604,17 +1604,19 @@ fn edge_shifts(
     out
 }
 
-/// Centroid and hull of the points `members` of `pts`. Points on integer rows
-/// are reduced to each row's extreme points before the hull (same hull).
 /// `members` split into those in the linked components (`comp`, numbered from 0) that hold at
 /// least `min` of them ([`TrackerParams::part_min_points`]) and the others (sorted); all of
 /// them are kept when no component is that large.
 fn main_parts(comp: &[u32], members: &[usize], min: usize) -> (Vec<usize>, Vec<usize>) {
-    let n = members.iter().map(|&m| comp[m]).filter(|&c| c != u32::MAX).max().map_or(0, |c| c as usize + 1);
-    let mut count = vec![0usize; n];
+    // points per component (grown to the largest number met)
+    let mut count: Vec<usize> = Vec::new();
     for &m in members {
+        let c = comp[m] as usize;
         if comp[m] != u32::MAX {
-            count[comp[m] as usize] += 1;
+            if c >= count.len() {
+                count.resize(c + 1, 0);
+            }
+            count[c] += 1;
         }
     }
     let (mut kept, mut left) = (Vec::with_capacity(members.len()), Vec::new());
@@ -1632,6 +1634,8 @@ fn main_parts(comp: &[u32], members: &[usize], min: usize) -> (Vec<usize>, Vec<u
     (kept, left)
 }
 
+/// Centroid and hull of the points `members` of `pts`. Points on integer rows
+/// are reduced to each row's extreme points before the hull (same hull).
 fn object_geometry(
     pts: &[[f64; 2]],
     weights: Option<&[f64]>,
