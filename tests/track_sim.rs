@@ -304,6 +304,15 @@ fn hybrid_beats_regular(scene: &str, frames: u32, k: &str) -> Vec<(u64, Figures)
 /// | 2 | 0.826 vs 0.546 | 13 vs 29 | 0.846 vs 0.511 | 9.2 vs 36.5 |
 /// | 3 | 0.725 vs 0.618 | 13 vs 25 | 0.669 vs 0.578 | 9.8 vs 15.2 |
 ///
+/// These figures are for the default pipeline seed (0), and seed 1 of the
+/// scene depends on it: the first window's cold k-means (linfa, k-means++
+/// restarts; five clusters over the four objects in view) lands in one of two
+/// optima. `evtrack run` with pipeline seeds 0 to 5 gives 72.6, 61.3, 61.3,
+/// 61.3, 73.0 and 73.0 % per-event accuracy, and a k-means that finds the
+/// lowest-inertia partition every time (branch `cold-kmeans`) gives 61.3 %
+/// for all six, and fails this test (median centroid error 14.0 px vs
+/// regular's 11.1).
+///
 /// Before the part rule (crate docs, step 4: linked clumps of fewer than 8
 /// body points are no part of an object's geometry; it applies to both
 /// approaches) the hybrid had 0.587 / 0.676 / 0.795 vs 0.537 / 0.491 / 0.563
