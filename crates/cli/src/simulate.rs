@@ -96,12 +96,9 @@ fn load_scene(args: &Args) -> anyhow::Result<Scene> {
     Ok(scene)
 }
 
-/// The most background-noise events a simulation may be asked for (their expected number):
-/// 10^8 events already take about 4 GB with their labels.
-const MAX_NOISE_EVENTS: f64 = 1e8;
-
-/// Refuses a sensor too large for per-pixel maps and a noise rate whose events would not fit in
-/// memory, before anything is simulated (both aborted on a failed allocation).
+/// Refuses a sensor too large for per-pixel maps before anything is simulated (it aborted on a
+/// failed allocation). A noise rate whose events would not fit in memory the simulator refuses
+/// itself (`SimError::TooMuchNoise`, which [`run`] words with this command's options).
 fn check_size(scene: &Scene) -> anyhow::Result<()> {
     let pixels = usize::from(scene.width) * usize::from(scene.height);
     if pixels > crate::info::MAX_SENSOR_PIXELS {
@@ -112,20 +109,6 @@ fn check_size(scene: &Scene) -> anyhow::Result<()> {
             scene.width,
             scene.height,
             crate::info::MAX_SENSOR_PIXELS
-        );
-    }
-    let seconds = f64::from(scene.frames) / scene.fps;
-    let n = &scene.noise;
-    let expected = (n.ba_hz * pixels as f64 + f64::from(n.hot_pixels) * n.hot_pixel_hz) * seconds;
-    if expected > MAX_NOISE_EVENTS {
-        bail!(
-            "scene {}: {} Hz of background activity on {pixels} pixels (and {} hot pixels at {} Hz) for {seconds} s \
-             is about {expected:.3e} noise events, more than {MAX_NOISE_EVENTS:e}; lower --noise-hz, the hot \
-             pixels or --frames",
-            scene.name,
-            n.ba_hz,
-            n.hot_pixels,
-            n.hot_pixel_hz
         );
     }
     Ok(())
@@ -151,7 +134,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         bail!("output directory {} does not exist (from --out {})", dir.display(), args.out.display());
     }
     let started = std::time::Instant::now();
-    let sim = simulate(&scene, args.seed).with_context(|| format!("simulating scene {}", scene.name))?;
+    let sim = simulate(&scene, args.seed).map_err(|e| match e {
+        evtrack_sim::SimError::TooMuchNoise { .. } => {
+            anyhow::anyhow!("simulating scene {}: {e} (lower --noise-hz, --hot-pixels or --frames)", scene.name)
+        }
+        e => anyhow::Error::new(e).context(format!("simulating scene {}", scene.name)),
+    })?;
     tracing::info!(elapsed_ms = started.elapsed().as_millis() as u64, events = sim.labels.len(), "simulated");
     let mat = with_suffix(&args.out, ".mat");
     let gt = with_suffix(&args.out, "_gt.csv");

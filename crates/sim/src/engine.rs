@@ -554,10 +554,10 @@ fn run_limited(scene: &Scene, seed: u64, limit: usize) -> Result<Simulation, Sim
     let duration_us = scene.duration_us();
     let duration_s = duration_us * 1e-6;
     let too_many = || SimError::TooManyEvents { limit, duration_s };
-    // background activity alone expected at twice the budget: no need to make it to know
-    let pixels = f64::from(scene.width) * f64::from(scene.height);
-    if scene.noise.ba_hz * pixels * duration_s > 2.0 * limit as f64 {
-        return Err(too_many());
+    // noise expected over the budget: no need to make it to know
+    let expected = scene.expected_noise_events();
+    if expected > limit as f64 {
+        return Err(SimError::TooMuchNoise { expected, limit, duration_s });
     }
     let sp = &scene.sensor;
     let vmax = scene.objects.iter().map(|o| o.max_edge_speed(duration_s)).fold(0.0, f64::max);
@@ -717,11 +717,12 @@ mod tests {
             assert!(matches!(e, Some(SimError::TooManyEvents { limit: l, .. }) if l == limit), "{limit}: {e:?}");
         }
         assert_eq!(run_limited(&scene, 1, made).unwrap().recording.events().len(), made);
-        // background activity far over the budget is refused before any is made
+        // noise expected over the budget is refused before any is made
         let mut noisy = Scene::named("empty").unwrap().with_frames(90_000);
         noisy.noise.ba_hz = 50.0;
         let e = run(&noisy, 1).unwrap_err();
-        assert!(e.to_string().contains("more than 100000000 events in its 3600 s"), "{e}");
+        assert!(matches!(e, SimError::TooMuchNoise { limit: MAX_EVENTS, .. }), "{e}");
+        assert!(e.to_string().contains("noise events in its 3600 s, more than the 100000000"), "{e}");
     }
 
     #[test]

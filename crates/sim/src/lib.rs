@@ -156,6 +156,21 @@ pub enum SimError {
         /// The scene's duration in seconds.
         duration_s: f64,
     },
+    /// The scene's noise alone is expected to make more than [`MAX_EVENTS`] events
+    /// ([`Scene::expected_noise_events`]); refused before anything is simulated.
+    #[error(
+        "the scene's background activity and hot pixels are expected to make about {expected:.3e} noise events in \
+         its {duration_s} s, more than the {limit} a simulation makes; expected a lower noise rate, fewer hot pixels \
+         or fewer frames"
+    )]
+    TooMuchNoise {
+        /// The expected number of noise events.
+        expected: f64,
+        /// [`MAX_EVENTS`].
+        limit: usize,
+        /// The scene's duration in seconds.
+        duration_s: f64,
+    },
     /// The generated events did not form a valid recording (a bug).
     #[error("internal error, the simulated events are not a valid recording: {0}")]
     Recording(#[from] EventError),

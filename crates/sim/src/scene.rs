@@ -584,6 +584,14 @@ impl Scene {
         self
     }
 
+    /// The expected number of noise events: background activity over every pixel and the hot
+    /// pixels' events, for the scene's duration (flicker not counted).
+    pub fn expected_noise_events(&self) -> f64 {
+        let pixels = f64::from(self.width) * f64::from(self.height);
+        let n = &self.noise;
+        (n.ba_hz * pixels + f64::from(n.hot_pixels) * n.hot_pixel_hz) * self.duration_us() * 1e-6
+    }
+
     /// Duration of the simulated recording in microseconds.
     pub fn duration_us(&self) -> f64 {
         f64::from(self.frames) * 1e6 / self.fps
