@@ -49,7 +49,7 @@ use evtrack_denoise::{DbscanParams, EpsRule, Keep, MinPts};
 use serde::{Deserialize, Serialize};
 
 use crate::TrackError;
-use crate::tracker::{Approach, ClusterCount, MAX_CLUSTERS, TrackerParams};
+use crate::tracker::{Approach, ClusterCount, TrackerParams};
 
 /// Noise removal before clustering.
 #[derive(Debug, Clone, PartialEq)]
@@ -130,21 +130,12 @@ pub fn parse_clusters(s: &str) -> Result<ClusterCount, TrackError> {
         if min == 0 || max < min {
             return Err(bad());
         }
-        return bounded(ClusterCount::Auto { min, max });
+        let c = ClusterCount::Auto { min, max };
+        return c.check().map(|()| c);
     }
     match s.parse::<usize>() {
-        Ok(k) if k >= 1 => bounded(ClusterCount::Fixed(k)),
+        Ok(k) if k >= 1 => ClusterCount::Fixed(k).check().map(|()| ClusterCount::Fixed(k)),
         _ => Err(bad()),
-    }
-}
-
-/// `c`, or the error of a k above [`MAX_CLUSTERS`].
-fn bounded(c: ClusterCount) -> Result<ClusterCount, TrackError> {
-    match c {
-        ClusterCount::Fixed(k) | ClusterCount::Auto { max: k, .. } if k > MAX_CLUSTERS => {
-            Err(TrackError::TooManyClusters { k, max: MAX_CLUSTERS })
-        }
-        _ => Ok(c),
     }
 }
 
@@ -449,6 +440,7 @@ impl PipelineConfig {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::tracker::MAX_CLUSTERS;
 
     #[test]
     fn toml_round_trip_and_partial_files() {

@@ -183,19 +183,25 @@ impl Default for TrackerParams {
     }
 }
 
+impl ClusterCount {
+    /// Checks the count: a fixed k of at least 1, an automatic range `1 <= min <= max`, and k (or
+    /// the range's top) at most [`MAX_CLUSTERS`].
+    pub fn check(self) -> Result<(), TrackError> {
+        match self {
+            ClusterCount::Fixed(0) => Err(TrackError::ZeroClusters),
+            ClusterCount::Auto { min, max } if min == 0 || max < min => Err(TrackError::BadClusterRange { min, max }),
+            ClusterCount::Fixed(k) | ClusterCount::Auto { max: k, .. } if k > MAX_CLUSTERS => {
+                Err(TrackError::TooManyClusters { k, max: MAX_CLUSTERS })
+            }
+            _ => Ok(()),
+        }
+    }
+}
+
 impl TrackerParams {
     /// Checks the values; see [`TrackError`] for the rules.
     pub fn check(&self) -> Result<(), TrackError> {
-        match self.clusters {
-            ClusterCount::Fixed(0) => return Err(TrackError::ZeroClusters),
-            ClusterCount::Auto { min, max } if min == 0 || max < min => {
-                return Err(TrackError::BadClusterRange { min, max });
-            }
-            ClusterCount::Fixed(k) | ClusterCount::Auto { max: k, .. } if k > MAX_CLUSTERS => {
-                return Err(TrackError::TooManyClusters { k, max: MAX_CLUSTERS });
-            }
-            _ => {}
-        }
+        self.clusters.check()?;
         let unit = |name: &'static str, v: f64| {
             if (0.0..=1.0).contains(&v) {
                 Ok(())
