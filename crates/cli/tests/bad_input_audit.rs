@@ -29,6 +29,17 @@ fn text_recording(path: &Path, w: u32, h: u32, n: usize) {
     std::fs::write(path, s).unwrap();
 }
 
+/// run, render, denoise and label on `rec` with window rule `window`: the subcommands that keep
+/// per-pixel maps and cut windows.
+fn pixel_map_commands<'a>(rec: &'a str, out: &'a str, masks: &'a str, window: &'a str) -> [Vec<&'a str>; 4] {
+    [
+        vec!["run", rec, "--out", out, "--window", window],
+        vec!["render", rec, "--out", out, "--window", window],
+        vec!["denoise", rec, "--out", "x.mat", "--window", window],
+        vec!["label", rec, "--masks", masks, "--out", "l.csv", "--window", window],
+    ]
+}
+
 fn s(p: &Path) -> &str {
     p.to_str().unwrap()
 }
@@ -42,13 +53,7 @@ fn a_sensor_too_large_for_per_pixel_maps_is_refused_before_allocating() {
     let out = d.path().join("out");
     let masks = d.path().join("masks");
     std::fs::create_dir(&masks).unwrap();
-    let cases: [Vec<&str>; 4] = [
-        vec!["run", s(&rec), "--out", s(&out), "--window", "count:10"],
-        vec!["render", s(&rec), "--out", s(&out), "--window", "count:10"],
-        vec!["denoise", s(&rec), "--out", "x.mat", "--window", "count:10"],
-        vec!["label", s(&rec), "--masks", s(&masks), "--out", "l.csv", "--window", "count:10"],
-    ];
-    for args in cases {
+    for args in pixel_map_commands(s(&rec), s(&out), s(&masks), "count:10") {
         let err = fails(&evtrack(&args));
         assert!(
             err.contains("huge.txt") && err.contains("65535x65535") && err.contains("4096x4096"),
@@ -214,13 +219,7 @@ fn a_time_rule_that_makes_millions_of_windows_is_refused() {
     let out = d.path().join("out");
     let masks = d.path().join("masks");
     std::fs::create_dir(&masks).unwrap();
-    let cases: [Vec<&str>; 4] = [
-        vec!["run", s(&rec), "--out", s(&out), "--window", "time:1"],
-        vec!["render", s(&rec), "--out", s(&out), "--window", "time:1"],
-        vec!["denoise", s(&rec), "--out", "x.mat", "--window", "time:1"],
-        vec!["label", s(&rec), "--masks", s(&masks), "--out", "l.csv", "--window", "time:1"],
-    ];
-    for args in cases {
+    for args in pixel_map_commands(s(&rec), s(&out), s(&masks), "time:1") {
         let err = fails(&evtrack(&args));
         assert!(err.contains("gap.txt: --window time:1 cuts its 10000000 us into 10000001 windows"), "{args:?}: {err}");
         assert!(err.contains("at least time:11"), "{err}");
