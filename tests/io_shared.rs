@@ -87,8 +87,12 @@ fn prophesee_evt3_sample_matches_the_reference_decoding() {
     // the time-low words below their predecessor, counted the way expelliarmus does, as its
     // decoder reaches each event
     let bytes = std::fs::read(&raw).unwrap();
-    let data = &bytes[bytes.windows(10).position(|w| w == b"system_ID ").unwrap()..];
-    let data = &data[data.iter().position(|&b| b == b'\n').unwrap() + 1..];
+    // the words after the header's `%` lines
+    let mut header = 0;
+    while bytes[header] == b'%' {
+        header += bytes[header..].iter().position(|&c| c == b'\n').unwrap() + 1;
+    }
+    let data = &bytes[header..];
     let (mut low, mut ovfs, mut ovfs_at_event) = (0u16, 0i64, Vec::new());
     for w in data.chunks_exact(2).map(|w| u16::from_le_bytes([w[0], w[1]])) {
         match w >> 12 {
