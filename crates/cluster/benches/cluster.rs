@@ -58,9 +58,20 @@ fn kmeans_warm_linfa(b: Bencher<'_, '_>) {
     b.counter(ItemsCount::new(pts.len())).bench(|| black_box(p.fit(black_box(pts), K, Some(&w), 0).unwrap()));
 }
 
+/// The default cold k-means: k-means++ with 10 runs, linfa's algorithm written out natively.
 #[divan::bench]
 fn kmeans_cold_kpp_10_runs(b: Bencher<'_, '_>) {
     run(b, Algorithm::KMeans, false);
+}
+
+/// The same through linfa-clustering's `KMeans` (bit-identical centroids).
+#[divan::bench]
+fn kmeans_cold_kpp_10_runs_linfa(b: Bencher<'_, '_>) {
+    let mut p = ClusterParams::new(Algorithm::KMeans);
+    p.kmeans.backend = evtrack_cluster::KMeansBackend::Linfa;
+    let p = p.check().unwrap();
+    let pts = &*POINTS;
+    b.counter(ItemsCount::new(pts.len())).bench(|| black_box(p.fit(black_box(pts), K, None, 0).unwrap()));
 }
 
 #[divan::bench]

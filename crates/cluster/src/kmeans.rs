@@ -1,7 +1,9 @@
-//! k-means and minibatch k-means through linfa-clustering.
+//! k-means and minibatch k-means: linfa-clustering's algorithms, k-means by default written out here.
 //!
 //! linfa's batch k-means is "m_k-means": each update counts the old centroid as one more point, so its
-//! centroids only approach the member means geometrically. After linfa stops, exact Lloyd steps
+//! centroids only approach the member means geometrically. Its cold fit (k-means++ restarts) runs natively
+//! by default, bit-identical to linfa ([`KMeansBackend::Native`]); linfa itself runs with
+//! [`KMeansBackend::Linfa`], and for minibatch k-means. After the m_k-means runs stop, exact Lloyd steps
 //! (labels to the nearest centroid, centroids to the mean of their members) run until the labels no longer
 //! change; the returned centroids are then exactly the means of their members, and the labels are the
 //! nearest centroid of every point, like scikit-learn's result.
@@ -88,8 +90,15 @@ pub(crate) fn fit_kmeans(
     p: &KMeansParams,
     seed: u64,
 ) -> Result<Clustering, ClusterError> {
-    if let (Some(w), KMeansBackend::Native) = (warm, p.backend) {
-        return Ok(lloyd_to_fixed_point(points, w.to_vec(), p.max_iter, Init::Warm));
+    match (warm, p.backend) {
+        (Some(w), KMeansBackend::Native) => {
+            return Ok(lloyd_to_fixed_point(points, w.to_vec(), p.max_iter, Init::Warm));
+        }
+        (None, KMeansBackend::Native) => {
+            let centroids = linfa_cold_fit(points, k, p, seed)?;
+            return Ok(lloyd_to_fixed_point(points, centroids, p.max_iter, Init::KMeansPlusPlus { runs: p.n_runs }));
+        }
+        _ => {}
     }
     let rng = ChaCha8Rng::seed_from_u64(seed);
     let (init, runs, init_kind) = match warm {
@@ -108,6 +117,121 @@ pub(crate) fn fit_kmeans(
     let mut centroids = Vec::with_capacity(k);
     from_array(model.centroids(), &mut centroids);
     Ok(lloyd_to_fixed_point(points, centroids, p.max_iter, init_kind))
+}
+
+/// linfa-clustering 0.8's cold `KMeans::fit` (`KMeansInit::KMeansPlusPlus`, `L2Dist`, the rng
+/// `ChaCha8Rng::seed_from_u64(seed)`), written out without ndarray: the centroids of the run of
+/// lowest inertia, bit for bit those linfa returns (the test `cold_fit_is_linfas_bit_for_bit`).
+/// The same random draws (rand's `WeightedIndex` on the same weights, in the same order) and the
+/// same floating-point operations in the same order:
+/// - k-means++: the first centroid drawn with equal weights, every next one with weights the
+///   squared distance to the nearest centroid so far (index 0 when they are all 0);
+/// - then m_k-means steps: every point to its nearest centroid (the first of equal squared
+///   distances), each centroid to (its old value + the sum of its points) / (1 + their number),
+///   until the centroids (as one vector) move by less than `tolerance` or after `max_iter` steps;
+///   the run's inertia is the sum (ndarray's eightfold unrolled order) of the points' squared
+///   distances in the last step;
+/// - `n_runs` runs from one random stream; the first of the lowest inertia wins.
+///
+/// It is several times faster than linfa on these 2-D points: no array view per point, no thread
+/// pool (linfa's per-point loops run on rayon, so a one-thread pipeline would not be one thread).
+/// The inputs are the checked ones of [`crate::ValidParams::fit`]: `1 <= k <= n`, finite.
+fn linfa_cold_fit(points: &[Point], k: usize, p: &KMeansParams, seed: u64) -> Result<Vec<Point>, ClusterError> {
+    use rand::distributions::{Distribution, WeightedIndex};
+    let n = points.len();
+    // linfa's `rdistance` for L2Dist: ndarray-stats' `sq_l2_dist(centroid, point)`
+    let rd = |c: &Point, q: &Point| {
+        let mut r = 0.0;
+        for d in 0..2 {
+            let diff = c[d] - q[d];
+            r += diff * diff;
+        }
+        r
+    };
+    // linfa's `closest_centroid`: centroid 0, then every centroid with a strictly smaller distance
+    let closest = |cs: &[Point], q: &Point| {
+        let (mut best, mut min) = (0, rd(&cs[0], q));
+        for (j, c) in cs.iter().enumerate() {
+            let d = rd(c, q);
+            if d < min {
+                best = j;
+                min = d;
+            }
+        }
+        (best, min)
+    };
+    let bad = |what: &str| ClusterError::Linfa { algorithm: "k-means", message: what.to_string() };
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut memberships = vec![0usize; n];
+    let mut dists = vec![0.0f64; n];
+    let mut min_inertia = f64::INFINITY;
+    let mut best = None;
+    for _ in 0..p.n_runs {
+        // k-means++ (linfa's `weighted_k_means_plusplus` with unit weights: multiplying by them
+        // changes no distance)
+        let mut centroids = vec![[0.0f64; 2]; k];
+        let first = WeightedIndex::new(std::iter::repeat_n(1.0f64, n)).map_err(|e| bad(&e.to_string()))?;
+        centroids[0] = points[first.sample(&mut rng)];
+        for c in 1..k {
+            for (d, q) in dists.iter_mut().zip(points) {
+                *d = closest(&centroids[..c], q).1;
+            }
+            let i = WeightedIndex::new(dists.iter()).map(|w| w.sample(&mut rng)).unwrap_or(0);
+            centroids[c] = points[i];
+        }
+        let mut iterations = 0u64;
+        let inertia = loop {
+            for ((m, d), q) in memberships.iter_mut().zip(dists.iter_mut()).zip(points) {
+                (*m, *d) = closest(&centroids, q);
+            }
+            // linfa's `compute_centroids`: counts from 1, sums from 0, then + the old centroid
+            let mut sums = vec![[0.0f64; 2]; k];
+            let mut counts = vec![1usize; k];
+            for (q, &m) in points.iter().zip(&memberships) {
+                sums[m][0] += q[0];
+                sums[m][1] += q[1];
+                counts[m] += 1;
+            }
+            let mut moved = 0.0f64;
+            for ((s, c), &cnt) in sums.iter_mut().zip(&centroids).zip(&counts) {
+                for d in 0..2 {
+                    s[d] = (s[d] + c[d]) / cnt as f64;
+                    let diff = c[d] - s[d];
+                    moved += diff * diff;
+                }
+            }
+            centroids = sums;
+            iterations += 1;
+            if moved.sqrt() < p.tolerance || iterations == p.max_iter {
+                break unrolled_sum(&dists);
+            }
+        };
+        if inertia < min_inertia {
+            min_inertia = inertia;
+            best = Some(centroids);
+        }
+    }
+    best.ok_or_else(|| bad("no run reached a finite inertia"))
+}
+
+/// ndarray's `sum` of a contiguous `f64` array: eight running sums, combined as
+/// `((((0 + (p0 + p4)) + (p1 + p5)) + (p2 + p6)) + (p3 + p7))`, then the rest in order.
+fn unrolled_sum(xs: &[f64]) -> f64 {
+    let mut p = [0.0f64; 8];
+    let mut chunks = xs.chunks_exact(8);
+    for c in &mut chunks {
+        for j in 0..8 {
+            p[j] += c[j];
+        }
+    }
+    let mut acc = 0.0;
+    for j in 0..4 {
+        acc += p[j] + p[j + 4];
+    }
+    for &x in chunks.remainder() {
+        acc += x;
+    }
+    acc
 }
 
 /// Exact Lloyd steps from `centroids` until the labels are stable (or `max_iter`), with the

@@ -6,7 +6,7 @@
 //!
 //! | algorithm | implementation | warm start |
 //! |---|---|---|
-//! | k-means | linfa-clustering `KMeans` (k-means++, `n_runs` 10 cold), then exact Lloyd steps until the labels are stable | exact Lloyd steps from the previous centroids ([`KMeansBackend::Native`], the default), or linfa `KMeansInit::Precomputed`, one run |
+//! | k-means | linfa-clustering's `KMeans` (k-means++, `n_runs` 10, m_k-means steps): by default its algorithm written out here, bit-identical and ~4x faster ([`KMeansBackend::Native`]; linfa is the oracle, `tests/cold_kmeans.rs`), or linfa itself; then exact Lloyd steps until the labels are stable | exact Lloyd steps from the previous centroids ([`KMeansBackend::Native`], the default), or linfa `KMeansInit::Precomputed`, one run |
 //! | minibatch k-means | linfa-clustering `fit_with` over seeded batches | `KMeansInit::Precomputed` |
 //! | GMM | EM written here (2-D, full covariance, log-sum-exp); linfa's GMM is its test oracle | responsibilities from the nearest previous mean |
 //! | BIRCH | CF-tree written here (scikit-learn's rules), Ward on the leaf subclusters | weighted k-means on the leaf subclusters from the previous centroids |
@@ -35,7 +35,7 @@
 //! | | evtrack | reference |
 //! |---|---|---|
 //! | k-means warm | 0.09 ms ([`KMeansBackend::Native`], the default), 0.35 ms (linfa) | `KMeans(init=prev, n_init=1)` 2.3 ms |
-//! | k-means cold, 10 runs | 8.8 ms | `KMeans(n_init=10)` 25 ms |
+//! | k-means cold, 10 runs | 2.3 ms ([`KMeansBackend::Native`], the default), 10.3 ms (linfa), same centroids | `KMeans(n_init=10)` 25 ms |
 //! | minibatch warm | 1.1 ms | `MiniBatchKMeans` 24 ms |
 //! | GMM warm / cold | 1.2 / 7.3 ms | `GaussianMixture` 29 / 15 ms |
 //! | BIRCH cold / warm | 12.8 / 2.3 ms | `Birch(0.5, 50, 2)` 1267 ms |

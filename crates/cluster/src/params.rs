@@ -50,18 +50,22 @@ impl Algorithm {
     }
 }
 
-/// Who runs the Lloyd iterations of a warm-started k-means.
+/// Who runs k-means: linfa-clustering, or the same algorithms written out here.
 ///
-/// The default is [`KMeansBackend::Native`]: on the pipeline's windows it reaches the same fixed point as
-/// linfa (identical labels on all 190 windows of the simulated hands scene) about 6x faster (0.13 ms vs
-/// 0.80 ms per 13k-pixel window), which the pipeline's throughput target needs. linfa stays selectable and
-/// both are held to scikit-learn's k-means from the same start (`tests/oracle.rs`).
+/// The default is [`KMeansBackend::Native`]. Warm: it reaches the same fixed point as linfa (identical
+/// labels on all 190 windows of the simulated hands scene) about 6x faster (0.13 ms vs 0.80 ms per
+/// 13k-pixel window), which the pipeline's throughput target needs. Cold: linfa's k-means++ restarts and
+/// m_k-means steps, bit for bit (the same random draws and floating-point operations; `tests/cold_kmeans.rs`
+/// holds it to linfa), about 4x faster (2.3 ms vs 10.3 ms for 10 runs on 5.3k pixels), which makes
+/// `--clusters auto` (a cold fit per candidate k per window) about 3x faster end to end. linfa stays
+/// selectable and both are held to scikit-learn's k-means from the same start (`tests/oracle.rs`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum KMeansBackend {
-    /// linfa-clustering's `KMeans` with `KMeansInit::Precomputed` (then exact Lloyd steps to the fixed point).
+    /// linfa-clustering's `KMeans`: k-means++ cold, `KMeansInit::Precomputed` warm (then exact Lloyd steps to
+    /// the fixed point).
     Linfa,
-    /// Exact Lloyd steps written here from the warm centroids, without linfa (same fixed point, a few times
-    /// faster per window: no ndarray views per point, no rayon). Cold starts always use linfa's k-means++.
+    /// Written here, without linfa (no ndarray views per point, no rayon): warm, exact Lloyd steps from the
+    /// previous centroids (same fixed point); cold, linfa's k-means++ and m_k-means runs (same centroids).
     #[default]
     Native,
 }
