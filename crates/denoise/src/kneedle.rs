@@ -71,89 +71,116 @@ fn numpy_sum_pairwise(a: &[f64]) -> f64 {
 /// `<y, p_k> / <p_k, p_k>`, and the values are the least-squares projection numpy's `polyfit`
 /// computes, to rounding (numpy solves the same problem in the monomial basis by SVD).
 pub(crate) fn polyfit_values(y: &[f64], degree: usize) -> Vec<f64> {
-    const MAX: usize = 16;
     let n = y.len();
-    let degree = degree.min(MAX - 1);
+    let degree = degree.min(MAX_TERMS - 1);
     if n <= degree + 1 || y.iter().all(|&v| v == y[0]) {
         // interpolation, or a constant (fitted exactly, so that a flat curve stays flat)
         return y.to_vec();
     }
-    let m = degree + 1;
+    // one copy per number of terms, so that every per-point loop has constant bounds and the
+    // compiler keeps the basis and the sums in registers
+    match degree + 1 {
+        1 => polyfit_terms::<1>(y),
+        2 => polyfit_terms::<2>(y),
+        3 => polyfit_terms::<3>(y),
+        4 => polyfit_terms::<4>(y),
+        5 => polyfit_terms::<5>(y),
+        6 => polyfit_terms::<6>(y),
+        7 => polyfit_terms::<7>(y),
+        8 => polyfit_terms::<8>(y),
+        9 => polyfit_terms::<9>(y),
+        10 => polyfit_terms::<10>(y),
+        11 => polyfit_terms::<11>(y),
+        12 => polyfit_terms::<12>(y),
+        13 => polyfit_terms::<13>(y),
+        14 => polyfit_terms::<14>(y),
+        15 => polyfit_terms::<15>(y),
+        _ => polyfit_terms::<16>(y),
+    }
+}
+
+/// Most terms of [`polyfit_values`] (degree 15).
+const MAX_TERMS: usize = 16;
+
+/// [`polyfit_values`] with `M` terms (degree `M - 1`), for `n > M` points.
+fn polyfit_terms<const M: usize>(y: &[f64]) -> Vec<f64> {
+    let n = y.len();
     let c = (n - 1) as f64 / 2.0;
     let nn = n as f64 * n as f64;
-    let mut beta = [0.0f64; MAX];
-    for (k, b) in beta.iter_mut().enumerate().take(m).skip(1) {
+    let mut beta = [0.0f64; M];
+    for (k, b) in beta.iter_mut().enumerate().skip(1) {
         let kk = (k * k) as f64;
         *b = kk * (nn - kk) / (4.0 * (4.0 * kk - 1.0)) / (c * c);
     }
-    let basis = |t: f64, p: &mut [f64; MAX]| {
-        p[0] = 1.0;
-        p[1] = t;
-        for k in 1..m - 1 {
-            p[k + 1] = t * p[k] - beta[k] * p[k - 1];
+    // p_0 .. p_{M-1} at `t` (p_1 = t is computed also for M = 1, and not used)
+    #[inline(always)]
+    fn basis<const M: usize, const W: usize>(t: [f64; W], beta: &[f64; M]) -> [[f64; W]; M] {
+        let mut p = [[0.0f64; W]; M];
+        p[0] = [1.0; W];
+        if M > 1 {
+            p[1] = t;
         }
-    };
+        for k in 1..M.saturating_sub(1) {
+            for j in 0..W {
+                p[k + 1][j] = t[j] * p[k][j] - beta[k] * p[k - 1][j];
+            }
+        }
+        p
+    }
     // four points at a time (independent lanes the compiler can vectorise), then the rest
     const L: usize = 4;
-    let mut dot = [[0.0f64; L]; MAX];
-    let mut norm = [[0.0f64; L]; MAX];
-    let mut p = [[0.0f64; L]; MAX];
-    let lanes = |i0: usize, p: &mut [[f64; L]; MAX]| {
+    let lanes_t = |i0: usize| -> [f64; L] {
         let mut t = [0.0f64; L];
         for (j, tj) in t.iter_mut().enumerate() {
             *tj = ((i0 + j) as f64 - c) / c;
         }
-        p[0] = [1.0; L];
-        p[1] = t;
-        for k in 1..m - 1 {
-            for j in 0..L {
-                p[k + 1][j] = t[j] * p[k][j] - beta[k] * p[k - 1][j];
-            }
-        }
+        t
     };
+    let mut dot = [[0.0f64; L]; M];
+    let mut norm = [[0.0f64; L]; M];
     let full = n / L * L;
     for i0 in (0..full).step_by(L) {
-        lanes(i0, &mut p);
-        for a in 0..m {
+        let p = basis::<M, L>(lanes_t(i0), &beta);
+        for a in 0..M {
             for j in 0..L {
                 dot[a][j] += p[a][j] * y[i0 + j];
                 norm[a][j] += p[a][j] * p[a][j];
             }
         }
     }
-    let mut q = [0.0f64; MAX];
-    let mut coef = [0.0f64; MAX];
-    let (mut dsum, mut nsum) = ([0.0f64; MAX], [0.0f64; MAX]);
-    for a in 0..m {
+    let mut dsum = [0.0f64; M];
+    let mut nsum = [0.0f64; M];
+    for a in 0..M {
         dsum[a] = (dot[a][0] + dot[a][1]) + (dot[a][2] + dot[a][3]);
         nsum[a] = (norm[a][0] + norm[a][1]) + (norm[a][2] + norm[a][3]);
     }
     for (i, &yi) in y.iter().enumerate().skip(full) {
-        basis((i as f64 - c) / c, &mut q);
-        for a in 0..m {
-            dsum[a] += q[a] * yi;
-            nsum[a] += q[a] * q[a];
+        let q = basis::<M, 1>([(i as f64 - c) / c], &beta);
+        for a in 0..M {
+            dsum[a] += q[a][0] * yi;
+            nsum[a] += q[a][0] * q[a][0];
         }
     }
-    for a in 0..m {
+    let mut coef = [0.0f64; M];
+    for a in 0..M {
         coef[a] = dsum[a] / nsum[a];
     }
     let mut out = vec![0.0f64; n];
-    for i0 in (0..full).step_by(L) {
-        lanes(i0, &mut p);
+    for (i0, o) in out[..full].chunks_exact_mut(L).enumerate() {
+        let p = basis::<M, L>(lanes_t(i0 * L), &beta);
         let mut v = [0.0f64; L];
-        for a in 0..m {
+        for a in 0..M {
             for j in 0..L {
                 v[j] += coef[a] * p[a][j];
             }
         }
-        out[i0..i0 + L].copy_from_slice(&v);
+        o.copy_from_slice(&v);
     }
     for (i, o) in out.iter_mut().enumerate().skip(full) {
-        basis((i as f64 - c) / c, &mut q);
+        let q = basis::<M, 1>([(i as f64 - c) / c], &beta);
         let mut v = 0.0;
-        for a in 0..m {
-            v += coef[a] * q[a];
+        for a in 0..M {
+            v += coef[a] * q[a][0];
         }
         *o = v;
     }
@@ -196,17 +223,17 @@ pub fn kneedle_convex_increasing(y: &[f64], s: f64, degree: usize) -> Option<Kne
         return None;
     }
     let xspan = (n - 1) as f64;
-    let xn = |i: usize| 1.0 - (n - 1 - i) as f64 / xspan;
+    let xn: Vec<f64> = (0..n).map(|i| 1.0 - (n - 1 - i) as f64 / xspan).collect();
     d.reverse();
-    for (i, v) in d.iter_mut().enumerate() {
-        *v = (1.0 - (*v - lo) / span) - xn(i);
+    for (v, &x) in d.iter_mut().zip(&xn) {
+        *v = (1.0 - (*v - lo) / span) - x;
     }
     let prev = |i: usize| d[i.saturating_sub(1)];
     let next = |i: usize| d[(i + 1).min(n - 1)];
     let is_max = |i: usize| (d[i] >= prev(i)) & (d[i] >= next(i));
     let is_min = |i: usize| (d[i] <= prev(i)) & (d[i] <= next(i));
     let first_max = (0..n).position(is_max)?;
-    let diffs: Vec<f64> = (0..n - 1).map(|i| xn(i + 1) - xn(i)).collect();
+    let diffs: Vec<f64> = xn.windows(2).map(|w| w[1] - w[0]).collect();
     let step = (numpy_sum(&diffs) / diffs.len() as f64).abs();
     let mut threshold = 0.0;
     let mut threshold_index = 0usize;
