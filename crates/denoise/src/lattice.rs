@@ -283,49 +283,47 @@ pub(crate) fn dbscan_lattice(
         }
     }
     // 2. union each core point with the core points before it in raster order. With eps >= 1,
-    // horizontally adjacent core points are joined when the right one is visited, so every run
-    // of adjacent core points in an earlier row (or earlier in this row) is already one set when
-    // a later point reaches it: joining the first point of each run within reach is enough.
+    // horizontally adjacent core points are within eps, so each run of adjacent core points in a
+    // row is one set, and it is joined as a whole: a core point of an earlier row `dy` above lies
+    // within eps of some point of the run `x0..=x1` exactly when its column is in
+    // `x0 - w .. x1 + w` (`w` the disk's half-width at `dy`), and every run of core points there
+    // is already one set, so joining the first point of each run within that span is enough
+    // (likewise left of the run in its own row). The sets, so the clusters, are those of joining
+    // every pair within eps; only the order of the joins differs.
     let mut uf = UnionFind((0..n as u32).collect());
     let runs = hw[0] > 0;
-    // the root of the last core point's set when it was done (no join since, when it is s - 1)
-    let mut last_root = 0u32;
-    for (s, &(x, y)) in sorted.iter().enumerate() {
-        let (x, y) = (x as usize, y as usize);
+    let mut s = 0;
+    while s < n {
         if !core[s] {
+            s += 1;
             continue;
         }
+        let (x, y) = (sorted[s].0 as usize, sorted[s].1 as usize);
         // nothing has joined s yet (joins only look back): it is its own root until it joins
         let mut root = s as u32;
-        if runs && core_bits.get(x - 1, y) {
-            // the core point just left of s (raster position s - 1) is within eps and has
-            // joined everything in its own half-disk: s joins its set (whose root is the lower
-            // index), and s's half-disk adds only the last column of each earlier row, and only
-            // where that column starts a run (a core point right of a core point is in its set,
-            // and that one lies in the left point's half-disk)
-            uf.0[s] = last_root;
-            root = last_root;
-            for (dy, &w) in hw.iter().enumerate().skip(1) {
-                let qx = x + w;
-                if core_bits.get(qx, y - dy) && !core_bits.get(qx - 1, y - dy) {
-                    root = uf.union_root(root, occ.index(qx, y - dy) as u32);
-                }
-            }
-            last_root = root;
+        if !runs {
+            // eps < 1: no other pixel is within eps
+            s += 1;
             continue;
         }
+        let mut e = s;
+        while e + 1 < n && core[e + 1] && sorted[e + 1] == ((x + e + 1 - s) as u32, y as u32) {
+            e += 1;
+        }
+        let x1 = x + (e - s);
         for dy in (1..=r).rev() {
             let w = hw[dy];
-            core_bits.for_each_in(y - dy, x - w, x + w, runs, |qx| {
+            core_bits.for_each_in(y - dy, x - w, x1 + w, true, |qx| {
                 root = uf.union_root(root, occ.index(qx, y - dy) as u32);
             });
         }
-        if runs {
-            core_bits.for_each_in(y, x - hw[0], x - 1, true, |qx| {
-                root = uf.union_root(root, occ.index(qx, y) as u32);
-            });
+        core_bits.for_each_in(y, x - hw[0], x - 1, true, |qx| {
+            root = uf.union_root(root, occ.index(qx, y) as u32);
+        });
+        for t in s + 1..=e {
+            uf.0[t] = root;
         }
-        last_root = root;
+        s = e + 1;
     }
     // 3. cluster numbers in order of the lowest input index
     let mut id = vec![NOISE; n];

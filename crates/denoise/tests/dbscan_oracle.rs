@@ -125,6 +125,47 @@ fn matches_naive_on_integer_lattices_with_ties_at_eps() {
     }
 }
 
+/// Wide, dense windows: runs of adjacent core pixels longer than a 64-column word, joined as a
+/// whole to the rows above (spans read across several words), next to sparse pixels.
+#[test]
+fn matches_naive_on_wide_dense_runs() {
+    let mut rng = ChaCha8Rng::seed_from_u64(4);
+    for case in 0..12 {
+        let w = rng.gen_range(70..220u16);
+        let h = rng.gen_range(6..20u16);
+        let mut px = Vec::new();
+        for y in 0..h {
+            // a dense band in the middle rows, sparse elsewhere, with gaps of 1 to 3 pixels
+            let dense = y > 1 && y + 2 < h;
+            for x in 0..w {
+                let p = if dense { if x % 97 < 3 { 0.0 } else { 0.95 } } else { 0.08 };
+                if rng.gen_bool(p) {
+                    px.push([x, y]);
+                }
+            }
+        }
+        let eps = [1.0, 1.5, 2.0, 3.0, 5.0f64.sqrt() * 2.0, 6.5][case % 6];
+        let min_pts = [3, 10, 12][case % 3];
+        let pts: Vec<[f64; 2]> = px.iter().map(|p| [p[0] as f64, p[1] as f64]).collect();
+        let want = naive(&pts, eps, min_pts);
+        assert_eq!(
+            dbscan_pixels(&px, eps, min_pts).unwrap(),
+            want,
+            "wide case {case} (w {w}, eps {eps}, min_pts {min_pts})"
+        );
+        // the pipeline's path: the core test read off the pixels' 12 nearest distances
+        let params = evtrack_denoise::DbscanParams {
+            eps: evtrack_denoise::EpsRule::Fixed(eps),
+            min_pts: evtrack_denoise::MinPts::Given(min_pts),
+            space: evtrack_denoise::Space::Pixels,
+            ..Default::default()
+        };
+        let nb = evtrack_denoise::PixelNeighbours::new(&px, 12);
+        let hinted = params.check().unwrap().denoise_neighbours(&nb).unwrap();
+        assert_eq!(hinted.clustering, want, "wide case {case} with the k-NN hints");
+    }
+}
+
 #[test]
 fn matches_naive_with_duplicates_and_degenerate_eps() {
     let mut rng = ChaCha8Rng::seed_from_u64(3);
