@@ -223,58 +223,73 @@ fn small_after(buf: &mut [u8], at: usize, v: u64) -> usize {
     }
 }
 
-/// The scratch row of [`put_row`], kept from row to row: the last time's digits stay
-/// right-aligned before byte 21, so that a time sharing all but its last two digits with the
-/// last one (the same `t / 100`: consecutive events mostly are microseconds apart) rewrites only
-/// those two.
+/// What [`put_row`] keeps from row to row: the last time's text, so that a time sharing all but
+/// its last two digits with the last one (the same `t / 100`: consecutive events mostly are
+/// microseconds apart) changes only those two. The text is held in an integer, not in memory:
+/// a row assembled from narrow stores and read back at once stalls on store forwarding.
 struct RowScratch {
-    b: [u8; 96],
-    /// Where the last time's text starts in `b`.
-    start: usize,
-    /// The last time's `t / 100` when it was at least 100 (so its digit count is fixed by it),
-    /// else `u64::MAX`.
+    /// The last time's text, first character in the lowest byte (when it has at most 16).
+    time: u128,
+    /// Its length.
+    len: usize,
+    /// The last time's `t / 100` when it was at least 100 and its text fits `time` (so its
+    /// digit count is fixed by it), else `u64::MAX`.
     high: u64,
 }
 
 impl RowScratch {
     fn new() -> Self {
-        Self { b: [0; 96], start: 21, high: u64::MAX }
+        Self { time: 0, len: 0, high: u64::MAX }
     }
 }
 
-/// One row as `t_us,x,y,p,frame,label\n` at the start of `out` (at least 64 bytes): the time
-/// right-aligned before byte 21 of the scratch row, the other fields after it, then one fixed
-/// 64-byte copy (a row is at most 57 bytes); returns the row's length.
+/// One row as `t_us,x,y,p,frame,label\n` at the start of `out` (at least 64 bytes; a row is at
+/// most 57): the time as one 16-byte store (or its digits, past 16 characters), then the other
+/// fields stored in place (a field below 1000 as one 4-byte store, the next field overwriting
+/// its spare bytes); returns the row's length.
 #[inline(always)]
 fn put_row(out: &mut [u8], r: &LabelRow, s: &mut RowScratch) -> usize {
-    let b = &mut s.b;
     let t = r.t_us;
     if t >= 100 && t as u64 / 100 == s.high {
         let d = (t as u64 % 100) as usize * 2;
-        b[19..21].copy_from_slice(&PAIRS[d..d + 2]);
+        let pair = u16::from_le_bytes([PAIRS[d], PAIRS[d + 1]]) as u128;
+        let sh = 8 * (s.len - 2);
+        s.time = (s.time & !(0xffffu128 << sh)) | pair << sh;
     } else {
-        let mut start = digits_before(b, 21, t.unsigned_abs());
+        let mut tmp = [0u8; 24];
+        let mut start = digits_before(&mut tmp, 24, t.unsigned_abs());
         if t < 0 {
             start -= 1;
-            b[start] = b'-';
+            tmp[start] = b'-';
         }
-        s.start = start;
-        s.high = if t >= 100 { t as u64 / 100 } else { u64::MAX };
+        s.len = 24 - start;
+        if s.len <= 16 {
+            let mut b = [0u8; 16];
+            b[..s.len].copy_from_slice(&tmp[start..]);
+            s.time = u128::from_le_bytes(b);
+            s.high = if t >= 100 { t as u64 / 100 } else { u64::MAX };
+        } else {
+            // (then every row comes here: `high` stops the shortcut)
+            s.high = u64::MAX;
+            out[..s.len].copy_from_slice(&tmp[start..]);
+        }
     }
-    let start = s.start;
-    b[21] = b',';
-    let mut at = small_after(b, 22, r.x as u64);
-    b[at] = b',';
-    at = small_after(b, at + 1, r.y as u64);
-    b[at] = b',';
-    b[at + 1] = if r.p { b'1' } else { b'0' };
-    b[at + 2] = b',';
-    at = small_after(b, at + 3, r.frame as u64);
-    b[at] = b',';
-    at = small_after(b, at + 1, r.label as u64);
-    b[at] = b'\n';
-    out[..64].copy_from_slice(&b[start..start + 64]);
-    at + 1 - start
+    let mut at = s.len;
+    if at <= 16 {
+        out[..16].copy_from_slice(&s.time.to_le_bytes());
+    }
+    out[at] = b',';
+    at = small_after(out, at + 1, r.x as u64);
+    out[at] = b',';
+    at = small_after(out, at + 1, r.y as u64);
+    out[at] = b',';
+    out[at + 1] = if r.p { b'1' } else { b'0' };
+    out[at + 2] = b',';
+    at = small_after(out, at + 3, r.frame as u64);
+    out[at] = b',';
+    at = small_after(out, at + 1, r.label as u64);
+    out[at] = b'\n';
+    at + 1
 }
 
 /// Writes the header and one line per row to `w` (not flushed). `rows` is a slice of rows or any
@@ -636,6 +651,10 @@ mod tests {
             times.push(t);
         }
         times.extend([i64::MAX - 1, i64::MAX, i64::MIN, i64::MIN + 1, 1 << 40]);
+        // texts of 15 to 17 characters: the shortcut's 16-byte limit, with runs on both sides
+        let e15 = 1_000_000_000_000_000i64;
+        times.extend([e15 - 2, e15 - 1, e15, e15 + 1, e15 + 99, e15 + 100, 10 * e15 - 1, 10 * e15, 10 * e15 + 1]);
+        times.extend([10 * e15 + 2, -(e15 / 10) - 1, -(e15 / 10), -e15 + 1, -e15, -e15 - 1, e15 - 1, e15 - 1]);
         // past the 1 MiB chunks: rows of about 45 bytes
         times.extend((0..80_000i64).map(|i| 1_000_000_000_000 + 37 * i));
         let rows: Vec<LabelRow> =
