@@ -352,15 +352,18 @@ pub(crate) fn dbscan_lattice(
             // no other pixel within eps: noise (labels[] starts as NOISE)
             continue;
         }
-        // (a run of adjacent core points is one cluster: its first point within reach suffices)
+        // (a run of adjacent core points is one cluster: its first point within reach suffices;
+        // the rows from the pixel's own outwards, until cluster 0, the lowest, is found)
         let mut best = NOISE;
-        for dy in 0..=2 * r {
-            let yy = y + dy - r;
-            let w = hw[dy.abs_diff(r)];
-            core_bits.for_each_in(yy, x - w, x + w, runs, |qx| {
+        for d in 0..=2 * r {
+            let (a, yy) = if d % 2 == 0 { (d / 2, y + d / 2) } else { (d / 2 + 1, y - (d / 2 + 1)) };
+            core_bits.for_each_in(yy, x - hw[a], x + hw[a], runs, |qx| {
                 let q = occ.index(qx, yy);
                 best = best.min(labels[orig[q] as usize]);
             });
+            if best == 0 {
+                break;
+            }
         }
         labels[orig[s] as usize] = best;
     }
