@@ -23,7 +23,28 @@ pub fn silhouette_score(points: &[Point], labels: &[usize]) -> Result<f64, Clust
         return Err(ClusterError::LabelsLength { labels: labels.len(), points: points.len() });
     }
     let n = points.len();
-    // Compact the labels to 0..m.
+    let (compact, counts) = compact_labels(labels)?;
+    let m = counts.len();
+    // sums[i * m + c]: sum of distances of point i to the points of cluster c (every pair once)
+    let mut sums = vec![0.0f64; n * m];
+    for i in 0..n {
+        let pi = points[i];
+        let li = compact[i];
+        for j in i + 1..n {
+            let dx = pi[0] - points[j][0];
+            let dy = pi[1] - points[j][1];
+            let d = (dx * dx + dy * dy).sqrt();
+            sums[i * m + compact[j]] += d;
+            sums[j * m + li] += d;
+        }
+    }
+    Ok(mean_silhouette(&compact, &counts, &sums))
+}
+
+/// The labels renumbered `0..m` in order of first appearance, and the size of each cluster; the
+/// silhouette needs `2 <= m <= n - 1`.
+fn compact_labels(labels: &[usize]) -> Result<(Vec<usize>, Vec<usize>), ClusterError> {
+    let n = labels.len();
     let mut map: HashMap<usize, usize> = HashMap::new();
     let compact: Vec<usize> = labels
         .iter()
@@ -38,19 +59,13 @@ pub fn silhouette_score(points: &[Point], labels: &[usize]) -> Result<f64, Clust
     }
     let mut counts = vec![0usize; m];
     compact.iter().for_each(|&l| counts[l] += 1);
-    // sums[i * m + c]: sum of distances of point i to the points of cluster c.
-    let mut sums = vec![0.0f64; n * m];
-    for i in 0..n {
-        let pi = points[i];
-        let li = compact[i];
-        for j in i + 1..n {
-            let dx = pi[0] - points[j][0];
-            let dy = pi[1] - points[j][1];
-            let d = (dx * dx + dy * dy).sqrt();
-            sums[i * m + compact[j]] += d;
-            sums[j * m + li] += d;
-        }
-    }
+    Ok((compact, counts))
+}
+
+/// The mean silhouette from `sums[i * m + c]`, the sum of point `i`'s distances to the points of
+/// cluster `c`.
+fn mean_silhouette(compact: &[usize], counts: &[usize], sums: &[f64]) -> f64 {
+    let (n, m) = (compact.len(), counts.len());
     let mut total = 0.0;
     for i in 0..n {
         let li = compact[i];
@@ -68,7 +83,58 @@ pub fn silhouette_score(points: &[Point], labels: &[usize]) -> Result<f64, Clust
         // a = b = 0 (duplicate points in both clusters) gives 0/0: score 0, as scikit-learn's nan_to_num.
         total += if s.is_nan() { 0.0 } else { s };
     }
-    Ok(total / n as f64)
+    total / n as f64
+}
+
+/// The pairwise distances of a set of points, computed once to score several labelings of them
+/// ([`select_k`]: one per candidate k). Its [`Distances::silhouette`] is [`silhouette_score`] bit
+/// for bit: there, point `i`'s sum over cluster `c` receives its distances to the members of `c`
+/// in increasing index order (pairs `(j, i)`, `j < i`, while row `j` is done, then pairs `(i, j)`),
+/// and here each row is summed in that order too (its zero diagonal adds nothing), eight rows at a
+/// time (independent sums, so the additions of one wait on nothing of the others).
+struct Distances {
+    n: usize,
+    /// Row-major `n x n`, symmetric, zero diagonal.
+    d: Vec<f64>,
+}
+
+impl Distances {
+    fn new(points: &[Point]) -> Self {
+        let n = points.len();
+        // row by row, both halves computed (a - b is exactly -(b - a), so the squares, and the
+        // distances, are the same bits either way): cheaper than mirroring one half column-wise
+        let mut d = Vec::with_capacity(n * n);
+        for pi in points {
+            d.extend(points.iter().map(|pj| {
+                let dx = pi[0] - pj[0];
+                let dy = pi[1] - pj[1];
+                (dx * dx + dy * dy).sqrt()
+            }));
+        }
+        Distances { n, d }
+    }
+
+    /// [`silhouette_score`] of `labels` over these points.
+    fn silhouette(&self, labels: &[usize]) -> Result<f64, ClusterError> {
+        let n = self.n;
+        if labels.len() != n {
+            return Err(ClusterError::LabelsLength { labels: labels.len(), points: n });
+        }
+        let (compact, counts) = compact_labels(labels)?;
+        let m = counts.len();
+        let mut sums = vec![0.0f64; n * m];
+        const R: usize = 8;
+        for (block, out) in sums.chunks_mut(R * m).enumerate() {
+            let i0 = block * R;
+            let rows = out.len() / m;
+            for (j, &c) in compact.iter().enumerate() {
+                for r in 0..rows {
+                    out[r * m + c] += self.d[(i0 + r) * n + j];
+                }
+            }
+        }
+        Ok(mean_silhouette(&compact, &counts, &sums))
+    }
 }
 
 /// The silhouette of a seeded random sample of `sample_size` points (all points if fewer), computed within
@@ -116,8 +182,9 @@ pub struct KSelection {
 }
 
 /// Fits `params` cold (no warm start, `seed`) for every k in `range` and picks the k with the highest mean
-/// silhouette: exact up to [`SILHOUETTE_EXACT_MAX`] points, else on a sample of that size drawn with `seed`.
-/// The range must be non-empty, start at 2 or more and end below the number of points (the silhouette
+/// silhouette: exact up to [`SILHOUETTE_EXACT_MAX`] points, else on a sample of that size drawn with `seed`
+/// (the scores are [`silhouette_score`]'s and [`silhouette_sampled`]'s, bit for bit; the scored points'
+/// distances are computed once for all k, at most 2000 x 2000 of them, 32 MB). The range must be non-empty, start at 2 or more and end below the number of points (the silhouette
 /// needs at most n - 1 clusters); a candidate the fit rejects (for example more clusters than distinct
 /// points) is that fit's error.
 pub fn select_k(
@@ -135,13 +202,23 @@ pub fn select_k(
     }
     let valid = params.check()?;
     let sampled = points.len() > SILHOUETTE_EXACT_MAX;
+    // the points scored: the same sample for every k (silhouette_sampled's, drawn with `seed`), so
+    // their distances are computed once
+    let sample_idx = sampled.then(|| {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        sample(&mut rng, points.len(), SILHOUETTE_EXACT_MAX).into_vec()
+    });
+    let scored: Vec<Point> = match &sample_idx {
+        Some(idx) => idx.iter().map(|&i| points[i]).collect(),
+        None => points.to_vec(),
+    };
+    let dist = Distances::new(&scored);
     let mut scores = Vec::with_capacity(end - start + 1);
     for k in range {
         let c = valid.fit(points, k, None, seed)?;
-        let s = if sampled {
-            silhouette_sampled(points, &c.labels, SILHOUETTE_EXACT_MAX, seed)?
-        } else {
-            silhouette_score(points, &c.labels)?
+        let s = match &sample_idx {
+            Some(idx) => dist.silhouette(&idx.iter().map(|&i| c.labels[i]).collect::<Vec<_>>())?,
+            None => dist.silhouette(&c.labels)?,
         };
         scores.push(KScore { k, silhouette: s });
     }
@@ -187,6 +264,52 @@ pub fn adjusted_rand_index(a: &[usize], b: &[usize]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Pixel-like points: integer blobs (many equal distances) with a few far ones.
+    fn pixels(seed: u64, n: usize) -> Vec<Point> {
+        use rand::Rng;
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        (0..n)
+            .map(|i| {
+                let (cx, cy) = [(40.0, 50.0), (120.0, 60.0), (80.0, 150.0)][i % 3];
+                if i % 17 == 0 {
+                    [rng.gen_range(0..346) as f64, rng.gen_range(0..260) as f64]
+                } else {
+                    [cx + rng.gen_range(-12i32..=12) as f64, cy + rng.gen_range(-9i32..=9) as f64]
+                }
+            })
+            .collect()
+    }
+
+    /// select_k's shared distances score every k exactly as silhouette_score (exact case) and
+    /// silhouette_sampled (more than SILHOUETTE_EXACT_MAX points) do, bit for bit.
+    #[test]
+    fn select_k_scores_are_the_silhouette_functions_bit_for_bit() {
+        let params = ClusterParams::new(crate::Algorithm::KMeans);
+        for (seed, n) in [(1, 40), (2, 333), (3, 1999), (4, 2000), (5, 2001), (6, 4500)] {
+            let pts = pixels(seed, n);
+            let sel = select_k(&pts, 2..=5, &params, seed).unwrap();
+            assert_eq!(sel.sampled, n > SILHOUETTE_EXACT_MAX);
+            for s in &sel.scores {
+                let c = crate::fit(&pts, s.k, None, &params, seed).unwrap();
+                let want = if sel.sampled {
+                    silhouette_sampled(&pts, &c.labels, SILHOUETTE_EXACT_MAX, seed).unwrap()
+                } else {
+                    silhouette_score(&pts, &c.labels).unwrap()
+                };
+                assert_eq!(s.silhouette.to_bits(), want.to_bits(), "n {n}, k {}", s.k);
+            }
+        }
+        // and on labelings with clusters of one point, duplicates and many clusters
+        let mut pts = pixels(9, 300);
+        pts.extend([[5.0, 5.0], [5.0, 5.0], [300.0, 200.0]]);
+        let d = Distances::new(&pts);
+        for m in [2usize, 3, 7, 40] {
+            let labels: Vec<usize> = (0..pts.len()).map(|i| (i * 7919 + i / 3) % m + 10).collect();
+            assert_eq!(d.silhouette(&labels).unwrap().to_bits(), silhouette_score(&pts, &labels).unwrap().to_bits());
+        }
+        assert_eq!(d.silhouette(&[1; 3]), Err(ClusterError::LabelsLength { labels: 3, points: 303 }));
+    }
 
     #[test]
     fn ari_basics() {
