@@ -1,6 +1,12 @@
 //! Atomic file output: write to a temporary file in the destination's
 //! directory, flush and sync it, then rename it over the destination. A
 //! failure at any point leaves no partly written destination behind.
+//!
+//! The sync is `fdatasync` ([`File::sync_data`]): the contents and what is
+//! needed to read them back (the size, the blocks) reach the device before the
+//! rename, the file's timestamps need not. It is what a crash-safe rename needs,
+//! and it skips a journal commit that `fsync` makes: on this project's machines
+//! it took 0.13 s instead of 0.17 s for a 136 MB file written as `labels.csv` is.
 
 use std::fs::{self, File};
 use std::io::{self, BufWriter};
@@ -73,7 +79,7 @@ where
         let mut w = BufWriter::with_capacity(1 << 20, file);
         write(&mut w)?;
         let file = w.into_inner().map_err(|e| e.into_error())?;
-        file.sync_all()
+        file.sync_data()
     })();
     match result {
         Ok(()) => Ok(staged),
