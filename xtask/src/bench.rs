@@ -205,7 +205,7 @@ pub fn main(args: &[String], root: &Path) -> Result<()> {
         ("hulls, overlaps, tracking", "tracking_s"),
         ("per-event labels", "labels_s"),
         ("pipeline total", "pipeline_s"),
-        ("write labels.csv (format, write, fsync)", "write_labels_s"),
+        ("write labels.csv (format, write, sync)", "write_labels_s"),
         ("of which formatting the rows", "format_labels_s"),
     ] {
         let s = f(key);
@@ -218,7 +218,7 @@ pub fn main(args: &[String], root: &Path) -> Result<()> {
         md,
         "\nPipeline: **{:.1} M events/s**, {:.0} windows/s, {:.3} ms per window. With writing labels.csv: \
          **{:.1} M events/s** ({:.1} M events/s counting the rows' formatting but not the file's write and \
-         fsync, {:.3} s). With {} threads preparing the windows (`evtrack run`'s default here; same output): \
+         sync, {:.3} s). With {} threads preparing the windows (`evtrack run`'s default here; same output): \
          {:.3} s, **{:.1} M events/s**, {:.3} ms per window. Peak resident memory of the \
          process (read, both runs, write): **{:.0} MiB**, {:.2}x the decoded events ({:.0} MiB at {} bytes per \
          event).\n",
