@@ -243,22 +243,26 @@ fn reduce_sq(knn: &[u64], keys: &[u16], k: usize, kind: CurveKind) -> Vec<f64> {
         return bits.into_iter().map(f64::from_bits).collect();
     }
     // per key: its first pixel, then (value, pixels)
-    let mut first = vec![u32::MAX; SHELL_KEYS];
-    let mut count = vec![0u32; SHELL_KEYS];
+    // (slot SHELL_KEYS collects the unkeyed pixels, so that the loop has no branch on the key;
+    // their indices are listed, branch-free, and their values computed in a second loop)
+    let mut first = vec![u32::MAX; SHELL_KEYS + 1];
+    let mut count = vec![0u32; SHELL_KEYS + 1];
     let mut used: Vec<u16> = Vec::new();
-    let mut bits: Vec<u64> = Vec::new();
-    for (i, (c, &key)) in knn.chunks_exact(k).zip(keys).enumerate() {
-        if key == NO_KEY {
-            bits.push(value(c));
-            continue;
+    let mut unkeyed = vec![0u32; n + 1];
+    let mut m = 0usize;
+    for (i, &key) in keys.iter().enumerate() {
+        let slot = (key as usize).min(SHELL_KEYS);
+        unkeyed[m] = i as u32;
+        m += (key == NO_KEY) as usize;
+        if first[slot] == u32::MAX {
+            first[slot] = i as u32;
+            if slot < SHELL_KEYS {
+                used.push(slot as u16);
+            }
         }
-        let key = key as usize;
-        if first[key] == u32::MAX {
-            first[key] = i as u32;
-            used.push(key as u16);
-        }
-        count[key] += 1;
+        count[slot] += 1;
     }
+    let mut bits: Vec<u64> = unkeyed[..m].iter().map(|&i| value(&knn[i as usize * k..(i as usize + 1) * k])).collect();
     let mut runs: Vec<(u64, u32)> = used
         .iter()
         .map(|&key| {
