@@ -139,27 +139,9 @@ pub(crate) fn fit_kmeans(
 fn linfa_cold_fit(points: &[Point], k: usize, p: &KMeansParams, seed: u64) -> Result<Vec<Point>, ClusterError> {
     use rand::distributions::{Distribution, WeightedIndex};
     let n = points.len();
-    // linfa's `rdistance` for L2Dist: ndarray-stats' `sq_l2_dist(centroid, point)`
-    let rd = |c: &Point, q: &Point| {
-        let mut r = 0.0;
-        for d in 0..2 {
-            let diff = c[d] - q[d];
-            r += diff * diff;
-        }
-        r
-    };
-    // linfa's `closest_centroid`: centroid 0, then every centroid with a strictly smaller distance
-    let closest = |cs: &[Point], q: &Point| {
-        let (mut best, mut min) = (0, rd(&cs[0], q));
-        for (j, c) in cs.iter().enumerate() {
-            let d = rd(c, q);
-            if d < min {
-                best = j;
-                min = d;
-            }
-        }
-        (best, min)
-    };
+    // linfa's `closest_centroid` (centroid 0, then every one strictly nearer, by ndarray-stats'
+    // `sq_l2_dist(centroid, point)` = `(0 + dx^2) + dy^2`) is `nearest` here: the same squares
+    // (`c - q` is exactly `-(q - c)`), the same sum, and for finite distances the same index
     let bad = |what: &str| ClusterError::Linfa { algorithm: "k-means", message: what.to_string() };
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut memberships = vec![0usize; n];
@@ -174,7 +156,7 @@ fn linfa_cold_fit(points: &[Point], k: usize, p: &KMeansParams, seed: u64) -> Re
         centroids[0] = points[first.sample(&mut rng)];
         for c in 1..k {
             for (d, q) in dists.iter_mut().zip(points) {
-                *d = closest(&centroids[..c], q).1;
+                *d = nearest(q, &centroids[..c]).1;
             }
             let i = WeightedIndex::new(dists.iter()).map(|w| w.sample(&mut rng)).unwrap_or(0);
             centroids[c] = points[i];
@@ -182,7 +164,7 @@ fn linfa_cold_fit(points: &[Point], k: usize, p: &KMeansParams, seed: u64) -> Re
         let mut iterations = 0u64;
         let inertia = loop {
             for ((m, d), q) in memberships.iter_mut().zip(dists.iter_mut()).zip(points) {
-                (*m, *d) = closest(&centroids, q);
+                (*m, *d) = nearest(q, &centroids);
             }
             // linfa's `compute_centroids`: counts from 1, sums from 0, then + the old centroid
             let mut sums = vec![[0.0f64; 2]; k];

@@ -7,7 +7,7 @@ use rand::SeedableRng;
 use rand::seq::index::sample;
 use rand_chacha::ChaCha8Rng;
 
-use crate::{ClusterError, ClusterParams, Point};
+use crate::{ClusterError, ClusterParams, Point, sqdist};
 
 /// Windows up to this many points get the exact silhouette in [`select_k`]; larger ones are scored on a
 /// seeded random sample of this many points (the exact score costs n^2 / 2 distances: 2000 points take
@@ -28,12 +28,9 @@ pub fn silhouette_score(points: &[Point], labels: &[usize]) -> Result<f64, Clust
     // sums[i * m + c]: sum of distances of point i to the points of cluster c (every pair once)
     let mut sums = vec![0.0f64; n * m];
     for i in 0..n {
-        let pi = points[i];
         let li = compact[i];
         for j in i + 1..n {
-            let dx = pi[0] - points[j][0];
-            let dy = pi[1] - points[j][1];
-            let d = (dx * dx + dy * dy).sqrt();
+            let d = sqdist(&points[i], &points[j]).sqrt();
             sums[i * m + compact[j]] += d;
             sums[j * m + li] += d;
         }
@@ -105,11 +102,7 @@ impl Distances {
         // distances, are the same bits either way): cheaper than mirroring one half column-wise
         let mut d = Vec::with_capacity(n * n);
         for pi in points {
-            d.extend(points.iter().map(|pj| {
-                let dx = pi[0] - pj[0];
-                let dy = pi[1] - pj[1];
-                (dx * dx + dy * dy).sqrt()
-            }));
+            d.extend(points.iter().map(|pj| sqdist(pi, pj).sqrt()));
         }
         Distances { n, d }
     }

@@ -112,7 +112,7 @@ fn polyfit_terms<const M: usize>(y: &[f64]) -> Vec<f64> {
         let kk = (k * k) as f64;
         *b = kk * (nn - kk) / (4.0 * (4.0 * kk - 1.0)) / (c * c);
     }
-    // p_0 .. p_{M-1} at `t` (p_1 = t is computed also for M = 1, and not used)
+    // p_0 .. p_{M-1} at `t`
     #[inline(always)]
     fn basis<const M: usize, const W: usize>(t: [f64; W], beta: &[f64; M]) -> [[f64; W]; M] {
         let mut p = [[0.0f64; W]; M];

@@ -292,7 +292,8 @@ pub(crate) fn dbscan_lattice(
     // every pair within eps; only the order of the joins differs.
     let mut uf = UnionFind((0..n as u32).collect());
     let runs = hw[0] > 0;
-    let mut s = 0;
+    // (with eps < 1 no other pixel is within eps: every core point stays a set of its own)
+    let mut s = if runs { 0 } else { n };
     while s < n {
         if !core[s] {
             s += 1;
@@ -301,11 +302,6 @@ pub(crate) fn dbscan_lattice(
         let (x, y) = (sorted[s].0 as usize, sorted[s].1 as usize);
         // nothing has joined s yet (joins only look back): it is its own root until it joins
         let mut root = s as u32;
-        if !runs {
-            // eps < 1: no other pixel is within eps
-            s += 1;
-            continue;
-        }
         let mut e = s;
         while e + 1 < n && core[e + 1] && sorted[e + 1] == ((x + e + 1 - s) as u32, y as u32) {
             e += 1;
