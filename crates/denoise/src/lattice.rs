@@ -339,6 +339,7 @@ pub(crate) fn dbscan_lattice(
         }
     }
     // 4. border points: the lowest cluster number among core neighbours
+    let mut cores_near: Option<CellCounts> = None;
     for (s, &(x, y)) in sorted.iter().enumerate() {
         let (x, y) = (x as usize, y as usize);
         if core[s] {
@@ -346,6 +347,12 @@ pub(crate) fn dbscan_lattice(
         }
         if hint.get(s).is_some_and(|&h| h & ALONE != 0) {
             // no other pixel within eps: noise (labels[] starts as NOISE)
+            continue;
+        }
+        // no core pixel in the square of half-side r around it (which holds its disk): noise
+        // without the row search (the cells are built at the first pixel that asks)
+        let cells = cores_near.get_or_insert_with(|| CellCounts::new(&occ.bits, &sorted, &core));
+        if cells.square(x - r, y - r, x + r, y + r) == 0 {
             continue;
         }
         // (a run of adjacent core points is one cluster: its first point within reach suffices;
@@ -364,6 +371,47 @@ pub(crate) fn dbscan_lattice(
         labels[orig[s] as usize] = best;
     }
     Some(Clustering { labels, core: core_out, n_clusters: next as usize })
+}
+
+/// Side of [`CellCounts`]' cells (a power of two).
+const COUNT_CELL: usize = 8;
+
+/// Points counted per square cell of [`COUNT_CELL`] pixels of a [`Bitset`]'s area, with a
+/// summed-area table over the cells: the points of the cells a rectangle touches (a superset of
+/// its own) in four reads, from a table of a sixty-fourth of the area (in cache).
+struct CellCounts {
+    /// `sat[(cy + 1) * cw + cx + 1]`: points in the cells `[0, cx] x [0, cy]`.
+    sat: Vec<u32>,
+    cw: usize,
+}
+
+impl CellCounts {
+    /// The points `sorted[s]` (bitset coordinates) with `keep[s]`.
+    fn new(bits: &Bitset, sorted: &[(u32, u32)], keep: &[bool]) -> Self {
+        let (ncx, ncy) = ((bits.wpr * 64).div_ceil(COUNT_CELL), bits.rows.div_ceil(COUNT_CELL));
+        let cw = ncx + 1;
+        let mut sat = vec![0u32; cw * (ncy + 1)];
+        for (&(x, y), _) in sorted.iter().zip(keep).filter(|(_, k)| **k) {
+            sat[(y as usize / COUNT_CELL + 1) * cw + x as usize / COUNT_CELL + 1] += 1;
+        }
+        for cy in 1..=ncy {
+            let mut acc = 0u32;
+            for cx in 1..cw {
+                acc += sat[cy * cw + cx];
+                sat[cy * cw + cx] = acc + sat[(cy - 1) * cw + cx];
+            }
+        }
+        Self { sat, cw }
+    }
+
+    /// Points in the cells touched by the pixels `[x0, x1] x [y0, y1]` (inside the bitset).
+    #[inline]
+    fn square(&self, x0: usize, y0: usize, x1: usize, y1: usize) -> u32 {
+        let (a, b) = (x0 / COUNT_CELL, x1 / COUNT_CELL + 1);
+        let (c, d) = (y0 / COUNT_CELL, y1 / COUNT_CELL + 1);
+        let s = &self.sat;
+        s[d * self.cw + b] + s[c * self.cw + a] - s[c * self.cw + b] - s[d * self.cw + a]
+    }
 }
 
 impl Bitset {

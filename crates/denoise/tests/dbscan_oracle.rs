@@ -177,3 +177,51 @@ fn matches_naive_with_duplicates_and_degenerate_eps() {
         }
     }
 }
+
+/// Sparse noise around dense blobs with a large eps (the time windows' 8-12 px): most non-core
+/// pixels lie some pixels beyond every core pixel's reach, many just within or just beyond it,
+/// across the cells in which the border search counts the core pixels near a pixel.
+#[test]
+fn matches_naive_on_sparse_noise_around_blobs_with_large_eps() {
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    for case in 0..10 {
+        let (w, h) = (rng.gen_range(60..160u16), rng.gen_range(40..120u16));
+        let mut seen = std::collections::HashSet::new();
+        let mut px = Vec::new();
+        let mut add = |p: [u16; 2], px: &mut Vec<[u16; 2]>| {
+            if seen.insert(p) {
+                px.push(p);
+            }
+        };
+        for _ in 0..rng.gen_range(1..4) {
+            let (cx, cy, r) = (rng.gen_range(0..w), rng.gen_range(0..h), rng.gen_range(2..7u16));
+            for y in cy.saturating_sub(r)..(cy + r).min(h) {
+                for x in cx.saturating_sub(r)..(cx + r).min(w) {
+                    if rng.gen_bool(0.8) {
+                        add([x, y], &mut px);
+                    }
+                }
+            }
+        }
+        let noise = w as usize * h as usize / rng.gen_range(60..200);
+        for _ in 0..noise {
+            add([rng.gen_range(0..w), rng.gen_range(0..h)], &mut px);
+        }
+        let eps = [8.0, 9.5, 11.0, 12.0f64.sqrt() * 3.0, 12.5][case % 5];
+        let min_pts = [10, 12][case % 2];
+        let pts: Vec<[f64; 2]> = px.iter().map(|p| [p[0] as f64, p[1] as f64]).collect();
+        let want = naive(&pts, eps, min_pts);
+        let what = format!("sparse case {case} ({w} x {h}, {} pixels, eps {eps}, min_pts {min_pts})", px.len());
+        assert!(want.labels.contains(&NOISE), "{what}: some noise");
+        assert_eq!(dbscan_pixels(&px, eps, min_pts).unwrap(), want, "{what}");
+        let params = evtrack_denoise::DbscanParams {
+            eps: evtrack_denoise::EpsRule::Fixed(eps),
+            min_pts: evtrack_denoise::MinPts::Given(min_pts),
+            space: evtrack_denoise::Space::Pixels,
+            ..Default::default()
+        };
+        let nb = evtrack_denoise::PixelNeighbours::new(&px, 12);
+        let hinted = params.check().unwrap().denoise_neighbours(&nb).unwrap();
+        assert_eq!(hinted.clustering, want, "{what} with the k-NN hints");
+    }
+}
