@@ -585,6 +585,27 @@ pub(crate) fn dbscan_pixels_near(
     dbscan(&pts, eps, min_pts)
 }
 
+/// Which of the distinct `pixels` DBSCAN does not call noise ([`dbscan_pixels_near`]'s labels
+/// other than [`NOISE`] with `border`, its core flags without), decided without forming the
+/// clusters on the lattice path (`near` as there).
+pub(crate) fn keep_pixels_near(
+    pixels: &[[u16; 2]],
+    eps: f64,
+    min_pts: usize,
+    near: Option<(&[u64], usize)>,
+    border: bool,
+) -> Result<Vec<bool>, DbscanError> {
+    check_args(eps, min_pts)?;
+    if eps > 0.0
+        && !pixels.is_empty()
+        && let Some(keep) = crate::lattice::keep_lattice(pixels, eps_sq_bound(eps), min_pts, near, border)
+    {
+        return Ok(keep);
+    }
+    let c = dbscan_pixels_near(pixels, eps, min_pts, near)?;
+    Ok(if border { c.labels.iter().map(|&l| l != NOISE).collect() } else { c.core })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

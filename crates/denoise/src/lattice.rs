@@ -206,28 +206,7 @@ pub(crate) fn dbscan_lattice(
     near: Option<(&[u64], usize)>,
 ) -> Option<Clustering> {
     let n = pixels.len();
-    let r = t2.sqrt().floor() as i64;
-    if r > 64 {
-        return None;
-    }
-    let max_words = 32 * n + (1 << 16);
-    let mut occ = Bitset::new(pixels, r.max(1), max_words)?;
-    // sorted (row-major) position of each input point, detecting duplicates
-    // (u32 pairs: half the memory of usize ones, for these scattered writes)
-    let coords: Vec<(u32, u32)> = pixels
-        .iter()
-        .map(|p| {
-            let (x, y) = occ.coords(p);
-            (x as u32, y as u32)
-        })
-        .collect();
-    for &(x, y) in &coords {
-        let (x, y) = (x as usize, y as usize);
-        if occ.get(x, y) {
-            return None;
-        }
-        occ.set(x, y);
-    }
+    let Occupancy { bits: occ, coords, hw, r } = Occupancy::new(pixels, t2)?;
     let occ = Ranked::new(occ);
     let mut sorted = vec![(0u32, 0u32); n];
     let mut orig = vec![0u32; n];
@@ -238,46 +217,23 @@ pub(crate) fn dbscan_lattice(
         orig[s] = i as u32;
         pos[i] = s as u32;
     }
-    let hw = half_widths(t2, r);
-    let r = r as usize;
     // 1. core flags by popcount over the disk's row spans, with early exit
     let mut core_bits = occ.bits.shape();
     core_bits.words = vec![0; occ.bits.words.len()];
     let mut core = vec![false; n];
-    let need = min_pts as u32;
-    let lim = t2.floor() as i64;
-    // the hints, read once in input order and kept in raster order (bit 0: core by the
-    // min_pts-th distance, bit 1: no other pixel within eps; bit 2: the core bit is known)
-    let near = near.filter(|(d, k)| *k >= 1 && d.len() == n * k);
-    let mut hint = vec![0u8; if near.is_some() { n } else { 0 }];
-    if let Some((d, k)) = near {
-        let core_known = min_pts >= 1 && min_pts <= k;
-        for (i, c) in d.chunks_exact(k).enumerate() {
-            let core = core_known && c[min_pts.max(1) - 1] <= lim as u64;
-            let alone = k >= 2 && c[1.min(k - 1)] > lim as u64;
-            hint[pos[i] as usize] = core as u8 | (alone as u8) << 1 | (core_known as u8) << 2;
-        }
+    // the hints, read once in input order and kept in raster order
+    let hint_in = hints(near, n, min_pts, t2);
+    let mut hint = vec![0u8; hint_in.len()];
+    for (i, &h) in hint_in.iter().enumerate() {
+        hint[pos[i] as usize] = h;
     }
-    const CORE: u8 = 1;
-    const ALONE: u8 = 2;
-    const CORE_KNOWN: u8 = 4;
     for (s, &(x, y)) in sorted.iter().enumerate() {
         let (x, y) = (x as usize, y as usize);
-        if hint.get(s).is_some_and(|&h| h & CORE_KNOWN != 0) {
-            if hint[s] & CORE != 0 {
-                core[s] = true;
-                core_bits.set(x, y);
-            }
-            continue;
-        }
-        let mut c = occ.bits.count(y, x - hw[0], x + hw[0]);
-        let mut dy = 1;
-        while c < need && dy <= r {
-            let w = hw[dy];
-            c += occ.bits.count(y - dy, x - w, x + w) + occ.bits.count(y + dy, x - w, x + w);
-            dy += 1;
-        }
-        if c >= need {
+        let is_core = match hint.get(s) {
+            Some(&h) if h & CORE_KNOWN != 0 => h & CORE != 0,
+            _ => counts_core(&occ.bits, x, y, &hw, min_pts),
+        };
+        if is_core {
             core[s] = true;
             core_bits.set(x, y);
         }
@@ -371,6 +327,135 @@ pub(crate) fn dbscan_lattice(
         labels[orig[s] as usize] = best;
     }
     Some(Clustering { labels, core: core_out, n_clusters: next as usize })
+}
+
+/// The occupancy bitset of [`dbscan_lattice`] and [`keep_lattice`]: the pixels padded by
+/// `r = floor(sqrt(t2))` (at least 1) empty pixels, each pixel's bitset coordinates (input order),
+/// and the disk's half-width per row offset (`hw[dy]`, `dy = 0..=r`).
+struct Occupancy {
+    bits: Bitset,
+    coords: Vec<(u32, u32)>,
+    hw: Vec<usize>,
+    r: usize,
+}
+
+impl Occupancy {
+    /// `None` when the pixels are not distinct, eps is too large for the row-span method
+    /// (`r > 64`), or the bounding box is too sparse for a bitset.
+    fn new(pixels: &[[u16; 2]], t2: f64) -> Option<Self> {
+        let n = pixels.len();
+        let r = t2.sqrt().floor() as i64;
+        if r > 64 {
+            return None;
+        }
+        let max_words = 32 * n + (1 << 16);
+        let mut bits = Bitset::new(pixels, r.max(1), max_words)?;
+        // (u32 pairs: half the memory of usize ones, for the scattered writes that use them)
+        let coords: Vec<(u32, u32)> = pixels
+            .iter()
+            .map(|p| {
+                let (x, y) = bits.coords(p);
+                (x as u32, y as u32)
+            })
+            .collect();
+        for &(x, y) in &coords {
+            let (x, y) = (x as usize, y as usize);
+            if bits.get(x, y) {
+                return None;
+            }
+            bits.set(x, y);
+        }
+        Some(Self { bits, coords, hw: half_widths(t2, r), r: r as usize })
+    }
+}
+
+/// [`hints`]: the `min_pts`-th nearest distance is within eps (core).
+const CORE: u8 = 1;
+/// [`hints`]: no other pixel within eps.
+const ALONE: u8 = 2;
+/// [`hints`]: the [`CORE`] bit is known (`min_pts <= k`).
+const CORE_KNOWN: u8 = 4;
+
+/// Per pixel (input order) what its `k` nearest squared distances `near` tell DBSCAN with
+/// squared radius `t2` (bits [`CORE`], [`ALONE`], [`CORE_KNOWN`]); empty without usable hints.
+fn hints(near: Option<(&[u64], usize)>, n: usize, min_pts: usize, t2: f64) -> Vec<u8> {
+    let Some((d, k)) = near.filter(|(d, k)| *k >= 1 && d.len() == n * k) else { return Vec::new() };
+    let lim = t2.floor() as i64 as u64;
+    let core_known = min_pts >= 1 && min_pts <= k;
+    d.chunks_exact(k)
+        .map(|c| {
+            let core = core_known && c[min_pts.max(1) - 1] <= lim;
+            let alone = k >= 2 && c[1.min(k - 1)] > lim;
+            core as u8 | (alone as u8) << 1 | (core_known as u8) << 2
+        })
+        .collect()
+}
+
+/// Whether bitset pixel `(x, y)` has at least `min_pts` pixels within the disk of half-widths
+/// `hw` (popcounts over its row spans, from its own row outwards, stopping once enough).
+#[inline]
+fn counts_core(bits: &Bitset, x: usize, y: usize, hw: &[usize], min_pts: usize) -> bool {
+    let need = min_pts as u32;
+    let mut c = bits.count(y, x - hw[0], x + hw[0]);
+    let mut dy = 1;
+    while c < need && dy < hw.len() {
+        let w = hw[dy];
+        c += bits.count(y - dy, x - w, x + w) + bits.count(y + dy, x - w, x + w);
+        dy += 1;
+    }
+    c >= need
+}
+
+/// Which pixels exact DBSCAN (same semantics as [`dbscan_lattice`], same `near` hints) does not
+/// call noise, without its clusters: with `border` the core pixels and the others that have a
+/// core pixel within eps (DBSCAN's border points, which join some cluster), else the core pixels
+/// only. No cluster is joined or numbered. `None` as for [`dbscan_lattice`].
+pub(crate) fn keep_lattice(
+    pixels: &[[u16; 2]],
+    t2: f64,
+    min_pts: usize,
+    near: Option<(&[u64], usize)>,
+    border: bool,
+) -> Option<Vec<bool>> {
+    let n = pixels.len();
+    let Occupancy { bits, coords, hw, r } = Occupancy::new(pixels, t2)?;
+    let hint = hints(near, n, min_pts, t2);
+    let mut core_bits = bits.shape();
+    core_bits.words = vec![0; bits.words.len()];
+    let mut keep = vec![false; n];
+    for (i, &(x, y)) in coords.iter().enumerate() {
+        let (x, y) = (x as usize, y as usize);
+        let is_core = match hint.get(i) {
+            Some(&h) if h & CORE_KNOWN != 0 => h & CORE != 0,
+            _ => counts_core(&bits, x, y, &hw, min_pts),
+        };
+        if is_core {
+            keep[i] = true;
+            core_bits.set(x, y);
+        }
+    }
+    if !border {
+        return Some(keep);
+    }
+    let core = keep.clone();
+    // (as in dbscan_lattice's border search: the core pixels counted per cell first)
+    let mut cores_near: Option<CellCounts> = None;
+    for (i, &(x, y)) in coords.iter().enumerate() {
+        if core[i] || hint.get(i).is_some_and(|&h| h & ALONE != 0) {
+            continue;
+        }
+        let (x, y) = (x as usize, y as usize);
+        let cells = cores_near.get_or_insert_with(|| CellCounts::new(&bits, &coords, &core));
+        if cells.square(x - r, y - r, x + r, y + r) == 0 {
+            continue;
+        }
+        // a core pixel in some row of the disk, from the pixel's own row outwards
+        keep[i] = (0..=r).any(|dy| {
+            let w = hw[dy];
+            core_bits.count(y - dy, x - w, x + w) > 0 || core_bits.count(y + dy, x - w, x + w) > 0
+        });
+    }
+    Some(keep)
 }
 
 /// Side of [`CellCounts`]' cells (a power of two).

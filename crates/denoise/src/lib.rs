@@ -62,8 +62,8 @@ pub use filters::{
 pub use kneedle::{Knee, kneedle_convex_increasing};
 pub use roc::{RocError, RocPoint, roc_sweep};
 pub use window::{
-    DbscanParams, DenoiseError, EpsRule, Keep, MinPts, ParamError, PixelReport, Space, ValidDbscanParams, WindowReport,
-    denoise_window,
+    DbscanParams, DenoiseError, EpsRule, Keep, MinPts, ParamError, PixelKeep, PixelReport, Space, ValidDbscanParams,
+    WindowReport, denoise_window,
 };
 
 /// Window-like pixel sets for the unit tests.

@@ -3,7 +3,7 @@
 use evtrack_core::{Event, Resolution};
 use thiserror::Error;
 
-use crate::dbscan::{Clustering, DbscanError, dbscan, dbscan_pixels_near};
+use crate::dbscan::{Clustering, DbscanError, dbscan, dbscan_pixels_near, keep_pixels_near};
 use crate::elbow::{
     ElbowParams, ElbowReport, Fallback, PixelNeighbours, apply_lattice_floor, elbow_eps, k_distance_curve,
 };
@@ -240,6 +240,30 @@ impl PixelReport {
     }
 }
 
+/// What the noise removal kept of a window's distinct pixels, without DBSCAN's clusters
+/// ([`ValidDbscanParams::keep_pixels`], [`ValidDbscanParams::keep_neighbours`]): the same
+/// decisions as a [`PixelReport`]'s.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PixelKeep {
+    /// Per pixel, in the order given: whether it (and so every event on it) survives.
+    pub keep: Vec<bool>,
+    /// eps used.
+    pub eps: f64,
+    /// MinPts used.
+    pub min_pts: usize,
+    /// The elbow's outcome, `None` for a fixed eps.
+    pub elbow: Option<ElbowReport>,
+    /// The floor eps was raised to from the elbow's ([`ElbowParams::lattice_floor`]), if it was.
+    pub lattice_floor: Option<f64>,
+}
+
+impl PixelKeep {
+    /// The elbow's fallback, if one applied.
+    pub fn fallback(&self) -> Option<&Fallback> {
+        self.elbow.as_ref().and_then(|e| e.fallback.as_ref())
+    }
+}
+
 /// What the noise removal did to one window.
 #[derive(Debug, Clone, PartialEq)]
 pub struct WindowReport {
@@ -309,6 +333,20 @@ impl ValidDbscanParams {
         self.pixel_report(nb.pixels(), Some(nb))
     }
 
+    /// [`ValidDbscanParams::denoise_pixels`]'s decisions alone: which pixels survive, without
+    /// DBSCAN's clusters, which are never formed (on distinct pixels a pixel survives when it is
+    /// a core point, or, with [`Keep::NoiseFree`], when a core point lies within eps of it). For
+    /// callers that need only the decisions; faster.
+    pub fn keep_pixels(&self, pixels: &[[u16; 2]]) -> Result<PixelKeep, DenoiseError> {
+        self.pixel_keep(pixels, None)
+    }
+
+    /// [`ValidDbscanParams::keep_pixels`] on `nb`'s pixels, reusing their nearest distances as
+    /// [`ValidDbscanParams::denoise_neighbours`] does: its decisions, without the clusters.
+    pub fn keep_neighbours(&self, nb: &PixelNeighbours) -> Result<PixelKeep, DenoiseError> {
+        self.pixel_keep(nb.pixels(), Some(nb))
+    }
+
     /// [`ValidDbscanParams::denoise_pixels`], with the pixels' nearest distances if known.
     fn pixel_report(&self, pixels: &[[u16; 2]], nb: Option<&PixelNeighbours>) -> Result<PixelReport, DenoiseError> {
         if self.params.space != Space::Pixels {
@@ -319,9 +357,35 @@ impl ValidDbscanParams {
         Ok(PixelReport { keep, eps, min_pts: self.min_pts, elbow, lattice_floor, clustering })
     }
 
+    /// [`ValidDbscanParams::keep_pixels`], with the pixels' nearest distances if known.
+    fn pixel_keep(&self, pixels: &[[u16; 2]], nb: Option<&PixelNeighbours>) -> Result<PixelKeep, DenoiseError> {
+        if self.params.space != Space::Pixels {
+            return Err(DenoiseError::NotPixelSpace);
+        }
+        let border = self.params.keep == Keep::NoiseFree;
+        let (eps, elbow, lattice_floor, keep) =
+            self.with_pixel_eps(pixels, nb, |eps, near| keep_pixels_near(pixels, eps, self.min_pts, near, border))?;
+        Ok(PixelKeep { keep, eps, min_pts: self.min_pts, elbow, lattice_floor })
+    }
+
     /// eps by the rule (raised by the lattice floor if asked), then DBSCAN on distinct pixels
     /// (with their nearest distances if known).
     fn pixel_dbscan(&self, pixels: &[[u16; 2]], nb: Option<&PixelNeighbours>) -> Result<PixelDbscan, DenoiseError> {
+        let (eps, elbow, lattice_floor, clustering) =
+            self.with_pixel_eps(pixels, nb, |eps, near| dbscan_pixels_near(pixels, eps, self.min_pts, near))?;
+        Ok(PixelDbscan { eps, elbow, lattice_floor, clustering })
+    }
+
+    /// eps by the rule for distinct `pixels` (raised by the lattice floor if asked), from `nb`'s
+    /// nearest distances when they fit the elbow's `k` (else computed here), then `run(eps, near)`
+    /// with the nearest distances as flat hints (`None` for a fixed eps without `nb`). Returns
+    /// eps, the elbow's report, the floor applied, and `run`'s result.
+    fn with_pixel_eps<R>(
+        &self,
+        pixels: &[[u16; 2]],
+        nb: Option<&PixelNeighbours>,
+        run: impl FnOnce(f64, Option<(&[u64], usize)>) -> Result<R, DbscanError>,
+    ) -> Result<(f64, Option<ElbowReport>, Option<f64>, R), DenoiseError> {
         let mut own = None;
         let mut floor = None;
         let (eps, elbow) = match self.params.eps {
@@ -342,11 +406,11 @@ impl ValidDbscanParams {
             }
         };
         let near = own.as_ref().or(nb).map(|nb| (nb.flat(), nb.k()));
-        let clustering = dbscan_pixels_near(pixels, eps, self.min_pts, near);
+        let out = run(eps, near);
         if let Some(scratch) = own {
             NEIGHBOURS_SCRATCH.set(scratch);
         }
-        Ok(PixelDbscan { eps, elbow, lattice_floor: floor, clustering: clustering? })
+        Ok((eps, elbow, floor, out?))
     }
 
     /// Whether point `i` of a clustering survives by the [`Keep`] mode.

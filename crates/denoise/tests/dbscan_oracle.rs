@@ -1,7 +1,7 @@
 //! The fast DBSCAN against a naive O(n^2) DBSCAN that follows scikit-learn's expansion order,
 //! on many seeded random inputs, including integer lattices where many distances equal eps.
 
-use evtrack_denoise::{Clustering, NOISE, PointKind, dbscan, dbscan_pixels};
+use evtrack_denoise::{Clustering, Keep, NOISE, PointKind, dbscan, dbscan_pixels};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -58,6 +58,31 @@ fn check<const D: usize>(pts: &[[f64; D]], eps: f64, min_pts: usize, what: &str)
                 "{what}: border point {i} joined a cluster none of whose core points reaches it"
             );
         }
+    }
+}
+
+/// The keep decisions alone ([`evtrack_denoise::ValidDbscanParams::keep_pixels`] and
+/// `keep_neighbours`, which never form the clusters) against the naive clustering `want` of the
+/// same pixels: with [`Keep::NoiseFree`] every pixel not labelled noise, with [`Keep::CoreOnly`]
+/// the core ones; with and without the 12-NN hints (MinPts above 12 leaves the core test to
+/// counting).
+fn check_keep(px: &[[u16; 2]], eps: f64, min_pts: usize, want: &Clustering, what: &str) {
+    let nb = evtrack_denoise::PixelNeighbours::new(px, 12.min(px.len()));
+    for keep in [Keep::NoiseFree, Keep::CoreOnly] {
+        let params = evtrack_denoise::DbscanParams {
+            eps: evtrack_denoise::EpsRule::Fixed(eps),
+            min_pts: evtrack_denoise::MinPts::Given(min_pts),
+            space: evtrack_denoise::Space::Pixels,
+            keep,
+        };
+        let expected: Vec<bool> = match keep {
+            Keep::NoiseFree => want.labels.iter().map(|&l| l != NOISE).collect(),
+            Keep::CoreOnly => want.core.clone(),
+        };
+        let v = params.check().unwrap();
+        assert_eq!(v.keep_pixels(px).unwrap().keep, expected, "{what}: keep_pixels, {keep:?}");
+        assert_eq!(v.keep_neighbours(&nb).unwrap().keep, expected, "{what}: keep_neighbours, {keep:?}");
+        assert_eq!(v.denoise_pixels(px).unwrap().keep, expected, "{what}: denoise_pixels, {keep:?}");
     }
 }
 
@@ -122,6 +147,7 @@ fn matches_naive_on_integer_lattices_with_ties_at_eps() {
         check(&spts, eps, min_pts, &format!("shuffled lattice case {case}"));
         let want = naive(&spts, eps, min_pts);
         assert_eq!(dbscan_pixels(&shuffled, eps, min_pts).unwrap(), want, "shuffled lattice path, case {case}");
+        check_keep(&shuffled, eps, min_pts, &want, &format!("shuffled lattice case {case}"));
     }
 }
 
@@ -163,6 +189,7 @@ fn matches_naive_on_wide_dense_runs() {
         let nb = evtrack_denoise::PixelNeighbours::new(&px, 12);
         let hinted = params.check().unwrap().denoise_neighbours(&nb).unwrap();
         assert_eq!(hinted.clustering, want, "wide case {case} with the k-NN hints");
+        check_keep(&px, eps, min_pts, &want, &format!("wide case {case}"));
     }
 }
 
@@ -172,8 +199,15 @@ fn matches_naive_with_duplicates_and_degenerate_eps() {
     for case in 0..60 {
         let n = rng.gen_range(1..200);
         let pts: Vec<[f64; 2]> = (0..n).map(|_| [rng.gen_range(0..8) as f64, rng.gen_range(0..8) as f64]).collect();
+        let px: Vec<[u16; 2]> = pts.iter().map(|p| [p[0] as u16, p[1] as u16]).collect();
         for eps in [0.0, 1.0, 2f64.sqrt(), 3.0] {
-            check(&pts, eps, rng.gen_range(1..6), &format!("duplicates case {case} eps {eps}"));
+            let min_pts = rng.gen_range(1..6);
+            let what = format!("duplicates case {case} eps {eps}");
+            check(&pts, eps, min_pts, &what);
+            if eps > 0.0 {
+                // (the lattice path declines duplicates: the decisions come from the clustering)
+                check_keep(&px, eps, min_pts, &naive(&pts, eps, min_pts), &what);
+            }
         }
     }
 }
@@ -223,5 +257,6 @@ fn matches_naive_on_sparse_noise_around_blobs_with_large_eps() {
         let nb = evtrack_denoise::PixelNeighbours::new(&px, 12);
         let hinted = params.check().unwrap().denoise_neighbours(&nb).unwrap();
         assert_eq!(hinted.clustering, want, "{what} with the k-NN hints");
+        check_keep(&px, eps, min_pts, &want, &what);
     }
 }

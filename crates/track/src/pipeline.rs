@@ -6,7 +6,7 @@ use std::time::{Duration, Instant};
 
 use evtrack_cluster::{ClusterParams, ValidParams, select_k};
 use evtrack_core::{LabelRow, ObjectState, Recording, Window, windows};
-use evtrack_denoise::{EpsRule, Fallback, PixelNeighbours, PixelReport, Space, ValidDbscanParams, WindowReport};
+use evtrack_denoise::{EpsRule, Fallback, PixelKeep, PixelNeighbours, Space, ValidDbscanParams, WindowReport};
 
 use crate::TrackError;
 use crate::config::{DenoiseChoice, PipelineConfig};
@@ -112,7 +112,7 @@ impl RunOutput {
 /// A window's noise-removal outcome: per event, or per pixel of the window's pixel list.
 enum Kept {
     Events(WindowReport),
-    Pixels(PixelReport),
+    Pixels(PixelKeep),
 }
 
 /// evtrack-cluster as a [`Clusterer`], timing its calls.
@@ -571,11 +571,11 @@ impl<'a> Preparer<'a> {
                 // the pixels are grouped already; their k-NN serve the elbow's curve and then
                 // DBSCAN's core test; events inherit their pixel's decision
                 self.near.recompute(pixel_list, k);
-                Some(Kept::Pixels(d.denoise_neighbours(&self.near).map_err(derr)?))
+                Some(Kept::Pixels(d.keep_neighbours(&self.near).map_err(derr)?))
             }
             // a fixed eps on the pixels grouped above
             (Some(d), _) if !ev.is_empty() && d.params().space == Space::Pixels => {
-                Some(Kept::Pixels(d.denoise_pixels(pixel_list).map_err(derr)?))
+                Some(Kept::Pixels(d.keep_pixels(pixel_list).map_err(derr)?))
             }
             // points in (x, y, scaled t): per-event decisions
             (Some(d), _) if !ev.is_empty() => Some(Kept::Events(d.denoise_window(ev, res).map_err(derr)?)),
