@@ -306,10 +306,13 @@ pub(crate) fn dbscan_lattice(
             continue;
         }
         // no core pixel in the square of half-side r around it (which holds its disk): noise
-        // without the row search (the cells are built at the first pixel that asks)
-        let cells = cores_near.get_or_insert_with(|| CellCounts::new(&occ.bits, &sorted, &core));
-        if cells.square(x - r, y - r, x + r, y + r) == 0 {
-            continue;
+        // without the row search (the cells are built at the first pixel that asks; for disks
+        // of a few rows the search is as quick)
+        if r >= CELL_TEST_R {
+            let cells = cores_near.get_or_insert_with(|| CellCounts::new(&occ.bits, &sorted, &core));
+            if cells.square(x - r, y - r, x + r, y + r) == 0 {
+                continue;
+            }
         }
         // (a run of adjacent core points is one cluster: its first point within reach suffices;
         // the rows from the pixel's own outwards, until cluster 0, the lowest, is found)
@@ -438,16 +441,19 @@ pub(crate) fn keep_lattice(
         return Some(keep);
     }
     let core = keep.clone();
-    // (as in dbscan_lattice's border search: the core pixels counted per cell first)
+    // (as in dbscan_lattice's border search: the core pixels counted per cell first, for disks
+    // of more than a few rows)
     let mut cores_near: Option<CellCounts> = None;
     for (i, &(x, y)) in coords.iter().enumerate() {
         if core[i] || hint.get(i).is_some_and(|&h| h & ALONE != 0) {
             continue;
         }
         let (x, y) = (x as usize, y as usize);
-        let cells = cores_near.get_or_insert_with(|| CellCounts::new(&bits, &coords, &core));
-        if cells.square(x - r, y - r, x + r, y + r) == 0 {
-            continue;
+        if r >= CELL_TEST_R {
+            let cells = cores_near.get_or_insert_with(|| CellCounts::new(&bits, &coords, &core));
+            if cells.square(x - r, y - r, x + r, y + r) == 0 {
+                continue;
+            }
         }
         // a core pixel in some row of the disk, from the pixel's own row outwards
         keep[i] = (0..=r).any(|dy| {
@@ -457,6 +463,10 @@ pub(crate) fn keep_lattice(
     }
     Some(keep)
 }
+
+/// Smallest `floor(eps)` for which the border searches first ask [`CellCounts`] whether any core
+/// pixel is near (below, the `2 floor(eps) + 1` rows are read about as fast).
+const CELL_TEST_R: usize = 4;
 
 /// Side of [`CellCounts`]' cells (a power of two).
 const COUNT_CELL: usize = 8;
