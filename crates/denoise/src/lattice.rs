@@ -662,11 +662,10 @@ fn shell_fill<const N: usize>(word: u32) -> [u16; N] {
 
 /// The disk of squared radius `2 h^2` for the short search, computed once per `h`: with
 /// `D = floor(h sqrt 2)`, `masks[a]` selects the columns of rows `dy = -a` and `a` within a span
-/// of `2 D + 1` columns centred on the pixel (bit `D + dx` for offset `dx`), and `sq[j]` is
-/// `(j - D)^2` (an empty span's trailing-zero count, 64, reads `sq[0]`, never counted).
+/// of `2 D + 1` columns centred on the pixel (bit `D + dx` for offset `dx`; `D` is
+/// `masks.len() - 1`).
 struct Disk {
     masks: Vec<u64>,
-    sq: [i16; 64],
 }
 
 /// Length of the short search's candidate buffer: at least the disk's bounding square (59 x 59)
@@ -689,20 +688,27 @@ impl DiskRows<'_> {
     /// Returns the new count.
     #[inline]
     fn read(&self, short: &mut [i16; SHORT_LEN], rows: std::ops::Range<usize>, mut m: usize) -> usize {
-        let (words, sq, sh) = (self.words, &self.disk.sq, self.sh);
+        let (words, sh) = (self.words, self.sh);
         let span = |i: usize| span64(words, i, sh);
+        // (j - D)^2 for bit j, computed rather than looked up: no load on the chain from a bit to
+        // its distance (an empty span's 64 gives a value that is never counted)
+        let d = (self.disk.masks.len() - 1) as i16;
+        let sq = |j: u32| {
+            let x = j as i16 - d;
+            x * x
+        };
         for a in rows {
             let dy2 = (a * a) as i16;
             let mask = self.disk.masks[a];
             let below = span(self.centre + a * self.wpr) & mask & 0u64.wrapping_sub((a > 0) as u64);
             for row in [span(self.centre - a * self.wpr) & mask, below] {
                 let rest = row & row.wrapping_sub(1);
-                short[m % SHORT_LEN] = sq[row.trailing_zeros() as usize % 64] + dy2;
-                short[(m + 1) % SHORT_LEN] = sq[rest.trailing_zeros() as usize % 64] + dy2;
+                short[m % SHORT_LEN] = sq(row.trailing_zeros()) + dy2;
+                short[(m + 1) % SHORT_LEN] = sq(rest.trailing_zeros()) + dy2;
                 m += (row.count_ones() as usize).min(2);
                 let mut more = rest & rest.wrapping_sub(1);
                 while more != 0 {
-                    short[m % SHORT_LEN] = sq[more.trailing_zeros() as usize % 64] + dy2;
+                    short[m % SHORT_LEN] = sq(more.trailing_zeros()) + dy2;
                     m += 1;
                     more &= more - 1;
                 }
@@ -725,11 +731,7 @@ fn disk(cache: &mut Vec<Option<Disk>>, h: usize) -> &Disk {
                 (u64::MAX >> (63 - 2 * w)) << (d - w)
             })
             .collect();
-        let mut sq = [0i16; 64];
-        for (j, v) in sq.iter_mut().enumerate().take(2 * d as usize + 1) {
-            *v = ((j as i64 - d) * (j as i64 - d)) as i16;
-        }
-        Disk { masks, sq }
+        Disk { masks }
     })
 }
 
