@@ -464,6 +464,26 @@ fn bad(file: &Path, field: &str, index: usize, value: impl ToString, expected: &
     }
 }
 
+/// Whether `x` is a whole number (`x.fract() == 0.0`, without the libm call `trunc` is on the
+/// x86-64 baseline): below 2^52 in magnitude exactly when the truncating cast gives it back;
+/// above, every finite value is whole (infinities and NaN are not).
+#[inline]
+fn is_whole(x: f64) -> bool {
+    if x.abs() < 4_503_599_627_370_496.0 { x as i64 as f64 == x } else { x.is_finite() }
+}
+
+/// `x.round() as i64` (halves away from zero) without libm's `round`, for `|x| <= I64_US`:
+/// below 2^52 in magnitude the truncation `t` is exact and `x - t` is the exact fraction, so
+/// `t` moved by one when that reaches one half is the rounding; above, `x` is whole. Larger or
+/// non-finite values give some number, for a caller that rejects them.
+#[inline]
+fn round_half_away(x: f64) -> i64 {
+    let t = x as i64;
+    let f = x - t as f64;
+    // (wrapping: out of that range, or for NaN, the cast saturates and the result is unused)
+    t.wrapping_add(i64::from(f >= 0.5)).wrapping_sub(i64::from(f <= -0.5))
+}
+
 /// `uint64` values as `i64` (failing on values above `i64::MAX`), so the conversions see two representations.
 fn normalize(a: NumericArray, name: &str, file: &Path) -> Result<NumericArray, IoError> {
     let NumericData::U64(v) = &a.data else { return Ok(a) };
@@ -491,22 +511,20 @@ fn detect_time_unit(t: &NumericArray, name: &str, class: &str, file: &Path) -> R
             ))
         }
         NumericData::F64(v) => {
-            let mut max = 0.0f64;
-            let mut first_frac = None;
-            for (i, &x) in v.iter().enumerate() {
-                if !x.is_finite() {
-                    return Err(IoError::NonFinite {
-                        file: file.to_path_buf(),
-                        field: name.into(),
-                        index: i,
-                        value: x,
-                    });
-                }
+            // one branch-free pass for the usual case (every value finite), then the first
+            // fractional value looked for only if there is one; the first non-finite value, if
+            // any, is found again for the error
+            let (mut max, mut finite, mut whole) = (0.0f64, true, true);
+            for &x in v {
+                finite &= x.is_finite();
                 max = max.max(x.abs());
-                if first_frac.is_none() && x.fract() != 0.0 {
-                    first_frac = Some(i);
-                }
+                whole &= is_whole(x);
             }
+            if !finite {
+                let i = v.iter().position(|x| !x.is_finite()).unwrap_or(0);
+                return Err(IoError::NonFinite { file: file.to_path_buf(), field: name.into(), index: i, value: v[i] });
+            }
+            let first_frac = if whole { None } else { v.iter().position(|&x| !is_whole(x)) };
             if let Some(i) = first_frac {
                 let big = if max > 1e7 { " (absolute times, e.g. since 1970)" } else { "" };
                 Ok((
@@ -551,7 +569,23 @@ fn times_of(t: NumericArray, unit: TimeUnit, name: &str, file: &Path) -> Result<
         NumericData::U64(_) => Err(bad(file, name, 0, "uint64 data", "int64 data (uint64 is converted first)")),
         NumericData::F64(v) => {
             let scale = unit.us_per_unit();
-            let mut max_res = 0.0f64;
+            // One pass, checking and converting (in place: f64 and i64 have the same size, so
+            // the allocation is reused); the first bad value is found again for the error.
+            // (`!(a <= b)` also catches a NaN, which is what a non-finite `x` gives or is)
+            let (mut max_res, mut ok) = (0.0f64, true);
+            let out: Vec<i64> = v
+                .iter()
+                .map(|&x| {
+                    let us = x * scale;
+                    ok &= us.abs() <= I64_US;
+                    let r = round_half_away(us);
+                    max_res = max_res.max((us - r as f64).abs());
+                    r
+                })
+                .collect();
+            if ok {
+                return Ok((out, max_res));
+            }
             for (i, &x) in v.iter().enumerate() {
                 if !x.is_finite() {
                     return Err(IoError::NonFinite {
@@ -561,14 +595,11 @@ fn times_of(t: NumericArray, unit: TimeUnit, name: &str, file: &Path) -> Result<
                         value: x,
                     });
                 }
-                let us = x * scale;
-                if us.abs() > I64_US {
+                if (x * scale).abs() > I64_US {
                     return Err(too_big(i, x.to_string()));
                 }
-                max_res = max_res.max((us - us.round()).abs());
             }
-            // In place: f64 and i64 have the same size, so the allocation is reused.
-            Ok((v.into_iter().map(|x| (x * scale).round() as i64).collect(), max_res))
+            unreachable!("a time failed the check but no time is bad")
         }
         NumericData::I64(v) => {
             let mut max_res = 0.0f64;
@@ -607,22 +638,39 @@ fn coords_of(a: NumericArray, name: &str, file: &Path) -> Result<(Vec<u16>, i64,
     let out: Vec<u16> = match a.data {
         NumericData::U64(_) => return Err(bad(file, name, 0, "uint64 data", "int64 data (uint64 is converted first)")),
         NumericData::F64(v) => {
-            for (i, &x) in v.iter().enumerate() {
-                if !x.is_finite() {
-                    return Err(IoError::NonFinite {
-                        file: file.to_path_buf(),
-                        field: name.into(),
-                        index: i,
-                        value: x,
-                    });
+            // One branch-free pass: a value is a whole number in 0..65536 exactly when its
+            // (saturating) conversion to u16 gives it back (NaN gives 0, infinities saturate);
+            // the first bad value is found again for the error.
+            let (mut lo, mut hi, mut ok) = (u16::MAX, 0u16, true);
+            let out: Vec<u16> = v
+                .iter()
+                .map(|&x| {
+                    let u = x as u16;
+                    ok &= f64::from(u) == x;
+                    lo = lo.min(u);
+                    hi = hi.max(u);
+                    u
+                })
+                .collect();
+            if !ok {
+                for (i, &x) in v.iter().enumerate() {
+                    if !x.is_finite() {
+                        return Err(IoError::NonFinite {
+                            file: file.to_path_buf(),
+                            field: name.into(),
+                            index: i,
+                            value: x,
+                        });
+                    }
+                    if !is_whole(x) || !(0.0..65536.0).contains(&x) {
+                        return Err(bad(file, name, i, x, expected));
+                    }
                 }
-                if x.fract() != 0.0 || !(0.0..65536.0).contains(&x) {
-                    return Err(bad(file, name, i, x, expected));
-                }
-                min = min.min(x as i64);
-                max = max.max(x as i64);
             }
-            v.into_iter().map(|x| x as u16).collect()
+            if !out.is_empty() {
+                (min, max) = (i64::from(lo), i64::from(hi));
+            }
+            out
         }
         NumericData::I64(v) => {
             for (i, &x) in v.iter().enumerate() {
@@ -662,19 +710,34 @@ fn detect_polarity(
     match &p.data {
         NumericData::U64(_) => return Err(bad(file, name, 0, "uint64 data", "int64 data (uint64 is converted first)")),
         NumericData::F64(v) => {
-            for (i, &x) in v.iter().enumerate() {
-                if !x.is_finite() {
-                    return Err(IoError::NonFinite {
-                        file: file.to_path_buf(),
-                        field: name.into(),
-                        index: i,
-                        value: x,
-                    });
+            // One branch-free pass for values among -1, 0, 1, 2 (a whole number in that range
+            // exactly when its conversion gives it back: NaN gives 0, infinities saturate); on
+            // any other value the pass below finds the first for the error.
+            let (mut bits, mut ok) = (0u8, true);
+            for &x in v {
+                let k = x as i8;
+                ok &= f64::from(k) == x && (-1..=2).contains(&k);
+                bits |= 1 << (k.wrapping_add(1) & 3);
+            }
+            if ok {
+                for (k, s) in seen.iter_mut().enumerate() {
+                    *s = bits >> k & 1 == 1;
                 }
-                if x.fract() != 0.0 {
-                    return Err(bad(file, name, i, x, expected));
+            } else {
+                for (i, &x) in v.iter().enumerate() {
+                    if !x.is_finite() {
+                        return Err(IoError::NonFinite {
+                            file: file.to_path_buf(),
+                            field: name.into(),
+                            index: i,
+                            value: x,
+                        });
+                    }
+                    if !is_whole(x) {
+                        return Err(bad(file, name, i, x, expected));
+                    }
+                    mark(i, x as i64)?;
                 }
-                mark(i, x as i64)?;
             }
         }
         NumericData::I64(v) => {
@@ -733,10 +796,21 @@ fn polarity_of(p: NumericArray, enc: PolarityEncoding, name: &str, file: &Path) 
     let mut out: Vec<bool> = match p.data {
         NumericData::U64(_) => return Err(bad(file, name, 0, "uint64 data", "int64 data (uint64 is converted first)")),
         NumericData::F64(v) => {
-            if let Some(i) = v.iter().position(|&x| x != on as f64 && x != off as f64) {
+            // (one pass, checking as it converts; the first bad value found again for the error)
+            let (on, off) = (on as f64, off as f64);
+            let mut ok = true;
+            let out: Vec<bool> = v
+                .iter()
+                .map(|&x| {
+                    ok &= x == on || x == off;
+                    x == on
+                })
+                .collect();
+            if !ok {
+                let i = v.iter().position(|&x| x != on && x != off).unwrap_or(0);
                 return Err(bad(file, name, i, v[i], &expected));
             }
-            v.into_iter().map(|x| x == on as f64).collect()
+            out
         }
         NumericData::I64(v) => {
             if enc == PolarityEncoding::Bool {

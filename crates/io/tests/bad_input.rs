@@ -218,3 +218,55 @@ fn a_size_of_three_values_is_read_only_with_a_channel_count() {
         assert!(e.contains(&format!("{} values", size.len())) && e.contains("two values [height width]"), "{e}");
     }
 }
+
+/// The double-column checks run as one pass with the first bad value looked for afterwards: the
+/// error names that first value (the kind of its own fault, not of a later value's), for every
+/// column and fault.
+#[test]
+fn the_first_bad_value_of_a_column_is_the_one_named() {
+    let field = |e: &IoError| match e {
+        IoError::NonFinite { field, index, .. } => format!("non-finite {field}[{index}]"),
+        IoError::BadValue { field, index, .. } => format!("bad {field}[{index}]"),
+        other => format!("other: {other}"),
+    };
+    let cases: [(&str, &[f64], &str); 13] = [
+        ("x", &[1.0, 2.5, f64::NAN], "bad davis.dvs.x[1]"),
+        ("x", &[1.0, f64::NAN, 2.5], "non-finite davis.dvs.x[1]"),
+        ("x", &[1.0, 2.0, 65536.0], "bad davis.dvs.x[2]"),
+        ("x", &[1.0, f64::NEG_INFINITY, -1.0], "non-finite davis.dvs.x[1]"),
+        ("y", &[1.0, 1e300, 2.0], "bad davis.dvs.y[1]"),
+        ("p", &[0.0, 0.5, f64::NAN], "bad davis.dvs.p[1]"),
+        ("p", &[0.0, f64::INFINITY, 0.5], "non-finite davis.dvs.p[1]"),
+        ("p", &[0.0, 1.0, 300.0], "bad davis.dvs.p[2]"),
+        ("p", &[0.0, 1.0, -2.0], "bad davis.dvs.p[2]"),
+        ("t", &[0.1, 0.2, f64::NAN], "non-finite davis.dvs.t[2]"),
+        // (the unit's detection sees every time first: a NaN anywhere is named before a time too
+        // large for microseconds)
+        ("t", &[0.1, 1e300, f64::NAN], "non-finite davis.dvs.t[2]"),
+        ("t", &[0.1, 1e300, 0.3], "bad davis.dvs.t[1]"),
+        ("t", &[f64::INFINITY, 1e300, 0.3], "non-finite davis.dvs.t[0]"),
+    ];
+    for (name, v, want) in cases {
+        let e = read(davis(with(good_dvs(), name, col(v)))).unwrap_err();
+        assert_eq!(field(&e), want, "{name} = {v:?}: {e}");
+    }
+    // an encoding given: a value outside it is named (the column is not detected first)
+    let opts = ReadOptions { polarity: Some(evtrack_io::PolarityEncoding::ZeroOne), ..ReadOptions::default() };
+    let bytes = davis(with(good_dvs(), "p", col(&[0.0, 1.0, 2.0])));
+    let e = read_recording_bytes(bytes, Path::new("test.mat"), &opts).unwrap_err();
+    assert_eq!(field(&e), "bad davis.dvs.p[2]", "{e}");
+    // and the good values convert as before: times rounded half away from zero (residual
+    // reported), coordinates and polarities as given
+    let dvs = vec![
+        ("x", col(&[1.0, 2.0, 5.0])),
+        ("y", col(&[1.0, 4.0, 2.0])),
+        ("p", col(&[-1.0, 1.0, -1.0])),
+        ("t", col(&[0.0000025, 0.0000035, 0.25])),
+    ];
+    let l = read(davis(dvs)).unwrap();
+    let t: Vec<i64> = l.recording.events().iter().map(|e| e.t).collect();
+    assert_eq!(t, [3, 4, 250_000]);
+    let p: Vec<bool> = l.recording.events().iter().map(|e| e.p).collect();
+    assert_eq!(p, [false, true, false]);
+    assert!((l.report.max_time_rounding_us - 0.5).abs() < 1e-6, "{}", l.report.max_time_rounding_us);
+}
