@@ -9,7 +9,9 @@
 //!   the k-distance elbow found as Python's kneed does ([`elbow_eps`], [`ElbowParams`]) or is
 //!   given ([`EpsRule`]); MinPts is the reference's 10, 2 x dimensions or given ([`MinPts`]); the
 //!   paper drops DBSCAN noise, the reference code keeps core points only ([`Keep`]). Every window
-//!   reports its eps and fallback ([`WindowReport`]).
+//!   reports its eps and fallback ([`WindowReport`]). Callers that need only which pixels survive
+//!   get the same decisions faster, without the clusters ([`ValidDbscanParams::keep_pixels`],
+//!   [`PixelKeep`]).
 //! - **Streaming filters** with one protocol ([`EventFilter`]): the background-activity filter
 //!   ([`BackgroundActivityFilter`]), its k-support generalisation, the spatio-temporal correlation
 //!   filter ([`StcfFilter`]), the refractory filter ([`RefractoryFilter`]) and the hot-pixel filter
