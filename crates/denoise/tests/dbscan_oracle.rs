@@ -86,6 +86,21 @@ fn check_keep(px: &[[u16; 2]], eps: f64, min_pts: usize, want: &Clustering, what
     }
 }
 
+/// The pipeline's paths against the naive clustering `want`: DBSCAN with the core test read off
+/// the pixels' 12 nearest distances, and the keep decisions ([`check_keep`]).
+fn check_hinted(px: &[[u16; 2]], eps: f64, min_pts: usize, want: &Clustering, what: &str) {
+    let params = evtrack_denoise::DbscanParams {
+        eps: evtrack_denoise::EpsRule::Fixed(eps),
+        min_pts: evtrack_denoise::MinPts::Given(min_pts),
+        space: evtrack_denoise::Space::Pixels,
+        ..Default::default()
+    };
+    let nb = evtrack_denoise::PixelNeighbours::new(px, 12);
+    let hinted = params.check().unwrap().denoise_neighbours(&nb).unwrap();
+    assert_eq!(&hinted.clustering, want, "{what} with the k-NN hints");
+    check_keep(px, eps, min_pts, want, what);
+}
+
 fn blobs<const D: usize>(rng: &mut ChaCha8Rng, n: usize, extent: f64) -> Vec<[f64; D]> {
     let centres: Vec<[f64; D]> =
         (0..rng.gen_range(1..5)).map(|_| std::array::from_fn(|_| rng.gen_range(0.0..extent))).collect();
@@ -179,17 +194,7 @@ fn matches_naive_on_wide_dense_runs() {
             want,
             "wide case {case} (w {w}, eps {eps}, min_pts {min_pts})"
         );
-        // the pipeline's path: the core test read off the pixels' 12 nearest distances
-        let params = evtrack_denoise::DbscanParams {
-            eps: evtrack_denoise::EpsRule::Fixed(eps),
-            min_pts: evtrack_denoise::MinPts::Given(min_pts),
-            space: evtrack_denoise::Space::Pixels,
-            ..Default::default()
-        };
-        let nb = evtrack_denoise::PixelNeighbours::new(&px, 12);
-        let hinted = params.check().unwrap().denoise_neighbours(&nb).unwrap();
-        assert_eq!(hinted.clustering, want, "wide case {case} with the k-NN hints");
-        check_keep(&px, eps, min_pts, &want, &format!("wide case {case}"));
+        check_hinted(&px, eps, min_pts, &want, &format!("wide case {case}"));
     }
 }
 
@@ -248,15 +253,6 @@ fn matches_naive_on_sparse_noise_around_blobs_with_large_eps() {
         let what = format!("sparse case {case} ({w} x {h}, {} pixels, eps {eps}, min_pts {min_pts})", px.len());
         assert!(want.labels.contains(&NOISE), "{what}: some noise");
         assert_eq!(dbscan_pixels(&px, eps, min_pts).unwrap(), want, "{what}");
-        let params = evtrack_denoise::DbscanParams {
-            eps: evtrack_denoise::EpsRule::Fixed(eps),
-            min_pts: evtrack_denoise::MinPts::Given(min_pts),
-            space: evtrack_denoise::Space::Pixels,
-            ..Default::default()
-        };
-        let nb = evtrack_denoise::PixelNeighbours::new(&px, 12);
-        let hinted = params.check().unwrap().denoise_neighbours(&nb).unwrap();
-        assert_eq!(hinted.clustering, want, "{what} with the k-NN hints");
-        check_keep(&px, eps, min_pts, &want, &what);
+        check_hinted(&px, eps, min_pts, &want, &what);
     }
 }

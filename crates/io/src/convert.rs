@@ -454,6 +454,11 @@ pub(crate) struct Spec<'a> {
     pub aps_t: Option<(String, NumericArray)>,
 }
 
+/// The error for the non-finite value `value` at `index` of column `field`.
+fn non_finite(file: &Path, field: &str, index: usize, value: f64) -> IoError {
+    IoError::NonFinite { file: file.to_path_buf(), field: field.into(), index, value }
+}
+
 fn bad(file: &Path, field: &str, index: usize, value: impl ToString, expected: &str) -> IoError {
     IoError::BadValue {
         file: file.to_path_buf(),
@@ -522,7 +527,7 @@ fn detect_time_unit(t: &NumericArray, name: &str, class: &str, file: &Path) -> R
             }
             if !finite {
                 let i = v.iter().position(|x| !x.is_finite()).unwrap_or(0);
-                return Err(IoError::NonFinite { file: file.to_path_buf(), field: name.into(), index: i, value: v[i] });
+                return Err(non_finite(file, name, i, v[i]));
             }
             let first_frac = if whole { None } else { v.iter().position(|&x| !is_whole(x)) };
             if let Some(i) = first_frac {
@@ -588,12 +593,7 @@ fn times_of(t: NumericArray, unit: TimeUnit, name: &str, file: &Path) -> Result<
             }
             for (i, &x) in v.iter().enumerate() {
                 if !x.is_finite() {
-                    return Err(IoError::NonFinite {
-                        file: file.to_path_buf(),
-                        field: name.into(),
-                        index: i,
-                        value: x,
-                    });
+                    return Err(non_finite(file, name, i, x));
                 }
                 if (x * scale).abs() > I64_US {
                     return Err(too_big(i, x.to_string()));
@@ -655,12 +655,7 @@ fn coords_of(a: NumericArray, name: &str, file: &Path) -> Result<(Vec<u16>, i64,
             if !ok {
                 for (i, &x) in v.iter().enumerate() {
                     if !x.is_finite() {
-                        return Err(IoError::NonFinite {
-                            file: file.to_path_buf(),
-                            field: name.into(),
-                            index: i,
-                            value: x,
-                        });
+                        return Err(non_finite(file, name, i, x));
                     }
                     if !is_whole(x) || !(0.0..65536.0).contains(&x) {
                         return Err(bad(file, name, i, x, expected));
@@ -726,12 +721,7 @@ fn detect_polarity(
             } else {
                 for (i, &x) in v.iter().enumerate() {
                     if !x.is_finite() {
-                        return Err(IoError::NonFinite {
-                            file: file.to_path_buf(),
-                            field: name.into(),
-                            index: i,
-                            value: x,
-                        });
+                        return Err(non_finite(file, name, i, x));
                     }
                     if !is_whole(x) {
                         return Err(bad(file, name, i, x, expected));
