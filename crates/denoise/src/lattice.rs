@@ -481,12 +481,12 @@ struct CellCounts {
 }
 
 impl CellCounts {
-    /// The points `sorted[s]` (bitset coordinates) with `keep[s]`.
-    fn new(bits: &Bitset, sorted: &[(u32, u32)], keep: &[bool]) -> Self {
+    /// The points `points[i]` (bitset coordinates, any order) with `keep[i]`.
+    fn new(bits: &Bitset, points: &[(u32, u32)], keep: &[bool]) -> Self {
         let (ncx, ncy) = ((bits.wpr * 64).div_ceil(COUNT_CELL), bits.rows.div_ceil(COUNT_CELL));
         let cw = ncx + 1;
         let mut sat = vec![0u32; cw * (ncy + 1)];
-        for (&(x, y), _) in sorted.iter().zip(keep).filter(|(_, k)| **k) {
+        for (&(x, y), _) in points.iter().zip(keep).filter(|(_, k)| **k) {
             sat[(y as usize / COUNT_CELL + 1) * cw + x as usize / COUNT_CELL + 1] += 1;
         }
         for cy in 1..=ncy {
