@@ -8,8 +8,8 @@ use divan::Bencher;
 use divan::counter::ItemsCount;
 use evtrack_core::{Event, Resolution};
 use evtrack_denoise::{
-    BackgroundActivityFilter, DbscanParams, ElbowParams, EventFilter, HotPixelFilter, HotPixelRule, RefractoryFilter,
-    StcfFilter, dbscan, dbscan_pixels, denoise_window, elbow_eps, k_distance_curve_pixels,
+    BackgroundActivityFilter, DbscanParams, ElbowParams, EpsRule, EventFilter, HotPixelFilter, HotPixelRule, MinPts,
+    RefractoryFilter, StcfFilter, dbscan, dbscan_pixels, denoise_window, elbow_eps, k_distance_curve_pixels,
 };
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -80,6 +80,15 @@ fn dbscan_100k_points_real_blobs(b: Bencher<'_, '_>) {
 fn dbscan_50k_active_pixels_346x260(b: Bencher<'_, '_>) {
     let px = lattice_blobs(3, 50_000, 346, 260, 8, 25.0);
     b.counter(ItemsCount::new(px.len())).bench_local(|| dbscan_pixels(&px, 2.0, 10).unwrap());
+}
+
+/// The same pixels, the decisions alone (DBSCAN's noise or not, no clusters formed).
+#[divan::bench]
+fn keep_50k_active_pixels_346x260(b: Bencher<'_, '_>) {
+    let px = lattice_blobs(3, 50_000, 346, 260, 8, 25.0);
+    let params =
+        DbscanParams { eps: EpsRule::Fixed(2.0), min_pts: MinPts::Given(10), ..Default::default() }.check().unwrap();
+    b.counter(ItemsCount::new(px.len())).bench_local(|| params.keep_pixels(&px).unwrap());
 }
 
 fn window_events(seed: u64, pixels: usize) -> Vec<Event> {
