@@ -51,7 +51,6 @@ fn assert_same(points: &[Point], k: usize, seed: u64, case: &str) {
 #[test]
 fn cold_fit_is_linfas_bit_for_bit() {
     let mut rng = ChaCha8Rng::seed_from_u64(20261221);
-    let mut cases = 0;
     for round in 0..24 {
         let blobs = 1 + round % 5;
         let per_blob = [40, 300, 1500][round % 3];
@@ -60,11 +59,9 @@ fn cold_fit_is_linfas_bit_for_bit() {
         for k in 1..=6 {
             for seed in [0, 1, 7] {
                 assert_same(&pts, k, seed, &format!("round {round}"));
-                cases += 1;
             }
         }
     }
-    assert_eq!(cases, 24 * 6 * 3);
 }
 
 #[test]
