@@ -845,12 +845,30 @@ fn knn_table(pixels: &[[u16; 2]], k: usize, out: &mut Vec<u64>, keys: &mut Vec<u
             build_sat(&mut sat);
             sat_built = true;
         }
-        // smallest h >= 3 with k pixels in the square: gallop from the last one, then bisect
+        // smallest h >= 3 with k pixels in the square: gallop away from the last one (in steps
+        // of 1, 2, 4, ...: the density varies slowly, h is mostly within a step or two of it),
+        // then bisect
         let (x, y) = (ux as i64, uy as i64);
-        let (mut lo, mut hi) = (2i64, guess.max(3));
-        while square(&sat, x, y, hi) < k {
-            lo = hi;
-            hi = (hi * 2).min(hmax);
+        let g = guess.max(3);
+        let (mut lo, mut hi);
+        if square(&sat, x, y, g) >= k {
+            hi = g;
+            lo = g - 1;
+            let mut step = 1;
+            while lo > 2 && square(&sat, x, y, lo) >= k {
+                hi = lo;
+                step *= 2;
+                lo = (lo - step).max(2);
+            }
+        } else {
+            lo = g;
+            hi = (g + 1).min(hmax);
+            let mut step = 1;
+            while square(&sat, x, y, hi) < k {
+                lo = hi;
+                step *= 2;
+                hi = (hi + step).min(hmax);
+            }
         }
         while hi - lo > 1 {
             let mid = (lo + hi) / 2;
