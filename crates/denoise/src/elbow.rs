@@ -217,13 +217,12 @@ fn reduce_sq(knn: &[u64], keys: &[u16], k: usize, kind: CurveKind) -> Vec<f64> {
         match kind {
             CurveKind::MeanOfK if (8..16).contains(&k) => {
                 // numpy's sum of 8 to 15 values: the first eight pairwise, then the rest in order
-                let mut v = [0.0f64; 16];
-                for (v, &d2) in v.iter_mut().zip(c) {
-                    *v = root(d2);
-                }
-                let mut r = ((v[0] + v[1]) + (v[2] + v[3])) + ((v[4] + v[5]) + (v[6] + v[7]));
-                for &x in &v[8..k] {
-                    r += x;
+                // (the roots summed as they are looked up, not stored first: an array written
+                // value by value and read back in pairs stalls on store forwarding)
+                let v = |i: usize| root(c[i]);
+                let mut r = ((v(0) + v(1)) + (v(2) + v(3))) + ((v(4) + v(5)) + (v(6) + v(7)));
+                for &d2 in &c[8..k] {
+                    r += root(d2);
                 }
                 (r / k as f64).to_bits()
             }
