@@ -705,19 +705,19 @@ fn detect_polarity(
     match &p.data {
         NumericData::U64(_) => return Err(bad(file, name, 0, "uint64 data", "int64 data (uint64 is converted first)")),
         NumericData::F64(v) => {
-            // One branch-free pass for values among -1, 0, 1, 2 (a whole number in that range
-            // exactly when its conversion gives it back: NaN gives 0, infinities saturate); on
-            // any other value the pass below finds the first for the error.
-            let (mut bits, mut ok) = (0u8, true);
+            // One branch-free pass of comparisons for values among -1, 0, 1, 2 (a NaN equals
+            // none); on any other value the pass below finds the first for the error.
+            let mut hit = [false; 4];
+            let mut ok = true;
             for &x in v {
-                let k = x as i8;
-                ok &= f64::from(k) == x && (-1..=2).contains(&k);
-                bits |= 1 << (k.wrapping_add(1) & 3);
+                let is = [x == -1.0, x == 0.0, x == 1.0, x == 2.0];
+                ok &= is[0] | is[1] | is[2] | is[3];
+                for (h, i) in hit.iter_mut().zip(is) {
+                    *h |= i;
+                }
             }
             if ok {
-                for (k, s) in seen.iter_mut().enumerate() {
-                    *s = bits >> k & 1 == 1;
-                }
+                seen = hit;
             } else {
                 for (i, &x) in v.iter().enumerate() {
                     if !x.is_finite() {
