@@ -147,11 +147,16 @@ pub fn silhouette_sampled(
     if sample_size >= points.len() {
         return silhouette_score(points, labels);
     }
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let idx = sample(&mut rng, points.len(), sample_size).into_vec();
+    let idx = sample_indices(points.len(), sample_size, seed);
     let p: Vec<Point> = idx.iter().map(|&i| points[i]).collect();
     let l: Vec<usize> = idx.iter().map(|&i| labels[i]).collect();
     silhouette_score(&p, &l)
+}
+
+/// The points [`silhouette_sampled`] scores: `size` of the `n` indices, drawn with `seed`.
+fn sample_indices(n: usize, size: usize, seed: u64) -> Vec<usize> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    sample(&mut rng, n, size).into_vec()
 }
 
 /// The silhouette of one candidate k.
@@ -197,15 +202,9 @@ pub fn select_k(
     let sampled = points.len() > SILHOUETTE_EXACT_MAX;
     // the points scored: the same sample for every k (silhouette_sampled's, drawn with `seed`), so
     // their distances are computed once
-    let sample_idx = sampled.then(|| {
-        let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        sample(&mut rng, points.len(), SILHOUETTE_EXACT_MAX).into_vec()
-    });
-    let scored: Vec<Point> = match &sample_idx {
-        Some(idx) => idx.iter().map(|&i| points[i]).collect(),
-        None => points.to_vec(),
-    };
-    let dist = Distances::new(&scored);
+    let sample_idx = sampled.then(|| sample_indices(points.len(), SILHOUETTE_EXACT_MAX, seed));
+    let sample_pts: Option<Vec<Point>> = sample_idx.as_ref().map(|idx| idx.iter().map(|&i| points[i]).collect());
+    let dist = Distances::new(sample_pts.as_deref().unwrap_or(points));
     let mut scores = Vec::with_capacity(end - start + 1);
     for k in range {
         let c = valid.fit(points, k, None, seed)?;
