@@ -581,6 +581,12 @@ pub(crate) fn dbscan_pixels_near(
     {
         return Ok(c);
     }
+    dbscan_pixels_general(pixels, eps, min_pts)
+}
+
+/// The pixels as `f64` points through the general grid ([`dbscan`]): the path for what the lattice
+/// declines (repeated pixels, eps of 65 px or more, very sparse boxes).
+fn dbscan_pixels_general(pixels: &[[u16; 2]], eps: f64, min_pts: usize) -> Result<Clustering, DbscanError> {
     let pts: Vec<[f64; 2]> = pixels.iter().map(|p| [p[0] as f64, p[1] as f64]).collect();
     dbscan(&pts, eps, min_pts)
 }
@@ -596,13 +602,16 @@ pub(crate) fn keep_pixels_near(
     border: bool,
 ) -> Result<Vec<bool>, DbscanError> {
     check_args(eps, min_pts)?;
+    if pixels.is_empty() {
+        return Ok(Vec::new());
+    }
     if eps > 0.0
-        && !pixels.is_empty()
         && let Some(keep) = crate::lattice::keep_lattice(pixels, eps_sq_bound(eps), min_pts, near, border)
     {
         return Ok(keep);
     }
-    let c = dbscan_pixels_near(pixels, eps, min_pts, near)?;
+    // (dbscan_lattice would decline for the same reasons, its Occupancy's: straight to the grid)
+    let c = dbscan_pixels_general(pixels, eps, min_pts)?;
     Ok(if border { c.labels.iter().map(|&l| l != NOISE).collect() } else { c.core })
 }
 

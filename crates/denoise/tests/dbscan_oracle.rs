@@ -61,6 +61,16 @@ fn check<const D: usize>(pts: &[[f64; D]], eps: f64, min_pts: usize, what: &str)
     }
 }
 
+/// DBSCAN on pixels with a given eps and MinPts, keeping by `keep`.
+fn fixed(eps: f64, min_pts: usize, keep: Keep) -> evtrack_denoise::DbscanParams {
+    evtrack_denoise::DbscanParams {
+        eps: evtrack_denoise::EpsRule::Fixed(eps),
+        min_pts: evtrack_denoise::MinPts::Given(min_pts),
+        space: evtrack_denoise::Space::Pixels,
+        keep,
+    }
+}
+
 /// The keep decisions alone ([`evtrack_denoise::ValidDbscanParams::keep_pixels`] and
 /// `keep_neighbours`, which never form the clusters) against the naive clustering `want` of the
 /// same pixels: with [`Keep::NoiseFree`] every pixel not labelled noise, with [`Keep::CoreOnly`]
@@ -69,12 +79,7 @@ fn check<const D: usize>(pts: &[[f64; D]], eps: f64, min_pts: usize, what: &str)
 fn check_keep(px: &[[u16; 2]], eps: f64, min_pts: usize, want: &Clustering, what: &str) {
     let nb = evtrack_denoise::PixelNeighbours::new(px, 12.min(px.len()));
     for keep in [Keep::NoiseFree, Keep::CoreOnly] {
-        let params = evtrack_denoise::DbscanParams {
-            eps: evtrack_denoise::EpsRule::Fixed(eps),
-            min_pts: evtrack_denoise::MinPts::Given(min_pts),
-            space: evtrack_denoise::Space::Pixels,
-            keep,
-        };
+        let params = fixed(eps, min_pts, keep);
         let expected: Vec<bool> = match keep {
             Keep::NoiseFree => want.labels.iter().map(|&l| l != NOISE).collect(),
             Keep::CoreOnly => want.core.clone(),
@@ -89,12 +94,7 @@ fn check_keep(px: &[[u16; 2]], eps: f64, min_pts: usize, want: &Clustering, what
 /// The pipeline's paths against the naive clustering `want`: DBSCAN with the core test read off
 /// the pixels' 12 nearest distances, and the keep decisions ([`check_keep`]).
 fn check_hinted(px: &[[u16; 2]], eps: f64, min_pts: usize, want: &Clustering, what: &str) {
-    let params = evtrack_denoise::DbscanParams {
-        eps: evtrack_denoise::EpsRule::Fixed(eps),
-        min_pts: evtrack_denoise::MinPts::Given(min_pts),
-        space: evtrack_denoise::Space::Pixels,
-        ..Default::default()
-    };
+    let params = fixed(eps, min_pts, Keep::default());
     let nb = evtrack_denoise::PixelNeighbours::new(px, 12);
     let hinted = params.check().unwrap().denoise_neighbours(&nb).unwrap();
     assert_eq!(&hinted.clustering, want, "{what} with the k-NN hints");
