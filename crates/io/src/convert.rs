@@ -577,29 +577,24 @@ fn times_of(t: NumericArray, unit: TimeUnit, name: &str, file: &Path) -> Result<
             // One pass, checking and converting (in place: f64 and i64 have the same size, so
             // the allocation is reused); the first bad value is found again for the error.
             // (`!(a <= b)` also catches a NaN, which is what a non-finite `x` gives or is)
+            let fits = |us: f64| us.abs() <= I64_US;
             let (mut max_res, mut ok) = (0.0f64, true);
             let out: Vec<i64> = v
                 .iter()
                 .map(|&x| {
                     let us = x * scale;
-                    ok &= us.abs() <= I64_US;
+                    ok &= fits(us);
                     let r = round_half_away(us);
                     max_res = max_res.max((us - r as f64).abs());
                     r
                 })
                 .collect();
-            if ok {
-                return Ok((out, max_res));
+            // (the first time failing the same test: non-finite, or too large once scaled)
+            match if ok { None } else { v.iter().position(|&x| !fits(x * scale)) } {
+                Some(i) if !v[i].is_finite() => Err(non_finite(file, name, i, v[i])),
+                Some(i) => Err(too_big(i, v[i].to_string())),
+                None => Ok((out, max_res)),
             }
-            for (i, &x) in v.iter().enumerate() {
-                if !x.is_finite() {
-                    return Err(non_finite(file, name, i, x));
-                }
-                if (x * scale).abs() > I64_US {
-                    return Err(too_big(i, x.to_string()));
-                }
-            }
-            unreachable!("a time failed the check but no time is bad")
         }
         NumericData::I64(v) => {
             let mut max_res = 0.0f64;
@@ -641,26 +636,23 @@ fn coords_of(a: NumericArray, name: &str, file: &Path) -> Result<(Vec<u16>, i64,
             // One branch-free pass: a value is a whole number in 0..65536 exactly when its
             // (saturating) conversion to u16 gives it back (NaN gives 0, infinities saturate);
             // the first bad value is found again for the error.
+            let fits = |x: f64| f64::from(x as u16) == x;
             let (mut lo, mut hi, mut ok) = (u16::MAX, 0u16, true);
             let out: Vec<u16> = v
                 .iter()
                 .map(|&x| {
                     let u = x as u16;
-                    ok &= f64::from(u) == x;
+                    ok &= fits(x);
                     lo = lo.min(u);
                     hi = hi.max(u);
                     u
                 })
                 .collect();
-            if !ok {
-                for (i, &x) in v.iter().enumerate() {
-                    if !x.is_finite() {
-                        return Err(non_finite(file, name, i, x));
-                    }
-                    if !is_whole(x) || !(0.0..65536.0).contains(&x) {
-                        return Err(bad(file, name, i, x, expected));
-                    }
-                }
+            // (the first value failing the same test: non-finite, fractional or out of range)
+            match if ok { None } else { v.iter().position(|&x| !fits(x)) } {
+                Some(i) if !v[i].is_finite() => return Err(non_finite(file, name, i, v[i])),
+                Some(i) => return Err(bad(file, name, i, v[i], expected)),
+                None => {}
             }
             if !out.is_empty() {
                 (min, max) = (i64::from(lo), i64::from(hi));
@@ -707,27 +699,23 @@ fn detect_polarity(
         NumericData::F64(v) => {
             // One branch-free pass of comparisons for values among -1, 0, 1, 2 (a NaN equals
             // none); on any other value the pass below finds the first for the error.
-            let mut hit = [false; 4];
+            let is = |x: f64| [x == -1.0, x == 0.0, x == 1.0, x == 2.0];
+            let known = |x: f64| is(x).iter().any(|&b| b);
             let mut ok = true;
             for &x in v {
-                let is = [x == -1.0, x == 0.0, x == 1.0, x == 2.0];
-                ok &= is[0] | is[1] | is[2] | is[3];
-                for (h, i) in hit.iter_mut().zip(is) {
-                    *h |= i;
+                let is = is(x);
+                ok &= is.iter().any(|&b| b);
+                for (s, i) in seen.iter_mut().zip(is) {
+                    *s |= i;
                 }
             }
-            if ok {
-                seen = hit;
-            } else {
-                for (i, &x) in v.iter().enumerate() {
-                    if !x.is_finite() {
-                        return Err(non_finite(file, name, i, x));
-                    }
-                    if !is_whole(x) {
-                        return Err(bad(file, name, i, x, expected));
-                    }
-                    mark(i, x as i64)?;
-                }
+            // (the first value failing the same test: non-finite, fractional (shown as read), or
+            // whole but not a polarity value (shown as an integer, as for integer columns))
+            match if ok { None } else { v.iter().position(|&x| !known(x)) } {
+                Some(i) if !v[i].is_finite() => return Err(non_finite(file, name, i, v[i])),
+                Some(i) if !is_whole(v[i]) => return Err(bad(file, name, i, v[i], expected)),
+                Some(i) => return Err(bad(file, name, i, v[i] as i64, expected)),
+                None => {}
             }
         }
         NumericData::I64(v) => {
