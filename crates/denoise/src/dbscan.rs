@@ -26,6 +26,8 @@
 
 use std::cmp::Ordering;
 
+use crate::elbow::NearRows;
+
 use thiserror::Error;
 
 /// Label of a point that belongs to no cluster.
@@ -564,13 +566,13 @@ pub fn dbscan_pixels(pixels: &[[u16; 2]], eps: f64, min_pts: usize) -> Result<Cl
     dbscan_pixels_near(pixels, eps, min_pts, None)
 }
 
-/// [`dbscan_pixels`], optionally given each pixel's sorted squared nearest distances (flattened, `k` per
-/// pixel, input order) for the lattice path's core test.
+/// [`dbscan_pixels`], optionally given each pixel's sorted squared nearest distances (rows, see
+/// [`NearRows`]) for the lattice path's core test.
 pub(crate) fn dbscan_pixels_near(
     pixels: &[[u16; 2]],
     eps: f64,
     min_pts: usize,
-    near: Option<(&[u64], usize)>,
+    near: Option<NearRows<'_>>,
 ) -> Result<Clustering, DbscanError> {
     check_args(eps, min_pts)?;
     if pixels.is_empty() {
@@ -598,7 +600,7 @@ pub(crate) fn keep_pixels_near(
     pixels: &[[u16; 2]],
     eps: f64,
     min_pts: usize,
-    near: Option<(&[u64], usize)>,
+    near: Option<NearRows<'_>>,
     border: bool,
 ) -> Result<Vec<bool>, DbscanError> {
     check_args(eps, min_pts)?;
@@ -633,7 +635,7 @@ mod tests {
             for eps in [1.0, 2f64.sqrt(), 2.0, 5f64.sqrt(), 3.0, rng.gen_range(1.0..6.0)] {
                 for min_pts in [1, 5, 10, 12, 13] {
                     let plain = dbscan_pixels(&px, eps, min_pts).unwrap();
-                    let hinted = dbscan_pixels_near(&px, eps, min_pts, Some((nb.flat(), nb.k()))).unwrap();
+                    let hinted = dbscan_pixels_near(&px, eps, min_pts, nb.near()).unwrap();
                     assert_eq!(plain, hinted, "case {case}, eps {eps}, MinPts {min_pts}");
                 }
             }

@@ -22,7 +22,6 @@
 
 use crate::kneedle::{Knee, kneedle_convex_increasing, numpy_sum};
 use crate::knn::{knn_pixels_into, knn_points};
-use crate::lattice::{NO_KEY, SHELL_KEYS};
 
 /// How each point's `k` neighbour distances become one value of the curve.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -201,14 +200,15 @@ fn roots() -> &'static [f64; ROOTS] {
     })
 }
 
-/// [`reduce`] for squared pixel distances: each is rooted first, so the values are those of the
-/// distances themselves.
+/// [`reduce`] for squared pixel distances given as rows (see [`NearRows`]): each is rooted first,
+/// so the values are those of the distances themselves.
 ///
-/// `keys` (empty, or one per pixel) are the lattice search's shell keys: pixels with the same key
-/// (other than `NO_KEY`) have the same distances, so their value is computed once, and they
-/// enter the sorted curve as one run per key (a counting sort; most pixels of a window are dense),
-/// merged with the other pixels' values, sorted. The multiset, and so the curve, is the same.
-fn reduce_sq(knn: &[u64], keys: &[u16], k: usize, kind: CurveKind) -> Vec<f64> {
+/// Each row's value is computed once: a row shared by several pixels (the lattice search's dense
+/// pixels share one per neighbourhood shape, and most pixels of a window are dense) enters the
+/// sorted curve as one run (a counting sort), merged with the values of the rows of one pixel,
+/// sorted. The multiset, and so the curve, is that of one value per pixel.
+fn reduce_sq(near: NearRows<'_>, kind: CurveKind) -> Vec<f64> {
+    let k = near.k;
     let t = roots();
     let root = |d2: u64| if (d2 as usize) < ROOTS { t[d2 as usize] } else { (d2 as f64).sqrt() };
     let mut buf = vec![0.0; k];
@@ -235,43 +235,23 @@ fn reduce_sq(knn: &[u64], keys: &[u16], k: usize, kind: CurveKind) -> Vec<f64> {
             CurveKind::KthNeighbour => root(c[k - 1]).to_bits(),
         }
     };
-    let n = knn.len() / k;
-    if keys.len() != n {
-        let mut bits: Vec<u64> = knn.chunks_exact(k).map(value).collect();
-        bits.sort_unstable();
-        return bits.into_iter().map(f64::from_bits).collect();
+    let mut count = vec![0u32; near.rows.len() / k];
+    for &r in near.row_of {
+        count[r as usize] += 1;
     }
-    // per key: its first pixel, then (value, pixels)
-    // (slot SHELL_KEYS collects the unkeyed pixels, so that the loop has no branch on the key;
-    // their indices are listed, branch-free, and their values computed in a second loop)
-    let mut first = vec![u32::MAX; SHELL_KEYS + 1];
-    let mut count = vec![0u32; SHELL_KEYS + 1];
-    let mut used: Vec<u16> = Vec::new();
-    let mut unkeyed = vec![0u32; n + 1];
-    let mut m = 0usize;
-    for (i, &key) in keys.iter().enumerate() {
-        let slot = (key as usize).min(SHELL_KEYS);
-        unkeyed[m] = i as u32;
-        m += (key == NO_KEY) as usize;
-        if first[slot] == u32::MAX {
-            first[slot] = i as u32;
-            if slot < SHELL_KEYS {
-                used.push(slot as u16);
-            }
+    // rows of one pixel: their values, sorted; shared rows: (value, pixels), sorted
+    let mut bits: Vec<u64> = Vec::with_capacity(count.len());
+    let mut runs: Vec<(u64, u32)> = Vec::new();
+    for (c, &m) in near.rows.chunks_exact(k).zip(&count) {
+        match m {
+            0 => {}
+            1 => bits.push(value(c)),
+            _ => runs.push((value(c), m)),
         }
-        count[slot] += 1;
     }
-    let mut bits: Vec<u64> = unkeyed[..m].iter().map(|&i| value(&knn[i as usize * k..(i as usize + 1) * k])).collect();
-    let mut runs: Vec<(u64, u32)> = used
-        .iter()
-        .map(|&key| {
-            let i = first[key as usize] as usize;
-            (value(&knn[i * k..(i + 1) * k]), count[key as usize])
-        })
-        .collect();
     runs.sort_unstable();
     bits.sort_unstable();
-    let mut out = Vec::with_capacity(n);
+    let mut out = Vec::with_capacity(near.row_of.len());
     let mut rest = bits.as_slice();
     for (v, c) in runs {
         let below = rest.partition_point(|&b| b < v);
@@ -289,22 +269,36 @@ pub fn k_distance_curve_pixels(pixels: &[[u16; 2]], k: usize, kind: CurveKind) -
     if k == 0 {
         return Vec::new();
     }
-    let (mut d2, mut keys) = (Vec::new(), Vec::new());
-    knn_pixels_into(pixels, k, &mut d2, &mut keys);
-    reduce_sq(&d2, &keys, k, kind)
+    let (mut rows, mut row_of) = (Vec::new(), Vec::new());
+    knn_pixels_into(pixels, k, &mut rows, &mut row_of);
+    reduce_sq(NearRows { rows: &rows, row_of: &row_of, k }, kind)
 }
 
 /// Every distinct pixel's sorted squared distances to its `k` nearest pixels (itself included,
 /// first, at 0), computed once so that both the elbow's curve ([`PixelNeighbours::curve`]) and
 /// DBSCAN's core test ([`crate::ValidDbscanParams::denoise_neighbours`]) read them. Pixel
-/// distances are square roots of integers: they are kept squared, exactly.
+/// distances are square roots of integers: they are kept squared, exactly. Pixels with the same
+/// distances may share one stored row of them (most pixels of a window do).
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct PixelNeighbours {
     pixels: Vec<[u16; 2]>,
     k: usize,
-    d2: Vec<u64>,
-    /// The lattice search's shell keys (one per pixel, or none), for the curve's counting sort.
-    keys: Vec<u16>,
+    /// Rows of `k` sorted squared distances.
+    rows: Vec<u64>,
+    /// Each pixel's row (input order).
+    row_of: Vec<u32>,
+}
+
+/// A view of [`PixelNeighbours`]' distances: pixel `i`'s `k` sorted squared distances are
+/// `rows[row_of[i] * k .. (row_of[i] + 1) * k]`; a row may serve several pixels.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct NearRows<'a> {
+    /// Rows of `k` sorted squared distances.
+    pub rows: &'a [u64],
+    /// Each pixel's row.
+    pub row_of: &'a [u32],
+    /// Distances per row (at least 1).
+    pub k: usize,
 }
 
 impl PixelNeighbours {
@@ -322,7 +316,7 @@ impl PixelNeighbours {
         self.k = k.min(pixels.len());
         self.pixels.clear();
         self.pixels.extend_from_slice(pixels);
-        knn_pixels_into(pixels, self.k, &mut self.d2, &mut self.keys);
+        knn_pixels_into(pixels, self.k, &mut self.rows, &mut self.row_of);
     }
 
     /// The pixels, in the order given.
@@ -337,20 +331,21 @@ impl PixelNeighbours {
 
     /// Pixel `i`'s `k` sorted squared distances (the first is 0, the pixel itself).
     pub fn squared_distances(&self, i: usize) -> &[u64] {
-        &self.d2[i * self.k..(i + 1) * self.k]
+        let r = self.row_of[i] as usize;
+        &self.rows[r * self.k..(r + 1) * self.k]
     }
 
-    /// All squared distances, flattened (`k` per pixel).
-    pub(crate) fn flat(&self) -> &[u64] {
-        &self.d2
+    /// The distances as rows; `None` when there are none (`k = 0`).
+    pub(crate) fn near(&self) -> Option<NearRows<'_>> {
+        (self.k > 0).then_some(NearRows { rows: &self.rows, row_of: &self.row_of, k: self.k })
     }
 
     /// The sorted k-distance curve (see the module docs).
     pub fn curve(&self, kind: CurveKind) -> Vec<f64> {
-        if self.k == 0 {
-            return Vec::new();
+        match self.near() {
+            Some(near) => reduce_sq(near, kind),
+            None => Vec::new(),
         }
-        reduce_sq(&self.d2, &self.keys, self.k, kind)
     }
 }
 
@@ -422,21 +417,25 @@ mod tests {
             let px = crate::test_sets::blob_and_noise(&mut rng, blob, noise);
             let f: Vec<[f64; 2]> = px.iter().map(|p| [p[0] as f64, p[1] as f64]).collect();
             for k in [1, 5, 8, 12, 15, 16, 20, 25, 30] {
-                // the dense pixels' shell keys (k <= 25) and the counting sort they allow ran
+                // the dense pixels' shared rows (k <= 25) and the counting sort they allow ran
                 let nb = PixelNeighbours::new(&px, k);
-                let keyed = nb.keys.iter().filter(|&&key| key != NO_KEY).count();
+                let near = nb.near().unwrap();
+                let shared = px.len() - near.rows.len() / k;
                 if k > 25 {
-                    assert_eq!(keyed, 0, "case {case}, k {k}");
+                    assert_eq!(shared, 0, "case {case}, k {k}");
                 } else if k <= 12 || case % 2 == 1 {
-                    assert!(keyed > 0, "case {case}, k {k}: no keyed pixel");
+                    assert!(shared > 0, "case {case}, k {k}: no shared row");
                 }
+                // the same distances with a row per pixel
+                let flat: Vec<u64> = (0..px.len()).flat_map(|i| nb.squared_distances(i).to_vec()).collect();
+                let own: Vec<u32> = (0..px.len() as u32).collect();
                 for kind in [CurveKind::MeanOfK, CurveKind::KthNeighbour] {
                     let a = k_distance_curve_pixels(&px, k, kind);
                     let b = k_distance_curve(&f, k, kind);
                     let bits = |c: &[f64]| c.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
                     assert_eq!(bits(&a), bits(&b), "case {case}, k {k}, {kind:?}");
                     assert_eq!(nb.curve(kind), a);
-                    assert_eq!(reduce_sq(nb.flat(), &[], k, kind), a, "without keys");
+                    assert_eq!(reduce_sq(NearRows { rows: &flat, row_of: &own, k }, kind), a, "a row per pixel");
                 }
             }
         }

@@ -34,26 +34,29 @@ fn offsets() -> &'static [(i32, i32, i64)] {
 /// (`out[i * k .. (i + 1) * k]`). Pixels must be distinct; `k <= pixels.len()`.
 #[cfg(test)]
 pub(crate) fn knn_pixels(pixels: &[[u16; 2]], k: usize) -> Vec<u64> {
-    let mut out = Vec::new();
-    knn_pixels_into(pixels, k, &mut out, &mut Vec::new());
-    out
+    let (mut rows, mut row_of) = (Vec::new(), Vec::new());
+    knn_pixels_into(pixels, k, &mut rows, &mut row_of);
+    row_of.iter().flat_map(|&r| rows[r as usize * k..(r as usize + 1) * k].iter().copied()).collect()
 }
 
-/// [`knn_pixels`] into `out` (cleared first; its allocation is reused). `keys` receives the
-/// lattice search's shell keys (one per pixel, see `crate::lattice::knn_lattice`) or is left
-/// empty.
-pub(crate) fn knn_pixels_into(pixels: &[[u16; 2]], k: usize, out: &mut Vec<u64>, keys: &mut Vec<u16>) {
-    out.clear();
-    keys.clear();
+/// [`knn_pixels`] as rows: `rows` receives rows of `k` sorted squared distances and `row_of` one
+/// row index per pixel (input order); pixel `i`'s distances are
+/// `rows[row_of[i] * k .. (row_of[i] + 1) * k]`. Pixels with the same distances may share a row
+/// (the lattice search's dense pixels do, one row per neighbourhood shape; see
+/// `crate::lattice::knn_lattice`). Both are cleared first, their allocations reused.
+pub(crate) fn knn_pixels_into(pixels: &[[u16; 2]], k: usize, rows: &mut Vec<u64>, row_of: &mut Vec<u32>) {
+    rows.clear();
+    row_of.clear();
     if pixels.is_empty() || k == 0 {
         return;
     }
-    if crate::lattice::knn_lattice(pixels, k, offsets(), out, keys) {
+    if crate::lattice::knn_lattice(pixels, k, offsets(), rows, row_of) {
         return;
     }
-    out.clear();
-    keys.clear();
-    *out = knn_pixels_walk(pixels, k, std::mem::take(out));
+    rows.clear();
+    *rows = knn_pixels_walk(pixels, k, std::mem::take(rows));
+    row_of.clear();
+    row_of.extend(0..pixels.len() as u32);
 }
 
 /// The offset-walk kNN (fallback and cross-check of the bitset one).

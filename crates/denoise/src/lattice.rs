@@ -3,6 +3,7 @@
 //! indices (in row-major order) read off without any per-pixel map.
 
 use crate::dbscan::{Clustering, NOISE};
+use crate::elbow::NearRows;
 
 /// `(x_min, y_min, x_max, y_max)` of non-empty pixels.
 pub(crate) fn bounding_box(pixels: &[[u16; 2]]) -> (u16, u16, u16, u16) {
@@ -194,16 +195,15 @@ impl UnionFind {
 /// Exact DBSCAN on distinct integer pixels (same semantics as `dbscan`); `None` when the points
 /// are not distinct, eps is too large for the row-span method, or the bounding box is too sparse.
 ///
-/// `near`: optionally each pixel's sorted squared distances to its `k` nearest pixels (self included),
-/// flattened in input order (`near.0[i * k .. (i + 1) * k]`, `near.1 = k`), as the elbow computed
-/// them. With `min_pts <= k` the core test reads the `min_pts`-th distance instead of counting
+/// `near`: optionally each pixel's sorted squared distances to its `k` nearest pixels (self
+/// included; rows as the elbow computed them, see [`NearRows`]). With `min_pts <= k` the core test reads the `min_pts`-th distance instead of counting
 /// (at least `min_pts` pixels within eps exactly when it is within eps), and a non-core pixel
 /// whose nearest other pixel is beyond eps is noise without a search.
 pub(crate) fn dbscan_lattice(
     pixels: &[[u16; 2]],
     t2: f64,
     min_pts: usize,
-    near: Option<(&[u64], usize)>,
+    near: Option<NearRows<'_>>,
 ) -> Option<Clustering> {
     let n = pixels.len();
     let Occupancy { bits: occ, coords, hw, r } = Occupancy::new(pixels, t2)?;
@@ -380,18 +380,23 @@ const ALONE: u8 = 2;
 const CORE_KNOWN: u8 = 4;
 
 /// Per pixel (input order) what its `k` nearest squared distances `near` tell DBSCAN with
-/// squared radius `t2` (bits [`CORE`], [`ALONE`], [`CORE_KNOWN`]); empty without usable hints.
-fn hints(near: Option<(&[u64], usize)>, n: usize, min_pts: usize, t2: f64) -> Vec<u8> {
-    let Some((d, k)) = near.filter(|(d, k)| *k >= 1 && d.len() == n * k) else { return Vec::new() };
+/// squared radius `t2` (bits [`CORE`], [`ALONE`], [`CORE_KNOWN`]; read once per row of `near`);
+/// empty without usable hints.
+fn hints(near: Option<NearRows<'_>>, n: usize, min_pts: usize, t2: f64) -> Vec<u8> {
+    let Some(NearRows { rows, row_of, k }) = near.filter(|d| d.k >= 1 && d.row_of.len() == n) else {
+        return Vec::new();
+    };
     let lim = t2.floor() as i64 as u64;
     let core_known = min_pts >= 1 && min_pts <= k;
-    d.chunks_exact(k)
+    let of_row: Vec<u8> = rows
+        .chunks_exact(k)
         .map(|c| {
             let core = core_known && c[min_pts.max(1) - 1] <= lim;
             let alone = k >= 2 && c[1.min(k - 1)] > lim;
             core as u8 | (alone as u8) << 1 | (core_known as u8) << 2
         })
-        .collect()
+        .collect();
+    row_of.iter().map(|&r| of_row[r as usize]).collect()
 }
 
 /// Whether bitset pixel `(x, y)` has at least `min_pts` pixels within the disk of half-widths
@@ -417,7 +422,7 @@ pub(crate) fn keep_lattice(
     pixels: &[[u16; 2]],
     t2: f64,
     min_pts: usize,
-    near: Option<(&[u64], usize)>,
+    near: Option<NearRows<'_>>,
     border: bool,
 ) -> Option<Vec<bool>> {
     let n = pixels.len();
@@ -524,38 +529,37 @@ const WALK_D2: i64 = 32;
 /// Side of the square cells of the sparse search (pixels).
 const CELL: usize = 8;
 
-/// Sorted squared distances to the `k` nearest pixels (self included) of every distinct pixel,
-/// flattened; `false` (and nothing written) when the pixels are not distinct.
+/// Sorted squared distances to the `k` nearest pixels (self included) of every distinct pixel, as
+/// rows (`rows`, `k` per row) and one row index per pixel (`row_of`, input order; see
+/// `crate::knn::knn_pixels_into`); `false` (and nothing written) when the pixels are not distinct.
 ///
 /// When a table per pixel of the bounding box is affordable (at most `64 n + 2^20` pixels, always
-/// the case for a window of a DAVIS-sized sensor), [`knn_table`]; else the cell search
-/// [`knn_cells`].
-///
-/// `keys` receives, when the table search ran, one [`shell key`](shell_key) per pixel (its
-/// squared distances are then those of every other pixel with the same key) or [`NO_KEY`]; it is
-/// left empty otherwise.
+/// the case for a window of a DAVIS-sized sensor), [`knn_table`]: its dense pixels share one row
+/// per [`shell key`](shell_key) (pixels with the same key have the same distances), the others
+/// have a row each. Else the cell search [`knn_cells`], a row per pixel.
 pub(crate) fn knn_lattice(
     pixels: &[[u16; 2]],
     k: usize,
     walk: &[(i32, i32, i64)],
-    out: &mut Vec<u64>,
-    keys: &mut Vec<u16>,
+    rows: &mut Vec<u64>,
+    row_of: &mut Vec<u32>,
 ) -> bool {
-    keys.clear();
-    match knn_table(pixels, k, out, keys) {
+    row_of.clear();
+    match knn_table(pixels, k, rows, row_of) {
         Some(distinct) => distinct,
         None => {
-            keys.clear();
-            knn_cells(pixels, k, walk, out)
+            row_of.clear();
+            let distinct = knn_cells(pixels, k, walk, rows);
+            if distinct {
+                row_of.extend(0..pixels.len() as u32);
+            }
+            distinct
         }
     }
 }
 
-/// The key of a pixel whose `k` nearest were not read off its 5 x 5 neighbourhood.
-pub(crate) const NO_KEY: u16 = u16::MAX;
-
 /// Number of distinct [`shell_key`]s.
-pub(crate) const SHELL_KEYS: usize = 5 * 5 * 5 * 9 * 5;
+const SHELL_KEYS: usize = 5 * 5 * 5 * 9 * 5;
 
 /// The shell counts of a 5 x 5 neighbourhood `word` (see [`SHELLS`]: at most 4, 4, 4, 8 and 4
 /// pixels at squared distances 1, 2, 4, 5 and 8) as one number below [`SHELL_KEYS`]: two dense
@@ -758,7 +762,7 @@ thread_local! {
 ///   branch-free (more in the rare fuller rows) and the selection is a 16-lane insertion; the
 ///   rows `|dy| <= h` are read first (they hold the square), and of the others only those with
 ///   `dy^2` below the `k`-th smallest so far. Else the candidates are sorted.
-fn knn_table(pixels: &[[u16; 2]], k: usize, out: &mut Vec<u64>, keys: &mut Vec<u16>) -> Option<bool> {
+fn knn_table(pixels: &[[u16; 2]], k: usize, out: &mut Vec<u64>, row_of: &mut Vec<u32>) -> Option<bool> {
     let n = pixels.len();
     let (x0, y0, x1, y1) = bounding_box(pixels);
     let bw = (x1 - x0) as usize + 1;
@@ -821,8 +825,12 @@ fn knn_table(pixels: &[[u16; 2]], k: usize, out: &mut Vec<u64>, keys: &mut Vec<u
     let mut disks: Vec<Option<Disk>> = Vec::new();
     let mut guess = 3i64;
     let hmax = bwi.max(bhi);
+    // the row of each shell key seen so far (dense pixels share them)
+    let mut key_row = vec![u32::MAX; SHELL_KEYS];
+    // rows written so far
+    let mut n_rows = 0u32;
     out.reserve(n * k);
-    keys.reserve(n);
+    row_of.reserve(n);
     for &(ux, uy) in &local {
         let (px, py) = (ux as usize + PAD, uy as usize + PAD);
         if k <= 25 {
@@ -831,16 +839,22 @@ fn knn_table(pixels: &[[u16; 2]], k: usize, out: &mut Vec<u64>, keys: &mut Vec<u
                 word |= (bits.short_span(py + r - 2, px - 2, px + 2) as u32) << (5 * r);
             }
             if word.count_ones() as usize >= k {
-                if k <= 16 {
-                    out.extend(shell_fill::<16>(word)[..k].iter().map(|&d| d as u64));
-                } else {
-                    out.extend(shell_fill::<25>(word)[..k].iter().map(|&d| d as u64));
+                let row = &mut key_row[shell_key(word) as usize];
+                if *row == u32::MAX {
+                    *row = n_rows;
+                    n_rows += 1;
+                    if k <= 16 {
+                        out.extend(shell_fill::<16>(word)[..k].iter().map(|&d| d as u64));
+                    } else {
+                        out.extend(shell_fill::<25>(word)[..k].iter().map(|&d| d as u64));
+                    }
                 }
-                keys.push(shell_key(word));
+                row_of.push(*row);
                 continue;
             }
         }
-        keys.push(NO_KEY);
+        row_of.push(n_rows);
+        n_rows += 1;
         if !sat_built {
             build_sat(&mut sat);
             sat_built = true;

@@ -5,7 +5,7 @@ use thiserror::Error;
 
 use crate::dbscan::{Clustering, DbscanError, dbscan, dbscan_pixels_near, keep_pixels_near};
 use crate::elbow::{
-    ElbowParams, ElbowReport, Fallback, PixelNeighbours, apply_lattice_floor, elbow_eps, k_distance_curve,
+    ElbowParams, ElbowReport, Fallback, NearRows, PixelNeighbours, apply_lattice_floor, elbow_eps, k_distance_curve,
 };
 
 thread_local! {
@@ -384,7 +384,7 @@ impl ValidDbscanParams {
         &self,
         pixels: &[[u16; 2]],
         nb: Option<&PixelNeighbours>,
-        run: impl FnOnce(f64, Option<(&[u64], usize)>) -> Result<R, DbscanError>,
+        run: impl FnOnce(f64, Option<NearRows<'_>>) -> Result<R, DbscanError>,
     ) -> Result<(f64, Option<ElbowReport>, Option<f64>, R), DenoiseError> {
         let mut own = None;
         let mut floor = None;
@@ -405,7 +405,7 @@ impl ValidDbscanParams {
                 (eps, Some(r))
             }
         };
-        let near = own.as_ref().or(nb).map(|nb| (nb.flat(), nb.k()));
+        let near = own.as_ref().or(nb).and_then(PixelNeighbours::near);
         let out = run(eps, near);
         if let Some(scratch) = own {
             NEIGHBOURS_SCRATCH.set(scratch);
