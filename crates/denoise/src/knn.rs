@@ -340,6 +340,24 @@ mod tests {
         }
     }
 
+    /// Uniform noise alone on a 346 x 260 sensor, from about 0.4 % to 1 % of the pixels: the
+    /// square searches' half-sides spread over the short search's largest disks (h up to 22) and
+    /// past them (the long search).
+    #[test]
+    fn sparse_noise_knn_matches_brute_force_around_the_largest_short_disks() {
+        let mut rng = ChaCha8Rng::seed_from_u64(23);
+        for n in [350, 450, 550, 700, 900] {
+            let mut set = std::collections::BTreeSet::new();
+            while set.len() < n {
+                set.insert((rng.gen_range(0..260u16), rng.gen_range(0..346u16)));
+            }
+            let px: Vec<[u16; 2]> = set.into_iter().map(|(y, x)| [x, y]).collect();
+            for k in [12, 16] {
+                assert_eq!(knn_pixels(&px, k), brute_pixels(&px, k), "n {n}, k {k}");
+            }
+        }
+    }
+
     #[test]
     fn pixel_and_grid_knn_match_brute_force() {
         let mut rng = ChaCha8Rng::seed_from_u64(7);

@@ -622,13 +622,13 @@ const SHELLS: [(u64, u32); 5] = {
 };
 
 /// Largest half-side of the square search whose disk rows are read as single words (the disk's
-/// half-width `floor(h sqrt 2)`, 29, leaves a span of 59 columns) and whose squared distances
-/// (at most `2 h^2 = 882`) fit the 16-bit selection.
-const SHORT_H: i64 = 21;
+/// half-width `floor(h sqrt 2)`, 31, leaves a span of 63 columns) and whose squared distances
+/// (at most `2 h^2 = 968`) fit the 16-bit selection.
+const SHORT_H: i64 = 22;
 
 /// Empty pixels around the table search's bitset: the short search's disk (half-width and
-/// half-height `floor(SHORT_H sqrt 2) = 29`) never leaves it.
-const TABLE_PAD: usize = 30;
+/// half-height `floor(SHORT_H sqrt 2) = 31`) never leaves it.
+const TABLE_PAD: usize = 32;
 
 /// `b` (ascending, padded with `i16::MAX`) with the candidates `cand` (all `>= 0`) inserted,
 /// keeping the 16 smallest: lane by lane `b[i] = min(b[i], max(b[i - 1], d))` with `b[-1] = 0`
@@ -672,7 +672,7 @@ struct Disk {
     masks: Vec<u64>,
 }
 
-/// Length of the short search's candidate buffer: at least the disk's bounding square (59 x 59)
+/// Length of the short search's candidate buffer: at least the disk's bounding square (63 x 63)
 /// plus two spare slots, a power of two so that indices taken modulo it need no bounds check.
 const SHORT_LEN: usize = 4096;
 
@@ -823,6 +823,8 @@ fn knn_table(pixels: &[[u16; 2]], k: usize, out: &mut Vec<u64>, row_of: &mut Vec
     // candidates of the short search
     let mut short = [0i16; SHORT_LEN];
     let mut disks: Vec<Option<Disk>> = Vec::new();
+    // the long search's disk half-widths per h (empty until needed)
+    let mut long_hw: Vec<Vec<i64>> = Vec::new();
     let mut guess = 3i64;
     let hmax = bwi.max(bhi);
     // the row of each shell key seen so far (dense pixels share them)
@@ -917,13 +919,22 @@ fn knn_table(pixels: &[[u16; 2]], k: usize, out: &mut Vec<u64>, row_of: &mut Vec
             out.extend(best[..k].iter().map(|&d| d as u64));
         } else {
             cand.clear();
-            let bound = 2 * hi * hi;
-            for dy in -bound.isqrt()..=bound.isqrt() {
+            // the disk's half-width per row, computed once per h
+            if long_hw.len() <= hi as usize {
+                long_hw.resize_with(hi as usize + 1, Vec::new);
+            }
+            let hw = &mut long_hw[hi as usize];
+            if hw.is_empty() {
+                let bound = 2 * hi * hi;
+                hw.extend((0..=bound.isqrt()).map(|dy| (bound - dy * dy).isqrt()));
+            }
+            let d = hw.len() as i64 - 1;
+            for dy in -d..=d {
                 let yy = cy + dy;
                 if yy < 0 || yy >= ph {
                     continue;
                 }
-                let w = (bound - dy * dy).isqrt();
+                let w = hw[dy.unsigned_abs() as usize];
                 let (lo, hi) = ((cx - w).max(0) as usize, (cx + w).min(pw - 1) as usize);
                 let dy2 = (dy * dy) as u64;
                 bits.for_each_in(yy as usize, lo, hi, false, |qx| {
@@ -931,7 +942,8 @@ fn knn_table(pixels: &[[u16; 2]], k: usize, out: &mut Vec<u64>, row_of: &mut Vec
                     cand.push(dx * dx + dy2);
                 });
             }
-            cand.sort_unstable();
+            cand.select_nth_unstable(k - 1);
+            cand[..k].sort_unstable();
             out.extend_from_slice(&cand[..k]);
         }
     }
