@@ -358,6 +358,29 @@ mod tests {
         }
     }
 
+    /// More than 2^16 pixels (a full 300 x 300 block) and isolated pixels whose square searches
+    /// grow past half-side 128, where the squares' counts (taken modulo 2^16) can wrap.
+    #[test]
+    fn isolated_pixels_beside_a_block_of_more_than_65536() {
+        let mut px: Vec<[u16; 2]> = (0..300u16).flat_map(|y| (0..300u16).map(move |x| [x, y])).collect();
+        let lone = [[560u16, 150u16], [700, 10], [431, 299], [1000, 0]];
+        px.extend(lone);
+        let k = 12;
+        let got = knn_pixels(&px, k);
+        let n = px.len();
+        for i in (n - lone.len()..n).chain([0, 299, 45_150]) {
+            let mut d2: Vec<u64> = px
+                .iter()
+                .map(|q| {
+                    let (dx, dy) = (q[0] as i64 - px[i][0] as i64, q[1] as i64 - px[i][1] as i64);
+                    (dx * dx + dy * dy) as u64
+                })
+                .collect();
+            d2.sort_unstable();
+            assert_eq!(&got[i * k..(i + 1) * k], &d2[..k], "pixel {:?}", px[i]);
+        }
+    }
+
     #[test]
     fn pixel_and_grid_knn_match_brute_force() {
         let mut rng = ChaCha8Rng::seed_from_u64(7);

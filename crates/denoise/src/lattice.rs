@@ -741,7 +741,7 @@ fn disk(cache: &mut Vec<Option<Disk>>, h: usize) -> &Disk {
 
 thread_local! {
     /// The summed-area table of [`knn_table`], kept per thread for its allocation.
-    static SAT_SCRATCH: std::cell::Cell<Vec<u32>> = const { std::cell::Cell::new(Vec::new()) };
+    static SAT_SCRATCH: std::cell::Cell<Vec<u16>> = const { std::cell::Cell::new(Vec::new()) };
 }
 
 /// The per-pixel table search of [`knn_lattice`]; `None` when the bounding box is too large.
@@ -780,14 +780,18 @@ fn knn_table(pixels: &[[u16; 2]], k: usize, out: &mut Vec<u64>, row_of: &mut Vec
         }
         bits.set(x, y);
     }
-    // summed-area table: sat[(y + 1) * sw + x + 1] = pixels in [0, x] x [0, y] (local coordinates),
-    // built when the first pixel needs the wider search
+    // summed-area table: sat[(y + 1) * sw + x + 1] = pixels in [0, x] x [0, y] (local coordinates)
+    // modulo 2^16, built when the first pixel needs the wider search (half the memory of full
+    // counts). A square's count taken modulo 2^16 is exact below 2^16 pixels and never above the
+    // true count: a square read as holding k pixels holds them, so the search's h is never too
+    // small (it could only come out larger than the smallest, for squares of 2^16 pixels or more,
+    // and its disk then still holds the k nearest).
     let sw = bw + 1;
     // (its allocation is reused across calls on a thread: a sensor-sized table is a few hundred
     // kB, and allocating it afresh per window costs page faults)
-    let mut sat: Vec<u32> = SAT_SCRATCH.take();
+    let mut sat: Vec<u16> = SAT_SCRATCH.take();
     let mut sat_built = false;
-    let build_sat = |sat: &mut Vec<u32>| {
+    let build_sat = |sat: &mut Vec<u16>| {
         sat.resize(sw * (bh + 1), 0);
         sat[..sw].fill(0);
         for y in 0..bh {
@@ -796,26 +800,27 @@ fn knn_table(pixels: &[[u16; 2]], k: usize, out: &mut Vec<u64>, row_of: &mut Vec
             row[0] = 0;
             // running count along the row, 64 columns per word (the row's bits from column PAD
             // on, shifted down to start at bit 0)
-            let mut acc = 0u32;
+            let mut acc = 0u16;
             for (j, chunk) in row[1..].chunks_mut(64).enumerate() {
                 let c = PAD + 64 * j;
                 let (i, o) = (r + c / 64, c % 64);
                 let word = if o == 0 { bits.words[i] } else { bits.words[i] >> o | bits.words[i + 1] << (64 - o) };
                 for (b, v) in chunk.iter_mut().enumerate() {
-                    acc += (word >> b) as u32 & 1;
+                    acc = acc.wrapping_add((word >> b) as u16 & 1);
                     *v = acc;
                 }
             }
             for (v, a) in row.iter_mut().zip(above.iter()) {
-                *v += a;
+                *v = v.wrapping_add(*a);
             }
         }
     };
     let (bwi, bhi) = (bw as i64, bh as i64);
-    let square = |sat: &[u32], x: i64, y: i64, h: i64| -> usize {
+    let square = |sat: &[u16], x: i64, y: i64, h: i64| -> usize {
         let (xl, xh) = ((x - h).max(0) as usize, (x + h).min(bwi - 1) as usize + 1);
         let (yl, yh) = ((y - h).max(0) as usize, (y + h).min(bhi - 1) as usize + 1);
-        (sat[yh * sw + xh] + sat[yl * sw + xl] - sat[yl * sw + xh] - sat[yh * sw + xl]) as usize
+        let v = |i: usize| sat[i] as u32;
+        (v(yh * sw + xh) + v(yl * sw + xl)).wrapping_sub(v(yl * sw + xh) + v(yh * sw + xl)) as u16 as usize
     };
     // padded bitset columns and rows
     let (pw, ph) = ((bw + 2 * PAD) as i64, (bh + 2 * PAD) as i64);
