@@ -118,12 +118,13 @@ impl Bitset {
     }
 }
 
-/// The 64 bits of `words` from bit `sh` of word `i` on (reading into word `i + 1`; a row's spare
-/// last word keeps that inside the row).
+/// The 64 bits of `words` from bit `sh` (below 64) of word `i` on (reading into word `i + 1`; a
+/// row's spare last word keeps that inside the row).
 #[inline(always)]
 fn span64(words: &[u64], i: usize, sh: usize) -> u64 {
     let w = &words[i..i + 2];
-    ((w[0] as u128 | (w[1] as u128) << 64) >> sh) as u64
+    // (the shift masked to 6 bits, as `sh` is: one double-word shift, no test for 64 or more)
+    ((w[0] as u128 | (w[1] as u128) << 64) >> (sh & 63)) as u64
 }
 
 /// Global rank (number of set bits before each word), so that the row-major index of a set pixel
