@@ -197,9 +197,10 @@ impl UnionFind {
 /// are not distinct, eps is too large for the row-span method, or the bounding box is too sparse.
 ///
 /// `near`: optionally each pixel's sorted squared distances to its `k` nearest pixels (self
-/// included; rows as the elbow computed them, see [`NearRows`]). With `min_pts <= k` the core test reads the `min_pts`-th distance instead of counting
-/// (at least `min_pts` pixels within eps exactly when it is within eps), and a non-core pixel
-/// whose nearest other pixel is beyond eps is noise without a search.
+/// included; rows as the elbow computed them, see [`NearRows`]). With `min_pts <= k` the core
+/// test reads the `min_pts`-th distance instead of counting (at least `min_pts` pixels within
+/// eps exactly when it is within eps), and a non-core pixel whose nearest other pixel is beyond
+/// eps is noise without a search.
 pub(crate) fn dbscan_lattice(
     pixels: &[[u16; 2]],
     t2: f64,
@@ -752,7 +753,9 @@ thread_local! {
 /// - Dense pixels: the 5 x 5 neighbourhood is read as one 25-bit word (five row spans). The
 ///   offsets of squared length at most 8 are exactly that square, so when it holds at least `k`
 ///   pixels the `k` nearest lie in it, and counting its pixels shell by shell (squared lengths
-///   0, 1, 2, 4, 5, 8, one mask each) gives the `k` sorted squared distances directly.
+///   0, 1, 2, 4, 5, 8, one mask each) gives the `k` sorted squared distances directly. Pixels
+///   with the same counts (the same [`shell_key`]) share one row, written when the key is first
+///   met.
 /// - Others: a summed-area table counts the pixels of any square in four reads. With `h` the
 ///   smallest half-side with at least `k` pixels in the square of side `2h + 1` centred on the
 ///   pixel (found by galloping from the previous such pixel's `h` and bisecting; the density
