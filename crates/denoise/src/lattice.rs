@@ -666,11 +666,12 @@ fn shell_fill<const N: usize>(word: u32) -> [u16; N] {
     f
 }
 
-/// The disk of squared radius `2 h^2` for the short search, computed once per `h`: with
-/// `D = floor(h sqrt 2)`, `masks[a]` selects the columns of rows `dy = -a` and `a` within a span
-/// of `2 D + 1` columns centred on the pixel (bit `D + dx` for offset `dx`; `D` is
-/// `masks.len() - 1`).
+/// The disk of squared radius `2 h^2` of the square search, computed once per `h`: with
+/// `D = floor(h sqrt 2)` (`hw.len() - 1`), `hw[a]` is the half-width of rows `dy = -a` and `a`,
+/// and for the short search (`h <= SHORT_H`) `masks[a]` selects their columns within a span of
+/// `2 D + 1` columns centred on the pixel (bit `D + dx` for offset `dx`; empty for larger `h`).
 struct Disk {
+    hw: Vec<i64>,
     masks: Vec<u64>,
 }
 
@@ -698,7 +699,7 @@ impl DiskRows<'_> {
         let span = |i: usize| span64(words, i, sh);
         // (j - D)^2 for bit j, computed rather than looked up: no load on the chain from a bit to
         // its distance (an empty span's 64 gives a value that is never counted)
-        let d = (self.disk.masks.len() - 1) as i16;
+        let d = (self.disk.hw.len() - 1) as i16;
         let sq = |j: u32| {
             let x = j as i16 - d;
             x * x
@@ -731,13 +732,13 @@ fn disk(cache: &mut Vec<Option<Disk>>, h: usize) -> &Disk {
     cache[h].get_or_insert_with(|| {
         let bound = 2 * (h as i64) * (h as i64);
         let d = bound.isqrt();
-        let masks = (0..=d)
-            .map(|a| {
-                let w = (bound - a * a).isqrt();
-                (u64::MAX >> (63 - 2 * w)) << (d - w)
-            })
-            .collect();
-        Disk { masks }
+        let hw: Vec<i64> = (0..=d).map(|a| (bound - a * a).isqrt()).collect();
+        let masks = if h as i64 <= SHORT_H {
+            hw.iter().map(|&w| (u64::MAX >> (63 - 2 * w)) << (d - w)).collect()
+        } else {
+            Vec::new()
+        };
+        Disk { hw, masks }
     })
 }
 
@@ -832,8 +833,6 @@ fn knn_table(pixels: &[[u16; 2]], k: usize, out: &mut Vec<u64>, row_of: &mut Vec
     // candidates of the short search
     let mut short = [0i16; SHORT_LEN];
     let mut disks: Vec<Option<Disk>> = Vec::new();
-    // the long search's disk half-widths per h (empty until needed)
-    let mut long_hw: Vec<Vec<i64>> = Vec::new();
     let mut guess = 3i64;
     let hmax = bwi.max(bhi);
     // the row of each shell key seen so far (dense pixels share them)
@@ -908,7 +907,7 @@ fn knn_table(pixels: &[[u16; 2]], k: usize, out: &mut Vec<u64>, row_of: &mut Vec
         let (cx, cy) = (px as i64, py as i64);
         if hi <= SHORT_H && k <= 16 {
             let dk = disk(&mut disks, hi as usize);
-            let d = dk.masks.len() - 1;
+            let d = dk.hw.len() - 1;
             // the span of columns px - D ..= px + D of any row: two words from `col`, shifted
             let lo = px - d;
             let (col, sh) = (lo / 64, lo % 64);
@@ -928,15 +927,7 @@ fn knn_table(pixels: &[[u16; 2]], k: usize, out: &mut Vec<u64>, row_of: &mut Vec
             out.extend(best[..k].iter().map(|&d| d as u64));
         } else {
             cand.clear();
-            // the disk's half-width per row, computed once per h
-            if long_hw.len() <= hi as usize {
-                long_hw.resize_with(hi as usize + 1, Vec::new);
-            }
-            let hw = &mut long_hw[hi as usize];
-            if hw.is_empty() {
-                let bound = 2 * hi * hi;
-                hw.extend((0..=bound.isqrt()).map(|dy| (bound - dy * dy).isqrt()));
-            }
+            let hw = &disk(&mut disks, hi as usize).hw;
             let d = hw.len() as i64 - 1;
             for dy in -d..=d {
                 let yy = cy + dy;

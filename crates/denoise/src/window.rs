@@ -378,7 +378,7 @@ impl ValidDbscanParams {
 
     /// eps by the rule for distinct `pixels` (raised by the lattice floor if asked), from `nb`'s
     /// nearest distances when they fit the elbow's `k` (else computed here), then `run(eps, near)`
-    /// with the nearest distances as flat hints (`None` for a fixed eps without `nb`). Returns
+    /// with the nearest distances as hints ([`NearRows`]; `None` for a fixed eps without `nb`). Returns
     /// eps, the elbow's report, the floor applied, and `run`'s result.
     fn with_pixel_eps<R>(
         &self,
