@@ -631,6 +631,8 @@ const SHORT_H: i64 = 22;
 /// Empty pixels around the table search's bitset: the short search's disk (half-width and
 /// half-height `floor(SHORT_H sqrt 2) = 31`) never leaves it.
 const TABLE_PAD: usize = 32;
+// (a multiple of 8: the summed-area table's build reads the bitset's rows byte by byte)
+const _: () = assert!(TABLE_PAD.is_multiple_of(8));
 
 /// `b` (ascending, padded with `i16::MAX`) with the candidates `cand` (all `>= 0`) inserted,
 /// keeping the 16 smallest: lane by lane `b[i] = min(b[i], max(b[i - 1], d))` with `b[-1] = 0`
@@ -668,11 +670,12 @@ fn shell_fill<const N: usize>(word: u32) -> [u16; N] {
 
 /// The disk of squared radius `2 h^2` of the square search, computed once per `h`: with
 /// `D = floor(h sqrt 2)` (`hw.len() - 1`), `hw[a]` is the half-width of rows `dy = -a` and `a`,
-/// and for the short search (`h <= SHORT_H`) `masks[a]` selects their columns within a span of
-/// `2 D + 1` columns centred on the pixel (bit `D + dx` for offset `dx`; empty for larger `h`).
+/// and for the short search (`h <= SHORT_H`) `rows[i]` is, for the row `dy = i - D` (top to
+/// bottom), the mask of its columns within a span of `2 D + 1` columns centred on the pixel (bit
+/// `D + dx` for offset `dx`) and `dy^2` (empty for larger `h`).
 struct Disk {
     hw: Vec<i64>,
-    masks: Vec<u64>,
+    rows: Vec<(u64, i16)>,
 }
 
 /// Length of the short search's candidate buffer: at least the disk's bounding square (63 x 63)
@@ -680,50 +683,53 @@ struct Disk {
 const SHORT_LEN: usize = 4096;
 
 /// The rows of one pixel's disk in the occupancy bitset: `words` (`wpr` per row), the word of the
-/// span's first column in the pixel's row (`centre`) and the span's bit offset in it (`sh`).
+/// span's first column in the disk's top row (`top`, the row `dy = -D`) and the span's bit offset
+/// in it (`sh`).
 struct DiskRows<'a> {
     words: &'a [u64],
     wpr: usize,
-    centre: usize,
+    top: usize,
     sh: usize,
     disk: &'a Disk,
 }
 
 impl DiskRows<'_> {
-    /// Appends to `short` from `m` the squared distances of the pixels in rows `-a` and `a` for
-    /// `a` in `rows`: each row's first two set bits branch-free, the rare others in a loop.
-    /// Returns the new count.
+    /// Appends to `short` from `m` the squared distances of the disk's pixels in the rows of
+    /// `rows` (bit `i`: the row `dy = i - D`, top to bottom): each row's first two set bits
+    /// branch-free, the rare others in a loop. Returns the new count.
     #[inline]
-    fn read(&self, short: &mut [i16; SHORT_LEN], rows: std::ops::Range<usize>, mut m: usize) -> usize {
+    fn read(&self, short: &mut [i16; SHORT_LEN], mut rows: u64, mut m: usize) -> usize {
         let (words, sh) = (self.words, self.sh);
         let span = |i: usize| span64(words, i, sh);
         // (j - D)^2 for bit j, computed rather than looked up: no load on the chain from a bit to
         // its distance (an empty span's 64 gives a value that is never counted)
-        let d = (self.disk.hw.len() - 1) as i16;
+        let d = self.disk.hw.len() - 1;
         let sq = |j: u32| {
-            let x = j as i16 - d;
+            let x = j as i16 - d as i16;
             x * x
         };
-        for a in rows {
-            let dy2 = (a * a) as i16;
-            let mask = self.disk.masks[a];
-            let below = span(self.centre + a * self.wpr) & mask & 0u64.wrapping_sub((a > 0) as u64);
-            for row in [span(self.centre - a * self.wpr) & mask, below] {
-                let rest = row & row.wrapping_sub(1);
-                short[m % SHORT_LEN] = sq(row.trailing_zeros()) + dy2;
-                short[(m + 1) % SHORT_LEN] = sq(rest.trailing_zeros()) + dy2;
-                m += (row.count_ones() as usize).min(2);
-                let mut more = rest & rest.wrapping_sub(1);
-                while more != 0 {
-                    short[m % SHORT_LEN] = sq(more.trailing_zeros()) + dy2;
-                    m += 1;
-                    more &= more - 1;
-                }
+        while rows != 0 {
+            let i = rows.trailing_zeros() as usize;
+            rows &= rows - 1;
+            let (mask, dy2) = self.disk.rows[i];
+            let row = span(self.top + i * self.wpr) & mask;
+            let rest = row & row.wrapping_sub(1);
+            short[m % SHORT_LEN] = sq(row.trailing_zeros()) + dy2;
+            short[(m + 1) % SHORT_LEN] = sq(rest.trailing_zeros()) + dy2;
+            m += (row.count_ones() as usize).min(2);
+            let mut more = rest & rest.wrapping_sub(1);
+            while more != 0 {
+                short[m % SHORT_LEN] = sq(more.trailing_zeros()) + dy2;
+                m += 1;
+                more &= more - 1;
             }
         }
         m
     }
 }
+
+/// Columns per group of [`knn_table`]'s row occupancy (see `group_rows` there).
+const GROUP_COLUMNS: usize = 8;
 
 fn disk(cache: &mut Vec<Option<Disk>>, h: usize) -> &Disk {
     if cache.len() <= h {
@@ -733,14 +739,37 @@ fn disk(cache: &mut Vec<Option<Disk>>, h: usize) -> &Disk {
         let bound = 2 * (h as i64) * (h as i64);
         let d = bound.isqrt();
         let hw: Vec<i64> = (0..=d).map(|a| (bound - a * a).isqrt()).collect();
-        let masks = if h as i64 <= SHORT_H {
-            hw.iter().map(|&w| (u64::MAX >> (63 - 2 * w)) << (d - w)).collect()
+        let rows = if h as i64 <= SHORT_H {
+            (-d..=d)
+                .map(|dy| {
+                    let w = hw[dy.unsigned_abs() as usize];
+                    ((u64::MAX >> (63 - 2 * w)) << (d - w), (dy * dy) as i16)
+                })
+                .collect()
         } else {
             Vec::new()
         };
-        Disk { hw, masks }
+        Disk { hw, rows }
     })
 }
+
+/// Per byte `b`, entry `i` is the number of set bits among bits `0..=i` of `b` (the running
+/// counts of 8 columns, for [`knn_table`]'s summed-area table).
+const BYTE_PREFIX: [[u16; 8]; 256] = {
+    let mut t = [[0u16; 8]; 256];
+    let mut b = 0;
+    while b < 256 {
+        let mut n = 0u16;
+        let mut i = 0;
+        while i < 8 {
+            n += (b >> i & 1) as u16;
+            t[b][i] = n;
+            i += 1;
+        }
+        b += 1;
+    }
+    t
+};
 
 thread_local! {
     /// The summed-area table of [`knn_table`], kept per thread for its allocation.
@@ -766,7 +795,10 @@ thread_local! {
 ///   `k <= 16` every row is one word inside the padding, its first two set bits are taken
 ///   branch-free (more in the rare fuller rows) and the selection is a 16-lane insertion; the
 ///   rows `|dy| <= h` are read first (they hold the square), and of the others only those with
-///   `dy^2` below the `k`-th smallest so far. Else the candidates are sorted.
+///   `dy^2` below the `k`-th smallest so far. Only rows that can hold a pixel are read: a bitset
+///   of rows per group of [`GROUP_COLUMNS`] columns, OR-ed over the groups the disk's columns
+///   meet, says which (a sparse pixel's disk has mostly empty rows). Else the candidates are
+///   sorted.
 fn knn_table(pixels: &[[u16; 2]], k: usize, out: &mut Vec<u64>, row_of: &mut Vec<u32>) -> Option<bool> {
     let n = pixels.len();
     let (x0, y0, x1, y1) = bounding_box(pixels);
@@ -791,7 +823,9 @@ fn knn_table(pixels: &[[u16; 2]], k: usize, out: &mut Vec<u64>, row_of: &mut Vec
     // true count: a square read as holding k pixels holds them, so the search's h is never too
     // small (it could only come out larger than the smallest, for squares of 2^16 pixels or more,
     // and its disk then still holds the k nearest).
-    let sw = bw + 1;
+    // (the row stride is rounded so that the rows fill in whole chunks of 8 columns; the columns
+    // past the box's are never read)
+    let sw = 1 + bw.next_multiple_of(8);
     // (its allocation is reused across calls on a thread: a sensor-sized table is a few hundred
     // kB, and allocating it afresh per window costs page faults)
     let mut sat: Vec<u16> = SAT_SCRATCH.take();
@@ -803,23 +837,27 @@ fn knn_table(pixels: &[[u16; 2]], k: usize, out: &mut Vec<u64>, row_of: &mut Vec
             let r = (y + PAD) * bits.wpr;
             let (above, row) = sat[y * sw..(y + 2) * sw].split_at_mut(sw);
             row[0] = 0;
-            // running count along the row, 64 columns per word (the row's bits from column PAD
-            // on, shifted down to start at bit 0)
+            // 8 columns at a time: the running count before them, plus their byte's prefix
+            // counts, plus the row above (one vector add; PAD is a multiple of 8, so the byte of
+            // local columns 8 j .. 8 j + 7 never straddles two words)
             let mut acc = 0u16;
-            for (j, chunk) in row[1..].chunks_mut(64).enumerate() {
-                let c = PAD + 64 * j;
-                let (i, o) = (r + c / 64, c % 64);
-                let word = if o == 0 { bits.words[i] } else { bits.words[i] >> o | bits.words[i + 1] << (64 - o) };
-                for (b, v) in chunk.iter_mut().enumerate() {
-                    acc = acc.wrapping_add((word >> b) as u16 & 1);
-                    *v = acc;
+            for (j, (out, up)) in row[1..].chunks_exact_mut(8).zip(above[1..].chunks_exact(8)).enumerate() {
+                let c = PAD + 8 * j;
+                let pre = &BYTE_PREFIX[(bits.words[r + c / 64] >> (c % 64)) as u8 as usize];
+                for i in 0..8 {
+                    out[i] = acc.wrapping_add(pre[i]).wrapping_add(up[i]);
                 }
-            }
-            for (v, a) in row.iter_mut().zip(above.iter()) {
-                *v = v.wrapping_add(*a);
+                acc = acc.wrapping_add(pre[7]);
             }
         }
     };
+    // Per group of GROUP_COLUMNS bitset columns, a bitset of the rows with a pixel in them (`gw`
+    // words per group, a spare one included for two-word reads): which rows of a disk can hold a
+    // pixel, read off a few groups before any row of the disk is (most rows of a sparse pixel's
+    // disk are empty). Built with the summed-area table.
+    let gw = (bh + 2 * PAD).div_ceil(64) + 1;
+    let mut group_rows: Vec<u64> = Vec::new();
+    let mut groups_built = false;
     let (bwi, bhi) = (bw as i64, bh as i64);
     let square = |sat: &[u16], x: i64, y: i64, h: i64| -> usize {
         let (xl, xh) = ((x - h).max(0) as usize, (x + h).min(bwi - 1) as usize + 1);
@@ -911,18 +949,38 @@ fn knn_table(pixels: &[[u16; 2]], k: usize, out: &mut Vec<u64>, row_of: &mut Vec
             // the span of columns px - D ..= px + D of any row: two words from `col`, shifted
             let lo = px - d;
             let (col, sh) = (lo / 64, lo % 64);
-            let rows = DiskRows { words: &bits.words, wpr: bits.wpr, centre: py * bits.wpr + col, sh, disk: dk };
+            let top = py - d;
+            let rows = DiskRows { words: &bits.words, wpr: bits.wpr, top: top * bits.wpr + col, sh, disk: dk };
+            // the disk's rows that can hold a pixel (bit i: row dy = i - D): those with one in a
+            // column group meeting the span px - D ..= px + D
+            let mut occupied = u64::MAX >> (63 - 2 * d);
+            {
+                if !groups_built {
+                    group_rows.resize((bw + 2 * PAD).div_ceil(GROUP_COLUMNS) * gw, 0);
+                    for &(x, y) in &local {
+                        let (x, y) = (x as usize + PAD, y as usize + PAD);
+                        group_rows[x / GROUP_COLUMNS * gw + y / 64] |= 1u64 << (y % 64);
+                    }
+                    groups_built = true;
+                }
+                let mut any = 0u64;
+                for g in lo / GROUP_COLUMNS..=(px + d) / GROUP_COLUMNS {
+                    any |= span64(&group_rows, g * gw + top / 64, top % 64);
+                }
+                occupied &= any;
+            }
             // the rows |dy| <= h first: they hold the square's k pixels, so their k-th smallest
             // bounds the answer; then only the farther rows with dy^2 below that bound
             let h = hi as usize;
-            let m = rows.read(&mut short, 0..h + 1, 0);
+            let band = |r: usize| (u64::MAX >> (63 - 2 * r)) << (d - r);
+            let m = rows.read(&mut short, occupied & band(h), 0);
             let best = insert16([i16::MAX; 16], &short[..m]);
             let bound = best[k - 1] as usize;
             let mut far = h + 1;
             while far <= d && far * far < bound {
                 far += 1;
             }
-            let m2 = rows.read(&mut short, h + 1..far, m);
+            let m2 = rows.read(&mut short, occupied & band(far - 1) & !band(h), m);
             let best = insert16(best, &short[m..m2]);
             out.extend(best[..k].iter().map(|&d| d as u64));
         } else {
