@@ -1767,12 +1767,17 @@ fn components(grid: &PixelGrid, body: &[bool], s: usize) -> Vec<u32> {
     let (cx, cy): (Vec<usize>, Vec<usize>) =
         ((0..grid.w).map(|x| x / s).collect(), (0..grid.h).map(|y| y / s).collect());
     let mut parent: Vec<u32> = vec![u32::MAX; cw * ch];
+    // The occupied cells (the loops below visit these, not the whole sensor).
+    let mut occupied: Vec<u32> = Vec::new();
     // Per point its cell (u32::MAX: not body or off the grid).
     let mut cell = vec![u32::MAX; grid.at.len()];
     for ((k, &[x, y]), &b) in cell.iter_mut().zip(&grid.at).zip(body) {
         if b && x != u16::MAX {
             let c = cy[y as usize] * cw + cx[x as usize];
-            parent[c] = c as u32;
+            if parent[c] == u32::MAX {
+                parent[c] = c as u32;
+                occupied.push(c as u32);
+            }
             *k = c as u32;
         }
     }
@@ -1783,42 +1788,38 @@ fn components(grid: &PixelGrid, body: &[bool], s: usize) -> Vec<u32> {
         }
         i
     }
-    for y in 0..ch {
-        for x in 0..cw {
-            let c = y * cw + x;
-            if parent[c] == u32::MAX {
-                continue;
+    // (a union makes the smaller root the root: every component's root is its smallest cell,
+    // whatever the order of the unions)
+    for &c in &occupied {
+        let c = c as usize;
+        let (x, y) = (c % cw, c / cw);
+        // The occupied neighbours after c in raster order.
+        let mut next = [None; 4];
+        if x + 1 < cw {
+            next[0] = Some(c + 1);
+        }
+        if y + 1 < ch {
+            next[1] = Some(c + cw);
+            if x > 0 {
+                next[2] = Some(c + cw - 1);
             }
-            // The occupied neighbours after c in raster order.
-            let mut next = [None; 4];
             if x + 1 < cw {
-                next[0] = Some(c + 1);
+                next[3] = Some(c + cw + 1);
             }
-            if y + 1 < ch {
-                next[1] = Some(c + cw);
-                if x > 0 {
-                    next[2] = Some(c + cw - 1);
-                }
-                if x + 1 < cw {
-                    next[3] = Some(c + cw + 1);
-                }
-            }
-            for n in next.into_iter().flatten() {
-                if parent[n] != u32::MAX {
-                    let (a, b) = (root(&mut parent, c), root(&mut parent, n));
-                    if a != b {
-                        parent[a.max(b)] = a.min(b) as u32;
-                    }
+        }
+        for n in next.into_iter().flatten() {
+            if parent[n] != u32::MAX {
+                let (a, b) = (root(&mut parent, c), root(&mut parent, n));
+                if a != b {
+                    parent[a.max(b)] = a.min(b) as u32;
                 }
             }
         }
     }
     // Every occupied cell points at its root, then the roots are numbered in
     // the order the points first reach them.
-    for c in 0..parent.len() {
-        if parent[c] != u32::MAX {
-            parent[c] = root(&mut parent, c) as u32;
-        }
+    for &c in &occupied {
+        parent[c as usize] = root(&mut parent, c as usize) as u32;
     }
     let mut number = vec![u32::MAX; cw * ch];
     let mut count = 0u32;
