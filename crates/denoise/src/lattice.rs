@@ -841,12 +841,13 @@ fn knn_table(pixels: &[[u16; 2]], k: usize, out: &mut Vec<u64>, row_of: &mut Vec
             // counts, plus the row above (one vector add; PAD is a multiple of 8, so the byte of
             // local columns 8 j .. 8 j + 7 never straddles two words)
             let mut acc = 0u16;
-            for (j, (out, up)) in row[1..].chunks_exact_mut(8).zip(above[1..].chunks_exact(8)).enumerate() {
+            let (out, _) = row[1..].as_chunks_mut::<8>();
+            let (up, _) = above[1..].as_chunks::<8>();
+            for (j, (out, up)) in out.iter_mut().zip(up).enumerate() {
                 let c = PAD + 8 * j;
                 let pre = &BYTE_PREFIX[(bits.words[r + c / 64] >> (c % 64)) as u8 as usize];
-                for i in 0..8 {
-                    out[i] = acc.wrapping_add(pre[i]).wrapping_add(up[i]);
-                }
+                // (whole arrays: one vector add of three)
+                *out = std::array::from_fn(|i| acc.wrapping_add(pre[i]).wrapping_add(up[i]));
                 acc = acc.wrapping_add(pre[7]);
             }
         }
