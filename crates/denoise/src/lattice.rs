@@ -954,22 +954,19 @@ fn knn_table(pixels: &[[u16; 2]], k: usize, out: &mut Vec<u64>, row_of: &mut Vec
             let rows = DiskRows { words: &bits.words, wpr: bits.wpr, top: top * bits.wpr + col, sh, disk: dk };
             // the disk's rows that can hold a pixel (bit i: row dy = i - D): those with one in a
             // column group meeting the span px - D ..= px + D
-            let mut occupied = u64::MAX >> (63 - 2 * d);
-            {
-                if !groups_built {
-                    group_rows.resize((bw + 2 * PAD).div_ceil(GROUP_COLUMNS) * gw, 0);
-                    for &(x, y) in &local {
-                        let (x, y) = (x as usize + PAD, y as usize + PAD);
-                        group_rows[x / GROUP_COLUMNS * gw + y / 64] |= 1u64 << (y % 64);
-                    }
-                    groups_built = true;
+            if !groups_built {
+                group_rows.resize((bw + 2 * PAD).div_ceil(GROUP_COLUMNS) * gw, 0);
+                for &(x, y) in &local {
+                    let (x, y) = (x as usize + PAD, y as usize + PAD);
+                    group_rows[x / GROUP_COLUMNS * gw + y / 64] |= 1u64 << (y % 64);
                 }
-                let mut any = 0u64;
-                for g in lo / GROUP_COLUMNS..=(px + d) / GROUP_COLUMNS {
-                    any |= span64(&group_rows, g * gw + top / 64, top % 64);
-                }
-                occupied &= any;
+                groups_built = true;
             }
+            let mut any = 0u64;
+            for g in lo / GROUP_COLUMNS..=(px + d) / GROUP_COLUMNS {
+                any |= span64(&group_rows, g * gw + top / 64, top % 64);
+            }
+            let occupied = any & u64::MAX >> (63 - 2 * d);
             // the rows |dy| <= h first: they hold the square's k pixels, so their k-th smallest
             // bounds the answer; then only the farther rows with dy^2 below that bound
             let h = hi as usize;
