@@ -128,7 +128,7 @@ fn run_writing_labels(rec: &evtrack_core::Recording, cfg: &PipelineConfig, out: 
 }
 
 /// The anchors' baseline case side by side: 33 ms windows of about 5k events on a DAVIS346 (the
-/// `cars` scene), evtrack on one core (best of three runs, no file written) against the
+/// `cars` scene), evtrack on one core (best of [`BEST_OF`] runs, no file written) against the
 /// scikit-learn reference on the same windows.
 fn anchors_case(md: &mut String, script: &Path, dir: &Path) -> Result<()> {
     eprintln!("bench: the anchors' case, 33 ms windows of the cars scene, side by side");
@@ -137,12 +137,12 @@ fn anchors_case(md: &mut String, script: &Path, dir: &Path) -> Result<()> {
     let cfg = PipelineConfig::from_toml("window = \"time:33000\"")?;
     let mut best = f64::INFINITY;
     let mut out = None;
-    for _ in 0..3 {
+    for _ in 0..BEST_OF {
         let o = run(&rec, &cfg)?;
         best = best.min(o.timings.total_s);
         out = Some(o);
     }
-    let out = out.context("three runs")?;
+    let out = out.context("the runs")?;
     let labels = dir.join("cars_33ms_labels.csv");
     write_labels(&labels, out.label_rows_iter(&rec))?;
     let o = Command::new("python3").arg(script).arg(&labels).output()?;

@@ -855,10 +855,9 @@ fn knn_table(pixels: &[[u16; 2]], k: usize, out: &mut Vec<u64>, row_of: &mut Vec
     // Per group of GROUP_COLUMNS bitset columns, a bitset of the rows with a pixel in them (`gw`
     // words per group, a spare one included for two-word reads): which rows of a disk can hold a
     // pixel, read off a few groups before any row of the disk is (most rows of a sparse pixel's
-    // disk are empty). Built with the summed-area table.
+    // disk are empty). Built when the short search first needs it (empty until then).
     let gw = (bh + 2 * PAD).div_ceil(64) + 1;
     let mut group_rows: Vec<u64> = Vec::new();
-    let mut groups_built = false;
     let (bwi, bhi) = (bw as i64, bh as i64);
     let square = |sat: &[u16], x: i64, y: i64, h: i64| -> usize {
         let (xl, xh) = ((x - h).max(0) as usize, (x + h).min(bwi - 1) as usize + 1);
@@ -954,13 +953,12 @@ fn knn_table(pixels: &[[u16; 2]], k: usize, out: &mut Vec<u64>, row_of: &mut Vec
             let rows = DiskRows { words: &bits.words, wpr: bits.wpr, top: top * bits.wpr + col, sh, disk: dk };
             // the disk's rows that can hold a pixel (bit i: row dy = i - D): those with one in a
             // column group meeting the span px - D ..= px + D
-            if !groups_built {
+            if group_rows.is_empty() {
                 group_rows.resize((bw + 2 * PAD).div_ceil(GROUP_COLUMNS) * gw, 0);
                 for &(x, y) in &local {
                     let (x, y) = (x as usize + PAD, y as usize + PAD);
                     group_rows[x / GROUP_COLUMNS * gw + y / 64] |= 1u64 << (y % 64);
                 }
-                groups_built = true;
             }
             let mut any = 0u64;
             for g in lo / GROUP_COLUMNS..=(px + d) / GROUP_COLUMNS {
