@@ -225,11 +225,12 @@ fn small_after(buf: &mut [u8], at: usize, v: u64) -> usize {
 
 /// What [`put_row`] keeps from row to row: the last time's text, so that a time sharing all but
 /// its last two digits with the last one (the same `t / 100`: consecutive events mostly are
-/// microseconds apart) changes only those two. The text is held in an integer, not in memory:
-/// a row assembled from narrow stores and read back at once stalls on store forwarding.
+/// microseconds apart) is written as that text, then its own last two digits over it (two stores
+/// into the row, nothing read back: a text updated in memory and read back at once stalls on
+/// store forwarding).
 struct RowScratch {
-    /// The last time's text, first character in the lowest byte (when it has at most 16).
-    time: u128,
+    /// The last time's text, first character first (when it has at most 16).
+    time: [u8; 16],
     /// Its length.
     len: usize,
     /// The last time's `t / 100` when it was at least 100 and its text fits `time` (so its
@@ -239,22 +240,22 @@ struct RowScratch {
 
 impl RowScratch {
     fn new() -> Self {
-        Self { time: 0, len: 0, high: u64::MAX }
+        Self { time: [0; 16], len: 0, high: u64::MAX }
     }
 }
 
 /// One row as `t_us,x,y,p,frame,label\n` at the start of `out` (at least 64 bytes; a row is at
-/// most 57): the time as one 16-byte store (or its digits, past 16 characters), then the other
-/// fields stored in place (a field below 1000 as one 4-byte store, the next field overwriting
-/// its spare bytes); returns the row's length.
+/// most 57): the time as one 16-byte store and its last two digits (or its digits, past 16
+/// characters), then the other fields stored in place (a field below 1000 as one 4-byte store,
+/// the next field overwriting its spare bytes); returns the row's length.
 #[inline(always)]
 fn put_row(out: &mut [u8], r: &LabelRow, s: &mut RowScratch) -> usize {
     let t = r.t_us;
-    if t >= 100 && t as u64 / 100 == s.high {
-        let d = (t as u64 % 100) as usize * 2;
-        let pair = u16::from_le_bytes([PAIRS[d], PAIRS[d + 1]]) as u128;
-        let sh = 8 * (s.len - 2);
-        s.time = (s.time & !(0xffffu128 << sh)) | pair << sh;
+    let high = t as u64 / 100;
+    if t >= 100 && high == s.high {
+        let d = (t as u64 - high * 100) as usize * 2;
+        out[..16].copy_from_slice(&s.time);
+        out[s.len - 2..s.len].copy_from_slice(&PAIRS[d..d + 2]);
     } else {
         let mut tmp = [0u8; 24];
         let mut start = digits_before(&mut tmp, 24, t.unsigned_abs());
@@ -264,10 +265,10 @@ fn put_row(out: &mut [u8], r: &LabelRow, s: &mut RowScratch) -> usize {
         }
         s.len = 24 - start;
         if s.len <= 16 {
-            let mut b = [0u8; 16];
-            b[..s.len].copy_from_slice(&tmp[start..]);
-            s.time = u128::from_le_bytes(b);
-            s.high = if t >= 100 { t as u64 / 100 } else { u64::MAX };
+            s.time = [0; 16];
+            s.time[..s.len].copy_from_slice(&tmp[start..]);
+            s.high = if t >= 100 { high } else { u64::MAX };
+            out[..16].copy_from_slice(&s.time);
         } else {
             // (then every row comes here: `high` stops the shortcut)
             s.high = u64::MAX;
@@ -275,9 +276,6 @@ fn put_row(out: &mut [u8], r: &LabelRow, s: &mut RowScratch) -> usize {
         }
     }
     let mut at = s.len;
-    if at <= 16 {
-        out[..16].copy_from_slice(&s.time.to_le_bytes());
-    }
     out[at] = b',';
     at = small_after(out, at + 1, r.x as u64);
     out[at] = b',';
