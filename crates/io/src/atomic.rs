@@ -63,6 +63,15 @@ pub fn stage_write<F>(path: &Path, write: F) -> io::Result<Staged>
 where
     F: FnOnce(&mut BufWriter<File>) -> io::Result<()>,
 {
+    stage_write_at(path, |_, w| write(w))
+}
+
+/// [`stage_write`], `write` also told the temporary file's path (to open it a second time, for
+/// direct I/O say).
+pub(crate) fn stage_write_at<F>(path: &Path, write: F) -> io::Result<Staged>
+where
+    F: FnOnce(&Path, &mut BufWriter<File>) -> io::Result<()>,
+{
     if let Ok(meta) = fs::metadata(path)
         && !meta.is_file()
     {
@@ -77,7 +86,7 @@ where
     let result = (|| {
         let file = File::create(&staged.tmp)?;
         let mut w = BufWriter::with_capacity(1 << 20, file);
-        write(&mut w)?;
+        write(&staged.tmp, &mut w)?;
         let file = w.into_inner().map_err(|e| e.into_error())?;
         file.sync_data()
     })();

@@ -8,7 +8,9 @@
 //! 1-based line and column and what was expected there.
 //!
 //! Writing is hand-rolled integer formatting into a large buffer (several
-//! million rows per second) and goes through [`crate::atomic_write`].
+//! million rows per second) and goes through [`crate::atomic_write`]; a file
+//! written while its rows are produced ([`stage_labels_while`]) goes by direct
+//! I/O where the file system allows it.
 
 use std::borrow::Borrow;
 use std::fs::File;
@@ -18,6 +20,8 @@ use std::path::{Path, PathBuf};
 
 use evtrack_core::LabelRow;
 use thiserror::Error;
+
+use crate::direct;
 
 /// The exact header of a label file.
 pub const LABELS_HEADER: &str = "t_us,x,y,p,frame,label";
@@ -315,41 +319,54 @@ pub fn write_labels_while<T, E: From<CsvError>>(
 /// [`write_labels_while`] up to the rename ([`crate::stage_write`]): the complete label file,
 /// which appears at `path` on [`crate::Staged::commit`] (with the other outputs of a run, say).
 ///
-/// The file's sync before the rename is mostly done while `produce` still runs: every 400,000
-/// rows (about 9 MB) a second thread syncs what has been written so far (it waits on
-/// the disk, it computes next to nothing), so that the final sync has only the last rows left.
-/// A label file of a DVSMOTION20-sized run is 136 MB, which took this project's disks 0.3 s
-/// to write out after the run; most of that now overlaps the run. An error of those syncs fails
-/// the write as the final sync's would.
+/// The file is written by direct I/O where the file system allows it (see `direct.rs`): full
+/// 1 MiB chunks go to a second thread that writes them without the page cache (it waits on the
+/// disk, it computes next to nothing), so that the rows' formatting is the only work the
+/// producer's thread does for the file, and the data are on the disk as the run ends. Elsewhere
+/// the file is written through the page cache, and synced as it grows: every 400,000 rows
+/// (about 9 MB) the second thread syncs what has been written so far, so that the final sync
+/// has only the last rows left. A label file of a DVSMOTION20-sized run is 136 MB; writing it
+/// through the page cache took as much CPU as formatting it, and its sync 0.3 s after the run.
+/// An error of those writes or syncs fails the write as the final sync's would.
 pub fn stage_labels_while<T, E: From<CsvError>>(
     path: &Path,
     produce: impl FnOnce(&mut LabelSink<'_>) -> Result<T, E>,
 ) -> Result<(T, crate::Staged), E> {
+    stage_labels_with(path, produce, true)
+}
+
+/// [`stage_labels_while`], by direct I/O only if `allow_direct` (and the file system allows it).
+fn stage_labels_with<T, E: From<CsvError>>(
+    path: &Path,
+    produce: impl FnOnce(&mut LabelSink<'_>) -> Result<T, E>,
+    allow_direct: bool,
+) -> Result<(T, crate::Staged), E> {
     let mut produced = None;
     let mut write_error = None;
-    let written = crate::stage_write(path, |w| {
+    let written = crate::atomic::stage_write_at(path, |tmp, w| {
+        let direct = if allow_direct { direct::Direct::open(tmp, w.get_ref().try_clone()?) } else { None };
         let behind = WriteBehind::new(w.get_ref().try_clone()?);
         std::thread::scope(|scope| {
-            let mut sink = LabelSink {
-                w,
-                rows: LabelsWriter::new(),
-                written: 0,
-                error: None,
-                behind: behind.start(scope),
-                synced_at: 0,
+            let out = match &direct {
+                Some(d) => SinkOut::Direct(d.start(scope)),
+                None => SinkOut::Cached { w, behind: behind.start(scope), synced_at: 0 },
             };
+            let mut sink = LabelSink { out, rows: LabelsWriter::new(), written: 0, error: None };
             let r = produce(&mut sink);
-            let LabelSink { w, rows, error, behind: signal, .. } = sink;
-            // (the syncing thread ends once its signal is gone; the scope waits for it)
-            drop(signal);
+            let LabelSink { out, rows, error, .. } = sink;
             let finished = match (&r, error) {
                 (_, Some(e)) => {
                     write_error = Some(io::Error::new(e.kind(), e.to_string()));
                     Err(e)
                 }
-                (Ok(_), None) => rows.finish(w),
+                (Ok(_), None) => match out {
+                    SinkOut::Cached { w, .. } => rows.finish(w),
+                    SinkOut::Direct(chunks) => chunks.finish(rows.buf, rows.base, rows.pos),
+                },
                 (Err(_), None) => Err(io::Error::other("the labels' producer failed")),
             };
+            // (the other thread ends once its sender is gone, `out` dropped by now; the scope
+            // waits for it)
             produced = Some(r);
             finished
         })?;
@@ -410,14 +427,19 @@ impl WriteBehind {
 
 /// Where [`write_labels_while`]'s producer puts the rows.
 pub struct LabelSink<'a> {
-    w: &'a mut io::BufWriter<std::fs::File>,
+    out: SinkOut<'a>,
     rows: LabelsWriter,
     written: usize,
     error: Option<io::Error>,
-    /// Signals [`WriteBehind`]'s thread.
-    behind: std::sync::mpsc::Sender<()>,
-    /// Rows written at the last signal.
-    synced_at: usize,
+}
+
+/// Where a [`LabelSink`]'s chunks go.
+enum SinkOut<'a> {
+    /// Through the page cache, into the file writer; [`WriteBehind`]'s thread signalled every
+    /// [`WRITE_BEHIND_ROWS`] rows (`synced_at`: rows written at the last signal).
+    Cached { w: &'a mut io::BufWriter<std::fs::File>, behind: std::sync::mpsc::Sender<()>, synced_at: usize },
+    /// By direct I/O, from the writing thread.
+    Direct(direct::Chunks<'a>),
 }
 
 impl LabelSink<'_> {
@@ -426,15 +448,21 @@ impl LabelSink<'_> {
     /// what a per-window callback such as `evtrack_track::run_with_sink`'s returns.
     pub fn push<R: Borrow<LabelRow>>(&mut self, rows: impl IntoIterator<Item = R>) -> ControlFlow<()> {
         if self.error.is_none() {
-            match self.rows.rows(self.w, rows) {
+            let r = match &mut self.out {
+                SinkOut::Cached { w, .. } => self.rows.rows(w, rows),
+                SinkOut::Direct(chunks) => self.rows.rows_with(rows, &mut |buf, at, len| chunks.send(buf, at, len)),
+            };
+            match r {
                 Ok(n) => self.written += n,
                 Err(e) => self.error = Some(e),
             }
-            if self.written - self.synced_at >= WRITE_BEHIND_ROWS {
-                self.synced_at = self.written;
+            if let SinkOut::Cached { behind, synced_at, .. } = &mut self.out
+                && self.written - *synced_at >= WRITE_BEHIND_ROWS
+            {
+                *synced_at = self.written;
                 // (the rows still in the file writer's buffer are synced next time; a thread
                 // that has stopped cannot fail the write: its error is kept)
-                let _ = self.behind.send(());
+                let _ = behind.send(());
             }
         }
         if self.error.is_none() { ControlFlow::Continue(()) } else { ControlFlow::Break(()) }
@@ -446,13 +474,20 @@ impl LabelSink<'_> {
     }
 }
 
+/// Where [`LabelsWriter::rows_with`] passes a full chunk: the buffer, the chunk's start in it and
+/// its length.
+type Flush<'f> = dyn FnMut(&mut Vec<u8>, usize, usize) -> io::Result<()> + 'f;
+
 /// A label file written piece by piece: [`LabelsWriter::rows`] as often as rows come (for
 /// example after every window of a run), then [`LabelsWriter::finish`]. The bytes are those of
 /// [`write_labels_to`] with all the rows at once, however they are split.
 pub struct LabelsWriter {
-    /// 1 MiB chunks (as large as the file writer's buffer, which then passes them on uncopied),
-    /// the rows written in place: a row starts below `CHUNK` and takes at most 64 bytes.
+    /// A buffer of [`direct::aligned_buffer`]: 1 MiB chunks from `base` (block-aligned, so that
+    /// a chunk can be written by direct I/O as it is), the rows written in place; a row starts
+    /// below `CHUNK` and takes at most 64 bytes. Full chunks are passed on exactly (the row that
+    /// crosses the end is carried over to the next).
     buf: Vec<u8>,
+    base: usize,
     pos: usize,
     scratch: RowScratch,
 }
@@ -462,11 +497,12 @@ impl LabelsWriter {
 
     /// A writer holding the header line.
     pub fn new() -> Self {
-        let mut buf = vec![0u8; Self::CHUNK + 64];
+        let mut buf = direct::aligned_buffer(Self::CHUNK + 64);
+        let base = direct::start(&buf);
         let header = LABELS_HEADER.len();
-        buf[..header].copy_from_slice(LABELS_HEADER.as_bytes());
-        buf[header] = b'\n';
-        Self { buf, pos: header + 1, scratch: RowScratch::new() }
+        buf[base..base + header].copy_from_slice(LABELS_HEADER.as_bytes());
+        buf[base + header] = b'\n';
+        Self { buf, base, pos: header + 1, scratch: RowScratch::new() }
     }
 
     /// Formats `rows` (a slice or an iterator), passing every full chunk on to `w`; returns how
@@ -476,17 +512,34 @@ impl LabelsWriter {
         w: &mut W,
         rows: impl IntoIterator<Item = R>,
     ) -> io::Result<usize> {
-        let (buf, mut pos, scratch) = (&mut self.buf, self.pos, &mut self.scratch);
+        self.rows_with(rows, &mut |buf: &mut Vec<u8>, at: usize, len: usize| w.write_all(&buf[at..at + len]))
+    }
+
+    /// [`LabelsWriter::rows`], every full chunk `buf[at..at + CHUNK]` passed to `flush`, which
+    /// may put another buffer of the same size in `buf` (the chunk then starts where
+    /// [`direct::start`] says).
+    fn rows_with<R: Borrow<LabelRow>>(
+        &mut self,
+        rows: impl IntoIterator<Item = R>,
+        flush: &mut Flush<'_>,
+    ) -> io::Result<usize> {
+        let (mut base, mut pos) = (self.base, self.pos);
         let mut n = 0;
         for r in rows {
             n += 1;
-            pos += put_row(&mut buf[pos..pos + 64], r.borrow(), scratch);
+            pos += put_row(&mut self.buf[base + pos..base + pos + 64], r.borrow(), &mut self.scratch);
             if pos >= Self::CHUNK {
-                if let Err(e) = w.write_all(&buf[..pos]) {
+                let mut carry = [0u8; 64];
+                let extra = pos - Self::CHUNK;
+                carry[..extra].copy_from_slice(&self.buf[base + Self::CHUNK..base + pos]);
+                if let Err(e) = flush(&mut self.buf, base, Self::CHUNK) {
                     self.pos = 0;
                     return Err(e);
                 }
-                pos = 0;
+                base = direct::start(&self.buf);
+                self.base = base;
+                self.buf[base..base + extra].copy_from_slice(&carry[..extra]);
+                pos = extra;
             }
         }
         self.pos = pos;
@@ -495,7 +548,7 @@ impl LabelsWriter {
 
     /// Passes the rest on to `w` (not flushed).
     pub fn finish<W: Write>(self, w: &mut W) -> io::Result<()> {
-        w.write_all(&self.buf[..self.pos])
+        w.write_all(&self.buf[self.base..self.base + self.pos])
     }
 }
 
@@ -821,6 +874,74 @@ mod tests {
         .unwrap();
         assert!(std::fs::read(&piecewise).unwrap() == std::fs::read(&whole).unwrap());
         assert_eq!(read_labels(&piecewise).unwrap().len(), n);
+    }
+
+    /// By direct I/O (where the temporary directory's file system allows it) and through the
+    /// page cache: the same bytes as written at once, for files of no row, of one, and of
+    /// several chunks with a partial last block; a failing producer leaves no file either way.
+    #[test]
+    fn direct_and_cached_writes_give_the_same_bytes() {
+        let dir = tempfile::tempdir().unwrap();
+        let probe = dir.path().join("probe");
+        std::fs::write(&probe, b"").unwrap();
+        if direct::Direct::open(&probe, File::open(&probe).unwrap()).is_none() {
+            eprintln!("note: {} refuses direct I/O; only the page-cache path is tested", dir.path().display());
+        }
+        std::fs::remove_file(&probe).unwrap();
+        for n in [0usize, 1, 50_000, 123_457] {
+            let rows: Vec<LabelRow> = (0..n)
+                .map(|i| {
+                    row(
+                        5_000_000 + 7 * i as i64,
+                        (i % 346) as u16,
+                        (i % 260) as u16,
+                        i % 5 == 0,
+                        (i / 997) as u32,
+                        (i % 3) as u32,
+                    )
+                })
+                .collect();
+            let mut want = Vec::new();
+            write_labels_to(&mut want, &rows).unwrap();
+            for allow_direct in [true, false] {
+                let path = dir.path().join(format!("labels_{n}_{allow_direct}.csv"));
+                let (pushed, staged) = stage_labels_with(
+                    &path,
+                    |sink| -> Result<usize, CsvError> {
+                        for piece in rows.chunks(9_999) {
+                            assert!(sink.push(piece).is_continue());
+                        }
+                        Ok(sink.rows_written())
+                    },
+                    allow_direct,
+                )
+                .unwrap();
+                staged.commit().unwrap();
+                assert_eq!(pushed, n);
+                let got = std::fs::read(&path).unwrap();
+                assert!(
+                    got == want,
+                    "{n} rows, direct allowed {allow_direct}: {} bytes, want {}",
+                    got.len(),
+                    want.len()
+                );
+                // a producer that fails after some chunks: its error, no file
+                let failed = dir.path().join(format!("failed_{n}_{allow_direct}.csv"));
+                let r = stage_labels_with(
+                    &failed,
+                    |sink| -> Result<(), CsvError> {
+                        let _ = sink.push(&rows);
+                        Err(CsvError::Empty { file: "producer".into(), expected: "its own error" })
+                    },
+                    allow_direct,
+                );
+                assert!(matches!(r, Err(CsvError::Empty { .. })), "{r:?}");
+                assert!(!failed.exists());
+            }
+        }
+        let mut names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+        names.retain(|n| n.to_string_lossy().starts_with('.'));
+        assert!(names.is_empty(), "temporary files left: {names:?}");
     }
 
     fn row(t_us: i64, x: u16, y: u16, p: bool, frame: u32, label: u32) -> LabelRow {

@@ -8,6 +8,7 @@ mod aedat4;
 mod atomic;
 mod convert;
 mod davis;
+mod direct;
 mod error;
 mod evt;
 pub mod gif;

@@ -1,0 +1,171 @@
+//! A file written by direct I/O (`O_DIRECT`) from a thread of its own: the writer hands over
+//! full chunks of block-aligned memory, the thread writes them at increasing offsets, and the
+//! device reads them from that memory. Nothing is copied into the page cache, whose per-page work
+//! (the copy, the delayed allocation, the accounting) took as much CPU as formatting
+//! `labels.csv` itself; the thread only waits on the device. The last chunk is padded with zeros
+//! to the block size and the file cut back to its length.
+//!
+//! Linux only. Where the file system refuses direct I/O (tmpfs, some network and FUSE file
+//! systems), or on other systems, [`Direct::open`] gives `None` and the caller writes through
+//! the page cache as usual.
+
+use std::fs::File;
+use std::io;
+use std::path::Path;
+use std::sync::Mutex;
+use std::sync::mpsc::{Receiver, SyncSender};
+use std::thread::{Scope, ScopedJoinHandle};
+
+/// Alignment of the chunks in memory, of their lengths and of their offsets in the file: a
+/// multiple of every Linux block device's logical block size (512 or 4096 bytes).
+pub(crate) const ALIGN: usize = 4096;
+
+/// Chunks in flight at most (written, waiting, or being filled), so at most this many buffers.
+const BUFFERS: usize = 8;
+
+/// A zeroed buffer that holds `len` bytes from [`start`] on (an [`ALIGN`]-aligned address).
+pub(crate) fn aligned_buffer(len: usize) -> Vec<u8> {
+    vec![0u8; len + ALIGN]
+}
+
+/// Where in `buf` (from [`aligned_buffer`]) the aligned bytes start.
+pub(crate) fn start(buf: &[u8]) -> usize {
+    (ALIGN - buf.as_ptr() as usize % ALIGN) % ALIGN
+}
+
+/// A file open for direct I/O, the same file open as usual (for the writes direct I/O refuses
+/// after all), and the first error of the writes.
+pub(crate) struct Direct {
+    file: File,
+    plain: File,
+    error: Mutex<Option<io::Error>>,
+}
+
+impl Direct {
+    /// The existing file `path` (being written, empty; `plain` is it, open as usual) opened a
+    /// second time, for direct I/O, once a probe write of one zero block at its start has worked
+    /// (it is overwritten or cut off later); `None` where direct I/O is refused.
+    pub(crate) fn open(path: &Path, plain: File) -> Option<Self> {
+        #[cfg(target_os = "linux")]
+        {
+            use std::os::unix::fs::{FileExt, OpenOptionsExt};
+            let file = std::fs::OpenOptions::new().write(true).custom_flags(libc::O_DIRECT).open(path).ok()?;
+            let probe = aligned_buffer(ALIGN);
+            let s = start(&probe);
+            file.write_all_at(&probe[s..s + ALIGN], 0).ok()?;
+            Some(Self { file, plain, error: Mutex::new(None) })
+        }
+        #[cfg(not(target_os = "linux"))]
+        {
+            let _ = (path, plain);
+            None
+        }
+    }
+
+    /// The first write error so far, as a new error of the same kind and message.
+    fn failed(&self) -> Option<io::Error> {
+        let e = self.error.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+        e.as_ref().map(|e| io::Error::new(e.kind(), e.to_string()))
+    }
+
+    /// Starts the writing thread in `scope`; chunks go to it through the [`Chunks`].
+    pub(crate) fn start<'s>(&'s self, scope: &'s Scope<'s, '_>) -> Chunks<'s> {
+        let (tx, rx) = std::sync::mpsc::sync_channel::<(Vec<u8>, usize, usize)>(BUFFERS);
+        let (back, pool) = std::sync::mpsc::channel::<Vec<u8>>();
+        let thread = scope.spawn(move || {
+            let mut offset = 0u64;
+            // (a write that direct I/O refuses although the probe passed, and every later one, goes
+            // through the page cache instead)
+            let mut file = &self.file;
+            for (buf, at, len) in rx {
+                let bytes = &buf[at..at + len];
+                let r = match write_at(file, bytes, offset) {
+                    Err(e) if e.kind() == io::ErrorKind::InvalidInput && std::ptr::eq(file, &self.file) => {
+                        file = &self.plain;
+                        write_at(file, bytes, offset)
+                    }
+                    r => r,
+                };
+                if let Err(e) = r {
+                    // (the first error ends the thread: the writer's next send sees it)
+                    self.error.lock().unwrap_or_else(std::sync::PoisonError::into_inner).get_or_insert(e);
+                    break;
+                }
+                offset += len as u64;
+                let _ = back.send(buf);
+            }
+        });
+        Chunks { direct: self, tx: Some(tx), pool, made: 0, offset: 0, thread: Some(thread) }
+    }
+}
+
+#[cfg(target_os = "linux")]
+fn write_at(file: &File, bytes: &[u8], offset: u64) -> io::Result<()> {
+    use std::os::unix::fs::FileExt;
+    file.write_all_at(bytes, offset)
+}
+
+#[cfg(not(target_os = "linux"))]
+fn write_at(_: &File, _: &[u8], _: u64) -> io::Result<()> {
+    Err(io::Error::other("direct I/O is for Linux only"))
+}
+
+/// The writer's end of [`Direct::start`]: chunks handed over in file order.
+pub(crate) struct Chunks<'s> {
+    direct: &'s Direct,
+    tx: Option<SyncSender<(Vec<u8>, usize, usize)>>,
+    pool: Receiver<Vec<u8>>,
+    /// Buffers made so far (at most [`BUFFERS`]; then the thread's are reused).
+    made: usize,
+    /// File length handed over so far.
+    offset: u64,
+    thread: Option<ScopedJoinHandle<'s, ()>>,
+}
+
+impl Chunks<'_> {
+    /// Hands over `buf[at..at + len]` (`at` from [`start`], `len` a multiple of [`ALIGN`]) and
+    /// puts an empty buffer of the same size in its place (waiting for one when [`BUFFERS`] are
+    /// in flight). Fails with the first error of the writes so far.
+    pub(crate) fn send(&mut self, buf: &mut Vec<u8>, at: usize, len: usize) -> io::Result<()> {
+        debug_assert!(len.is_multiple_of(ALIGN) && (buf.as_ptr() as usize + at).is_multiple_of(ALIGN));
+        if let Some(e) = self.direct.failed() {
+            return Err(e);
+        }
+        let fresh = if self.made < BUFFERS {
+            self.made += 1;
+            aligned_buffer(buf.len() - ALIGN)
+        } else {
+            self.pool.recv().map_err(|_| self.lost())?
+        };
+        let full = std::mem::replace(buf, fresh);
+        self.tx.as_ref().ok_or_else(|| self.lost())?.send((full, at, len)).map_err(|_| self.lost())?;
+        self.offset += len as u64;
+        Ok(())
+    }
+
+    /// The error of a writing thread that is gone (it panicked).
+    fn lost(&self) -> io::Error {
+        self.direct.failed().unwrap_or_else(|| io::Error::other("the direct-I/O writing thread stopped"))
+    }
+
+    /// Hands over the last bytes `buf[at..at + len]` (any `len`; the buffer must hold them
+    /// padded to [`ALIGN`]), waits for every write, and cuts the file to its length. Fails with
+    /// the first error of the writes.
+    pub(crate) fn finish(mut self, mut buf: Vec<u8>, at: usize, len: usize) -> io::Result<()> {
+        let padded = len.next_multiple_of(ALIGN);
+        if padded > 0 {
+            buf[at + len..at + padded].fill(0);
+            self.send(&mut buf, at, padded)?;
+        }
+        drop(self.tx.take());
+        if let Some(t) = self.thread.take()
+            && t.join().is_err()
+        {
+            return Err(self.lost());
+        }
+        if let Some(e) = self.direct.failed() {
+            return Err(e);
+        }
+        self.direct.file.set_len(self.offset - (padded - len) as u64)
+    }
+}
