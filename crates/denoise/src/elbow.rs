@@ -215,6 +215,14 @@ fn reduce_sq(near: NearRows<'_>, kind: CurveKind) -> Vec<f64> {
     // one pixel's value as IEEE bits (non-negative: the values sort as integers)
     let mut value = |c: &[u64]| -> u64 {
         match kind {
+            CurveKind::MeanOfK if k == 12 && c[11] < ROOTS as u64 => {
+                // the default k, every distance in the table (the row is sorted: its last is the
+                // largest): the same sum with fixed indices and no test per distance
+                let c: &[u64; 12] = c.try_into().expect("rows of k");
+                let v = |i: usize| t[c[i] as usize & (ROOTS - 1)];
+                let r = ((v(0) + v(1)) + (v(2) + v(3))) + ((v(4) + v(5)) + (v(6) + v(7)));
+                (((((r + v(8)) + v(9)) + v(10)) + v(11)) / 12.0).to_bits()
+            }
             CurveKind::MeanOfK if (8..16).contains(&k) => {
                 // numpy's sum of 8 to 15 values: the first eight pairwise, then the rest in order
                 // (the roots summed as they are looked up, not stored first: an array written
