@@ -404,7 +404,9 @@ pub fn run_with_sink(
         clusterer: ClusterAdapter::new(config.cluster.clone())?,
         tracker: Tracker::new(config.tracker_params(), config.seed)?,
         labels: vec![0u32; events.len()],
-        frames: vec![wins.len() as u32; events.len()],
+        // (zero pages until written: `take` writes every window's events, `tell` the others, so
+        // the array is not filled first; with no window, 0 is the number of windows)
+        frames: vec![0u32; events.len()],
         summaries: Vec::with_capacity(wins.len()),
         timings,
         res: rec.resolution(),
@@ -671,6 +673,16 @@ impl Sequential<'_> {
         sink: &mut dyn FnMut(&Progress<'_>) -> ControlFlow<()>,
     ) -> Result<(), TrackError> {
         let upto = wins.get(wi + 1).map_or(self.labels.len(), |w| w.range.start);
+        // the events in no window up to `upto` (before the first window, between this window and
+        // the next, after the last) take the number of windows
+        let none = wins.len() as u32;
+        let w = &wins[wi].range;
+        if wi == 0 {
+            self.frames[..w.start].fill(none);
+        }
+        if w.end < upto {
+            self.frames[w.end..upto].fill(none);
+        }
         let p = Progress {
             windows_done: wi + 1,
             windows_total: wins.len(),
