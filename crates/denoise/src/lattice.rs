@@ -774,6 +774,9 @@ const BYTE_PREFIX: [[u16; 8]; 256] = {
 thread_local! {
     /// The summed-area table of [`knn_table`], kept per thread for its allocation.
     static SAT_SCRATCH: std::cell::Cell<Vec<u16>> = const { std::cell::Cell::new(Vec::new()) };
+    /// The disks of [`knn_table`] by `h` (they depend on nothing else), kept per thread from
+    /// window to window.
+    static DISK_CACHE: std::cell::Cell<Vec<Option<Disk>>> = const { std::cell::Cell::new(Vec::new()) };
 }
 
 /// The per-pixel table search of [`knn_lattice`]; `None` when the bounding box is too large.
@@ -870,7 +873,7 @@ fn knn_table(pixels: &[[u16; 2]], k: usize, out: &mut Vec<u64>, row_of: &mut Vec
     let mut cand: Vec<u64> = Vec::new();
     // candidates of the short search
     let mut short = [0i16; SHORT_LEN];
-    let mut disks: Vec<Option<Disk>> = Vec::new();
+    let mut disks = DISK_CACHE.take();
     let mut guess = 3i64;
     let hmax = bwi.max(bhi);
     // the row of each shell key seen so far (dense pixels share them)
@@ -1002,6 +1005,7 @@ fn knn_table(pixels: &[[u16; 2]], k: usize, out: &mut Vec<u64>, row_of: &mut Vec
         }
     }
     SAT_SCRATCH.set(sat);
+    DISK_CACHE.set(disks);
     Some(true)
 }
 
