@@ -471,11 +471,11 @@ impl PixelGrid {
         n
     }
 
-    /// The pixels with at least `at_least` (1 to 8) points among their 8 neighbours, as a
-    /// bitmap laid out like the occupancy's (pixel `x` of row `y` at bit `x + 1` of the row's
-    /// words): the 8 neighbour bitmaps of a word are summed bit-sliced (carry-save adders into
-    /// a 4-bit count per pixel) and the count compared with `at_least` the same way, 64 pixels
-    /// at a time.
+    /// The pixels holding a point with at least `at_least` (1 to 8) points among their 8
+    /// neighbours, as a bitmap laid out like the occupancy's (pixel `x` of row `y` at bit `x + 1`
+    /// of the row's words): the 8 neighbour bitmaps of a word are summed bit-sliced (carry-save
+    /// adders into a 4-bit count per pixel) and the count compared with `at_least` the same way,
+    /// 64 pixels at a time; a word without a point is not computed (it is 0).
     fn neighbour_mask(&self, at_least: usize) -> Vec<u64> {
         let (wpr, h) = (self.words, self.h);
         let mut out = vec![0u64; self.bits.len()];
@@ -492,6 +492,9 @@ impl PixelGrid {
             let west = |r: &[u64], j: usize| r[j] << 1 | if j > 0 { r[j - 1] >> 63 } else { 0 };
             let east = |r: &[u64], j: usize| r[j] >> 1 | if j + 1 < wpr { r[j + 1] << 63 } else { 0 };
             for j in 0..wpr {
+                if here[j] == 0 {
+                    continue;
+                }
                 let (s1, c1) = add3(west(above, j), above[j], east(above, j));
                 let (s2, c2) = add3(west(below, j), below[j], east(below, j));
                 let (wh, eh) = (west(here, j), east(here, j));
@@ -511,7 +514,7 @@ impl PixelGrid {
                         eq &= bit;
                     }
                 }
-                out[y * wpr + j] = gt | eq;
+                out[y * wpr + j] = (gt | eq) & here[j];
             }
         }
         out
@@ -1904,12 +1907,12 @@ pub(crate) mod tests {
                 assert_eq!(grid.count_neighbours(x as usize, y as usize), want, "pixel ({x}, {y})");
             }
         }
-        // the bit-sliced masks agree with the counts for every threshold
+        // the bit-sliced masks agree with the counts for every threshold (at the points' pixels)
         for k in 1..=8 {
             let mask = grid.neighbour_mask(k);
             for y in 0..7 {
                 for x in 0..131 {
-                    let want = grid.count_neighbours(x, y) >= k;
+                    let want = on.contains(&(x as i64, y as i64)) && grid.count_neighbours(x, y) >= k;
                     assert_eq!(grid.mask_get(&mask, x, y), want, "k {k}, pixel ({x}, {y})");
                 }
             }
