@@ -561,8 +561,12 @@ impl Default for LabelsWriter {
 /// Writes a label file atomically (header [`LABELS_HEADER`], one row per entry of `rows`, a slice
 /// or an iterator of rows).
 pub fn write_labels<R: Borrow<LabelRow>>(path: &Path, rows: impl IntoIterator<Item = R>) -> Result<(), CsvError> {
-    crate::atomic_write(path, |w| write_labels_to(w, rows))
-        .map_err(|source| CsvError::Io { file: path.to_path_buf(), source })
+    // (as a file written while produced, so by direct I/O where it can; a failed push is the
+    // write error returned)
+    write_labels_while(path, |sink| -> Result<(), CsvError> {
+        let _ = sink.push(rows);
+        Ok(())
+    })
 }
 
 /// Splits a line (without its line end) at commas.
