@@ -642,6 +642,37 @@ mod tests {
         }
     }
 
+    /// The keep decisions reading the 12-NN search's occupancy bitset (the pipeline's path) are
+    /// DBSCAN's: core points, and with `border` every clustered point, for eps whose disks fit
+    /// that bitset's padding and for larger ones (their own bitset).
+    #[test]
+    fn keep_decisions_on_the_searchs_bitset_are_dbscans() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(33);
+        let mut shared = 0;
+        for case in 0..12 {
+            let n = rng.gen_range(50..2500);
+            let px = crate::test_sets::blob_and_noise(&mut rng, n * 3 / 5, n * 2 / 5);
+            let nb = crate::PixelNeighbours::new(&px, 12);
+            shared += usize::from(nb.near().is_some_and(|d| d.occupied.is_some()));
+            for eps in [1.0, 2.0, 5f64.sqrt(), 3.5, rng.gen_range(1.0..8.0), 31.9, 33.5] {
+                for min_pts in [5, 10, 13] {
+                    let plain = dbscan_pixels(&px, eps, min_pts).unwrap();
+                    for border in [false, true] {
+                        let got = keep_pixels_near(&px, eps, min_pts, nb.near(), border).unwrap();
+                        let want: Vec<bool> = if border {
+                            plain.labels.iter().map(|&l| l != NOISE).collect()
+                        } else {
+                            plain.core.clone()
+                        };
+                        assert_eq!(got, want, "case {case}, eps {eps}, MinPts {min_pts}, border {border}");
+                    }
+                }
+            }
+        }
+        assert!(shared >= 10, "the search kept its bitset in {shared} of 12 cases");
+    }
+
     #[test]
     fn eps_bound_matches_sqrt_predicate() {
         for eps in [0.0, 1.0, 2.0f64.sqrt(), 5.22, 3.0, 1e-3, 7.5, 5.0f64.sqrt()] {

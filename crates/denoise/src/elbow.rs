@@ -278,8 +278,8 @@ pub fn k_distance_curve_pixels(pixels: &[[u16; 2]], k: usize, kind: CurveKind) -
         return Vec::new();
     }
     let (mut rows, mut row_of) = (Vec::new(), Vec::new());
-    knn_pixels_into(pixels, k, &mut rows, &mut row_of);
-    reduce_sq(NearRows { rows: &rows, row_of: &row_of, k }, kind)
+    knn_pixels_into(pixels, k, &mut rows, &mut row_of, &mut None);
+    reduce_sq(NearRows { rows: &rows, row_of: &row_of, k, occupied: None }, kind)
 }
 
 /// Every distinct pixel's sorted squared distances to its `k` nearest pixels (itself included,
@@ -295,6 +295,9 @@ pub struct PixelNeighbours {
     rows: Vec<u64>,
     /// Each pixel's row (input order).
     row_of: Vec<u32>,
+    /// The pixels' occupancy bitset that the 12-NN search built, when it built one (the keep
+    /// decisions read it again).
+    occupied: Option<crate::lattice::Occupied>,
 }
 
 /// A view of [`PixelNeighbours`]' distances: pixel `i`'s `k` sorted squared distances are
@@ -307,6 +310,8 @@ pub(crate) struct NearRows<'a> {
     pub row_of: &'a [u32],
     /// Distances per row (at least 1).
     pub k: usize,
+    /// The pixels' occupancy bitset, if the search kept one.
+    pub occupied: Option<&'a crate::lattice::Occupied>,
 }
 
 impl PixelNeighbours {
@@ -324,7 +329,7 @@ impl PixelNeighbours {
         self.k = k.min(pixels.len());
         self.pixels.clear();
         self.pixels.extend_from_slice(pixels);
-        knn_pixels_into(pixels, self.k, &mut self.rows, &mut self.row_of);
+        knn_pixels_into(pixels, self.k, &mut self.rows, &mut self.row_of, &mut self.occupied);
     }
 
     /// The pixels, in the order given.
@@ -345,7 +350,12 @@ impl PixelNeighbours {
 
     /// The distances as rows; `None` when there are none (`k = 0`).
     pub(crate) fn near(&self) -> Option<NearRows<'_>> {
-        (self.k > 0).then_some(NearRows { rows: &self.rows, row_of: &self.row_of, k: self.k })
+        (self.k > 0).then_some(NearRows {
+            rows: &self.rows,
+            row_of: &self.row_of,
+            k: self.k,
+            occupied: self.occupied.as_ref(),
+        })
     }
 
     /// The sorted k-distance curve (see the module docs).
@@ -443,7 +453,11 @@ mod tests {
                     let bits = |c: &[f64]| c.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
                     assert_eq!(bits(&a), bits(&b), "case {case}, k {k}, {kind:?}");
                     assert_eq!(nb.curve(kind), a);
-                    assert_eq!(reduce_sq(NearRows { rows: &flat, row_of: &own, k }, kind), a, "a row per pixel");
+                    assert_eq!(
+                        reduce_sq(NearRows { rows: &flat, row_of: &own, k, occupied: None }, kind),
+                        a,
+                        "a row per pixel"
+                    );
                 }
             }
         }

@@ -35,7 +35,7 @@ fn offsets() -> &'static [(i32, i32, i64)] {
 #[cfg(test)]
 pub(crate) fn knn_pixels(pixels: &[[u16; 2]], k: usize) -> Vec<u64> {
     let (mut rows, mut row_of) = (Vec::new(), Vec::new());
-    knn_pixels_into(pixels, k, &mut rows, &mut row_of);
+    knn_pixels_into(pixels, k, &mut rows, &mut row_of, &mut None);
     row_of.iter().flat_map(|&r| rows[r as usize * k..(r as usize + 1) * k].iter().copied()).collect()
 }
 
@@ -44,13 +44,20 @@ pub(crate) fn knn_pixels(pixels: &[[u16; 2]], k: usize) -> Vec<u64> {
 /// `rows[row_of[i] * k .. (row_of[i] + 1) * k]`. Pixels with the same distances may share a row
 /// (the lattice search's dense pixels do, one row per neighbourhood shape; see
 /// `crate::lattice::knn_lattice`). Both are cleared first, their allocations reused.
-pub(crate) fn knn_pixels_into(pixels: &[[u16; 2]], k: usize, rows: &mut Vec<u64>, row_of: &mut Vec<u32>) {
+pub(crate) fn knn_pixels_into(
+    pixels: &[[u16; 2]],
+    k: usize,
+    rows: &mut Vec<u64>,
+    row_of: &mut Vec<u32>,
+    occupied: &mut Option<crate::lattice::Occupied>,
+) {
     rows.clear();
     row_of.clear();
+    *occupied = None;
     if pixels.is_empty() || k == 0 {
         return;
     }
-    if crate::lattice::knn_lattice(pixels, k, offsets(), rows, row_of) {
+    if crate::lattice::knn_lattice(pixels, k, offsets(), rows, row_of, occupied) {
         return;
     }
     rows.clear();

@@ -19,6 +19,7 @@ pub(crate) fn bounding_box(pixels: &[[u16; 2]]) -> (u16, u16, u16, u16) {
 
 /// Row-major occupancy bitset over the bounding box of a point set, padded by `pad` empty pixels
 /// on every side so that segment queries never leave it.
+#[derive(Debug, Clone, PartialEq)]
 pub(crate) struct Bitset {
     pub words: Vec<u64>,
     pub wpr: usize,
@@ -374,6 +375,17 @@ impl Occupancy {
     }
 }
 
+/// The occupancy bitset [`knn_table`] built (padded by [`TABLE_PAD`]) and each pixel's
+/// bitset coordinates (input order), kept with the pixels' neighbours so that [`keep_lattice`]
+/// reads them instead of building its own ([`Occupancy::new`]) for the same pixels.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Occupied {
+    bits: Bitset,
+    coords: Vec<(u32, u32)>,
+    /// The pixels' bounding box's width.
+    bw: usize,
+}
+
 /// [`hints`]: the `min_pts`-th nearest distance is within eps (core).
 const CORE: u8 = 1;
 /// [`hints`]: no other pixel within eps.
@@ -385,7 +397,7 @@ const CORE_KNOWN: u8 = 4;
 /// squared radius `t2` (bits [`CORE`], [`ALONE`], [`CORE_KNOWN`]; read once per row of `near`);
 /// empty without usable hints.
 fn hints(near: Option<NearRows<'_>>, n: usize, min_pts: usize, t2: f64) -> Vec<u8> {
-    let Some(NearRows { rows, row_of, k }) = near.filter(|d| d.k >= 1 && d.row_of.len() == n) else {
+    let Some(NearRows { rows, row_of, k, .. }) = near.filter(|d| d.k >= 1 && d.row_of.len() == n) else {
         return Vec::new();
     };
     let lim = t2.floor() as i64 as u64;
@@ -428,7 +440,26 @@ pub(crate) fn keep_lattice(
     border: bool,
 ) -> Option<Vec<bool>> {
     let n = pixels.len();
-    let Occupancy { bits, coords, hw, r } = Occupancy::new(pixels, t2)?;
+    // the 12-NN's bitset when it serves: padded enough, and where Occupancy::new would build one
+    // (the same limits, so that the same windows take this path)
+    let r = t2.sqrt().floor() as i64;
+    let shared = near.and_then(|d| d.occupied).filter(|o| {
+        let pad = r.max(1);
+        let (bw, bh) = (o.bw, o.bits.rows - 2 * o.bits.pad as usize);
+        let wpr = (bw + 2 * pad as usize).div_ceil(64) + 1;
+        o.coords.len() == n
+            && r <= 64
+            && pad <= o.bits.pad
+            && wpr.checked_mul(bh + 2 * pad as usize).is_some_and(|w| w <= 32 * n + (1 << 16))
+    });
+    let owned;
+    let (bits, coords, hw, r) = match shared {
+        Some(o) => (&o.bits, &o.coords[..], half_widths(t2, r), r as usize),
+        None => {
+            owned = Occupancy::new(pixels, t2)?;
+            (&owned.bits, &owned.coords[..], owned.hw.clone(), owned.r)
+        }
+    };
     let hint = hints(near, n, min_pts, t2);
     let mut core_bits = bits.shape();
     core_bits.words = vec![0; bits.words.len()];
@@ -437,7 +468,7 @@ pub(crate) fn keep_lattice(
         let (x, y) = (x as usize, y as usize);
         let is_core = match hint.get(i) {
             Some(&h) if h & CORE_KNOWN != 0 => h & CORE != 0,
-            _ => counts_core(&bits, x, y, &hw, min_pts),
+            _ => counts_core(bits, x, y, &hw, min_pts),
         };
         if is_core {
             keep[i] = true;
@@ -457,7 +488,7 @@ pub(crate) fn keep_lattice(
         }
         let (x, y) = (x as usize, y as usize);
         if r >= CELL_TEST_R {
-            let cells = cores_near.get_or_insert_with(|| CellCounts::new(&bits, &coords, &core));
+            let cells = cores_near.get_or_insert_with(|| CellCounts::new(bits, coords, &core));
             if cells.square(x - r, y - r, x + r, y + r) == 0 {
                 continue;
             }
@@ -545,9 +576,11 @@ pub(crate) fn knn_lattice(
     walk: &[(i32, i32, i64)],
     rows: &mut Vec<u64>,
     row_of: &mut Vec<u32>,
+    occupied: &mut Option<Occupied>,
 ) -> bool {
     row_of.clear();
-    match knn_table(pixels, k, rows, row_of) {
+    *occupied = None;
+    match knn_table(pixels, k, rows, row_of, occupied) {
         Some(distinct) => distinct,
         None => {
             row_of.clear();
@@ -802,7 +835,13 @@ thread_local! {
 ///   of rows per group of [`GROUP_COLUMNS`] columns, OR-ed over the groups the disk's columns
 ///   meet, says which (a sparse pixel's disk has mostly empty rows). Else the candidates are
 ///   sorted.
-fn knn_table(pixels: &[[u16; 2]], k: usize, out: &mut Vec<u64>, row_of: &mut Vec<u32>) -> Option<bool> {
+fn knn_table(
+    pixels: &[[u16; 2]],
+    k: usize,
+    out: &mut Vec<u64>,
+    row_of: &mut Vec<u32>,
+    occupied: &mut Option<Occupied>,
+) -> Option<bool> {
     let n = pixels.len();
     let (x0, y0, x1, y1) = bounding_box(pixels);
     let bw = (x1 - x0) as usize + 1;
@@ -1006,6 +1045,8 @@ fn knn_table(pixels: &[[u16; 2]], k: usize, out: &mut Vec<u64>, row_of: &mut Vec
     }
     SAT_SCRATCH.set(sat);
     DISK_CACHE.set(disks);
+    let coords = local.iter().map(|&(x, y)| (x + PAD as u32, y + PAD as u32)).collect();
+    *occupied = Some(Occupied { bits, coords, bw });
     Some(true)
 }
 
