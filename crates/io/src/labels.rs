@@ -848,41 +848,11 @@ mod tests {
         assert!(matches!(&r, Err(CsvError::Io { file, .. }) if file == &nowhere), "{r:?}");
     }
 
-    /// Long enough for the syncs while the rows are produced (several of them, signalled while
-    /// others run): the file is byte for byte the one written at once, and complete.
-    #[test]
-    fn synced_while_produced_and_the_same_bytes() {
-        let dir = tempfile::tempdir().unwrap();
-        let n = 3 * WRITE_BEHIND_ROWS + 12_345;
-        let rows: Vec<LabelRow> = (0..n)
-            .map(|i| {
-                row(
-                    1_000_000 + 3 * i as i64,
-                    (i % 346) as u16,
-                    (i % 260) as u16,
-                    i % 3 == 0,
-                    (i / 31_000) as u32,
-                    (i % 4) as u32,
-                )
-            })
-            .collect();
-        let whole = dir.path().join("whole.csv");
-        write_labels(&whole, &rows).unwrap();
-        let piecewise = dir.path().join("piecewise.csv");
-        write_labels_while(&piecewise, |sink| -> Result<(), CsvError> {
-            for piece in rows.chunks(31_000) {
-                assert!(sink.push(piece).is_continue());
-            }
-            Ok(())
-        })
-        .unwrap();
-        assert!(std::fs::read(&piecewise).unwrap() == std::fs::read(&whole).unwrap());
-        assert_eq!(read_labels(&piecewise).unwrap().len(), n);
-    }
-
     /// By direct I/O (where the temporary directory's file system allows it) and through the
-    /// page cache: the same bytes as written at once, for files of no row, of one, and of
-    /// several chunks with a partial last block; a failing producer leaves no file either way.
+    /// page cache: the same bytes as written at once, for files of no row, of one, of several
+    /// chunks with a partial last block, and long enough for the page-cache path's syncs while the
+    /// rows are produced (several of them, signalled while others run); a failing producer leaves
+    /// no file either way.
     #[test]
     fn direct_and_cached_writes_give_the_same_bytes() {
         let dir = tempfile::tempdir().unwrap();
@@ -892,7 +862,7 @@ mod tests {
             eprintln!("note: {} refuses direct I/O; only the page-cache path is tested", dir.path().display());
         }
         std::fs::remove_file(&probe).unwrap();
-        for n in [0usize, 1, 50_000, 123_457] {
+        for n in [0usize, 1, 50_000, 123_457, 3 * WRITE_BEHIND_ROWS + 12_345] {
             let rows: Vec<LabelRow> = (0..n)
                 .map(|i| {
                     row(
@@ -929,6 +899,7 @@ mod tests {
                     got.len(),
                     want.len()
                 );
+                assert_eq!(read_labels(&path).unwrap().len(), n);
                 // a producer that fails after some chunks: its error, no file
                 let failed = dir.path().join(format!("failed_{n}_{allow_direct}.csv"));
                 let r = stage_labels_with(
