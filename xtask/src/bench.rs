@@ -266,8 +266,8 @@ pub fn main(args: &[String], root: &Path) -> Result<()> {
     let _ = writeln!(
         md,
         "As `evtrack run` does it, labels.csv written during the run (rows of every finished window; the \
-         file's sync and rename included; the formatted rows are written by direct I/O from a thread of the sink that waits on \
-         the disk, or, where the file system refuses direct I/O, the file is synced as it grows by that thread): one core {streamed_1_s:.3} s, **{:.1} M events/s**; {} threads \
+         file's sync and rename included; the formatted rows are written by direct I/O from two threads of the sink that wait on \
+         the disk, or, where the file system refuses direct I/O, the file is synced as it grows by a thread): one core {streamed_1_s:.3} s, **{:.1} M events/s**; {} threads \
          {streamed_s:.3} s, **{:.1} M events/s**.\n",
         n as f64 / streamed_1_s / 1e6,
         j["threads"].as_u64().unwrap_or(0),

@@ -320,11 +320,11 @@ pub fn write_labels_while<T, E: From<CsvError>>(
 /// which appears at `path` on [`crate::Staged::commit`] (with the other outputs of a run, say).
 ///
 /// The file is written by direct I/O where the file system allows it (see `direct.rs`): full
-/// 1 MiB chunks go to a second thread that writes them without the page cache (it waits on the
-/// disk, it computes next to nothing), so that the rows' formatting is the only work the
+/// 1 MiB chunks go to two more threads that write them without the page cache (they wait on
+/// the disk, they compute next to nothing), so that the rows' formatting is the only work the
 /// producer's thread does for the file, and the data are on the disk as the run ends. Elsewhere
 /// the file is written through the page cache, and synced as it grows: every 400,000 rows
-/// (about 9 MB) the second thread syncs what has been written so far, so that the final sync
+/// (about 9 MB) a second thread syncs what has been written so far, so that the final sync
 /// has only the last rows left. A label file of a DVSMOTION20-sized run is 136 MB; writing it
 /// through the page cache took as much CPU as formatting it, and its sync 0.3 s after the run.
 /// An error of those writes or syncs fails the write as the final sync's would.
