@@ -67,8 +67,8 @@ pub fn child(args: &[String]) -> Result<()> {
     let threaded = PipelineConfig { threads, ..cfg.clone() };
     let threaded_s = best_of(|| Ok(run(&rec, &threaded)?.timings.total_s))?;
     // as `evtrack run` does it: labels.csv written during the run (until renamed into place)
-    let streamed_1_s = best_of(|| run_writing_labels(&rec, &cfg, &out))?;
-    let streamed_s = best_of(|| run_writing_labels(&rec, &threaded, &out))?;
+    let (streamed_1_s, produced_1_s) = best_streamed(&rec, &cfg, &out)?;
+    let (streamed_s, produced_s) = best_streamed(&rec, &threaded, &out)?;
     let j = serde_json::json!({
         "events": events,
         "windows": windows,
@@ -85,6 +85,8 @@ pub fn child(args: &[String]) -> Result<()> {
         "format_labels_s": format_s,
         "streamed_1_s": streamed_1_s,
         "streamed_s": streamed_s,
+        "produced_1_s": produced_1_s,
+        "produced_s": produced_s,
         "peak_rss_bytes": peak_rss_bytes(),
     });
     println!("{j}");
@@ -116,15 +118,30 @@ impl std::io::Write for Opaque {
 }
 
 /// Seconds to run `cfg` on `rec` writing `out` (labels.csv) during the run, the file's sync and
-/// rename included, as `evtrack run` does.
-fn run_writing_labels(rec: &evtrack_core::Recording, cfg: &PipelineConfig, out: &Path) -> Result<f64> {
+/// rename included, as `evtrack run` does; and seconds until the last row was handed to the
+/// file's sink (the rest is the disk's: the last writes, the sync, the rename).
+fn run_writing_labels(rec: &evtrack_core::Recording, cfg: &PipelineConfig, out: &Path) -> Result<(f64, f64)> {
     let t = Instant::now();
+    let mut produced = 0.0;
     evtrack_io::write_labels_while(out, |sink| -> Result<()> {
         let o = evtrack_track::run_with_sink(rec, cfg, &mut |p| sink.push(p.label_rows(rec, sink.rows_written())))?;
         let _ = sink.push(o.label_rows_iter(rec).skip(sink.rows_written()));
+        produced = t.elapsed().as_secs_f64();
         Ok(())
     })?;
-    Ok(t.elapsed().as_secs_f64())
+    Ok((t.elapsed().as_secs_f64(), produced))
+}
+
+/// [`run_writing_labels`]'s fastest of [`BEST_OF`] runs (both figures of that run).
+fn best_streamed(rec: &evtrack_core::Recording, cfg: &PipelineConfig, out: &Path) -> Result<(f64, f64)> {
+    let mut best = (f64::INFINITY, f64::INFINITY);
+    for _ in 0..BEST_OF {
+        let r = run_writing_labels(rec, cfg, out)?;
+        if r.0 < best.0 {
+            best = r;
+        }
+    }
+    Ok(best)
 }
 
 /// The anchors' baseline case side by side: 33 ms windows of about 5k events on a DAVIS346 (the
@@ -263,15 +280,21 @@ pub fn main(args: &[String], root: &Path) -> Result<()> {
         std::mem::size_of::<evtrack_core::Event>()
     );
     let (streamed_1_s, streamed_s) = (f("streamed_1_s"), f("streamed_s"));
+    let (produced_1_s, produced_s) = (f("produced_1_s"), f("produced_s"));
     let _ = writeln!(
         md,
         "As `evtrack run` does it, labels.csv written during the run (rows of every finished window; the \
          file's sync and rename included; the formatted rows are written by direct I/O from two threads of the sink that wait on \
          the disk, or, where the file system refuses direct I/O, the file is synced as it grows by a thread): one core {streamed_1_s:.3} s, **{:.1} M events/s**; {} threads \
-         {streamed_s:.3} s, **{:.1} M events/s**.\n",
+         {streamed_s:.3} s, **{:.1} M events/s**. Every row was formatted and handed to the sink by {produced_1_s:.3} s on one \
+         core (**{:.1} M events/s**) and by {produced_s:.3} s on {} threads ({:.1} M events/s); the rest is the disk's (the last \
+         writes, the sync, the rename).\n",
         n as f64 / streamed_1_s / 1e6,
         j["threads"].as_u64().unwrap_or(0),
         n as f64 / streamed_s / 1e6,
+        n as f64 / produced_1_s / 1e6,
+        j["threads"].as_u64().unwrap_or(0),
+        n as f64 / produced_s / 1e6,
     );
     let _ = writeln!(
         md,
