@@ -33,13 +33,18 @@ impl Bitset {
     /// `None` when the box is too large for the number of points (the caller falls back).
     pub fn new(points: &[[u16; 2]], pad: i64, max_words: usize) -> Option<Self> {
         let (x0, y0, x1, y1) = bounding_box(points);
-        let width = (x1 - x0) as usize + 1 + 2 * pad as usize;
-        let rows = (y1 - y0) as usize + 1 + 2 * pad as usize;
-        let wpr = width.div_ceil(64) + 1;
+        let (bw, bh) = ((x1 - x0) as usize + 1, (y1 - y0) as usize + 1);
+        let (wpr, rows) = Self::layout(bw, bh, pad);
         if wpr.checked_mul(rows)? > max_words {
             return None;
         }
         Some(Self { words: vec![0; wpr * rows], wpr, x0: x0 as i64, y0: y0 as i64, pad, rows })
+    }
+
+    /// Words per row and rows of the bitset of a `bw` x `bh` bounding box padded by `pad`.
+    fn layout(bw: usize, bh: usize, pad: i64) -> (usize, usize) {
+        let pad = 2 * pad as usize;
+        ((bw + pad).div_ceil(64) + 1, bh + pad)
     }
 
     #[inline]
@@ -346,16 +351,23 @@ struct Occupancy {
 }
 
 impl Occupancy {
+    /// Largest `floor(eps)` of the row-span method.
+    const MAX_R: i64 = 64;
+
+    /// Most words of the bitset for `n` pixels (a sparser box falls back).
+    fn max_words(n: usize) -> usize {
+        32 * n + (1 << 16)
+    }
+
     /// `None` when the pixels are not distinct, eps is too large for the row-span method
     /// (`r > 64`), or the bounding box is too sparse for a bitset.
     fn new(pixels: &[[u16; 2]], t2: f64) -> Option<Self> {
         let n = pixels.len();
         let r = t2.sqrt().floor() as i64;
-        if r > 64 {
+        if r > Self::MAX_R {
             return None;
         }
-        let max_words = 32 * n + (1 << 16);
-        let mut bits = Bitset::new(pixels, r.max(1), max_words)?;
+        let mut bits = Bitset::new(pixels, r.max(1), Self::max_words(n))?;
         // (u32 pairs: half the memory of usize ones, for the scattered writes that use them)
         let coords: Vec<(u32, u32)> = pixels
             .iter()
@@ -445,19 +457,19 @@ pub(crate) fn keep_lattice(
     let r = t2.sqrt().floor() as i64;
     let shared = near.and_then(|d| d.occupied).filter(|o| {
         let pad = r.max(1);
-        let (bw, bh) = (o.bw, o.bits.rows - 2 * o.bits.pad as usize);
-        let wpr = (bw + 2 * pad as usize).div_ceil(64) + 1;
+        let (wpr, rows) = Bitset::layout(o.bw, o.bits.rows - 2 * o.bits.pad as usize, pad);
         o.coords.len() == n
-            && r <= 64
+            && r <= Occupancy::MAX_R
             && pad <= o.bits.pad
-            && wpr.checked_mul(bh + 2 * pad as usize).is_some_and(|w| w <= 32 * n + (1 << 16))
+            && wpr.checked_mul(rows).is_some_and(|w| w <= Occupancy::max_words(n))
     });
-    let owned;
+    let (own_bits, own_coords);
     let (bits, coords, hw, r) = match shared {
         Some(o) => (&o.bits, &o.coords[..], half_widths(t2, r), r as usize),
         None => {
-            owned = Occupancy::new(pixels, t2)?;
-            (&owned.bits, &owned.coords[..], owned.hw.clone(), owned.r)
+            let Occupancy { bits, coords, hw, r } = Occupancy::new(pixels, t2)?;
+            (own_bits, own_coords) = (bits, coords);
+            (&own_bits, &own_coords[..], hw, r)
         }
     };
     let hint = hints(near, n, min_pts, t2);

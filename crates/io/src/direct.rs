@@ -1,9 +1,9 @@
 //! A file written by direct I/O (`O_DIRECT`) from threads of its own: the writer hands over
 //! full chunks of block-aligned memory with their offsets, two threads write them (two writes
 //! in flight), and the device reads them from that memory. Nothing is copied into the page
-//! cache, whose per-page work (the copy, the delayed allocation, the accounting) took as much CPU
-//! as formatting `labels.csv` itself; the threads only wait on the device. The last chunk is padded with zeros
-//! to the block size and the file cut back to its length.
+//! cache, whose per-page work (the copy, the delayed allocation, the accounting) took as much
+//! CPU as formatting `labels.csv` itself; the threads only wait on the device. The last chunk
+//! is padded with zeros to the block size and the file cut back to its length.
 //!
 //! Linux only. Where the file system refuses direct I/O (tmpfs, some network and FUSE file
 //! systems), or on other systems, [`Direct::open`] gives `None` and the caller writes through
@@ -144,7 +144,7 @@ pub(crate) struct Chunks<'s> {
     direct: &'s Direct,
     tx: Option<SyncSender<Chunk>>,
     pool: Receiver<Vec<u8>>,
-    /// Buffers made so far (at most [`BUFFERS`]; then the thread's are reused).
+    /// Buffers made so far (at most [`BUFFERS`]; then the threads' are reused).
     made: usize,
     /// File length handed over so far.
     offset: u64,
@@ -174,7 +174,7 @@ impl Chunks<'_> {
 
     /// The error of writing threads that are gone (they failed, or panicked).
     fn lost(&self) -> io::Error {
-        self.direct.failed().unwrap_or_else(|| io::Error::other("the direct-I/O writing thread stopped"))
+        self.direct.failed().unwrap_or_else(|| io::Error::other("the direct-I/O writing threads stopped"))
     }
 
     /// Hands over the last bytes `buf[at..at + len]` (any `len`; the buffer must hold them

@@ -345,11 +345,13 @@ fn stage_labels_with<T, E: From<CsvError>>(
     let mut write_error = None;
     let written = crate::atomic::stage_write_at(path, |tmp, w| {
         let direct = if allow_direct { direct::Direct::open(tmp, w.get_ref().try_clone()?) } else { None };
-        let behind = WriteBehind::new(w.get_ref().try_clone()?);
+        // (the syncs as the file grows are for the page-cache path only)
+        let behind = if direct.is_none() { Some(WriteBehind::new(w.get_ref().try_clone()?)) } else { None };
         std::thread::scope(|scope| {
-            let out = match &direct {
-                Some(d) => SinkOut::Direct(d.start(scope)),
-                None => SinkOut::Cached { w, behind: behind.start(scope), synced_at: 0 },
+            let out = match (&direct, &behind) {
+                (Some(d), _) => SinkOut::Direct(d.start(scope)),
+                (None, Some(b)) => SinkOut::Cached { w, behind: b.start(scope), synced_at: 0 },
+                (None, None) => unreachable!("one of the two is made above"),
             };
             let mut sink = LabelSink { out, rows: LabelsWriter::new(), written: 0, error: None };
             let r = produce(&mut sink);
@@ -370,7 +372,7 @@ fn stage_labels_with<T, E: From<CsvError>>(
             produced = Some(r);
             finished
         })?;
-        behind.result()
+        behind.map_or(Ok(()), WriteBehind::result)
     });
     let io_error = |source| E::from(CsvError::Io { file: path.to_path_buf(), source });
     if let Some(e) = write_error {
