@@ -251,6 +251,7 @@ pub(crate) fn knn_points<const D: usize>(points: &[[f64; D]], k: usize) -> Vec<f
 #[cfg(test)]
 mod tests {
     use super::*;
+    use rand::seq::SliceRandom;
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
@@ -344,6 +345,11 @@ mod tests {
                 }
                 assert_eq!(knn_pixels(&px, k), brute_pixels(&px, k), "case {case}, n {n}, k {k}");
             }
+            // in any input order (the table search visits the pixels in row-major order and
+            // writes each one's row by its input index)
+            let mut shuffled = px.clone();
+            shuffled.shuffle(&mut rng);
+            assert_eq!(knn_pixels(&shuffled, 12.min(n)), brute_pixels(&shuffled, 12.min(n)), "case {case}, shuffled");
         }
     }
 

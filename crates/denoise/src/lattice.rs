@@ -142,21 +142,36 @@ pub(crate) struct Ranked {
 
 impl Ranked {
     pub fn new(bits: Bitset) -> Self {
-        let mut rank = Vec::with_capacity(bits.words.len());
-        let mut acc = 0u32;
-        for w in &bits.words {
-            rank.push(acc);
-            acc += w.count_ones();
-        }
+        let rank = word_ranks(&bits.words);
         Self { bits, rank }
     }
 
     #[inline]
     pub fn index(&self, x: usize, y: usize) -> usize {
-        let w = y * self.bits.wpr + x / 64;
-        let below = self.bits.words[w] & ((1u64 << (x % 64)) - 1);
-        self.rank[w] as usize + below.count_ones() as usize
+        rank_of(&self.bits, &self.rank, x, y)
     }
+}
+
+/// Per word of `words`, the number of set bits in the words before it.
+fn word_ranks(words: &[u64]) -> Vec<u32> {
+    let mut acc = 0u32;
+    words
+        .iter()
+        .map(|w| {
+            let r = acc;
+            acc += w.count_ones();
+            r
+        })
+        .collect()
+}
+
+/// The row-major index of set pixel `(x, y)` of `bits` among its set pixels, with `rank` its
+/// [`word_ranks`].
+#[inline]
+fn rank_of(bits: &Bitset, rank: &[u32], x: usize, y: usize) -> usize {
+    let w = y * bits.wpr + x / 64;
+    let below = bits.words[w] & ((1u64 << (x % 64)) - 1);
+    rank[w] as usize + below.count_ones() as usize
 }
 
 /// Largest `dx >= 0` with `dx^2 + dy^2 <= t2`, for `dy = 0..=r` (`t2` from `eps_sq_bound`).
@@ -871,6 +886,18 @@ fn knn_table(
         }
         bits.set(x, y);
     }
+    // The pixels are searched in the bitset's row-major order (`order`: input index and local
+    // coordinates), whatever their input order (the pipeline's is first-seen): a pixel's
+    // neighbourhood rows, square counts and disk rows are then mostly near the one before's (in
+    // cache; the 5 x 5 rows reused below). Each pixel's distances do not depend on the order;
+    // `row_of` is written by input index. (About 4 % less time on the simulated hands' windows.)
+    let mut order = vec![(0u32, 0u32, 0u32); n];
+    {
+        let rank = word_ranks(&bits.words);
+        for (i, &(x, y)) in local.iter().enumerate() {
+            order[rank_of(&bits, &rank, x as usize + PAD, y as usize + PAD)] = (i as u32, x, y);
+        }
+    }
     // summed-area table: sat[(y + 1) * sw + x + 1] = pixels in [0, x] x [0, y] (local coordinates)
     // modulo 2^16, built when the first pixel needs the wider search (half the memory of full
     // counts). A square's count taken modulo 2^16 is exact below 2^16 pixels and never above the
@@ -932,13 +959,27 @@ fn knn_table(
     // rows written so far
     let mut n_rows = 0u32;
     out.reserve(n * k);
-    row_of.reserve(n);
-    for &(ux, uy) in &local {
+    row_of.resize(n, 0);
+    // The 5 x 5 neighbourhoods' rows: the two words of each of the five rows around a pixel's
+    // column group (`near_at`: the top row's first word), kept while the next pixels share them
+    // (the next pixel in row-major order is mostly the next column).
+    let mut near_at = usize::MAX;
+    let mut near_rows = [0u128; 5];
+    for &(i, ux, uy) in &order {
         let (px, py) = (ux as usize + PAD, uy as usize + PAD);
         if k <= 25 {
+            let at = (py - 2) * bits.wpr + (px - 2) / 64;
+            if at != near_at {
+                near_at = at;
+                let w = &bits.words[at..at + 4 * bits.wpr + 2];
+                for (r, v) in near_rows.iter_mut().enumerate() {
+                    *v = w[r * bits.wpr] as u128 | (w[r * bits.wpr + 1] as u128) << 64;
+                }
+            }
+            let sh = (px - 2) % 64;
             let mut word = 0u32;
-            for r in 0..5 {
-                word |= (bits.short_span(py + r - 2, px - 2, px + 2) as u32) << (5 * r);
+            for (r, v) in near_rows.iter().enumerate() {
+                word |= ((v >> sh) as u32 & 31) << (5 * r);
             }
             if word.count_ones() as usize >= k {
                 let row = &mut key_row[shell_key(word) as usize];
@@ -951,11 +992,11 @@ fn knn_table(
                         out.extend(shell_fill::<25>(word)[..k].iter().map(|&d| d as u64));
                     }
                 }
-                row_of.push(*row);
+                row_of[i as usize] = *row;
                 continue;
             }
         }
-        row_of.push(n_rows);
+        row_of[i as usize] = n_rows;
         n_rows += 1;
         if !sat_built {
             build_sat(&mut sat);
