@@ -45,11 +45,11 @@ fn overlap_windows(tracks: &[ObjectState]) -> Vec<u32> {
 /// Per-event accuracy on the events of `wins` (one id matching over them).
 fn accuracy_on(c: &Case, out: &RunOutput, wins: &[u32]) -> f64 {
     let (mut t, mut p, mut f) = (Vec::new(), Vec::new(), Vec::new());
-    for i in 0..c.truth.len() {
-        if wins.contains(&out.frames[i]) {
-            t.push(c.truth[i]);
-            p.push(out.labels[i]);
-            f.push(out.frames[i]);
+    for ((&truth, &label), frame) in c.truth.iter().zip(&out.labels).zip(out.frames()) {
+        if wins.contains(&frame) {
+            t.push(truth);
+            p.push(label);
+            f.push(frame);
         }
     }
     score_labels(&t, &p, &f).unwrap().whole_recording.accuracy
@@ -63,7 +63,7 @@ fn accuracy_on(c: &Case, out: &RunOutput, wins: &[u32]) -> f64 {
 /// `(object, window, id)` rows.
 fn ids_persist_through_crossings(c: &Case, out: &RunOutput, crossing: &[u32]) -> Vec<(u32, u32, u32)> {
     let mut bad = Vec::new();
-    for (t, seq) in majority_ids(&c.truth, &out.labels, &out.frames).unwrap() {
+    for (t, seq) in majority_ids(&c.truth, &out.labels, &out.frames()).unwrap() {
         let outside: Vec<&(u32, u32)> = seq.iter().filter(|(w, _)| !crossing.contains(w)).collect();
         if let Some(&&(_, id0)) = outside.first() {
             bad.extend(outside.iter().filter(|(_, p)| *p != id0).map(|&&(w, p)| (t, w, p)));
@@ -117,7 +117,7 @@ fn measure(c: &Case, mode: &str, clusters: &str) -> Figures {
     let cfg = PipelineConfig::from_toml(&toml).unwrap();
     let out = run(&c.rec, &cfg).unwrap();
     assert_eq!(out.labels.len(), c.truth.len());
-    let r = score_labels(&c.truth, &out.labels, &out.frames).unwrap();
+    let r = score_labels(&c.truth, &out.labels, &out.frames()).unwrap();
     let ow = overlap_windows(&c.tracks);
     assert!(!ow.is_empty(), "the scene has a crossing");
     let errs = centroid_errors(c, &out, &r);

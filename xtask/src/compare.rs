@@ -118,7 +118,7 @@ pub fn compare(datasets: &[Dataset], methods: &[Method], dir: &Path) -> Result<V
             let t = Instant::now();
             let out = run(&l.recording, &cfg).with_context(|| format!("evtrack on {}", ds.key))?;
             seconds += t.elapsed().as_secs_f64();
-            reports.push(score_labels(&l.truth, &out.labels, &out.frames)?);
+            reports.push(score_labels(&l.truth, &out.labels, &out.frames())?);
         }
         rows.push(row(&ds.key, "evtrack", &reports, seconds));
         // the recordings as files, once (before the methods: a file no method reads is not written)

@@ -185,7 +185,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 
     let accuracy = match &truth {
         Some(t) => {
-            let r = evtrack_eval::score_labels(t, &out.labels, &out.frames)?;
+            let r = evtrack_eval::score_labels(t, &out.labels, &out.frames())?;
             println!(
                 "per-event accuracy {:.2} % (one id matching for the whole run; {:.2} % with per-window matching), \
                  macro F1 {:.3}, id switches {}",

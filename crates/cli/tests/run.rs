@@ -83,7 +83,7 @@ fn labels_written_during_the_run_are_the_runs() {
         let lib = evtrack_track::run(&rec, &cfg).unwrap();
         // (the tail after the last APS frame is in no window: frame = number of windows)
         if window == "aps-drop-tail" {
-            assert!(lib.frames.last() == Some(&(lib.windows.len() as u32)), "a tail outside every window");
+            assert!(lib.frames().last() == Some(&(lib.windows.len() as u32)), "a tail outside every window");
         }
         let mut want = Vec::new();
         evtrack_io::write_labels_to(&mut want, lib.label_rows_iter(&rec)).unwrap();

@@ -1,7 +1,7 @@
 //! The whole pipeline on a recording: framing, noise removal, clustering,
 //! hulls, tracking and per-event labels, with per-stage timings.
 
-use std::ops::ControlFlow;
+use std::ops::{ControlFlow, Range};
 use std::time::{Duration, Instant};
 
 use evtrack_cluster::{ClusterParams, ValidParams, select_k};
@@ -21,6 +21,9 @@ pub const SINGLE_OBJECT_SILHOUETTE: f64 = 0.5;
 pub struct WindowSummary {
     /// Window index.
     pub index: u32,
+    /// Index of the window's first event in the recording: its events are
+    /// `first_event..first_event + events` (the events of a window are contiguous).
+    pub first_event: usize,
     /// Start (us).
     pub t_start_us: i64,
     /// End (us, exclusive).
@@ -72,10 +75,8 @@ pub struct RunOutput {
     /// Per event of the recording (input order): object id, 0 for noise,
     /// removed, or outside every window.
     pub labels: Vec<u32>,
-    /// Per event: its window index; events in no window (the tail dropped by
-    /// `aps-drop-tail`) get the number of windows.
-    pub frames: Vec<u32>,
-    /// Per window.
+    /// Per window (each names its events: [`WindowSummary::first_event`],
+    /// [`WindowSummary::events`]; [`RunOutput::frames`] gives each event's window).
     pub windows: Vec<WindowSummary>,
     /// Per stage.
     pub timings: StageTimings,
@@ -92,6 +93,13 @@ impl RunOutput {
         if self.timings.total_s > 0.0 { self.labels.len() as f64 / self.timings.total_s } else { 0.0 }
     }
 
+    /// Per event (input order): its window index; events in no window (the tail dropped by
+    /// `aps-drop-tail`, say) get the number of windows. Computed from the windows' event ranges
+    /// (the run does not store an array per event for it).
+    pub fn frames(&self) -> Vec<u32> {
+        frames_of(&self.windows, self.labels.len(), self.windows.len() as u32)
+    }
+
     /// One label row per event of `rec` (which must be the recording that was run).
     pub fn label_rows(&self, rec: &Recording) -> Vec<LabelRow> {
         self.label_rows_iter(rec).collect()
@@ -100,7 +108,7 @@ impl RunOutput {
     /// The rows of [`RunOutput::label_rows`] one at a time (for writing them without holding
     /// them all).
     pub fn label_rows_iter<'a>(&'a self, rec: &'a Recording) -> impl Iterator<Item = LabelRow> + 'a {
-        label_rows(rec.events(), &self.labels, &self.frames)
+        label_rows(rec.events(), &self.labels, 0, &self.windows, self.windows.len() as u32)
     }
 
     /// Every window's object states in window order (the rows of tracks.csv).
@@ -333,33 +341,74 @@ pub struct Progress<'a> {
     /// [`RunOutput::labels`] will hold them. They reach the first event of the next window (all
     /// events after the last one), so a caller can write them out while the run goes on.
     pub labels: &'a [u32],
-    /// The same events' windows, as [`RunOutput::frames`] will hold them.
-    pub frames: &'a [u32],
+    /// The windows done so far, in order (as [`RunOutput::windows`] will hold them).
+    pub windows: &'a [WindowSummary],
 }
 
 impl Progress<'_> {
     /// The rows of the final events `from..` (events of `rec`, the recording run on), as
     /// [`RunOutput::label_rows_iter`] gives them.
     pub fn label_rows<'a>(&'a self, rec: &'a Recording, from: usize) -> impl Iterator<Item = LabelRow> + 'a {
-        let from = from.min(self.labels.len());
-        // (another recording than the one run on gives as many rows as both have, not a panic)
-        label_rows(rec.events().get(from..).unwrap_or(&[]), &self.labels[from..], &self.frames[from..])
+        label_rows(rec.events(), self.labels, from, self.windows, self.windows_total as u32)
+    }
+
+    /// The windows of the events `0..labels.len()`, as [`RunOutput::frames`] will give them.
+    pub fn frames(&self) -> Vec<u32> {
+        frames_of(self.windows, self.labels.len(), self.windows_total as u32)
     }
 }
 
-/// One label row per event, from its label and window.
+/// The runs of the events `from..n` that share a window index, in order: `(events, index)` for
+/// each window of `windows` (in order, with disjoint event ranges in increasing order), `none`
+/// for the events before, between and after them.
+fn frame_runs(windows: &[WindowSummary], from: usize, n: usize, none: u32) -> Vec<(Range<usize>, u32)> {
+    let mut runs = Vec::with_capacity(2 * windows.len() + 1);
+    let mut at = from.min(n);
+    for w in windows {
+        let (start, end) = (w.first_event.clamp(at, n), (w.first_event + w.events).clamp(at, n));
+        if at < start {
+            runs.push((at..start, none));
+        }
+        if start < end {
+            runs.push((start..end, w.index));
+        }
+        at = end;
+    }
+    if at < n {
+        runs.push((at..n, none));
+    }
+    runs
+}
+
+/// Per event `0..n`: its window index ([`frame_runs`]).
+fn frames_of(windows: &[WindowSummary], n: usize, none: u32) -> Vec<u32> {
+    let mut out = Vec::with_capacity(n);
+    for (r, f) in frame_runs(windows, 0, n, none) {
+        out.resize(r.end, f);
+    }
+    out
+}
+
+/// One label row per event `from..` of `labels` (the events of `events` with those indices),
+/// from its label and its window ([`frame_runs`]).
 fn label_rows<'a>(
     events: &'a [evtrack_core::Event],
     labels: &'a [u32],
-    frames: &'a [u32],
+    from: usize,
+    windows: &'a [WindowSummary],
+    none: u32,
 ) -> impl Iterator<Item = LabelRow> + 'a {
-    events.iter().zip(labels.iter().zip(frames)).map(|(e, (&label, &frame))| LabelRow {
-        t_us: e.t,
-        x: e.x,
-        y: e.y,
-        p: e.p,
-        frame,
-        label,
+    // (another recording than the one run on gives as many rows as both have, not a panic)
+    let n = labels.len().min(events.len());
+    frame_runs(windows, from, n, none).into_iter().flat_map(move |(r, frame)| {
+        events[r.clone()].iter().zip(&labels[r]).map(move |(e, &label)| LabelRow {
+            t_us: e.t,
+            x: e.x,
+            y: e.y,
+            p: e.p,
+            frame,
+            label,
+        })
     })
 }
 
@@ -404,9 +453,6 @@ pub fn run_with_sink(
         clusterer: ClusterAdapter::new(config.cluster.clone())?,
         tracker: Tracker::new(config.tracker_params(), config.seed)?,
         labels: vec![0u32; events.len()],
-        // (zero pages until written: `take` writes every window's events, `tell` the others, so
-        // the array is not filled first; with no window, 0 is the number of windows)
-        frames: vec![0u32; events.len()],
         summaries: Vec::with_capacity(wins.len()),
         timings,
         res: rec.resolution(),
@@ -470,9 +516,9 @@ pub fn run_with_sink(
             Ok(())
         })?;
     }
-    let Sequential { labels, frames, summaries, mut timings, .. } = seq;
+    let Sequential { labels, summaries, mut timings, .. } = seq;
     timings.total_s = t_total.elapsed().as_secs_f64();
-    Ok(RunOutput { labels, frames, windows: summaries, timings })
+    Ok(RunOutput { labels, windows: summaries, timings })
 }
 
 /// A window ready for the tracker: its points (active pixels) after noise removal, and for each
@@ -656,7 +702,6 @@ struct Sequential<'a> {
     clusterer: ClusterAdapter,
     tracker: Tracker,
     labels: Vec<u32>,
-    frames: Vec<u32>,
     summaries: Vec<WindowSummary>,
     timings: StageTimings,
     res: evtrack_core::Resolution,
@@ -673,21 +718,11 @@ impl Sequential<'_> {
         sink: &mut dyn FnMut(&Progress<'_>) -> ControlFlow<()>,
     ) -> Result<(), TrackError> {
         let upto = wins.get(wi + 1).map_or(self.labels.len(), |w| w.range.start);
-        // the events in no window up to `upto` (before the first window, between this window and
-        // the next, after the last) take the number of windows
-        let none = wins.len() as u32;
-        let w = &wins[wi].range;
-        if wi == 0 {
-            self.frames[..w.start].fill(none);
-        }
-        if w.end < upto {
-            self.frames[w.end..upto].fill(none);
-        }
         let p = Progress {
             windows_done: wi + 1,
             windows_total: wins.len(),
             labels: &self.labels[..upto],
-            frames: &self.frames[..upto],
+            windows: &self.summaries,
         };
         let t = Instant::now();
         let flow = sink(&p);
@@ -725,14 +760,14 @@ impl Sequential<'_> {
         // Per-event labels.
         let t = Instant::now();
         let labels = &mut self.labels[w.range.clone()];
-        for ((l, f), &s) in labels.iter_mut().zip(&mut self.frames[w.range.clone()]).zip(&p.event_point) {
-            *f = g;
+        for (l, &s) in labels.iter_mut().zip(&p.event_point) {
             *l = if s == u32::MAX { 0 } else { out.labels[s as usize] };
         }
         self.timings.labels_s += t.elapsed().as_secs_f64();
 
         self.summaries.push(WindowSummary {
             index: g,
+            first_event: w.range.start,
             t_start_us: w.t_start,
             t_end_us: w.t_end,
             events: w.range.len(),
@@ -807,7 +842,7 @@ mod tests {
                 cfg.threads = threads;
                 let mut done = Vec::new();
                 let many = run_with_progress(&rec, &cfg, &mut |d, n| done.push((d, n))).unwrap();
-                assert_eq!((&many.labels, &many.frames, &many.windows), (&one.labels, &one.frames, &one.windows));
+                assert_eq!((&many.labels, &many.windows), (&one.labels, &one.windows));
                 let n = one.windows.len();
                 assert_eq!(done, (1..=n).map(|d| (d, n)).collect::<Vec<_>>(), "progress in window order");
             }
@@ -835,11 +870,12 @@ mod tests {
                 cfg.threads = threads;
                 let mut seen: Vec<(usize, Vec<u32>, Vec<u32>)> = Vec::new();
                 let out = run_with_sink(&rec, &cfg, &mut |p| {
-                    seen.push((p.windows_done, p.labels.to_vec(), p.frames.to_vec()));
+                    seen.push((p.windows_done, p.labels.to_vec(), p.frames()));
                     ControlFlow::Continue(())
                 })
                 .unwrap();
-                assert!((&out.labels, &out.frames, &out.windows) == (&all.labels, &all.frames, &all.windows));
+                assert!((&out.labels, &out.windows) == (&all.labels, &all.windows));
+                let frames_all = out.frames();
                 let n = out.windows.len();
                 assert_eq!(seen.iter().map(|s| s.0).collect::<Vec<_>>(), (1..=n).collect::<Vec<_>>());
                 let mut before = 0;
@@ -847,7 +883,7 @@ mod tests {
                     // a growing prefix, already final, reaching the next window
                     assert!(labels.len() >= before && labels.len() == frames.len());
                     assert!(labels[..] == out.labels[..labels.len()], "window {done}: labels not final");
-                    assert!(frames[..] == out.frames[..frames.len()], "window {done}: frames not final");
+                    assert!(frames[..] == frames_all[..frames.len()], "window {done}: frames not final");
                     if *done < n {
                         assert!(frames.iter().all(|&f| (f as usize) < *done), "window {done}");
                     }
@@ -866,6 +902,37 @@ mod tests {
         }
     }
 
+    /// Each event's window from the windows' event ranges: events before, between and after the
+    /// windows take `none`, and the runs start where asked.
+    #[test]
+    fn frames_come_from_the_windows_event_ranges() {
+        let win = |index: u32, first_event: usize, events: usize| WindowSummary {
+            index,
+            first_event,
+            t_start_us: 0,
+            t_end_us: 0,
+            events,
+            pixels: 0,
+            points: 0,
+            events_kept: 0,
+            eps: None,
+            eps_fallback: None,
+            objects: Vec::new(),
+            counts: Vec::new(),
+            overlaps: Vec::new(),
+            ended: Vec::new(),
+        };
+        // events 0..2 in no window, 2..5 window 0, 5..5 window 1 (empty), 5..6 none, 6..8 window 2,
+        // 8..10 none
+        let wins = [win(0, 2, 3), win(1, 5, 0), win(2, 6, 2)];
+        assert_eq!(frames_of(&wins, 10, 3), [3, 3, 0, 0, 0, 3, 2, 2, 3, 3]);
+        assert_eq!(frame_runs(&wins, 4, 10, 3), [(4..5, 0), (5..6, 3), (6..8, 2), (8..10, 3)]);
+        assert_eq!(frame_runs(&wins, 7, 7, 3), []);
+        // a prefix of the events (as a progress report sees them)
+        assert_eq!(frames_of(&wins[..2], 6, 3), [3, 3, 0, 0, 0, 3]);
+        assert_eq!(frames_of(&[], 2, 0), [0, 0]);
+    }
+
     #[test]
     fn pipeline_labels_every_event_and_keeps_ids() {
         let (rec, truth) = crossing_recording();
@@ -876,7 +943,7 @@ mod tests {
             let out = run(&rec, &cfg).unwrap();
             assert_eq!(out.labels.len(), rec.events().len());
             assert_eq!(out.windows.len(), 26);
-            assert!(out.frames.iter().all(|&f| f < 26));
+            assert!(out.frames().iter().all(|&f| f < 26));
             assert!(out.windows.iter().filter(|w| w.events > 0).all(|w| w.eps.is_some()));
             // Isolated noise is removed.
             let noise_kept = truth.iter().zip(&out.labels).filter(|(t, l)| **t == 0 && **l != 0).count();
@@ -889,7 +956,7 @@ mod tests {
                 // The same id for each object in the first and last window.
                 let major = |w: u32, id: u32| {
                     let mut n = [0usize; 4];
-                    for ((t, l), f) in truth.iter().zip(&out.labels).zip(&out.frames) {
+                    for ((t, l), f) in truth.iter().zip(&out.labels).zip(&out.frames()) {
                         if *f == w && *t == id {
                             n[*l as usize] += 1;
                         }

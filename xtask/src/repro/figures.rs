@@ -168,7 +168,7 @@ pub fn all(datasets: &[Dataset], results: &[DatasetResult], out: &Path) -> Resul
             rec,
             &regular.labels,
             w_show,
-            &regular.frames,
+            &regular.frames(),
             &objects_of(&regular, w_show),
             &truth_of(w_show),
         ),
@@ -180,7 +180,7 @@ pub fn all(datasets: &[Dataset], results: &[DatasetResult], out: &Path) -> Resul
             rec,
             &hybrid.labels,
             w_show,
-            &hybrid.frames,
+            &hybrid.frames(),
             &objects_of(&hybrid, w_show),
             &truth_of(w_show),
         ),
@@ -191,7 +191,7 @@ pub fn all(datasets: &[Dataset], results: &[DatasetResult], out: &Path) -> Resul
         rec,
         &hybrid.labels,
         w_overlap,
-        &hybrid.frames,
+        &hybrid.frames(),
         &objects_of(&hybrid, w_overlap),
         &[],
     );
@@ -201,7 +201,7 @@ pub fn all(datasets: &[Dataset], results: &[DatasetResult], out: &Path) -> Resul
     save(&c, &dir.join("fig4_tracking.png"))?;
 
     // Figure 12: the ground truth of window 7.
-    let frames: Vec<u32> = hybrid.frames.clone();
+    let frames: Vec<u32> = hybrid.frames();
     save(
         &labelled_scatter("ground-truth labels, window 7 (gray: noise)", rec, &l.truth, 7, &frames, &[], &[]),
         &dir.join("fig12_truth.png"),
@@ -309,7 +309,7 @@ pub fn street(root: &Path, out: &Path) -> Result<Option<String>> {
             &rec,
             &o.labels,
             w,
-            &o.frames,
+            &o.frames(),
             &objects_of(&o, w),
             &[],
         );

@@ -175,7 +175,7 @@ fn score_cell(ds: &Dataset, si: usize, ai: usize) -> Result<Cell> {
         let out = run(&l.recording, &cfg).with_context(|| format!("{} {alg} scenario {si}", ds.key))?;
         seconds += t0.elapsed().as_secs_f64();
         events += l.recording.events().len();
-        let labels = score_labels(&l.truth, &out.labels, &out.frames)?;
+        let labels = score_labels(&l.truth, &out.labels, &out.frames())?;
         let tracking = match &l.truth_tracks {
             Some(t) => Some(score_tracks(t, &out.tracks(), &TrackingParams::default())?),
             None => None,
