@@ -124,8 +124,10 @@ fn run_writing_labels(rec: &evtrack_core::Recording, cfg: &PipelineConfig, out: 
     let t = Instant::now();
     let mut produced = 0.0;
     evtrack_io::write_labels_while(out, |sink| -> Result<()> {
-        let o = evtrack_track::run_with_sink(rec, cfg, &mut |p| sink.push(p.label_rows(rec, sink.rows_written())))?;
-        let _ = sink.push(o.label_rows_iter(rec).skip(sink.rows_written()));
+        let o = evtrack_track::run_with_sink(rec, cfg, &mut |p| {
+            sink.push_runs(p.label_row_runs(rec, sink.rows_written()))
+        })?;
+        let _ = sink.push_runs(o.label_row_runs(rec, sink.rows_written()));
         produced = t.elapsed().as_secs_f64();
         Ok(())
     })?;

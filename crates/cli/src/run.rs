@@ -169,11 +169,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         let out = run_with_sink(&rec, &cfg, &mut |p| {
             bar.set_length(p.windows_total as u64);
             bar.set_position(p.windows_done as u64);
-            sink.push(p.label_rows(&rec, sink.rows_written()))
+            sink.push_runs(p.label_row_runs(&rec, sink.rows_written()))
         })?;
         // (the events after the last window, or all of them without a window)
         // (a write error, if any, is reported by the staging)
-        let _ = sink.push(out.label_rows_iter(&rec).skip(sink.rows_written()));
+        let _ = sink.push_runs(out.label_row_runs(&rec, sink.rows_written()));
         Ok(out)
     });
     bar.finish_and_clear();

@@ -470,6 +470,16 @@ impl LabelSink<'_> {
         if self.error.is_none() { ControlFlow::Continue(()) } else { ControlFlow::Break(()) }
     }
 
+    /// [`LabelSink::push`] of each run of rows in turn (stopping at the first that breaks): for
+    /// rows that come in runs (a run's rows formatted through a plain iterator go faster than
+    /// through one flattened over the runs).
+    pub fn push_runs<R: Borrow<LabelRow>, I: IntoIterator<Item = R>>(
+        &mut self,
+        runs: impl IntoIterator<Item = I>,
+    ) -> ControlFlow<()> {
+        runs.into_iter().try_for_each(|rows| self.push(rows))
+    }
+
     /// Rows appended so far (the header not counted).
     pub fn rows_written(&self) -> usize {
         self.written
@@ -884,9 +894,12 @@ mod tests {
                 let (pushed, staged) = stage_labels_with(
                     &path,
                     |sink| -> Result<usize, CsvError> {
-                        for piece in rows.chunks(9_999) {
+                        // (pieces, then the rest as runs)
+                        let half = n / 2;
+                        for piece in rows[..half].chunks(9_999) {
                             assert!(sink.push(piece).is_continue());
                         }
+                        assert!(sink.push_runs(rows[half..].chunks(7_777)).is_continue());
                         Ok(sink.rows_written())
                     },
                     allow_direct,

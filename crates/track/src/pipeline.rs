@@ -108,7 +108,24 @@ impl RunOutput {
     /// The rows of [`RunOutput::label_rows`] one at a time (for writing them without holding
     /// them all).
     pub fn label_rows_iter<'a>(&'a self, rec: &'a Recording) -> impl Iterator<Item = LabelRow> + 'a {
-        label_rows(rec.events(), &self.labels, 0, &self.windows, self.windows.len() as u32)
+        self.label_rows_from(rec, 0)
+    }
+
+    /// The rows of [`RunOutput::label_rows_iter`] from event `from` on (without going through
+    /// the ones before).
+    pub fn label_rows_from<'a>(&'a self, rec: &'a Recording, from: usize) -> impl Iterator<Item = LabelRow> + 'a {
+        self.label_row_runs(rec, from).flatten()
+    }
+
+    /// The rows of [`RunOutput::label_rows_from`] in runs, one per window and per gap between
+    /// windows (for a writer: each run is a plain iterator, faster to go through than the
+    /// flattened one).
+    pub fn label_row_runs<'a>(
+        &'a self,
+        rec: &'a Recording,
+        from: usize,
+    ) -> impl Iterator<Item = impl Iterator<Item = LabelRow> + 'a> + 'a {
+        label_row_runs(rec.events(), &self.labels, from, &self.windows, self.windows.len() as u32)
     }
 
     /// Every window's object states in window order (the rows of tracks.csv).
@@ -349,7 +366,16 @@ impl Progress<'_> {
     /// The rows of the final events `from..` (events of `rec`, the recording run on), as
     /// [`RunOutput::label_rows_iter`] gives them.
     pub fn label_rows<'a>(&'a self, rec: &'a Recording, from: usize) -> impl Iterator<Item = LabelRow> + 'a {
-        label_rows(rec.events(), self.labels, from, self.windows, self.windows_total as u32)
+        self.label_row_runs(rec, from).flatten()
+    }
+
+    /// The rows of [`Progress::label_rows`] in runs, as [`RunOutput::label_row_runs`] gives them.
+    pub fn label_row_runs<'a>(
+        &'a self,
+        rec: &'a Recording,
+        from: usize,
+    ) -> impl Iterator<Item = impl Iterator<Item = LabelRow> + 'a> + 'a {
+        label_row_runs(rec.events(), self.labels, from, self.windows, self.windows_total as u32)
     }
 
     /// The windows of the events `0..labels.len()`, as [`RunOutput::frames`] will give them.
@@ -389,18 +415,20 @@ fn frames_of(windows: &[WindowSummary], n: usize, none: u32) -> Vec<u32> {
     out
 }
 
-/// One label row per event `from..` of `labels` (the events of `events` with those indices),
-/// from its label and its window ([`frame_runs`]).
-fn label_rows<'a>(
+/// The label rows of events `from..` of `labels` (the events of `events` with those indices),
+/// from their labels and their windows ([`frame_runs`]), one run of rows per window (and per gap
+/// between windows): a consumer that takes each run as a plain iterator over two slices formats
+/// the rows faster than through one flattened iterator.
+fn label_row_runs<'a>(
     events: &'a [evtrack_core::Event],
     labels: &'a [u32],
     from: usize,
     windows: &'a [WindowSummary],
     none: u32,
-) -> impl Iterator<Item = LabelRow> + 'a {
+) -> impl Iterator<Item = impl Iterator<Item = LabelRow> + 'a> + 'a {
     // (another recording than the one run on gives as many rows as both have, not a panic)
     let n = labels.len().min(events.len());
-    frame_runs(windows, from, n, none).into_iter().flat_map(move |(r, frame)| {
+    frame_runs(windows, from, n, none).into_iter().map(move |(r, frame)| {
         events[r.clone()].iter().zip(&labels[r]).map(move |(e, &label)| LabelRow {
             t_us: e.t,
             x: e.x,
