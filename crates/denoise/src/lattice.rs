@@ -732,10 +732,11 @@ fn shell_fill<const N: usize>(word: u32) -> [u16; N] {
 /// `D = floor(h sqrt 2)` (`hw.len() - 1`), `hw[a]` is the half-width of rows `dy = -a` and `a`,
 /// and for the short search (`h <= SHORT_H`) `rows[i]` is, for the row `dy = i - D` (top to
 /// bottom), the mask of its columns within a span of `2 D + 1` columns centred on the pixel (bit
-/// `D + dx` for offset `dx`) and `dy^2` (empty for larger `h`).
+/// `D + dx` for offset `dx`) and `dy^2` (empty masks for larger `h`).
 struct Disk {
     hw: Vec<i64>,
-    rows: Vec<(u64, i16)>,
+    /// (64 entries, the rows past `2 D` empty: a row's bit index needs no bounds check)
+    rows: Box<[(u64, i16); 64]>,
 }
 
 /// Length of the short search's candidate buffer: at least the disk's bounding square (63 x 63)
@@ -771,7 +772,7 @@ impl DiskRows<'_> {
         while rows != 0 {
             let i = rows.trailing_zeros() as usize;
             rows &= rows - 1;
-            let (mask, dy2) = self.disk.rows[i];
+            let (mask, dy2) = self.disk.rows[i & 63];
             let row = span(self.top + i * self.wpr) & mask;
             let rest = row & row.wrapping_sub(1);
             short[m % SHORT_LEN] = sq(row.trailing_zeros()) + dy2;
@@ -799,16 +800,13 @@ fn disk(cache: &mut Vec<Option<Disk>>, h: usize) -> &Disk {
         let bound = 2 * (h as i64) * (h as i64);
         let d = bound.isqrt();
         let hw: Vec<i64> = (0..=d).map(|a| (bound - a * a).isqrt()).collect();
-        let rows = if h as i64 <= SHORT_H {
-            (-d..=d)
-                .map(|dy| {
-                    let w = hw[dy.unsigned_abs() as usize];
-                    ((u64::MAX >> (63 - 2 * w)) << (d - w), (dy * dy) as i16)
-                })
-                .collect()
-        } else {
-            Vec::new()
-        };
+        let mut rows = Box::new([(0u64, 0i16); 64]);
+        if h as i64 <= SHORT_H {
+            for (r, dy) in rows.iter_mut().zip(-d..=d) {
+                let w = hw[dy.unsigned_abs() as usize];
+                *r = ((u64::MAX >> (63 - 2 * w)) << (d - w), (dy * dy) as i16);
+            }
+        }
         Disk { hw, rows }
     })
 }
