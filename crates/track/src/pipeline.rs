@@ -481,6 +481,7 @@ pub fn run_with_sink(
         clusterer: ClusterAdapter::new(config.cluster.clone())?,
         tracker: Tracker::new(config.tracker_params(), config.seed)?,
         labels: vec![0u32; events.len()],
+        slot_labels: Vec::new(),
         summaries: Vec::with_capacity(wins.len()),
         timings,
         res: rec.resolution(),
@@ -556,10 +557,14 @@ struct Prepared {
     points: Vec<[f64; 2]>,
     /// Events per point, when centroids are weighted by them.
     weights: Vec<f64>,
-    event_point: Vec<u32>,
+    /// Per event of the window: its slot, an index into `slot_point` (its pixel's, or with
+    /// per-event decisions its point's or the removed events' slot).
+    event_slot: Vec<u32>,
+    /// Per slot: its point, `u32::MAX` when removed. (Labels then go slot by slot, then one
+    /// gather per event: one pass over the events instead of a per-event point array first.)
+    slot_point: Vec<u32>,
     /// Distinct active pixels before noise removal.
     pixels: usize,
-    kept_events: usize,
     eps: Option<f64>,
     fallback: Option<String>,
     framing_s: f64,
@@ -579,10 +584,6 @@ struct Preparer<'a> {
     /// not seen it (reset through the list after each window).
     seen: Vec<u32>,
     pixel_buf: Vec<[u16; 2]>,
-    /// Per event of the window: the index of its pixel in the pixel list.
-    event_pixel: Vec<u32>,
-    /// Per listed pixel: its point.
-    pixel_point: Vec<u32>,
     /// The k-NN table, reused window after window.
     near: PixelNeighbours,
 }
@@ -602,8 +603,6 @@ impl<'a> Preparer<'a> {
             weight_by_events,
             seen: vec![0u32; res.pixels()],
             pixel_buf: Vec::new(),
-            event_pixel: Vec::new(),
-            pixel_point: Vec::new(),
             near: PixelNeighbours::default(),
         }
     }
@@ -613,7 +612,7 @@ impl<'a> Preparer<'a> {
         let g = w.index as u32;
         let ev = &self.events[w.range.clone()];
         let res = self.res;
-        let (seen, pixel_buf, event_pixel) = (&mut self.seen, &mut self.pixel_buf, &mut self.event_pixel);
+        let (seen, pixel_buf, event_pixel) = (&mut self.seen, &mut self.pixel_buf, &mut out.event_slot);
 
         // The window's distinct active pixels (first-seen order), and each event's. Branch-free:
         // every event writes its pixel at the next free slot, which only a first sighting takes.
@@ -670,50 +669,53 @@ impl<'a> Preparer<'a> {
 
         // Active pixels of the kept events (the clustering's points, first-seen order).
         let t = Instant::now();
-        let (points, event_point, pixel_point) = (&mut out.points, &mut out.event_point, &mut self.pixel_point);
+        let (points, event_slot, slot_point) = (&mut out.points, &mut out.event_slot, &mut out.slot_point);
         points.clear();
         out.weights.clear();
-        event_point.clear();
-        pixel_point.clear();
-        pixel_point.resize(pixel_list.len(), u32::MAX);
+        slot_point.clear();
+        slot_point.resize(pixel_list.len(), u32::MAX);
         out.pixels = pixel_list.len();
         match &report {
             Some(Kept::Events(r)) => {
-                // per-event decisions: a pixel becomes a point at its first kept event
-                for (i, &q) in event_pixel.iter().enumerate() {
-                    let q = q as usize;
+                // per-event decisions: a pixel becomes a point at its first kept event (the slots
+                // hold each pixel's point meanwhile); then each event's slot is its point's plus
+                // one, 0 for the removed events
+                for (i, q) in event_slot.iter_mut().enumerate() {
                     if !r.keep[i] {
-                        event_point.push(u32::MAX);
+                        *q = 0;
                         continue;
                     }
-                    if pixel_point[q] == u32::MAX {
-                        pixel_point[q] = points.len() as u32;
-                        let [x, y] = pixel_list[q];
+                    let pq = &mut slot_point[*q as usize];
+                    if *pq == u32::MAX {
+                        *pq = points.len() as u32;
+                        let [x, y] = pixel_list[*q as usize];
                         points.push([x as f64, y as f64]);
                     }
-                    event_point.push(pixel_point[q]);
+                    *q = *pq + 1;
                 }
+                slot_point.clear();
+                slot_point.push(u32::MAX);
+                slot_point.extend(0..points.len() as u32);
             }
             _ => {
                 // per-pixel decisions: the kept pixels in first-seen order are the points (the
-                // first kept event of a kept pixel is its first event)
+                // first kept event of a kept pixel is its first event); the slots are the pixels
                 let keep = |q: usize| match &report {
                     Some(Kept::Pixels(r)) => r.keep[q],
                     _ => true,
                 };
                 for (q, &[x, y]) in pixel_list.iter().enumerate() {
                     if keep(q) {
-                        pixel_point[q] = points.len() as u32;
+                        slot_point[q] = points.len() as u32;
                         points.push([x as f64, y as f64]);
                     }
                 }
-                event_point.extend(event_pixel.iter().map(|&q| pixel_point[q as usize]));
             }
         }
-        out.kept_events = event_point.iter().filter(|&&s| s != u32::MAX).count();
         if self.weight_by_events {
             out.weights.resize(points.len(), 0.0);
-            for &s in event_point.iter() {
+            for &q in event_slot.iter() {
+                let s = slot_point[q as usize];
                 if s != u32::MAX {
                     out.weights[s as usize] += 1.0;
                 }
@@ -730,6 +732,8 @@ struct Sequential<'a> {
     clusterer: ClusterAdapter,
     tracker: Tracker,
     labels: Vec<u32>,
+    /// Per slot of the window being labelled: its label, and bit 32 when its events are kept.
+    slot_labels: Vec<u64>,
     summaries: Vec<WindowSummary>,
     timings: StageTimings,
     res: evtrack_core::Resolution,
@@ -787,9 +791,17 @@ impl Sequential<'_> {
 
         // Per-event labels.
         let t = Instant::now();
-        let labels = &mut self.labels[w.range.clone()];
-        for (l, &s) in labels.iter_mut().zip(&p.event_point) {
-            *l = if s == u32::MAX { 0 } else { out.labels[s as usize] };
+        // (per slot its label, and 1 << 32 when kept, then one gather per event)
+        let table = &mut self.slot_labels;
+        table.clear();
+        table.extend(
+            p.slot_point.iter().map(|&s| if s == u32::MAX { 0 } else { u64::from(out.labels[s as usize]) | 1 << 32 }),
+        );
+        let mut kept = 0u64;
+        for (l, &q) in self.labels[w.range.clone()].iter_mut().zip(&p.event_slot) {
+            let v = table[q as usize];
+            *l = v as u32;
+            kept += v >> 32;
         }
         self.timings.labels_s += t.elapsed().as_secs_f64();
 
@@ -801,7 +813,7 @@ impl Sequential<'_> {
             events: w.range.len(),
             pixels: p.pixels,
             points: p.points.len(),
-            events_kept: p.kept_events,
+            events_kept: kept as usize,
             eps: p.eps,
             eps_fallback: p.fallback.clone(),
             objects: out.objects,
