@@ -942,6 +942,33 @@ mod tests {
         }
     }
 
+    /// With centroids weighted by events, each point's weight is the number of kept events on
+    /// its pixel, with per-pixel decisions (the elbow) and per-event ones (x, y, t); every event
+    /// maps to its point's slot or to a removed one.
+    #[test]
+    fn prepared_weights_count_each_points_kept_events() {
+        let (rec, _) = crossing_recording();
+        let wins = windows(&rec, &evtrack_core::WindowRule::Aps { keep_tail: true }).unwrap();
+        for space in [Space::Pixels, Space::EventsXyt { px_per_us: 0.001 }] {
+            let d = evtrack_denoise::DbscanParams { space, ..Default::default() }.check().unwrap();
+            let mut prep = Preparer::new(&rec, Some(&d), true);
+            let mut p = Prepared::default();
+            for w in wins.iter().take(4) {
+                prep.prepare(w, &mut p).unwrap();
+                let mut count = vec![0.0; p.points.len()];
+                for (e, &q) in rec.events()[w.range.clone()].iter().zip(&p.event_slot) {
+                    let s = p.slot_point[q as usize];
+                    if s != u32::MAX {
+                        assert_eq!(p.points[s as usize], [e.x as f64, e.y as f64], "{space:?}: an event on its point");
+                        count[s as usize] += 1.0;
+                    }
+                }
+                assert_eq!(p.weights, count, "{space:?}, window {}", w.index);
+                assert!(count.iter().all(|&c| c >= 1.0), "{space:?}: every point has a kept event");
+            }
+        }
+    }
+
     /// Each event's window from the windows' event ranges: events before, between and after the
     /// windows take `none`, and the runs start where asked.
     #[test]
