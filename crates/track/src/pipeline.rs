@@ -108,18 +108,12 @@ impl RunOutput {
     /// The rows of [`RunOutput::label_rows`] one at a time (for writing them without holding
     /// them all).
     pub fn label_rows_iter<'a>(&'a self, rec: &'a Recording) -> impl Iterator<Item = LabelRow> + 'a {
-        self.label_rows_from(rec, 0)
+        self.label_row_runs(rec, 0).flatten()
     }
 
     /// The rows of [`RunOutput::label_rows_iter`] from event `from` on (without going through
-    /// the ones before).
-    pub fn label_rows_from<'a>(&'a self, rec: &'a Recording, from: usize) -> impl Iterator<Item = LabelRow> + 'a {
-        self.label_row_runs(rec, from).flatten()
-    }
-
-    /// The rows of [`RunOutput::label_rows_from`] in runs, one per window and per gap between
-    /// windows (for a writer: each run is a plain iterator, faster to go through than the
-    /// flattened one).
+    /// the ones before), in runs: one per window and per gap between windows (for a writer:
+    /// each run is a plain iterator, faster to go through than the flattened one).
     pub fn label_row_runs<'a>(
         &'a self,
         rec: &'a Recording,
