@@ -380,8 +380,11 @@ impl Progress<'_> {
 
 /// The runs of the events `from..n` that share a window index, in order: `(events, index)` for
 /// each window of `windows` (in order, with disjoint event ranges in increasing order), `none`
-/// for the events before, between and after them.
+/// for the events before, between and after them. The windows that end before `from` are
+/// skipped by bisection, so that a progress report's rows (from the last window on) cost no walk
+/// through every window before.
 fn frame_runs(windows: &[WindowSummary], from: usize, n: usize, none: u32) -> Vec<(Range<usize>, u32)> {
+    let windows = &windows[windows.partition_point(|w| w.first_event + w.events <= from)..];
     let mut runs = Vec::with_capacity(2 * windows.len() + 1);
     let mut at = from.min(n);
     for w in windows {
@@ -988,6 +991,10 @@ mod tests {
         let wins = [win(0, 2, 3), win(1, 5, 0), win(2, 6, 2)];
         assert_eq!(frames_of(&wins, 10, 3), [3, 3, 0, 0, 0, 3, 2, 2, 3, 3]);
         assert_eq!(frame_runs(&wins, 4, 10, 3), [(4..5, 0), (5..6, 3), (6..8, 2), (8..10, 3)]);
+        // (from the end of a window, or inside a gap: the windows before are skipped)
+        assert_eq!(frame_runs(&wins, 5, 10, 3), [(5..6, 3), (6..8, 2), (8..10, 3)]);
+        assert_eq!(frame_runs(&wins, 1, 10, 3)[0], (1..2, 3));
+        assert_eq!(frame_runs(&wins, 9, 10, 3), [(9..10, 3)]);
         assert_eq!(frame_runs(&wins, 7, 7, 3), []);
         // a prefix of the events (as a progress report sees them)
         assert_eq!(frames_of(&wins[..2], 6, 3), [3, 3, 0, 0, 0, 3]);
