@@ -344,14 +344,16 @@ fn stage_labels_with<T, E: From<CsvError>>(
     let mut produced = None;
     let mut write_error = None;
     let written = crate::atomic::stage_write_at(path, |tmp, w| {
+        // by direct I/O, or through the page cache with syncs as the file grows
         let direct = if allow_direct { direct::Direct::open(tmp, w.get_ref().try_clone()?) } else { None };
-        // (the syncs as the file grows are for the page-cache path only)
-        let behind = if direct.is_none() { Some(WriteBehind::new(w.get_ref().try_clone()?)) } else { None };
+        let writer = match direct {
+            Some(d) => Writer::Direct(d),
+            None => Writer::Cached(WriteBehind::new(w.get_ref().try_clone()?)),
+        };
         std::thread::scope(|scope| {
-            let out = match (&direct, &behind) {
-                (Some(d), _) => SinkOut::Direct(d.start(scope)),
-                (None, Some(b)) => SinkOut::Cached { w, behind: b.start(scope), synced_at: 0 },
-                (None, None) => unreachable!("one of the two is made above"),
+            let out = match &writer {
+                Writer::Direct(d) => SinkOut::Direct(d.start(scope)),
+                Writer::Cached(b) => SinkOut::Cached { w, behind: b.start(scope), synced_at: 0 },
             };
             let mut sink = LabelSink { out, rows: LabelsWriter::new(), written: 0, error: None };
             let r = produce(&mut sink);
@@ -372,7 +374,10 @@ fn stage_labels_with<T, E: From<CsvError>>(
             produced = Some(r);
             finished
         })?;
-        behind.map_or(Ok(()), WriteBehind::result)
+        match writer {
+            Writer::Direct(_) => Ok(()),
+            Writer::Cached(b) => b.result(),
+        }
     });
     let io_error = |source| E::from(CsvError::Io { file: path.to_path_buf(), source });
     if let Some(e) = write_error {
@@ -385,6 +390,13 @@ fn stage_labels_with<T, E: From<CsvError>>(
         // (stage_write succeeds only after running its closure)
         (None, Ok(_)) => Err(io_error(io::Error::other("nothing was written"))),
     }
+}
+
+/// How [`stage_labels_while`] writes the file: by direct I/O, or through the page cache with
+/// [`WriteBehind`]'s syncs.
+enum Writer {
+    Direct(direct::Direct),
+    Cached(WriteBehind),
 }
 
 /// Rows between two of [`stage_labels_while`]'s syncs while the rows are produced (about 9 MB).
