@@ -115,6 +115,22 @@ pub(crate) fn polyfit_values(y: &[f64], degree: usize, reversed: bool) -> Vec<f6
 /// Most terms of [`polyfit_values`] (degree 15).
 const MAX_TERMS: usize = 16;
 
+/// The Gram recurrence `p_{k+1} = t p_k - b_k p_{k-1}` (`p_0 = 1`, `p_1 = t`) along a block of
+/// abscissae: `f(k, j, p_k(t[j]))` for `k = 2..M`, in order of `k`, each `k` over the whole block
+/// (a loop over independent values, which vectorises).
+#[inline(always)]
+fn gram_block<const M: usize, const B: usize>(t: &[f64; B], beta: &[f64; M], mut f: impl FnMut(usize, usize, f64)) {
+    let (mut prev, mut cur) = ([1.0f64; B], *t);
+    for (k, &b) in beta.iter().enumerate().take(M.saturating_sub(1)).skip(1) {
+        for j in 0..B {
+            let next = t[j] * cur[j] - b * prev[j];
+            prev[j] = cur[j];
+            cur[j] = next;
+            f(k + 1, j, next);
+        }
+    }
+}
+
 /// [`polyfit_values`] with `M` terms (degree `M - 1`), for `n > M` points.
 fn polyfit_terms<const M: usize>(y: &[f64], reversed: bool) -> Vec<f64> {
     let n = y.len();
@@ -187,16 +203,7 @@ fn polyfit_terms<const M: usize>(y: &[f64], reversed: bool) -> Vec<f64> {
                 dot[1][j] += t[j] * d[j];
             }
         }
-        let (mut prev, mut cur) = ([1.0f64; B], t);
-        for k in 1..M.saturating_sub(1) {
-            let v = if (k + 1) % 2 == 0 { &s } else { &d };
-            for j in 0..B {
-                let next = t[j] * cur[j] - beta[k] * prev[j];
-                prev[j] = cur[j];
-                cur[j] = next;
-                dot[k + 1][j] += next * v[j];
-            }
-        }
+        gram_block(&t, &beta, |k, j, p| dot[k][j] += p * if k % 2 == 0 { s[j] } else { d[j] });
     }
     let mut coef = [0.0f64; M];
     for a in 0..M {
@@ -216,16 +223,10 @@ fn polyfit_terms<const M: usize>(y: &[f64], reversed: bool) -> Vec<f64> {
                 o[j] = coef[1] * t[j];
             }
         }
-        let (mut prev, mut cur) = ([1.0f64; B], t);
-        for k in 1..M.saturating_sub(1) {
-            let acc = if (k + 1) % 2 == 0 { &mut e } else { &mut o };
-            for j in 0..B {
-                let next = t[j] * cur[j] - beta[k] * prev[j];
-                prev[j] = cur[j];
-                cur[j] = next;
-                acc[j] += coef[k + 1] * next;
-            }
-        }
+        gram_block(&t, &beta, |k, j, p| {
+            let acc = if k % 2 == 0 { &mut e } else { &mut o };
+            acc[j] += coef[k] * p;
+        });
         if b0 + B <= half {
             let (lo, hi) = (&mut front[b0..b0 + B], &mut back[half - b0 - B..half - b0]);
             for j in 0..B {
