@@ -227,11 +227,18 @@ fn small_after(buf: &mut [u8], at: usize, v: u64) -> usize {
     }
 }
 
-/// What [`put_row`] keeps from row to row: the last time's text, so that a time sharing all but
-/// its last two digits with the last one (the same `t / 100`: consecutive events mostly are
-/// microseconds apart) is written as that text, then its own last two digits over it (two stores
-/// into the row, nothing read back: a text updated in memory and read back at once stalls on
-/// store forwarding).
+/// Labels below this have their row's tail (`,frame,label` and the line end) kept by
+/// [`RowScratch`] for the current frame.
+const TAILS: usize = 16;
+
+/// What [`put_row`] keeps from row to row.
+/// - The last time's text, so that a time sharing all but its last two digits with the last one
+///   (the same `t / 100`: consecutive events mostly are microseconds apart) is written as that
+///   text, then its own last two digits over it (two stores into the row, nothing read back: a
+///   text updated in memory and read back at once stalls on store forwarding).
+/// - The tails `,frame,label\n` of the last frame's rows by label (a frame's rows come together
+///   and carry a few labels), each stored whole: one 16-byte copy instead of two numbers.
+#[derive(Clone)]
 struct RowScratch {
     /// The last time's text, first character first (when it has at most 16).
     time: [u8; 16],
@@ -240,20 +247,50 @@ struct RowScratch {
     /// The last time's `t / 100` when it was at least 100 and its text fits `time` (so its
     /// digit count is fixed by it), else `u64::MAX`.
     high: u64,
+    /// Per label below [`TAILS`], its tail (length in the last byte) for the frame in the low 32
+    /// bits of its key (bit 32 set once built).
+    tails: [[u8; 16]; TAILS],
+    tail_keys: [u64; TAILS],
 }
 
 impl RowScratch {
     fn new() -> Self {
-        Self { time: [0; 16], len: 0, high: u64::MAX }
+        Self { time: [0; 16], len: 0, high: u64::MAX, tails: [[0; 16]; TAILS], tail_keys: [0; TAILS] }
+    }
+
+    /// The tail of a row of `frame` with `label` (length in its last byte) when `label < TAILS`
+    /// (built at its first use in the frame).
+    #[inline(always)]
+    fn tail(&mut self, frame: u32, label: u32) -> Option<&[u8; 16]> {
+        let l = label as usize;
+        if l >= TAILS {
+            return None;
+        }
+        let key = frame as u64 | 1 << 32;
+        if self.tail_keys[l] != key {
+            // `,` + at most 10 digits + `,` + at most 2 digits + `\n`: at most 15 bytes
+            let mut t = [0u8; 32];
+            t[0] = b',';
+            let at = small_after(&mut t, 1, frame as u64);
+            t[at] = b',';
+            let at = small_after(&mut t, at + 1, label as u64);
+            t[at] = b'\n';
+            let e = &mut self.tails[l];
+            e.copy_from_slice(&t[..16]);
+            e[15] = (at + 1) as u8;
+            self.tail_keys[l] = key;
+        }
+        Some(&self.tails[l])
     }
 }
 
-/// One row as `t_us,x,y,p,frame,label\n` at the start of `out` (at least 64 bytes; a row is at
-/// most 57): the time as one 16-byte store and its last two digits (or its digits, past 16
-/// characters), then the other fields stored in place (a field below 1000 as one 4-byte store,
-/// the next field overwriting its spare bytes); returns the row's length.
+/// One row as `t_us,x,y,p,frame,label\n` at the start of `out` (a row is at most 57 bytes):
+/// the time as one 16-byte store and its last two digits (or its digits, past 16 characters),
+/// the coordinates stored in place (a number below 1000 as one 4-byte store, the next field
+/// overwriting its spare bytes), and the tail ([`RowScratch::tail`]) as one 16-byte store;
+/// returns the row's length.
 #[inline(always)]
-fn put_row(out: &mut [u8], r: &LabelRow, s: &mut RowScratch) -> usize {
+fn put_row(out: &mut [u8; 64], r: &LabelRow, s: &mut RowScratch) -> usize {
     let t = r.t_us;
     let high = t as u64 / 100;
     if t >= 100 && high == s.high {
@@ -285,9 +322,14 @@ fn put_row(out: &mut [u8], r: &LabelRow, s: &mut RowScratch) -> usize {
     out[at] = b',';
     at = small_after(out, at + 1, r.y as u64);
     out[at] = b',';
-    out[at + 1] = if r.p { b'1' } else { b'0' };
-    out[at + 2] = b',';
-    at = small_after(out, at + 3, r.frame as u64);
+    out[at + 1] = b'0' + r.p as u8;
+    at += 2;
+    if let Some(tail) = s.tail(r.frame, r.label) {
+        out[at..at + 16].copy_from_slice(tail);
+        return at + tail[15] as usize;
+    }
+    out[at] = b',';
+    at = small_after(out, at + 1, r.frame as u64);
     out[at] = b',';
     at = small_after(out, at + 1, r.label as u64);
     out[at] = b'\n';
@@ -548,16 +590,20 @@ impl LabelsWriter {
         flush: &mut Flush<'_>,
     ) -> io::Result<usize> {
         let (mut base, mut pos) = (self.base, self.pos);
+        // (a local copy: stores into the buffer cannot then alias it, so it stays in registers)
+        let mut scratch = self.scratch.clone();
         let mut n = 0;
         for r in rows {
             n += 1;
-            pos += put_row(&mut self.buf[base + pos..base + pos + 64], r.borrow(), &mut self.scratch);
+            let out: &mut [u8; 64] = (&mut self.buf[base + pos..base + pos + 64]).try_into().expect("64 bytes");
+            pos += put_row(out, r.borrow(), &mut scratch);
             if pos >= Self::CHUNK {
                 let mut carry = [0u8; 64];
                 let extra = pos - Self::CHUNK;
                 carry[..extra].copy_from_slice(&self.buf[base + Self::CHUNK..base + pos]);
                 if let Err(e) = flush(&mut self.buf, base, Self::CHUNK) {
                     self.pos = 0;
+                    self.scratch = scratch;
                     return Err(e);
                 }
                 base = direct::start(&self.buf);
@@ -567,6 +613,7 @@ impl LabelsWriter {
             }
         }
         self.pos = pos;
+        self.scratch = scratch;
         Ok(n)
     }
 
@@ -816,6 +863,25 @@ mod tests {
             want += &format!("{},{},2,1,3,{}\n", r.t_us, r.x, r.label);
         }
         assert_eq!(String::from_utf8(out).unwrap(), want);
+        // the kept tails (`,frame,label\n` by label below TAILS, for the last frame of each):
+        // frames left and come back to, labels around TAILS, the widest frame, long runs
+        let mut tails = Vec::new();
+        for (f, l) in [(0, 0), (0, 1), (1, 0), (0, 1), (0, 0), (u32::MAX, 15), (u32::MAX, 15), (u32::MAX, 16)] {
+            tails.push((f, l));
+        }
+        for i in 0..3000u32 {
+            tails.push(([7, 7, 8, 123_456, 7][(i / 500) as usize % 5], i * 13 % 19));
+        }
+        tails.push((0, 1));
+        let tail_rows: Vec<LabelRow> =
+            tails.iter().enumerate().map(|(i, &(f, l))| row(1000 + i as i64, 1, 2, false, f, l)).collect();
+        let mut out = Vec::new();
+        write_labels_to(&mut out, &tail_rows).unwrap();
+        let mut want_tails = format!("{LABELS_HEADER}\n");
+        for r in &tail_rows {
+            want_tails += &format!("{},1,2,0,{},{}\n", r.t_us, r.frame, r.label);
+        }
+        assert_eq!(String::from_utf8(out).unwrap(), want_tails);
         // the same bytes written piece by piece (empty pieces, single rows, pieces across chunks)
         let mut pieces = Vec::new();
         let mut lw = LabelsWriter::new();
