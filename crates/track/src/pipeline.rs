@@ -568,6 +568,37 @@ struct Prepared {
     denoise_s: f64,
 }
 
+/// The distinct pixels of the events `ev` in first-seen order, into `pixels` (at least
+/// `ev.len()` long; returns how many), and per event its pixel's index in them, into
+/// `event_pixel` (as long as `ev`). `seen` (per sensor pixel, all zero, left so) holds 1 + a
+/// pixel's index meanwhile; its entries must hold `ev.len()`. Branch-free: every event writes
+/// its pixel at the next free slot, which only a first sighting takes.
+fn first_seen<T: Copy + Into<u32> + TryFrom<usize> + PartialEq + Default>(
+    ev: &[evtrack_core::Event],
+    res: evtrack_core::Resolution,
+    seen: &mut [T],
+    pixels: &mut [[u16; 2]],
+    event_pixel: &mut [u32],
+) -> usize {
+    let zero = T::default();
+    debug_assert!(T::try_from(ev.len()).is_ok(), "the table's entries hold the event count");
+    let mut np = 0usize;
+    for (e, ep) in ev.iter().zip(event_pixel.iter_mut()) {
+        let s = &mut seen[res.index(e.x, e.y)];
+        pixels[np] = [e.x, e.y];
+        let fresh = *s == zero;
+        np += fresh as usize;
+        // (np <= ev.len(), which T holds: the zero is never taken)
+        let v = if fresh { T::try_from(np).unwrap_or(zero) } else { *s };
+        *s = v;
+        *ep = v.into().wrapping_sub(1);
+    }
+    for p in &pixels[..np] {
+        seen[res.index(p[0], p[1])] = zero;
+    }
+    np
+}
+
 /// Framing and noise removal of windows, one after the other on one thread, with the scratch
 /// tables they reuse.
 struct Preparer<'a> {
@@ -578,8 +609,11 @@ struct Preparer<'a> {
     elbow_k: Option<usize>,
     weight_by_events: bool,
     /// Per sensor pixel: 1 + its index in the current window's pixel list, 0 when the window has
-    /// not seen it (reset through the list after each window).
-    seen: Vec<u32>,
+    /// not seen it (reset through the list after each window): 16-bit entries for windows of
+    /// fewer than 2^16 events (half the cache footprint of 32-bit ones; the framing loop's time
+    /// is its accesses to this table), 32-bit ones, made at the first such window, for larger.
+    seen: Vec<u16>,
+    seen_wide: Vec<u32>,
     pixel_buf: Vec<[u16; 2]>,
     /// The k-NN table, reused window after window.
     near: PixelNeighbours,
@@ -598,7 +632,8 @@ impl<'a> Preparer<'a> {
             denoiser,
             elbow_k,
             weight_by_events,
-            seen: vec![0u32; res.pixels()],
+            seen: vec![0u16; res.pixels()],
+            seen_wide: Vec::new(),
             pixel_buf: Vec::new(),
             near: PixelNeighbours::default(),
         }
@@ -609,30 +644,24 @@ impl<'a> Preparer<'a> {
         let g = w.index as u32;
         let ev = &self.events[w.range.clone()];
         let res = self.res;
-        let (seen, pixel_buf, event_pixel) = (&mut self.seen, &mut self.pixel_buf, &mut out.event_slot);
+        let (pixel_buf, event_pixel) = (&mut self.pixel_buf, &mut out.event_slot);
 
-        // The window's distinct active pixels (first-seen order), and each event's. Branch-free:
-        // every event writes its pixel at the next free slot, which only a first sighting takes.
+        // The window's distinct active pixels (first-seen order), and each event's.
         let t = Instant::now();
         if pixel_buf.len() < ev.len() {
             pixel_buf.resize(ev.len(), [0, 0]);
         }
         event_pixel.clear();
         event_pixel.resize(ev.len(), 0);
-        let mut np = 0usize;
-        for (e, ep) in ev.iter().zip(event_pixel.iter_mut()) {
-            let s = &mut seen[res.index(e.x, e.y)];
-            pixel_buf[np] = [e.x, e.y];
-            let fresh = *s == 0;
-            np += fresh as usize;
-            let v = if fresh { np as u32 } else { *s };
-            *s = v;
-            *ep = v - 1;
-        }
+        let np = if ev.len() < 1 << 16 {
+            first_seen(ev, res, &mut self.seen, pixel_buf, event_pixel)
+        } else {
+            if self.seen_wide.is_empty() {
+                self.seen_wide = vec![0; res.pixels()];
+            }
+            first_seen(ev, res, &mut self.seen_wide, pixel_buf, event_pixel)
+        };
         let pixel_list = &pixel_buf[..np];
-        for p in pixel_list {
-            seen[res.index(p[0], p[1])] = 0;
-        }
         out.framing_s = t.elapsed().as_secs_f64();
 
         // Noise removal.
@@ -963,6 +992,65 @@ mod tests {
                 assert_eq!(p.weights, count, "{space:?}, window {}", w.index);
                 assert!(count.iter().all(|&c| c >= 1.0), "{space:?}: every point has a kept event");
             }
+        }
+    }
+
+    /// The first-seen pixel lists with 16- and 32-bit tables agree with a map's up to 2^16 - 1
+    /// events, and leave the tables zero; a prepared window with more than 2^16 distinct pixels
+    /// (where the pipeline takes the 32-bit table) maps each event to its own pixel.
+    #[test]
+    fn first_seen_pixels_with_either_table() {
+        let res = Resolution::new(346, 260);
+        // more than 2^16 distinct pixels (a new pixel at 7 events in 8), and repeats
+        let mut fresh = 0u64;
+        let mut px_of: Vec<u64> = Vec::new();
+        let ev: Vec<Event> = (0..80_000u64)
+            .map(|i| {
+                let q = if i % 8 == 7 {
+                    px_of[(i / 2) as usize]
+                } else {
+                    fresh += 1;
+                    fresh * 7919 % res.pixels() as u64
+                };
+                px_of.push(q);
+                Event::new(i as i64, (q % 346) as u16, (q / 346) as u16, i % 3 == 0)
+            })
+            .collect();
+        let naive = |ev: &[Event]| {
+            let mut index = std::collections::HashMap::new();
+            let mut pixels = Vec::new();
+            let per_event: Vec<u32> = ev
+                .iter()
+                .map(|e| {
+                    *index.entry((e.x, e.y)).or_insert_with(|| {
+                        pixels.push([e.x, e.y]);
+                        pixels.len() as u32 - 1
+                    })
+                })
+                .collect();
+            (pixels, per_event)
+        };
+        let (mut narrow, mut wide) = (vec![0u16; res.pixels()], vec![0u32; res.pixels()]);
+        for n in [0, 1, 1000, (1 << 16) - 1] {
+            let (want_px, want_ev) = naive(&ev[..n]);
+            let mut px = vec![[0u16; 2]; n];
+            let mut per = vec![0u32; n];
+            let np = first_seen(&ev[..n], res, &mut narrow, &mut px, &mut per);
+            assert_eq!((&px[..np], &per), (&want_px[..], &want_ev), "16-bit, {n} events");
+            let np = first_seen(&ev[..n], res, &mut wide, &mut px, &mut per);
+            assert_eq!((&px[..np], &per), (&want_px[..], &want_ev), "32-bit, {n} events");
+        }
+        assert!(narrow.iter().all(|&v| v == 0) && wide.iter().all(|&v| v == 0), "tables left zero");
+        let rec = Recording::new(res, ev.clone(), vec![]).unwrap();
+        let w = evtrack_core::Window { index: 0, t_start: 0, t_end: 80_000, range: 0..ev.len() };
+        let mut prep = Preparer::new(&rec, None, false);
+        let mut p = Prepared::default();
+        prep.prepare(&w, &mut p).unwrap();
+        let (want_px, _) = naive(&ev);
+        assert!(want_px.len() > 1 << 16);
+        assert_eq!(p.points.len(), want_px.len());
+        for (e, &q) in ev.iter().zip(&p.event_slot) {
+            assert_eq!(p.points[p.slot_point[q as usize] as usize], [e.x as f64, e.y as f64]);
         }
     }
 
