@@ -15,18 +15,36 @@ events:
 
 Input: a label CSV with header t_us,x,y,p,frame,label (the `frame` column
 gives the windows). Output: JSON on stdout with per-stage seconds.
+
+Usage: reference_pipeline.py LABELS.csv [MAX_FRAMES] [--one-core] [--refit]
+  --one-core  run on one CPU (the process pinned to one, and the thread pools
+              of numpy and scikit-learn set to one thread before they load)
+  --refit     fit k-means (n_init=10, random_state=0) on every frame, as the
+              timing quoted in ../shared/docs/anchors.md did, instead of the
+              reference's fit-once-then-predict
 """
 import json
+import os
 import sys
 import time
 
-import numpy as np
-from kneed import KneeLocator
-from sklearn.cluster import DBSCAN, KMeans
-from sklearn.neighbors import NearestNeighbors
+FLAGS = {a for a in sys.argv[1:] if a.startswith("--")}
+if FLAGS - {"--one-core", "--refit"}:
+    sys.exit(f"reference_pipeline.py: unknown option(s) {sorted(FLAGS - {'--one-core', '--refit'})}")
+if "--one-core" in FLAGS:
+    # before numpy and scikit-learn load: their thread pools are sized then
+    for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMEXPR_NUM_THREADS"):
+        os.environ[var] = "1"
+    if hasattr(os, "sched_setaffinity"):
+        os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
+
+import numpy as np  # noqa: E402
+from kneed import KneeLocator  # noqa: E402
+from sklearn.cluster import DBSCAN, KMeans  # noqa: E402
+from sklearn.neighbors import NearestNeighbors  # noqa: E402
 
 
-def main(path, max_frames=None):
+def main(path, max_frames=None, refit=False):
     data = np.loadtxt(path, delimiter=",", skiprows=1, dtype=np.int64)
     frames = data[:, 4]
     x = data[:, 1]
@@ -59,7 +77,7 @@ def main(path, max_frames=None):
         core = pts[db.core_sample_indices_]
         t2 = time.perf_counter()
         if len(core) >= 2:
-            if model is None:
+            if model is None or refit:
                 model = KMeans(n_clusters=2, n_init=10, random_state=0).fit(core)
             else:
                 model.predict(core)
@@ -74,4 +92,7 @@ def main(path, max_frames=None):
 
 
 if __name__ == "__main__":
-    main(sys.argv[1], int(sys.argv[2]) if len(sys.argv) > 2 else None)
+    args = [a for a in sys.argv[1:] if not a.startswith("--")]
+    if not args:
+        sys.exit(__doc__)
+    main(args[0], int(args[1]) if len(args) > 1 else None, refit="--refit" in FLAGS)

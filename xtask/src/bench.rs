@@ -146,45 +146,80 @@ fn best_streamed(rec: &evtrack_core::Recording, cfg: &PipelineConfig, out: &Path
     Ok(best)
 }
 
+/// The scikit-learn reference on a label file (`--one-core`, `--refit`: see the script): its
+/// JSON, or the error text when it failed.
+fn reference(script: &Path, labels: &Path, flags: &[&str]) -> Result<std::result::Result<serde_json::Value, String>> {
+    let o = Command::new("python3").arg(script).arg(labels).args(flags).output()?;
+    if !o.status.success() {
+        return Ok(Err(String::from_utf8_lossy(&o.stderr).into_owned()));
+    }
+    Ok(Ok(serde_json::from_slice(&o.stdout)?))
+}
+
 /// The anchors' baseline case side by side: 33 ms windows of about 5k events on a DAVIS346 (the
-/// `cars` scene), evtrack on one core (best of [`BEST_OF`] runs, no file written) against the
-/// scikit-learn reference on the same windows.
-fn anchors_case(md: &mut String, script: &Path, dir: &Path) -> Result<()> {
+/// `cars` scene), evtrack (best of [`BEST_OF`] runs, no file written) on one core and with
+/// `threads` against the scikit-learn reference on the same windows on one core and with its
+/// default thread pools, and the reference re-fitting k-means every frame (as the anchors' timing
+/// did).
+fn anchors_case(md: &mut String, script: &Path, dir: &Path, threads: usize) -> Result<()> {
     eprintln!("bench: the anchors' case, 33 ms windows of the cars scene, side by side");
     let scene = Scene::named("cars").map_err(|e| anyhow::anyhow!("{e}"))?;
     let rec = simulate(&scene, SEED).map_err(|e| anyhow::anyhow!("{e}"))?.recording;
     let cfg = PipelineConfig::from_toml("window = \"time:33000\"")?;
-    let mut best = f64::INFINITY;
     let mut out = None;
-    for _ in 0..BEST_OF {
+    let one = best_of(|| {
         let o = run(&rec, &cfg)?;
-        best = best.min(o.timings.total_s);
+        let s = o.timings.total_s;
         out = Some(o);
-    }
+        Ok(s)
+    })?;
     let out = out.context("the runs")?;
+    let many = best_of(|| Ok(run(&rec, &PipelineConfig { threads, ..cfg.clone() })?.timings.total_s))?;
     let labels = dir.join("cars_33ms_labels.csv");
     write_labels(&labels, out.label_rows_iter(&rec))?;
-    let o = Command::new("python3").arg(script).arg(&labels).output()?;
-    if !o.status.success() {
-        let _ =
-            writeln!(md, "The scikit-learn reference failed on the cars scene: {}", String::from_utf8_lossy(&o.stderr));
-        return Ok(());
-    }
-    let p: serde_json::Value = serde_json::from_slice(&o.stdout)?;
-    let pw = p["ms_per_window"].as_f64().unwrap_or(f64::NAN);
+    let runs = [
+        ("one core", reference(script, &labels, &["--one-core"])?),
+        ("default threads", reference(script, &labels, &[])?),
+        ("one core, k-means re-fitted every frame", reference(script, &labels, &["--one-core", "--refit"])?),
+    ];
     let (n, w) = (rec.events().len(), out.windows.len());
-    let ours = 1000.0 * best / w as f64;
+    let per_window = |s: f64| 1000.0 * s / w as f64;
     let _ = writeln!(
         md,
         "\n## The anchors' case: 33 ms windows of about 5k events\n\n`../shared/docs/anchors.md` quotes the paper's \
-         code at about 79 ms per 33 ms window of about 5k events. The `cars` scene (346 x 260, seed {SEED}) cut \
-         into 33 ms windows gives {w} windows of {:.0} events on average. The reference script on them: \
-         **{pw:.1} ms** per window (scikit-learn may use both cores); evtrack, default pipeline on one core: \
-         **{ours:.2} ms** per window ({:.1} M events/s), **{:.0}x** faster. Stages of the reference (s): {}.\n",
+         code at about 79 ms per 33 ms window of about 5k events (k-means with n_init 10 re-fitted every frame). \
+         The `cars` scene (346 x 260, seed {SEED}) cut into 33 ms windows gives {w} windows of {:.0} events on \
+         average. evtrack, default pipeline: **{:.2} ms** per window on one core ({:.1} M events/s), **{:.2} ms** \
+         with {threads} threads. The reference script on the same windows:\n\n\
+         | reference run | ms per window | stages (s) | evtrack one core is | evtrack with {threads} threads is |\n\
+         |---|---|---|---|---|",
         n as f64 / w as f64,
-        n as f64 / best / 1e6,
-        pw / ours,
-        p["stages"]
+        per_window(one),
+        n as f64 / one / 1e6,
+        per_window(many),
+    );
+    for (name, r) in &runs {
+        match r {
+            Ok(p) => {
+                let pw = p["ms_per_window"].as_f64().unwrap_or(f64::NAN);
+                let _ = writeln!(
+                    md,
+                    "| {name} | {pw:.1} | {} | {:.0}x faster | {:.0}x faster |",
+                    p["stages"],
+                    pw / per_window(one),
+                    pw / per_window(many)
+                );
+            }
+            Err(e) => {
+                let _ = writeln!(md, "| {name} | failed: {} | | | |", e.lines().last().unwrap_or(""));
+            }
+        }
+    }
+    let _ = writeln!(
+        md,
+        "\nThe like-for-like ratio is the first row's one core against one core (the reference's own k-means: \
+         fitted once, then `predict`). scikit-learn's default thread pools make its k-means slower on this \
+         machine, not faster.\n"
     );
     Ok(())
 }
@@ -313,31 +348,36 @@ pub fn main(args: &[String], root: &Path) -> Result<()> {
         .unwrap_or(false);
     if py_ok {
         eprintln!("bench: running the scikit-learn reference pipeline (this takes a while)");
-        let o = Command::new("python3").arg(&script).arg(&gt).output()?;
-        if o.status.success() {
-            let p: serde_json::Value = serde_json::from_slice(&o.stdout)?;
-            let ps = p["seconds"].as_f64().unwrap_or(f64::NAN);
-            let pw = p["ms_per_window"].as_f64().unwrap_or(f64::NAN);
-            let _ = writeln!(
-                md,
-                "## Side by side: the paper's pipeline in scikit-learn + kneed\n\n`xtask/python/reference_pipeline.py` \
-                 on the same events (12-NN elbow with kneed, DBSCAN min_samples 10 keeping core points, k-means \
-                 fitted once then `predict`; file reading excluded):\n\n| | seconds | ms per window | M events/s |\n|---|---|---|---|\n\
-                 | scikit-learn reference | {ps:.2} | {pw:.2} | {:.3} |\n| evtrack | {pipeline_s:.3} | {:.3} | {:.1} |\n\n\
-                 evtrack is **{:.0}x** faster per window on one core ({:.0}x with {} threads). Stages of the \
-                 reference (s): {}.\n",
-                n as f64 / ps / 1e6,
-                1000.0 * pipeline_s / windows,
-                n as f64 / pipeline_s / 1e6,
-                ps / pipeline_s,
-                ps / threaded_s,
-                j["threads"].as_u64().unwrap_or(0),
-                p["stages"]
-            );
-        } else {
-            let _ = writeln!(md, "The scikit-learn reference failed: {}", String::from_utf8_lossy(&o.stderr));
+        match reference(&script, &gt, &["--one-core"])? {
+            Ok(p) => {
+                let ps = p["seconds"].as_f64().unwrap_or(f64::NAN);
+                let pw = p["ms_per_window"].as_f64().unwrap_or(f64::NAN);
+                let _ = writeln!(
+                    md,
+                    "## Side by side: the paper's pipeline in scikit-learn + kneed\n\n\
+                     `xtask/python/reference_pipeline.py --one-core` on the same events (12-NN elbow with kneed, \
+                     DBSCAN min_samples 10 keeping core points, k-means fitted once then `predict`; file reading \
+                     excluded; the process on one CPU, its thread pools of one thread):\n\n\
+                     | | seconds | ms per window | M events/s |\n|---|---|---|---|\n\
+                     | scikit-learn reference, one core | {ps:.2} | {pw:.2} | {:.3} |\n\
+                     | evtrack, one core | {pipeline_s:.3} | {:.3} | {:.1} |\n\n\
+                     evtrack is **{:.0}x** faster per window on one core ({:.0}x with {} threads, against the same \
+                     one-core reference). Stages of the reference (s): {}.\n",
+                    n as f64 / ps / 1e6,
+                    1000.0 * pipeline_s / windows,
+                    n as f64 / pipeline_s / 1e6,
+                    ps / pipeline_s,
+                    ps / threaded_s,
+                    j["threads"].as_u64().unwrap_or(0),
+                    p["stages"]
+                );
+            }
+            Err(e) => {
+                let _ = writeln!(md, "The scikit-learn reference failed: {e}");
+            }
         }
-        anchors_case(&mut md, &script, &dir)?;
+        let threads = j["threads"].as_u64().unwrap_or(1) as usize;
+        anchors_case(&mut md, &script, &dir, threads)?;
     } else {
         let msg = "Python with scikit-learn, kneed and numpy is not available: the side-by-side comparison was \
                    skipped (`pip install scikit-learn kneed numpy`, then rerun `cargo xtask bench`).";
