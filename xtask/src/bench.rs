@@ -156,6 +156,12 @@ fn reference(script: &Path, labels: &Path, flags: &[&str]) -> Result<std::result
     Ok(Ok(serde_json::from_slice(&o.stdout)?))
 }
 
+/// The reference's per-stage seconds as text (`elbow 2.84, DBSCAN 4.23, k-means 0.16`).
+fn stages_text(p: &serde_json::Value) -> String {
+    let st = |k: &str| p["stages"][k].as_f64().unwrap_or(f64::NAN);
+    format!("elbow {:.2}, DBSCAN {:.2}, k-means {:.2}", st("elbow"), st("dbscan"), st("kmeans"))
+}
+
 /// The anchors' baseline case side by side: 33 ms windows of about 5k events on a DAVIS346 (the
 /// `cars` scene), evtrack (best of [`BEST_OF`] runs, no file written) on one core and with
 /// `threads` against the scikit-learn reference on the same windows on one core and with its
@@ -205,7 +211,7 @@ fn anchors_case(md: &mut String, script: &Path, dir: &Path, threads: usize) -> R
                 let _ = writeln!(
                     md,
                     "| {name} | {pw:.1} | {} | {:.0}x faster | {:.0}x faster |",
-                    p["stages"],
+                    stages_text(p),
                     pw / per_window(one),
                     pw / per_window(many)
                 );
@@ -369,7 +375,7 @@ pub fn main(args: &[String], root: &Path) -> Result<()> {
                     ps / pipeline_s,
                     ps / threaded_s,
                     j["threads"].as_u64().unwrap_or(0),
-                    p["stages"]
+                    stages_text(&p)
                 );
             }
             Err(e) => {
