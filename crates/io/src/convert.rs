@@ -574,25 +574,30 @@ fn times_of(t: NumericArray, unit: TimeUnit, name: &str, file: &Path) -> Result<
         NumericData::U64(_) => Err(bad(file, name, 0, "uint64 data", "int64 data (uint64 is converted first)")),
         NumericData::F64(v) => {
             let scale = unit.us_per_unit();
-            // One pass, checking and converting (in place: f64 and i64 have the same size, so
-            // the allocation is reused); the first bad value is found again for the error.
-            // (`!(a <= b)` also catches a NaN, which is what a non-finite `x` gives or is)
+            // One pass, checking and converting in place (f64 and i64 have the same size and
+            // alignment, so `into_iter().map().collect()` reuses the allocation: no second
+            // buffer of the column's size, whose fresh pages cost a fault each), keeping the
+            // first value that fails (non-finite, or too large once scaled) for the error.
+            // (`us.abs() <= I64_US` is false for a NaN, which is what a non-finite `x` gives)
             let fits = |us: f64| us.abs() <= I64_US;
-            let (mut max_res, mut ok) = (0.0f64, true);
+            let mut max_res = 0.0f64;
+            let mut first_bad: Option<(usize, f64)> = None;
             let out: Vec<i64> = v
-                .iter()
-                .map(|&x| {
+                .into_iter()
+                .enumerate()
+                .map(|(i, x)| {
                     let us = x * scale;
-                    ok &= fits(us);
+                    if !fits(us) && first_bad.is_none() {
+                        first_bad = Some((i, x));
+                    }
                     let r = round_half_away(us);
                     max_res = max_res.max((us - r as f64).abs());
                     r
                 })
                 .collect();
-            // (the first time failing the same test: non-finite, or too large once scaled)
-            match if ok { None } else { v.iter().position(|&x| !fits(x * scale)) } {
-                Some(i) if !v[i].is_finite() => Err(non_finite(file, name, i, v[i])),
-                Some(i) => Err(too_big(i, v[i].to_string())),
+            match first_bad {
+                Some((i, x)) if !x.is_finite() => Err(non_finite(file, name, i, x)),
+                Some((i, x)) => Err(too_big(i, x.to_string())),
                 None => Ok((out, max_res)),
             }
         }

@@ -255,6 +255,18 @@ fn the_first_bad_value_of_a_column_is_the_one_named() {
     let bytes = davis(with(good_dvs(), "p", col(&[0.0, 1.0, 2.0])));
     let e = read_recording_bytes(bytes, Path::new("test.mat"), &opts).unwrap_err();
     assert_eq!(field(&e), "bad davis.dvs.p[2]", "{e}");
+    // a time unit given: the conversion's own check names the first bad time (nothing detected
+    // first)
+    let opts = ReadOptions { time_unit: Some(evtrack_io::TimeUnit::Seconds), ..ReadOptions::default() };
+    for (v, want) in [
+        (&[0.1, 1e300, f64::NAN][..], "bad davis.dvs.t[1]"),
+        (&[0.1, f64::NAN, 1e300], "non-finite davis.dvs.t[1]"),
+        (&[0.1, 0.2, f64::NEG_INFINITY], "non-finite davis.dvs.t[2]"),
+        (&[-1e300, 0.2, 0.3], "bad davis.dvs.t[0]"),
+    ] {
+        let e = read_recording_bytes(davis(with(good_dvs(), "t", col(v))), Path::new("test.mat"), &opts).unwrap_err();
+        assert_eq!(field(&e), want, "t = {v:?}: {e}");
+    }
     // and the good values convert as before: times rounded half away from zero (residual
     // reported), coordinates and polarities as given
     let dvs = vec![
