@@ -447,26 +447,42 @@ macro_rules! raw {
 }
 raw!(i8, u8, i16, u16, i32, u32, i64, u64, f32, f64);
 
+/// Appends the values of `bytes` (as `T`, big- or little-endian) to `out`, through `f`.
 #[inline]
-fn map_vals<T: Raw, U>(bytes: &[u8], big: bool, f: impl Fn(T) -> U) -> Vec<U> {
+fn map_vals<T: Raw, U>(bytes: &[u8], big: bool, f: impl Fn(T) -> U, out: &mut Vec<U>) {
     if big {
-        bytes.chunks_exact(T::N).map(|c| f(T::be(c))).collect()
+        out.extend(bytes.chunks_exact(T::N).map(|c| f(T::be(c))));
     } else {
-        bytes.chunks_exact(T::N).map(|c| f(T::le(c))).collect()
+        out.extend(bytes.chunks_exact(T::N).map(|c| f(T::le(c))));
     }
 }
 
-/// Converts floats stored for an integer class; fails on a fraction or out-of-range value.
-fn float_to_int<T: Raw + Into<f64>>(bytes: &[u8], big: bool) -> Result<Vec<i64>, (usize, String)> {
-    let v: Vec<f64> = map_vals::<T, f64>(bytes, big, Into::into);
-    let mut out = Vec::with_capacity(v.len());
-    for (i, x) in v.into_iter().enumerate() {
+/// Converts floats stored for an integer class, appending to `out`; fails on a fraction or
+/// out-of-range value (its index in `out`).
+fn float_to_int<T: Raw + Into<f64>>(bytes: &[u8], big: bool, out: &mut Vec<i64>) -> Result<(), (usize, String)> {
+    out.reserve(bytes.len() / T::N);
+    for c in bytes.chunks_exact(T::N) {
+        let x: f64 = if big { T::be(c) } else { T::le(c) }.into();
         if x.fract() != 0.0 || !x.is_finite() || x.abs() > 9.2e18 {
-            return Err((i, format!("{x} stored for an integer class is not an integer")));
+            return Err((out.len(), format!("{x} stored for an integer class is not an integer")));
         }
         out.push(x as i64);
     }
-    Ok(out)
+    Ok(())
+}
+
+impl NumericData {
+    /// No values, of the kind [`decode`] gives for `stored` values of `class`, with room for
+    /// `len`.
+    pub(crate) fn decoded_kind(stored: StoredType, class: MatClass, len: usize) -> Self {
+        if class.is_float() {
+            Self::F64(Vec::with_capacity(len))
+        } else if stored == StoredType::Uint64 && class == MatClass::Uint64 {
+            Self::U64(Vec::with_capacity(len))
+        } else {
+            Self::I64(Vec::with_capacity(len))
+        }
+    }
 }
 
 /// Decodes stored values into the class's representation (`f64` for the
@@ -477,42 +493,119 @@ pub(crate) fn decode(
     bytes: &[u8],
     big: bool,
 ) -> Result<NumericData, (usize, String)> {
+    let mut out = NumericData::decoded_kind(stored, class, bytes.len() / stored.size().max(1));
+    decode_into(stored, class, bytes, big, &mut out)?;
+    Ok(out)
+}
+
+/// [`decode`], appending to `out` (of [`NumericData::decoded_kind`]; a dataset read block by
+/// block decodes into one array, with no copy per block). `Err((index, why))` names the
+/// value's index in `out`.
+pub(crate) fn decode_into(
+    stored: StoredType,
+    class: MatClass,
+    bytes: &[u8],
+    big: bool,
+    out: &mut NumericData,
+) -> Result<(), (usize, String)> {
     use StoredType as S;
+    // (only a caller's mistake: `out` not of `decoded_kind`)
+    let wrong = |out: &NumericData| Err((out.len(), format!("{stored} values of class {class}: wrong kind of array")));
     if class.is_float() {
-        let v = match stored {
-            S::Int8 => map_vals::<i8, f64>(bytes, big, f64::from),
-            S::Uint8 => map_vals::<u8, f64>(bytes, big, f64::from),
-            S::Int16 => map_vals::<i16, f64>(bytes, big, f64::from),
-            S::Uint16 => map_vals::<u16, f64>(bytes, big, f64::from),
-            S::Int32 => map_vals::<i32, f64>(bytes, big, f64::from),
-            S::Uint32 => map_vals::<u32, f64>(bytes, big, f64::from),
-            S::Int64 => map_vals::<i64, f64>(bytes, big, |x| x as f64),
-            S::Uint64 => map_vals::<u64, f64>(bytes, big, |x| x as f64),
-            S::Single => map_vals::<f32, f64>(bytes, big, f64::from),
-            S::Double => map_vals::<f64, f64>(bytes, big, |x| x),
-            S::Utf8 | S::Utf16 | S::Utf32 => return Err((0, format!("{stored} is not numeric"))),
-        };
-        return Ok(NumericData::F64(v));
-    }
-    let v: Vec<i64> = match stored {
-        S::Int8 => map_vals::<i8, i64>(bytes, big, i64::from),
-        S::Uint8 => map_vals::<u8, i64>(bytes, big, i64::from),
-        S::Int16 => map_vals::<i16, i64>(bytes, big, i64::from),
-        S::Uint16 => map_vals::<u16, i64>(bytes, big, i64::from),
-        S::Int32 => map_vals::<i32, i64>(bytes, big, i64::from),
-        S::Uint32 => map_vals::<u32, i64>(bytes, big, i64::from),
-        S::Int64 => map_vals::<i64, i64>(bytes, big, |x| x),
-        S::Uint64 if class == MatClass::Uint64 => return Ok(NumericData::U64(map_vals::<u64, u64>(bytes, big, |x| x))),
-        S::Uint64 => {
-            let v = map_vals::<u64, u64>(bytes, big, |x| x);
-            if let Some(i) = v.iter().position(|&x| x > i64::MAX as u64) {
-                return Err((i, format!("uint64 value {} stored for class {class} does not fit", v[i])));
-            }
-            v.into_iter().map(|x| x as i64).collect()
+        let NumericData::F64(v) = out else { return wrong(out) };
+        match stored {
+            S::Int8 => map_vals::<i8, f64>(bytes, big, f64::from, v),
+            S::Uint8 => map_vals::<u8, f64>(bytes, big, f64::from, v),
+            S::Int16 => map_vals::<i16, f64>(bytes, big, f64::from, v),
+            S::Uint16 => map_vals::<u16, f64>(bytes, big, f64::from, v),
+            S::Int32 => map_vals::<i32, f64>(bytes, big, f64::from, v),
+            S::Uint32 => map_vals::<u32, f64>(bytes, big, f64::from, v),
+            S::Int64 => map_vals::<i64, f64>(bytes, big, |x| x as f64, v),
+            S::Uint64 => map_vals::<u64, f64>(bytes, big, |x| x as f64, v),
+            S::Single => map_vals::<f32, f64>(bytes, big, f64::from, v),
+            S::Double => map_vals::<f64, f64>(bytes, big, |x| x, v),
+            S::Utf8 | S::Utf16 | S::Utf32 => return Err((v.len(), format!("{stored} is not numeric"))),
         }
-        S::Single => float_to_int::<f32>(bytes, big)?,
-        S::Double => float_to_int::<f64>(bytes, big)?,
-        S::Utf8 | S::Utf16 | S::Utf32 => return Err((0, format!("{stored} is not numeric"))),
-    };
-    Ok(NumericData::I64(v))
+        return Ok(());
+    }
+    if stored == S::Uint64 && class == MatClass::Uint64 {
+        let NumericData::U64(v) = out else { return wrong(out) };
+        map_vals::<u64, u64>(bytes, big, |x| x, v);
+        return Ok(());
+    }
+    let NumericData::I64(v) = out else { return wrong(out) };
+    match stored {
+        S::Int8 => map_vals::<i8, i64>(bytes, big, i64::from, v),
+        S::Uint8 => map_vals::<u8, i64>(bytes, big, i64::from, v),
+        S::Int16 => map_vals::<i16, i64>(bytes, big, i64::from, v),
+        S::Uint16 => map_vals::<u16, i64>(bytes, big, i64::from, v),
+        S::Int32 => map_vals::<i32, i64>(bytes, big, i64::from, v),
+        S::Uint32 => map_vals::<u32, i64>(bytes, big, i64::from, v),
+        S::Int64 => map_vals::<i64, i64>(bytes, big, |x| x, v),
+        S::Uint64 => {
+            for c in bytes.chunks_exact(8) {
+                let x = if big { <u64 as Raw>::be(c) } else { <u64 as Raw>::le(c) };
+                if x > i64::MAX as u64 {
+                    return Err((v.len(), format!("uint64 value {x} stored for class {class} does not fit")));
+                }
+                v.push(x as i64);
+            }
+        }
+        S::Single => float_to_int::<f32>(bytes, big, v)?,
+        S::Double => float_to_int::<f64>(bytes, big, v)?,
+        S::Utf8 | S::Utf16 | S::Utf32 => return Err((v.len(), format!("{stored} is not numeric"))),
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn le_bytes<T: Copy>(v: &[T], f: impl Fn(T) -> Vec<u8>) -> Vec<u8> {
+        v.iter().flat_map(|&x| f(x)).collect()
+    }
+
+    /// Decoding block by block into one array gives the values of one decode of all the bytes,
+    /// for each kind of array, and an error names the value's index in the whole array (not in
+    /// its block).
+    #[test]
+    fn blocks_decode_into_one_array_and_errors_count_from_its_start() {
+        let doubles: Vec<f64> = (0..1000).map(|i| i as f64 * 0.25 - 3.0).collect();
+        let ints: Vec<f64> = (0..1000).map(|i| (i * 7 % 300) as f64).collect();
+        let wide: Vec<u64> = (0..1000).map(|i| u64::MAX - i).collect();
+        let cases = [
+            (StoredType::Double, MatClass::Double, le_bytes(&doubles, |x| x.to_le_bytes().to_vec())),
+            (StoredType::Double, MatClass::Int32, le_bytes(&ints, |x| x.to_le_bytes().to_vec())),
+            (StoredType::Int16, MatClass::Double, le_bytes(&[3i16, -4, 5, 7], |x| x.to_le_bytes().to_vec())),
+            (StoredType::Uint64, MatClass::Uint64, le_bytes(&wide, |x| x.to_le_bytes().to_vec())),
+        ];
+        for (stored, class, bytes) in &cases {
+            let whole = decode(*stored, *class, bytes, false).unwrap();
+            let mut out = NumericData::decoded_kind(*stored, *class, 0);
+            let block = 3 * stored.size() * 37;
+            for b in bytes.chunks(block) {
+                decode_into(*stored, *class, b, false, &mut out).unwrap();
+            }
+            assert_eq!(out, whole, "{stored} as {class}");
+        }
+        // a fraction stored for an integer class, and a uint64 too large for an int64 class, in
+        // the second block: named by their index in the whole array
+        let mut bad = ints.clone();
+        bad[700] = 2.5;
+        let bytes = le_bytes(&bad, |x| x.to_le_bytes().to_vec());
+        let mut out = NumericData::decoded_kind(StoredType::Double, MatClass::Int64, 0);
+        decode_into(StoredType::Double, MatClass::Int64, &bytes[..500 * 8], false, &mut out).unwrap();
+        let e = decode_into(StoredType::Double, MatClass::Int64, &bytes[500 * 8..], false, &mut out).unwrap_err();
+        assert_eq!(e.0, 700, "{e:?}");
+        let bytes = le_bytes(&[1u64, 2, 3, u64::MAX], |x| x.to_le_bytes().to_vec());
+        let mut out = NumericData::decoded_kind(StoredType::Uint64, MatClass::Int64, 0);
+        decode_into(StoredType::Uint64, MatClass::Int64, &bytes[..16], false, &mut out).unwrap();
+        let e = decode_into(StoredType::Uint64, MatClass::Int64, &bytes[16..], false, &mut out).unwrap_err();
+        assert_eq!(e.0, 3, "{e:?}");
+        // an array of the wrong kind is refused, not filled
+        let mut out = NumericData::I64(Vec::new());
+        assert!(decode_into(StoredType::Double, MatClass::Double, &bytes, false, &mut out).is_err());
+        assert!(out.is_empty());
+    }
 }

@@ -208,15 +208,6 @@ const FILTER_SHUFFLE: u16 = 2;
 /// Bytes read per block from a contiguous dataset.
 const BLOCK: usize = 1 << 20;
 
-fn extend(out: &mut NumericData, part: NumericData) {
-    match (out, part) {
-        (NumericData::F64(o), NumericData::F64(p)) => o.extend_from_slice(&p),
-        (NumericData::I64(o), NumericData::I64(p)) => o.extend_from_slice(&p),
-        (NumericData::U64(o), NumericData::U64(p)) => o.extend_from_slice(&p),
-        _ => {}
-    }
-}
-
 impl V73Source {
     /// Reads a numeric dataset straight from the file, block by block (contiguous) or chunk by
     /// chunk (deflate and shuffle filters), decoding into the output as it goes, so no second
@@ -244,14 +235,13 @@ impl V73Source {
         let esz = stored.size();
         let file_len = self.file.file_size();
         let io = |e: std::io::Error| IoError::Io { file: self.path.clone(), source: e };
-        let dec = |bytes: &[u8]| {
-            super::v5read::decode(stored, class, bytes, big).map_err(|(i, why)| self.err(format!("value {i}: {why}")))
+        // (straight into the output, block by block; an error names the value's index in the
+        // whole dataset)
+        let dec = |bytes: &[u8], out: &mut NumericData| {
+            super::v5read::decode_into(stored, class, bytes, big, out)
+                .map_err(|(i, why)| self.err(format!("value {i}: {why}")))
         };
-        let mut out = match dec(&[])? {
-            NumericData::F64(_) => NumericData::F64(Vec::with_capacity(len)),
-            NumericData::I64(_) => NumericData::I64(Vec::with_capacity(len)),
-            NumericData::U64(_) => NumericData::U64(Vec::with_capacity(len)),
-        };
+        let mut out = NumericData::decoded_kind(stored, class, len);
         let filters = ds.filters();
         match guard(&self.path, || ds.layout())? {
             Layout::Contiguous { address: Some(addr), size } if filters.is_empty() => {
@@ -267,7 +257,7 @@ impl V73Source {
                 while left > 0 {
                     let n = left.min(block);
                     f.read_exact(&mut buf[..n]).map_err(io)?;
-                    extend(&mut out, dec(&buf[..n])?);
+                    dec(&buf[..n], &mut out)?;
                     left -= n;
                 }
             }
@@ -335,10 +325,10 @@ impl V73Source {
                             for i in i0..i1 {
                                 tmp.extend((0..esz).map(|j| data[j * planes + i]));
                             }
-                            extend(&mut out, dec(&tmp)?);
+                            dec(&tmp, &mut out)?;
                         }
                     } else {
-                        extend(&mut out, dec(&data[..n * esz])?);
+                        dec(&data[..n * esz], &mut out)?;
                     }
                     done += n;
                     if done == len {
