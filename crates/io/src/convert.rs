@@ -631,11 +631,22 @@ fn times_of(t: NumericArray, unit: TimeUnit, name: &str, file: &Path) -> Result<
     }
 }
 
+/// A spent column's buffer, emptied, when it holds `f64` values (else an empty one).
+fn spare_of(a: NumericArray) -> Vec<f64> {
+    match a.data {
+        NumericData::F64(mut v) => {
+            v.clear();
+            v
+        }
+        _ => Vec::new(),
+    }
+}
+
 /// Coordinates as stored (the base is removed later), with their smallest and largest value.
-fn coords_of(a: NumericArray, name: &str, file: &Path) -> Result<(Vec<u16>, i64, i64), IoError> {
+fn coords_of(a: &NumericArray, name: &str, file: &Path) -> Result<(Vec<u16>, i64, i64), IoError> {
     let expected = "a whole, non-negative pixel coordinate below 65536";
     let (mut min, mut max) = (i64::MAX, i64::MIN);
-    let out: Vec<u16> = match a.data {
+    let out: Vec<u16> = match &a.data {
         NumericData::U64(_) => return Err(bad(file, name, 0, "uint64 data", "int64 data (uint64 is converted first)")),
         NumericData::F64(v) => {
             // One branch-free pass: a value is a whole number in 0..65536 exactly when its
@@ -672,7 +683,7 @@ fn coords_of(a: NumericArray, name: &str, file: &Path) -> Result<(Vec<u16>, i64,
                 min = min.min(x);
                 max = max.max(x);
             }
-            v.into_iter().map(|x| x as u16).collect()
+            v.iter().map(|&x| x as u16).collect()
         }
     };
     let mut out = out;
@@ -773,10 +784,10 @@ fn detect_polarity(
     Ok((enc.0, enc.1, seen))
 }
 
-fn polarity_of(p: NumericArray, enc: PolarityEncoding, name: &str, file: &Path) -> Result<Vec<bool>, IoError> {
+fn polarity_of(p: &NumericArray, enc: PolarityEncoding, name: &str, file: &Path) -> Result<Vec<bool>, IoError> {
     let (off, on) = enc.values();
     let expected = format!("{off} (OFF) or {on} (ON) under the encoding {enc}");
-    let mut out: Vec<bool> = match p.data {
+    let mut out: Vec<bool> = match &p.data {
         NumericData::U64(_) => return Err(bad(file, name, 0, "uint64 data", "int64 data (uint64 is converted first)")),
         NumericData::F64(v) => {
             // (one pass, checking as it converts; the first bad value found again for the error)
@@ -797,12 +808,12 @@ fn polarity_of(p: NumericArray, enc: PolarityEncoding, name: &str, file: &Path) 
         }
         NumericData::I64(v) => {
             if enc == PolarityEncoding::Bool {
-                v.into_iter().map(|x| x != 0).collect()
+                v.iter().map(|&x| x != 0).collect()
             } else {
                 if let Some(i) = v.iter().position(|&x| x != on && x != off) {
                     return Err(bad(file, name, i, v[i], &expected));
                 }
-                v.into_iter().map(|x| x == on).collect()
+                v.iter().map(|&x| x == on).collect()
             }
         }
     };
@@ -841,7 +852,7 @@ fn size_values(name: &str, a: &NumericArray, file: &Path, notes: &mut Vec<String
 /// events. `report` receives the decisions.
 pub(crate) fn assemble(
     spec: Spec<'_>,
-    fetch: &mut dyn FnMut(Col) -> Result<NumericArray, IoError>,
+    fetch: &mut dyn FnMut(Col, Vec<f64>) -> Result<NumericArray, IoError>,
     opts: &ReadOptions,
     report: &mut ReadReport,
 ) -> Result<Recording, IoError> {
@@ -851,8 +862,9 @@ pub(crate) fn assemble(
     if spec.len == 0 {
         return Err(IoError::Empty { file: file.to_path_buf() });
     }
-    let mut fetch = |c: Col| -> Result<NumericArray, IoError> {
-        let a = fetch(c)?;
+    // (`spare`: an emptied f64 column's buffer, for the next column to decode into)
+    let mut fetch = |c: Col, spare: Vec<f64>| -> Result<NumericArray, IoError> {
+        let a = fetch(c, spare)?;
         let name = match c {
             Col::X => nx,
             Col::Y => ny,
@@ -872,7 +884,7 @@ pub(crate) fn assemble(
     };
 
     // Time.
-    let t = fetch(Col::T)?;
+    let t = fetch(Col::T, Vec::new())?;
     check_len(&t, nt)?;
     let (unit, origin, reason) = match opts.time_unit {
         Some(u) => (u, Origin::Override, format!("given as {u}")),
@@ -886,15 +898,17 @@ pub(crate) fn assemble(
     report.time_unit = Decision { value: unit, origin, reason };
 
     // Coordinates (as stored; the base is removed once decided).
-    let x = fetch(Col::X)?;
+    // (each double column's buffer is decoded into again by the next: large buffers are mapped
+    // afresh by the allocator, and each fresh page costs a fault)
+    let x = fetch(Col::X, Vec::new())?;
     check_len(&x, nx)?;
-    let (xs, min_x, max_x) = coords_of(x, nx, file)?;
-    let y = fetch(Col::Y)?;
+    let (xs, min_x, max_x) = coords_of(&x, nx, file)?;
+    let y = fetch(Col::Y, spare_of(x))?;
     check_len(&y, ny)?;
-    let (ys, min_y, max_y) = coords_of(y, ny, file)?;
+    let (ys, min_y, max_y) = coords_of(&y, ny, file)?;
 
     // Polarity.
-    let p = fetch(Col::P)?;
+    let p = fetch(Col::P, spare_of(y))?;
     check_len(&p, np)?;
     let (enc, origin, reason) = match opts.polarity {
         Some(e) => (e, Origin::Override, format!("given as {e}")),
@@ -903,7 +917,8 @@ pub(crate) fn assemble(
             (e, Origin::Detected, r)
         }
     };
-    let ps = polarity_of(p, enc, np, file)?;
+    let ps = polarity_of(&p, enc, np, file)?;
+    drop(p);
     report.polarity = Decision { value: enc, origin, reason };
 
     // Size, base and resolution.

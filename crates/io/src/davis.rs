@@ -38,8 +38,10 @@ impl Node {
 pub(crate) trait Source {
     /// The node at `path` (empty path: the top level, as a struct of the variables).
     fn node(&self, path: &[&str]) -> Result<Option<Node>, IoError>;
-    /// Moves (or reads) the numeric array at `path` out of the file.
-    fn take(&mut self, path: &[&str]) -> Result<NumericArray, IoError>;
+    /// Moves (or reads) the numeric array at `path` out of the file. `spare` is an empty buffer
+    /// that a source decoding from the file may decode `f64` values into (its capacity reused:
+    /// a column's worth of fresh pages fewer); a source holding the values already drops it.
+    fn take(&mut self, path: &[&str], spare: Vec<f64>) -> Result<NumericArray, IoError>;
 }
 
 /// A parsed Level 5 file as a [`Source`].
@@ -66,7 +68,7 @@ impl Source for V5Source {
         Ok(self.mat.get(path).map(node_of))
     }
 
-    fn take(&mut self, path: &[&str]) -> Result<NumericArray, IoError> {
+    fn take(&mut self, path: &[&str], _spare: Vec<f64>) -> Result<NumericArray, IoError> {
         let placeholder = MatValue::Unsupported { class: MatClass::Double, reason: "moved out" };
         match self.mat.get_mut(path) {
             Some(v @ MatValue::Numeric(_)) => match std::mem::replace(v, placeholder) {

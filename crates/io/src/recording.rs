@@ -222,7 +222,7 @@ fn read_mat(
         |p: &Option<Vec<String>>, report: &mut ReadReport| -> Result<Option<(String, NumericArray)>, IoError> {
             let Some(p) = p else { return Ok(None) };
             let parts: Vec<&str> = p.iter().map(String::as_str).collect();
-            let a = src.take(&parts)?;
+            let a = src.take(&parts, Vec::new())?;
             report.fields.push(FieldReport {
                 name: dotted(p),
                 class: a.class.name().into(),
@@ -243,7 +243,7 @@ fn read_mat(
         aps_t,
     };
     let paths = [layout.x.clone(), layout.y.clone(), layout.p.clone(), layout.t.clone()];
-    let mut fetch = |c: Col| {
+    let mut fetch = |c: Col, spare: Vec<f64>| {
         let p = &paths[match c {
             Col::X => 0,
             Col::Y => 1,
@@ -252,7 +252,7 @@ fn read_mat(
         }];
         let parts: Vec<&str> = p.iter().map(String::as_str).collect();
         tracing::info!(field = %dotted(p), "decoding");
-        src.take(&parts)
+        src.take(&parts, spare)
     };
     let recording = assemble(spec, &mut fetch, opts, &mut report)?;
     tracing::info!(events = report.events, aps = report.aps_frames, "recording read");

@@ -248,7 +248,7 @@ pub(crate) fn read_text(bytes: &[u8], file: &Path, opts: &ReadOptions) -> Result
         size: None,
         aps_t: None,
     };
-    let mut fetch = |c: Col| {
+    let mut fetch = |c: Col, _spare: Vec<f64>| {
         let k = match c {
             Col::X => 0,
             Col::Y => 1,

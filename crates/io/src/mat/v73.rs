@@ -213,12 +213,14 @@ impl V73Source {
     /// chunk (deflate and shuffle filters), decoding into the output as it goes, so no second
     /// copy of the whole dataset is ever held. `None` for layouts this path does not handle
     /// (the caller then uses hdf5-pure's reader).
+    /// `spare` (empty) is decoded into when the values are `f64` and it has room for them.
     fn direct(
         &self,
         ds: &hdf5_pure::Dataset,
         stored: StoredType,
         class: MatClass,
         len: usize,
+        spare: Vec<f64>,
     ) -> Result<Option<NumericData>, IoError> {
         use std::io::{Read, Seek, SeekFrom};
         if !self.on_disk {
@@ -241,7 +243,10 @@ impl V73Source {
             super::v5read::decode_into(stored, class, bytes, big, out)
                 .map_err(|(i, why)| self.err(format!("value {i}: {why}")))
         };
-        let mut out = NumericData::decoded_kind(stored, class, len);
+        let mut out = match NumericData::decoded_kind(stored, class, 0) {
+            NumericData::F64(_) if spare.is_empty() && spare.capacity() >= len => NumericData::F64(spare),
+            _ => NumericData::decoded_kind(stored, class, len),
+        };
         let filters = ds.filters();
         match guard(&self.path, || ds.layout())? {
             Layout::Contiguous { address: Some(addr), size } if filters.is_empty() => {
@@ -432,7 +437,7 @@ impl Source for V73Source {
         Ok(Some(Node::Numeric { class, stored, dims, len }))
     }
 
-    fn take(&mut self, path: &[&str]) -> Result<NumericArray, IoError> {
+    fn take(&mut self, path: &[&str], spare: Vec<f64>) -> Result<NumericArray, IoError> {
         let Some(Node::Numeric { class, stored, dims, len }) = self.node(path)? else {
             return Err(self.err(format!("`{}` is not a numeric dataset", path.join("."))));
         };
@@ -454,7 +459,7 @@ impl Source for V73Source {
                 limit,
             });
         }
-        let data = if let Some(d) = self.direct(&ds, stored, class, len)? {
+        let data = if let Some(d) = self.direct(&ds, stored, class, len, spare)? {
             d
         } else if class.is_float() {
             NumericData::F64(guard(&self.path, || ds.read_f64())?)
@@ -502,9 +507,23 @@ mod tests {
             let (_d, p, v) = file(deflate, 300_000);
             let src = V73Source::open(&p).unwrap();
             let ds = src.file.dataset("s/v").unwrap();
-            let direct = src.direct(&ds, StoredType::Double, MatClass::Double, v.len()).unwrap();
+            let direct = src.direct(&ds, StoredType::Double, MatClass::Double, v.len(), Vec::new()).unwrap();
             assert_eq!(direct, Some(NumericData::F64(v.clone())), "deflate {deflate:?}: the direct path must apply");
             assert_eq!(ds.read_f64().unwrap(), v);
+            // a spare buffer with room is decoded into (its allocation reused), one without is not
+            let spare: Vec<f64> = Vec::with_capacity(v.len() + 5);
+            let at = spare.as_ptr();
+            let got = src.direct(&ds, StoredType::Double, MatClass::Double, v.len(), spare).unwrap();
+            let Some(NumericData::F64(got)) = got else { panic!("the direct path must apply") };
+            assert!(got == v && got.as_ptr() == at, "deflate {deflate:?}: decoded into the spare");
+            let small: Vec<f64> = Vec::with_capacity(10);
+            let at = small.as_ptr();
+            let Some(NumericData::F64(got)) =
+                src.direct(&ds, StoredType::Double, MatClass::Double, v.len(), small).unwrap()
+            else {
+                panic!("the direct path must apply")
+            };
+            assert!(got == v && got.as_ptr() != at);
         }
     }
 }
