@@ -129,12 +129,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
              input file, and none was given (the built-in scene is simulated)"
         );
     }
-    let (rec, truth, input_desc) = match &args.input {
+    let (rec, truth, input_desc, read_s) = match &args.input {
         Some(p) => {
+            let t = std::time::Instant::now();
             let loaded = crate::info::load_checked(p, &args.read)?;
+            let read_s = t.elapsed().as_secs_f64();
             crate::info::check_window_count(p, &loaded.recording, &cfg.window)?;
             make_out()?;
-            (loaded.recording, None, p.display().to_string())
+            (loaded.recording, None, p.display().to_string(), Some(read_s))
         }
         None => {
             make_out()?;
@@ -147,7 +149,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 .with_context(|| format!("writing {}", scene_path.display()))?;
             let truth_path = args.out.join("truth_labels.csv");
             write_labels(&truth_path, sim.label_rows()).with_context(|| format!("writing {}", truth_path.display()))?;
-            (sim.recording, Some(sim.labels), desc)
+            (sim.recording, Some(sim.labels), desc, None)
         }
     };
 
@@ -206,7 +208,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
         None => None,
     };
-    let summary = summary_json(&cfg, &out, n_events, &input_desc, accuracy);
+    let summary = summary_json(&cfg, &out, n_events, (&input_desc, read_s), accuracy);
     let summary_path = args.out.join("summary.json");
     let summary_staged = stage_json(&summary_path, &summary)?;
     // (each error names its file)
@@ -231,7 +233,7 @@ fn summary_json(
     cfg: &PipelineConfig,
     out: &RunOutput,
     n_events: usize,
-    input: &str,
+    (input, read_s): (&str, Option<f64>),
     accuracy: Option<serde_json::Value>,
 ) -> serde_json::Value {
     let t = &out.timings;
@@ -266,6 +268,8 @@ fn summary_json(
         "events": n_events,
         "windows": out.windows.len(),
         "seconds": {
+            // reading the input file (not in the total; null for the built-in scene)
+            "read": read_s,
             "framing": t.framing_s,
             "denoise": t.denoise_s,
             "clustering": t.clustering_s,

@@ -36,6 +36,7 @@ fn builtin_scene_then_file_with_config() {
     assert_eq!(s["parameters"]["algorithm"], "kmeans");
     assert_eq!(s["parameters"]["mode"], "hybrid");
     assert!(s["seconds"]["total"].as_f64().unwrap() > 0.0);
+    assert!(s["seconds"]["read"].is_null(), "no file read for the built-in scene");
     assert_eq!(s["eps"].as_array().unwrap().len(), 13);
     assert!(s["accuracy"]["accuracy"].as_f64().unwrap() > 0.5);
 
@@ -58,6 +59,7 @@ fn builtin_scene_then_file_with_config() {
     let s: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out2.join("summary.json")).unwrap()).unwrap();
     assert_eq!(s["parameters"]["mode"], "regular");
+    assert!(s["seconds"]["read"].as_f64().is_some_and(|r| r > 0.0), "the file's reading timed");
     assert_eq!(s["parameters"]["window"], "time:20000");
     assert_eq!(s["parameters"]["algorithm"], "birch");
     assert_eq!(s["parameters"]["denoise"]["method"], "none");
