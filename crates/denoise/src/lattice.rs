@@ -743,13 +743,13 @@ struct Disk {
 /// plus two spare slots, a power of two so that indices taken modulo it need no bounds check.
 const SHORT_LEN: usize = 4096;
 
-/// The rows of one pixel's disk in the occupancy bitset: `words` (`wpr` per row), the word of the
-/// span's first column in the disk's top row (`top`, the row `dy = -D`) and the span's bit offset
-/// in it (`sh`).
+/// The rows of one pixel's disk in the occupancy bitset, read off its column-major copy: the 64
+/// words from the disk's top row (`dy = -D`) down of the word column holding the span's first
+/// column (`lo`) and of the next (`hi`), and the span's bit offset in `lo` (`sh`). A row's words
+/// are then found without a multiply or a bounds check.
 struct DiskRows<'a> {
-    words: &'a [u64],
-    wpr: usize,
-    top: usize,
+    lo: &'a [u64; 64],
+    hi: &'a [u64; 64],
     sh: usize,
     disk: &'a Disk,
 }
@@ -760,8 +760,8 @@ impl DiskRows<'_> {
     /// branch-free, the rare others in a loop. Returns the new count.
     #[inline]
     fn read(&self, short: &mut [i16; SHORT_LEN], mut rows: u64, mut m: usize) -> usize {
-        let (words, sh) = (self.words, self.sh);
-        let span = |i: usize| span64(words, i, sh);
+        let (lo, hi, sh) = (self.lo, self.hi, self.sh & 63);
+        let span = |i: usize| ((lo[i & 63] as u128 | (hi[i & 63] as u128) << 64) >> sh) as u64;
         // (j - D)^2 for bit j, computed rather than looked up: no load on the chain from a bit to
         // its distance (an empty span's 64 gives a value that is never counted)
         let d = self.disk.hw.len() - 1;
@@ -773,7 +773,7 @@ impl DiskRows<'_> {
             let i = rows.trailing_zeros() as usize;
             rows &= rows - 1;
             let (mask, dy2) = self.disk.rows[i & 63];
-            let row = span(self.top + i * self.wpr) & mask;
+            let row = span(i) & mask;
             let rest = row & row.wrapping_sub(1);
             short[m % SHORT_LEN] = sq(row.trailing_zeros()) + dy2;
             short[(m + 1) % SHORT_LEN] = sq(rest.trailing_zeros()) + dy2;
@@ -937,6 +937,10 @@ fn knn_table(
     // disk are empty). Built when the short search first needs it (empty until then).
     let gw = (bh + 2 * PAD).div_ceil(64) + 1;
     let mut group_rows: Vec<u64> = Vec::new();
+    // The bitset column-major (`cstride` rows per word column), for the short search's disk
+    // rows; built when first needed.
+    let cstride = bits.rows + 64;
+    let mut columns: Vec<u64> = Vec::new();
     let (bwi, bhi) = (bw as i64, bh as i64);
     let square = |sat: &[u16], x: i64, y: i64, h: i64| -> usize {
         let (xl, xh) = ((x - h).max(0) as usize, (x + h).min(bwi - 1) as usize + 1);
@@ -1043,7 +1047,20 @@ fn knn_table(
             let lo = px - d;
             let (col, sh) = (lo / 64, lo % 64);
             let top = py - d;
-            let rows = DiskRows { words: &bits.words, wpr: bits.wpr, top: top * bits.wpr + col, sh, disk: dk };
+            // (the column-major copy: column c's rows from c * cstride, 64 empty rows past the
+            // last, so that any disk's 64 rows from its top lie in it)
+            if columns.is_empty() {
+                columns.resize(bits.wpr * cstride, 0);
+                for (y, row) in bits.words.chunks_exact(bits.wpr).enumerate() {
+                    for (c, &w) in row.iter().enumerate() {
+                        columns[c * cstride + y] = w;
+                    }
+                }
+            }
+            let at = |c: usize| -> &[u64; 64] {
+                columns[c * cstride + top..][..64].try_into().expect("64 rows below the top")
+            };
+            let rows = DiskRows { lo: at(col), hi: at(col + 1), sh, disk: dk };
             // the disk's rows that can hold a pixel (bit i: row dy = i - D): those with one in a
             // column group meeting the span px - D ..= px + D
             if group_rows.is_empty() {
