@@ -94,7 +94,7 @@ pub fn child(args: &[String]) -> Result<()> {
 }
 
 /// Runs per timed measurement of the bench child ([`best_of`]).
-const BEST_OF: usize = 3;
+const BEST_OF: usize = 5;
 
 /// The smallest of [`BEST_OF`] measurements (seconds).
 fn best_of(mut f: impl FnMut() -> Result<f64>) -> Result<f64> {
