@@ -162,13 +162,23 @@ fn stages_text(p: &serde_json::Value) -> String {
     format!("elbow {:.2}, DBSCAN {:.2}, k-means {:.2}", st("elbow"), st("dbscan"), st("kmeans"))
 }
 
-/// The anchors' baseline case side by side: 33 ms windows of about 5k events on a DAVIS346 (the
-/// `cars` scene), evtrack (best of [`BEST_OF`] runs, no file written) on one core and with
-/// `threads` against the scikit-learn reference on the same windows on one core and with its
-/// default thread pools, and the reference re-fitting k-means every frame (as the anchors' timing
-/// did).
-fn anchors_case(md: &mut String, script: &Path, dir: &Path, threads: usize) -> Result<()> {
-    eprintln!("bench: the anchors' case, 33 ms windows of the cars scene, side by side");
+/// evtrack's side of the anchors' case (see [`anchors_case`]): its per-run seconds on one core
+/// and with `threads`, and its labels (the reference's windows).
+struct AnchorsRun {
+    one: f64,
+    many: f64,
+    threads: usize,
+    events: usize,
+    windows: usize,
+    labels: PathBuf,
+}
+
+/// Times evtrack on the anchors' case (best of [`BEST_OF`] runs, no file written). Called
+/// before any reference run: on these machines a core slows for a while after tens of seconds
+/// of full load (the cars windows at 1.2 ms right after a 20 s busy loop, 0.74 ms before), and
+/// the reference runs for that long.
+fn anchors_evtrack(dir: &Path, threads: usize) -> Result<AnchorsRun> {
+    eprintln!("bench: the anchors' case, 33 ms windows of the cars scene");
     let scene = Scene::named("cars").map_err(|e| anyhow::anyhow!("{e}"))?;
     let rec = simulate(&scene, SEED).map_err(|e| anyhow::anyhow!("{e}"))?.recording;
     let cfg = PipelineConfig::from_toml("window = \"time:33000\"")?;
@@ -183,12 +193,21 @@ fn anchors_case(md: &mut String, script: &Path, dir: &Path, threads: usize) -> R
     let many = best_of(|| Ok(run(&rec, &PipelineConfig { threads, ..cfg.clone() })?.timings.total_s))?;
     let labels = dir.join("cars_33ms_labels.csv");
     write_labels(&labels, out.label_rows_iter(&rec))?;
+    Ok(AnchorsRun { one, many, threads, events: rec.events().len(), windows: out.windows.len(), labels })
+}
+
+/// The anchors' baseline case side by side: 33 ms windows of about 5k events on a DAVIS346 (the
+/// `cars` scene), evtrack ([`anchors_evtrack`]) on one core and with its threads against the
+/// scikit-learn reference on the same windows on one core and with its default thread pools,
+/// and the reference re-fitting k-means every frame (as the anchors' timing did).
+fn anchors_case(md: &mut String, script: &Path, a: &AnchorsRun) -> Result<()> {
+    eprintln!("bench: the anchors' case, the scikit-learn reference");
+    let AnchorsRun { one, many, threads, events: n, windows: w, ref labels } = *a;
     let runs = [
-        ("one core", reference(script, &labels, &["--one-core"])?),
-        ("default threads", reference(script, &labels, &[])?),
-        ("one core, k-means re-fitted every frame", reference(script, &labels, &["--one-core", "--refit"])?),
+        ("one core", reference(script, labels, &["--one-core"])?),
+        ("default threads", reference(script, labels, &[])?),
+        ("one core, k-means re-fitted every frame", reference(script, labels, &["--one-core", "--refit"])?),
     ];
-    let (n, w) = (rec.events().len(), out.windows.len());
     let per_window = |s: f64| 1000.0 * s / w as f64;
     let _ = writeln!(
         md,
@@ -345,6 +364,9 @@ pub fn main(args: &[String], root: &Path) -> Result<()> {
          than the paper's Python (about 79 ms per 5k-event window on this machine, `../shared/docs/anchors.md`).\n"
     );
 
+    // evtrack's side of the anchors' case, before any reference run (see anchors_evtrack)
+    let anchors = anchors_evtrack(&dir, j["threads"].as_u64().unwrap_or(1) as usize)?;
+
     // The paper's pipeline in scikit-learn, same events.
     let script = root.join("xtask").join("python").join("reference_pipeline.py");
     let py_ok = Command::new("python3")
@@ -382,13 +404,22 @@ pub fn main(args: &[String], root: &Path) -> Result<()> {
                 let _ = writeln!(md, "The scikit-learn reference failed: {e}");
             }
         }
-        let threads = j["threads"].as_u64().unwrap_or(1) as usize;
-        anchors_case(&mut md, &script, &dir, threads)?;
+        anchors_case(&mut md, &script, &anchors)?;
     } else {
         let msg = "Python with scikit-learn, kneed and numpy is not available: the side-by-side comparison was \
                    skipped (`pip install scikit-learn kneed numpy`, then rerun `cargo xtask bench`).";
         eprintln!("bench: {msg}");
         let _ = writeln!(md, "{msg}");
+        let per_window = |s: f64| 1000.0 * s / anchors.windows as f64;
+        let _ = writeln!(
+            md,
+            "\nThe anchors' case (the `cars` scene in 33 ms windows, {} windows): evtrack {:.2} ms per window on one \
+             core, {:.2} ms with {} threads.",
+            anchors.windows,
+            per_window(anchors.one),
+            per_window(anchors.many),
+            anchors.threads
+        );
     }
     let path = root.join("docs").join("results").join("bench.md");
     std::fs::create_dir_all(path.parent().unwrap())?;
