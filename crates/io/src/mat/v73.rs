@@ -207,6 +207,9 @@ const FILTER_DEFLATE: u16 = 1;
 const FILTER_SHUFFLE: u16 = 2;
 /// Bytes read per block from a contiguous dataset.
 const BLOCK: usize = 1 << 20;
+/// Bytes of the blocks a shuffled chunk is gathered into before decoding (in the first-level
+/// cache).
+const UNSHUFFLE_BLOCK: usize = 16 << 10;
 
 impl V73Source {
     /// Reads a numeric dataset straight from the file, block by block (contiguous) or chunk by
@@ -320,17 +323,24 @@ impl V73Source {
                         )));
                     }
                     if shuffle {
-                        // Gather each block of elements from the byte planes: no unshuffled copy of the chunk.
+                        // Gather small blocks of elements from the byte planes (no unshuffled copy
+                        // of the chunk): each plane's run of the block read in order and spread
+                        // over the block's elements, which stay in cache (byte by byte across
+                        // the planes, element after element, the gather was a third of a
+                        // deflated file's reading)
                         let planes = data.len() / esz;
-                        let step = (BLOCK / esz).max(1);
-                        let mut tmp = Vec::with_capacity(step * esz);
+                        let step = (UNSHUFFLE_BLOCK / esz).max(1);
+                        let mut tmp = vec![0u8; step * esz];
                         for i0 in (0..n).step_by(step) {
-                            let i1 = (i0 + step).min(n);
-                            tmp.clear();
-                            for i in i0..i1 {
-                                tmp.extend((0..esz).map(|j| data[j * planes + i]));
+                            let m = step.min(n - i0);
+                            let block = &mut tmp[..m * esz];
+                            for j in 0..esz {
+                                let plane = &data[j * planes + i0..j * planes + i0 + m];
+                                for (e, &b) in block.chunks_exact_mut(esz).zip(plane) {
+                                    e[j] = b;
+                                }
                             }
-                            dec(&tmp, &mut out)?;
+                            dec(block, &mut out)?;
                         }
                     } else {
                         dec(&data[..n * esz], &mut out)?;
@@ -499,6 +509,38 @@ mod tests {
         write_v73(&mut out, &[("s".into(), s)], &V73Options { deflate }).unwrap();
         std::fs::write(&p, out).unwrap();
         (dir, p, v)
+    }
+
+    /// Shuffled and deflated integer columns of 1, 2 and 4 bytes (the gather from the byte
+    /// planes, blocks and a partial last one) decode as hdf5-pure reads them.
+    #[test]
+    fn direct_reads_shuffled_integer_columns_like_hdf5_pure() {
+        let dir = tempfile::tempdir().unwrap();
+        let n = 100_003usize;
+        for (class, stored, modulo) in [
+            (MatClass::Uint8, StoredType::Uint8, 251i64),
+            (MatClass::Uint16, StoredType::Uint16, 65_521),
+            (MatClass::Int32, StoredType::Int32, 1 << 30),
+        ] {
+            let v: Vec<i64> = (0..n as i64).map(|i| (i * 7919 + i * i) % modulo).collect();
+            let arr =
+                MatValue::Numeric(NumericArray { class, stored, dims: vec![n, 1], data: NumericData::I64(v.clone()) });
+            let st = MatValue::Struct(StructArray {
+                dims: vec![1, 1],
+                field_names: vec!["v".into()],
+                elements: vec![vec![arr]],
+            });
+            let p = dir.path().join(format!("{class}.mat"));
+            let mut out = Vec::new();
+            write_v73(&mut out, &[("s".into(), st)], &V73Options { deflate: Some(4) }).unwrap();
+            std::fs::write(&p, out).unwrap();
+            let src = V73Source::open(&p).unwrap();
+            let ds = src.file.dataset("s/v").unwrap();
+            assert!(!ds.filters().is_empty(), "{class}: deflated");
+            let direct = src.direct(&ds, stored, class, n, Vec::new()).unwrap();
+            assert_eq!(direct, Some(NumericData::I64(v.clone())), "{class}: the direct path must apply");
+            assert_eq!(ds.read_i64().unwrap(), v, "{class}: hdf5-pure");
+        }
     }
 
     #[test]
