@@ -129,8 +129,14 @@ impl Bitset {
 #[inline(always)]
 fn span64(words: &[u64], i: usize, sh: usize) -> u64 {
     let w = &words[i..i + 2];
+    join_shift(w[0], w[1], sh)
+}
+
+/// The 64 bits from bit `sh` (below 64) of `lo` on, reading into `hi`.
+#[inline(always)]
+fn join_shift(lo: u64, hi: u64, sh: usize) -> u64 {
     // (the shift masked to 6 bits, as `sh` is: one double-word shift, no test for 64 or more)
-    ((w[0] as u128 | (w[1] as u128) << 64) >> (sh & 63)) as u64
+    ((lo as u128 | (hi as u128) << 64) >> (sh & 63)) as u64
 }
 
 /// Global rank (number of set bits before each word), so that the row-major index of a set pixel
@@ -760,8 +766,8 @@ impl DiskRows<'_> {
     /// branch-free, the rare others in a loop. Returns the new count.
     #[inline]
     fn read(&self, short: &mut [i16; SHORT_LEN], mut rows: u64, mut m: usize) -> usize {
-        let (lo, hi, sh) = (self.lo, self.hi, self.sh & 63);
-        let span = |i: usize| ((lo[i & 63] as u128 | (hi[i & 63] as u128) << 64) >> sh) as u64;
+        let (lo, hi, sh) = (self.lo, self.hi, self.sh);
+        let span = |i: usize| join_shift(lo[i & 63], hi[i & 63], sh);
         // (j - D)^2 for bit j, computed rather than looked up: no load on the chain from a bit to
         // its distance (an empty span's 64 gives a value that is never counted)
         let d = self.disk.hw.len() - 1;
