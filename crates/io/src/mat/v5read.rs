@@ -509,53 +509,59 @@ pub(crate) fn decode_into(
     out: &mut NumericData,
 ) -> Result<(), (usize, String)> {
     use StoredType as S;
-    // (only a caller's mistake: `out` not of `decoded_kind`)
-    let wrong = |out: &NumericData| Err((out.len(), format!("{stored} values of class {class}: wrong kind of array")));
-    if class.is_float() {
-        let NumericData::F64(v) = out else { return wrong(out) };
-        match stored {
-            S::Int8 => map_vals::<i8, f64>(bytes, big, f64::from, v),
-            S::Uint8 => map_vals::<u8, f64>(bytes, big, f64::from, v),
-            S::Int16 => map_vals::<i16, f64>(bytes, big, f64::from, v),
-            S::Uint16 => map_vals::<u16, f64>(bytes, big, f64::from, v),
-            S::Int32 => map_vals::<i32, f64>(bytes, big, f64::from, v),
-            S::Uint32 => map_vals::<u32, f64>(bytes, big, f64::from, v),
+    // (`decoded_kind` is the one rule for the kind of array; another is a caller's mistake)
+    if std::mem::discriminant(out) != std::mem::discriminant(&NumericData::decoded_kind(stored, class, 0)) {
+        return Err((out.len(), format!("{stored} values of class {class}: wrong kind of array")));
+    }
+    let not_numeric = |n: usize| Err((n, format!("{stored} is not numeric")));
+    match out {
+        NumericData::F64(v) => match stored {
             S::Int64 => map_vals::<i64, f64>(bytes, big, |x| x as f64, v),
             S::Uint64 => map_vals::<u64, f64>(bytes, big, |x| x as f64, v),
             S::Single => map_vals::<f32, f64>(bytes, big, f64::from, v),
             S::Double => map_vals::<f64, f64>(bytes, big, |x| x, v),
-            S::Utf8 | S::Utf16 | S::Utf32 => return Err((v.len(), format!("{stored} is not numeric"))),
-        }
-        return Ok(());
-    }
-    if stored == S::Uint64 && class == MatClass::Uint64 {
-        let NumericData::U64(v) = out else { return wrong(out) };
-        map_vals::<u64, u64>(bytes, big, |x| x, v);
-        return Ok(());
-    }
-    let NumericData::I64(v) = out else { return wrong(out) };
-    match stored {
-        S::Int8 => map_vals::<i8, i64>(bytes, big, i64::from, v),
-        S::Uint8 => map_vals::<u8, i64>(bytes, big, i64::from, v),
-        S::Int16 => map_vals::<i16, i64>(bytes, big, i64::from, v),
-        S::Uint16 => map_vals::<u16, i64>(bytes, big, i64::from, v),
-        S::Int32 => map_vals::<i32, i64>(bytes, big, i64::from, v),
-        S::Uint32 => map_vals::<u32, i64>(bytes, big, i64::from, v),
-        S::Int64 => map_vals::<i64, i64>(bytes, big, |x| x, v),
-        S::Uint64 => {
-            for c in bytes.chunks_exact(8) {
-                let x = if big { <u64 as Raw>::be(c) } else { <u64 as Raw>::le(c) };
-                if x > i64::MAX as u64 {
-                    return Err((v.len(), format!("uint64 value {x} stored for class {class} does not fit")));
+            S::Utf8 | S::Utf16 | S::Utf32 => return not_numeric(v.len()),
+            S::Int8 | S::Uint8 | S::Int16 | S::Uint16 | S::Int32 | S::Uint32 => small_ints(stored, bytes, big, v),
+        },
+        NumericData::U64(v) => map_vals::<u64, u64>(bytes, big, |x| x, v),
+        NumericData::I64(v) => match stored {
+            S::Int64 => map_vals::<i64, i64>(bytes, big, |x| x, v),
+            S::Uint64 => {
+                for c in bytes.chunks_exact(8) {
+                    let x = if big { <u64 as Raw>::be(c) } else { <u64 as Raw>::le(c) };
+                    if x > i64::MAX as u64 {
+                        return Err((v.len(), format!("uint64 value {x} stored for class {class} does not fit")));
+                    }
+                    v.push(x as i64);
                 }
-                v.push(x as i64);
             }
-        }
-        S::Single => float_to_int::<f32>(bytes, big, v)?,
-        S::Double => float_to_int::<f64>(bytes, big, v)?,
-        S::Utf8 | S::Utf16 | S::Utf32 => return Err((v.len(), format!("{stored} is not numeric"))),
+            S::Single => float_to_int::<f32>(bytes, big, v)?,
+            S::Double => float_to_int::<f64>(bytes, big, v)?,
+            S::Utf8 | S::Utf16 | S::Utf32 => return not_numeric(v.len()),
+            S::Int8 | S::Uint8 | S::Int16 | S::Uint16 | S::Int32 | S::Uint32 => small_ints(stored, bytes, big, v),
+        },
     }
     Ok(())
+}
+
+/// Appends the values of `bytes` stored as an integer type of at most 32 bits (`stored`, one of
+/// those: the callers' matches name them) to `out`, for both the `f64` and the `i64` arrays.
+fn small_ints<U: From<i8> + From<u8> + From<i16> + From<u16> + From<i32> + From<u32>>(
+    stored: StoredType,
+    bytes: &[u8],
+    big: bool,
+    out: &mut Vec<U>,
+) {
+    use StoredType as S;
+    match stored {
+        S::Int8 => map_vals::<i8, U>(bytes, big, U::from, out),
+        S::Uint8 => map_vals::<u8, U>(bytes, big, U::from, out),
+        S::Int16 => map_vals::<i16, U>(bytes, big, U::from, out),
+        S::Uint16 => map_vals::<u16, U>(bytes, big, U::from, out),
+        S::Int32 => map_vals::<i32, U>(bytes, big, U::from, out),
+        S::Uint32 => map_vals::<u32, U>(bytes, big, U::from, out),
+        _ => debug_assert!(false, "{stored} is not a small integer type"),
+    }
 }
 
 #[cfg(test)]
