@@ -240,11 +240,22 @@ fn anchors_case(md: &mut String, script: &Path, a: &AnchorsRun) -> Result<()> {
             }
         }
     }
+    // how the reference's own thread pools changed its k-means, from the first two runs
+    let kmeans = |r: &std::result::Result<serde_json::Value, String>| {
+        r.as_ref().ok().and_then(|p| p["stages"]["kmeans"].as_f64())
+    };
+    let pools = match (kmeans(&runs[0].1), kmeans(&runs[1].1)) {
+        (Some(one), Some(pooled)) => format!(
+            " With its default thread pools the reference's k-means took {pooled:.2} s against {one:.2} s on one \
+             core ({}).",
+            if pooled > one { "slower" } else { "faster" }
+        ),
+        _ => String::new(),
+    };
     let _ = writeln!(
         md,
         "\nThe like-for-like ratio is the first row's one core against one core (the reference's own k-means: \
-         fitted once, then `predict`). scikit-learn's default thread pools make its k-means slower on this \
-         machine, not faster.\n"
+         fitted once, then `predict`).{pools}\n"
     );
     Ok(())
 }
