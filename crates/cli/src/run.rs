@@ -208,7 +208,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
         None => None,
     };
-    let summary = summary_json(&cfg, &out, n_events, (&input_desc, read_s), accuracy);
+    let summary = summary_json(&cfg, &out, n_events, &input_desc, read_s, accuracy);
     let summary_path = args.out.join("summary.json");
     let summary_staged = stage_json(&summary_path, &summary)?;
     // (each error names its file)
@@ -233,7 +233,8 @@ fn summary_json(
     cfg: &PipelineConfig,
     out: &RunOutput,
     n_events: usize,
-    (input, read_s): (&str, Option<f64>),
+    input: &str,
+    read_s: Option<f64>,
     accuracy: Option<serde_json::Value>,
 ) -> serde_json::Value {
     let t = &out.timings;
