@@ -57,6 +57,12 @@ impl Bitset {
         self.words[y * self.wpr + x / 64] |= 1u64 << (x % 64);
     }
 
+    /// Sets the bit of `(x, y)` when `on` (branch-free; the word is written either way).
+    #[inline]
+    pub fn set_to(&mut self, x: usize, y: usize, on: bool) {
+        self.words[y * self.wpr + x / 64] |= u64::from(on) << (x % 64);
+    }
+
     #[inline]
     pub fn get(&self, x: usize, y: usize) -> bool {
         self.words[y * self.wpr + x / 64] >> (x % 64) & 1 == 1
@@ -497,34 +503,34 @@ pub(crate) fn keep_lattice(
     let mut core_bits = bits.shape();
     core_bits.words = vec![0; bits.words.len()];
     let mut keep = vec![false; n];
+    // The pixels the border search asks about (not core, not alone), gathered as the core ones
+    // are marked. (Both branch-free: whether a pixel is core follows no pattern, and a branch on
+    // it is mispredicted about as often as not.)
+    let mut ask: Vec<u32> = vec![0; n];
+    let mut asked = 0usize;
     for (i, &(x, y)) in coords.iter().enumerate() {
         let (x, y) = (x as usize, y as usize);
-        let is_core = match hint.get(i) {
-            Some(&h) if h & CORE_KNOWN != 0 => h & CORE != 0,
-            _ => counts_core(bits, x, y, &hw, min_pts),
-        };
-        if is_core {
-            keep[i] = true;
-            core_bits.set(x, y);
-        }
+        let h = hint.get(i).copied().unwrap_or(0);
+        let is_core = if h & CORE_KNOWN != 0 { h & CORE != 0 } else { counts_core(bits, x, y, &hw, min_pts) };
+        keep[i] = is_core;
+        core_bits.set_to(x, y, is_core);
+        ask[asked] = i as u32;
+        asked += usize::from(!is_core && h & ALONE == 0);
     }
     if !border {
         return Some(keep);
     }
-    let core = keep.clone();
     // (as in dbscan_lattice's border search: the core pixels counted per cell first, for disks
     // of more than a few rows)
-    let mut cores_near: Option<CellCounts> = None;
-    for (i, &(x, y)) in coords.iter().enumerate() {
-        if core[i] || hint.get(i).is_some_and(|&h| h & ALONE != 0) {
-            continue;
-        }
+    let cores_near = (r >= CELL_TEST_R && asked > 0).then(|| CellCounts::new(bits, coords, &keep));
+    for &i in &ask[..asked] {
+        let i = i as usize;
+        let (x, y) = coords[i];
         let (x, y) = (x as usize, y as usize);
-        if r >= CELL_TEST_R {
-            let cells = cores_near.get_or_insert_with(|| CellCounts::new(bits, coords, &core));
-            if cells.square(x - r, y - r, x + r, y + r) == 0 {
-                continue;
-            }
+        if let Some(cells) = &cores_near
+            && cells.square(x - r, y - r, x + r, y + r) == 0
+        {
+            continue;
         }
         // a core pixel in some row of the disk, from the pixel's own row outwards
         keep[i] = (0..=r).any(|dy| {
