@@ -580,17 +580,50 @@ impl LabelGrid {
         self.grid.index(p).and_then(|c| self.grid.point(c)).map_or(0, |i| self.labels[i])
     }
 
-    /// `get([p[0] - d[0], p[1] - d[1]])` for `p` on pixel `at` exactly (a whole-number point),
-    /// with `steps` = [`VoteStep::of`] of `d`'s two coordinates: the pixel is found without
-    /// rounding.
-    #[inline]
-    fn get_moved(&self, p: [f64; 2], at: [u16; 2], steps: &[VoteStep; 2]) -> u32 {
-        let (x, y) = (steps[0].pixel(p[0], at[0]), steps[1].pixel(p[1], at[1]));
+    /// The pixels whose label is `id` (a pixel's label is its first point's, as for
+    /// [`LabelGrid::get`]; `id` is a track's, never the 0 of pixels without a point), as a
+    /// bitmap.
+    fn label_bits(&self, id: u32) -> LabelBits {
         let g = &self.grid;
-        if x >= 0 && y >= 0 && (x as usize) < g.w && (y as usize) < g.h {
-            g.point(y as usize * g.w + x as usize).map_or(0, |i| self.labels[i])
+        let wpr = g.w.div_ceil(64);
+        let mut bits = vec![0u64; wpr * g.h];
+        // (the points in order, with their labels: no read from the per-pixel table unless some
+        // pixel has more than one point, when only the first holds it)
+        let all_first = g.set.len() == g.at.iter().filter(|a| a[0] != u16::MAX).count();
+        for (i, (&[x, y], &l)) in g.at.iter().zip(&self.labels).enumerate() {
+            let (x, y) = (x as usize, y as usize);
+            if l == id && x != usize::from(u16::MAX) && (all_first || g.cell[y * g.w + x] as usize == i + 1) {
+                bits[y * wpr + x / 64] |= 1 << (x % 64);
+            }
+        }
+        LabelBits { w: g.w, h: g.h, wpr, bits }
+    }
+}
+
+/// The pixels of one label of a [`LabelGrid`], one bit each: the motion-compensated vote looks
+/// up two of them per point, and a sensor's bitmap (11 KiB for a DAVIS346) stays in cache where
+/// the grid's per-pixel point table (350 KiB) and then the labels are two reads from afar.
+#[derive(Debug, Clone)]
+struct LabelBits {
+    w: usize,
+    h: usize,
+    /// Words per row.
+    wpr: usize,
+    bits: Vec<u64>,
+}
+
+impl LabelBits {
+    /// Whether the pixel of `[p[0] - d[0], p[1] - d[1]]` has the label, for `p` on pixel `at`
+    /// exactly (a whole-number point) and `steps` = [`VoteStep::of`] of `d`'s two coordinates:
+    /// the pixel is found without rounding.
+    #[inline]
+    fn has_moved(&self, p: [f64; 2], at: [u16; 2], steps: &[VoteStep; 2]) -> bool {
+        let (x, y) = (steps[0].pixel(p[0], at[0]), steps[1].pixel(p[1], at[1]));
+        if x >= 0 && y >= 0 && (x as usize) < self.w && (y as usize) < self.h {
+            let (x, y) = (x as usize, y as usize);
+            self.bits[y * self.wpr + x / 64] >> (x % 64) & 1 == 1
         } else {
-            0
+            false
         }
     }
 }
@@ -898,6 +931,10 @@ impl Tracker {
             // The grouped track of every point (u32::MAX: the pool), then the members sized
             // up front.
             let mut owner = vec![u32::MAX; pts.len()];
+            // the previous window's pixels of each grouped track, for the votes
+            let vote_bits: Vec<Option<LabelBits>> = (0..n_tr)
+                .map(|j| (in_group[j] && self.last_labels.kept).then(|| self.last_labels.label_bits(self.tracks[j].id)))
+                .collect();
             for (pi, &p) in pts.iter().enumerate() {
                 let mut t = nearest_track(&pred, &boxes, &inner, p);
                 if in_group[t] && self.last_labels.kept {
@@ -912,11 +949,10 @@ impl Tracker {
                     for j in 0..n_tr {
                         if in_group[j]
                             && roots[j] == roots[t]
-                            && if whole {
-                                g.get_moved(p, at, &steps[j])
-                            } else {
-                                g.get([p[0] - disp[j][0], p[1] - disp[j][1]])
-                            } == self.tracks[j].id
+                            && match &vote_bits[j] {
+                                Some(b) if whole => b.has_moved(p, at, &steps[j]),
+                                _ => g.get([p[0] - disp[j][0], p[1] - disp[j][1]]) == self.tracks[j].id,
+                            }
                         {
                             vote = j;
                             votes += 1;
@@ -2030,13 +2066,19 @@ pub(crate) mod tests {
         assert!(points > 100_000);
     }
 
-    /// The label grid read at `p - d` through the vote steps equals the plain rounding, for
-    /// whole-number points on and off the grid and displacements at, near and away from halves.
+    /// Each label's bitmap read at `p - d` through the vote steps says what the label grid read
+    /// at the plainly rounded `p - d` does, for whole-number points on and off the grid and
+    /// displacements at, near and away from halves.
     #[test]
     fn moved_label_lookup_matches_rounding() {
         let res = Resolution::new(40, 30);
         let pts: Vec<[f64; 2]> = (0..30).flat_map(|y| (0..40).map(move |x| [x as f64, y as f64])).collect();
-        let mut g = LabelGrid { labels: (1..=pts.len() as u32).collect(), kept: true, ..LabelGrid::default() };
+        // (labels 1 to 5 in stripes, so that every bitmap has pixels on many rows and columns)
+        let mut g = LabelGrid {
+            labels: (0..pts.len() as u32).map(|i| 1 + i % 37 % 5).collect(),
+            kept: true,
+            ..LabelGrid::default()
+        };
         g.grid.fill(res, &pts);
         g.grid.fill_cells();
         let mut state = 3u64;
@@ -2058,11 +2100,37 @@ pub(crate) mod tests {
                 _ => [uniform(-3.0, 3.0).round() + 0.5 + uniform(-2e-9, 2e-9), 0.0],
             };
             let steps = [VoteStep::of(d[0]), VoteStep::of(d[1])];
-            for (i, &p) in wide.iter().enumerate() {
-                let at = big.at[i];
-                assert_eq!(g.get_moved(p, at, &steps), g.get([p[0] - d[0], p[1] - d[1]]), "{p:?} - {d:?}");
+            for (id, bits) in (0..=6).map(|id| (id, g.label_bits(id))) {
+                for (i, &p) in wide.iter().enumerate() {
+                    let at = big.at[i];
+                    let want = g.get([p[0] - d[0], p[1] - d[1]]) == id && id != 0;
+                    assert_eq!(bits.has_moved(p, at, &steps), want, "{p:?} - {d:?}, label {id}");
+                }
             }
         }
+    }
+
+    /// With several points on a pixel the first one's label is the pixel's, in the bitmaps as in
+    /// the grid; points off the grid are in none.
+    #[test]
+    fn label_bits_take_each_pixels_first_point() {
+        let res = Resolution::new(70, 3);
+        let pts = [[1.0, 1.0], [1.0, 1.0], [65.0, 2.0], [2.0, 0.0], [65.0, 2.0], [-4.0, 1.0], [2.0, 0.0]];
+        let mut g = LabelGrid { labels: vec![1, 2, 2, 1, 1, 1, 2], kept: true, ..LabelGrid::default() };
+        g.grid.fill(res, &pts);
+        g.grid.fill_cells();
+        let none = [VoteStep::of(0.0), VoteStep::of(0.0)];
+        for id in [1, 2] {
+            let bits = g.label_bits(id);
+            for y in 0..3u16 {
+                for x in 0..70u16 {
+                    let p = [f64::from(x), f64::from(y)];
+                    assert_eq!(bits.has_moved(p, [x, y], &none), g.get(p) == id, "label {id} at {p:?}");
+                }
+            }
+        }
+        assert!(g.label_bits(1).has_moved([1.0, 1.0], [1, 1], &none));
+        assert!(g.label_bits(2).has_moved([65.0, 2.0], [65, 2], &none));
     }
 
     /// A plain Lloyd k-means for the unit tests (k-means++-free: cold starts
