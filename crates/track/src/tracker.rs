@@ -590,10 +590,20 @@ impl LabelGrid {
         // (the points in order, with their labels: no read from the per-pixel table unless some
         // pixel has more than one point, when only the first holds it)
         let all_first = g.set.len() == g.at.iter().filter(|a| a[0] != u16::MAX).count();
-        for (i, (&[x, y], &l)) in g.at.iter().zip(&self.labels).enumerate() {
-            let (x, y) = (x as usize, y as usize);
-            if l == id && x != usize::from(u16::MAX) && (all_first || g.cell[y * g.w + x] as usize == i + 1) {
-                bits[y * wpr + x / 64] |= 1 << (x % 64);
+        if all_first && g.w > 0 && g.h > 0 {
+            // (branch-free: the labels of the points in order follow no pattern; a point off the
+            // grid ORs a zero into the first word)
+            for (&[x, y], &l) in g.at.iter().zip(&self.labels) {
+                let on = x != u16::MAX && l == id;
+                let (x, y) = (usize::from(x) * usize::from(on), usize::from(y) * usize::from(on));
+                bits[y * wpr + x / 64] |= u64::from(on) << (x % 64);
+            }
+        } else {
+            for (i, (&[x, y], &l)) in g.at.iter().zip(&self.labels).enumerate() {
+                let (x, y) = (x as usize, y as usize);
+                if l == id && x != usize::from(u16::MAX) && g.cell[y * g.w + x] as usize == i + 1 {
+                    bits[y * wpr + x / 64] |= 1 << (x % 64);
+                }
             }
         }
         LabelBits { w: g.w, h: g.h, wpr, bits }
@@ -2131,6 +2141,22 @@ pub(crate) mod tests {
         }
         assert!(g.label_bits(1).has_moved([1.0, 1.0], [1, 1], &none));
         assert!(g.label_bits(2).has_moved([65.0, 2.0], [65, 2], &none));
+        // one point per pixel (the bitmaps' other loop), some off the grid
+        let pts = [[-4.0, 1.0], [1.0, 1.0], [65.0, 2.0], [70.0, 0.0], [0.0, 0.0], [2.0, -1.0]];
+        let mut g = LabelGrid { labels: vec![1, 2, 1, 1, 1, 2], kept: true, ..LabelGrid::default() };
+        g.grid.fill(res, &pts);
+        g.grid.fill_cells();
+        for id in [1, 2] {
+            let bits = g.label_bits(id);
+            let set: Vec<u64> = bits.bits.iter().map(|w| u64::from(w.count_ones())).collect();
+            assert_eq!(set.iter().sum::<u64>(), if id == 1 { 2 } else { 1 }, "label {id}");
+            for y in 0..3u16 {
+                for x in 0..70u16 {
+                    let p = [f64::from(x), f64::from(y)];
+                    assert_eq!(bits.has_moved(p, [x, y], &none), g.get(p) == id, "label {id} at {p:?}");
+                }
+            }
+        }
     }
 
     /// A plain Lloyd k-means for the unit tests (k-means++-free: cold starts
