@@ -726,16 +726,21 @@ impl<'a> Preparer<'a> {
             _ => {
                 // per-pixel decisions: the kept pixels in first-seen order are the points (the
                 // first kept event of a kept pixel is its first event); the slots are the pixels
-                let keep = |q: usize| match &report {
-                    Some(Kept::Pixels(r)) => r.keep[q],
-                    _ => true,
+                // (branch-free: which pixels are kept follows no pattern; every pixel is written
+                // at the next free point, which only a kept one takes)
+                let keep: Option<&[bool]> = match &report {
+                    Some(Kept::Pixels(r)) => Some(&r.keep),
+                    _ => None,
                 };
-                for (q, &[x, y]) in pixel_list.iter().enumerate() {
-                    if keep(q) {
-                        slot_point[q] = points.len() as u32;
-                        points.push([x as f64, y as f64]);
-                    }
+                points.resize(pixel_list.len(), [0.0; 2]);
+                let mut m = 0usize;
+                for (q, (&[x, y], s)) in pixel_list.iter().zip(slot_point.iter_mut()).enumerate() {
+                    let kept = keep.is_none_or(|k| k[q]);
+                    points[m] = [x as f64, y as f64];
+                    *s = if kept { m as u32 } else { u32::MAX };
+                    m += usize::from(kept);
                 }
+                points.truncate(m);
             }
         }
         if self.weight_by_events {
