@@ -350,10 +350,10 @@ pub struct Tracker {
 
 /// The window's points on the sensor's pixel grid (points rounded; points
 /// off the sensor are left out): an occupancy bitmap, and, when the window's
-/// labels are kept, per pixel the index of the point on it.
+/// labels are kept and the touch test asks, per pixel the index of the point on it.
 /// One grid serves the scatter test (active 8-neighbours), the touch test and
 /// the motion-compensated vote (the previous window's grid with its labels,
-/// [`LabelGrid`]) and the body points (their neighbours counted on an
+/// [`LabelGrid`], which the vote reads as per-label bitmaps) and the body points (their neighbours counted on an
 /// occupancy bitmap, 1 bit per pixel, small enough to stay in cache). The
 /// allocations are kept across windows: a fill clears the bitmap, and the
 /// per-pixel indices are cleared through the pixels the previous
@@ -421,11 +421,6 @@ impl PixelGrid {
                 }
             }
         }
-    }
-
-    /// The pixel of `p` (rounded), `None` off the grid.
-    fn index(&self, p: [f64; 2]) -> Option<usize> {
-        self.xy(p).map(|(x, y)| y * self.w + x)
     }
 
     /// The column and row of `p` (rounded), `None` off the grid.
@@ -549,17 +544,31 @@ impl PixelGrid {
 
 /// The previous window's points ([`PixelGrid`]) with their labels, when kept
 /// (`kept`: the window may track a group, see the end of [`Tracker::step`]).
+/// The grid's per-pixel point indices are filled when first asked for
+/// ([`LabelGrid::cells`]; `cells`: they are), not when the window is kept: the
+/// votes read per-label bitmaps ([`LabelGrid::label_bits`]), and only the
+/// touch test reads labels by pixel.
 #[derive(Debug, Clone, Default)]
 struct LabelGrid {
     grid: PixelGrid,
     labels: Vec<u32>,
     kept: bool,
+    cells: bool,
 }
 
 impl LabelGrid {
+    /// Fills the grid's per-pixel point indices unless they are already.
+    fn cells(&mut self) {
+        if !self.cells {
+            self.grid.fill_cells();
+            self.cells = true;
+        }
+    }
+
     /// How many pixels labelled `a` have an 8-neighbour labelled `b`
     /// (counting stops at `enough`).
-    fn touching(&self, a: u32, b: u32, enough: usize) -> usize {
+    fn touching(&mut self, a: u32, b: u32, enough: usize) -> usize {
+        self.cells();
         let mut n = 0;
         for &c in &self.grid.set {
             let c = c as usize;
@@ -575,21 +584,30 @@ impl LabelGrid {
         n
     }
 
-    /// The label of the point on the pixel of `p` (0: none).
+    /// The label of the point on the pixel of `p` (0: none); the cells must be filled
+    /// ([`LabelGrid::cells`]).
+    #[cfg(test)]
     fn get(&self, p: [f64; 2]) -> u32 {
-        self.grid.index(p).and_then(|c| self.grid.point(c)).map_or(0, |i| self.labels[i])
+        debug_assert!(self.cells);
+        self.grid.xy(p).and_then(|(x, y)| self.grid.point(y * self.grid.w + x)).map_or(0, |i| self.labels[i])
     }
 
     /// The pixels whose label is `id` (a pixel's label is its first point's, as for
     /// [`LabelGrid::get`]; `id` is a track's, never the 0 of pixels without a point), as a
     /// bitmap.
-    fn label_bits(&self, id: u32) -> LabelBits {
+    fn label_bits(&mut self, id: u32) -> LabelBits {
+        // (the points in order, with their labels: no read from the per-pixel table unless some
+        // pixel has more than one point, when only the first holds it; the occupancy bitmap has
+        // a bit per pixel with points)
+        let g = &self.grid;
+        let pixels: u32 = g.bits.iter().map(|w| w.count_ones()).sum();
+        let all_first = pixels as usize == g.at.iter().filter(|a| a[0] != u16::MAX).count();
+        if !all_first {
+            self.cells();
+        }
         let g = &self.grid;
         let wpr = g.w.div_ceil(64);
         let mut bits = vec![0u64; wpr * g.h];
-        // (the points in order, with their labels: no read from the per-pixel table unless some
-        // pixel has more than one point, when only the first holds it)
-        let all_first = g.set.len() == g.at.iter().filter(|a| a[0] != u16::MAX).count();
         if all_first && g.w > 0 && g.h > 0 {
             // (branch-free: the labels of the points in order follow no pattern; a point off the
             // grid ORs a zero into the first word)
@@ -634,6 +652,14 @@ impl LabelBits {
             self.bits[y * self.wpr + x / 64] >> (x % 64) & 1 == 1
         } else {
             false
+        }
+    }
+
+    /// Whether the pixel of `q` (rounded as [`pixel_of`] does) has the label.
+    fn has_at(&self, q: [f64; 2]) -> bool {
+        match (pixel_of(q[0], self.w), pixel_of(q[1], self.h)) {
+            (Some(x), Some(y)) => self.bits[y * self.wpr + x / 64] >> (x % 64) & 1 == 1,
+            _ => false,
         }
     }
 }
@@ -948,7 +974,6 @@ impl Tracker {
             for (pi, &p) in pts.iter().enumerate() {
                 let mut t = nearest_track(&pred, &boxes, &inner, p);
                 if in_group[t] && self.last_labels.kept {
-                    let g = &self.last_labels;
                     // (p on its own pixel, a whole number: p - d found through the vote steps)
                     let at = grid.at[pi];
                     let whole = at[0] != u16::MAX && f64::from(at[0]) == p[0] && f64::from(at[1]) == p[1];
@@ -959,10 +984,13 @@ impl Tracker {
                     for j in 0..n_tr {
                         if in_group[j]
                             && roots[j] == roots[t]
-                            && match &vote_bits[j] {
-                                Some(b) if whole => b.has_moved(p, at, &steps[j]),
-                                _ => g.get([p[0] - disp[j][0], p[1] - disp[j][1]]) == self.tracks[j].id,
-                            }
+                            && vote_bits[j].as_ref().is_some_and(|b| {
+                                if whole {
+                                    b.has_moved(p, at, &steps[j])
+                                } else {
+                                    b.has_at([p[0] - disp[j][0], p[1] - disp[j][1]])
+                                }
+                            })
                         {
                             vote = j;
                             votes += 1;
@@ -1359,10 +1387,10 @@ impl Tracker {
         // The same holds for the edge templates of the objects clustered here.
         self.last_labels.kept = false;
         if self.params.approach == Approach::Hybrid && (!self.pairs.is_empty() || self.pairs_close(dt)) {
-            grid.fill_cells();
             std::mem::swap(&mut self.last_labels.grid, &mut grid);
             self.last_labels.labels.clone_from(&labels);
             self.last_labels.kept = true;
+            self.last_labels.cells = false;
             if self.params.edge_margin_px > 0.0 {
                 for (id, mem, c) in &clustered {
                     if let Some(t) = self.tracks.iter_mut().find(|t| t.id == *id) {
@@ -2090,7 +2118,7 @@ pub(crate) mod tests {
             ..LabelGrid::default()
         };
         g.grid.fill(res, &pts);
-        g.grid.fill_cells();
+        g.cells();
         let mut state = 3u64;
         let mut uniform = |lo: f64, hi: f64| {
             state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
@@ -2110,11 +2138,14 @@ pub(crate) mod tests {
                 _ => [uniform(-3.0, 3.0).round() + 0.5 + uniform(-2e-9, 2e-9), 0.0],
             };
             let steps = [VoteStep::of(d[0]), VoteStep::of(d[1])];
-            for (id, bits) in (0..=6).map(|id| (id, g.label_bits(id))) {
+            let maps: Vec<(u32, LabelBits)> = (0..=6).map(|id| (id, g.label_bits(id))).collect();
+            for (id, bits) in maps {
                 for (i, &p) in wide.iter().enumerate() {
                     let at = big.at[i];
-                    let want = g.get([p[0] - d[0], p[1] - d[1]]) == id && id != 0;
+                    let q = [p[0] - d[0], p[1] - d[1]];
+                    let want = g.get(q) == id && id != 0;
                     assert_eq!(bits.has_moved(p, at, &steps), want, "{p:?} - {d:?}, label {id}");
+                    assert_eq!(bits.has_at(q), want, "{q:?}, label {id}");
                 }
             }
         }
@@ -2128,7 +2159,7 @@ pub(crate) mod tests {
         let pts = [[1.0, 1.0], [1.0, 1.0], [65.0, 2.0], [2.0, 0.0], [65.0, 2.0], [-4.0, 1.0], [2.0, 0.0]];
         let mut g = LabelGrid { labels: vec![1, 2, 2, 1, 1, 1, 2], kept: true, ..LabelGrid::default() };
         g.grid.fill(res, &pts);
-        g.grid.fill_cells();
+        g.cells();
         let none = [VoteStep::of(0.0), VoteStep::of(0.0)];
         for id in [1, 2] {
             let bits = g.label_bits(id);
@@ -2136,6 +2167,7 @@ pub(crate) mod tests {
                 for x in 0..70u16 {
                     let p = [f64::from(x), f64::from(y)];
                     assert_eq!(bits.has_moved(p, [x, y], &none), g.get(p) == id, "label {id} at {p:?}");
+                    assert_eq!(bits.has_at([p[0] + 0.3, p[1] - 0.4]), g.get(p) == id, "label {id} near {p:?}");
                 }
             }
         }
@@ -2145,7 +2177,7 @@ pub(crate) mod tests {
         let pts = [[-4.0, 1.0], [1.0, 1.0], [65.0, 2.0], [70.0, 0.0], [0.0, 0.0], [2.0, -1.0]];
         let mut g = LabelGrid { labels: vec![1, 2, 1, 1, 1, 2], kept: true, ..LabelGrid::default() };
         g.grid.fill(res, &pts);
-        g.grid.fill_cells();
+        g.cells();
         for id in [1, 2] {
             let bits = g.label_bits(id);
             let set: Vec<u64> = bits.bits.iter().map(|w| u64::from(w.count_ones())).collect();
@@ -2154,6 +2186,7 @@ pub(crate) mod tests {
                 for x in 0..70u16 {
                     let p = [f64::from(x), f64::from(y)];
                     assert_eq!(bits.has_moved(p, [x, y], &none), g.get(p) == id, "label {id} at {p:?}");
+                    assert_eq!(bits.has_at([p[0] + 0.3, p[1] - 0.4]), g.get(p) == id, "label {id} near {p:?}");
                 }
             }
         }
@@ -2586,7 +2619,7 @@ pub(crate) mod tests {
         }
         let mut g = LabelGrid { labels: lab, kept: true, ..LabelGrid::default() };
         g.grid.fill(RES, &pts);
-        g.grid.fill_cells();
+        g.cells();
         assert_eq!(g.touching(1, 2, 100), 5);
         assert_eq!(g.touching(2, 1, 3), 3, "stops at enough");
         assert_eq!(g.touching(2, 3, 100), 0);
