@@ -1640,12 +1640,16 @@ fn edge_shifts(
     let u = [u[0] - margin, u[1] - margin, u[2] + margin, u[3] + margin];
     // The sensor's outermost pixel centres.
     let g = [0.0, 0.0, f64::from(res.width) - 1.0, f64::from(res.height) - 1.0];
-    let mut near = Vec::new();
-    for (i, p) in pts.iter().enumerate() {
-        if p[0] >= u[0] && p[0] <= u[2] && p[1] >= u[1] && p[1] <= u[3] {
-            near.push(i);
-        }
+    // (branch-free, as in `support` below: whether a point of a crossing is in a box follows no
+    // pattern; every point is written at the next free slot, which only one in the box takes)
+    let inside = |p: [f64; 2], b: &[f64; 4]| (p[0] >= b[0]) & (p[0] <= b[2]) & (p[1] >= b[1]) & (p[1] <= b[3]);
+    let mut near = vec![0usize; pts.len()];
+    let mut m = 0;
+    for (i, &p) in pts.iter().enumerate() {
+        near[m] = i;
+        m += usize::from(inside(p, &u));
     }
+    near.truncate(m);
     let Some(e) = rank_extent(pts, near.iter().copied()) else { return out };
     // Support: points inside each member's predicted robust box.
     let boxes: Vec<[f64; 4]> = (0..n)
@@ -1657,7 +1661,7 @@ fn edge_shifts(
     let mut support = vec![0usize; n];
     for p in near.iter().map(|&i| pts[i]) {
         for (s, b) in support.iter_mut().zip(&boxes) {
-            *s += usize::from(p[0] >= b[0] && p[0] <= b[2] && p[1] >= b[1] && p[1] <= b[3]);
+            *s += usize::from(inside(p, b));
         }
     }
     let mut cnt = vec![[0u32; 2]; n];
