@@ -350,10 +350,11 @@ pub struct Tracker {
 
 /// The window's points on the sensor's pixel grid (points rounded; points
 /// off the sensor are left out): an occupancy bitmap, and, when the window's
-/// labels are kept and the touch test asks, per pixel the index of the point on it.
-/// One grid serves the scatter test (active 8-neighbours), the touch test and
-/// the motion-compensated vote (the previous window's grid with its labels,
-/// [`LabelGrid`], which the vote reads as per-label bitmaps) and the body points (their neighbours counted on an
+/// labels are kept and the touch test asks, per pixel the index of the point
+/// on it. One grid serves the scatter test (active 8-neighbours), the touch
+/// test and the motion-compensated vote (the previous window's grid with its
+/// labels, [`LabelGrid`], which the vote reads as per-label bitmaps) and the
+/// body points (their neighbours counted on an
 /// occupancy bitmap, 1 bit per pixel, small enough to stay in cache). The
 /// allocations are kept across windows: a fill clears the bitmap, and the
 /// per-pixel indices are cleared through the pixels the previous
