@@ -248,6 +248,11 @@ impl Hull {
         InnerRows::new(self)
     }
 
+    /// The rows of [`OuterRows`] for this hull: for many distance queries against one hull.
+    pub(crate) fn outer_rows(&self) -> OuterRows {
+        OuterRows::new(self)
+    }
+
     /// Area of the intersection with `other` (geo `BooleanOps`); 0 when either
     /// hull is degenerate or they only touch.
     pub fn intersection_area(&self, other: &Hull) -> f64 {
@@ -361,6 +366,81 @@ impl InnerRows {
         match self.rows.get(yi.wrapping_sub(self.y0) as usize) {
             Some(&[lo, hi]) => p[0] >= lo && p[0] <= hi,
             None => false,
+        }
+    }
+}
+
+/// Per integer row `y` around a hull, a range of `x` outside which every point `(x, y)` is
+/// farther than [`OuterRows::MARGIN`] from the hull: a lookup that answers "not within 1e-9" for
+/// most points outside a hull's silhouette, in place of the distance query.
+///
+/// # Why a point outside a row's range is that far
+///
+/// A row's range is the `x` extent of the hull within the slab `[y - M, y + M]` (`M` =
+/// [`OuterRows::MARGIN`]), widened by `2 M` on each side. A hull point `q` with `|q_y - y| > M`
+/// is more than `M` from `(x, y)`; one in the slab has `q_x` within the extent, so more than `M`
+/// from an `x` outside the widened range. The extent of a convex polygon in a slab is that of
+/// its vertices in the slab and of its edges' crossings of the slab's two lines, computed here
+/// with rounding errors below `1e-9` for the coordinates tabulated (at most `1e6` in magnitude),
+/// far below the `M` of widening that covers them. Rows farther than `M` from the bounding box
+/// hold no point of the hull, so every point on them is far too.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct OuterRows {
+    /// The first row.
+    y0: i64,
+    /// `[lo, hi]` per row from `y0`.
+    rows: Vec<[f64; 2]>,
+    /// Whether the rows were tabulated (a hull of at least 3 vertices, coordinates at most
+    /// `1e6` in magnitude); `false`: no point is said to be far.
+    tabulated: bool,
+}
+
+impl OuterRows {
+    /// Distance beyond which a point is said to be far (so its squared distance from the hull,
+    /// computed, exceeds `1e-6` less rounding).
+    pub(crate) const MARGIN: f64 = 1e-3;
+
+    fn new(h: &Hull) -> OuterRows {
+        let (v, b) = (&h.vertices, h.bbox);
+        let m = Self::MARGIN;
+        if v.len() < 3 || !b.iter().all(|c| c.is_finite() && c.abs() <= 1e6) || b[3] - b[1] > InnerRows::MAX_ROWS {
+            return OuterRows::default();
+        }
+        let (y0, y1) = ((b[1] - m).ceil() as i64, (b[3] + m).floor() as i64);
+        let rows = (y0..=y1)
+            .map(|yi| {
+                let (s0, s1) = (yi as f64 - m, yi as f64 + m);
+                let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+                for (i, &a) in v.iter().enumerate() {
+                    if a[1] >= s0 && a[1] <= s1 {
+                        (lo, hi) = (lo.min(a[0]), hi.max(a[0]));
+                    }
+                    let c = v[(i + 1) % v.len()];
+                    for s in [s0, s1] {
+                        if (a[1] < s && c[1] > s) || (a[1] > s && c[1] < s) {
+                            let x = a[0] + (s - a[1]) / (c[1] - a[1]) * (c[0] - a[0]);
+                            (lo, hi) = (lo.min(x), hi.max(x));
+                        }
+                    }
+                }
+                [lo - 2.0 * m, hi + 2.0 * m]
+            })
+            .collect();
+        OuterRows { y0, rows, tabulated: true }
+    }
+
+    /// Whether `p`, on a whole-number row, is certainly farther than [`OuterRows::MARGIN`] from
+    /// the hull (`false` when not known).
+    #[inline]
+    pub(crate) fn far(&self, p: [f64; 2]) -> bool {
+        let yi = p[1] as i64;
+        if !self.tabulated || yi as f64 != p[1] {
+            return false;
+        }
+        match self.rows.get(yi.wrapping_sub(self.y0) as usize) {
+            Some(&[lo, hi]) => p[0] < lo || p[0] > hi,
+            // (a row more than the margin from the bounding box)
+            None => true,
         }
     }
 }
@@ -612,6 +692,56 @@ mod tests {
             checked += 1;
         }
         assert!(checked > 150, "{checked} hulls checked");
+    }
+
+    /// A point the outer rows call far is farther than their margin from the hull, on random
+    /// hulls at fractional offsets, at and just beyond the rows' ends and on every pixel around;
+    /// and they call far most pixels of the bounding box that are not within a pixel of it.
+    #[test]
+    fn outer_rows_call_far_only_points_beyond_the_margin() {
+        let mut state = 7u64;
+        let mut uniform = |lo: f64, hi: f64| {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            lo + (hi - lo) * ((state >> 11) as f64 / (1u64 << 53) as f64)
+        };
+        let m2 = OuterRows::MARGIN * OuterRows::MARGIN;
+        let (mut away, mut called) = (0usize, 0usize);
+        for case in 0..120 {
+            let n = uniform(1.0, 200.0) as usize;
+            let (cx, cy, r) = (uniform(0.0, 300.0), uniform(0.0, 200.0), uniform(1.0, 40.0));
+            let pts: Vec<[f64; 2]> =
+                (0..n).map(|_| [(cx + uniform(-r, r)).round(), (cy + uniform(-r, r)).round()]).collect();
+            let Some(h) = Hull::from_points(&pts, if case % 3 == 0 { 0.0 } else { 0.5 }) else { continue };
+            let (dx, dy) = match case % 4 {
+                0 => (0.0, 0.0),
+                1 => (0.5, -0.5),
+                _ => (uniform(-3.0, 3.0), uniform(-3.0, 3.0)),
+            };
+            let h = h.translated(dx, dy);
+            let rows = h.outer_rows();
+            for (i, &[lo, hi]) in rows.rows.iter().enumerate() {
+                let y = (rows.y0 + i as i64) as f64;
+                for p in [[lo, y], [hi, y], [lo - 1e-12, y], [hi + 1e-12, y], [lo - 1e-3, y], [hi + 0.7, y]] {
+                    if rows.far(p) {
+                        assert!(h.distance_sq(p) > m2 * 0.99, "case {case}: {p:?} called far");
+                    }
+                }
+            }
+            let b = h.bbox();
+            for y in (b[1].floor() as i64 - 2)..=(b[3].ceil() as i64 + 2) {
+                for x in (b[0].floor() as i64 - 2)..=(b[2].ceil() as i64 + 2) {
+                    for p in [[x as f64, y as f64], [x as f64 + 0.5, y as f64]] {
+                        let d = h.distance_sq(p);
+                        if rows.far(p) {
+                            assert!(d > m2 * 0.99, "case {case}: {p:?} called far at squared distance {d}");
+                            called += 1;
+                        }
+                        away += usize::from(d > 2.0);
+                    }
+                }
+            }
+        }
+        assert!(called * 10 >= away * 9, "{called} of {away} points beyond sqrt 2 called far");
     }
 
     /// A point the inner rows hold gets distance 0 from the hull (the rows' promise), on random

@@ -9,7 +9,7 @@ use std::collections::HashSet;
 use evtrack_core::{ObjectState, Resolution, TrackMode, hungarian};
 
 use crate::TrackError;
-use crate::geometry::{Hull, InnerRows, centroid, overlap_ratio};
+use crate::geometry::{Hull, InnerRows, OuterRows, centroid, overlap_ratio};
 use crate::velocity::Velocity;
 
 /// Regular (each window clustered alone) or hybrid (warm starts + tracking
@@ -965,6 +965,7 @@ impl Tracker {
             let steps: Vec<[VoteStep; 2]> = disp.iter().map(|d| [VoteStep::of(d[0]), VoteStep::of(d[1])]).collect();
             let boxes: Vec<[f64; 4]> = pred.iter().map(|(_, h)| h.bbox()).collect();
             let inner: Vec<InnerRows> = pred.iter().map(|(_, h)| h.inner_rows()).collect();
+            let outer: Vec<OuterRows> = pred.iter().map(|(_, h)| h.outer_rows()).collect();
             // The grouped track of every point (u32::MAX: the pool), then the members sized
             // up front.
             let mut owner = vec![u32::MAX; pts.len()];
@@ -973,7 +974,7 @@ impl Tracker {
                 .map(|j| (in_group[j] && self.last_labels.kept).then(|| self.last_labels.label_bits(self.tracks[j].id)))
                 .collect();
             for (pi, &p) in pts.iter().enumerate() {
-                let mut t = nearest_track(&pred, &boxes, &inner, p);
+                let mut t = nearest_track(&pred, &boxes, &inner, &outer, p);
                 if in_group[t] && self.last_labels.kept {
                     // (p on its own pixel, a whole number: p - d found through the vote steps)
                     let at = grid.at[pi];
@@ -1788,22 +1789,32 @@ pub(crate) fn row_extremes(pts: &[[f64; 2]], members: &[usize]) -> Vec<[f64; 2]>
 /// 1e-9) by the nearest centroid: the hulls are taken in order and hull `i` becomes the best
 /// when its distance is below the best's by more than 1e-9, or within 1e-9 of it with a nearer
 /// centroid. `boxes` are the hulls' bounding boxes: a hull whose box is clearly farther than the
-/// best so far cannot win and is not measured. `inner` are the hulls' [`InnerRows`].
+/// best so far cannot win and is not measured. `inner` and `outer` are the hulls' [`InnerRows`]
+/// and [`OuterRows`].
 ///
 /// Fast paths, with the same result as the rule above measured in full:
 /// - a point in a hull's inner rows is at distance 0 from it (what [`Hull::distance_sq`] gives);
+/// - a point its outer rows call far is more than [`OuterRows::MARGIN`] from it (a squared
+///   distance above `1e-6` less rounding): while the best's is below [`FAR_BEST`] that hull
+///   cannot win, and it is farther than 1e-9;
 /// - once a best is known, a hull is only asked for its distance when within 1e-9 of the best's
 ///   ([`Hull::distance_sq_unless_beyond`]): a farther one changes nothing;
 /// - when `p` is in the inner rows of hull `j` and every hull before it is farther than 1e-9,
 ///   whatever the rule did before `j`, its best was farther than 1e-9, so `j` (at distance 0)
 ///   becomes the best at its turn: the rule resumes there.
-fn nearest_track(pred: &[([f64; 2], Hull)], boxes: &[[f64; 4]], inner: &[InnerRows], p: [f64; 2]) -> usize {
+fn nearest_track(
+    pred: &[([f64; 2], Hull)],
+    boxes: &[[f64; 4]],
+    inner: &[InnerRows],
+    outer: &[OuterRows],
+    p: [f64; 2],
+) -> usize {
     // The rule from hull `from` on, with the best so far.
     let resume = |from: usize, mut best: usize, mut best_h: f64, mut best_c: f64| {
         for i in from..pred.len() {
             let ((c, h), b) = (&pred[i], &boxes[i]);
             let (bx, by) = ((b[0] - p[0]).max(p[0] - b[2]).max(0.0), (b[1] - p[1]).max(p[1] - b[3]).max(0.0));
-            if bx * bx + by * by > best_h + 1e-6 {
+            if bx * bx + by * by > best_h + 1e-6 || (best_h < FAR_BEST && outer[i].far(p)) {
                 continue;
             }
             let dh = if inner[i].contains(p) {
@@ -1823,12 +1834,17 @@ fn nearest_track(pred: &[([f64; 2], Hull)], boxes: &[[f64; 4]], inner: &[InnerRo
         best
     };
     if let Some(j) = (0..pred.len()).find(|&j| inner[j].contains(p))
-        && (0..j).all(|i| pred[i].1.distance_sq_unless_beyond(p, 1e-9) > 1e-9)
+        && (0..j).all(|i| outer[i].far(p) || pred[i].1.distance_sq_unless_beyond(p, 1e-9) > 1e-9)
     {
         return resume(j + 1, j, 0.0, d2(pred[j].0, p));
     }
     resume(0, 0, f64::INFINITY, f64::INFINITY)
 }
+
+/// Below this best squared distance a hull whose [`OuterRows`] call the point far cannot win in
+/// [`nearest_track`]: its squared distance exceeds `0.99 MARGIN^2` (`9.9e-7`), more than this
+/// plus the 1e-9 of a tie.
+const FAR_BEST: f64 = 0.5e-6;
 
 /// Whether `p` lies within `d` px of hull `h` (always for `d` = 0: the
 /// stray-point rule off).
@@ -2093,11 +2109,12 @@ pub(crate) mod tests {
                 .collect();
             let boxes: Vec<[f64; 4]> = pred.iter().map(|(_, h)| h.bbox()).collect();
             let inner: Vec<InnerRows> = pred.iter().map(|(_, h)| h.inner_rows()).collect();
+            let outer: Vec<OuterRows> = pred.iter().map(|(_, h)| h.outer_rows()).collect();
             for y in 20..100 {
                 for x in 20..100 {
                     for p in [[x as f64, y as f64], [x as f64 + 0.5, y as f64 - 0.25]] {
                         assert_eq!(
-                            nearest_track(&pred, &boxes, &inner, p),
+                            nearest_track(&pred, &boxes, &inner, &outer, p),
                             plain(&pred, &boxes, p),
                             "case {case}, {p:?}"
                         );
