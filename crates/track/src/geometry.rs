@@ -694,18 +694,16 @@ mod tests {
         assert!(checked > 150, "{checked} hulls checked");
     }
 
-    /// A point the outer rows call far is farther than their margin from the hull, on random
-    /// hulls at fractional offsets, at and just beyond the rows' ends and on every pixel around;
-    /// and they call far most pixels of the bounding box that are not within a pixel of it.
-    #[test]
-    fn outer_rows_call_far_only_points_beyond_the_margin() {
-        let mut state = 7u64;
+    /// 120 cases of random hulls (with their case numbers): up to 200 pixels around a random
+    /// centre, buffered by 0 (every third case) or 0.5, moved by a whole, half or arbitrary
+    /// offset (as predicted hulls are); cases without a hull are left out.
+    fn random_hulls(seed: u64) -> Vec<(usize, Hull)> {
+        let mut state = seed;
         let mut uniform = |lo: f64, hi: f64| {
             state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
             lo + (hi - lo) * ((state >> 11) as f64 / (1u64 << 53) as f64)
         };
-        let m2 = OuterRows::MARGIN * OuterRows::MARGIN;
-        let (mut away, mut called) = (0usize, 0usize);
+        let mut out = Vec::new();
         for case in 0..120 {
             let n = uniform(1.0, 200.0) as usize;
             let (cx, cy, r) = (uniform(0.0, 300.0), uniform(0.0, 200.0), uniform(1.0, 40.0));
@@ -717,7 +715,19 @@ mod tests {
                 1 => (0.5, -0.5),
                 _ => (uniform(-3.0, 3.0), uniform(-3.0, 3.0)),
             };
-            let h = h.translated(dx, dy);
+            out.push((case, h.translated(dx, dy)));
+        }
+        out
+    }
+
+    /// A point the outer rows call far is farther than their margin from the hull, on random
+    /// hulls at fractional offsets, at and just beyond the rows' ends and on every pixel around;
+    /// and they call far most pixels of the bounding box that are not within a pixel of it.
+    #[test]
+    fn outer_rows_call_far_only_points_beyond_the_margin() {
+        let m2 = OuterRows::MARGIN * OuterRows::MARGIN;
+        let (mut away, mut called) = (0usize, 0usize);
+        for (case, h) in random_hulls(7) {
             let rows = h.outer_rows();
             for (i, &[lo, hi]) in rows.rows.iter().enumerate() {
                 let y = (rows.y0 + i as i64) as f64;
@@ -749,25 +759,8 @@ mod tests {
     /// pixel around; and the rows hold nearly every pixel the inside test finds inside.
     #[test]
     fn inner_rows_hold_only_points_at_distance_zero() {
-        let mut state = 5u64;
-        let mut uniform = |lo: f64, hi: f64| {
-            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            lo + (hi - lo) * ((state >> 11) as f64 / (1u64 << 53) as f64)
-        };
         let (mut inside, mut held) = (0usize, 0usize);
-        for case in 0..120 {
-            let n = uniform(1.0, 200.0) as usize;
-            let (cx, cy, r) = (uniform(0.0, 300.0), uniform(0.0, 200.0), uniform(1.0, 40.0));
-            let pts: Vec<[f64; 2]> =
-                (0..n).map(|_| [(cx + uniform(-r, r)).round(), (cy + uniform(-r, r)).round()]).collect();
-            let Some(h) = Hull::from_points(&pts, if case % 3 == 0 { 0.0 } else { 0.5 }) else { continue };
-            // whole, half and arbitrary offsets
-            let (dx, dy) = match case % 4 {
-                0 => (0.0, 0.0),
-                1 => (0.5, -0.5),
-                _ => (uniform(-3.0, 3.0), uniform(-3.0, 3.0)),
-            };
-            let h = h.translated(dx, dy);
+        for (case, h) in random_hulls(5) {
             let rows = h.inner_rows();
             let b = h.bbox();
             for (i, &[lo, hi]) in rows.rows.iter().enumerate() {
