@@ -2627,6 +2627,61 @@ pub(crate) mod tests {
         assert_eq!(dominant(&c, &[10, 11, 0]), Some(1));
     }
 
+    /// The linked components against a plain search over the points (linked when their cells
+    /// are 8-adjacent or the same), numbered in the order of first appearance, on random
+    /// scatters of body and other points, some off the grid, for several cell sides.
+    #[test]
+    fn linked_components_match_a_plain_search() {
+        let mut state = 11u64;
+        let mut next = |n: u64| {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (state >> 33) % n
+        };
+        let res = Resolution::new(90, 70);
+        for case in 0..40 {
+            let n = 1 + next(400) as usize;
+            let pts: Vec<[f64; 2]> =
+                (0..n).map(|_| if next(20) == 0 { [-3.0, 5.0] } else { [next(90) as f64, next(70) as f64] }).collect();
+            let body: Vec<bool> = (0..n).map(|_| next(4) != 0).collect();
+            let mut g = PixelGrid::default();
+            g.fill(res, &pts);
+            for s in [1usize, 3, 4, 7] {
+                let got = components(&g, &body, s);
+                // the plain search: cells of the body points on the grid, linked when 8-adjacent
+                let cell: Vec<Option<(i64, i64)>> = (0..n)
+                    .map(|i| {
+                        let [x, y] = g.at[i];
+                        (body[i] && x != u16::MAX).then(|| (x as i64 / s as i64, y as i64 / s as i64))
+                    })
+                    .collect();
+                let mut want = vec![u32::MAX; n];
+                let mut count = 0;
+                for i in 0..n {
+                    if cell[i].is_none() || want[i] != u32::MAX {
+                        continue;
+                    }
+                    let mut stack = vec![i];
+                    want[i] = count;
+                    while let Some(a) = stack.pop() {
+                        let ca = cell[a].unwrap();
+                        for b in 0..n {
+                            if let Some(cb) = cell[b]
+                                && want[b] == u32::MAX
+                                && (ca.0 - cb.0).abs() <= 1
+                                && (ca.1 - cb.1).abs() <= 1
+                            {
+                                want[b] = count;
+                                stack.push(b);
+                            }
+                        }
+                    }
+                    count += 1;
+                }
+                assert_eq!(got, want, "case {case}, cell side {s}");
+            }
+        }
+    }
+
     #[test]
     fn touch_test_counts_adjacent_pixels_and_delays_entry() {
         // Two 5 x 5 squares labelled 1 and 2, side by side (touching along a
