@@ -2627,6 +2627,36 @@ pub(crate) mod tests {
         assert_eq!(dominant(&c, &[10, 11, 0]), Some(1));
     }
 
+    /// A warm centroid is reseeded (onto a point) exactly when no point lies within the gate,
+    /// points on and across the gate, and the supported ones stay.
+    #[test]
+    fn warm_starts_without_a_point_in_the_gate_are_reseeded() {
+        let mut state = 3u64;
+        let mut next = |n: u64| {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (state >> 33) % n
+        };
+        let mut reseeded = 0;
+        for n in 1..60usize {
+            let pts: Vec<[f64; 2]> = (0..n).map(|_| [next(200) as f64, next(100) as f64]).collect();
+            let warm: Vec<[f64; 2]> = (0..3).map(|_| [next(300) as f64 - 50.0, next(200) as f64 - 50.0]).collect();
+            let gate = [0.0, 5.0, 20.0][n % 3];
+            let got = reseed_unsupported(&pts, warm.clone(), gate);
+            for (i, (&w, &g)) in warm.iter().zip(&got).enumerate() {
+                let plain = pts.iter().all(|&p| d2(p, w) > gate * gate);
+                if plain {
+                    assert!(pts.contains(&g), "n {n}, seed {i}: reseeded onto a point");
+                    reseeded += 1;
+                } else {
+                    assert_eq!(g, w, "n {n}, seed {i}: supported, kept");
+                }
+            }
+        }
+        // a point exactly on the gate supports the seed
+        assert_eq!(reseed_unsupported(&[[3.0, 4.0]], vec![[0.0, 0.0]], 5.0), vec![[0.0, 0.0]]);
+        assert!(reseeded > 20, "{reseeded} seeds reseeded");
+    }
+
     /// The linked components against a plain search over the points (linked when their cells
     /// are 8-adjacent or the same), numbered in the order of first appearance, on random
     /// scatters of body and other points, some off the grid, for several cell sides.
