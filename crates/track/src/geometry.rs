@@ -656,11 +656,7 @@ mod tests {
         // random hulls (a few to a few hundred points, with and without the footprint buffer)
         // and points inside, on and around them
         // (a fixed-seed 64-bit LCG: uniform in [lo, hi))
-        let mut state = 3u64;
-        let mut uniform = |lo: f64, hi: f64| {
-            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            lo + (hi - lo) * ((state >> 11) as f64 / (1u64 << 53) as f64)
-        };
+        let mut uniform = crate::test_rng::uniform(3u64);
         let mut checked = 0;
         for case in 0..200 {
             let n = uniform(1.0, 300.0) as usize;
@@ -698,11 +694,7 @@ mod tests {
     /// centre, buffered by 0 (every third case) or 0.5, moved by a whole, half or arbitrary
     /// offset (as predicted hulls are); cases without a hull are left out.
     fn random_hulls(seed: u64) -> Vec<(usize, Hull)> {
-        let mut state = seed;
-        let mut uniform = |lo: f64, hi: f64| {
-            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            lo + (hi - lo) * ((state >> 11) as f64 / (1u64 << 53) as f64)
-        };
+        let mut uniform = crate::test_rng::uniform(seed);
         let mut out = Vec::new();
         for case in 0..120 {
             let n = uniform(1.0, 200.0) as usize;
@@ -793,11 +785,7 @@ mod tests {
     /// 0 to beyond the distances.
     #[test]
     fn distance_unless_beyond_is_the_distance_or_beyond() {
-        let mut state = 9u64;
-        let mut uniform = |lo: f64, hi: f64| {
-            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            lo + (hi - lo) * ((state >> 11) as f64 / (1u64 << 53) as f64)
-        };
+        let mut uniform = crate::test_rng::uniform(9u64);
         let (mut skipped, mut checked) = (0usize, 0usize);
         for case in 0..80 {
             let n = uniform(1.0, 200.0) as usize;

@@ -224,6 +224,8 @@ pub mod config;
 mod error;
 pub mod geometry;
 pub mod pipeline;
+#[cfg(test)]
+pub(crate) mod test_rng;
 pub mod tracker;
 pub mod velocity;
 

@@ -2085,11 +2085,7 @@ pub(crate) mod tests {
             }
             best
         };
-        let mut state = 21u64;
-        let mut uniform = |lo: f64, hi: f64| {
-            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            lo + (hi - lo) * ((state >> 11) as f64 / (1u64 << 53) as f64)
-        };
+        let mut uniform = crate::test_rng::uniform(21u64);
         let mut points = 0;
         for case in 0..60 {
             let k = 2 + case % 3;
@@ -2141,11 +2137,7 @@ pub(crate) mod tests {
         };
         g.grid.fill(res, &pts);
         g.cells();
-        let mut state = 3u64;
-        let mut uniform = |lo: f64, hi: f64| {
-            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            lo + (hi - lo) * ((state >> 11) as f64 / (1u64 << 53) as f64)
-        };
+        let mut uniform = crate::test_rng::uniform(3u64);
         // points beyond the grid on either side: their own pixels are off it, so the lookups
         // are made from a grid of the larger sensor
         let wide: Vec<[f64; 2]> = (0..60).flat_map(|y| (0..70).map(move |x| [x as f64, y as f64])).collect();
@@ -2631,11 +2623,7 @@ pub(crate) mod tests {
     /// points on and across the gate, and the supported ones stay.
     #[test]
     fn warm_starts_without_a_point_in_the_gate_are_reseeded() {
-        let mut state = 3u64;
-        let mut next = |n: u64| {
-            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            (state >> 33) % n
-        };
+        let mut next = crate::test_rng::below(3u64);
         let mut reseeded = 0;
         for n in 1..60usize {
             let pts: Vec<[f64; 2]> = (0..n).map(|_| [next(200) as f64, next(100) as f64]).collect();
@@ -2662,11 +2650,7 @@ pub(crate) mod tests {
     /// scatters of body and other points, some off the grid, for several cell sides.
     #[test]
     fn linked_components_match_a_plain_search() {
-        let mut state = 11u64;
-        let mut next = |n: u64| {
-            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            (state >> 33) % n
-        };
+        let mut next = crate::test_rng::below(11u64);
         let res = Resolution::new(90, 70);
         for case in 0..40 {
             let n = 1 + next(400) as usize;
