@@ -503,10 +503,10 @@ pub(crate) fn keep_lattice(
     let mut core_bits = bits.shape();
     core_bits.words = vec![0; bits.words.len()];
     let mut keep = vec![false; n];
-    // The pixels the border search asks about (not core, not alone), gathered as the core ones
-    // are marked. (Both branch-free: whether a pixel is core follows no pattern, and a branch on
-    // it is mispredicted about as often as not.)
-    let mut ask: Vec<u32> = vec![0; n];
+    // With `border`, the pixels the border search asks about (not core, not alone), gathered as
+    // the core ones are marked. (Both branch-free: whether a pixel is core follows no pattern,
+    // and a branch on it is mispredicted about as often as not.)
+    let mut ask: Vec<u32> = if border { vec![0; n] } else { Vec::new() };
     let mut asked = 0usize;
     for (i, &(x, y)) in coords.iter().enumerate() {
         let (x, y) = (x as usize, y as usize);
@@ -514,8 +514,10 @@ pub(crate) fn keep_lattice(
         let is_core = if h & CORE_KNOWN != 0 { h & CORE != 0 } else { counts_core(bits, x, y, &hw, min_pts) };
         keep[i] = is_core;
         core_bits.set_to(x, y, is_core);
-        ask[asked] = i as u32;
-        asked += usize::from(!is_core && h & ALONE == 0);
+        if border {
+            ask[asked] = i as u32;
+            asked += usize::from(!is_core && h & ALONE == 0);
+        }
     }
     if !border {
         return Some(keep);
