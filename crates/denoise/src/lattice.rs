@@ -930,18 +930,28 @@ fn knn_table(
             let r = (y + PAD) * bits.wpr;
             let (above, row) = sat[y * sw..(y + 2) * sw].split_at_mut(sw);
             row[0] = 0;
-            // 8 columns at a time: the running count before them, plus their byte's prefix
-            // counts, plus the row above (one vector add; PAD is a multiple of 8, so the byte of
-            // local columns 8 j .. 8 j + 7 never straddles two words)
-            let mut acc = 0u16;
+            // 8 columns at a time: the count of the row's pixels before them, plus their byte's
+            // prefix counts, plus the row above (one vector add; PAD is a multiple of 8, so the
+            // byte of local columns 8 j .. 8 j + 7 never straddles two words). The count before
+            // bitset column `c` is the set bits of the row's words before `c`'s word (`base`)
+            // plus those below `c` in it (the padding's bits are clear): no chain from one byte's
+            // table lookup to the next, as a running sum of the bytes' counts had (it bound the
+            // build: 0.036 -> 0.028 ms per window, cars 33 ms and hands alike).
+            let words = &bits.words[r..r + bits.wpr];
+            let (mut base, mut wi) = (0u16, PAD / 64);
             let (out, _) = row[1..].as_chunks_mut::<8>();
             let (up, _) = above[1..].as_chunks::<8>();
             for (j, (out, up)) in out.iter_mut().zip(up).enumerate() {
                 let c = PAD + 8 * j;
-                let pre = &BYTE_PREFIX[(bits.words[r + c / 64] >> (c % 64)) as u8 as usize];
+                if c / 64 != wi {
+                    base = base.wrapping_add(words[wi].count_ones() as u16);
+                    wi = c / 64;
+                }
+                let word = words[wi];
+                let before = base.wrapping_add((word & ((1u64 << (c % 64)) - 1)).count_ones() as u16);
+                let pre = &BYTE_PREFIX[(word >> (c % 64)) as u8 as usize];
                 // (whole arrays: one vector add of three)
-                *out = std::array::from_fn(|i| acc.wrapping_add(pre[i]).wrapping_add(up[i]));
-                acc = acc.wrapping_add(pre[7]);
+                *out = std::array::from_fn(|i| before.wrapping_add(pre[i]).wrapping_add(up[i]));
             }
         }
     };
