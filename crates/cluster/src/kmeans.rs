@@ -18,6 +18,7 @@ use rand_chacha::ChaCha8Rng;
 
 use crate::{
     ClusterError, Clustering, Diagnostics, Init, KMeansBackend, KMeansParams, MiniBatchParams, Point, inertia, nearest,
+    sqdist,
 };
 
 fn view(points: &[Point]) -> ArrayView2<'_, f64> {
@@ -155,8 +156,12 @@ fn linfa_cold_fit(points: &[Point], k: usize, p: &KMeansParams, seed: u64) -> Re
         let first = WeightedIndex::new(std::iter::repeat_n(1.0f64, n)).map_err(|e| bad(&e.to_string()))?;
         centroids[0] = points[first.sample(&mut rng)];
         for c in 1..k {
+            // the squared distance to the nearest of centroids 0..c, as a running minimum over the
+            // centroids (the same value as the nearest's over all of them: a minimum rounds nothing)
+            let newest = centroids[c - 1];
             for (d, q) in dists.iter_mut().zip(points) {
-                *d = nearest(q, &centroids[..c]).1;
+                let e = sqdist(q, &newest);
+                *d = if c == 1 || e < *d { e } else { *d };
             }
             let i = WeightedIndex::new(dists.iter()).map(|w| w.sample(&mut rng)).unwrap_or(0);
             centroids[c] = points[i];
