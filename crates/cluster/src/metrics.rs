@@ -62,72 +62,111 @@ fn compact_labels(labels: &[usize]) -> Result<(Vec<usize>, Vec<usize>), ClusterE
 /// The mean silhouette from `sums[i * m + c]`, the sum of point `i`'s distances to the points of
 /// cluster `c`.
 fn mean_silhouette(compact: &[usize], counts: &[usize], sums: &[f64]) -> f64 {
-    let (n, m) = (compact.len(), counts.len());
+    let m = counts.len();
     let mut total = 0.0;
-    for i in 0..n {
-        let li = compact[i];
-        if counts[li] == 1 {
-            continue;
+    for (i, &li) in compact.iter().enumerate() {
+        if let Some(s) = point_silhouette(li, counts, &sums[i * m..(i + 1) * m]) {
+            total += s;
         }
-        let a = sums[i * m + li] / (counts[li] - 1) as f64;
-        let mut b = f64::INFINITY;
-        for c in 0..m {
-            if c != li {
-                b = b.min(sums[i * m + c] / counts[c] as f64);
+    }
+    total / compact.len() as f64
+}
+
+/// The silhouette of one point of cluster `li` from its sums of distances to each cluster's points
+/// (`sums[c]`); `None` for a point alone in its cluster (it adds nothing to the total).
+#[inline]
+fn point_silhouette(li: usize, counts: &[usize], sums: &[f64]) -> Option<f64> {
+    if counts[li] == 1 {
+        return None;
+    }
+    let a = sums[li] / (counts[li] - 1) as f64;
+    let mut b = f64::INFINITY;
+    for (c, (&s, &n)) in sums.iter().zip(counts).enumerate() {
+        if c != li {
+            b = b.min(s / n as f64);
+        }
+    }
+    let s = (b - a) / a.max(b);
+    // a = b = 0 (duplicate points in both clusters) gives 0/0: score 0, as scikit-learn's nan_to_num.
+    Some(if s.is_nan() { 0.0 } else { s })
+}
+
+/// A labeling checked for the silhouette ([`compact_labels`]): labels renumbered `0..m` and the
+/// clusters' sizes.
+type Compact = (Vec<usize>, Vec<usize>);
+
+/// The mean silhouettes of several labelings of the same points ([`select_k`]: one per candidate
+/// k), each [`silhouette_score`]'s bit for bit, every distance computed once for all of them.
+///
+/// [`silhouette_score`] adds to point `i`'s sum over cluster `c` its distances to the members of
+/// `c` in increasing index order (pairs `(j, i)`, `j < i`, while row `j` is done, then pairs
+/// `(i, j)`); here each row is summed in that order too (its zero diagonal adds nothing), and the
+/// points' scores are added to each labeling's total in increasing `i`, as there. The distances
+/// of a block of [`ROWS`] rows to all points are computed (`d(i, j)` as `sqdist(p_i, p_j)`:
+/// `a - b` is exactly `-(b - a)`, so the squares, and the distances, are the same bits either way)
+/// and then summed for every labeling while they are in cache: no `n x n` matrix (2000 points
+/// made it 32 MB, written once and read once per labeling, which bound [`select_k`]'s scoring).
+fn silhouettes(points: &[Point], labelings: &[Compact]) -> Vec<f64> {
+    /// Rows per block: independent sums, so that the additions of one wait on nothing of the
+    /// others (a block's distances, `ROWS x n`, stay in the L2 cache up to a few thousand points).
+    const ROWS: usize = 8;
+    let n = points.len();
+    let mut dist = vec![0.0f64; ROWS * n];
+    let mut sums: Vec<f64> = Vec::new();
+    let mut totals = vec![0.0f64; labelings.len()];
+    // per labeling, the points cluster by cluster (increasing index within each) and where each
+    // cluster's run starts: a row's sum over a cluster is then one running sum over its run, in
+    // the order above, in a register (summing into `sums[c]` point by point in index order did
+    // the same additions, but through memory: a store and a load between two additions to the
+    // same cluster)
+    let runs: Vec<(Vec<usize>, Vec<usize>)> = labelings
+        .iter()
+        .map(|(compact, counts)| {
+            let mut start = Vec::with_capacity(counts.len() + 1);
+            start.push(0);
+            for &c in counts {
+                start.push(start[start.len() - 1] + c);
+            }
+            let mut at = start.clone();
+            let mut order = vec![0usize; compact.len()];
+            for (j, &c) in compact.iter().enumerate() {
+                order[at[c]] = j;
+                at[c] += 1;
+            }
+            (order, start)
+        })
+        .collect();
+    for (block, rows_pts) in points.chunks(ROWS).enumerate() {
+        let i0 = block * ROWS;
+        let rows = rows_pts.len();
+        for (out, pi) in dist.chunks_exact_mut(n).zip(rows_pts) {
+            for (o, pj) in out.iter_mut().zip(points) {
+                *o = sqdist(pi, pj).sqrt();
             }
         }
-        let s = (b - a) / a.max(b);
-        // a = b = 0 (duplicate points in both clusters) gives 0/0: score 0, as scikit-learn's nan_to_num.
-        total += if s.is_nan() { 0.0 } else { s };
-    }
-    total / n as f64
-}
-
-/// The pairwise distances of a set of points, computed once to score several labelings of them
-/// ([`select_k`]: one per candidate k). Its [`Distances::silhouette`] is [`silhouette_score`] bit
-/// for bit: there, point `i`'s sum over cluster `c` receives its distances to the members of `c`
-/// in increasing index order (pairs `(j, i)`, `j < i`, while row `j` is done, then pairs `(i, j)`),
-/// and here each row is summed in that order too (its zero diagonal adds nothing), eight rows at a
-/// time (independent sums, so the additions of one wait on nothing of the others).
-struct Distances {
-    n: usize,
-    /// Row-major `n x n`, symmetric, zero diagonal.
-    d: Vec<f64>,
-}
-
-impl Distances {
-    fn new(points: &[Point]) -> Self {
-        let n = points.len();
-        // row by row, both halves computed (a - b is exactly -(b - a), so the squares, and the
-        // distances, are the same bits either way): cheaper than mirroring one half column-wise
-        let mut d = Vec::with_capacity(n * n);
-        for pi in points {
-            d.extend(points.iter().map(|pj| sqdist(pi, pj).sqrt()));
-        }
-        Distances { n, d }
-    }
-
-    /// [`silhouette_score`] of `labels` over these points.
-    fn silhouette(&self, labels: &[usize]) -> Result<f64, ClusterError> {
-        let n = self.n;
-        if labels.len() != n {
-            return Err(ClusterError::LabelsLength { labels: labels.len(), points: n });
-        }
-        let (compact, counts) = compact_labels(labels)?;
-        let m = counts.len();
-        let mut sums = vec![0.0f64; n * m];
-        const R: usize = 8;
-        for (block, out) in sums.chunks_mut(R * m).enumerate() {
-            let i0 = block * R;
-            let rows = out.len() / m;
-            for (j, &c) in compact.iter().enumerate() {
-                for r in 0..rows {
-                    out[r * m + c] += self.d[(i0 + r) * n + j];
+        for (((compact, counts), (order, start)), total) in labelings.iter().zip(&runs).zip(&mut totals) {
+            let m = counts.len();
+            sums.clear();
+            sums.resize(rows * m, 0.0);
+            for c in 0..m {
+                let mut acc = [0.0f64; ROWS];
+                for &j in &order[start[c]..start[c + 1]] {
+                    for (r, a) in acc.iter_mut().enumerate().take(rows) {
+                        *a += dist[r * n + j];
+                    }
+                }
+                for (r, &a) in acc.iter().enumerate().take(rows) {
+                    sums[r * m + c] = a;
+                }
+            }
+            for (r, row) in sums.chunks_exact(m).enumerate() {
+                if let Some(s) = point_silhouette(compact[i0 + r], counts, row) {
+                    *total += s;
                 }
             }
         }
-        Ok(mean_silhouette(&compact, &counts, &sums))
     }
+    totals.iter().map(|t| t / n as f64).collect()
 }
 
 /// The silhouette of a seeded random sample of `sample_size` points (all points if fewer), computed within
@@ -181,10 +220,11 @@ pub struct KSelection {
 
 /// Fits `params` cold (no warm start, `seed`) for every k in `range` and picks the k with the highest mean
 /// silhouette: exact up to [`SILHOUETTE_EXACT_MAX`] points, else on a sample of that size drawn with `seed`
-/// (the scores are [`silhouette_score`]'s and [`silhouette_sampled`]'s, bit for bit; the scored points'
-/// distances are computed once for all k, at most 2000 x 2000 of them, 32 MB). The range must be non-empty, start at 2 or more and end below the number of points (the silhouette
-/// needs at most n - 1 clusters); a candidate the fit rejects (for example more clusters than distinct
-/// points) is that fit's error.
+/// (the scores are [`silhouette_score`]'s and [`silhouette_sampled`]'s, bit for bit; each distance between
+/// scored points is computed once for all k and kept only while a block of rows is summed). The range must
+/// be non-empty, start at 2 or more and end below the number of points (the silhouette needs at most n - 1
+/// clusters); a candidate the fit rejects (for example more clusters than distinct points) is that fit's
+/// error.
 pub fn select_k(
     points: &[Point],
     range: RangeInclusive<usize>,
@@ -204,23 +244,26 @@ pub fn select_k(
     // their distances are computed once
     let sample_idx = sampled.then(|| sample_indices(points.len(), SILHOUETTE_EXACT_MAX, seed));
     let sample_pts: Option<Vec<Point>> = sample_idx.as_ref().map(|idx| idx.iter().map(|&i| points[i]).collect());
-    let dist = Distances::new(sample_pts.as_deref().unwrap_or(points));
-    let mut scores = Vec::with_capacity(end - start + 1);
-    for k in range {
+    // every candidate's labels (of the scored points), checked as each is fitted (so that the
+    // first error is the same as scoring each k as it comes), then scored together
+    let mut labelings = Vec::with_capacity(end - start + 1);
+    for k in range.clone() {
         let c = valid.fit(points, k, None, seed)?;
-        let s = match &sample_idx {
-            Some(idx) => dist.silhouette(&idx.iter().map(|&i| c.labels[i]).collect::<Vec<_>>())?,
-            None => dist.silhouette(&c.labels)?,
+        let labels = match &sample_idx {
+            Some(idx) => idx.iter().map(|&i| c.labels[i]).collect(),
+            None => c.labels,
         };
-        scores.push(KScore { k, silhouette: s });
+        labelings.push(compact_labels(&labels)?);
     }
+    let sil = silhouettes(sample_pts.as_deref().unwrap_or(points), &labelings);
+    let scores: Vec<KScore> = range.zip(sil).map(|(k, silhouette)| KScore { k, silhouette }).collect();
     let mut best = &scores[0];
     for s in &scores[1..] {
         if s.silhouette > best.silhouette {
             best = s;
         }
     }
-    Ok(KSelection { best_k: best.k, scores: scores.clone(), sampled })
+    Ok(KSelection { best_k: best.k, scores, sampled })
 }
 
 /// Adjusted Rand index of two labelings of the same points (Hubert and Arabie 1985), as scikit-learn's
@@ -295,12 +338,12 @@ mod tests {
         // and on labelings with clusters of one point, duplicates and many clusters
         let mut pts = pixels(9, 300);
         pts.extend([[5.0, 5.0], [5.0, 5.0], [300.0, 200.0]]);
-        let d = Distances::new(&pts);
-        for m in [2usize, 3, 7, 40] {
-            let labels: Vec<usize> = (0..pts.len()).map(|i| (i * 7919 + i / 3) % m + 10).collect();
-            assert_eq!(d.silhouette(&labels).unwrap().to_bits(), silhouette_score(&pts, &labels).unwrap().to_bits());
+        let labelings: Vec<Vec<usize>> =
+            [2usize, 3, 7, 40].iter().map(|&m| (0..pts.len()).map(|i| (i * 7919 + i / 3) % m + 10).collect()).collect();
+        let compact: Vec<Compact> = labelings.iter().map(|l| compact_labels(l).unwrap()).collect();
+        for (labels, s) in labelings.iter().zip(silhouettes(&pts, &compact)) {
+            assert_eq!(s.to_bits(), silhouette_score(&pts, labels).unwrap().to_bits());
         }
-        assert_eq!(d.silhouette(&[1; 3]), Err(ClusterError::LabelsLength { labels: 3, points: 303 }));
     }
 
     #[test]
