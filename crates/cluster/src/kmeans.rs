@@ -17,8 +17,8 @@ use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
 
 use crate::{
-    ClusterError, Clustering, Diagnostics, Init, KMeansBackend, KMeansParams, MiniBatchParams, Point, inertia, nearest,
-    sqdist,
+    ClusterError, Clustering, Diagnostics, Init, KMeansBackend, KMeansParams, MiniBatchParams, Point, for_each_nearest,
+    inertia, nearest, sqdist,
 };
 
 fn view(points: &[Point]) -> ArrayView2<'_, f64> {
@@ -46,7 +46,8 @@ pub(crate) fn lloyd(
 ) -> (usize, bool, Vec<usize>) {
     let k = centroids.len();
     labels.clear();
-    labels.extend(points.iter().map(|p| nearest(p, centroids).0));
+    labels.resize(points.len(), 0);
+    for_each_nearest(points, centroids, |i, j, _| labels[i] = j);
     let mut sums = vec![[0.0f64; 3]; k];
     let mut iters = 0;
     let mut converged = false;
@@ -66,13 +67,10 @@ pub(crate) fn lloyd(
             }
         }
         let mut changed = false;
-        for (p, l) in points.iter().zip(labels.iter_mut()) {
-            let n = nearest(p, centroids).0;
-            if n != *l {
-                *l = n;
-                changed = true;
-            }
-        }
+        for_each_nearest(points, centroids, |i, j, _| {
+            changed |= j != labels[i];
+            labels[i] = j;
+        });
         if !changed {
             converged = true;
             break;
@@ -168,9 +166,7 @@ fn linfa_cold_fit(points: &[Point], k: usize, p: &KMeansParams, seed: u64) -> Re
         }
         let mut iterations = 0u64;
         let inertia = loop {
-            for ((m, d), q) in memberships.iter_mut().zip(dists.iter_mut()).zip(points) {
-                (*m, *d) = nearest(q, &centroids);
-            }
+            for_each_nearest(points, &centroids, |i, m, d| (memberships[i], dists[i]) = (m, d));
             // linfa's `compute_centroids`: counts from 1, sums from 0, then + the old centroid
             let mut sums = vec![[0.0f64; 2]; k];
             let mut counts = vec![1usize; k];

@@ -215,6 +215,37 @@ pub(crate) fn sqdist(a: &Point, b: &Point) -> f64 {
     dx * dx + dy * dy
 }
 
+/// `f(i, j, d)` for every point `i` with [`nearest`]'s `(j, d)` among `centroids`, with the loop
+/// over the centroids unrolled for up to 8 of them (their number known to the compiler: a loop of
+/// a few iterations cost as much in its own counting as in the distances).
+#[inline]
+pub(crate) fn for_each_nearest(points: &[Point], centroids: &[Point], mut f: impl FnMut(usize, usize, f64)) {
+    #[inline(always)]
+    fn run<const K: usize>(points: &[Point], centroids: &[Point], f: &mut impl FnMut(usize, usize, f64)) {
+        let c: &[Point; K] = centroids.try_into().expect("K centroids");
+        for (i, p) in points.iter().enumerate() {
+            let (j, d) = nearest(p, c);
+            f(i, j, d);
+        }
+    }
+    match centroids.len() {
+        1 => run::<1>(points, centroids, &mut f),
+        2 => run::<2>(points, centroids, &mut f),
+        3 => run::<3>(points, centroids, &mut f),
+        4 => run::<4>(points, centroids, &mut f),
+        5 => run::<5>(points, centroids, &mut f),
+        6 => run::<6>(points, centroids, &mut f),
+        7 => run::<7>(points, centroids, &mut f),
+        8 => run::<8>(points, centroids, &mut f),
+        _ => {
+            for (i, p) in points.iter().enumerate() {
+                let (j, d) = nearest(p, centroids);
+                f(i, j, d);
+            }
+        }
+    }
+}
+
 /// Index of the nearest centroid (first on ties) and the squared distance.
 #[inline]
 pub(crate) fn nearest(p: &Point, centroids: &[Point]) -> (usize, f64) {
