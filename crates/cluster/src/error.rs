@@ -31,6 +31,21 @@ pub enum ClusterError {
         /// Its y.
         y: f64,
     },
+    /// A point lies so far from the origin that squared distances between points could overflow.
+    #[error(
+        "point {index} at ({x:e}, {y:e}) is too far from the origin: every coordinate must be at most {limit:e} \
+         in magnitude (squared distances between points must stay finite)"
+    )]
+    CoordinateTooLarge {
+        /// Index of the point.
+        index: usize,
+        /// Its x.
+        x: f64,
+        /// Its y.
+        y: f64,
+        /// The largest magnitude accepted ([`crate::MAX_COORDINATE`]).
+        limit: f64,
+    },
     /// There are fewer distinct points than clusters (for example all points equal).
     #[error("only {distinct} distinct point(s) for k = {k} clusters: k distinct points are needed")]
     TooFewDistinctPoints {

@@ -166,6 +166,11 @@ impl ValidParams {
 }
 
 /// Checks points, k and the warm start (shape, finiteness, enough distinct points).
+/// The largest coordinate magnitude the fits accept: squared distances between such points (at
+/// most `8e200`), and sums of millions of them, stay finite (k-means++ draws with weights the
+/// squared distances, and an infinite total weight has no distribution).
+pub const MAX_COORDINATE: f64 = 1e100;
+
 pub(crate) fn validate_input(points: &[Point], k: usize, warm: Option<&[Point]>) -> Result<(), ClusterError> {
     if k == 0 {
         return Err(ClusterError::ZeroK);
@@ -178,6 +183,14 @@ pub(crate) fn validate_input(points: &[Point], k: usize, warm: Option<&[Point]>)
     }
     if let Some(i) = points.iter().position(|p| !(p[0].is_finite() && p[1].is_finite())) {
         return Err(ClusterError::NonFinitePoint { index: i, x: points[i][0], y: points[i][1] });
+    }
+    if let Some(i) = points.iter().position(|p| p[0].abs().max(p[1].abs()) > MAX_COORDINATE) {
+        return Err(ClusterError::CoordinateTooLarge {
+            index: i,
+            x: points[i][0],
+            y: points[i][1],
+            limit: MAX_COORDINATE,
+        });
     }
     if let Some(w) = warm {
         if w.len() != k {

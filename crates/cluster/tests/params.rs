@@ -1,8 +1,8 @@
 //! One test per parameter and input rule: each returns its own typed error with the offending values.
 
 use evtrack_cluster::{
-    Algorithm, ClusterError, ClusterParams, CureSampling, Linkage, adjusted_rand_index, fit, select_k,
-    silhouette_sampled,
+    Algorithm, ClusterError, ClusterParams, CureSampling, Linkage, MAX_COORDINATE, Point, adjusted_rand_index, fit,
+    select_k, silhouette_sampled,
 };
 
 fn two_blobs() -> Vec<[f64; 2]> {
@@ -235,4 +235,27 @@ fn error_messages_name_the_values() {
     assert!(e.contains('4') && e.contains('3'), "{e}");
     let e = ClusterError::BirchThreshold { threshold: -2.0 }.to_string();
     assert!(e.contains("-2") && e.contains("> 0"), "{e}");
+}
+
+/// Coordinates so large that squared distances would overflow are refused with an error naming the
+/// point (k-means++ once panicked on them: its draw weights summed to infinity).
+#[test]
+fn coordinates_beyond_the_limit_are_refused() {
+    let mut pts: Vec<Point> = (0..50).map(|i| [i as f64, (i % 7) as f64]).collect();
+    pts[9] = [2e100, 3.0];
+    for alg in [
+        Algorithm::KMeans,
+        Algorithm::MiniBatchKMeans,
+        Algorithm::Gmm,
+        Algorithm::Birch,
+        Algorithm::Cure,
+        Algorithm::Agglomerative(Linkage::Ward),
+    ] {
+        let e = fit(&pts, 3, None, &ClusterParams::new(alg), 0).unwrap_err();
+        assert_eq!(e, ClusterError::CoordinateTooLarge { index: 9, x: 2e100, y: 3.0, limit: MAX_COORDINATE });
+        assert!(e.to_string().contains("point 9"), "{e}");
+    }
+    // the limit itself is accepted, and a fit far out works
+    let far: Vec<Point> = (0..50).map(|i| [1e100 - (i as f64) * 1e90, (i % 7) as f64 * 1e90]).collect();
+    assert!(fit(&far, 3, None, &ClusterParams::new(Algorithm::KMeans), 0).is_ok());
 }
