@@ -13,6 +13,7 @@ use linfa::prelude::*;
 use linfa_clustering::{IncrKMeansError, KMeans, KMeansInit};
 use ndarray::{Array2, ArrayView2};
 use rand::SeedableRng;
+use rand::distributions::{Distribution, Uniform};
 use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
 
@@ -136,7 +137,6 @@ pub(crate) fn fit_kmeans(
 /// pool (linfa's per-point loops run on rayon, so a one-thread pipeline would not be one thread).
 /// The inputs are the checked ones of [`crate::ValidParams::fit`]: `1 <= k <= n`, finite.
 fn linfa_cold_fit(points: &[Point], k: usize, p: &KMeansParams, seed: u64) -> Result<Vec<Point>, ClusterError> {
-    use rand::distributions::{Distribution, WeightedIndex};
     let n = points.len();
     // linfa's `closest_centroid` (centroid 0, then every one strictly nearer, by ndarray-stats'
     // `sq_l2_dist(centroid, point)` = `(0 + dx^2) + dy^2`) is `nearest` here: the same squares
@@ -145,14 +145,14 @@ fn linfa_cold_fit(points: &[Point], k: usize, p: &KMeansParams, seed: u64) -> Re
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut memberships = vec![0usize; n];
     let mut dists = vec![0.0f64; n];
+    let mut cum = Vec::with_capacity(n);
     let mut min_inertia = f64::INFINITY;
     let mut best = None;
     for _ in 0..p.n_runs {
         // k-means++ (linfa's `weighted_k_means_plusplus` with unit weights: multiplying by them
         // changes no distance)
         let mut centroids = vec![[0.0f64; 2]; k];
-        let first = WeightedIndex::new(std::iter::repeat_n(1.0f64, n)).map_err(|e| bad(&e.to_string()))?;
-        centroids[0] = points[first.sample(&mut rng)];
+        centroids[0] = points[uniform_draw(n, &mut rng)];
         for c in 1..k {
             // the squared distance to the nearest of centroids 0..c, as a running minimum over the
             // centroids (the same value as the nearest's over all of them: a minimum rounds nothing)
@@ -161,7 +161,7 @@ fn linfa_cold_fit(points: &[Point], k: usize, p: &KMeansParams, seed: u64) -> Re
                 let e = sqdist(q, &newest);
                 *d = if c == 1 || e < *d { e } else { *d };
             }
-            let i = WeightedIndex::new(dists.iter()).map(|w| w.sample(&mut rng)).unwrap_or(0);
+            let i = weighted_draw(&dists, &mut cum, &mut rng).unwrap_or(0);
             centroids[c] = points[i];
         }
         let mut iterations = 0u64;
@@ -195,6 +195,39 @@ fn linfa_cold_fit(points: &[Point], k: usize, p: &KMeansParams, seed: u64) -> Re
         }
     }
     best.ok_or_else(|| bad("no run reached a finite inertia"))
+}
+
+/// rand 0.8's `WeightedIndex::new(weights)` and then `sample(rng)`, over `f64` weights, with the
+/// cumulative sums in `cum` (reused; `WeightedIndex` allocates them per draw, and k-means++ draws
+/// k times per run): the same sums in the same order (each weight added to the total of those
+/// before it), the same draw (`Uniform::new(0, total)`, the distribution `WeightedIndex` samples)
+/// and the same search (the first cumulative sum above the draw), so the same index from the same
+/// rng state. `None`, drawing nothing, where `WeightedIndex::new` fails: no weight, a negative or
+/// NaN one, or all zero. The weights' total must be finite (`Uniform::new` panics otherwise, as
+/// `WeightedIndex::new` does): squared distances between points within
+/// [`crate::MAX_COORDINATE`] keep it so.
+fn weighted_draw(weights: &[f64], cum: &mut Vec<f64>, rng: &mut ChaCha8Rng) -> Option<usize> {
+    let (&first, rest) = weights.split_first()?;
+    cum.clear();
+    let mut total = first;
+    let mut valid = first >= 0.0;
+    for &w in rest {
+        valid &= w >= 0.0;
+        cum.push(total);
+        total += w;
+    }
+    if !valid || total == 0.0 {
+        return None;
+    }
+    let chosen = Uniform::new(0.0, total).sample(rng);
+    Some(cum.partition_point(|&w| w <= chosen))
+}
+
+/// [`weighted_draw`] with `n` weights of 1 (k-means++'s first centroid): their cumulative sums
+/// are the whole numbers `1 ..= n - 1`, exact, so the first above the draw (in `[0, n)`) is at
+/// index `floor(draw)`; the same draw, the same index, no sums.
+fn uniform_draw(n: usize, rng: &mut ChaCha8Rng) -> usize {
+    Uniform::new(0.0, n as f64).sample(rng).floor() as usize
 }
 
 /// ndarray's `sum` of a contiguous `f64` array: eight running sums, combined as
@@ -316,4 +349,49 @@ pub(crate) fn fit_minibatch(
             reordered: false,
         },
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::Rng;
+    use rand::distributions::WeightedIndex;
+
+    /// The draws are rand's `WeightedIndex`'s, index for index and rng state for rng state, on
+    /// weights with zeros, ties, one weight, all zero and invalid ones, and for the uniform first
+    /// draw on 1 to 300 weights.
+    #[test]
+    fn weighted_draws_are_rands() {
+        let mut draws = ChaCha8Rng::seed_from_u64(7);
+        let mut cum = Vec::new();
+        for case in 0..400 {
+            let n = 1 + case % 37;
+            let mut w: Vec<f64> = (0..n)
+                .map(|_| match draws.gen_range(0..4) {
+                    0 => 0.0,
+                    1 => draws.gen_range(0..5) as f64,
+                    _ => draws.gen_range(0.0..1e3),
+                })
+                .collect();
+            match case % 50 {
+                0 => w.iter_mut().for_each(|v| *v = 0.0),
+                1 => w[n / 2] = -1.0,
+                2 => w[n - 1] = f64::NAN,
+                _ => {}
+            }
+            let seed = draws.r#gen::<u64>();
+            let (mut a, mut b) = (ChaCha8Rng::seed_from_u64(seed), ChaCha8Rng::seed_from_u64(seed));
+            let want = WeightedIndex::new(&w).ok().map(|d| d.sample(&mut a));
+            assert_eq!(weighted_draw(&w, &mut cum, &mut b), want, "case {case}: {w:?}");
+            assert_eq!(a.r#gen::<u64>(), b.r#gen::<u64>(), "case {case}: the rng states part");
+        }
+        assert_eq!(weighted_draw(&[], &mut cum, &mut ChaCha8Rng::seed_from_u64(1)), None);
+        for n in 1..300 {
+            let (mut a, mut b) = (ChaCha8Rng::seed_from_u64(n as u64), ChaCha8Rng::seed_from_u64(n as u64));
+            for _ in 0..20 {
+                let want = WeightedIndex::new(std::iter::repeat_n(1.0f64, n)).unwrap().sample(&mut a);
+                assert_eq!(uniform_draw(n, &mut b), want, "n {n}");
+            }
+        }
+    }
 }
