@@ -357,6 +357,41 @@ mod tests {
     use rand::Rng;
     use rand::distributions::WeightedIndex;
 
+    /// linfa's cold fit (the centroids it returns, before the Lloyd steps that both backends then
+    /// take) is [`linfa_cold_fit`]'s bit for bit, on pixels and on points off the grid: a sum taken
+    /// in another order would show here, where the Lloyd steps after it could hide it.
+    #[test]
+    fn cold_fit_centroids_are_linfas_before_the_lloyd_steps() {
+        let mut draws = ChaCha8Rng::seed_from_u64(11);
+        for round in 0..8 {
+            let n = [60, 700, 2500][round % 3];
+            let pts: Vec<Point> = (0..n)
+                .map(|i| {
+                    let (cx, cy) = [(60.0, 50.0), (200.0, 120.0), (120.0, 220.0)][i % 3];
+                    let p = [cx + draws.gen_range(-30i32..=30) as f64, cy + draws.gen_range(-25i32..=25) as f64];
+                    if round % 2 == 1 { [p[0] + 0.1 * (i % 7) as f64, p[1] * 1.000_000_1] } else { p }
+                })
+                .collect();
+            let p = KMeansParams::default();
+            for k in [2, 3, 6] {
+                for seed in [0, 5] {
+                    let native = linfa_cold_fit(&pts, k, &p, seed).unwrap();
+                    let model = KMeans::params_with_rng(k, ChaCha8Rng::seed_from_u64(seed))
+                        .n_runs(p.n_runs)
+                        .tolerance(p.tolerance)
+                        .max_n_iterations(p.max_iter)
+                        .init_method(KMeansInit::KMeansPlusPlus)
+                        .fit(&DatasetBase::new(view(&pts), ()))
+                        .unwrap();
+                    let mut linfa = Vec::new();
+                    from_array(model.centroids(), &mut linfa);
+                    let bits = |c: &[Point]| c.iter().map(|q| [q[0].to_bits(), q[1].to_bits()]).collect::<Vec<_>>();
+                    assert_eq!(bits(&native), bits(&linfa), "round {round}, k {k}, seed {seed}");
+                }
+            }
+        }
+    }
+
     /// The draws are rand's `WeightedIndex`'s, index for index and rng state for rng state, on
     /// weights with zeros, ties, one weight, all zero and invalid ones, and for the uniform first
     /// draw on 1 to 300 weights.

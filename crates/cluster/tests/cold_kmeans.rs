@@ -64,6 +64,28 @@ fn cold_fit_is_linfas_bit_for_bit() {
     }
 }
 
+/// Points off the pixel grid, and pixels far from the origin: the other cases' points are small
+/// whole numbers, whose sums come out exact whatever the order of the additions.
+#[test]
+fn cold_fit_is_linfas_on_fractional_and_far_points() {
+    let mut rng = ChaCha8Rng::seed_from_u64(20261224);
+    for round in 0..6 {
+        let mut pts = pixel_set(&mut rng, 1 + round % 4, 400, 100);
+        let shift = [0.25, 1e-9, 0.1][round % 3];
+        for (i, p) in pts.iter_mut().enumerate() {
+            p[0] += shift * (i % 5) as f64;
+            if round % 2 == 1 {
+                p[1] = p[1] * 1e7 + 3e9;
+            }
+        }
+        for k in [2, 3, 5] {
+            for seed in [0, 3] {
+                assert_same(&pts, k, seed, &format!("fractional round {round}"));
+            }
+        }
+    }
+}
+
 #[test]
 fn cold_fit_matches_linfa_on_small_and_degenerate_sets() {
     // exactly k distinct points, heavy duplicates, a line, two points far apart
