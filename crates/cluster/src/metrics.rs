@@ -106,14 +106,11 @@ type Compact = (Vec<usize>, Vec<usize>);
 /// `a - b` is exactly `-(b - a)`, so the squares, and the distances, are the same bits either way)
 /// and then summed for every labeling while they are in cache: no `n x n` matrix (2000 points
 /// made it 32 MB, written once and read once per labeling, which bound [`select_k`]'s scoring).
-fn silhouettes(points: &[Point], labelings: &[Compact]) -> Vec<f64> {
+fn silhouettes(points: &[Point], labelings: &[Compact], threads: usize) -> Vec<f64> {
     /// Rows per block: independent sums, so that the additions of one wait on nothing of the
     /// others (a block's distances, `ROWS x n`, stay in the L2 cache up to a few thousand points).
     const ROWS: usize = 8;
     let n = points.len();
-    let mut dist = vec![0.0f64; ROWS * n];
-    let mut sums: Vec<f64> = Vec::new();
-    let mut totals = vec![0.0f64; labelings.len()];
     // per labeling, the points cluster by cluster (increasing index within each) and where each
     // cluster's run starts: a row's sum over a cluster is then one running sum over its run, in
     // the order above, in a register (summing into `sums[c]` point by point in index order did
@@ -136,33 +133,66 @@ fn silhouettes(points: &[Point], labelings: &[Compact]) -> Vec<f64> {
             (order, start)
         })
         .collect();
-    for (block, rows_pts) in points.chunks(ROWS).enumerate() {
-        let i0 = block * ROWS;
-        let rows = rows_pts.len();
-        for (out, pi) in dist.chunks_exact_mut(n).zip(rows_pts) {
-            for (o, pj) in out.iter_mut().zip(points) {
-                *o = sqdist(pi, pj).sqrt();
+    // every point's score under every labeling (`None`: alone in its cluster), block by block;
+    // the blocks are shared among the threads, the totals then summed in point order
+    let blocks = n.div_ceil(ROWS);
+    let score_blocks = |first: usize, step: usize| -> Vec<(usize, Vec<Option<f64>>)> {
+        let mut dist = vec![0.0f64; ROWS * n];
+        let mut sums: Vec<f64> = Vec::new();
+        let mut done = Vec::new();
+        for block in (first..blocks).step_by(step) {
+            let i0 = block * ROWS;
+            let rows_pts = &points[i0..(i0 + ROWS).min(n)];
+            let rows = rows_pts.len();
+            for (out, pi) in dist.chunks_exact_mut(n).zip(rows_pts) {
+                for (o, pj) in out.iter_mut().zip(points) {
+                    *o = sqdist(pi, pj).sqrt();
+                }
             }
-        }
-        for (((compact, counts), (order, start)), total) in labelings.iter().zip(&runs).zip(&mut totals) {
-            let m = counts.len();
-            sums.clear();
-            sums.resize(rows * m, 0.0);
-            for c in 0..m {
-                let mut acc = [0.0f64; ROWS];
-                for &j in &order[start[c]..start[c + 1]] {
-                    for (r, a) in acc.iter_mut().enumerate().take(rows) {
-                        *a += dist[r * n + j];
+            let mut scores = Vec::with_capacity(labelings.len() * rows);
+            for ((compact, counts), (order, start)) in labelings.iter().zip(&runs) {
+                let m = counts.len();
+                sums.clear();
+                sums.resize(rows * m, 0.0);
+                for c in 0..m {
+                    let mut acc = [0.0f64; ROWS];
+                    for &j in &order[start[c]..start[c + 1]] {
+                        for (r, a) in acc.iter_mut().enumerate().take(rows) {
+                            *a += dist[r * n + j];
+                        }
+                    }
+                    for (r, &a) in acc.iter().enumerate().take(rows) {
+                        sums[r * m + c] = a;
                     }
                 }
-                for (r, &a) in acc.iter().enumerate().take(rows) {
-                    sums[r * m + c] = a;
-                }
+                scores.extend(
+                    sums.chunks_exact(m).enumerate().map(|(r, row)| point_silhouette(compact[i0 + r], counts, row)),
+                );
             }
-            for (r, row) in sums.chunks_exact(m).enumerate() {
-                if let Some(s) = point_silhouette(compact[i0 + r], counts, row) {
-                    *total += s;
-                }
+            done.push((block, scores));
+        }
+        done
+    };
+    let threads = threads.clamp(1, blocks.max(1));
+    let mut per_block: Vec<(usize, Vec<Option<f64>>)> = if threads == 1 {
+        score_blocks(0, 1)
+    } else {
+        std::thread::scope(|scope| {
+            let handles: Vec<_> = (1..threads).map(|t| scope.spawn(move || score_blocks(t, threads))).collect();
+            let mut all = score_blocks(0, threads);
+            for h in handles {
+                all.extend(h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)));
+            }
+            all
+        })
+    };
+    per_block.sort_unstable_by_key(|b| b.0);
+    let mut totals = vec![0.0f64; labelings.len()];
+    for (block, scores) in &per_block {
+        let rows = (n - block * ROWS).min(ROWS);
+        for (l, total) in totals.iter_mut().enumerate() {
+            for s in scores[l * rows..(l + 1) * rows].iter().flatten() {
+                *total += s;
             }
         }
     }
@@ -231,6 +261,20 @@ pub fn select_k(
     params: &ClusterParams,
     seed: u64,
 ) -> Result<KSelection, ClusterError> {
+    select_k_on(points, range, params, seed, 1)
+}
+
+/// [`select_k`] on up to `threads` threads (0 counts as 1): the candidates' fits (each from its
+/// own generator seeded with `seed`, so independent of one another) and then the scoring's blocks
+/// of rows are shared among them. The selection, scores and errors are the same for any number of
+/// threads (the first error in increasing k is the one returned, as one thread finds it).
+pub fn select_k_on(
+    points: &[Point],
+    range: RangeInclusive<usize>,
+    params: &ClusterParams,
+    seed: u64,
+    threads: usize,
+) -> Result<KSelection, ClusterError> {
     let (start, end) = (*range.start(), *range.end());
     if points.is_empty() {
         return Err(ClusterError::NoPoints);
@@ -246,16 +290,43 @@ pub fn select_k(
     let sample_pts: Option<Vec<Point>> = sample_idx.as_ref().map(|idx| idx.iter().map(|&i| points[i]).collect());
     // every candidate's labels (of the scored points), checked as each is fitted (so that the
     // first error is the same as scoring each k as it comes), then scored together
-    let mut labelings = Vec::with_capacity(end - start + 1);
-    for k in range.clone() {
-        let c = valid.fit(points, k, None, seed)?;
+    let ks: Vec<usize> = range.clone().collect();
+    let threads = threads.clamp(1, ks.len());
+    let fit_k = |k: usize| valid.fit(points, k, None, seed).map(|c| c.labels);
+    let fits: Vec<Result<Vec<usize>, ClusterError>> = if threads == 1 {
+        ks.iter().map(|&k| fit_k(k)).collect()
+    } else {
+        // the candidates handed out one at a time (the larger k take longer)
+        let next = std::sync::atomic::AtomicUsize::new(0);
+        let take = || {
+            let mut got = Vec::new();
+            loop {
+                let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                let Some(&k) = ks.get(i) else { break got };
+                got.push((i, fit_k(k)));
+            }
+        };
+        let mut got = std::thread::scope(|scope| {
+            let handles: Vec<_> = (1..threads).map(|_| scope.spawn(take)).collect();
+            let mut all = take();
+            for h in handles {
+                all.extend(h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)));
+            }
+            all
+        });
+        got.sort_unstable_by_key(|g| g.0);
+        got.into_iter().map(|g| g.1).collect()
+    };
+    let mut labelings = Vec::with_capacity(ks.len());
+    for fit in fits {
+        let labels = fit?;
         let labels = match &sample_idx {
-            Some(idx) => idx.iter().map(|&i| c.labels[i]).collect(),
-            None => c.labels,
+            Some(idx) => idx.iter().map(|&i| labels[i]).collect(),
+            None => labels,
         };
         labelings.push(compact_labels(&labels)?);
     }
-    let sil = silhouettes(sample_pts.as_deref().unwrap_or(points), &labelings);
+    let sil = silhouettes(sample_pts.as_deref().unwrap_or(points), &labelings, threads);
     let scores: Vec<KScore> = range.zip(sil).map(|(k, silhouette)| KScore { k, silhouette }).collect();
     let mut best = &scores[0];
     for s in &scores[1..] {
@@ -341,8 +412,31 @@ mod tests {
         let labelings: Vec<Vec<usize>> =
             [2usize, 3, 7, 40].iter().map(|&m| (0..pts.len()).map(|i| (i * 7919 + i / 3) % m + 10).collect()).collect();
         let compact: Vec<Compact> = labelings.iter().map(|l| compact_labels(l).unwrap()).collect();
-        for (labels, s) in labelings.iter().zip(silhouettes(&pts, &compact)) {
+        for (labels, s) in labelings.iter().zip(silhouettes(&pts, &compact, 1)) {
             assert_eq!(s.to_bits(), silhouette_score(&pts, labels).unwrap().to_bits());
+        }
+    }
+
+    /// Threads change nothing: the scores bit for bit, the choice, and the first error.
+    #[test]
+    fn select_k_is_the_same_on_any_number_of_threads() {
+        let params = ClusterParams::new(crate::Algorithm::KMeans);
+        for (seed, n) in [(1, 40), (5, 2001), (6, 3000)] {
+            let pts = pixels(seed, n);
+            let one = select_k(&pts, 2..=6, &params, seed).unwrap();
+            for threads in [0, 2, 3, 7] {
+                let many = select_k_on(&pts, 2..=6, &params, seed, threads).unwrap();
+                let bits = |s: &KSelection| s.scores.iter().map(|x| (x.k, x.silhouette.to_bits())).collect::<Vec<_>>();
+                assert_eq!(bits(&many), bits(&one), "n {n}, {threads} threads");
+                assert_eq!((many.best_k, many.sampled), (one.best_k, one.sampled));
+            }
+        }
+        // 4 distinct points: k = 4 and 5 cannot be fitted; the first failing k is the error
+        let pts: Vec<Point> = (0..20).map(|i| [(i % 4) as f64, 0.0]).collect();
+        let want = select_k(&pts, 2..=5, &params, 0).unwrap_err();
+        assert_eq!(want, ClusterError::TooFewDistinctPoints { k: 5, distinct: 4 });
+        for threads in [2, 4] {
+            assert_eq!(select_k_on(&pts, 2..=5, &params, 0, threads).unwrap_err(), want);
         }
     }
 
