@@ -64,8 +64,9 @@ pub struct Args {
     #[arg(long, value_name = "N", default_value_t = BUILTIN_FRAMES, conflicts_with = "input")]
     pub frames: u32,
     /// Threads in all: the tracker's thread and N - 1 more, which share the framing and noise
-    /// removal of the windows ahead of it; 1 runs everything on one core. The output is the
-    /// same for any number. Default: the cores available (at most 8).
+    /// removal of the windows ahead of it (and, with --clusters auto, the candidates' fits);
+    /// 1 runs everything on one core. The output is the same for any number. Default: the
+    /// cores available (at most 8).
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..=256))]
     pub threads: Option<u16>,
 }

@@ -185,7 +185,9 @@ pub struct PipelineConfig {
     /// Threads in all, the calling thread included: with more than 1, the
     /// others prepare windows (framing, noise removal) ahead of the tracker,
     /// which runs on the calling thread and prepares windows too while it
-    /// waits (see [`crate::run_with_progress`]); 1 (the default, and for 0):
+    /// waits (see [`crate::run_with_progress`]), and an automatic k's
+    /// candidates are fitted and scored on as many threads
+    /// (`evtrack_cluster::select_k_on`); 1 (the default, and for 0):
     /// everything on the calling thread. The output does not depend on it. Not
     /// part of the configuration file: it changes how fast, not what.
     pub threads: usize,

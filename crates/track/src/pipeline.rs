@@ -4,7 +4,7 @@
 use std::ops::{ControlFlow, Range};
 use std::time::{Duration, Instant};
 
-use evtrack_cluster::{ClusterParams, ValidParams, select_k};
+use evtrack_cluster::{ClusterParams, ValidParams, select_k_on};
 use evtrack_core::{LabelRow, ObjectState, Recording, Window, windows};
 use evtrack_denoise::{EpsRule, Fallback, PixelKeep, PixelNeighbours, Space, ValidDbscanParams, WindowReport};
 
@@ -140,13 +140,21 @@ pub struct ClusterAdapter {
     valid: ValidParams,
     window: u32,
     spent: Duration,
+    threads: usize,
 }
 
 impl ClusterAdapter {
     /// Checks `params`.
     pub fn new(params: ClusterParams) -> Result<Self, TrackError> {
         let valid = params.check().map_err(|e| TrackError::Config(format!("clustering: {e}")))?;
-        Ok(Self { params, valid, window: 0, spent: Duration::ZERO })
+        Ok(Self { params, valid, window: 0, spent: Duration::ZERO, threads: 1 })
+    }
+
+    /// Lets [`Clusterer::choose_k`] share its candidates' fits and scoring among up to `threads`
+    /// threads (`select_k_on`; the same choice for any number).
+    pub fn with_threads(mut self, threads: usize) -> Self {
+        self.threads = threads.max(1);
+        self
     }
 
     /// Time spent in clustering calls so far.
@@ -187,7 +195,7 @@ impl Clusterer for ClusterAdapter {
             return Ok(min.min(max).max(1));
         }
         let t = Instant::now();
-        let r = select_k(points, lo..=max, &self.params, seed);
+        let r = select_k_on(points, lo..=max, &self.params, seed, self.threads);
         self.spent += t.elapsed();
         let sel = r.map_err(|e| self.err(e))?;
         let best = sel.scores.iter().map(|s| s.silhouette).fold(f64::NEG_INFINITY, f64::max);
@@ -475,7 +483,7 @@ pub fn run_with_sink(
     };
     let mut seq = Sequential {
         config,
-        clusterer: ClusterAdapter::new(config.cluster.clone())?,
+        clusterer: ClusterAdapter::new(config.cluster.clone())?.with_threads(config.threads),
         tracker: Tracker::new(config.tracker_params(), config.seed)?,
         labels: vec![0u32; events.len()],
         slot_labels: Vec::new(),
@@ -902,11 +910,18 @@ mod tests {
 
     /// Windows prepared by worker threads give exactly the single-threaded output (labels,
     /// frames, every window's summary) and the same progress calls, with the elbow (the
-    /// default), a fixed eps, no noise removal, count windows, and noise removal in (x, y, t).
+    /// default), a fixed eps, no noise removal, count windows, an automatic k (its candidates
+    /// fitted on the threads too), and noise removal in (x, y, t).
     #[test]
     fn threads_change_nothing() {
         let (rec, _) = crossing_recording();
-        for extra in ["", "[denoise]\neps = 2.5", "[denoise]\nmethod = \"none\"", "window = \"count:700\""] {
+        for extra in [
+            "",
+            "[denoise]\neps = 2.5",
+            "[denoise]\nmethod = \"none\"",
+            "window = \"count:700\"",
+            "clusters = \"auto\"",
+        ] {
             let mut cfg = PipelineConfig::from_toml(&format!("mode = \"hybrid\"\n{extra}")).unwrap();
             let one = run(&rec, &cfg).unwrap();
             for threads in [2, 3, 7] {
