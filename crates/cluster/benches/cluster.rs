@@ -6,7 +6,7 @@ use std::sync::LazyLock;
 
 use divan::counter::ItemsCount;
 use divan::{Bencher, black_box};
-use evtrack_cluster::{Algorithm, ClusterParams, Linkage, ValidParams, fit, silhouette_score};
+use evtrack_cluster::{Algorithm, ClusterParams, Linkage, ValidParams, fit, select_k_on, silhouette_score};
 
 fn main() {
     divan::main();
@@ -128,4 +128,14 @@ fn silhouette_exact(b: Bencher<'_, '_>) {
     let pts = &*POINTS;
     let labels = fit(pts, K, None, &ClusterParams::new(Algorithm::KMeans), 0).unwrap().labels;
     b.counter(ItemsCount::new(pts.len())).bench(|| black_box(silhouette_score(pts, &labels).unwrap()));
+}
+
+/// `--clusters auto`'s choice on the window: k-means fitted cold for k = 2..=6 (10 runs each) and
+/// each scored by the silhouette of a 2000-point sample, on one thread and on two.
+#[divan::bench(args = [1, 2], sample_count = 10, sample_size = 1)]
+fn select_k_2_to_6(b: Bencher<'_, '_>, threads: usize) {
+    let p = ClusterParams::new(Algorithm::KMeans);
+    let pts = &*POINTS;
+    b.counter(ItemsCount::new(pts.len()))
+        .bench(|| black_box(select_k_on(black_box(pts), 2..=6, &p, 0, threads).unwrap()));
 }
