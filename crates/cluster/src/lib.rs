@@ -370,3 +370,45 @@ pub(crate) fn match_ids(c: &mut Clustering, warm: &[Point]) -> bool {
     c.diagnostics.empty_clusters.sort_unstable();
     true
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The passes with the number of centroids fixed (1 to 8) and the general one (9, 10) give
+    /// [`nearest`]'s answers: on whole numbers (many exact ties, duplicate centroids), on fractions,
+    /// and with infinite distances.
+    #[test]
+    fn for_each_nearest_is_nearest() {
+        let mut s = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = move || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            s
+        };
+        for case in 0..3000 {
+            let k = 1 + case % 10;
+            let coord = |v: u64| if case % 3 == 0 { (v % 9) as f64 } else { (v % 100_000) as f64 / 777.0 };
+            let mut c: Vec<Point> = (0..k).map(|_| [coord(next()), coord(next())]).collect();
+            if case % 7 == 0 && k > 1 {
+                c[k - 1] = c[0];
+            }
+            if case % 11 == 0 {
+                c[case % k] = [f64::MAX, f64::MAX];
+            }
+            let pts: Vec<Point> = (0..40).map(|_| [coord(next()), coord(next())]).collect();
+            let mut got = Vec::new();
+            for_each_nearest(&pts, &c, |i, j, d| got.push((i, j, d.to_bits())));
+            let want: Vec<_> = pts
+                .iter()
+                .enumerate()
+                .map(|(i, p)| {
+                    let (j, d) = nearest(p, &c);
+                    (i, j, d.to_bits())
+                })
+                .collect();
+            assert_eq!(got, want, "case {case}, k {k}");
+        }
+    }
+}
