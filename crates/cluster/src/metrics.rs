@@ -102,7 +102,7 @@ type Compact = (Vec<usize>, Vec<usize>);
 /// `c` in increasing index order (pairs `(j, i)`, `j < i`, while row `j` is done, then pairs
 /// `(i, j)`); here each row is summed in that order too (its zero diagonal adds nothing), and the
 /// points' scores are added to each labeling's total in increasing `i`, as there. The distances
-/// of a block of [`ROWS`] rows to all points are computed (`d(i, j)` as `sqdist(p_i, p_j)`:
+/// of a block of `ROWS` rows to all points are computed (`d(i, j)` as `sqdist(p_i, p_j)`:
 /// `a - b` is exactly `-(b - a)`, so the squares, and the distances, are the same bits either way)
 /// and then summed for every labeling while they are in cache: no `n x n` matrix (2000 points
 /// made it 32 MB, written once and read once per labeling, which bound [`select_k`]'s scoring).
