@@ -26,7 +26,9 @@
 //! BIRCH with fewer leaf subclusters than k clusters the distinct points; CURE with a sample smaller than k
 //! runs exactly on all points.
 //!
-//! k can be chosen by [`select_k`] (mean silhouette, [`silhouette_score`]).
+//! k can be chosen by [`select_k`] (mean silhouette, [`silhouette_score`]), or by [`select_k_on`] with its
+//! candidates fitted and scored on several threads (the same choice); points beyond [`MAX_COORDINATE`] in
+//! magnitude are refused ([`ClusterError::CoordinateTooLarge`]).
 //!
 //! Cost per window (`cargo bench -p evtrack-cluster`, 5354 distinct pixels of two hands, k = 2, medians on a
 //! loaded 2-core machine; scikit-learn 1.9.1 and pyclustering 0.10.1.2 timed on the same points, in the same
