@@ -228,6 +228,11 @@ fn sample_indices(n: usize, size: usize, seed: u64) -> Vec<usize> {
     sample(&mut rng, n, size).into_vec()
 }
 
+/// [`select_k_on`] uses one thread below this many points: there the fits take a few hundred
+/// microseconds, and starting threads for them cost more than they saved (the street recording
+/// cut into windows of 100 events: 0.255 s on one thread, 0.328 s on two).
+pub const THREADS_FROM: usize = 500;
+
 /// The silhouette of one candidate k.
 #[derive(Debug, Clone, PartialEq)]
 pub struct KScore {
@@ -264,10 +269,11 @@ pub fn select_k(
     select_k_on(points, range, params, seed, 1)
 }
 
-/// [`select_k`] on up to `threads` threads (0 counts as 1): the candidates' fits (each from its
-/// own generator seeded with `seed`, so independent of one another) and then the scoring's blocks
-/// of rows are shared among them. The selection, scores and errors are the same for any number of
-/// threads (the first error in increasing k is the one returned, as one thread finds it).
+/// [`select_k`] on up to `threads` threads (0 counts as 1; one for fewer than [`THREADS_FROM`]
+/// points): the candidates' fits (each from its own generator seeded with `seed`, so independent
+/// of one another) and then the scoring's blocks of rows are shared among them. The selection,
+/// scores and errors are the same for any number of threads (the first error in increasing k is
+/// the one returned, as one thread finds it).
 pub fn select_k_on(
     points: &[Point],
     range: RangeInclusive<usize>,
@@ -291,7 +297,7 @@ pub fn select_k_on(
     // every candidate's labels (of the scored points), checked as each is fitted (so that the
     // first error is the same as scoring each k as it comes), then scored together
     let ks: Vec<usize> = range.clone().collect();
-    let threads = threads.clamp(1, ks.len());
+    let threads = if points.len() < THREADS_FROM { 1 } else { threads.clamp(1, ks.len()) };
     let fit_k = |k: usize| valid.fit(points, k, None, seed).map(|c| c.labels);
     let fits: Vec<Result<Vec<usize>, ClusterError>> = if threads == 1 {
         ks.iter().map(|&k| fit_k(k)).collect()
@@ -431,12 +437,13 @@ mod tests {
                 assert_eq!((many.best_k, many.sampled), (one.best_k, one.sampled));
             }
         }
-        // 4 distinct points: k = 4 and 5 cannot be fitted; the first failing k is the error
-        let pts: Vec<Point> = (0..20).map(|i| [(i % 4) as f64, 0.0]).collect();
-        let want = select_k(&pts, 2..=5, &params, 0).unwrap_err();
+        // 4 distinct points (enough of them for the threads): k = 5 and 6 cannot be fitted, and
+        // the first failing k is the error
+        let pts: Vec<Point> = (0..THREADS_FROM + 100).map(|i| [(i % 4) as f64, 0.0]).collect();
+        let want = select_k(&pts, 2..=6, &params, 0).unwrap_err();
         assert_eq!(want, ClusterError::TooFewDistinctPoints { k: 5, distinct: 4 });
-        for threads in [2, 4] {
-            assert_eq!(select_k_on(&pts, 2..=5, &params, 0, threads).unwrap_err(), want);
+        for threads in [2, 5] {
+            assert_eq!(select_k_on(&pts, 2..=6, &params, 0, threads).unwrap_err(), want);
         }
     }
 

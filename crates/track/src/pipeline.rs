@@ -910,8 +910,9 @@ mod tests {
 
     /// Windows prepared by worker threads give exactly the single-threaded output (labels,
     /// frames, every window's summary) and the same progress calls, with the elbow (the
-    /// default), a fixed eps, no noise removal, count windows, an automatic k (its candidates
-    /// fitted on the threads too), and noise removal in (x, y, t).
+    /// default), a fixed eps, no noise removal, count windows, an automatic k (`select_k_on`'s
+    /// own threads are tested in evtrack-cluster: these windows are below its `THREADS_FROM`), and
+    /// noise removal in (x, y, t).
     #[test]
     fn threads_change_nothing() {
         let (rec, _) = crossing_recording();
