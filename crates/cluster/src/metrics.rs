@@ -136,11 +136,11 @@ fn silhouettes(points: &[Point], labelings: &[Compact], threads: usize) -> Vec<f
     // every point's score under every labeling (`None`: alone in its cluster), block by block;
     // the blocks are shared among the threads, the totals then summed in point order
     let blocks = n.div_ceil(ROWS);
-    let score_blocks = |first: usize, step: usize| -> Vec<(usize, Vec<Option<f64>>)> {
-        let mut dist = vec![0.0f64; ROWS * n];
-        let mut sums: Vec<f64> = Vec::new();
-        let mut done = Vec::new();
-        for block in (first..blocks).step_by(step) {
+    let per_block: Vec<Vec<Option<f64>>> = indexed_on(
+        blocks,
+        threads,
+        || (vec![0.0f64; ROWS * n], Vec::<f64>::new()),
+        |(dist, sums), block| {
             let i0 = block * ROWS;
             let rows_pts = &points[i0..(i0 + ROWS).min(n)];
             let rows = rows_pts.len();
@@ -169,26 +169,11 @@ fn silhouettes(points: &[Point], labelings: &[Compact], threads: usize) -> Vec<f
                     sums.chunks_exact(m).enumerate().map(|(r, row)| point_silhouette(compact[i0 + r], counts, row)),
                 );
             }
-            done.push((block, scores));
-        }
-        done
-    };
-    let threads = threads.clamp(1, blocks.max(1));
-    let mut per_block: Vec<(usize, Vec<Option<f64>>)> = if threads == 1 {
-        score_blocks(0, 1)
-    } else {
-        std::thread::scope(|scope| {
-            let handles: Vec<_> = (1..threads).map(|t| scope.spawn(move || score_blocks(t, threads))).collect();
-            let mut all = score_blocks(0, threads);
-            for h in handles {
-                all.extend(h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)));
-            }
-            all
-        })
-    };
-    per_block.sort_unstable_by_key(|b| b.0);
+            scores
+        },
+    );
     let mut totals = vec![0.0f64; labelings.len()];
-    for (block, scores) in &per_block {
+    for (block, scores) in per_block.iter().enumerate() {
         let rows = (n - block * ROWS).min(ROWS);
         for (l, total) in totals.iter_mut().enumerate() {
             for s in scores[l * rows..(l + 1) * rows].iter().flatten() {
@@ -197,6 +182,44 @@ fn silhouettes(points: &[Point], labelings: &[Compact], threads: usize) -> Vec<f
         }
     }
     totals.iter().map(|t| t / n as f64).collect()
+}
+
+/// `work(&mut scratch, i)` for every `i` in `0..count`, in index order, on up to `threads` threads
+/// (scoped): the indices are handed out one at a time, and each thread has its own `scratch()`. A
+/// worker's panic is resumed on the caller.
+fn indexed_on<S, R: Send>(
+    count: usize,
+    threads: usize,
+    scratch: impl Fn() -> S + Sync,
+    work: impl Fn(&mut S, usize) -> R + Sync,
+) -> Vec<R> {
+    let threads = threads.clamp(1, count.max(1));
+    if threads == 1 {
+        let mut s = scratch();
+        return (0..count).map(|i| work(&mut s, i)).collect();
+    }
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let take = || {
+        let mut s = scratch();
+        let mut got = Vec::new();
+        loop {
+            let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            if i >= count {
+                break got;
+            }
+            got.push((i, work(&mut s, i)));
+        }
+    };
+    let mut got = std::thread::scope(|scope| {
+        let handles: Vec<_> = (1..threads).map(|_| scope.spawn(take)).collect();
+        let mut all = take();
+        for h in handles {
+            all.extend(h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)));
+        }
+        all
+    });
+    got.sort_unstable_by_key(|g| g.0);
+    got.into_iter().map(|g| g.1).collect()
 }
 
 /// The silhouette of a seeded random sample of `sample_size` points (all points if fewer), computed within
@@ -298,31 +321,9 @@ pub fn select_k_on(
     // first error is the same as scoring each k as it comes), then scored together
     let ks: Vec<usize> = range.clone().collect();
     let threads = if points.len() < THREADS_FROM { 1 } else { threads.clamp(1, ks.len()) };
-    let fit_k = |k: usize| valid.fit(points, k, None, seed).map(|c| c.labels);
-    let fits: Vec<Result<Vec<usize>, ClusterError>> = if threads == 1 {
-        ks.iter().map(|&k| fit_k(k)).collect()
-    } else {
-        // the candidates handed out one at a time (the larger k take longer)
-        let next = std::sync::atomic::AtomicUsize::new(0);
-        let take = || {
-            let mut got = Vec::new();
-            loop {
-                let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                let Some(&k) = ks.get(i) else { break got };
-                got.push((i, fit_k(k)));
-            }
-        };
-        let mut got = std::thread::scope(|scope| {
-            let handles: Vec<_> = (1..threads).map(|_| scope.spawn(take)).collect();
-            let mut all = take();
-            for h in handles {
-                all.extend(h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)));
-            }
-            all
-        });
-        got.sort_unstable_by_key(|g| g.0);
-        got.into_iter().map(|g| g.1).collect()
-    };
+    // (the candidates handed out one at a time: the larger k take longer)
+    let fits: Vec<Result<Vec<usize>, ClusterError>> =
+        indexed_on(ks.len(), threads, || (), |_, i| valid.fit(points, ks[i], None, seed).map(|c| c.labels));
     let mut labelings = Vec::with_capacity(ks.len());
     for fit in fits {
         let labels = fit?;
