@@ -39,6 +39,12 @@ impl Resolution {
     /// The DAVIS346 sensor: 346 x 260.
     pub const DAVIS346: Resolution = Resolution { width: 346, height: 260 };
 
+    /// The most pixels (4096 x 4096) of a sensor for which per-pixel maps are kept (the streaming
+    /// filters', DBSCAN's per-window table, the CLI's): far above the event cameras in use (about
+    /// one megapixel), so that a corrupt or mistyped size (65535 x 65535) is an error instead of a
+    /// 16 GB allocation that aborts.
+    pub const MAX_MAP_PIXELS: usize = 1 << 24;
+
     /// Builds a resolution.
     pub const fn new(width: u16, height: u16) -> Self {
         Self { width, height }

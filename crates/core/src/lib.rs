@@ -1,6 +1,7 @@
 //! Shared types of evtrack: events, sensor resolution, recordings, windows
 //! ("synthetic frames"), the synthetic frame image, per-event label rows,
-//! per-window object states and an optimal assignment solver.
+//! per-window object states, an optimal assignment solver and the rounding of computed numbers
+//! in messages ([`Rounded`]).
 //!
 //! Architecture invariant: this crate does no IO and depends on nothing heavy,
 //! so that `evtrack-denoise` can be used alone on top of it.
@@ -19,10 +20,12 @@ mod assign;
 mod event;
 mod frame;
 mod objects;
+mod rounded;
 mod window;
 
 pub use assign::{AssignError, hungarian};
 pub use event::{Event, EventError, Recording, Resolution};
 pub use frame::{FrameImage, GRAY, render_frame};
 pub use objects::{LabelRow, ObjectState, TrackMode};
+pub use rounded::Rounded;
 pub use window::{Window, WindowError, WindowRule, windows};
