@@ -136,7 +136,7 @@ pub(crate) fn read_aedat4(bytes: &[u8], file: &Path, opts: &ReadOptions) -> Resu
         });
     };
     let frame_id = ids.iter().copied().find(|id| streams[id].kind == "FRME").copied();
-    let mut notes: Vec<String> = ids
+    let notes: Vec<String> = ids
         .iter()
         .filter(|&&&id| id != ev_id && Some(id) != frame_id)
         .map(|id| format!("stream {id} ({}) not read", streams[id].kind))
@@ -202,10 +202,7 @@ pub(crate) fn read_aedat4(bytes: &[u8], file: &Path, opts: &ReadOptions) -> Resu
             });
         }
     };
-    if opts.time_unit.is_some_and(|u| u != TimeUnit::Microseconds) || opts.coordinate_base == Some(CoordinateBase::One)
-    {
-        notes.push("time-unit / coordinate-base overrides ignored: AEDAT4 fixes them (int64 us, 0-based)".into());
-    }
+    let warnings = crate::evt::ignored_overrides(opts, "AEDAT4", "int64 us, 0-based, a polarity flag");
     for (i, (e, &(rx, ry))) in events.iter().zip(&raw_xy).enumerate() {
         if rx < 0 || ry < 0 || !res.contains(e.x, e.y) {
             return Err(IoError::OutOfSensor {
@@ -265,6 +262,7 @@ pub(crate) fn read_aedat4(bytes: &[u8], file: &Path, opts: &ReadOptions) -> Resu
     };
     report.resolution = Decision { value: SensorSize { width: res.width, height: res.height }, origin, reason };
     report.notes = notes;
+    report.warnings = warnings;
     check_order(file, &mut events, opts.sort, &mut report)?;
     if let Some(i) = (1..aps.len()).find(|&i| aps[i] < aps[i - 1]) {
         if !opts.sort {

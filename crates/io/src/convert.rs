@@ -335,6 +335,9 @@ pub struct ReadReport {
     pub sorted: Option<SortReport>,
     /// Anything else worth knowing (fields skipped, ...).
     pub notes: Vec<String>,
+    /// What every command reading the file should tell its user, not only `evtrack info`: options
+    /// that were given but do not apply to the format, and given options that the data contradict.
+    pub warnings: Vec<String>,
 }
 
 impl ReadReport {
@@ -364,6 +367,7 @@ impl ReadReport {
             },
             sorted: None,
             notes: Vec::new(),
+            warnings: Vec::new(),
         }
     }
 
@@ -424,6 +428,9 @@ impl ReadReport {
         for n in &self.notes {
             let _ = writeln!(s, "note:        {n}");
         }
+        for w in &self.warnings {
+            let _ = writeln!(s, "warning:     {w}");
+        }
         s
     }
 }
@@ -460,11 +467,18 @@ fn non_finite(file: &Path, field: &str, index: usize, value: f64) -> IoError {
 }
 
 fn bad(file: &Path, field: &str, index: usize, value: impl ToString, expected: &str) -> IoError {
+    // (a huge or tiny number in exponent form: `1e300`, not three hundred digits)
+    let mut value = value.to_string();
+    if value.len() > 24
+        && let Ok(v) = value.parse::<f64>()
+    {
+        value = format!("{v:e}");
+    }
     IoError::BadValue {
         file: file.to_path_buf(),
         field: field.to_string(),
         index,
-        value: value.to_string(),
+        value,
         expected: expected.to_string(),
     }
 }
@@ -893,6 +907,16 @@ pub(crate) fn assemble(
             (u, Origin::Detected, r)
         }
     };
+    // A given unit that the data contradict is said (the user asked for it: it is used): a
+    // wrong one scales every time by a power of 1000, or collapses them to a few microseconds.
+    if origin == Origin::Override
+        && let Ok((detected, why)) = detect_time_unit(&t, nt, ct, file)
+        && detected != unit
+    {
+        report.warnings.push(format!(
+            "{nt}: read in {unit} as given, but the values look like {detected} ({why}); check --time-unit"
+        ));
+    }
     let (ts, max_res) = times_of(t, unit, nt, file)?;
     report.max_time_rounding_us = max_res;
     report.time_unit = Decision { value: unit, origin, reason };

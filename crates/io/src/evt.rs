@@ -176,6 +176,25 @@ struct Decoded {
     other_words: usize,
 }
 
+/// The reader options that a format fixing its time unit (microseconds), coordinate base (0) and
+/// polarity encoding does not use, as warnings (`fixed` says how the format stores them).
+pub(crate) fn ignored_overrides(opts: &ReadOptions, format: &str, fixed: &str) -> Vec<String> {
+    let mut given = Vec::new();
+    if let Some(u) = opts.time_unit.filter(|&u| u != TimeUnit::Microseconds) {
+        given.push(format!("--time-unit {u}"));
+    }
+    if opts.coordinate_base == Some(CoordinateBase::One) {
+        given.push("--coordinate-base 1".to_string());
+    }
+    if let Some(p) = opts.polarity {
+        given.push(format!("--polarity {p}"));
+    }
+    if given.is_empty() {
+        return Vec::new();
+    }
+    vec![format!("{} ignored: {format} fixes them ({fixed})", given.join(", "))]
+}
+
 fn malformed(file: &Path, format: &'static str, offset: usize, reason: String) -> IoError {
     IoError::Malformed { file: file.to_path_buf(), format, offset: offset as u64, reason }
 }
@@ -327,14 +346,11 @@ pub(crate) fn read_evt(bytes: &[u8], file: &Path, opts: &ReadOptions) -> Result<
             y: i64::from(e.y),
             width: res.width,
             height: res.height,
-            detail: format!("resolution from {reason}; {name} coordinates are 0-based"),
+            detail: format!("resolution {}x{} ({reason}); {name} coordinates are 0-based", res.width, res.height),
         });
     }
     let mut notes = Vec::new();
-    if opts.time_unit.is_some_and(|u| u != TimeUnit::Microseconds) || opts.coordinate_base == Some(CoordinateBase::One)
-    {
-        notes.push(format!("time-unit / coordinate-base overrides ignored: {name} fixes them (us, 0-based)"));
-    }
+    let warnings = ignored_overrides(opts, name, "us, 0-based, one polarity bit");
     if d.before_time > 0 {
         notes.push(format!(
             "{} CD events before the first time-high word dropped (their time is unknown)",
@@ -377,6 +393,7 @@ pub(crate) fn read_evt(bytes: &[u8], file: &Path, opts: &ReadOptions) -> Result<
     };
     report.resolution = Decision { value: SensorSize { width: res.width, height: res.height }, origin, reason };
     report.notes = notes;
+    report.warnings = warnings;
     check_order(file, &mut d.events, opts.sort, &mut report)?;
     let rec = finish(file, res, d.events, Vec::new(), &mut report)?;
     Ok((rec, report))

@@ -59,8 +59,24 @@ pub enum CsvError {
     Header {
         /// The file.
         file: PathBuf,
-        /// The header line found.
+        /// The start of the header line found, escaped ([`preview`]).
         found: String,
+        /// The header expected.
+        expected: &'static str,
+    },
+    /// The file is not text (a recording or an image given as a CSV file, say).
+    #[error(
+        "{}: not a text CSV file: its first line {reason} (it starts `{start}`); expected a CSV file whose first \
+         line is the header `{expected}`",
+        file.display()
+    )]
+    NotText {
+        /// The file.
+        file: PathBuf,
+        /// What in the first line is not text: `holds a NUL byte` or `is not UTF-8`.
+        reason: &'static str,
+        /// The start of the first line, escaped ([`preview`]).
+        start: String,
         /// The header expected.
         expected: &'static str,
     },
@@ -91,8 +107,43 @@ pub enum CsvError {
         name: &'static str,
         /// What was expected.
         expected: &'static str,
-        /// The text found.
+        /// The start of the text found, escaped ([`preview`]).
         found: String,
+    },
+    /// A tracks file gives one object two states in one window.
+    #[error(
+        "{}: line {line}: object {id} is in window {window} a second time (first on line {first_line}): each object \
+         has at most one state per window",
+        file.display()
+    )]
+    DuplicateObject {
+        /// The tracks file.
+        file: PathBuf,
+        /// 1-based line of the second state.
+        line: u64,
+        /// 1-based line of the first state.
+        first_line: u64,
+        /// The window index.
+        window: u32,
+        /// The object id.
+        id: u32,
+    },
+    /// A tracks file has objects in a window that the recording it tracks does not have.
+    #[error(
+        "{}: objects in window {window}, but {of} has {}: the tracks must come from the same recording and window \
+         rule",
+        file.display(),
+        window_range(*windows)
+    )]
+    NotTheWindows {
+        /// The tracks file.
+        file: PathBuf,
+        /// The largest window index of the file.
+        window: u32,
+        /// How many windows there are.
+        windows: usize,
+        /// Where the windows come from, e.g. ``the `frame` column of gt.csv`` or `rec.mat with window rule aps`.
+        of: String,
     },
     /// A label file's rows are not the events of the recording it labels.
     #[error("{}: {detail}; a label file holds the recording's events, one row per event, in order", file.display())]
@@ -105,14 +156,16 @@ pub enum CsvError {
 }
 
 /// Checks that `rows` (read from the label file `file`) are `events`, in order: the same time,
-/// column, row and polarity row by row.
+/// column, row and polarity row by row. The error names the first line that differs (counting the
+/// header as line 1, as every error about a CSV file does).
 pub fn check_label_rows(rows: &[LabelRow], events: &[evtrack_core::Event], file: &Path) -> Result<(), CsvError> {
     let detail = if rows.len() != events.len() {
-        format!("{} rows, but the recording has {} events", rows.len(), events.len())
+        format!("{} data rows, but the recording has {} events", rows.len(), events.len())
     } else if let Some(i) = rows.iter().zip(events).position(|(r, e)| (r.t_us, r.x, r.y, r.p) != (e.t, e.x, e.y, e.p)) {
         let (r, e) = (&rows[i], &events[i]);
         format!(
-            "line {} is the event t_us={} x={} y={} p={}, but event {i} of the recording is t_us={} x={} y={} p={}",
+            "line {} (counting the header as line 1) is the event t_us={} x={} y={} p={}, but the recording's event \
+             for that line is t_us={} x={} y={} p={}",
             i + 2,
             r.t_us,
             r.x,
@@ -129,6 +182,15 @@ pub fn check_label_rows(rows: &[LabelRow], events: &[evtrack_core::Event], file:
     Err(CsvError::NotTheEvents { file: file.to_path_buf(), detail })
 }
 
+/// `4 windows (0 to 3)`, `1 window (0)`, `no windows`.
+fn window_range(windows: usize) -> String {
+    match windows {
+        0 => "no windows".to_string(),
+        1 => "1 window (0)".to_string(),
+        n => format!("{n} windows (0 to {})", n - 1),
+    }
+}
+
 impl CsvError {
     /// The same error, naming `file` instead of the stream placeholder.
     pub fn with_file(mut self, path: &Path) -> Self {
@@ -136,8 +198,11 @@ impl CsvError {
             CsvError::Io { file, .. }
             | CsvError::Empty { file, .. }
             | CsvError::Header { file, .. }
+            | CsvError::NotText { file, .. }
             | CsvError::Columns { file, .. }
             | CsvError::Field { file, .. }
+            | CsvError::DuplicateObject { file, .. }
+            | CsvError::NotTheWindows { file, .. }
             | CsvError::NotTheEvents { file, .. } => file,
         };
         *f = path.to_path_buf();
@@ -656,6 +721,47 @@ pub(crate) fn trim_eol(mut line: &[u8]) -> &[u8] {
     line
 }
 
+/// The most characters of a file's text that an error shows ([`preview`]).
+pub const PREVIEW_CHARS: usize = 40;
+
+/// How an error shows text read from a file: at most its first [`PREVIEW_CHARS`] characters,
+/// `...` after them when there are more; control characters escaped as Rust does (`\0`, `\t`,
+/// `\u{1b}`), bytes that are not UTF-8 as `\xNN`. A binary file's bytes never reach the terminal.
+pub fn preview(bytes: &[u8]) -> String {
+    use std::fmt::Write as _;
+    let mut out = String::new();
+    let mut n = 0;
+    for chunk in bytes.utf8_chunks() {
+        let chars = chunk.valid().chars().map(Ok).chain(chunk.invalid().iter().map(|&b| Err(b)));
+        for c in chars {
+            if n == PREVIEW_CHARS {
+                out.push_str("...");
+                return out;
+            }
+            n += 1;
+            match c {
+                Ok(c) if c.is_control() => out.extend(c.escape_debug()),
+                Ok(c) => out.push(c),
+                Err(b) => {
+                    let _ = write!(out, "\\x{b:02x}");
+                }
+            }
+        }
+    }
+    out
+}
+
+/// Why `line` is not text, if it is not: it holds a NUL byte, or bytes that are not UTF-8.
+fn not_text(line: &[u8]) -> Option<&'static str> {
+    if line.contains(&0) {
+        Some("holds a NUL byte")
+    } else if std::str::from_utf8(line).is_err() {
+        Some("is not UTF-8")
+    } else {
+        None
+    }
+}
+
 /// Checks that a header line starts with `columns` (extra columns allowed).
 pub(crate) fn check_header(line: &[u8], columns: &[&str], expected: &'static str) -> Result<(), CsvError> {
     let line = trim_eol(line);
@@ -664,12 +770,10 @@ pub(crate) fn check_header(line: &[u8], columns: &[&str], expected: &'static str
     let ok = found.len() >= columns.len() && columns.iter().zip(&found).all(|(c, f)| c.as_bytes() == f.trim_ascii());
     if ok {
         Ok(())
+    } else if let Some(reason) = not_text(line) {
+        Err(CsvError::NotText { file: PathBuf::from(STREAM_NAME), reason, start: preview(line), expected })
     } else {
-        Err(CsvError::Header {
-            file: PathBuf::from(STREAM_NAME),
-            found: String::from_utf8_lossy(line).into_owned(),
-            expected,
-        })
+        Err(CsvError::Header { file: PathBuf::from(STREAM_NAME), found: preview(line), expected })
     }
 }
 
@@ -680,14 +784,7 @@ pub(crate) fn field_error(
     expected: &'static str,
     found: &[u8],
 ) -> CsvError {
-    CsvError::Field {
-        file: PathBuf::from(STREAM_NAME),
-        line,
-        column,
-        name,
-        expected,
-        found: String::from_utf8_lossy(found).into_owned(),
-    }
+    CsvError::Field { file: PathBuf::from(STREAM_NAME), line, column, name, expected, found: preview(found) }
 }
 
 /// Parses an unsigned decimal integer no larger than `max`.
@@ -758,6 +855,9 @@ fn parse_label_line(line: &[u8], lineno: u64) -> Result<LabelRow, CsvError> {
     Ok(LabelRow { t_us, x, y, p, frame, label })
 }
 
+/// The most bytes of a header line read before it is checked ([`read_rows`]).
+const MAX_HEADER_BYTES: u64 = 64 << 10;
+
 /// Reads a CSV stream of evtrack's own files: checks the header against
 /// `columns` (the full header text is `expected`), then parses every non-empty
 /// line with `parse(line, line_number)`. Shared by the label and track readers.
@@ -768,10 +868,16 @@ pub(crate) fn read_rows<R: BufRead, T>(
     mut parse: impl FnMut(&[u8], u64) -> Result<T, CsvError>,
 ) -> Result<Vec<T>, CsvError> {
     let mut line = Vec::with_capacity(256);
-    if r.read_until(b'\n', &mut line).map_err(CsvError::io)? == 0 {
+    // The header is judged on at most its first MAX_HEADER_BYTES: a binary file given as a CSV
+    // may hold no line end for gigabytes.
+    if io::Read::take(&mut r, MAX_HEADER_BYTES).read_until(b'\n', &mut line).map_err(CsvError::io)? == 0 {
         return Err(CsvError::Empty { file: PathBuf::from(STREAM_NAME), expected });
     }
     check_header(&line, columns, expected)?;
+    if line.last() != Some(&b'\n') {
+        // the rest of a header of valid columns and a great many extra ones
+        r.read_until(b'\n', &mut line).map_err(CsvError::io)?;
+    }
     let mut rows = Vec::new();
     let mut lineno = 1u64;
     loop {
@@ -1062,6 +1168,72 @@ mod tests {
         assert!(matches!(e, CsvError::Field { column: 1, .. }), "{e}");
         let e = read_labels_from("t_us,x,y,p,frame,label\n1,1,3,1,0,x\n".as_bytes()).unwrap_err();
         assert!(matches!(e, CsvError::Field { column: 6, .. }), "{e}");
+    }
+
+    #[test]
+    fn a_binary_file_is_named_not_text_and_shown_by_a_short_escaped_prefix() {
+        // the start of a MAT v7.3 file: text, padding, then the HDF5 signature and NUL bytes
+        let mut mat = b"MATLAB 7.3 MAT-file, Platform: evtrack-io, Created by: evtrack".to_vec();
+        mat.extend_from_slice(&[b' '; 60]);
+        mat.extend_from_slice(b"\x00\x02IM\x89HDF\r\n\x1a\n");
+        let e = read_labels_from(&mat[..]).unwrap_err().with_file(Path::new("sim.mat"));
+        assert!(matches!(e, CsvError::NotText { reason: "holds a NUL byte", .. }), "{e}");
+        assert_eq!(
+            e.to_string(),
+            "sim.mat: not a text CSV file: its first line holds a NUL byte (it starts `MATLAB 7.3 MAT-file, \
+             Platform: evtrack-i...`); expected a CSV file whose first line is the header `t_us,x,y,p,frame,label`"
+        );
+        // a PNG (no line end for a while, bytes that are not UTF-8) and no NUL byte before its first line end
+        let e = read_tracks_like(b"\x89PNG\r\n\x1a\n");
+        assert!(matches!(&e, CsvError::NotText { reason: "is not UTF-8", start, .. } if start == "\\x89PNG"), "{e}");
+        // a text header that is wrong: its start only, escaped
+        let long = format!("t,x,y\tp,{}\u{1b}[31m\n", "c".repeat(100));
+        let e = read_labels_from(long.as_bytes()).unwrap_err();
+        match &e {
+            CsvError::Header { found, .. } => assert_eq!(found, &format!("t,x,y\\tp,{}...", "c".repeat(32))),
+            other => panic!("wrong error {other}"),
+        }
+        assert_eq!(preview("a\u{1b}b\0\u{e9}".as_bytes()), "a\\u{1b}b\\0\u{e9}");
+        assert_eq!(preview(b"ab\xffc"), "ab\\xffc");
+        assert_eq!(preview(&[b'x'; 41]), format!("{}...", "x".repeat(40)));
+        assert_eq!(preview(&[b'x'; 40]), "x".repeat(40));
+        // a field's text is shown the same way
+        let e = read_labels_from("t_us,x,y,p,frame,label\n1,2,3,1,0,\x01\x02\n".as_bytes()).unwrap_err();
+        assert!(matches!(&e, CsvError::Field { found, .. } if found == "\\u{1}\\u{2}"), "{e}");
+        // a binary file without a line end for more than the header's limit is judged on its start
+        let zeros = vec![0u8; (MAX_HEADER_BYTES as usize) * 3];
+        assert!(matches!(read_labels_from(&zeros[..]), Err(CsvError::NotText { .. })));
+        // a header longer than the limit (many extra columns) is read whole
+        let mut wide = String::from(LABELS_HEADER);
+        while wide.len() <= MAX_HEADER_BYTES as usize {
+            wide.push_str(",extra");
+        }
+        let text = format!("{wide}\n1,2,3,1,0,7\n");
+        assert_eq!(read_labels_from(text.as_bytes()).unwrap(), vec![row(1, 2, 3, true, 0, 7)]);
+    }
+
+    fn read_tracks_like(bytes: &[u8]) -> CsvError {
+        crate::tracks::read_tracks_from(bytes).unwrap_err()
+    }
+
+    #[test]
+    fn rows_that_are_not_the_events_are_named_by_line() {
+        use evtrack_core::Event;
+        let events = [Event::new(5, 1, 2, true), Event::new(7, 3, 4, false)];
+        let rows = [row(5, 1, 2, true, 0, 1), row(7, 3, 9, false, 0, 1)];
+        let f = Path::new("l.csv");
+        check_label_rows(&rows, &events, f).unwrap_err();
+        let e = check_label_rows(&rows, &events, f).unwrap_err().to_string();
+        assert!(
+            e.starts_with(
+                "l.csv: line 3 (counting the header as line 1) is the event t_us=7 x=3 y=9 p=0, but the recording's \
+                 event for that line is t_us=7 x=3 y=4 p=0"
+            ),
+            "{e}"
+        );
+        let e = check_label_rows(&rows[..1], &events, f).unwrap_err().to_string();
+        assert!(e.contains("l.csv: 1 data rows, but the recording has 2 events"), "{e}");
+        check_label_rows(&rows[..1], &events[..1], f).unwrap();
     }
 
     #[test]

@@ -35,4 +35,4 @@ pub use labels::{
 pub use recording::{
     Loaded, OutFormat, davis_struct, read_recording, read_recording_bytes, stage_recording, write_recording,
 };
-pub use tracks::{TRACKS_HEADER, read_tracks, read_tracks_from, write_tracks, write_tracks_to};
+pub use tracks::{TRACKS_HEADER, check_track_windows, read_tracks, read_tracks_from, write_tracks, write_tracks_to};

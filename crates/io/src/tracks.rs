@@ -11,7 +11,14 @@
 //! per second), so a round trip is exact to 0.0005; `NaN` and `inf` are
 //! written and read as such. Reading accepts extra trailing columns, `\r\n`
 //! and empty lines; errors name the file, line, column and what was expected.
+//!
+//! Reading refuses what no tracker writes and no reader can use: a centroid
+//! that is not finite (`NaN`, `inf`), and an object id given twice in one
+//! window (each object has at most one state per window). Every command that
+//! reads a tracks file (`render`, `eval`) gets these checks, and the same
+//! message, from here.
 
+use std::collections::HashMap;
 use std::fs::File;
 use std::io::{self, BufRead, BufReader, Write};
 use std::path::{Path, PathBuf};
@@ -97,6 +104,10 @@ fn parse_track_line(line: &[u8], lineno: u64) -> Result<ObjectState, CsvError> {
     let mut nums = [0.0f64; 4];
     for (k, name) in ["cx", "cy", "vx", "vy"].into_iter().enumerate() {
         nums[k] = parse_f64(cols[3 + k]).ok_or_else(|| field_error(lineno, 4 + k, name, "a number", cols[3 + k]))?;
+        // a centroid is where the object is drawn and matched: NaN or inf has no place
+        if k < 2 && !nums[k].is_finite() {
+            return Err(field_error(lineno, 4 + k, name, "a finite number of pixels (a centroid)", cols[3 + k]));
+        }
     }
     let hull_text = cols[7].trim_ascii();
     let mut hull = Vec::new();
@@ -114,9 +125,38 @@ fn parse_track_line(line: &[u8], lineno: u64) -> Result<ObjectState, CsvError> {
 }
 
 /// Reads a tracks file from a stream, rows in file order. Errors name
-/// [`STREAM_NAME`] as the file.
+/// [`STREAM_NAME`] as the file. A centroid that is not finite and an id given
+/// twice in one window are refused (see the module documentation).
 pub fn read_tracks_from<R: BufRead>(r: R) -> Result<Vec<ObjectState>, CsvError> {
-    read_rows(r, &TRACK_COLUMNS, TRACKS_HEADER, parse_track_line)
+    // (window, id) -> the line of its state
+    let mut seen: HashMap<(u32, u32), u64> = HashMap::new();
+    read_rows(r, &TRACK_COLUMNS, TRACKS_HEADER, |line, lineno| {
+        let s = parse_track_line(line, lineno)?;
+        if let Some(&first_line) = seen.get(&(s.window, s.id)) {
+            return Err(CsvError::DuplicateObject {
+                file: PathBuf::from(STREAM_NAME),
+                line: lineno,
+                first_line,
+                window: s.window,
+                id: s.id,
+            });
+        }
+        seen.insert((s.window, s.id), lineno);
+        Ok(s)
+    })
+}
+
+/// Checks that every state of the tracks file `file` is in one of the `windows` windows
+/// `0..windows` of the recording it tracks; `of` says where those windows come from (``the `frame`
+/// column of gt.csv``, `rec.mat with window rule aps`). Tracks of another recording or window rule
+/// are refused, naming the file, its largest window and the windows there are.
+pub fn check_track_windows(states: &[ObjectState], file: &Path, windows: usize, of: &str) -> Result<(), CsvError> {
+    match states.iter().map(|s| s.window).max() {
+        Some(window) if window as usize >= windows => {
+            Err(CsvError::NotTheWindows { file: file.to_path_buf(), window, windows, of: of.to_string() })
+        }
+        _ => Ok(()),
+    }
 }
 
 /// Reads a tracks file, rows in file order.
@@ -190,6 +230,48 @@ mod tests {
         assert!(matches!(e, CsvError::Columns { found: 3, expected: 8, .. }), "{e}");
         let e = read_tracks_from("frame,id,cx\n".as_bytes()).unwrap_err();
         assert!(matches!(e, CsvError::Header { .. }), "{e}");
+    }
+
+    #[test]
+    fn a_centroid_that_is_not_finite_or_an_id_twice_in_a_window_is_refused() {
+        let h = "frame,id,mode,cx,cy,vx,vy,hull\n";
+        for (body, col, name) in [("0,1,truth,NaN,2,3,4,\n", 4, "cx"), ("0,1,truth,1,-inf,3,4,\n", 5, "cy")] {
+            let e = read_tracks_from(format!("{h}{body}").as_bytes()).unwrap_err().with_file(Path::new("t.csv"));
+            match &e {
+                CsvError::Field { line: 2, column, name: n, .. } => assert_eq!((*column, *n), (col, name), "{e}"),
+                other => panic!("{body}: wrong error {other}"),
+            }
+            assert!(e.to_string().contains("a finite number of pixels (a centroid)"), "{e}");
+        }
+        let text = format!("{h}0,1,truth,1,2,3,4,\n0,2,truth,1,2,3,4,\n\n1,1,truth,1,2,3,4,\n0,1,tracking,5,5,0,0,\n");
+        let e = read_tracks_from(text.as_bytes()).unwrap_err().with_file(Path::new("t.csv"));
+        assert!(matches!(e, CsvError::DuplicateObject { line: 6, first_line: 2, window: 0, id: 1, .. }), "{e}");
+        assert_eq!(
+            e.to_string(),
+            "t.csv: line 6: object 1 is in window 0 a second time (first on line 2): each object has at most one \
+             state per window"
+        );
+        // the same id in other windows, and other ids in the same window, are fine
+        assert_eq!(
+            read_tracks_from(format!("{h}0,1,truth,1,2,NaN,inf,\n1,1,truth,1,2,3,4,\n").as_bytes()).unwrap().len(),
+            2
+        );
+    }
+
+    #[test]
+    fn states_outside_the_windows_are_refused() {
+        let states = vec![state(0, 1, TrackMode::Truth, vec![]), state(3, 1, TrackMode::Truth, vec![])];
+        let f = Path::new("t.csv");
+        check_track_windows(&states, f, 4, "r.mat with window rule aps").unwrap();
+        check_track_windows(&[], f, 0, "r.mat with window rule aps").unwrap();
+        let e = check_track_windows(&states, f, 3, "the `frame` column of gt.csv").unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "t.csv: objects in window 3, but the `frame` column of gt.csv has 3 windows (0 to 2): the tracks must \
+             come from the same recording and window rule"
+        );
+        let e = check_track_windows(&states, f, 1, "r.mat").unwrap_err();
+        assert!(e.to_string().contains("r.mat has 1 window (0):"), "{e}");
     }
 
     #[test]

@@ -249,6 +249,8 @@ fn the_first_bad_value_of_a_column_is_the_one_named() {
     for (name, v, want) in cases {
         let e = read(davis(with(good_dvs(), name, col(v)))).unwrap_err();
         assert_eq!(field(&e), want, "{name} = {v:?}: {e}");
+        // (1e300 shown as such, not as three hundred digits)
+        assert!(e.to_string().len() < 200, "{e}");
     }
     // an encoding given: a value outside it is named (the column is not detected first)
     let opts = ReadOptions { polarity: Some(evtrack_io::PolarityEncoding::ZeroOne), ..ReadOptions::default() };
