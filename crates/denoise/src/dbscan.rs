@@ -1,22 +1,6 @@
 //! Exact DBSCAN on a uniform grid.
 //!
-//! Semantics (the textbook ones, as scikit-learn's `DBSCAN`):
-//! - the distance between two points is the `f64` value
-//!   `sqrt((a0-b0)^2 + (a1-b1)^2 [+ (a2-b2)^2])` (squares summed in dimension order, square root
-//!   correctly rounded); `b` is a neighbour of `a` iff that distance is `<= eps` (ties at exactly
-//!   `eps` are neighbours);
-//! - a point is *core* iff at least `min_pts` points, itself included, are neighbours of it;
-//! - two core points are in the same cluster iff they are linked by a chain of core points, each a
-//!   neighbour of the next;
-//! - clusters are numbered `0, 1, ...` in the order of their lowest point index;
-//! - a non-core point with a core neighbour is a *border* point; it joins, among the clusters of its
-//!   core neighbours, the one with the lowest number. That is exactly what scikit-learn's
-//!   expansion order does (clusters are expanded one after another, starting from the lowest
-//!   unlabelled core index; a border point keeps the first cluster that reaches it);
-//! - every other point is *noise*.
-//!
-//! So the labels are a pure function of the points and their order, identical to a naive
-//! O(n^2) implementation that scans points in index order.
+//! The semantics are in [`dbscan`]'s documentation (public; this module is not).
 //!
 //! Algorithm: cells of side `eps / sqrt(D)` (slightly shrunk), so that any two points of a cell are
 //! neighbours; cells holding at least `min_pts` points are all core without a distance; the other
@@ -114,6 +98,18 @@ pub enum DbscanError {
         /// Its value.
         value: f64,
     },
+    /// A coordinate's magnitude is above [`MAX_COORDINATE`]: squared distances would overflow.
+    #[error("point {index} has the coordinate {value:e} in dimension {dim}; at most {limit:e} in magnitude is taken")]
+    CoordinateTooLarge {
+        /// Index of the point.
+        index: usize,
+        /// Dimension.
+        dim: usize,
+        /// Its value.
+        value: f64,
+        /// [`MAX_COORDINATE`].
+        limit: f64,
+    },
     /// The points spread over too many cells of side eps (more than 2^52 along one axis).
     #[error(
         "the points span {extent} along dimension {dim}, too large for eps = {eps} (extent / eps must stay below 2^52)"
@@ -127,6 +123,10 @@ pub enum DbscanError {
         eps: f64,
     },
 }
+
+/// The largest coordinate magnitude [`dbscan`] takes (1e100): the squared distances of points
+/// within it (at most about 1e201 in 3-D) stay finite, so that the neighbour test is exact.
+pub const MAX_COORDINATE: f64 = 1e100;
 
 /// The largest `d2` such that `sqrt(d2) <= eps` in `f64` (sqrt is monotone, so
 /// `sqrt(d2) <= eps` iff `d2 <= eps_sq_bound(eps)`).
@@ -195,7 +195,25 @@ pub(crate) fn check_args(eps: f64, min_pts: usize) -> Result<(), DbscanError> {
     Ok(())
 }
 
-/// Exact DBSCAN over points in `D` dimensions (see the module docs for the semantics).
+/// Exact DBSCAN over points in `D` dimensions.
+///
+/// Semantics (the textbook ones, as scikit-learn's `DBSCAN`):
+/// - the distance between two points is the `f64` value
+///   `sqrt((a0-b0)^2 + (a1-b1)^2 [+ (a2-b2)^2])` (squares summed in dimension order, square root
+///   correctly rounded); `b` is a neighbour of `a` iff that distance is `<= eps` (ties at exactly
+///   `eps` are neighbours);
+/// - a point is *core* iff at least `min_pts` points, itself included, are neighbours of it;
+/// - two core points are in the same cluster iff they are linked by a chain of core points, each a
+///   neighbour of the next;
+/// - clusters are numbered `0, 1, ...` in the order of their lowest point index;
+/// - a non-core point with a core neighbour is a *border* point; it joins, among the clusters of its
+///   core neighbours, the one with the lowest number. That is exactly what scikit-learn's
+///   expansion order does (clusters are expanded one after another, starting from the lowest
+///   unlabelled core index; a border point keeps the first cluster that reaches it);
+/// - every other point is *noise*.
+///
+/// So the labels are a pure function of the points and their order, identical to a naive
+/// O(n^2) implementation that scans points in index order.
 ///
 /// ```
 /// use evtrack_denoise::{dbscan, PointKind};
@@ -217,6 +235,9 @@ pub fn dbscan<const D: usize>(points: &[[f64; D]], eps: f64, min_pts: usize) -> 
             let value = p[dim];
             if !value.is_finite() {
                 return Err(DbscanError::NonFinite { index, dim, value });
+            }
+            if value.abs() > MAX_COORDINATE {
+                return Err(DbscanError::CoordinateTooLarge { index, dim, value, limit: MAX_COORDINATE });
             }
             lo[dim] = lo[dim].min(value);
             hi[dim] = hi[dim].max(value);
@@ -691,7 +712,8 @@ mod tests {
             dbscan(&[[0.0, 0.0], [f64::INFINITY, 0.0]], 1.0, 2),
             Err(DbscanError::NonFinite { index: 1, dim: 0, .. })
         ));
-        assert!(matches!(dbscan(&[[0.0, 0.0], [1e300, 0.0]], 1e-3, 2), Err(DbscanError::ExtentTooLarge { .. })));
+        assert!(matches!(dbscan(&[[0.0, 0.0], [1e90, 0.0]], 1e-3, 2), Err(DbscanError::ExtentTooLarge { .. })));
+        assert!(matches!(dbscan(&[[0.0, 0.0], [1e300, 0.0]], 1e-3, 2), Err(DbscanError::CoordinateTooLarge { .. })));
     }
 
     #[test]

@@ -1,24 +1,7 @@
 //! eps from the k-distance elbow.
 //!
-//! The k-distance curve: for every point, the sorted distances to its `k` nearest points, the point
-//! itself included (so the first distance is 0, as with scikit-learn's
-//! `NearestNeighbors(n_neighbors=k).fit(X).kneighbors(X)`); reduced per point to one number, then
-//! sorted ascending:
-//! - [`CurveKind::MeanOfK`] (the reference code): the mean of the `k` distances (numpy's summation
-//!   order, so the values are bit-identical to `distances.mean(axis=1)`);
-//! - [`CurveKind::KthNeighbour`] (the textbook k-distance): the `k`-th distance (self counted, so
-//!   the distance to the `(k-1)`-th other point).
-//!
-//! The knee is Kneedle as kneed computes it ([`kneedle_convex_increasing`]). Fallback rule (every
-//! window reports which applied): let `cap` be the curve's `cap_percentile`-th percentile (numpy's
-//! default "linear" percentile).
-//! - Fewer points than `max(k, degree + 1)`: eps = `cap` ([`Fallback::TooFewPoints`]).
-//! - kneed finds no knee: eps = `cap` ([`Fallback::NoKnee`]).
-//! - The knee's value is above `cap`: the knee lies in the noise tail (the sparse points at the top
-//!   of the curve, typical when uniform noise is a large share of the window). Kneedle is run again
-//!   on the part of the curve at or below `cap` (same settings); eps is that knee's value if there
-//!   is one, else `cap` ([`Fallback::KneeInNoiseTail`], which records both knees).
-//! - Otherwise eps is the knee's value (no fallback): exactly the reference code's eps.
+//! The curve and the fallback rule are in [`elbow_eps`]'s documentation (public; this module is
+//! not).
 
 use crate::kneedle::{Knee, kneedle_convex_increasing, numpy_sum};
 use crate::knn::{knn_pixels_into, knn_points};
@@ -97,6 +80,28 @@ impl Fallback {
             Fallback::TooFewPoints { .. } => "too-few-points",
             Fallback::NoKnee => "no-knee",
             Fallback::KneeInNoiseTail { .. } => "knee-in-noise-tail",
+        }
+    }
+}
+
+/// `short-name: what happened`, for reports read by people (`knee-in-noise-tail: the knee 7.312
+/// (index 2901) lies above the cap; eps is the knee of the curve at or below it, 3.204 (index
+/// 2750)`).
+impl std::fmt::Display for Fallback {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let name = self.as_str();
+        match self {
+            Fallback::TooFewPoints { n, needed } => write!(f, "{name}: {n} points, the elbow needs {needed}"),
+            Fallback::NoKnee => write!(f, "{name}: the curve has no knee"),
+            Fallback::KneeInNoiseTail { knee, retry } => {
+                write!(f, "{name}: the knee {:.3} (index {}) lies above the cap; ", knee.value, knee.index)?;
+                match retry {
+                    Some(r) => {
+                        write!(f, "eps is the knee of the curve at or below it, {:.3} (index {})", r.value, r.index)
+                    }
+                    None => write!(f, "eps is the cap"),
+                }
+            }
         }
     }
 }
@@ -342,8 +347,13 @@ impl PixelNeighbours {
         self.k
     }
 
-    /// Pixel `i`'s `k` sorted squared distances (the first is 0, the pixel itself).
+    /// Pixel `i`'s `k` sorted squared distances (the first is 0, the pixel itself); empty with
+    /// `k = 0`. Panics when `i` is not a pixel's index, as slice indexing does.
     pub fn squared_distances(&self, i: usize) -> &[u64] {
+        if self.k == 0 {
+            assert!(i < self.pixels().len(), "pixel {i} of {}", self.pixels().len());
+            return &[];
+        }
         let r = self.row_of[i] as usize;
         &self.rows[r * self.k..(r + 1) * self.k]
     }
@@ -358,7 +368,7 @@ impl PixelNeighbours {
         })
     }
 
-    /// The sorted k-distance curve (see the module docs).
+    /// The sorted k-distance curve (see [`elbow_eps`] for the curve's definition).
     pub fn curve(&self, kind: CurveKind) -> Vec<f64> {
         match self.near() {
             Some(near) => reduce_sq(near, kind),
@@ -376,7 +386,30 @@ pub fn k_distance_curve<const D: usize>(points: &[[f64; D]], k: usize, kind: Cur
     reduce(&knn_points(points, k), k, kind)
 }
 
-/// Applies the elbow rule to a sorted curve of `n_points` points (see the module docs).
+/// Applies the elbow rule to a sorted curve of `n_points` points. `params` are taken as given:
+/// check them first with [`DbscanParams::check`](crate::DbscanParams::check) (as
+/// [`denoise_window`](crate::denoise_window) does), which refuses a `k` below 2, a degree outside
+/// 1 to 15, a cap percentile outside 0 to 100 and a sensitivity that is not a finite `>= 0`.
+///
+/// The k-distance curve: for every point, the sorted distances to its `k` nearest points, the point
+/// itself included (so the first distance is 0, as with scikit-learn's
+/// `NearestNeighbors(n_neighbors=k).fit(X).kneighbors(X)`); reduced per point to one number, then
+/// sorted ascending:
+/// - [`CurveKind::MeanOfK`] (the reference code): the mean of the `k` distances (numpy's summation
+///   order, so the values are bit-identical to `distances.mean(axis=1)`);
+/// - [`CurveKind::KthNeighbour`] (the textbook k-distance): the `k`-th distance (self counted, so
+///   the distance to the `(k-1)`-th other point).
+///
+/// The knee is Kneedle as kneed computes it ([`kneedle_convex_increasing`]). Fallback rule (every
+/// window reports which applied): let `cap` be the curve's `cap_percentile`-th percentile (numpy's
+/// default "linear" percentile).
+/// - Fewer points than `max(k, degree + 1)`: eps = `cap` ([`Fallback::TooFewPoints`]).
+/// - kneed finds no knee: eps = `cap` ([`Fallback::NoKnee`]).
+/// - The knee's value is above `cap`: the knee lies in the noise tail (the sparse points at the top
+///   of the curve, typical when uniform noise is a large share of the window). Kneedle is run again
+///   on the part of the curve at or below `cap` (same settings); eps is that knee's value if there
+///   is one, else `cap` ([`Fallback::KneeInNoiseTail`], which records both knees).
+/// - Otherwise eps is the knee's value (no fallback): exactly the reference code's eps.
 pub fn elbow_eps(curve: &[f64], params: &ElbowParams) -> ElbowReport {
     let n = curve.len();
     let cap = if n == 0 { 0.0 } else { percentile_sorted(curve, params.cap_percentile) };
@@ -478,6 +511,7 @@ mod tests {
         let p = ElbowParams::default();
         let r = elbow_eps(&[1.0, 2.0, 3.0], &p);
         assert_eq!(r.fallback, Some(Fallback::TooFewPoints { n: 3, needed: 12 }));
+        assert_eq!(r.fallback.as_ref().unwrap().to_string(), "too-few-points: 3 points, the elbow needs 12");
         assert_eq!(r.eps, r.cap);
         let r = elbow_eps(&[2.0; 40], &p);
         assert_eq!(r.fallback, Some(Fallback::NoKnee));
@@ -492,6 +526,9 @@ mod tests {
                 assert!(knee.value > r.cap);
                 assert_eq!(r.eps, retry.as_ref().map_or(r.cap, |k| k.value));
                 assert!(r.eps <= r.cap);
+                let text = r.fallback.as_ref().unwrap().to_string();
+                assert!(text.starts_with("knee-in-noise-tail: the knee ") && text.contains("above the cap"), "{text}");
+                assert!(!text.contains("Knee {"), "{text}");
             }
             other => panic!("expected a noise-tail fallback, got {other:?} (knee {:?})", r.knee),
         }

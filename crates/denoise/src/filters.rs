@@ -75,6 +75,18 @@ pub enum FilterError {
         /// Height.
         height: u16,
     },
+    /// The sensor has more pixels than per-pixel maps are kept for ([`Resolution::MAX_MAP_PIXELS`]).
+    #[error(
+        "sensor resolution {width}x{height} has {} pixels; the filters keep a map per pixel for at most {} (4096x4096)",
+        *width as usize * *height as usize,
+        Resolution::MAX_MAP_PIXELS
+    )]
+    SensorTooLarge {
+        /// Width.
+        width: u16,
+        /// Height.
+        height: u16,
+    },
     /// The support count of the correlation filter is out of range.
     #[error("the support must be between 1 and {max} neighbours, got {support}")]
     BadSupport {
@@ -149,6 +161,9 @@ fn micros(what: &'static str, d: Duration) -> Result<i64, FilterError> {
 fn check_res(res: Resolution) -> Result<(), FilterError> {
     if res.pixels() == 0 {
         return Err(FilterError::EmptySensor { width: res.width, height: res.height });
+    }
+    if res.pixels() > Resolution::MAX_MAP_PIXELS {
+        return Err(FilterError::SensorTooLarge { width: res.width, height: res.height });
     }
     Ok(())
 }

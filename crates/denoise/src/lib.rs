@@ -18,8 +18,7 @@
 //!   ([`HotPixelFilter`]); and [`roc_sweep`] to measure signal/noise survival over a parameter sweep.
 //!
 //! ```
-//! use evtrack_core::{Event, Resolution};
-//! use evtrack_denoise::{denoise_window, DbscanParams, EpsRule, Keep, MinPts};
+//! use evtrack_denoise::{denoise_window, DbscanParams, ElbowParams, EpsRule, Event, Keep, MinPts, Resolution};
 //!
 //! // a dense 6x6 blob of events and two isolated noise events
 //! let mut events = Vec::new();
@@ -31,10 +30,20 @@
 //! events.push(Event::new(100, 100, 50, false));
 //! events.push(Event::new(101, 300, 200, true));
 //!
-//! // the reference setting: elbow eps (k = 12, mean curve, kneed), MinPts 10, paper's removal
+//! // the reference setting: elbow eps (k = 12, mean curve, kneed), MinPts 10, paper's removal.
+//! // On so small a window the knee lands below 2 px, where no pixel can have 10 neighbours (a
+//! // disk of radius below 2 holds 9 pixels): everything goes, as in the reference code
 //! let report = denoise_window(&events, Resolution::DAVIS346, &DbscanParams::default()).unwrap();
 //! assert_eq!(report.events_in, 38);
-//! assert!(report.eps > 0.0);
+//! assert!(report.eps < 2.0);
+//! assert_eq!(report.events_out, 0);
+//!
+//! // the lattice floor (on in `evtrack run`) raises such an eps to the smallest at which a full
+//! // disk holds MinPts pixels: the blob stays, the isolated events go
+//! let elbow = ElbowParams { lattice_floor: true, ..Default::default() };
+//! let floored = DbscanParams { eps: EpsRule::Elbow(elbow), ..Default::default() };
+//! let report = denoise_window(&events, Resolution::DAVIS346, &floored).unwrap();
+//! assert_eq!((report.eps, report.events_out), (2.0, 36));
 //!
 //! // a given eps and MinPts: exactly textbook DBSCAN on the active pixels
 //! let params = DbscanParams { eps: EpsRule::Fixed(1.5), min_pts: MinPts::Given(4), keep: Keep::NoiseFree, ..Default::default() };
@@ -52,7 +61,7 @@ mod lattice;
 mod roc;
 mod window;
 
-pub use dbscan::{Clustering, DbscanError, NOISE, PointKind, dbscan, dbscan_pixels};
+pub use dbscan::{Clustering, DbscanError, MAX_COORDINATE, NOISE, PointKind, dbscan, dbscan_pixels};
 pub use elbow::{
     CurveKind, ElbowParams, ElbowReport, Fallback, PixelNeighbours, apply_lattice_floor, elbow_eps, k_distance_curve,
     k_distance_curve_pixels, lattice_eps_floor, lattice_floor_for, percentile_sorted,
@@ -64,9 +73,13 @@ pub use filters::{
 pub use kneedle::{Knee, kneedle_convex_increasing};
 pub use roc::{RocError, RocPoint, roc_sweep};
 pub use window::{
-    DbscanParams, DenoiseError, EpsRule, Keep, MinPts, ParamError, PixelKeep, PixelReport, Space, ValidDbscanParams,
-    WindowReport, denoise_window,
+    DbscanParams, DenoiseError, EpsRule, Keep, MAX_MIN_PTS, MinPts, ParamError, PixelKeep, PixelReport, Space,
+    ValidDbscanParams, WindowReport, denoise_window,
 };
+
+/// The event and sensor types of the API (from `evtrack-core`), so that a user of this crate
+/// alone need not depend on that one too.
+pub use evtrack_core::{Event, Resolution};
 
 /// Window-like pixel sets for the unit tests.
 #[cfg(test)]

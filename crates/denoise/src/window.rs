@@ -120,6 +120,15 @@ pub enum ParamError {
     /// MinPts must be at least 1.
     #[error("MinPts counts the point itself and must be at least 1, got 0")]
     ZeroMinPts,
+    /// MinPts above [`MAX_MIN_PTS`]: no window holds that many points, and the lattice floor's
+    /// search grows with it.
+    #[error("MinPts must be at most {max}, got {min_pts}")]
+    MinPtsTooLarge {
+        /// The value given.
+        min_pts: usize,
+        /// The limit, [`MAX_MIN_PTS`].
+        max: usize,
+    },
     /// The time scale must be finite and positive.
     #[error("the time scale must be a finite number of pixels per microsecond > 0, got {px_per_us}")]
     BadTimeScale {
@@ -169,6 +178,9 @@ impl DbscanParams {
             MinPts::Reference => 10,
             MinPts::TwiceDims => 2 * dims,
             MinPts::Given(0) => return Err(ParamError::ZeroMinPts),
+            MinPts::Given(m) if m > MAX_MIN_PTS => {
+                return Err(ParamError::MinPtsTooLarge { min_pts: m, max: MAX_MIN_PTS });
+            }
             MinPts::Given(m) => m,
         };
         Ok(ValidDbscanParams { params: *self, min_pts })
@@ -186,6 +198,10 @@ impl ValidDbscanParams {
         self.min_pts
     }
 }
+
+/// The largest MinPts [`DbscanParams::check`] accepts (2^20): a window has far fewer points,
+/// and the lattice floor's disk search ([`crate::lattice_eps_floor`]) grows with MinPts.
+pub const MAX_MIN_PTS: usize = 1 << 20;
 
 /// Why a window could not be denoised.
 #[derive(Debug, Error, Clone, PartialEq)]
@@ -205,6 +221,20 @@ pub enum DenoiseError {
         /// Sensor width.
         width: u16,
         /// Sensor height.
+        height: u16,
+    },
+    /// The sensor has more pixels than the per-window pixel table is kept for
+    /// ([`Resolution::MAX_MAP_PIXELS`]).
+    #[error(
+        "sensor resolution {width}x{height} has {} pixels; noise removal keeps a table per pixel for at most {} \
+         (4096x4096)",
+        *width as usize * *height as usize,
+        Resolution::MAX_MAP_PIXELS
+    )]
+    SensorTooLarge {
+        /// Width.
+        width: u16,
+        /// Height.
         height: u16,
     },
     /// DBSCAN rejected its input.
@@ -320,8 +350,10 @@ impl ValidDbscanParams {
     /// that have grouped the events by pixel already): eps by the rule ([`EpsRule`]), exact DBSCAN
     /// with the MinPts in force, and per pixel whether it survives by the [`Keep`] mode — the same
     /// decisions [`ValidDbscanParams::denoise_window`] makes for the events on those pixels.
-    /// Needs [`Space::Pixels`]; pixels must be distinct for the lattice fast path (duplicates are
-    /// clustered correctly but slowly).
+    /// Needs [`Space::Pixels`]; pixels should be distinct (a window's active pixels are): with
+    /// duplicates DBSCAN is still exact, but slower, and the elbow's curve counts a pixel once
+    /// among its neighbours where scikit-learn would count each copy (at distance 0), so an elbow
+    /// eps may differ from the reference's.
     pub fn denoise_pixels(&self, pixels: &[[u16; 2]]) -> Result<PixelReport, DenoiseError> {
         self.pixel_report(pixels, None)
     }
@@ -423,8 +455,11 @@ impl ValidDbscanParams {
 
     /// Denoises one window of events: builds the points ([`Space`]), picks eps ([`EpsRule`]), runs
     /// exact DBSCAN with the MinPts in force and keeps events by the [`Keep`] mode. Events need not
-    /// be sorted; they must lie on the sensor.
+    /// be sorted; they must lie on the sensor, of at most [`Resolution::MAX_MAP_PIXELS`] pixels.
     pub fn denoise_window(&self, events: &[Event], res: Resolution) -> Result<WindowReport, DenoiseError> {
+        if res.pixels() > Resolution::MAX_MAP_PIXELS {
+            return Err(DenoiseError::SensorTooLarge { width: res.width, height: res.height });
+        }
         for (index, e) in events.iter().enumerate() {
             if !res.contains(e.x, e.y) {
                 return Err(DenoiseError::OutOfSensor { index, x: e.x, y: e.y, width: res.width, height: res.height });
@@ -462,8 +497,10 @@ impl ValidDbscanParams {
             }
             Space::EventsXyt { px_per_us } => {
                 let t0 = events.iter().map(|e| e.t).min().unwrap_or(0);
-                let pts: Vec<[f64; 3]> =
-                    events.iter().map(|e| [e.x as f64, e.y as f64, (e.t - t0) as f64 * px_per_us]).collect();
+                let pts: Vec<[f64; 3]> = events
+                    .iter()
+                    .map(|e| [e.x as f64, e.y as f64, (i128::from(e.t) - i128::from(t0)) as f64 * px_per_us])
+                    .collect();
                 let (eps, elbow) = match p.eps {
                     EpsRule::Fixed(eps) => (eps, None),
                     EpsRule::Elbow(ep) => {
