@@ -7,7 +7,8 @@ use thiserror::Error;
 pub enum EvalError {
     /// Two per-event slices that must describe the same events differ in length.
     #[error(
-        "{what} has {found} entries but the ground-truth labels have {expected}: every slice must hold one entry per event, in the same event order"
+        "{what}: {found} entries, but the ground truth has {expected} events: one entry per event is needed, in the \
+         same event order"
     )]
     LengthMismatch {
         /// Which slice is off (`"predicted labels"`, `"window indices"`, `"kept mask"`).
@@ -19,11 +20,12 @@ pub enum EvalError {
     },
     /// Two label files do not hold the same events in the same order.
     #[error(
-        "event {row} (1-based; line {} of a label file, after its header) differs: the prediction has t_us={} x={} y={} p={}, the ground truth t_us={} x={} y={} p={}; both must hold the same events in the same order",
+        "line {} of the label files (counting the header as line 1) differs: the prediction has t_us={} x={} y={} \
+         p={}, the ground truth t_us={} x={} y={} p={}; both must hold the same events in the same order",
         row + 1, pred.0, pred.1, pred.2, u8::from(pred.3), truth.0, truth.1, truth.2, u8::from(truth.3)
     )]
     EventMismatch {
-        /// 1-based row (event) number.
+        /// 1-based data row (event) number: line `row + 1` of a label file, whose line 1 is the header.
         row: usize,
         /// The ground-truth event `(t_us, x, y, p)`.
         truth: (i64, u16, u16, bool),
@@ -56,6 +58,20 @@ pub enum EvalError {
         window: u32,
         /// Object id.
         id: u32,
+    },
+    /// More distinct ids than are scored ([`crate::MAX_IDS`]): the id matching keeps a dense
+    /// matrix over them and takes cubic time (51,000 distinct ids aborted on a 21 GB allocation).
+    #[error(
+        "the {which} hold {ids} distinct ids, at most {max} are scored (one id per object, 0 for noise); are they \
+         event indices?"
+    )]
+    TooManyIds {
+        /// `"predicted labels"`, `"ground-truth labels"`, `"predicted tracks"` or `"ground-truth tracks"`.
+        which: &'static str,
+        /// Distinct ids found.
+        ids: usize,
+        /// The limit, [`crate::MAX_IDS`].
+        max: usize,
     },
     /// The centroid matching threshold is not a positive finite number of pixels.
     #[error("match threshold {value} px is invalid: it must be a finite number of pixels > 0")]

@@ -476,6 +476,9 @@ fn id_switches(cells: &[Cell]) -> Vec<ObjectSwitches> {
 pub fn score_labels(truth: &[u32], pred: &[u32], window: &[u32]) -> Result<LabelReport, EvalError> {
     check_lengths(truth, pred, window)?;
     let cells = contingency(truth, pred, window);
+    // (the cells hold every id once per window it is in: fewer than the events)
+    crate::check_id_count(cells.iter().map(|c| c.p), "predicted labels")?;
+    crate::check_id_count(cells.iter().map(|c| c.t), "ground-truth labels")?;
 
     // Whole-recording matching.
     let global = assign(cells.iter().map(|c| (c.t, c.p, c.n)))?;

@@ -158,6 +158,20 @@ mod tracking;
 
 pub use denoise::{DenoiseRates, RocPoint, denoise_rates, roc_auc};
 pub use error::EvalError;
+
+/// The most distinct ids (labels of events, or objects of tracks) one side of a score may hold:
+/// the id matching keeps a dense matrix over them and takes cubic time. A tracker gives one id
+/// per object and 0 for noise, far fewer; more is refused with [`EvalError::TooManyIds`].
+pub const MAX_IDS: usize = 1000;
+
+/// Refuses more than [`MAX_IDS`] distinct `ids`, which names as `which`.
+pub(crate) fn check_id_count(ids: impl IntoIterator<Item = u32>, which: &'static str) -> Result<(), EvalError> {
+    let n = ids.into_iter().collect::<std::collections::HashSet<u32>>().len();
+    if n > MAX_IDS {
+        return Err(EvalError::TooManyIds { which, ids: n, max: MAX_IDS });
+    }
+    Ok(())
+}
 pub use labels::{
     ClassKey, ClassScores, ConfusionMatrix, IdPair, LabelReport, LabelScores, ObjectIou, ObjectSwitches, WindowScores,
     check_same_events, majority_ids, match_ids, score_label_rows, score_labels,

@@ -30,6 +30,22 @@ pub struct TrackingParams {
     pub match_threshold_px: f64,
 }
 
+impl TrackingParams {
+    /// Checks the parameters: the threshold is a finite number of pixels > 0
+    /// ([`EvalError::InvalidThreshold`] otherwise). [`score_tracks`] calls it; a program may call it
+    /// on its options before any work.
+    ///
+    /// ```
+    /// use evtrack_eval::TrackingParams;
+    /// assert!(TrackingParams { match_threshold_px: 20.0 }.check().is_ok());
+    /// assert!(TrackingParams { match_threshold_px: f64::NAN }.check().is_err());
+    /// ```
+    pub fn check(&self) -> Result<(), EvalError> {
+        let thr = self.match_threshold_px;
+        if thr.is_finite() && thr > 0.0 { Ok(()) } else { Err(EvalError::InvalidThreshold { value: thr }) }
+    }
+}
+
 impl Default for TrackingParams {
     fn default() -> Self {
         TrackingParams { match_threshold_px: DEFAULT_MATCH_THRESHOLD_PX }
@@ -126,10 +142,10 @@ pub fn score_tracks(
     pred: &[ObjectState],
     params: &TrackingParams,
 ) -> Result<TrackingMetrics, EvalError> {
+    params.check()?;
+    crate::check_id_count(pred.iter().map(|o| o.id), "predicted tracks")?;
+    crate::check_id_count(truth.iter().map(|o| o.id), "ground-truth tracks")?;
     let thr = params.match_threshold_px;
-    if !(thr.is_finite() && thr > 0.0) {
-        return Err(EvalError::InvalidThreshold { value: thr });
-    }
     let gt = by_window(truth, "ground-truth")?;
     let hy = by_window(pred, "predicted")?;
     let frames: BTreeSet<u32> = gt.keys().chain(hy.keys()).copied().collect();

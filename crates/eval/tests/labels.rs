@@ -245,7 +245,7 @@ fn rejects_bad_input() {
     );
     assert_eq!(score_labels(&[], &[], &[]), Err(EvalError::NoEvents));
     let msg = score_labels(&[1, 2], &[1], &[0, 0]).unwrap_err().to_string();
-    assert!(msg.contains("predicted labels has 1 entries"), "{msg}");
+    assert!(msg.contains("predicted labels: 1 entries, but the ground truth has 2 events"), "{msg}");
 }
 
 #[test]
@@ -263,6 +263,25 @@ fn label_rows_must_hold_the_same_events() {
     let bad = [row(0, 1, 0, 1), row(1, 5, 0, 2), row(2, 1, 1, 1)];
     let e = check_same_events(&truth, &bad).unwrap_err();
     assert_eq!(e, EvalError::EventMismatch { row: 2, truth: (1, 3, 1, false), pred: (1, 3, 5, false) });
-    assert!(e.to_string().contains("event 2 (1-based; line 3 of a label file"), "{e}");
+    assert!(e.to_string().contains("line 3 of the label files (counting the header as line 1) differs"), "{e}");
     assert!(matches!(score_label_rows(&truth, &bad[..2]), Err(EvalError::LengthMismatch { found: 2, .. })));
+}
+
+#[test]
+fn more_distinct_ids_than_are_scored_is_an_error_not_an_abort() {
+    // a label per event (an index, say): the dense matching would need n^2 cells
+    let n = 5000u32;
+    let truth: Vec<u32> = (0..n).map(|i| i % 2).collect();
+    let pred: Vec<u32> = (0..n).collect();
+    let window = vec![0u32; n as usize];
+    let e = evtrack_eval::score_labels(&truth, &pred, &window).unwrap_err();
+    assert!(
+        matches!(e, evtrack_eval::EvalError::TooManyIds { which: "predicted labels", ids: 5000, max: 1000 }),
+        "{e}"
+    );
+    let e = evtrack_eval::score_labels(&pred, &truth, &window).unwrap_err();
+    assert!(e.to_string().contains("ground-truth labels hold 5000 distinct ids, at most 1000"), "{e}");
+    // at the limit it scores
+    let pred: Vec<u32> = (0..n).map(|i| i % 1000).collect();
+    evtrack_eval::score_labels(&truth, &pred, &window).unwrap();
 }

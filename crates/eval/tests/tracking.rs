@@ -180,5 +180,7 @@ fn rejects_bad_input() {
             score_tracks(&ok, &ok, &TrackingParams { match_threshold_px: bad }),
             Err(EvalError::InvalidThreshold { .. })
         ));
+        assert!(matches!(TrackingParams { match_threshold_px: bad }.check(), Err(EvalError::InvalidThreshold { .. })));
     }
+    TrackingParams { match_threshold_px: 0.5 }.check().unwrap();
 }
