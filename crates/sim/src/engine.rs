@@ -723,6 +723,13 @@ mod tests {
         let e = run(&noisy, 1).unwrap_err();
         assert!(matches!(e, SimError::TooMuchNoise { limit: MAX_EVENTS, .. }), "{e}");
         assert!(e.to_string().contains("noise events in its 3600 s, more than the 100000000"), "{e}");
+        // durations read as written: 5 frames at 25 fps said 0.19999999999999998 s
+        let e = run(&Scene::named("hands").unwrap().with_frames(5).with_noise_hz(1e12), 1).unwrap_err();
+        assert!(e.to_string().contains("noise events in its 0.2 s,"), "{e}");
+        let e = run_limited(&scene.clone().with_frames(7).with_fps(30.0), 1, 10).unwrap_err();
+        assert!(e.to_string().contains("events in its 0.233333 s,"), "{e}");
+        let e = Scene::named("hands").unwrap().with_frames(100_000).with_fps(27.0).validate().unwrap_err();
+        assert!(e.to_string().contains("frames / fps (seconds) = 3703.7 is invalid"), "{e}");
     }
 
     #[test]

@@ -107,7 +107,7 @@ mod named;
 mod scene;
 mod shape;
 
-use evtrack_core::{EventError, LabelRow, ObjectState, Recording, WindowRule, windows};
+use evtrack_core::{EventError, LabelRow, ObjectState, Recording, Rounded, WindowRule, windows};
 use thiserror::Error;
 
 pub use scene::{Background, Flicker, Grating, NoiseParams, ObjectSpec, PathSpec, Scene, SensorParams, ShapeSpec};
@@ -147,8 +147,9 @@ pub enum SimError {
     },
     /// The scene makes more events than [`MAX_EVENTS`].
     #[error(
-        "the scene makes more than {limit} events in its {duration_s} s, and the simulator holds them all in \
-         memory (about 44 bytes each while sorting); expected fewer frames, a smaller sensor or less noise"
+        "the scene makes more than {limit} events in its {} s, and the simulator holds them all in \
+         memory (about 44 bytes each while sorting); expected fewer frames, a smaller sensor or less noise",
+        Rounded(*duration_s)
     )]
     TooManyEvents {
         /// [`MAX_EVENTS`].
@@ -160,8 +161,9 @@ pub enum SimError {
     /// ([`Scene::expected_noise_events`]); refused before anything is simulated.
     #[error(
         "the scene's background activity and hot pixels are expected to make about {expected:.3e} noise events in \
-         its {duration_s} s, more than the {limit} a simulation makes; expected a lower noise rate, fewer hot pixels \
-         or fewer frames"
+         its {} s, more than the {limit} a simulation makes; expected a lower noise rate, fewer hot pixels \
+         or fewer frames",
+        Rounded(*duration_s)
     )]
     TooMuchNoise {
         /// The expected number of noise events.

@@ -643,7 +643,11 @@ impl Scene {
             return bad("frames".into(), 0.0, "at least 1 APS frame");
         }
         if self.duration_us() > 3.6e9 {
-            return bad("frames / fps (seconds)".into(), self.duration_us() * 1e-6, "at most 3600 s");
+            return Err(SimError::InvalidParameter {
+                field: "frames / fps (seconds)".into(),
+                value: evtrack_core::Rounded(self.duration_us() * 1e-6).to_string(),
+                expected: "at most 3600 s".into(),
+            });
         }
         pos("background.intensity", self.background.intensity)?;
         unit("background.texture", self.background.texture, 0.9)?;
