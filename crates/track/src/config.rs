@@ -128,7 +128,9 @@ pub fn parse_clusters(s: &str) -> Result<ClusterCount, TrackError> {
         let (a, b) = r.split_once('-').ok_or_else(bad)?;
         let (min, max) = (a.parse().map_err(|_| bad())?, b.parse().map_err(|_| bad())?);
         if min == 0 || max < min {
-            return Err(bad());
+            return Err(TrackError::Config(format!(
+                "clusters '{s}' is invalid: auto:MIN-MAX needs 1 <= MIN <= MAX (MIN {min}, MAX {max})"
+            )));
         }
         let c = ClusterCount::Auto { min, max };
         return c.check().map(|()| c);
@@ -178,7 +180,7 @@ pub struct PipelineConfig {
     /// core point. On dense windows the k-distance elbow lands near 1.5 px,
     /// and DBSCAN with MinPts 10 would then remove every pixel. Default true;
     /// the pipeline sets [`evtrack_denoise::ElbowParams::lattice_floor`] from
-    /// it. Windows where it applied report `eps_fallback = "GridFloor"`.
+    /// it. Windows where it applied report an `eps_fallback` starting `grid-floor`.
     pub eps_floor: bool,
     /// Seed of every random choice.
     pub seed: u64,
@@ -218,7 +220,8 @@ pub struct ConfigFile {
     pub algorithm: Option<String>,
     /// `hybrid` or `regular`.
     pub mode: Option<String>,
-    /// `K`, `auto`, `auto:MIN-MAX`.
+    /// `K`, `auto`, `auto:MIN-MAX` (a TOML integer `K` is read as `"K"`).
+    #[serde(default, deserialize_with = "string_or_integer")]
     pub clusters: Option<String>,
     /// Seed.
     pub seed: Option<u64>,
@@ -228,6 +231,20 @@ pub struct ConfigFile {
     pub denoise: Option<DenoiseFile>,
     /// Tracker tuning.
     pub tracker: Option<TrackerFile>,
+}
+
+/// A string, or an integer read as its decimal text (`clusters = 2` as `clusters = "2"`).
+fn string_or_integer<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<String>, D::Error> {
+    #[derive(Deserialize)]
+    #[serde(untagged)]
+    enum Either {
+        Text(String),
+        Number(i64),
+    }
+    Ok(Option::<Either>::deserialize(d)?.map(|e| match e {
+        Either::Text(s) => s,
+        Either::Number(n) => n.to_string(),
+    }))
 }
 
 /// The `[denoise]` table.
@@ -397,7 +414,12 @@ impl PipelineConfig {
                     EpsRule::Elbow(_) => toml::Value::String("elbow".into()),
                     EpsRule::Fixed(v) => toml::Value::Float(v),
                 };
-                (Some(eps), if let MinPts::Given(m) = p.min_pts { Some(m) } else { None })
+                // (the value MinPts takes, also when it is a rule: the reference's 10, 2 x dims)
+                let min_pts = match p.min_pts {
+                    MinPts::Given(m) => Some(m),
+                    _ => p.check().ok().map(|v| v.min_pts()),
+                };
+                (Some(eps), min_pts)
             }
         };
         ConfigFile {
@@ -444,6 +466,14 @@ mod tests {
     use super::*;
     use crate::tracker::MAX_CLUSTERS;
 
+    /// The TOML form read back gives the same file form (every field set; a MinPts rule is
+    /// written as the value it takes, and read back as that value).
+    fn round_trips(c: &PipelineConfig) {
+        let again = PipelineConfig::from_toml(&c.to_toml()).unwrap();
+        assert_eq!(again.to_file(), c.to_file());
+        assert_eq!(again.to_toml(), c.to_toml());
+    }
+
     #[test]
     fn toml_round_trip_and_partial_files() {
         let c = PipelineConfig::from_toml("").unwrap();
@@ -477,17 +507,18 @@ mod tests {
             DenoiseChoice::None => panic!("dbscan expected"),
         }
         assert_eq!(c.tracker.overlap_enter, 0.2);
-        let again = PipelineConfig::from_toml(&c.to_toml()).unwrap();
-        assert_eq!(again, c);
+        round_trips(&c);
         let d = PipelineConfig::default();
-        assert_eq!(PipelineConfig::from_toml(&d.to_toml()).unwrap(), d);
+        round_trips(&d);
+        // the default MinPts (the reference's rule) is written as its value
+        assert_eq!(d.to_file().denoise.and_then(|f| f.min_pts), Some(10));
         // The scatter test and the stray-point rule follow the noise removal.
         assert_eq!(c.tracker_params().min_adjacent, Some(0.5));
         assert_eq!(c.tracker_params().stray_px, Some(3.0));
         let mut n = PipelineConfig::from_toml("[denoise]\nmethod = \"none\"").unwrap();
         assert_eq!(n.tracker_params().min_adjacent, Some(0.0));
         assert_eq!(n.tracker_params().stray_px, Some(0.0));
-        assert_eq!(PipelineConfig::from_toml(&n.to_toml()).unwrap(), n);
+        round_trips(&n);
         // the noise removal chosen later (the CLI's options after the file) moves the default
         let to_dbscan = |c: &mut PipelineConfig| {
             c.apply(&ConfigFile {
@@ -502,7 +533,7 @@ mod tests {
         // set afterwards, and is range-checked
         let mut e = PipelineConfig::from_toml("[denoise]\nmethod = \"none\"\n[tracker]\nmin_adjacent = 0.25").unwrap();
         assert_eq!(e.tracker_params().min_adjacent, Some(0.25));
-        assert_eq!(PipelineConfig::from_toml(&e.to_toml()).unwrap(), e);
+        round_trips(&e);
         to_dbscan(&mut e);
         assert_eq!(e.tracker_params().min_adjacent, Some(0.25));
         let bad = PipelineConfig::from_toml("[tracker]\nmin_adjacent = 2.0").unwrap_err().to_string();
@@ -516,7 +547,7 @@ mod tests {
         assert_eq!(PipelineConfig::default().tracker.part_min_points, 8);
         assert_eq!(s.tracker_params().stray_px, Some(5.0));
         assert_eq!((s.tracker.body_neighbours, s.tracker.fragment_link_px), (3, 0));
-        assert_eq!(PipelineConfig::from_toml(&s.to_toml()).unwrap(), s);
+        round_trips(&s);
         for bad in ["stray_px = -1.0", "body_neighbours = 9"] {
             let e = PipelineConfig::from_toml(&format!("[tracker]\n{bad}")).unwrap_err().to_string();
             assert!(e.contains(bad.split(' ').next().unwrap()), "{e}");
@@ -529,7 +560,10 @@ mod tests {
             ("algorithm = \"dbscan\"", "expected kmeans"),
             ("mode = \"fast\"", "hybrid or regular"),
             ("clusters = \"0\"", "expected K"),
-            ("clusters = \"auto:3-2\"", "expected K"),
+            ("clusters = 0", "expected K"),
+            ("clusters = 1.5", "clusters"),
+            ("clusters = \"auto:3-2\"", "needs 1 <= MIN <= MAX (MIN 3, MAX 2)"),
+            ("clusters = \"auto:0-2\"", "needs 1 <= MIN"),
             ("clusters = \"65\"", "expected at most 64"),
             ("clusters = \"auto:2-1000\"", "1000 clusters is more than"),
             ("window = \"fps\"", "expected aps"),
@@ -546,6 +580,8 @@ mod tests {
     #[test]
     fn cli_style_parsers() {
         assert_eq!(parse_clusters("3").unwrap(), ClusterCount::Fixed(3));
+        // a TOML integer is the same as its text
+        assert_eq!(PipelineConfig::from_toml("clusters = 3").unwrap().tracker.clusters, ClusterCount::Fixed(3));
         assert_eq!(parse_clusters("auto").unwrap(), ClusterCount::Auto { min: 1, max: 6 });
         assert!(parse_clusters("x").is_err());
         assert_eq!(parse_clusters("64").unwrap(), ClusterCount::Fixed(MAX_CLUSTERS));

@@ -38,7 +38,8 @@ pub struct WindowSummary {
     pub events_kept: usize,
     /// DBSCAN eps used (None without noise removal).
     pub eps: Option<f64>,
-    /// Why the elbow was not used, if it was not (Debug text of the fallback).
+    /// Why the elbow's knee was not used as eps, if it was not: the fallback's short name, a colon
+    /// and what happened (see `fallback_text`).
     pub eps_fallback: Option<String>,
     /// Objects' states (mode, centroid, velocity, hull), by increasing id.
     pub objects: Vec<ObjectState>,
@@ -321,14 +322,14 @@ impl Drop for FlagPanic<'_> {
     }
 }
 
-/// A window's eps fallback as summary.json shows it: the elbow's (`Debug` form), and `GridFloor`
-/// (or `GridFloor after <the elbow's>`) when the lattice floor raised eps.
+/// A window's eps fallback as summary.json shows it: the elbow's (its `Display` text, which
+/// starts with its short name), and when the lattice floor raised eps `grid-floor: eps raised to
+/// the floor F` (with `, after <the elbow's>`).
 fn fallback_text(elbow: Option<&Fallback>, lattice_floor: Option<f64>) -> Option<String> {
-    let f = elbow.map(|f| format!("{f:?}"));
-    match (lattice_floor, f) {
-        (Some(_), Some(f)) => Some(format!("GridFloor after {f}")),
-        (Some(_), None) => Some("GridFloor".to_string()),
-        (None, f) => f,
+    match (lattice_floor, elbow) {
+        (Some(floor), Some(f)) => Some(format!("grid-floor: eps raised to the floor {floor:.3}, after {f}")),
+        (Some(floor), None) => Some(format!("grid-floor: eps raised to the floor {floor:.3}")),
+        (None, f) => f.map(Fallback::to_string),
     }
 }
 
