@@ -39,6 +39,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         (Some(f), _) => f,
         (None, ext) => ext?,
     };
+    crate::outputs::refuse_overwriting_inputs("OUTPUT", &args.output, &[&args.input])?;
     let l = load(&args.input, &args.read.options())?;
     if let Some(s) = &l.report.sorted {
         tracing::warn!(
@@ -51,14 +52,19 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     write_recording(&args.output, &l.recording, format)
         .with_context(|| format!("cannot write {}", args.output.display()))?;
+    // (text and CSV have no place for APS frame timestamps: the writer drops them, and says so)
+    let aps = match (l.report.aps_frames, format) {
+        (0, _) => "no APS frames".to_string(),
+        (n, OutFormat::Text | OutFormat::Csv) => format!("{n} APS frame timestamps dropped"),
+        (n, _) => format!("{n} APS frames"),
+    };
     println!(
-        "{} -> {}: {} events, {}x{}, {} APS frames, written as {}",
+        "{} -> {}: {} events, {}x{}, {aps}, written as {}",
         args.input.display(),
         args.output.display(),
         l.report.events,
         l.report.width,
         l.report.height,
-        l.report.aps_frames,
         format.name()
     );
     Ok(())

@@ -5,8 +5,8 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 use evtrack_eval::{
-    DEFAULT_MATCH_THRESHOLD_PX, LabelReport, MetricsReport, TrackingMetrics, TrackingParams, score_label_rows,
-    score_tracks,
+    DEFAULT_MATCH_THRESHOLD_PX, EvalError, LabelReport, MetricsReport, TrackingMetrics, TrackingParams,
+    score_label_rows, score_tracks,
 };
 
 /// Score predicted per-event labels (and tracks) against ground truth.
@@ -18,7 +18,7 @@ use evtrack_eval::{
 /// window. Noise (label 0) is a class and is always matched to noise.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Predicted labels CSV (`evtrack track` output).
+    /// Predicted labels CSV (`evtrack run` output: DIR/labels.csv).
     #[arg(long, value_name = "CSV")]
     pub pred: PathBuf,
     /// Ground-truth labels CSV (simulator or `evtrack label` output).
@@ -33,29 +33,33 @@ pub struct Args {
     /// Print the full report as JSON on stdout instead of tables.
     #[arg(long)]
     pub json: bool,
-    /// Centroid distance (pixels) up to which a predicted and a true object may be matched in a window.
-    #[arg(long, value_name = "PX", default_value_t = DEFAULT_MATCH_THRESHOLD_PX)]
+    /// Centroid distance (pixels, a finite number > 0) up to which a predicted and a true object may
+    /// be matched in a window.
+    #[arg(long, value_name = "PX", default_value_t = DEFAULT_MATCH_THRESHOLD_PX, value_parser = parse_match_threshold)]
     pub match_threshold: f64,
+}
+
+/// A match threshold [`TrackingParams::check`] accepts, checked with or without tracks to score
+/// (`nan` was accepted when there were none).
+fn parse_match_threshold(s: &str) -> Result<f64, String> {
+    let v: f64 = s.trim().parse().map_err(|_| format!("`{s}`: expected a finite number of pixels > 0"))?;
+    TrackingParams { match_threshold_px: v }.check().map_err(|e| e.to_string())?;
+    Ok(v)
 }
 
 /// Entry point.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let pred = evtrack_io::read_labels(&args.pred).with_context(|| "reading the predicted labels (--pred)")?;
     let gt = evtrack_io::read_labels(&args.gt).with_context(|| "reading the ground-truth labels (--gt)")?;
-    for (rows, path, what) in [(&pred, &args.pred, "--pred"), (&gt, &args.gt, "--gt")] {
-        check_id_count(rows, path, what)?;
-    }
-    let report = score_label_rows(&gt, &pred).with_context(|| {
-        format!("scoring {} (prediction) against {} (ground truth)", args.pred.display(), args.gt.display())
-    })?;
+    let report = score_label_rows(&gt, &pred).map_err(|e| label_files_error(e, &args))?;
     if let Some(i) = pred.iter().zip(&gt).position(|(a, b)| a.frame != b.frame) {
         let n = pred.iter().zip(&gt).filter(|(a, b)| a.frame != b.frame).count();
         tracing::warn!(
-            "{n} events have a different window index in {} than in {} (first: event row {}, {} vs {}); \
-             the ground truth's windows are used",
+            "{n} events have a different window index in {} than in {} (first on line {}, counting the header as \
+             line 1: frame {} vs {}); the ground truth's windows are used",
             args.pred.display(),
             args.gt.display(),
-            i + 1,
+            i + 2,
             pred[i].frame,
             gt[i].frame
         );
@@ -65,22 +69,25 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         (Some(p), Some(g)) => {
             let pt = evtrack_io::read_tracks(p).with_context(|| "reading the predicted tracks (--tracks)")?;
             let gtt = evtrack_io::read_tracks(g).with_context(|| "reading the ground-truth tracks (--gt-tracks)")?;
-            for (states, path, what) in [(&pt, p, "--tracks"), (&gtt, g, "--gt-tracks")] {
-                let ids: std::collections::BTreeSet<u32> = states.iter().map(|o| o.id).collect();
-                if ids.len() > MAX_IDS {
-                    anyhow::bail!(
-                        "{} ({what}): {} distinct object ids, at most {MAX_IDS} are scored (the id matching is cubic \
-                         in them)",
-                        path.display(),
-                        ids.len()
-                    );
-                }
+            // the labels' windows: 0 to the last `frame` of the ground truth (gt is not empty: it was scored)
+            let windows = gt.iter().map(|r| r.frame as usize + 1).max().unwrap_or(0);
+            let of = format!("the `frame` column of {} (--gt)", args.gt.display());
+            for (states, path) in [(&pt, p), (&gtt, g)] {
+                evtrack_io::check_track_windows(states, path, windows, &of)?;
             }
             let params = TrackingParams { match_threshold_px: args.match_threshold };
-            Some(
-                score_tracks(&gtt, &pt, &params)
-                    .with_context(|| format!("scoring tracks {} against {}", p.display(), g.display()))?,
-            )
+            Some(score_tracks(&gtt, &pt, &params).map_err(|e| match e {
+                // (the library's limit, said of the file)
+                EvalError::TooManyIds { which, ids, max } => {
+                    let (path, what) = if which == "predicted tracks" { (p, "--tracks") } else { (g, "--gt-tracks") };
+                    anyhow::anyhow!(
+                        "{} ({what}): {ids} distinct object ids, at most {max} are scored (the id matching is cubic \
+                         in them)",
+                        path.display()
+                    )
+                }
+                e => anyhow::Error::new(e).context(format!("scoring tracks {} against {}", p.display(), g.display())),
+            })?)
         }
         _ => None,
     };
@@ -95,21 +102,34 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// The most distinct labels a file may hold: the scores keep a dense confusion matrix over the
-/// ids and match them in cubic time (51,000 distinct ids aborted on a 21 GB allocation).
-pub const MAX_IDS: usize = 1000;
-
-fn check_id_count(rows: &[evtrack_core::LabelRow], path: &std::path::Path, what: &str) -> anyhow::Result<()> {
-    let ids: std::collections::BTreeSet<u32> = rows.iter().map(|r| r.label).collect();
-    if ids.len() > MAX_IDS {
-        anyhow::bail!(
-            "{} ({what}): {} distinct labels, at most {MAX_IDS} are scored (one object id per tracked object, 0 for \
-             noise); is the `label` column an event index?",
-            path.display(),
-            ids.len()
-        );
+/// A failure to score the label files, in words that name them: the library's errors about the
+/// two files' rows know no file. Lines are counted with the header as line 1, as in every error
+/// about a CSV file (`evtrack render`'s among them).
+fn label_files_error(e: EvalError, args: &Args) -> anyhow::Error {
+    let (p, g) = (args.pred.display(), args.gt.display());
+    let ev = |(t, x, y, on): (i64, u16, u16, bool)| format!("t_us={t} x={x} y={y} p={}", u8::from(on));
+    match e {
+        EvalError::TooManyIds { which, ids, max } => {
+            let file = if which == "predicted labels" { format!("{p} (--pred)") } else { format!("{g} (--gt)") };
+            anyhow::anyhow!(
+                "{file}: {ids} distinct labels, at most {max} are scored (one object id per tracked object, 0 for \
+                 noise); is the `label` column an event index?"
+            )
+        }
+        EvalError::LengthMismatch { expected, found, .. } => anyhow::anyhow!(
+            "{p} (--pred) has {found} data rows but {g} (--gt) has {expected}: a label file holds one row per event \
+             of the recording, so every event needs one row in both, in the same order"
+        ),
+        EvalError::EventMismatch { row, truth, pred } => anyhow::anyhow!(
+            "{p} (--pred) line {} (counting the header as line 1) is the event {}, but line {} of {g} (--gt) is {}: \
+             both label files must hold the recording's events, one row per event, in the same order",
+            row + 1,
+            ev(pred),
+            row + 1,
+            ev(truth)
+        ),
+        other => anyhow::Error::new(other).context(format!("scoring {p} (prediction) against {g} (ground truth)")),
     }
-    Ok(())
 }
 
 fn pct(v: f64) -> String {

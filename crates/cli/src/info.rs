@@ -82,25 +82,22 @@ fn parse_format(s: &str) -> Result<InFormat, String> {
     })
 }
 
-/// The largest sensor (in pixels) the subcommands that keep per-pixel maps accept: 4096 x 4096,
-/// far above the event cameras in use (about one megapixel), so that a corrupt or mistyped
-/// size (`davis.size = [65535 65535]`) is an error instead of a 16 GB allocation that aborts.
-pub const MAX_SENSOR_PIXELS: usize = 1 << 24;
-
-/// Refuses a recording whose sensor is too large for per-pixel maps ([`MAX_SENSOR_PIXELS`]),
-/// naming the file, the size and where the size came from.
+/// Refuses a recording whose sensor is too large for per-pixel maps
+/// ([`Resolution::MAX_MAP_PIXELS`], which the filters and DBSCAN enforce too), naming the file,
+/// the size and where the size came from.
 pub fn check_sensor(path: &Path, l: &Loaded) -> anyhow::Result<()> {
     let r = l.recording.resolution();
-    if r.pixels() > MAX_SENSOR_PIXELS {
+    if r.pixels() > Resolution::MAX_MAP_PIXELS {
         anyhow::bail!(
             "{}: the sensor is {}x{} ({} pixels; resolution {}), but per-pixel maps are kept for at most \
-             {MAX_SENSOR_PIXELS} pixels (4096x4096); if the size is wrong, rewrite the file with the real one: \
+             {} pixels (4096x4096); if the size is wrong, rewrite the file with the real one: \
              `evtrack convert --resolution WxH {} OUT`",
             path.display(),
             r.width,
             r.height,
             r.pixels(),
             l.report.resolution.reason,
+            Resolution::MAX_MAP_PIXELS,
             path.display()
         );
     }
@@ -154,8 +151,18 @@ pub fn load_checked(path: &Path, read: &ReadArgs) -> anyhow::Result<Loaded> {
     Ok(loaded)
 }
 
-/// Reads a recording with a spinner on long reads (shown only on a terminal).
+/// Reads a recording with a spinner on long reads (shown only on a terminal), and logs the
+/// reader's warnings (given options the format does not use or the data contradict).
 pub fn load(path: &Path, opts: &ReadOptions) -> anyhow::Result<Loaded> {
+    let l = read_with_spinner(path, opts)?;
+    for w in &l.report.warnings {
+        tracing::warn!("{}: {w}", path.display());
+    }
+    Ok(l)
+}
+
+/// [`load`] without logging the warnings (`evtrack info` prints them with the report).
+fn read_with_spinner(path: &Path, opts: &ReadOptions) -> anyhow::Result<Loaded> {
     let spinner = indicatif::ProgressBar::new_spinner();
     spinner.set_message(format!("reading {}", path.display()));
     spinner.enable_steady_tick(std::time::Duration::from_millis(120));
@@ -176,7 +183,7 @@ pub fn load(path: &Path, opts: &ReadOptions) -> anyhow::Result<Loaded> {
 
 /// Runs `evtrack info`.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let l = load(&args.file, &args.read.options())?;
+    let l = read_with_spinner(&args.file, &args.read.options())?;
     if args.json {
         let mut v = serde_json::to_value(&l.report)?;
         v["file"] = serde_json::Value::String(args.file.display().to_string());

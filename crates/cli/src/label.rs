@@ -5,7 +5,8 @@
 //! over its frame in any image editor), sensor-sized, any PNG colour type.
 //! Every event of window `i` gets the id of the mask colour at its pixel; a
 //! window without a mask file gets label 0 for all its events (with a
-//! warning; a directory holding none of the masks is an error). Events after
+//! warning; a directory holding none of the masks is an error; a mask for a
+//! window the recording does not have is named in a warning and not used). Events after
 //! the last window (only with `aps-drop-tail`) get label 0 and frame index =
 //! number of windows.
 //!
@@ -33,6 +34,8 @@ use evtrack_core::{LabelRow, WindowRule, windows};
 use evtrack_io::{read_png_rgb, write_labels};
 use evtrack_viz::{ID_PALETTE, Rgb};
 
+use crate::frames::{frame_entries, frame_name};
+
 /// Make per-event ground truth from masks: one PNG per window
 /// (DIR/frame_00000.png, ...), sensor-sized, each object painted in its own
 /// colour. Gray/black/white = background (0); evtrack's palette colour i =
@@ -49,7 +52,7 @@ pub struct Args {
     /// Directory of masks frame_00000.png, frame_00001.png, ... (one per window).
     #[arg(long, value_name = "DIR")]
     pub masks: PathBuf,
-    /// Output label CSV (`t_us,x,y,p,frame,label`).
+    /// Output label CSV (`t_us,x,y,p,frame,label`): a name ending in .csv, not one of the inputs.
     #[arg(long, value_name = "CSV")]
     pub out: PathBuf,
     /// How to cut the recording into windows: aps, aps-drop-tail, time:US or count:N.
@@ -166,10 +169,32 @@ impl ColorRule {
     }
 }
 
+/// The file names of the first 10 of `paths`, comma-separated.
+fn shown_names(paths: &[&Path]) -> String {
+    let names: Vec<String> = paths
+        .iter()
+        .take(10)
+        .map(|p| p.file_name().map_or_else(String::new, |n| n.to_string_lossy().into_owned()))
+        .collect();
+    names.join(", ")
+}
+
 /// Runs `evtrack label`.
 pub fn run(args: Args) -> anyhow::Result<()> {
     if !args.masks.is_dir() {
         bail!("the masks directory {} does not exist or is not a directory", args.masks.display());
+    }
+    // every mask of the directory, whatever windows the recording turns out to have
+    let masks: Vec<(usize, PathBuf)> = frame_entries(&args.masks)?.into_iter().filter(|(_, p)| p.is_file()).collect();
+    let mut inputs: Vec<&Path> = vec![&args.input];
+    inputs.extend(args.colors.as_deref());
+    inputs.extend(masks.iter().map(|(_, p)| p.as_path()));
+    crate::outputs::refuse_overwriting_inputs("--out", &args.out, &inputs)?;
+    if !args.out.extension().is_some_and(|e| e.eq_ignore_ascii_case("csv")) {
+        bail!(
+            "--out {}: the output is a label CSV (`t_us,x,y,p,frame,label`); give a file name ending in .csv",
+            args.out.display()
+        );
     }
     let map = match &args.colors {
         Some(p) => {
@@ -182,6 +207,21 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let res = rec.resolution();
     crate::info::check_window_count(&args.input, &rec, &args.window)?;
     let ws = windows(&rec, &args.window).with_context(|| format!("cutting {} into windows", args.input.display()))?;
+    let extra: Vec<&Path> = masks.iter().filter(|(i, _)| *i >= ws.len()).map(|(_, p)| p.as_path()).collect();
+    if !extra.is_empty() {
+        eprintln!(
+            "warning: {} mask(s) in {} are for no window and are not used: {}{}; {} has {} windows with rule {} \
+             (masks frame_00000.png .. {}): masks of another window rule?",
+            extra.len(),
+            args.masks.display(),
+            shown_names(&extra),
+            if extra.len() > 10 { ", ..." } else { "" },
+            args.input.display(),
+            ws.len(),
+            args.window,
+            frame_name(ws.len().saturating_sub(1))
+        );
+    }
     let events = rec.events();
     let tail_frame = ws.len() as u32;
     let mut rows: Vec<LabelRow> =
@@ -192,7 +232,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         for r in &mut rows[w.range.clone()] {
             r.frame = w.index as u32;
         }
-        let path = args.masks.join(format!("frame_{:05}.png", w.index));
+        let path = args.masks.join(frame_name(w.index));
         if !path.is_file() {
             missing.push(w.index);
             continue;
@@ -227,16 +267,15 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         );
     }
     if !missing.is_empty() {
-        let shown: Vec<String> = missing.iter().take(10).map(|i| format!("frame_{i:05}.png")).collect();
-        tracing::warn!(
-            "{} of {} windows have no mask in {} (their events get label 0): {}{}",
+        let shown: Vec<String> = missing.iter().take(10).map(|&i| frame_name(i)).collect();
+        eprintln!(
+            "warning: {} of {} windows have no mask in {} (their events get label 0): {}{}",
             missing.len(),
             ws.len(),
             args.masks.display(),
             shown.join(", "),
             if missing.len() > 10 { ", ..." } else { "" }
         );
-        eprintln!("warning: {} of {} windows have no mask file; their events are labelled 0", missing.len(), ws.len());
     }
     let tail = rows.iter().filter(|r| r.frame == tail_frame).count();
     if tail > 0 {
@@ -255,6 +294,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         eprintln!(
             "warning: {} colours outside the palette: an anti-aliased brush? Paint with flat colours or use --tolerance",
             rule.new_colors.len()
+        );
+    }
+    if rows.iter().all(|r| r.label == 0) {
+        eprintln!(
+            "warning: no event lies on an object's colour in the masks of {}: every event gets label 0 (gray, black \
+             and white are background; paint objects in other colours, see --help)",
+            args.masks.display()
         );
     }
     write_labels(&args.out, &rows)?;

@@ -8,6 +8,8 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+mod frames;
+mod outputs;
 // @@modules (one line per subcommand module)
 mod convert;
 mod denoise;
@@ -73,7 +75,12 @@ fn remove_unfinished_outputs_on_signal() {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    // (`--eps -1` is a value to refuse with the option's own message, not an unknown flag `-1`)
+    let command = <Cli as clap::CommandFactory>::command().mut_subcommands(|c| c.allow_negative_numbers(true));
+    let cli = match <Cli as clap::FromArgMatches>::from_arg_matches(&command.get_matches()) {
+        Ok(cli) => cli,
+        Err(e) => e.exit(),
+    };
     let level = match cli.verbose {
         0 => "warn",
         1 => "info",
@@ -82,7 +89,9 @@ fn main() -> ExitCode {
     };
     let filter = tracing_subscriber::EnvFilter::try_from_env("EVTRACK_LOG")
         .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new(level));
-    tracing_subscriber::fmt().with_env_filter(filter).with_writer(std::io::stderr).init();
+    // (colours only on a terminal, and never with NO_COLOR set: a log file or a pipe gets plain text)
+    let ansi = std::io::IsTerminal::is_terminal(&std::io::stderr()) && std::env::var_os("NO_COLOR").is_none();
+    tracing_subscriber::fmt().with_env_filter(filter).with_writer(std::io::stderr).with_ansi(ansi).init();
     remove_unfinished_outputs_on_signal();
     let result: anyhow::Result<()> = match cli.command {
         // @@dispatch (one arm per subcommand)

@@ -13,15 +13,19 @@
 //!
 //! The files are written as one set: each is staged beside its destination and
 //! all are renamed once every one is complete, so an error part way leaves the
-//! output directory as it was.
+//! output directory as it was. Then the outputs of an earlier render there that
+//! this one does not rewrite (frames past its last, a `run.gif` it does not make)
+//! are removed, and counted on stderr; no other file of the directory is touched.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
 use evtrack_core::{Event, ObjectState, TrackMode, WindowRule, render_frame, windows};
-use evtrack_io::{GifWriter, commit_all, read_labels, read_tracks, stage_gray_png, stage_rgb_png};
+use evtrack_io::{GifWriter, check_track_windows, commit_all, read_labels, read_tracks, stage_gray_png, stage_rgb_png};
 use evtrack_viz::{Canvas, colors, id_color};
+
+use crate::frames::{GIF_NAME, frame_entries, frame_name};
 
 /// Draw each window of a recording as a PNG (the synthetic frame, or events
 /// coloured by label with hulls, centroids and velocities), optionally an
@@ -33,7 +37,8 @@ pub struct Args {
     /// How to read the input (overrides of what the reader detects).
     #[command(flatten)]
     pub read: crate::info::ReadArgs,
-    /// Output directory (created if needed): frame_00000.png, ... and run.gif.
+    /// Output directory (created if needed): frame_00000.png, ... and run.gif. Frames and a
+    /// run.gif of an earlier render there that this run does not rewrite are removed.
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
     /// How to cut the recording into windows: aps, aps-drop-tail, time:US or
@@ -155,6 +160,7 @@ fn window_mode(objects: &[&ObjectState]) -> Option<&'static str> {
 
 /// Runs `evtrack render`.
 pub fn run(args: Args) -> anyhow::Result<()> {
+    crate::outputs::refuse_a_non_directory("--out", &args.out)?;
     let rec = crate::info::load_checked(&args.input, &args.read)?.recording;
     let res = rec.resolution();
     let events = rec.events();
@@ -228,20 +234,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if frames.is_empty() {
         bail!("{} has no events: nothing to render", args.input.display());
     }
-    if let (Some(p), Some((&w, _))) = (tracks_path(&args), by_window.last_key_value())
-        && w as usize >= frames.len()
-    {
-        bail!(
-            "{}: objects in window {w}, but {} has {} windows ({}): the tracks must come from the same recording \
-             and window rule",
-            p.display(),
-            args.input.display(),
-            frames.len(),
-            match &args.labels {
-                Some(l) => format!("the `frame` column of {}", l.display()),
-                None => format!("window rule {}", args.window.clone().unwrap_or_default()),
-            }
-        );
+    if let Some(p) = tracks_path(&args) {
+        let of = match &args.labels {
+            Some(l) => format!("the `frame` column of {} (for {})", l.display(), args.input.display()),
+            None => format!("{} with window rule {}", args.input.display(), args.window.clone().unwrap_or_default()),
+        };
+        check_track_windows(&tracks, &p, frames.len(), &of)?;
     }
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating the output directory {}", args.out.display()))?;
@@ -256,13 +254,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             args.input.display()
         );
     }
-    let gif_path = args.out.join("run.gif");
+    let gif_path = args.out.join(GIF_NAME);
     let mut gif = if args.gif { Some(GifWriter::new(&gif_path, w, h, args.gif_delay)?) } else { None };
     // Every file is staged and all are renamed at the end: a failure part way (a full disk, say)
     // leaves no half-rendered set of frames behind, and a rerun's frames appear all at once.
     let mut staged = Vec::with_capacity(frames.len() + 1);
     for f in &frames {
-        let path = args.out.join(format!("frame_{:05}.png", f.index));
+        let path = args.out.join(frame_name(f.index));
         let objects = by_window.get(&(f.index as u32)).map_or(&[][..], |v| v.as_slice());
         if f.labels.is_none() && objects.is_empty() {
             // The paper's synthetic frame, nothing drawn over it (masks are painted over these).
@@ -317,11 +315,55 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if let Some(g) = gif {
         staged.push(g.finish_staged()?);
     }
+    let stale = earlier_outputs(&args.out, n, animated)?;
     commit_all(staged)?;
     if animated {
         eprintln!("wrote {n} frames to {} and {}", args.out.display(), gif_path.display());
     } else {
         eprintln!("wrote {n} frames to {}", args.out.display());
     }
+    remove_earlier_outputs(&args.out, &stale)
+}
+
+/// The files of an earlier render in `dir` that this one (`frames` frames `0..frames`, and
+/// `run.gif` when `gif`) does not rewrite: frames past the last, and a GIF this run does not
+/// make. Only regular files named as render names its outputs ([`frame_name`], [`GIF_NAME`]);
+/// nothing else in the directory is touched.
+fn earlier_outputs(dir: &Path, frames: usize, gif: bool) -> anyhow::Result<Vec<PathBuf>> {
+    let regular = |p: &Path| std::fs::symlink_metadata(p).is_ok_and(|m| m.is_file());
+    let mut stale: Vec<PathBuf> =
+        frame_entries(dir)?.into_iter().filter(|(i, p)| *i >= frames && regular(p)).map(|(_, p)| p).collect();
+    let gif_path = dir.join(GIF_NAME);
+    if !gif && regular(&gif_path) {
+        stale.push(gif_path);
+    }
+    Ok(stale)
+}
+
+/// Removes `stale` ([`earlier_outputs`]) once the new frames are in place, and says what went:
+/// frames of an earlier render left beside the new ones read as part of this one.
+fn remove_earlier_outputs(dir: &Path, stale: &[PathBuf]) -> anyhow::Result<()> {
+    if stale.is_empty() {
+        return Ok(());
+    }
+    for p in stale {
+        std::fs::remove_file(p).with_context(|| format!("removing {}, left by an earlier render", p.display()))?;
+    }
+    let name = |p: &PathBuf| p.file_name().map_or_else(String::new, |n| n.to_string_lossy().into_owned());
+    let (gifs, frames): (Vec<&PathBuf>, Vec<&PathBuf>) = stale.iter().partition(|p| name(p) == GIF_NAME);
+    let mut what = Vec::new();
+    match frames.as_slice() {
+        [] => {}
+        [one] => what.push(format!("1 frame ({})", name(one))),
+        [first, .., last] => what.push(format!("{} frames ({} .. {})", frames.len(), name(first), name(last))),
+    }
+    if !gifs.is_empty() {
+        what.push(GIF_NAME.to_string());
+    }
+    eprintln!(
+        "removed {} of an earlier render from {}, which this run does not rewrite",
+        what.join(" and "),
+        dir.display()
+    );
     Ok(())
 }

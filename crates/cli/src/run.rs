@@ -2,11 +2,11 @@
 //! built-in simulated scene), writing labels.csv, tracks.csv and summary.json.
 
 use std::io::IsTerminal as _;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use anyhow::{Context, bail};
 use evtrack_io::{
-    OutFormat, Staged, commit_all, stage_labels_while, stage_write, write_labels, write_recording, write_tracks_to,
+    OutFormat, commit_all, stage_labels_while, stage_write, write_labels, write_recording, write_tracks_to,
 };
 use evtrack_track::{ConfigFile, DenoiseFile, PipelineConfig, RunOutput, run_with_sink};
 use serde_json::json;
@@ -34,8 +34,13 @@ pub struct Args {
     #[command(flatten)]
     pub read: crate::info::ReadArgs,
     /// Output directory (created if needed).
-    #[arg(long, value_name = "DIR")]
-    pub out: PathBuf,
+    #[arg(long, value_name = "DIR", required_unless_present = "print_config")]
+    pub out: Option<PathBuf>,
+    /// Print the configuration the run would use (the defaults, then --config, then the options
+    /// given) as TOML with every key that applies set (with --denoise none, no DBSCAN keys), and
+    /// exit: a starting point for a --config file.
+    #[arg(long)]
+    pub print_config: bool,
     /// Clustering algorithm: kmeans, minibatch, gmm, birch or cure.
     #[arg(long, value_name = "NAME")]
     pub algorithm: Option<String>,
@@ -51,17 +56,19 @@ pub struct Args {
     /// Windows: aps, aps-drop-tail, time:US or count:N.
     #[arg(long, value_name = "RULE")]
     pub window: Option<String>,
-    /// Pipeline configuration TOML (see evtrack_track::config); options given here override it.
+    /// Pipeline configuration TOML: every key is optional (--print-config prints them all, with
+    /// the values this run would use); options given here override it.
     #[arg(long, value_name = "FILE.toml")]
     pub config: Option<PathBuf>,
     /// Seed of every random choice (and of the built-in scene).
     #[arg(long, value_name = "N")]
     pub seed: Option<u64>,
-    /// Built-in scene used without IN: hands, cars or crowd.
+    /// Built-in scene used without IN: hands, cars, crowd or empty (background noise only).
     #[arg(long, value_name = "NAME", default_value = "hands", conflicts_with = "input")]
     pub scene: String,
     /// Frames of the built-in scene (25 per second; a scene of more than 100 M events is refused).
-    #[arg(long, value_name = "N", default_value_t = BUILTIN_FRAMES, conflicts_with = "input")]
+    #[arg(long, value_name = "N", default_value_t = BUILTIN_FRAMES, conflicts_with = "input",
+          value_parser = clap::value_parser!(u32).range(1..))]
     pub frames: u32,
     /// Threads in all: the tracker's thread and N - 1 more, which share the framing and noise
     /// removal of the windows ahead of it (and, with --clusters auto, the candidates' fits);
@@ -114,14 +121,27 @@ pub fn config_from(args: &Args) -> anyhow::Result<PipelineConfig> {
 /// Runs the subcommand.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let cfg = config_from(&args)?;
+    if args.print_config {
+        // (the rules that follow the noise removal are left out unless set, so that they still
+        // follow it when the file's denoise.method is changed)
+        println!(
+            "# evtrack run configuration (read by --config; every key optional). Unset, tracker.min_adjacent and \
+             tracker.stray_px\n# follow denoise.method: 0.5 and 3.0 after noise removal, 0 (off) with \"none\"."
+        );
+        print!("{}", cfg.to_toml());
+        return Ok(());
+    }
+    let Some(out_dir) = &args.out else { bail!("--out DIR is needed (the output directory)") };
+    if let Some(input) = &args.input {
+        for name in ["labels.csv", "tracks.csv", "summary.json"] {
+            crate::outputs::refuse_overwriting_inputs("--out", &out_dir.join(name), &[input])?;
+        }
+    }
     // the output directory is made once the input is known to be good (a bad input leaves no
     // empty directory behind); what cannot become one is refused first
-    if args.out.exists() && !args.out.is_dir() {
-        bail!("the output directory {} exists and is not a directory", args.out.display());
-    }
+    crate::outputs::refuse_a_non_directory("--out", out_dir)?;
     let make_out = || {
-        std::fs::create_dir_all(&args.out)
-            .with_context(|| format!("creating the output directory {}", args.out.display()))
+        std::fs::create_dir_all(out_dir).with_context(|| format!("creating the output directory {}", out_dir.display()))
     };
 
     if args.input.is_none() && args.read.options() != evtrack_io::ReadOptions::default() {
@@ -145,10 +165,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             let sim = evtrack_sim::simulate(&scene, cfg.seed)?;
             let desc = format!("built-in scene {} ({} frames, seed {})", args.scene, args.frames, cfg.seed);
             eprintln!("no input given: simulating the {desc}");
-            let scene_path = args.out.join("scene.mat");
+            let scene_path = out_dir.join("scene.mat");
             write_recording(&scene_path, &sim.recording, OutFormat::MatV7)
                 .with_context(|| format!("writing {}", scene_path.display()))?;
-            let truth_path = args.out.join("truth_labels.csv");
+            let truth_path = out_dir.join("truth_labels.csv");
             write_labels(&truth_path, sim.label_rows()).with_context(|| format!("writing {}", truth_path.display()))?;
             (sim.recording, Some(sim.labels), desc, None)
         }
@@ -167,7 +187,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     // whose labels are final); it, tracks.csv and summary.json are staged beside their
     // destinations and appear together at the end: a failure on the way leaves a previous run's
     // set whole
-    let labels_path = args.out.join("labels.csv");
+    let labels_path = out_dir.join("labels.csv");
     let staged = stage_labels_while(&labels_path, |sink| -> anyhow::Result<RunOutput> {
         let out = run_with_sink(&rec, &cfg, &mut |p| {
             bar.set_length(p.windows_total as u64);
@@ -182,7 +202,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     bar.finish_and_clear();
     let (out, labels_staged) =
         staged.with_context(|| format!("running the pipeline and writing {}", labels_path.display()))?;
-    let tracks_path = args.out.join("tracks.csv");
+    let tracks_path = out_dir.join("tracks.csv");
     let tracks_staged = stage_write(&tracks_path, |w| write_tracks_to(w, &out.tracks()))
         .with_context(|| format!("writing {}", tracks_path.display()))?;
 
@@ -210,8 +230,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         None => None,
     };
     let summary = summary_json(&cfg, &out, n_events, &input_desc, read_s, accuracy);
-    let summary_path = args.out.join("summary.json");
-    let summary_staged = stage_json(&summary_path, &summary)?;
+    let summary_path = out_dir.join("summary.json");
+    let summary_staged = crate::outputs::stage_json(&summary_path, &summary)?;
     // (each error names its file)
     commit_all([labels_staged, tracks_staged, summary_staged])?;
     println!(
@@ -286,12 +306,4 @@ fn summary_json(
         "accuracy": accuracy,
         "per_window": per_window,
     })
-}
-
-fn stage_json(path: &Path, v: &serde_json::Value) -> anyhow::Result<Staged> {
-    stage_write(path, |w| {
-        serde_json::to_writer_pretty(&mut *w, v).map_err(std::io::Error::other)?;
-        std::io::Write::write_all(w, b"\n")
-    })
-    .with_context(|| format!("writing {}", path.display()))
 }

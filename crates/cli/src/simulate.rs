@@ -9,6 +9,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
+use evtrack_core::Rounded;
 use evtrack_io::{OutFormat, stage_recording};
 use evtrack_sim::{Scene, simulate};
 
@@ -91,9 +92,57 @@ fn load_scene(args: &Args) -> anyhow::Result<Scene> {
     if let Some(n) = args.hot_pixels {
         scene = scene.with_hot_pixels(n);
     }
-    scene.validate()?;
+    scene.validate().map_err(|e| hot_pixels_in_option_words(e, args, &scene))?;
     check_size(&scene)?;
     Ok(scene)
+}
+
+/// The scene's check refusing its hot pixels (more than half the sensor), in the words of the
+/// option that asked for them: `--hot-pixels`, or a `--resolution` too small for the scene's own
+/// hot pixels (the check names `noise.hot_pixels`, a field the user never set). Other errors, and
+/// a scene file's own sizes, keep the check's words, which name the fields.
+fn hot_pixels_in_option_words(e: evtrack_sim::SimError, args: &Args, scene: &Scene) -> anyhow::Error {
+    let evtrack_sim::SimError::InvalidParameter { field, .. } = &e else { return e.into() };
+    if field != "noise.hot_pixels" {
+        return e.into();
+    }
+    let (w, h) = (scene.width, scene.height);
+    let max = usize::from(w) * usize::from(h) / 2;
+    let hot = scene.noise.hot_pixels as usize;
+    match (args.hot_pixels, &args.resolution) {
+        (Some(n), _) => anyhow::anyhow!("--hot-pixels {n}: at most half the sensor's pixels, {max} on {w}x{h}"),
+        (None, Some(res)) => anyhow::anyhow!(
+            "--resolution {res}: too small for scene {}, whose {hot} hot pixels need a sensor of at least {} pixels \
+             (hot pixels are at most half of them); give a larger --resolution, or --hot-pixels {max}{}",
+            scene.name,
+            2 * hot,
+            if max > 0 { " or fewer" } else { "" }
+        ),
+        (None, None) => e.into(),
+    }
+}
+
+/// Why a scene made no events (a recording that no command reads), for [`run`]'s error.
+fn why_no_events(scene: &Scene) -> String {
+    let noise = scene.expected_noise_events();
+    if scene.objects.is_empty() && noise == 0.0 && scene.noise.flicker.is_none() {
+        return "it has no objects and no noise (no background activity, no hot pixels); give --noise-hz or \
+                --hot-pixels, or a scene with objects"
+            .into();
+    }
+    let objects = if scene.objects.is_empty() {
+        "it has no objects".to_string()
+    } else {
+        format!("its {} objects fired no pixel", scene.objects.len())
+    };
+    format!(
+        "its {} frames at {} fps last {} s, shorter than one event at the scene's rates (its noise is expected to \
+         make {} events in that time, and {objects}); give more --frames or a lower --fps",
+        scene.frames,
+        scene.fps,
+        Rounded(scene.duration_us() * 1e-6),
+        Rounded(noise)
+    )
 }
 
 /// Refuses a sensor too large for per-pixel maps before anything is simulated (it aborted on a
@@ -101,14 +150,14 @@ fn load_scene(args: &Args) -> anyhow::Result<Scene> {
 /// itself (`SimError::TooMuchNoise`, which [`run`] words with this command's options).
 fn check_size(scene: &Scene) -> anyhow::Result<()> {
     let pixels = usize::from(scene.width) * usize::from(scene.height);
-    if pixels > crate::info::MAX_SENSOR_PIXELS {
+    if pixels > evtrack_core::Resolution::MAX_MAP_PIXELS {
         bail!(
             "scene {}: the sensor is {}x{} ({pixels} pixels), but per-pixel maps are kept for at most {} pixels \
              (4096x4096); give a smaller --resolution",
             scene.name,
             scene.width,
             scene.height,
-            crate::info::MAX_SENSOR_PIXELS
+            evtrack_core::Resolution::MAX_MAP_PIXELS
         );
     }
     Ok(())
@@ -131,6 +180,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if let Some(dir) = args.out.parent().filter(|d| !d.as_os_str().is_empty())
         && !dir.is_dir()
     {
+        if dir.exists() {
+            bail!("--out {}: {} is a file, not a directory", args.out.display(), dir.display());
+        }
         bail!("output directory {} does not exist (from --out {})", dir.display(), args.out.display());
     }
     let started = std::time::Instant::now();
@@ -141,6 +193,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         e => anyhow::Error::new(e).context(format!("simulating scene {}", scene.name)),
     })?;
     tracing::info!(elapsed_ms = started.elapsed().as_millis() as u64, events = sim.labels.len(), "simulated");
+    if sim.labels.is_empty() {
+        bail!("scene {} made no events, nothing written: {}", scene.name, why_no_events(&scene));
+    }
     let mat = with_suffix(&args.out, ".mat");
     let gt = with_suffix(&args.out, "_gt.csv");
     let tracks = with_suffix(&args.out, "_tracks.csv");

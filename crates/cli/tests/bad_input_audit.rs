@@ -124,9 +124,9 @@ fn render_refuses_tracks_of_windows_the_recording_does_not_have() {
     std::fs::write(&tracks, "frame,id,mode,cx,cy,vx,vy,hull\n1,1,truth,5,5,0,0,\n9,1,truth,5,5,0,0,\n").unwrap();
     let out = d.path().join("f");
     let err = fails(&evtrack(&["render", s(&rec), "--labels", s(&labels), "--tracks", s(&tracks), "--out", s(&out)]));
-    assert!(err.contains("other_tracks.csv") && err.contains("window 9") && err.contains("4 windows"), "{err}");
+    assert!(err.contains("other_tracks.csv: objects in window 9") && err.contains("has 4 windows (0 to 3)"), "{err}");
     let err = fails(&evtrack(&["render", s(&rec), "--window", "count:20", "--tracks", s(&tracks), "--out", s(&out)]));
-    assert!(err.contains("2 windows (window rule count:20)"), "{err}");
+    assert!(err.contains("r.txt with window rule count:20 has 2 windows (0 to 1)"), "{err}");
     assert!(!out.exists(), "nothing drawn");
 }
 
@@ -168,6 +168,45 @@ fn denoise_checks_its_outputs_before_writing_any() {
 }
 
 #[test]
+fn denoise_writes_its_recording_and_report_together_or_neither() {
+    let d = tempfile::tempdir().unwrap();
+    let (rec, _, _) = labelled(d.path());
+    let out = d.path().join("kept.mat");
+    let base = ["denoise", s(&rec), "--out", s(&out), "--method", "refractory"];
+    // a directory as the report: refused before any work (the recording was written, then the report failed)
+    let adir = d.path().join("adir");
+    std::fs::create_dir(&adir).unwrap();
+    let err = fails(&evtrack(&[&base[..], &["--report", s(&adir)]].concat()));
+    assert!(err.contains("--report") && err.contains("adir: this is a directory"), "{err}");
+    assert!(!out.exists(), "the recording was written although the report failed");
+    let err = fails(&evtrack(&["denoise", s(&rec), "--out", s(&adir), "--method", "refractory"]));
+    assert!(err.contains("--out") && err.contains("this is a directory"), "{err}");
+    // the report fails only when it is written (a socket is not replaced): the recording is not left either
+    #[cfg(unix)]
+    {
+        let sock = d.path().join("report.sock");
+        let _listener = std::os::unix::net::UnixListener::bind(&sock).unwrap();
+        let err = fails(&evtrack(&[&base[..], &["--report", s(&sock)]].concat()));
+        assert!(err.contains("report.sock") && err.contains("not a regular file"), "{err}");
+        assert!(!out.exists(), "the recording was written although the report failed");
+    }
+    // the same file as the recording and the report: the report replaced the recording
+    let same = d.path().join("both.csv");
+    let dotted = d.path().join(".").join("both.csv");
+    let err =
+        fails(&evtrack(&["denoise", s(&rec), "--out", s(&same), "--method", "refractory", "--report", s(&dotted)]));
+    assert!(err.contains("are the same file"), "{err}");
+    assert!(!same.exists());
+    // both written
+    let report = d.path().join("report.json");
+    let o = evtrack(&[&base[..], &["--report", s(&report)]].concat());
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(out.is_file() && report.is_file());
+    let names: Vec<_> = std::fs::read_dir(d.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert!(!names.iter().any(|n| n.to_string_lossy().ends_with(".tmp")), "no temporary file left: {names:?}");
+}
+
+#[test]
 fn an_error_chain_says_each_thing_once() {
     let d = tempfile::tempdir().unwrap();
     let (rec, _, _) = labelled(d.path());
@@ -179,9 +218,12 @@ fn an_error_chain_says_each_thing_once() {
     let err = fails(&evtrack(&["label", s(&rec), "--masks", s(&masks), "--window", "count:10", "--out", s(&out)]));
     assert_eq!(err.matches("(os error").count(), 1, "the OS error is shown once: {err}");
     assert_eq!(err.matches("gt.csv").count(), 2, "{err}");
-    // an existing directory is not replaced
-    let err = fails(&evtrack(&["label", s(&rec), "--masks", s(&masks), "--window", "count:10", "--out", s(d.path())]));
+    // an existing directory is not replaced (one named as a CSV file too)
+    let dir_csv = d.path().join("old.csv");
+    std::fs::create_dir(&dir_csv).unwrap();
+    let err = fails(&evtrack(&["label", s(&rec), "--masks", s(&masks), "--window", "count:10", "--out", s(&dir_csv)]));
     assert!(err.contains("it exists and is a directory; it is not replaced"), "{err}");
+    assert!(dir_csv.is_dir());
 }
 
 #[test]
@@ -193,7 +235,20 @@ fn denoise_refuses_a_time_scale_whose_squares_overflow() {
     let err = fails(&evtrack(&["denoise", s(&rec), "--out", s(&out), "--window", "count:10", "--space", "xyt:1e160"]));
     assert!(err.contains("--space 'xyt:1e160'") && err.contains("at most 1e6 pixels per microsecond"), "{err}");
     assert!(!out.exists());
-    let o = evtrack(&["denoise", s(&rec), "--out", s(&out), "--window", "count:10", "--space", "xyt:0.001"]);
+    // (MinPts 3: with the reference's 10, a core point needs all ten events of its window within eps;
+    // none has them, and every event would be removed)
+    let o = evtrack(&[
+        "denoise",
+        s(&rec),
+        "--out",
+        s(&out),
+        "--window",
+        "count:10",
+        "--space",
+        "xyt:0.001",
+        "--min-pts",
+        "3",
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
 }
 
@@ -277,4 +332,310 @@ fn eval_refuses_a_label_file_with_thousands_of_distinct_ids() {
     std::fs::write(&t, tracks).unwrap();
     let err = fails(&evtrack(&["eval", "--pred", s(&g), "--gt", s(&g), "--tracks", s(&t), "--gt-tracks", s(&t)]));
     assert!(err.contains("many_tracks.csv (--tracks): 1001 distinct object ids, at most 1000"), "{err}");
+}
+
+#[test]
+fn convert_and_denoise_refuse_to_write_over_their_input() {
+    let d = tempfile::tempdir().unwrap();
+    let rec = d.path().join("rec.txt");
+    text_recording(&rec, 20, 20, 50);
+    let before = std::fs::read(&rec).unwrap();
+    let dotted = d.path().join(".").join("rec.txt");
+    for args in [
+        vec!["convert", s(&rec), s(&dotted)],
+        vec!["denoise", s(&rec), "--out", s(&dotted), "--method", "refractory"],
+        vec!["denoise", s(&rec), "--out", s(&d.path().join("o.txt")), "--report", s(&rec), "--method", "refractory"],
+    ] {
+        let err = fails(&evtrack(&args));
+        assert!(err.contains("rec.txt") && err.contains("the input"), "{args:?}: {err}");
+        assert_eq!(std::fs::read(&rec).unwrap(), before, "{args:?} changed its input");
+    }
+    assert!(!d.path().join("o.txt").exists());
+}
+
+#[test]
+fn render_and_eval_refuse_a_nan_centroid_or_an_object_twice_in_a_window_alike() {
+    let d = tempfile::tempdir().unwrap();
+    let (rec, labels, _) = labelled(d.path());
+    let good = d.path().join("good_tracks.csv");
+    std::fs::write(&good, "frame,id,mode,cx,cy,vx,vy,hull\n1,1,truth,5,5,0,0,\n").unwrap();
+    let out = d.path().join("f");
+    for (body, want) in [
+        ("1,1,truth,NaN,5,0,0,\n", "bad_tracks.csv: line 2, column 4 (`cx`): expected a finite number of pixels"),
+        (
+            "1,1,truth,5,5,0,0,\n2,1,truth,5,5,0,0,\n1,1,truth,6,6,0,0,\n",
+            "bad_tracks.csv: line 4: object 1 is in window 1 a second time (first on line 2)",
+        ),
+    ] {
+        let bad = d.path().join("bad_tracks.csv");
+        std::fs::write(&bad, format!("frame,id,mode,cx,cy,vx,vy,hull\n{body}")).unwrap();
+        // render drew the first and skipped the NaN one, silently
+        let err = fails(&evtrack(&["render", s(&rec), "--labels", s(&labels), "--tracks", s(&bad), "--out", s(&out)]));
+        assert!(err.contains(want), "render: {err}");
+        for (pred, truth) in [(&bad, &good), (&good, &bad)] {
+            let err = fails(&evtrack(&[
+                "eval",
+                "--pred",
+                s(&labels),
+                "--gt",
+                s(&labels),
+                "--tracks",
+                s(pred),
+                "--gt-tracks",
+                s(truth),
+            ]));
+            assert!(err.contains(want), "eval: {err}");
+        }
+    }
+    assert!(!out.exists(), "nothing drawn");
+}
+
+#[test]
+fn a_binary_file_given_as_a_label_csv_is_named_not_text_not_printed() {
+    let d = tempfile::tempdir().unwrap();
+    let (rec, labels, _) = labelled(d.path());
+    // a MAT v7.3 recording: its text header, padding, then HDF5's binary signature and NUL bytes
+    let mat = d.path().join("rec.mat");
+    let mut bytes = b"MATLAB 7.3 MAT-file, Platform: evtrack-io, Created by: evtrack HDF5 schema 1.00 .".to_vec();
+    bytes.extend_from_slice(&[b' '; 44]);
+    bytes.extend_from_slice(b"\x00\x02IM\x00\x00\x00\x00\x89HDF\r\n\x1a\n");
+    bytes.extend_from_slice(&[0u8; 4000]);
+    std::fs::write(&mat, &bytes).unwrap();
+    let out = d.path().join("f");
+    for args in [
+        vec!["eval", "--pred", s(&mat), "--gt", s(&labels)],
+        vec!["render", s(&rec), "--labels", s(&mat), "--out", s(&out)],
+    ] {
+        let err = fails(&evtrack(&args));
+        assert!(
+            err.contains(
+                "rec.mat: not a text CSV file: its first line holds a NUL byte (it starts `MATLAB 7.3 MAT-file, \
+                 Platform: evtrack-i...`)"
+            ),
+            "{args:?}: {err}"
+        );
+        assert!(!err.contains('\0') && !err.contains("HDF") && err.len() < 400, "{args:?}: raw bytes shown: {err}");
+    }
+    assert!(!out.exists());
+}
+
+#[test]
+fn eval_refuses_tracks_of_windows_the_labels_do_not_have() {
+    let d = tempfile::tempdir().unwrap();
+    let (_, labels, _) = labelled(d.path());
+    let good = d.path().join("gt_tracks.csv");
+    std::fs::write(&good, "frame,id,mode,cx,cy,vx,vy,hull\n0,1,truth,5,5,0,0,\n3,1,truth,6,5,0,0,\n").unwrap();
+    // tracks of another recording: a window past the labels' last (3), or a frame of 999
+    for (name, last) in [("more_windows.csv", 4), ("far.csv", 999)] {
+        let other = d.path().join(name);
+        std::fs::write(
+            &other,
+            format!("frame,id,mode,cx,cy,vx,vy,hull\n0,1,truth,5,5,0,0,\n{last},1,truth,5,5,0,0,\n"),
+        )
+        .unwrap();
+        for (pred, truth) in [(&other, &good), (&good, &other)] {
+            let l = s(&labels);
+            let err = fails(&evtrack(&["eval", "--pred", l, "--gt", l, "--tracks", s(pred), "--gt-tracks", s(truth)]));
+            assert!(
+                err.contains(&format!("{name}: objects in window {last}, but the `frame` column of"))
+                    && err.contains("labels.csv (--gt) has 4 windows (0 to 3)"),
+                "{err}"
+            );
+        }
+    }
+    let l = s(&labels);
+    let o = evtrack(&["eval", "--pred", l, "--gt", l, "--tracks", s(&good), "--gt-tracks", s(&good)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
+#[test]
+fn eval_checks_its_match_threshold_without_tracks_too() {
+    let d = tempfile::tempdir().unwrap();
+    let (_, labels, _) = labelled(d.path());
+    let l = s(&labels);
+    for v in ["nan", "inf", "0", "-3", "x"] {
+        let arg = format!("--match-threshold={v}");
+        let o = evtrack(&["eval", "--pred", l, "--gt", l, &arg]);
+        assert_eq!(o.status.code(), Some(2), "{v}: a usage error: {}", stderr(&o));
+        assert!(stderr(&o).contains("a finite number of pixels > 0"), "{v}: {}", stderr(&o));
+    }
+    assert!(evtrack(&["eval", "--pred", l, "--gt", l, "--match-threshold", "7.5"]).status.success());
+    // the help names the command that writes predicted labels
+    let help = String::from_utf8(evtrack(&["eval", "--help"]).stdout).unwrap();
+    assert!(help.contains("`evtrack run` output") && !help.contains("evtrack track"), "{help}");
+}
+
+#[test]
+fn render_and_eval_name_a_wrong_row_by_the_same_line_number() {
+    let d = tempfile::tempdir().unwrap();
+    let (rec, labels, csv) = labelled(d.path());
+    // the fifth event (line 6: the header is line 1) moved to another row of the sensor; render said
+    // "event 4 of the recording" and eval "event 5 (1-based...)"
+    let bad = csv.replacen("\n4000,7,5,0,0,1\n", "\n4000,7,9,0,0,1\n", 1);
+    assert_ne!(bad, csv);
+    let moved = d.path().join("moved.csv");
+    std::fs::write(&moved, bad).unwrap();
+    let out = d.path().join("f");
+    let err = fails(&evtrack(&["render", s(&rec), "--labels", s(&moved), "--out", s(&out)]));
+    assert!(
+        err.contains("moved.csv: line 6 (counting the header as line 1) is the event t_us=4000 x=7 y=9 p=0")
+            && err.contains("the recording's event for that line is t_us=4000 x=7 y=5 p=0"),
+        "{err}"
+    );
+    let err = fails(&evtrack(&["eval", "--pred", s(&moved), "--gt", s(&labels)]));
+    assert!(
+        err.contains("moved.csv (--pred) line 6 (counting the header as line 1) is the event t_us=4000 x=7 y=9 p=0")
+            && err.contains("labels.csv (--gt) is t_us=4000 x=7 y=5 p=0"),
+        "{err}"
+    );
+    // too few rows: both files and their row counts, in both commands
+    let short = d.path().join("short.csv");
+    std::fs::write(&short, csv.lines().take(31).collect::<Vec<_>>().join("\n")).unwrap();
+    let err = fails(&evtrack(&["eval", "--pred", s(&short), "--gt", s(&labels)]));
+    assert!(
+        err.contains("short.csv (--pred) has 30 data rows but") && err.contains("labels.csv (--gt) has 40"),
+        "{err}"
+    );
+    assert!(err.contains("every event needs one row"), "{err}");
+    let err = fails(&evtrack(&["render", s(&rec), "--labels", s(&short), "--out", s(&out)]));
+    assert!(err.contains("short.csv: 30 data rows, but the recording has 40 events"), "{err}");
+    assert!(!out.exists());
+}
+
+#[test]
+fn render_removes_the_frames_of_an_earlier_render_it_does_not_rewrite() {
+    let d = tempfile::tempdir().unwrap();
+    let (rec, _, _) = labelled(d.path());
+    let out = d.path().join("fr");
+    std::fs::create_dir(&out).unwrap();
+    // an earlier render of 60 frames with a GIF, and files that are not render's
+    for i in 0..60 {
+        std::fs::write(out.join(format!("frame_{i:05}.png")), b"old").unwrap();
+    }
+    let keep = ["run.gif.bak", "notes.txt", "frame_7.png", "frame_00009.PNG", "mask_00005.png"];
+    for name in ["run.gif"].iter().chain(&keep) {
+        std::fs::write(out.join(name), b"old").unwrap();
+    }
+    std::fs::create_dir(out.join("frame_00070.png")).unwrap();
+    let elsewhere = d.path().join("elsewhere.png");
+    std::fs::write(&elsewhere, b"a user's file").unwrap();
+    #[cfg(unix)]
+    std::os::unix::fs::symlink(&elsewhere, out.join("frame_00080.png")).unwrap();
+    // 4 windows: frames 4 to 59 and run.gif stayed, read as part of this render
+    let o = evtrack(&["render", s(&rec), "--window", "count:10", "--out", s(&out)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(
+        err.contains("removed 56 frames (frame_00004.png .. frame_00059.png) and run.gif of an earlier render from"),
+        "{err}"
+    );
+    let mut names: Vec<String> =
+        std::fs::read_dir(&out).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    names.sort();
+    let mut want: Vec<String> = (0..4).map(|i| format!("frame_{i:05}.png")).collect();
+    want.extend(keep.iter().map(|k| k.to_string()));
+    want.push("frame_00070.png".into());
+    #[cfg(unix)]
+    want.push("frame_00080.png".into());
+    want.sort();
+    assert_eq!(names, want, "only render's own earlier outputs are removed");
+    assert!(std::fs::read(out.join("frame_00000.png")).unwrap() != b"old");
+    assert_eq!(std::fs::read(&elsewhere).unwrap(), b"a user's file");
+    // a rerun with the GIF removes nothing and says nothing of it
+    let o = evtrack(&["render", s(&rec), "--window", "count:10", "--out", s(&out), "--gif"]);
+    assert!(o.status.success() && !stderr(&o).contains("removed"), "{}", stderr(&o));
+    assert!(out.join("run.gif").is_file());
+}
+
+#[test]
+fn render_and_run_refuse_an_output_directory_that_is_a_file() {
+    let d = tempfile::tempdir().unwrap();
+    let (rec, _, _) = labelled(d.path());
+    let afile = d.path().join("afile");
+    std::fs::write(&afile, b"mine").unwrap();
+    for cmd in ["render", "run"] {
+        // render said only "File exists (os error 17)"
+        let err = fails(&evtrack(&[cmd, s(&rec), "--window", "count:10", "--out", s(&afile)]));
+        assert!(err.contains("--out") && err.contains("afile: it is a file, not a directory"), "{cmd}: {err}");
+        assert_eq!(std::fs::read(&afile).unwrap(), b"mine");
+    }
+}
+
+/// A masks directory with masks for windows 0 and 1 (all background).
+fn masks_dir(d: &Path) -> std::path::PathBuf {
+    let masks = d.join("masks");
+    std::fs::create_dir(&masks).unwrap();
+    for i in 0..2 {
+        evtrack_io::png::write_gray_png_raw(&masks.join(format!("frame_{i:05}.png")), 20, 10, &[0; 200]).unwrap();
+    }
+    masks
+}
+
+#[test]
+fn label_refuses_an_output_that_is_an_input_or_not_a_csv() {
+    let d = tempfile::tempdir().unwrap();
+    let rec = d.path().join("rec.csv");
+    text_recording(&rec, 20, 10, 40);
+    let masks = masks_dir(d.path());
+    let mask = masks.join("frame_00000.png");
+    let (rec_before, mask_before) = (std::fs::read(&rec).unwrap(), std::fs::read(&mask).unwrap());
+    let dotted = masks.join(".").join("frame_00001.png");
+    let label = |out: &Path| {
+        fails(&evtrack(&["label", s(&rec), "--masks", s(&masks), "--window", "count:20", "--out", s(out)]))
+    };
+    // it replaced the mask with CSV text, and the recording with its labels
+    for (out, input) in [(&mask, mask.clone()), (&dotted, masks.join("frame_00001.png")), (&rec, rec.clone())] {
+        let err = label(out);
+        assert!(err.contains("--out") && err.contains(&format!("this is the input {}", s(&input))), "{err}");
+    }
+    // CSV text in a file named .mat (or .png)
+    for name in ["x.mat", "x.png", "labels"] {
+        let out = d.path().join(name);
+        let err = label(&out);
+        assert!(
+            err.contains(&format!("--out {}: the output is a label CSV", s(&out))) && err.contains(".csv"),
+            "{err}"
+        );
+        assert!(!out.exists());
+    }
+    assert_eq!((std::fs::read(&rec).unwrap(), std::fs::read(&mask).unwrap()), (rec_before, mask_before));
+    let o = evtrack(&[
+        "label",
+        s(&rec),
+        "--masks",
+        s(&masks),
+        "--window",
+        "count:20",
+        "--out",
+        s(&d.path().join("gt.CSV")),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
+#[test]
+fn label_names_masks_for_no_window_and_warns_of_missing_ones_once() {
+    let d = tempfile::tempdir().unwrap();
+    let (rec, _, _) = labelled(d.path());
+    let masks = masks_dir(d.path());
+    std::fs::remove_file(masks.join("frame_00001.png")).unwrap();
+    // 4 windows of 10 events: frame_00007.png is for none (it was ignored silently)
+    evtrack_io::png::write_gray_png_raw(&masks.join("frame_00007.png"), 20, 10, &[0; 200]).unwrap();
+    let out = d.path().join("gt.csv");
+    let o = evtrack(&["label", s(&rec), "--masks", s(&masks), "--window", "count:10", "--out", s(&out)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(
+        err.contains("1 mask(s) in")
+            && err.contains("are for no window and are not used: frame_00007.png")
+            && err.contains("r.txt has 4 windows with rule count:10 (masks frame_00000.png .. frame_00003.png)"),
+        "{err}"
+    );
+    assert_eq!(err.matches("have no mask").count(), 1, "the missing masks are named once: {err}");
+    // (the masks are black: background only)
+    assert!(err.contains("no event lies on an object's colour"), "{err}");
+    assert!(
+        err.contains("3 of 4 windows have no mask in")
+            && err.contains("frame_00001.png, frame_00002.png, frame_00003.png"),
+        "{err}"
+    );
 }

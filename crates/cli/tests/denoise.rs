@@ -95,3 +95,125 @@ fn bad_options_fail_clearly_and_write_nothing() {
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("missing.mat"));
 }
+
+/// A small recording for the option checks: 20 x 10 pixels, 40 events 1 ms apart.
+fn small_recording(dir: &std::path::Path) -> std::path::PathBuf {
+    let path = dir.join("small.txt");
+    let mut text = String::from("# resolution 20x10\n");
+    for i in 0..40 {
+        text += &format!("{:.6} {} {} {}\n", i as f64 * 1e-3, 3 + i % 5, 4 + i % 3, i % 2);
+    }
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+#[test]
+fn options_the_method_does_not_use_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = small_recording(dir.path());
+    let out = dir.path().join("out.csv");
+    let (i, o) = (input.to_str().unwrap(), out.to_str().unwrap());
+    for (method, option, value, applies_to) in [
+        ("baf", "--eps", Some("3"), "--method dbscan only"),
+        ("baf", "--min-pts", Some("5"), "--method dbscan only"),
+        ("stcf", "--keep", Some("core"), "--method dbscan only"),
+        ("refractory", "--space", Some("pixels"), "--method dbscan only"),
+        ("hotpixel", "--eps-floor", None, "--method dbscan only"),
+        ("baf", "--cap-percentile", Some("80"), "--method dbscan only"),
+        ("dbscan", "--dt-us", Some("2000"), "--method baf and stcf"),
+        ("refractory", "--with-self", None, "--method baf and stcf"),
+        ("baf", "--support", Some("2"), "--method stcf only"),
+        ("hotpixel", "--period-us", Some("10"), "--method refractory only"),
+        ("stcf", "--calibration-us", Some("1000"), "--method hotpixel only"),
+        ("dbscan", "--max-rate-hz", Some("10"), "--method hotpixel only"),
+    ] {
+        let mut args = vec!["denoise", i, "--out", o, "--method", method, option];
+        args.extend(value);
+        let r = evtrack(&args);
+        let err = String::from_utf8_lossy(&r.stderr);
+        assert_eq!(r.status.code(), Some(1), "{args:?}: {err}");
+        assert!(err.contains(&format!("{option} applies to {applies_to}, not to --method {method}")), "{err}");
+        assert!(!out.exists(), "{args:?} wrote its output");
+    }
+    // the options of the method given (even at their default values) are accepted
+    for args in [
+        vec!["--method", "stcf", "--dt-us", "20000", "--support", "2", "--with-self"],
+        vec!["--eps", "elbow", "--min-pts", "10", "--keep", "noise-free", "--cap-percentile", "90", "--eps-floor"],
+        vec!["--method", "hotpixel", "--calibration-us", "10000", "--max-rate-hz", "1000"],
+    ] {
+        let r = evtrack(&[&["denoise", i, "--out", o], &args[..]].concat());
+        assert!(r.status.success(), "{args:?}: {}", String::from_utf8_lossy(&r.stderr));
+    }
+}
+
+#[test]
+fn durations_and_rates_are_checked_in_the_options_units() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = small_recording(dir.path());
+    let out = dir.path().join("out.csv");
+    let (i, o) = (input.to_str().unwrap(), out.to_str().unwrap());
+    for (method, option, value, expected) in [
+        ("baf", "--dt-us", "0", "a whole number of microseconds, at least 1"),
+        ("stcf", "--dt-us", "0.5", "a whole number of microseconds, at least 1"),
+        ("refractory", "--period-us", "0", "a whole number of microseconds, at least 1"),
+        ("hotpixel", "--calibration-us", "0", "a whole number of microseconds, at least 1"),
+        ("hotpixel", "--max-rate-hz", "-1", "a finite number of events per second, at least 0"),
+        ("hotpixel", "--max-rate-hz", "nan", "a finite number of events per second, at least 0"),
+    ] {
+        let r = evtrack(&["denoise", i, "--out", o, "--method", method, option, value]);
+        let err = String::from_utf8_lossy(&r.stderr);
+        assert_eq!(r.status.code(), Some(2), "{option} {value}: a usage error: {err}");
+        // it said "the background-activity window must be at least 1 microsecond, got 0 ns"
+        assert!(err.contains(&format!("'{value}' for '{option} ")) && err.contains(expected), "{err}");
+        assert!(!err.contains(" ns"), "{err}");
+        assert!(!out.exists());
+    }
+    let r = evtrack(&["denoise", i, "--out", o, "--method", "stcf", "--support", "9"]);
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(err.contains("--support 9: the support must be between 1 and 8 neighbours"), "{err}");
+}
+
+#[test]
+fn removing_every_event_is_an_error_and_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = small_recording(dir.path());
+    let out = dir.path().join("out.mat");
+    let report = dir.path().join("report.json");
+    let (i, o, r) = (input.to_str().unwrap(), out.to_str().unwrap(), report.to_str().unwrap());
+    // both wrote a recording of no events, which `evtrack info` then refused
+    for (args, hint) in [
+        (vec!["--min-pts", "1000000"], "a lower --min-pts (it is 1000000) or a larger --eps"),
+        (vec!["--method", "stcf", "--support", "9", "--with-self"], "a lower --support (it is 9) or a longer --dt-us"),
+    ] {
+        let o = evtrack(&[&["denoise", i, "--out", o, "--report", r], &args[..]].concat());
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {err}");
+        assert!(err.contains("small.txt") && err.contains("removed every event (kept 0 of 40)"), "{err}");
+        assert!(err.contains(hint), "{err}");
+        assert!(!out.exists() && !report.exists(), "{args:?} wrote an output");
+    }
+}
+
+#[test]
+fn a_hot_pixel_calibration_longer_than_the_recording_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    // 40 events 1 ms apart: 39000 us from the first to the last
+    let input = small_recording(dir.path());
+    let out = dir.path().join("out.csv");
+    let (i, o) = (input.to_str().unwrap(), out.to_str().unwrap());
+    // the default 1 s calibration passed every event of a shorter recording, silently
+    for (extra, given) in [
+        (vec![], "--calibration-us 1000000, the default"),
+        (vec!["--calibration-us", "39001"], "--calibration-us 39001"),
+    ] {
+        let r = evtrack(&[&["denoise", i, "--out", o, "--method", "hotpixel"], &extra[..]].concat());
+        let err = String::from_utf8_lossy(&r.stderr);
+        assert_eq!(r.status.code(), Some(1), "{err}");
+        assert!(err.contains("small.txt: the recording lasts 39000 us (0.039 s)") && err.contains(given), "{err}");
+        assert!(err.contains("none would be filtered; give a shorter --calibration-us (at most 39000)"), "{err}");
+        assert!(!out.exists());
+    }
+    // the events at first + calibration and after are judged: a calibration as long as the recording is accepted
+    let r = evtrack(&["denoise", i, "--out", o, "--method", "hotpixel", "--calibration-us", "39000"]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+}

@@ -101,13 +101,23 @@ fn different_events_are_rejected_naming_the_row() {
     let out = eval(&["--pred", pred.to_str().unwrap(), "--gt", &gt]);
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("event 3 (1-based; line 4 of a label file") && err.contains("y=7"), "{err}");
+    assert!(
+        err.contains(
+            "pred.csv (--pred) line 4 (counting the header as line 1) is the event t_us=2 x=2 y=7 p=1, but \
+             line 4 of"
+        ) && err.contains("gt.csv (--gt) is t_us=2 x=2 y=2 p=1"),
+        "{err}"
+    );
 
     let short = labels(dir.path(), "short.csv", &[(0, 1)]);
     let out = eval(&["--pred", &short, "--gt", &gt]);
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("has 1 entries") && err.contains("have 3"), "{err}");
+    assert!(
+        err.contains("short.csv (--pred) has 1 data rows but")
+            && err.contains("gt.csv (--gt) has 3: a label file holds one row per event of the recording"),
+        "{err}"
+    );
 
     let out = eval(&["--pred", &short, "--gt", &gt, "--tracks", &gt]);
     assert!(!out.status.success(), "--tracks without --gt-tracks must be refused");

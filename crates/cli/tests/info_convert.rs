@@ -109,3 +109,37 @@ fn prophesee_raw_files_are_read_and_run() {
     assert_eq!(rows.len(), 11, "{tracks}");
     assert!(rows.iter().all(|r| r.split(',').nth(1) == Some("1")), "one id throughout: {tracks}");
 }
+
+#[test]
+fn given_options_that_the_data_contradict_or_the_format_ignores_are_warned_in_plain_text() {
+    let dir = tempfile::tempdir().unwrap();
+    // davis_v7.mat holds double seconds: read as microseconds, every time collapses to 0-2 us
+    let src = fixture("davis_v7.mat");
+    let out = dir.path().join("a.csv");
+    let o = evtrack(&["convert", src.to_str().unwrap(), out.to_str().unwrap(), "--time-unit", "us"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        err.contains("davis_v7.mat") && err.contains("read in us as given") && err.contains("look like s"),
+        "{err}"
+    );
+    // stderr is a pipe here: no colour codes
+    assert!(!err.contains('\u{1b}'), "{err:?}");
+    // text keeps no APS frame timestamps, and the summary line says so
+    let said = String::from_utf8_lossy(&o.stdout);
+    assert!(said.contains("10 APS frame timestamps dropped"), "{said}");
+    // info shows the warning with the report, once
+    let o = evtrack(&["info", src.to_str().unwrap(), "--time-unit", "us"]);
+    let all = format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
+    assert_eq!(all.matches("read in us as given").count(), 1, "{all}");
+    // the detected unit gives no warning
+    let o = evtrack(&["convert", src.to_str().unwrap(), out.to_str().unwrap(), "--time-unit", "s"]);
+    assert!(!String::from_utf8_lossy(&o.stderr).contains("as given"), "{}", String::from_utf8_lossy(&o.stderr));
+    // a format that fixes unit, base and polarity names the options it ignores
+    let Some(raw) = shared("expelliarmus_evt2_sample.raw") else { return };
+    let o =
+        evtrack(&["convert", raw.to_str().unwrap(), out.to_str().unwrap(), "--time-unit", "ms", "--polarity", "1,2"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(err.contains("--time-unit ms") && err.contains("--polarity") && err.contains("ignored"), "{err}");
+}

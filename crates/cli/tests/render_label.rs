@@ -259,7 +259,7 @@ fn render_with_labels_and_tracks_draws_ids_hulls_and_mode() {
     let out = evtrack(&["render", s(&rec_path), "--labels", s(&bad_path), "--out", s(&out_dir)]);
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("bad.csv: line 9") && err.contains("event 7"), "{err}");
+    assert!(err.contains("bad.csv: line 9 (counting the header as line 1) is the event"), "{err}");
     let out = evtrack(&["render", s(&rec_path), "--labels", s(&labels), "--window", "count:10", "--out", s(&out_dir)]);
     assert!(!out.status.success(), "--window conflicts with --labels");
 }

@@ -35,6 +35,16 @@ fn builtin_scene_then_file_with_config() {
     assert_eq!(s["events"].as_u64().unwrap() as usize, labels.len() - 1);
     assert_eq!(s["parameters"]["algorithm"], "kmeans");
     assert_eq!(s["parameters"]["mode"], "hybrid");
+    // the MinPts the run used, also when it is the reference's rule
+    assert_eq!(s["parameters"]["denoise"]["min_pts"], 10);
+    // a fallback is said in words, not as a Rust value (this scene's windows have some: the
+    // noise tail's knee)
+    let fallbacks: Vec<&str> =
+        s["per_window"].as_array().unwrap().iter().filter_map(|w| w["eps_fallback"].as_str()).collect();
+    assert!(!fallbacks.is_empty());
+    for f in fallbacks {
+        assert!(!f.contains('{') && f.contains(": "), "{f}");
+    }
     assert!(s["seconds"]["total"].as_f64().unwrap() > 0.0);
     assert!(s["seconds"]["read"].is_null(), "no file read for the built-in scene");
     assert_eq!(s["eps"].as_array().unwrap().len(), 13);
@@ -152,7 +162,7 @@ fn bad_options_say_what_is_accepted() {
     assert!(!out.exists(), "the output directory was made for a bad input");
     let o = evtrack(&["run", "--out", bad.to_str().unwrap(), "--frames", "3"]);
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(!o.status.success() && err.contains("is not a directory"), "{err}");
+    assert!(!o.status.success() && err.contains("bad.txt: it is a file, not a directory"), "{err}");
 }
 
 /// Ctrl-C or SIGTERM part way through a run: exit status 128 + the signal, no temporary file left,
@@ -194,4 +204,39 @@ fn an_interrupted_run_leaves_no_temporary_files() {
             assert!(!left.iter().any(|n| n == name), "{sig}: {name} appeared: {left:?}");
         }
     }
+}
+
+/// `--print-config` prints the TOML the run would use (defaults, the file, the options), which
+/// `--config` reads back to the same run; the input file is never an output.
+#[test]
+fn the_printed_config_is_a_config_file_and_the_input_is_never_overwritten() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = dir.path().join("c.toml");
+    std::fs::write(&cfg, "clusters = 3\n[tracker]\ngate_px = 40.0\n").unwrap();
+    let o = evtrack(&["run", "--print-config", "--config", cfg.to_str().unwrap(), "--mode", "regular"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let printed = String::from_utf8(o.stdout).unwrap();
+    for key in ["clusters = \"3\"", "mode = \"regular\"", "gate_px = 40.0", "min_pts = 10", "[tracker]"] {
+        assert!(printed.contains(key), "{key}: {printed}");
+    }
+    let again = dir.path().join("again.toml");
+    std::fs::write(&again, &printed).unwrap();
+    let o = evtrack(&["run", "--print-config", "--config", again.to_str().unwrap()]);
+    assert_eq!(String::from_utf8(o.stdout).unwrap(), printed);
+    // nothing is run or written
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 2);
+    // a negative number reaches the option's own check
+    let o = evtrack(&["run", "--print-config", "--clusters", "-1"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("clusters '-1' is invalid"), "{err}");
+
+    // an input inside the output directory under an output's name is refused, and kept
+    let out = dir.path().join("out");
+    std::fs::create_dir(&out).unwrap();
+    let rec = out.join("labels.csv");
+    std::fs::write(&rec, "t,x,y,p\n0,1,1,1\n1000,2,2,0\n").unwrap();
+    let o = evtrack(&["run", rec.to_str().unwrap(), "--out", out.to_str().unwrap(), "--window", "count:1"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("the input"), "{err}");
+    assert_eq!(std::fs::read_to_string(&rec).unwrap(), "t,x,y,p\n0,1,1,1\n1000,2,2,0\n");
 }

@@ -78,3 +78,52 @@ fn simulate_reports_bad_input() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("does not exist"));
     assert!(!dir.path().join("x.mat").exists());
 }
+
+/// Runs `evtrack simulate ARGS` expecting exit code 1 and nothing written in `dir`; returns stderr.
+fn fails_writing_nothing(dir: &Path, args: &[&str]) -> String {
+    let out = run(args);
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert_eq!(out.status.code(), Some(1), "{args:?}: {err}");
+    assert!(!err.contains("panicked"), "{err}");
+    let left: Vec<_> = std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert!(left.iter().all(|n| n == "afile"), "{args:?} wrote {left:?}");
+    err
+}
+
+#[test]
+fn a_scene_that_makes_no_events_is_an_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let prefix = dir.path().join("b");
+    let p = prefix.to_str().unwrap();
+    // 5 frames at 1e9 fps: 5 ns, which wrote a recording of no events (evtrack info refuses it)
+    let err = fails_writing_nothing(dir.path(), &["--frames", "5", "--fps", "1e9", "--out", p]);
+    assert!(err.contains("scene hands made no events, nothing written"), "{err}");
+    assert!(err.contains("its 5 frames at 1000000000 fps last 0.000000005 s, shorter than one event"), "{err}");
+    assert!(err.contains("give more --frames or a lower --fps"), "{err}");
+    let err =
+        fails_writing_nothing(dir.path(), &["--scene", "empty", "--noise-hz", "0", "--hot-pixels", "0", "--out", p]);
+    assert!(err.contains("scene empty made no events") && err.contains("no objects and no noise"), "{err}");
+}
+
+#[test]
+fn messages_name_the_option_that_is_wrong() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("p");
+    let p = p.to_str().unwrap();
+    // it said "noise.hot_pixels = 6 is invalid", a field the user never set
+    let err = fails_writing_nothing(dir.path(), &["--resolution", "1x1", "--out", p]);
+    assert!(err.contains("--resolution 1x1: too small for scene hands, whose 6 hot pixels need"), "{err}");
+    assert!(err.contains("at least 12 pixels") && err.contains("--hot-pixels 0"), "{err}");
+    let err = fails_writing_nothing(dir.path(), &["--resolution", "3x3", "--hot-pixels", "5", "--out", p]);
+    assert!(err.contains("--hot-pixels 5: at most half the sensor's pixels, 4 on 3x3"), "{err}");
+    // it said "output directory afile does not exist"
+    std::fs::write(dir.path().join("afile"), "").unwrap();
+    let inside = dir.path().join("afile").join("b");
+    let err = fails_writing_nothing(dir.path(), &["--frames", "1", "--out", inside.to_str().unwrap()]);
+    assert!(err.contains("afile is a file, not a directory"), "{err}");
+    // it said "in its 0.19999999999999998 s"
+    let err = fails_writing_nothing(dir.path(), &["--frames", "5", "--noise-hz", "1e12", "--out", p]);
+    assert!(err.contains("noise events in its 0.2 s,"), "{err}");
+    // a 1x1 sensor without hot pixels is simulated
+    assert!(run(&["--resolution", "1x1", "--hot-pixels", "0", "--frames", "3", "--out", p]).status.success());
+}
