@@ -260,13 +260,22 @@ fn anchors_case(md: &mut String, script: &Path, a: &AnchorsRun) -> Result<()> {
     Ok(())
 }
 
-/// `cargo xtask bench [--frames N]`.
+/// `cargo xtask bench [--frames N]`: the table goes to `docs/results/bench.md`, or with `--frames`
+/// (another scene than the committed benchmark's) to `target/bench/bench.md`.
 pub fn main(args: &[String], root: &Path) -> Result<()> {
     let mut frames = None;
     let mut it = args.iter();
     while let Some(a) = it.next() {
         match a.as_str() {
-            "--frames" => frames = Some(it.next().context("--frames needs a number")?.parse::<u32>()?),
+            "--frames" => {
+                let v = it.next().context("--frames needs a number")?;
+                frames = Some(
+                    v.parse::<u32>()
+                        .ok()
+                        .filter(|&f| f > 0)
+                        .with_context(|| format!("--frames '{v}': expected a whole number of frames, at least 1"))?,
+                );
+            }
             other => bail!("bench: unknown argument '{other}' (expected --frames N)"),
         }
     }
@@ -432,7 +441,11 @@ pub fn main(args: &[String], root: &Path) -> Result<()> {
             anchors.threads
         );
     }
-    let path = root.join("docs").join("results").join("bench.md");
+    // (a scene of another size is not the committed benchmark's: its table goes under target/)
+    let path = match frames {
+        None => root.join("docs").join("results").join("bench.md"),
+        Some(_) => dir.join("bench.md"),
+    };
     std::fs::create_dir_all(path.parent().unwrap())?;
     evtrack_io::atomic_write(&path, |w| std::io::Write::write_all(w, md.as_bytes()))?;
     println!("{md}");

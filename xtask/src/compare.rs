@@ -60,6 +60,10 @@ pub struct Row {
     pub id_switches: u64,
     /// Seconds, summed over the recordings (for a command: the whole process).
     pub seconds: f64,
+    /// Why the method has no figures here (it failed, timed out or wrote bad labels on one of
+    /// the dataset's recordings); the figures are then NaN.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub error: Option<String>,
 }
 
 /// Parses `NAME=COMMAND`.
@@ -68,14 +72,24 @@ pub fn parse_method(s: &str) -> Result<Method> {
         bail!("--method expects NAME=COMMAND (for example mine='python3 my.py {{events}} {{out}}'), got '{s}'");
     };
     let (name, command) = (name.trim(), command.trim());
-    if name.is_empty() || name.contains(['|', '\n']) {
-        bail!("--method: the name before '=' must be non-empty, without '|' or line breaks (got '{name}')");
+    // (the name goes into file names and the table: letters, digits, '.', '_', '-')
+    if name.is_empty() || !name.bytes().all(|b| b.is_ascii_alphanumeric() || b"._-".contains(&b)) {
+        bail!("--method: the name before '=' must be non-empty letters, digits, '.', '_' or '-' (got {name:?})");
+    }
+    if name == EVTRACK {
+        bail!("--method {name}: the name '{EVTRACK}' is the reference row's; give your method another");
     }
     if !command.contains("{out}") {
         bail!("--method {name}: the command must write its labels to {{out}} (got '{command}')");
     }
     Ok(Method { name: name.to_string(), command: command.to_string() })
 }
+
+/// The reference row's method name.
+const EVTRACK: &str = "evtrack";
+
+/// How long one run of a method may take, unless `--timeout` says otherwise (seconds).
+pub const DEFAULT_TIMEOUT_S: u64 = 3600;
 
 /// The rows of the `{events}` file of `rec`: label 0, frame = APS window (events after the last
 /// APS frame are in the last window).
@@ -96,6 +110,7 @@ pub fn event_rows(rec: &Recording) -> Result<Vec<LabelRow>> {
 fn row(dataset: &str, method: &str, reports: &[LabelReport], seconds: f64) -> Row {
     let m = |f: fn(&LabelReport) -> f64| repro::mean(reports.iter().map(f));
     Row {
+        error: None,
         dataset: dataset.to_string(),
         method: method.to_string(),
         accuracy: m(|r| r.whole_recording.accuracy),
@@ -107,8 +122,81 @@ fn row(dataset: &str, method: &str, reports: &[LabelReport], seconds: f64) -> Ro
     }
 }
 
+/// A failed method's row: no figures, and why.
+fn failed_row(dataset: &str, method: &str, error: String) -> Row {
+    Row {
+        dataset: dataset.to_string(),
+        method: method.to_string(),
+        accuracy: f64::NAN,
+        precision_macro: f64::NAN,
+        recall_macro: f64::NAN,
+        f1_macro: f64::NAN,
+        id_switches: 0,
+        seconds: f64::NAN,
+        error: Some(error),
+    }
+}
+
+/// `command` with each placeholder of `values` replaced, in one pass: a value that holds a
+/// placeholder's text is not replaced again.
+fn fill(command: &str, values: &[(&str, String)]) -> String {
+    let mut out = String::with_capacity(command.len());
+    let mut rest = command;
+    'scan: while !rest.is_empty() {
+        for (key, value) in values {
+            if let Some(after) = rest.strip_prefix(key) {
+                out.push_str(value);
+                rest = after;
+                continue 'scan;
+            }
+        }
+        let c = rest.chars().next().unwrap_or_default();
+        out.push(c);
+        rest = &rest[c.len_utf8()..];
+    }
+    out
+}
+
+/// Runs `cmd` with `sh -c` in a process group of its own, its standard output sent to ours'
+/// standard error (the table goes to standard output), and kills the group after `timeout`.
+/// Returns the seconds it took, or why it failed.
+fn run_method(cmd: &str, timeout: std::time::Duration) -> std::result::Result<f64, String> {
+    use std::os::unix::process::CommandExt as _;
+    let t = Instant::now();
+    let mut child = Command::new("sh")
+        .arg("-c")
+        .arg(cmd)
+        .stdout(std::io::stderr())
+        .process_group(0)
+        .spawn()
+        .map_err(|e| format!("starting sh: {e}"))?;
+    loop {
+        match child.try_wait() {
+            Ok(Some(status)) if status.success() => return Ok(t.elapsed().as_secs_f64()),
+            Ok(Some(status)) => return Err(format!("failed ({status})")),
+            Ok(None) if t.elapsed() > timeout => {
+                // the whole group: sh and what it started
+                let _ = Command::new("kill").args(["-KILL", "--", &format!("-{}", child.id())]).status();
+                let _ = child.kill();
+                let _ = child.wait();
+                return Err(format!("timed out after {} s (--timeout) and was killed", timeout.as_secs()));
+            }
+            // (short waits first: a quick method's seconds are not rounded up to a poll's 20 ms)
+            Ok(None) => std::thread::sleep(
+                (t.elapsed() / 8).clamp(std::time::Duration::from_micros(200), std::time::Duration::from_millis(20)),
+            ),
+            Err(e) => return Err(format!("waiting for it: {e}")),
+        }
+    }
+}
+
 /// Runs `methods` and evtrack's default on `datasets`, writing inputs and outputs under `dir`.
-pub fn compare(datasets: &[Dataset], methods: &[Method], dir: &Path) -> Result<Vec<Row>> {
+/// A method that fails on a recording (its command fails or outlasts `timeout`, or its labels are
+/// not the recording's) gets a row with the reason and no figures; the others go on.
+pub fn compare(datasets: &[Dataset], methods: &[Method], dir: &Path, timeout: std::time::Duration) -> Result<Vec<Row>> {
+    if let Some(m) = methods.iter().enumerate().find_map(|(i, m)| methods[..i].iter().find(|o| o.name == m.name)) {
+        bail!("--method {}: two methods have this name; give each its own", m.name);
+    }
     let mut rows = Vec::new();
     for ds in datasets {
         // evtrack: Table 1's hybrid k-means cell after DBSCAN
@@ -137,33 +225,39 @@ pub fn compare(datasets: &[Dataset], methods: &[Method], dir: &Path) -> Result<V
         }
         for m in methods {
             let (mut reports, mut seconds) = (Vec::new(), 0.0);
+            let mut failure = None;
             for (l, (stem, events, mat)) in ds.runs.iter().zip(&inputs) {
                 let out = PathBuf::from(format!("{}.{}.labels.csv", stem.display(), m.name));
                 let _ = std::fs::remove_file(&out);
-                let cmd = m
-                    .command
-                    .replace("{events}", &shell_quote(events))
-                    .replace("{mat}", &shell_quote(mat))
-                    .replace("{out}", &shell_quote(&out));
+                let cmd = fill(
+                    &m.command,
+                    &[("{events}", shell_quote(events)), ("{mat}", shell_quote(mat)), ("{out}", shell_quote(&out))],
+                );
                 eprintln!("compare: {} on {}: {cmd}", m.name, stem.display());
-                let t = Instant::now();
-                let status = Command::new("sh")
-                    .arg("-c")
-                    .arg(&cmd)
-                    .status()
-                    .with_context(|| format!("starting sh for {}", m.name))?;
-                seconds += t.elapsed().as_secs_f64();
-                if !status.success() {
-                    bail!("method {} failed on {} ({status}): {cmd}", m.name, stem.display());
+                let scored = run_method(&cmd, timeout)
+                    .map_err(|why| anyhow::anyhow!("method {} {why} on {}: {cmd}", m.name, stem.display()))
+                    .and_then(|s| {
+                        seconds += s;
+                        let pred = read_labels(&out).with_context(|| format!("method {}'s output", m.name))?;
+                        evtrack_io::check_label_rows(&pred, l.recording.events(), &out)
+                            .with_context(|| format!("method {}'s output", m.name))?;
+                        let labels: Vec<u32> = pred.iter().map(|r| r.label).collect();
+                        let frames: Vec<u32> = pred.iter().map(|r| r.frame).collect();
+                        score_labels(&l.truth, &labels, &frames).with_context(|| format!("scoring method {}", m.name))
+                    });
+                match scored {
+                    Ok(r) => reports.push(r),
+                    Err(e) => {
+                        eprintln!("compare: {e:#}");
+                        failure = Some(format!("{e:#}"));
+                        break;
+                    }
                 }
-                let pred = read_labels(&out).with_context(|| format!("method {}'s output", m.name))?;
-                evtrack_io::check_label_rows(&pred, l.recording.events(), &out)
-                    .with_context(|| format!("method {}'s output", m.name))?;
-                let labels: Vec<u32> = pred.iter().map(|r| r.label).collect();
-                let frames: Vec<u32> = pred.iter().map(|r| r.frame).collect();
-                reports.push(score_labels(&l.truth, &labels, &frames)?);
             }
-            rows.push(row(&ds.key, &m.name, &reports, seconds));
+            rows.push(match failure {
+                None => row(&ds.key, &m.name, &reports, seconds),
+                Some(why) => failed_row(&ds.key, &m.name, why),
+            });
         }
     }
     Ok(rows)
@@ -180,7 +274,9 @@ pub fn markdown(rows: &[Row], datasets: &[Dataset]) -> String {
         "# Methods compared on the datasets of `cargo xtask repro`\n\nWritten by `cargo xtask compare`. Per-event scores \
          in percent, ids matched once for the whole recording (Hungarian), precision, recall and F1 macro-averaged over \
          the classes (noise included), as in Table 1; means over a dataset's recordings, id switches and seconds summed. \
-         `evtrack`: hybrid k-means after DBSCAN noise removal, k from the truth.\n",
+         `evtrack`: hybrid k-means after DBSCAN noise removal, k from the truth. Its seconds are its pipeline's, in \
+         process, on the recording in memory; a method's are its whole process (start-up, reading `{events}` or \
+         `{mat}`, writing `{out}`).\n",
     );
     for ds in datasets {
         let _ = writeln!(md, "\n## {}\n\n{}.\n", ds.title, ds.description);
@@ -189,6 +285,10 @@ pub fn markdown(rows: &[Row], datasets: &[Dataset]) -> String {
             "| method | accuracy | precision | recall | F1 | id switches | seconds |\n|---|---|---|---|---|---|---|"
         );
         for r in rows.iter().filter(|r| r.dataset == ds.key) {
+            if r.error.is_some() {
+                let _ = writeln!(md, "| {} | failed (below) | | | | | |", r.method);
+                continue;
+            }
             let _ = writeln!(
                 md,
                 "| {} | {:.2} | {:.2} | {:.2} | {:.2} | {} | {:.2} |",
@@ -201,6 +301,11 @@ pub fn markdown(rows: &[Row], datasets: &[Dataset]) -> String {
                 r.seconds
             );
         }
+        for r in rows.iter().filter(|r| r.dataset == ds.key) {
+            if let Some(e) = &r.error {
+                let _ = writeln!(md, "\n{} failed: {}", r.method, e.replace('\n', " "));
+            }
+        }
     }
     md
 }
@@ -208,31 +313,62 @@ pub fn markdown(rows: &[Row], datasets: &[Dataset]) -> String {
 /// `cargo xtask compare --method NAME=COMMAND [--method ...] [--quick] [--out DIR]`.
 pub fn main(args: &[String], root: &Path) -> Result<()> {
     let (mut methods, mut quick, mut out) = (Vec::new(), false, None);
+    let mut timeout_s = DEFAULT_TIMEOUT_S;
     let mut it = args.iter();
     while let Some(a) = it.next() {
         match a.as_str() {
             "--method" => methods.push(parse_method(it.next().context("--method needs NAME=COMMAND")?)?),
             "--quick" => quick = true,
             "--out" => out = Some(PathBuf::from(it.next().context("--out needs a directory")?)),
-            other => bail!("compare: unknown argument '{other}' (expected --method NAME=COMMAND, --quick, --out DIR)"),
+            "--timeout" => {
+                let v = it.next().context("--timeout needs a number of seconds")?;
+                timeout_s = v.parse().ok().filter(|&s| s > 0).with_context(|| {
+                    format!("--timeout '{v}': expected a whole number of seconds, at least 1 (per run of a method)")
+                })?;
+            }
+            other => bail!(
+                "compare: unknown argument '{other}' (expected --method NAME=COMMAND, --quick, --out DIR, --timeout \
+                 SECONDS)"
+            ),
         }
     }
     if methods.is_empty() {
         bail!("compare: give at least one --method NAME=COMMAND (see `cargo xtask help`)");
     }
     let dir = out.unwrap_or_else(|| root.join("target").join("compare"));
+    if dir.exists() && !dir.is_dir() {
+        bail!("--out {}: it is a file, not a directory; give a directory (it is created if needed)", dir.display());
+    }
     std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
     let mut datasets = Vec::new();
     if !quick {
         datasets.extend(repro::dvsmotion20(root)?);
     }
     datasets.extend(repro::simulated(quick)?);
-    let rows = compare(&datasets, &methods, &dir)?;
+    let rows = compare(&datasets, &methods, &dir, std::time::Duration::from_secs(timeout_s))?;
     let md = markdown(&rows, &datasets);
     evtrack_io::atomic_write(&dir.join("compare.md"), |w| std::io::Write::write_all(w, md.as_bytes()))?;
     let json = serde_json::to_vec_pretty(&rows)?;
     evtrack_io::atomic_write(&dir.join("compare.json"), |w| std::io::Write::write_all(w, &json))?;
     println!("{md}");
     eprintln!("compare: wrote {} and compare.json", dir.join("compare.md").display());
+    let failed = rows.iter().filter(|r| r.error.is_some()).count();
+    if failed > 0 {
+        bail!("{failed} method row(s) failed (the reasons are in compare.md); the others were scored");
+    }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::fill;
+
+    #[test]
+    fn placeholders_are_filled_in_one_pass() {
+        let values = [("{events}", "'/d/pl{out}'".to_string()), ("{out}", "'/d/o.csv'".to_string())];
+        // a path holding a placeholder's text is not filled again
+        assert_eq!(fill("cp {events} {out}", &values), "cp '/d/pl{out}' '/d/o.csv'");
+        assert_eq!(fill("é{out}{out}x", &values), "é'/d/o.csv''/d/o.csv'x");
+        assert_eq!(fill("no placeholder", &values), "no placeholder");
+    }
 }

@@ -14,7 +14,8 @@ const COMMANDS: &[(&str, &str)] = &[
     ("repro", "regenerate the paper's Table 1 and figures into docs/results/ [--quick] [--out DIR]"),
     (
         "bench",
-        "end-to-end throughput and peak memory on the simulated hands scene -> docs/results/bench.md [--frames N]",
+        "end-to-end throughput and peak memory on the simulated hands scene -> docs/results/bench.md [--frames N: \
+         a smaller scene, its table in target/bench/]",
     ),
     (
         "fetch-fixtures",
@@ -28,18 +29,36 @@ const COMMANDS: &[(&str, &str)] = &[
     (
         "compare",
         "score a method of your own (a shell command) on the repro's datasets beside evtrack -> target/compare/ \
-         --method NAME=COMMAND [--quick] [--out DIR]",
+         --method NAME=COMMAND [--method ...] [--quick] [--out DIR] [--timeout SECONDS (per run, default 3600)]",
     ),
     // @@help
 ];
 
-fn main() -> Result<()> {
+fn main() -> std::process::ExitCode {
+    // (the error and its causes on one line, with no backtrace: RUST_BACKTRACE is for panics)
+    match run() {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
+
+fn run() -> Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let Some(cmd) = args.first() else {
         print_help();
         return Ok(());
     };
     let rest = &args[1..];
+    // `cargo xtask COMMAND --help`: that command's line of the help
+    if rest.iter().any(|a| a == "--help" || a == "-h")
+        && let Some((name, help)) = COMMANDS.iter().find(|(name, _)| name == cmd)
+    {
+        println!("cargo xtask {name}: {help}");
+        return Ok(());
+    }
     match cmd.as_str() {
         "repro" => xtask::repro::main(rest, &workspace_root()),
         "bench" => xtask::bench::main(rest, &workspace_root()),

@@ -1,6 +1,8 @@
 //! `cargo xtask compare`: methods given as shell commands are scored like Table 1's cells.
 
-use xtask::compare::{Method, compare, markdown, parse_method};
+use std::time::Duration;
+
+use xtask::compare::{DEFAULT_TIMEOUT_S, Method, compare, markdown, parse_method};
 use xtask::repro;
 
 fn method(name: &str, command: &str) -> Method {
@@ -15,7 +17,8 @@ fn commands_are_scored_beside_evtrack_and_bad_ones_are_named() {
     // all noise (the events file as it is) and a split of the sensor into halves
     let halves = "awk -F, 'BEGIN{OFS=\",\"} NR==1{print;next}{$6=($2<43)?1:2; print}' {events} > {out}";
     let methods = [method("noise", "cp {events} {out}"), method("halves", halves)];
-    let rows = compare(&datasets, &methods, dir.path()).unwrap();
+    let long = Duration::from_secs(DEFAULT_TIMEOUT_S);
+    let rows = compare(&datasets, &methods, dir.path(), long).unwrap();
     let names: Vec<&str> = rows.iter().map(|r| r.method.as_str()).collect();
     assert_eq!(names, ["evtrack", "noise", "halves"]);
     // labelling everything noise is right exactly on the noise events
@@ -36,15 +39,35 @@ fn commands_are_scored_beside_evtrack_and_bad_ones_are_named() {
     assert!(md.contains("| halves |") && md.contains("## Simulated `hands` scene"), "{md}");
 
     // {mat} is the recording as a MAT file, written for the commands that name it
-    let mat = compare(&datasets, &[method("mat", "test -s {mat} && cp {events} {out}")], dir.path()).unwrap();
+    let mat = compare(&datasets, &[method("mat", "test -s {mat} && cp {events} {out}")], dir.path(), long).unwrap();
     assert!((mat[1].accuracy - noise_share).abs() < 1e-12);
 
-    // a command that fails, and one that drops rows: errors that name the method and what is wrong
-    let err = compare(&datasets, &[method("broken", "exit 3; {out}")], dir.path()).unwrap_err();
-    assert!(format!("{err:#}").contains("method broken failed"), "{err:#}");
-    let err = compare(&datasets, &[method("short", "head -n 100 {events} > {out}")], dir.path()).unwrap_err();
-    let msg = format!("{err:#}");
-    assert!(msg.contains("short") && msg.contains("99 rows") && msg.contains("one row per event"), "{msg}");
+    // a command that fails, one that drops rows, one that outlasts the timeout (with a child of
+    // its own), and a good one after them: rows with the reasons, and the good one scored
+    let methods = [
+        method("broken", "exit 3; {out}"),
+        method("short", "head -n 100 {events} > {out}"),
+        method("slow", "sleep 30 & sleep 30; cp {events} {out}"),
+        method("noise", "echo chatter; cp {events} {out}"),
+    ];
+    let t = std::time::Instant::now();
+    let rows = compare(&datasets, &methods, dir.path(), Duration::from_secs(1)).unwrap();
+    assert!(t.elapsed() < Duration::from_secs(20), "the slow method was not stopped: {:?}", t.elapsed());
+    let why = |name: &str| rows.iter().find(|r| r.method == name).unwrap().error.clone().unwrap_or_default();
+    assert!(why("broken").contains("method broken failed"), "{}", why("broken"));
+    let msg = why("short");
+    assert!(msg.contains("short") && msg.contains("99 data rows") && msg.contains("one row per event"), "{msg}");
+    assert!(why("slow").contains("timed out after 1 s"), "{}", why("slow"));
+    let good = rows.iter().find(|r| r.method == "noise").unwrap();
+    assert!(good.error.is_none() && (good.accuracy - noise_share).abs() < 1e-12);
+    let md = markdown(&rows, &datasets);
+    assert!(md.contains("| broken | failed (below) |") && md.contains("slow failed: method slow timed out"), "{md}");
+    // (the method's own output went to standard error, not into the table)
+    assert!(!md.contains("chatter"));
+    // two methods of one name are refused before any is run
+    let twice = [method("m", "cp {events} {out}"), method("m", "cp {events} {out}")];
+    let e = compare(&datasets, &twice, dir.path(), long).unwrap_err();
+    assert!(e.to_string().contains("two methods have this name"), "{e}");
 }
 
 #[test]
@@ -53,8 +76,14 @@ fn method_arguments_say_what_is_expected() {
         parse_method("mine=python3 m.py {events} {out}").unwrap(),
         method("mine", "python3 m.py {events} {out}")
     );
-    for (bad, says) in [("mine", "NAME=COMMAND"), ("=cp {events} {out}", "non-empty"), ("mine=cp {events} x", "{out}")]
-    {
+    for (bad, says) in [
+        ("mine", "NAME=COMMAND"),
+        ("=cp {events} {out}", "non-empty"),
+        ("mine=cp {events} x", "{out}"),
+        ("a/b=cp {events} {out}", "letters, digits"),
+        ("a\rb=cp {events} {out}", "letters, digits"),
+        ("evtrack=cp {events} {out}", "the reference row's"),
+    ] {
         let err = parse_method(bad).unwrap_err().to_string();
         assert!(err.contains(says), "{bad}: {err}");
     }

@@ -106,12 +106,21 @@ pub fn simulated(quick: bool) -> Result<Vec<Dataset>> {
         out.push(Dataset {
             key: format!("sim_{name}"),
             title: format!("Simulated `{name}` scene"),
-            description: format!(
-                "`evtrack simulate --scene {name}`{}, {} x {}, {frames} APS frames, about {events} events per recording, seeds {seeds:?}",
-                if quick { format!(" --resolution {}x{}", QUICK_RESOLUTION.0, QUICK_RESOLUTION.1) } else { String::new() },
-                r.resolution().width,
-                r.resolution().height,
-            ),
+            // (the reduced scenes' size is in the command; the full ones' is given after it)
+            description: if quick {
+                format!(
+                    "`evtrack simulate --scene {name} --resolution {}x{}`, {frames} APS frames, about {events} events \
+                     per recording, seeds {seeds:?}",
+                    QUICK_RESOLUTION.0, QUICK_RESOLUTION.1
+                )
+            } else {
+                format!(
+                    "`evtrack simulate --scene {name}`, {} x {}, {frames} APS frames, about {events} events per \
+                     recording, seeds {seeds:?}",
+                    r.resolution().width,
+                    r.resolution().height
+                )
+            },
             runs,
         });
     }
