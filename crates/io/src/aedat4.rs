@@ -206,6 +206,7 @@ pub(crate) fn read_aedat4(bytes: &[u8], file: &Path, opts: &ReadOptions) -> Resu
     for (i, (e, &(rx, ry))) in events.iter().zip(&raw_xy).enumerate() {
         if rx < 0 || ry < 0 || !res.contains(e.x, e.y) {
             return Err(IoError::OutOfSensor {
+                line: None,
                 file: file.to_path_buf(),
                 index: i,
                 x: i64::from(rx),
@@ -267,6 +268,7 @@ pub(crate) fn read_aedat4(bytes: &[u8], file: &Path, opts: &ReadOptions) -> Resu
     if let Some(i) = (1..aps.len()).find(|&i| aps[i] < aps[i - 1]) {
         if !opts.sort {
             return Err(IoError::BadValue {
+                line: None,
                 file: file.to_path_buf(),
                 field: "frames.t".into(),
                 index: i,

@@ -463,7 +463,7 @@ pub(crate) struct Spec<'a> {
 
 /// The error for the non-finite value `value` at `index` of column `field`.
 fn non_finite(file: &Path, field: &str, index: usize, value: f64) -> IoError {
-    IoError::NonFinite { file: file.to_path_buf(), field: field.into(), index, value }
+    IoError::NonFinite { line: None, file: file.to_path_buf(), field: field.into(), index, value }
 }
 
 fn bad(file: &Path, field: &str, index: usize, value: impl ToString, expected: &str) -> IoError {
@@ -475,6 +475,7 @@ fn bad(file: &Path, field: &str, index: usize, value: impl ToString, expected: &
         value = format!("{v:e}");
     }
     IoError::BadValue {
+        line: None,
         file: file.to_path_buf(),
         field: field.to_string(),
         index,
@@ -977,6 +978,7 @@ pub(crate) fn assemble(
     });
     if let Some(i) = off_sensor {
         return Err(IoError::OutOfSensor {
+            line: None,
             file: file.to_path_buf(),
             index: i,
             x: i64::from(xs[i]),
@@ -1034,7 +1036,7 @@ pub(crate) fn check_order(
     if let Some(i) = (1..events.len()).find(|&i| events[i].t < events[i - 1].t) {
         let (prev_us, t_us) = (events[i - 1].t, events[i].t);
         if !sort {
-            return Err(IoError::Unsorted { file: file.to_path_buf(), index: i, prev_us, t_us });
+            return Err(IoError::Unsorted { line: None, file: file.to_path_buf(), index: i, prev_us, t_us });
         }
         events.sort_by_key(|e| e.t);
         report.sorted = Some(SortReport { first_backwards_index: i, prev_us, t_us });

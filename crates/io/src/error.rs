@@ -122,7 +122,7 @@ pub enum IoError {
         lengths: Vec<(String, usize)>,
     },
     /// A NaN or infinite value.
-    #[error("{}: `{field}`[{index}] is {value}, expected a finite number", file.display())]
+    #[error("{}: `{field}`[{index}]{} is {value}, expected a finite number", file.display(), on_line(*line))]
     NonFinite {
         /// The file.
         file: PathBuf,
@@ -130,11 +130,13 @@ pub enum IoError {
         field: String,
         /// 0-based index of the value.
         index: usize,
+        /// The value's line in a text recording (1-based), where the file has lines.
+        line: Option<usize>,
         /// The value.
         value: f64,
     },
     /// A value that cannot be what the field holds.
-    #[error("{}: `{field}`[{index}] = {value}: expected {expected}", file.display())]
+    #[error("{}: `{field}`[{index}]{} = {value}: expected {expected}", file.display(), on_line(*line))]
     BadValue {
         /// The file.
         file: PathBuf,
@@ -142,18 +144,26 @@ pub enum IoError {
         field: String,
         /// 0-based index of the value.
         index: usize,
+        /// The value's line in a text recording (1-based), where the file has lines.
+        line: Option<usize>,
         /// The value, as text.
         value: String,
         /// What would be accepted.
         expected: String,
     },
     /// An event lies outside the sensor.
-    #[error("{}: event {index} at (x={x}, y={y}) lies outside the {width}x{height} sensor ({detail})", file.display())]
+    #[error(
+        "{}: event {index}{} at (x={x}, y={y}) lies outside the {width}x{height} sensor ({detail})",
+        file.display(),
+        on_line(*line)
+    )]
     OutOfSensor {
         /// The file.
         file: PathBuf,
         /// 0-based index of the event.
         index: usize,
+        /// The value's line in a text recording (1-based), where the file has lines.
+        line: Option<usize>,
         /// Its column, as stored in the file.
         x: i64,
         /// Its row, as stored in the file.
@@ -167,15 +177,18 @@ pub enum IoError {
     },
     /// Event timestamps go backwards and sorting was not asked for.
     #[error(
-        "{}: timestamps go backwards at event {index} (0-based): {prev_us} us then {t_us} us; \
+        "{}: timestamps go backwards at event {index} (0-based{}): {prev_us} us then {t_us} us; \
          pass the sort option (`--sort`) to sort the events stably by time",
-        file.display()
+        file.display(),
+        line.map_or_else(String::new, |l| format!("; line {l}"))
     )]
     Unsorted {
         /// The file.
         file: PathBuf,
         /// 0-based index of the first event earlier than its predecessor.
         index: usize,
+        /// The value's line in a text recording (1-based), where the file has lines.
+        line: Option<usize>,
         /// Timestamp of the predecessor.
         prev_us: i64,
         /// Timestamp of the event.
@@ -236,4 +249,9 @@ pub enum IoError {
         #[source]
         source: EventError,
     },
+}
+
+/// ` (line N)` for a value whose text line is known, else nothing.
+fn on_line(line: Option<usize>) -> String {
+    line.map_or_else(String::new, |l| format!(" (line {l})"))
 }

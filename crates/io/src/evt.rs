@@ -340,6 +340,7 @@ pub(crate) fn read_evt(bytes: &[u8], file: &Path, opts: &ReadOptions) -> Result<
     };
     if let Some((i, e)) = d.events.iter().enumerate().find(|(_, e)| !res.contains(e.x, e.y)) {
         return Err(IoError::OutOfSensor {
+            line: None,
             file: file.to_path_buf(),
             index: i,
             x: i64::from(e.x),

@@ -90,6 +90,8 @@ pub(crate) fn read_text(bytes: &[u8], file: &Path, opts: &ReadOptions) -> Result
     let mut cols: [Vec<f64>; 3] = [Vec::new(), Vec::new(), Vec::new()];
     let mut csv = false;
     let mut seen_data = false;
+    // Each event's 1-based line, for the errors found once the columns are read.
+    let mut lines: Vec<u32> = Vec::new();
     for (ln, line) in text.lines().enumerate() {
         let ln = ln + 1;
         let line = line.trim();
@@ -161,6 +163,7 @@ pub(crate) fn read_text(bytes: &[u8], file: &Path, opts: &ReadOptions) -> Result
         if toks.len() != 4 {
             return Err(text_err(file, ln, format!("{} values in `{line}`; expected 4 (t x y p)", toks.len())));
         }
+        lines.push(u32::try_from(ln).unwrap_or(u32::MAX));
         for (k, tok) in toks.iter().enumerate() {
             match order[k] {
                 Col::T => {
@@ -258,12 +261,27 @@ pub(crate) fn read_text(bytes: &[u8], file: &Path, opts: &ReadOptions) -> Result
         Ok(slots[k].take().unwrap_or_else(|| mk(Vec::new())))
     };
     let comment = res_comment.filter(|_| opts.resolution.is_none());
+    // (an event's line, for the errors that name an event: the values are one per data line)
+    let line_of = |index: usize| lines.get(index).map(|&l| l as usize);
     let rec = assemble(spec, &mut fetch, &o, &mut report).map_err(|e| match (e, comment) {
         // The size came from the file, not from an option: say so.
-        (IoError::OutOfSensor { file, index, x, y, width, height, detail }, Some((r, line))) => {
+        (IoError::OutOfSensor { file, index, x, y, width, height, detail, .. }, Some((r, line))) => {
             let given = format!("given as {}x{}", r.width, r.height);
             let from = format!("from the file's `# resolution {}x{}` comment (line {line})", r.width, r.height);
-            IoError::OutOfSensor { file, index, x, y, width, height, detail: detail.replacen(&given, &from, 1) }
+            let detail = detail.replacen(&given, &from, 1);
+            IoError::OutOfSensor { file, index, line: line_of(index), x, y, width, height, detail }
+        }
+        (IoError::OutOfSensor { file, index, x, y, width, height, detail, .. }, None) => {
+            IoError::OutOfSensor { file, index, line: line_of(index), x, y, width, height, detail }
+        }
+        (IoError::Unsorted { file, index, prev_us, t_us, .. }, _) => {
+            IoError::Unsorted { file, index, line: line_of(index), prev_us, t_us }
+        }
+        (IoError::NonFinite { file, field, index, value, .. }, _) => {
+            IoError::NonFinite { file, field, index, line: line_of(index), value }
+        }
+        (IoError::BadValue { file, field, index, value, expected, .. }, _) => {
+            IoError::BadValue { file, field, index, line: line_of(index), value, expected }
         }
         (e, _) => e,
     })?;
@@ -401,5 +419,33 @@ mod tests {
         let msg = e.to_string();
         assert!(matches!(e, IoError::OutOfSensor { index: 1, x: 30, .. }), "{msg}");
         assert!(msg.contains("`# resolution 10x10` comment (line 1)") && !msg.contains("given as"), "{msg}");
+    }
+
+    #[test]
+    fn errors_about_an_event_name_its_line() {
+        // comments, a header and blank lines come before and between the events
+        let head = "# a recording\nt,x,y,p\n\n0,1,2,1\n# note\n10,3,4,0\n";
+        let opts = ReadOptions { resolution: Some(evtrack_core::Resolution::new(8, 8)), ..ReadOptions::default() };
+        let cases = [
+            ("5,3,4,1\n", "timestamps go backwards at event 2 (0-based; line 7): 10 us then 5 us"),
+            ("20,30,4,1\n", "event 2 (line 7) at (x=30, y=4) lies outside the 8x8 sensor"),
+            ("20,nan,4,1\n", "`x`[2] (line 7) is NaN"),
+            ("20,3,4,7\n", "`p`[2] (line 7) = 7"),
+        ];
+        for (last, expected) in cases {
+            let e = read(&format!("{head}{last}"), &opts).unwrap_err();
+            let msg = e.to_string();
+            assert!(msg.contains(expected), "{msg}");
+            assert!(
+                matches!(
+                    e,
+                    IoError::Unsorted { line: Some(7), .. }
+                        | IoError::OutOfSensor { line: Some(7), .. }
+                        | IoError::NonFinite { line: Some(7), .. }
+                        | IoError::BadValue { line: Some(7), .. }
+                ),
+                "{msg}"
+            );
+        }
     }
 }
