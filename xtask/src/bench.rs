@@ -196,6 +196,59 @@ fn anchors_evtrack(dir: &Path, threads: usize) -> Result<AnchorsRun> {
     Ok(AnchorsRun { one, many, threads, events: rec.events().len(), windows: out.windows.len(), labels })
 }
 
+/// The hands scene side by side: the scikit-learn reference on one core and with its default
+/// thread pools (`runs`), against evtrack's pipeline on one core (`one_s`) and with its `threads`
+/// (`many_s`); the ratios one core against one core, and each on the whole machine as it runs by
+/// default.
+fn hands_side_by_side(
+    md: &mut String,
+    runs: [&std::result::Result<serde_json::Value, String>; 2],
+    n: usize,
+    windows: f64,
+    one_s: f64,
+    many_s: f64,
+    threads: u64,
+) {
+    let _ = writeln!(
+        md,
+        "## Side by side: the paper's pipeline in scikit-learn + kneed\n\n\
+         `xtask/python/reference_pipeline.py` on the same events (12-NN elbow with kneed, DBSCAN min_samples 10 \
+         keeping core points, k-means fitted once then `predict`; file reading excluded), with `--one-core` (the \
+         process on one CPU, its thread pools of one thread) and as it runs by default (numpy's and \
+         scikit-learn's thread pools on every core):\n\n\
+         | | seconds | ms per window | M events/s | stages (s) |\n|---|---|---|---|---|"
+    );
+    let mut ms = [f64::NAN; 2];
+    for ((name, r), m) in
+        ["scikit-learn reference, one core", "scikit-learn reference, default threads"].iter().zip(runs).zip(&mut ms)
+    {
+        match r {
+            Ok(p) => {
+                let ps = p["seconds"].as_f64().unwrap_or(f64::NAN);
+                *m = p["ms_per_window"].as_f64().unwrap_or(f64::NAN);
+                let _ =
+                    writeln!(md, "| {name} | {ps:.2} | {:.2} | {:.3} | {} |", *m, n as f64 / ps / 1e6, stages_text(p));
+            }
+            Err(e) => {
+                let _ = writeln!(md, "| {name} | failed: {} | | | |", e.lines().last().unwrap_or(""));
+            }
+        }
+    }
+    let per_window = |s: f64| 1000.0 * s / windows;
+    for (name, s) in [("evtrack, one core".to_string(), one_s), (format!("evtrack, {threads} threads"), many_s)] {
+        let _ = writeln!(md, "| {name} | {s:.3} | {:.3} | {:.1} | |", per_window(s), n as f64 / s / 1e6);
+    }
+    let _ = writeln!(
+        md,
+        "\nPer window, evtrack on one core is **{:.0}x** faster than the reference on one core (like for like on \
+         one core); on the whole machine, each as it runs by default (evtrack's {threads} threads, the reference's \
+         thread pools), **{:.0}x**; evtrack's {threads} threads against the one-core reference, {:.0}x.\n",
+        ms[0] / per_window(one_s),
+        ms[1] / per_window(many_s),
+        ms[0] / per_window(many_s),
+    );
+}
+
 /// The anchors' baseline case side by side: 33 ms windows of about 5k events on a DAVIS346 (the
 /// `cars` scene), evtrack ([`anchors_evtrack`]) on one core and with its threads against the
 /// scikit-learn reference on the same windows on one core and with its default thread pools,
@@ -254,8 +307,9 @@ fn anchors_case(md: &mut String, script: &Path, a: &AnchorsRun) -> Result<()> {
     };
     let _ = writeln!(
         md,
-        "\nThe like-for-like ratio is the first row's one core against one core (the reference's own k-means: \
-         fitted once, then `predict`).{pools}\n"
+        "\nLike for like on one core: the first row's one-core column (the reference's own k-means: fitted \
+         once, then `predict`). On the whole machine, each as it runs by default: the second row's last \
+         column.{pools}\n"
     );
     Ok(())
 }
@@ -396,34 +450,17 @@ pub fn main(args: &[String], root: &Path) -> Result<()> {
         .unwrap_or(false);
     if py_ok {
         eprintln!("bench: running the scikit-learn reference pipeline (this takes a while)");
-        match reference(&script, &gt, &["--one-core"])? {
-            Ok(p) => {
-                let ps = p["seconds"].as_f64().unwrap_or(f64::NAN);
-                let pw = p["ms_per_window"].as_f64().unwrap_or(f64::NAN);
-                let _ = writeln!(
-                    md,
-                    "## Side by side: the paper's pipeline in scikit-learn + kneed\n\n\
-                     `xtask/python/reference_pipeline.py --one-core` on the same events (12-NN elbow with kneed, \
-                     DBSCAN min_samples 10 keeping core points, k-means fitted once then `predict`; file reading \
-                     excluded; the process on one CPU, its thread pools of one thread):\n\n\
-                     | | seconds | ms per window | M events/s |\n|---|---|---|---|\n\
-                     | scikit-learn reference, one core | {ps:.2} | {pw:.2} | {:.3} |\n\
-                     | evtrack, one core | {pipeline_s:.3} | {:.3} | {:.1} |\n\n\
-                     evtrack is **{:.0}x** faster per window on one core ({:.0}x with {} threads, against the same \
-                     one-core reference). Stages of the reference (s): {}.\n",
-                    n as f64 / ps / 1e6,
-                    1000.0 * pipeline_s / windows,
-                    n as f64 / pipeline_s / 1e6,
-                    ps / pipeline_s,
-                    ps / threaded_s,
-                    j["threads"].as_u64().unwrap_or(0),
-                    stages_text(&p)
-                );
-            }
-            Err(e) => {
-                let _ = writeln!(md, "The scikit-learn reference failed: {e}");
-            }
-        }
+        let one = reference(&script, &gt, &["--one-core"])?;
+        let pooled = reference(&script, &gt, &[])?;
+        hands_side_by_side(
+            &mut md,
+            [&one, &pooled],
+            n,
+            windows,
+            pipeline_s,
+            threaded_s,
+            j["threads"].as_u64().unwrap_or(0),
+        );
         anchors_case(&mut md, &script, &anchors)?;
     } else {
         let msg = "Python with scikit-learn, kneed and numpy is not available: the side-by-side comparison was \
