@@ -199,14 +199,15 @@ fn anchors_evtrack(dir: &Path, threads: usize) -> Result<AnchorsRun> {
 /// The hands scene side by side: the scikit-learn reference on one core and with its default
 /// thread pools (`runs`), against evtrack's pipeline on one core (`one_s`) and with its `threads`
 /// (`many_s`); the ratios one core against one core, and each on the whole machine as it runs by
-/// default.
+/// default; and stage for stage on one core (evtrack's framing, noise removal and clustering:
+/// the stages the reference times).
 fn hands_side_by_side(
     md: &mut String,
     runs: [&std::result::Result<serde_json::Value, String>; 2],
     n: usize,
     windows: f64,
-    one_s: f64,
-    many_s: f64,
+    [one_s, many_s]: [f64; 2],
+    [framing_s, denoise_s, clustering_s]: [f64; 3],
     threads: u64,
 ) {
     let _ = writeln!(
@@ -247,6 +248,22 @@ fn hands_side_by_side(
         ms[1] / per_window(many_s),
         ms[0] / per_window(many_s),
     );
+    if let Ok(p) = runs[0] {
+        let st = |k: &str| p["stages"][k].as_f64().unwrap_or(f64::NAN);
+        let (elbow_dbscan, kmeans) = (st("elbow") + st("dbscan"), st("kmeans"));
+        let _ = writeln!(
+            md,
+            "Stage for stage on one core (the reference times only its elbow, DBSCAN and k-means; evtrack's \
+             totals above also hold its hulls, overlaps, tracking and per-event labels): noise removal \
+             {elbow_dbscan:.2} s against {denoise_s:.3} s (**{:.0}x**), clustering {kmeans:.2} s against \
+             {clustering_s:.3} s ({:.0}x), the three against evtrack's framing, noise removal and clustering \
+             ({:.3} s) {:.0}x.\n",
+            elbow_dbscan / denoise_s,
+            kmeans / clustering_s,
+            framing_s + denoise_s + clustering_s,
+            (elbow_dbscan + kmeans) / (framing_s + denoise_s + clustering_s),
+        );
+    }
 }
 
 /// The anchors' baseline case side by side: 33 ms windows of about 5k events on a DAVIS346 (the
@@ -452,15 +469,9 @@ pub fn main(args: &[String], root: &Path) -> Result<()> {
         eprintln!("bench: running the scikit-learn reference pipeline (this takes a while)");
         let one = reference(&script, &gt, &["--one-core"])?;
         let pooled = reference(&script, &gt, &[])?;
-        hands_side_by_side(
-            &mut md,
-            [&one, &pooled],
-            n,
-            windows,
-            pipeline_s,
-            threaded_s,
-            j["threads"].as_u64().unwrap_or(0),
-        );
+        let stages = [f("framing_s"), f("denoise_s"), f("clustering_s")];
+        let threads = j["threads"].as_u64().unwrap_or(0);
+        hands_side_by_side(&mut md, [&one, &pooled], n, windows, [pipeline_s, threaded_s], stages, threads);
         anchors_case(&mut md, &script, &anchors)?;
     } else {
         let msg = "Python with scikit-learn, kneed and numpy is not available: the side-by-side comparison was \
