@@ -9,6 +9,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 mod frames;
+mod manifest;
 mod outputs;
 // @@modules (one line per subcommand module)
 mod convert;

@@ -26,6 +26,7 @@ use evtrack_io::{GifWriter, check_track_windows, commit_all, read_labels, read_t
 use evtrack_viz::{Canvas, colors, id_color};
 
 use crate::frames::{GIF_NAME, frame_entries, frame_name};
+use crate::manifest::Manifest;
 
 /// Draw each window of a recording as a PNG (the synthetic frame, or events
 /// coloured by label with hulls, centroids and velocities), optionally an
@@ -37,8 +38,10 @@ pub struct Args {
     /// How to read the input (overrides of what the reader detects).
     #[command(flatten)]
     pub read: crate::info::ReadArgs,
-    /// Output directory (created if needed): frame_00000.png, ... and run.gif. Frames and a
-    /// run.gif of an earlier render there that this run does not rewrite are removed.
+    /// Output directory (created if needed): frame_00000.png, ... , run.gif and render.json (the
+    /// frames written, each with its SHA-256). Frames and a run.gif of an earlier render there
+    /// that this run does not rewrite are removed; a frame_NNNNN.png that render did not write
+    /// there, or that changed since (a painted mask), stops the render before anything is touched.
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
     /// How to cut the recording into windows: aps, aps-drop-tail, time:US or
@@ -161,6 +164,7 @@ fn window_mode(objects: &[&ObjectState]) -> Option<&'static str> {
 /// Runs `evtrack render`.
 pub fn run(args: Args) -> anyhow::Result<()> {
     crate::outputs::refuse_a_non_directory("--out", &args.out)?;
+    crate::manifest::refuse_unknown_frames(&args.out)?;
     let rec = crate::info::load_checked(&args.input, &args.read)?.recording;
     let res = rec.resolution();
     let events = rec.events();
@@ -322,7 +326,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     } else {
         eprintln!("wrote {n} frames to {}", args.out.display());
     }
-    remove_earlier_outputs(&args.out, &stale)
+    remove_earlier_outputs(&args.out, &stale)?;
+    Manifest::of_frames(&args.out, n)?.write(&args.out)
 }
 
 /// The files of an earlier render in `dir` that this one (`frames` frames `0..frames`, and

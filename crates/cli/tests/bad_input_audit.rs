@@ -508,12 +508,12 @@ fn render_removes_the_frames_of_an_earlier_render_it_does_not_rewrite() {
     let (rec, _, _) = labelled(d.path());
     let out = d.path().join("fr");
     std::fs::create_dir(&out).unwrap();
-    // an earlier render of 60 frames with a GIF, and files that are not render's
-    for i in 0..60 {
-        std::fs::write(out.join(format!("frame_{i:05}.png")), b"old").unwrap();
-    }
+    // an earlier render of 40 frames with a GIF, and files that are not render's
+    let o = evtrack(&["render", s(&rec), "--window", "count:1", "--out", s(&out), "--gif"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let old_first = std::fs::read(out.join("frame_00000.png")).unwrap();
     let keep = ["run.gif.bak", "notes.txt", "frame_7.png", "frame_00009.PNG", "mask_00005.png"];
-    for name in ["run.gif"].iter().chain(&keep) {
+    for name in &keep {
         std::fs::write(out.join(name), b"old").unwrap();
     }
     std::fs::create_dir(out.join("frame_00070.png")).unwrap();
@@ -521,12 +521,12 @@ fn render_removes_the_frames_of_an_earlier_render_it_does_not_rewrite() {
     std::fs::write(&elsewhere, b"a user's file").unwrap();
     #[cfg(unix)]
     std::os::unix::fs::symlink(&elsewhere, out.join("frame_00080.png")).unwrap();
-    // 4 windows: frames 4 to 59 and run.gif stayed, read as part of this render
+    // 4 windows: frames 4 to 39 and run.gif stayed, read as part of this render
     let o = evtrack(&["render", s(&rec), "--window", "count:10", "--out", s(&out)]);
     assert!(o.status.success(), "{}", stderr(&o));
     let err = stderr(&o);
     assert!(
-        err.contains("removed 56 frames (frame_00004.png .. frame_00059.png) and run.gif of an earlier render from"),
+        err.contains("removed 36 frames (frame_00004.png .. frame_00039.png) and run.gif of an earlier render from"),
         "{err}"
     );
     let mut names: Vec<String> =
@@ -534,17 +534,66 @@ fn render_removes_the_frames_of_an_earlier_render_it_does_not_rewrite() {
     names.sort();
     let mut want: Vec<String> = (0..4).map(|i| format!("frame_{i:05}.png")).collect();
     want.extend(keep.iter().map(|k| k.to_string()));
+    want.push("render.json".into());
     want.push("frame_00070.png".into());
     #[cfg(unix)]
     want.push("frame_00080.png".into());
     want.sort();
     assert_eq!(names, want, "only render's own earlier outputs are removed");
-    assert!(std::fs::read(out.join("frame_00000.png")).unwrap() != b"old");
+    assert!(std::fs::read(out.join("frame_00000.png")).unwrap() != old_first);
     assert_eq!(std::fs::read(&elsewhere).unwrap(), b"a user's file");
     // a rerun with the GIF removes nothing and says nothing of it
     let o = evtrack(&["render", s(&rec), "--window", "count:10", "--out", s(&out), "--gif"]);
     assert!(o.status.success() && !stderr(&o).contains("removed"), "{}", stderr(&o));
     assert!(out.join("run.gif").is_file());
+}
+
+#[test]
+fn render_leaves_frames_it_did_not_write_untouched() {
+    let d = tempfile::tempdir().unwrap();
+    let (rec, labels, _) = labelled(d.path());
+    // masks painted for `evtrack label`, given to render as --out by mistake
+    let masks = d.path().join("masks");
+    std::fs::create_dir(&masks).unwrap();
+    for i in 0..6 {
+        evtrack_io::png::write_gray_png_raw(&masks.join(format!("frame_{i:05}.png")), 20, 10, &[i as u8; 200]).unwrap();
+    }
+    let before = |dir: &Path| -> Vec<(String, Vec<u8>)> {
+        let mut v: Vec<_> = std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| {
+                let e = e.unwrap();
+                (e.file_name().to_string_lossy().into_owned(), std::fs::read(e.path()).unwrap())
+            })
+            .collect();
+        v.sort();
+        v
+    };
+    let masks_before = before(&masks);
+    let err = fails(&evtrack(&["render", s(&rec), "--labels", s(&labels), "--out", s(&masks), "--gif"]));
+    assert!(
+        err.contains(
+            "frame_00000.png, frame_00001.png, frame_00002.png and 3 more were not written there by evtrack render"
+        ),
+        "{err}"
+    );
+    assert_eq!(before(&masks), masks_before, "nothing in the directory was touched");
+    // a frame of an earlier render painted over: the rerun stops, the painting stays
+    let out = d.path().join("frames");
+    let o = evtrack(&["render", s(&rec), "--window", "count:10", "--out", s(&out)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(out.join("render.json").is_file());
+    let o = evtrack(&["render", s(&rec), "--window", "count:10", "--out", s(&out)]);
+    assert!(o.status.success(), "a rerun over its own frames: {}", stderr(&o));
+    evtrack_io::png::write_gray_png_raw(&out.join("frame_00002.png"), 20, 10, &[7; 200]).unwrap();
+    let painted = std::fs::read(out.join("frame_00002.png")).unwrap();
+    let err = fails(&evtrack(&["render", s(&rec), "--window", "count:20", "--out", s(&out)]));
+    assert!(
+        err.contains("frame_00002.png was not written there by evtrack render, or changed since it wrote it"),
+        "{err}"
+    );
+    assert_eq!(std::fs::read(out.join("frame_00002.png")).unwrap(), painted);
+    assert!(out.join("frame_00003.png").is_file(), "frames past the new last one were not removed");
 }
 
 #[test]
