@@ -39,7 +39,7 @@ fn main() -> std::process::ExitCode {
     match run() {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            eprintln!("error: {}", evtrack_core::error_text(e.as_ref()));
             std::process::ExitCode::FAILURE
         }
     }

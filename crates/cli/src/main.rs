@@ -108,71 +108,8 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {}", chain_text(&e));
+            eprintln!("error: {}", evtrack_core::error_text(e.as_ref()));
             ExitCode::FAILURE
         }
-    }
-}
-
-/// The error and its causes joined by `: `, each text once: a cause already contained in an
-/// earlier text is left out, a cause containing the previous text replaces it, and a cause
-/// starting with the file the previous text ends with (`reading the recording a.mat` then
-/// `a.mat: truncated ...`) does not repeat it (errors that print their source, and contexts
-/// that name the file their error names, would otherwise show the same words two to four times).
-fn chain_text(e: &anyhow::Error) -> String {
-    let mut parts: Vec<String> = Vec::new();
-    for cause in e.chain() {
-        let mut text = cause.to_string();
-        if parts.iter().any(|p| p.contains(&text)) {
-            continue;
-        }
-        match parts.last_mut() {
-            Some(last) if text.contains(last.as_str()) => *last = text,
-            Some(last) => {
-                if let Some((head, rest)) = text.split_once(": ")
-                    && !head.is_empty()
-                    && let Some(before) = last.strip_suffix(head)
-                    && (before.is_empty() || before.ends_with([' ', '/']))
-                {
-                    text = rest.to_string();
-                }
-                parts.push(text);
-            }
-            None => parts.push(text),
-        }
-    }
-    parts.join(": ")
-}
-
-#[cfg(test)]
-mod tests {
-    use super::chain_text;
-
-    #[test]
-    fn each_text_of_the_chain_is_shown_once() {
-        let os = std::io::Error::new(std::io::ErrorKind::ReadOnlyFilesystem, "writing ro/labels.csv: read-only");
-        #[derive(Debug)]
-        struct Named(std::io::Error);
-        impl std::fmt::Display for Named {
-            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-                write!(f, "ro/labels.csv: {}", self.0)
-            }
-        }
-        impl std::error::Error for Named {
-            fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
-                Some(&self.0)
-            }
-        }
-        let e = anyhow::Error::new(Named(os)).context("writing ro/labels.csv");
-        assert_eq!(chain_text(&e), "ro/labels.csv: writing ro/labels.csv: read-only");
-        let e = anyhow::anyhow!("cannot tell the time unit").context("reading the recording a.txt");
-        assert_eq!(chain_text(&e), "reading the recording a.txt: cannot tell the time unit");
-        let e = anyhow::anyhow!("dir/a.mat: truncated: x at byte 8").context("cannot read dir/a.mat");
-        assert_eq!(chain_text(&e), "cannot read dir/a.mat: truncated: x at byte 8");
-        // only a whole file name at the end is dropped
-        let e = anyhow::anyhow!("a.mat: truncated").context("cannot read dir/ba.mat");
-        assert_eq!(chain_text(&e), "cannot read dir/ba.mat: a.mat: truncated");
-        let e = anyhow::anyhow!("a.mat: truncated").context("cannot read dir/a.mat");
-        assert_eq!(chain_text(&e), "cannot read dir/a.mat: truncated");
     }
 }

@@ -1,7 +1,8 @@
 //! Shared types of evtrack: events, sensor resolution, recordings, windows
 //! ("synthetic frames"), the synthetic frame image, per-event label rows,
-//! per-window object states, an optimal assignment solver and the rounding of computed numbers
-//! in messages ([`Rounded`]).
+//! per-window object states, an optimal assignment solver, and for messages the rounding of
+//! computed numbers ([`Rounded`]) and the one-line text of an error with its causes
+//! ([`error_text`]).
 //!
 //! Architecture invariant: this crate does no IO and depends on nothing heavy,
 //! so that `evtrack-denoise` can be used alone on top of it.
@@ -17,6 +18,7 @@
 //! ```
 
 mod assign;
+mod error_text;
 mod event;
 mod frame;
 mod objects;
@@ -24,6 +26,7 @@ mod rounded;
 mod window;
 
 pub use assign::{AssignError, hungarian};
+pub use error_text::error_text;
 pub use event::{Event, EventError, Recording, Resolution};
 pub use frame::{FrameImage, GRAY, render_frame};
 pub use objects::{LabelRow, ObjectState, TrackMode};
