@@ -6,12 +6,17 @@
 //!   of the recording in time order, `frame` the APS window of the event (the paper's windows)
 //!   and `label` 0;
 //! - `{out}`: where the method writes the same rows, in the same order, with its labels (0 for
-//!   noise, any other number for an object; the ids need not match the truth's, they are
-//!   matched as in Table 1). It may change `frame` to its own windows: the per-window figures
-//!   use them.
+//!   noise, any other whole number for an object; the ids need not match the truth's, they are
+//!   matched as in Table 1; at most [`evtrack_eval::MAX_IDS`] distinct). `t_us`, `x`, `y`
+//!   and `p` must be those of `{events}`; `frame` is not read: the id switches are counted
+//!   over the recording's APS windows (the `frame` of `{events}`) for every method alike.
+//!
+//! A placeholder stands for a path already quoted for `sh` (`'/path/to/file'`); a placeholder
+//! the command quotes itself (`"{events}"`, `'{out}'`) is taken as the bare placeholder.
 //!
 //! `{mat}` is also offered: the same recording as a MAT v7.3 file with the DVSMOTION20 `davis`
-//! struct, for methods that read those.
+//! struct, for methods that read those. Its layout is DVSMOTION20's, not the CSV's: see the
+//! README's section on comparing a method for the conversion.
 //!
 //! Every dataset of the reproduction (the simulated scenes with their seeds, DVSMOTION20 hands
 //! when placed in `data/`) is written once under the output directory, every method is run on
@@ -56,8 +61,9 @@ pub struct Row {
     pub recall_macro: f64,
     /// Macro-averaged F1.
     pub f1_macro: f64,
-    /// Label id switches, summed over the recordings.
-    pub id_switches: u64,
+    /// Label id switches, the mean over the recordings (as the tables of `docs/results` give
+    /// them); `None` when the method failed.
+    pub id_switches: Option<f64>,
     /// Seconds, summed over the recordings (for a command: the whole process).
     pub seconds: f64,
     /// Why the method has no figures here (it failed, timed out or wrote bad labels on one of
@@ -91,18 +97,23 @@ const EVTRACK: &str = "evtrack";
 /// How long one run of a method may take, unless `--timeout` says otherwise (seconds).
 pub const DEFAULT_TIMEOUT_S: u64 = 3600;
 
-/// The rows of the `{events}` file of `rec`: label 0, frame = APS window (events after the last
-/// APS frame are in the last window).
-pub fn event_rows(rec: &Recording) -> Result<Vec<LabelRow>> {
+/// Each event's APS window (events after the last APS frame are in the last window): the
+/// `frame` of `{events}` and the windows every method's id switches are counted over.
+pub fn aps_frames(rec: &Recording) -> Result<Vec<u32>> {
     let wins = windows(rec, &WindowRule::Aps { keep_tail: true }).context("cutting the recording into APS windows")?;
     let mut frame = vec![0u32; rec.events().len()];
     for w in &wins {
         frame[w.range.clone()].fill(w.index as u32);
     }
+    Ok(frame)
+}
+
+/// The rows of the `{events}` file of `rec`: label 0, frame = APS window ([`aps_frames`]).
+pub fn event_rows(rec: &Recording) -> Result<Vec<LabelRow>> {
     Ok(rec
         .events()
         .iter()
-        .zip(frame)
+        .zip(aps_frames(rec)?)
         .map(|(e, f)| LabelRow { t_us: e.t, x: e.x, y: e.y, p: e.p, frame: f, label: 0 })
         .collect())
 }
@@ -117,7 +128,7 @@ fn row(dataset: &str, method: &str, reports: &[LabelReport], seconds: f64) -> Ro
         precision_macro: m(|r| r.whole_recording.precision_macro),
         recall_macro: m(|r| r.whole_recording.recall_macro),
         f1_macro: m(|r| r.whole_recording.f1_macro),
-        id_switches: reports.iter().map(|r| r.id_switches).sum(),
+        id_switches: Some(repro::mean(reports.iter().map(|r| r.id_switches as f64))),
         seconds,
     }
 }
@@ -131,19 +142,29 @@ fn failed_row(dataset: &str, method: &str, error: String) -> Row {
         precision_macro: f64::NAN,
         recall_macro: f64::NAN,
         f1_macro: f64::NAN,
-        id_switches: 0,
+        id_switches: None,
         seconds: f64::NAN,
         error: Some(error),
     }
 }
 
 /// `command` with each placeholder of `values` replaced, in one pass: a value that holds a
-/// placeholder's text is not replaced again.
+/// placeholder's text is not replaced again. The values are quoted for `sh` already, so a
+/// placeholder in quotes of the command's own (`"{out}"`, `'{out}'`) is replaced with its quotes.
 fn fill(command: &str, values: &[(&str, String)]) -> String {
     let mut out = String::with_capacity(command.len());
     let mut rest = command;
     'scan: while !rest.is_empty() {
         for (key, value) in values {
+            for q in ["\"", "'"] {
+                if let Some(after) =
+                    rest.strip_prefix(q).and_then(|r| r.strip_prefix(key)).and_then(|r| r.strip_prefix(q))
+                {
+                    out.push_str(value);
+                    rest = after;
+                    continue 'scan;
+                }
+            }
             if let Some(after) = rest.strip_prefix(key) {
                 out.push_str(value);
                 rest = after;
@@ -202,11 +223,13 @@ pub fn compare(datasets: &[Dataset], methods: &[Method], dir: &Path, timeout: st
         // evtrack: Table 1's hybrid k-means cell after DBSCAN
         let cfg = repro::config("kmeans", true, true, ds.objects())?;
         let (mut reports, mut seconds) = (Vec::new(), 0.0);
-        for l in &ds.runs {
+        // every row's id switches over the recordings' APS windows (evtrack's windows here)
+        let frames: Vec<Vec<u32>> = ds.runs.iter().map(|l| aps_frames(&l.recording)).collect::<Result<_>>()?;
+        for (l, frames) in ds.runs.iter().zip(&frames) {
             let t = Instant::now();
             let out = run(&l.recording, &cfg).with_context(|| format!("evtrack on {}", ds.key))?;
             seconds += t.elapsed().as_secs_f64();
-            reports.push(score_labels(&l.truth, &out.labels, &out.frames())?);
+            reports.push(score_labels(&l.truth, &out.labels, frames)?);
         }
         rows.push(row(&ds.key, "evtrack", &reports, seconds));
         // the recordings as files, once (before the methods: a file no method reads is not written)
@@ -226,7 +249,7 @@ pub fn compare(datasets: &[Dataset], methods: &[Method], dir: &Path, timeout: st
         for m in methods {
             let (mut reports, mut seconds) = (Vec::new(), 0.0);
             let mut failure = None;
-            for (l, (stem, events, mat)) in ds.runs.iter().zip(&inputs) {
+            for ((l, frames), (stem, events, mat)) in ds.runs.iter().zip(&frames).zip(&inputs) {
                 let out = PathBuf::from(format!("{}.{}.labels.csv", stem.display(), m.name));
                 let _ = std::fs::remove_file(&out);
                 let cmd = fill(
@@ -242,14 +265,14 @@ pub fn compare(datasets: &[Dataset], methods: &[Method], dir: &Path, timeout: st
                         evtrack_io::check_label_rows(&pred, l.recording.events(), &out)
                             .with_context(|| format!("method {}'s output", m.name))?;
                         let labels: Vec<u32> = pred.iter().map(|r| r.label).collect();
-                        let frames: Vec<u32> = pred.iter().map(|r| r.frame).collect();
-                        score_labels(&l.truth, &labels, &frames).with_context(|| format!("scoring method {}", m.name))
+                        score_labels(&l.truth, &labels, frames).with_context(|| format!("scoring method {}", m.name))
                     });
                 match scored {
                     Ok(r) => reports.push(r),
                     Err(e) => {
-                        eprintln!("compare: {e:#}");
-                        failure = Some(format!("{e:#}"));
+                        let why = evtrack_core::error_text(e.as_ref());
+                        eprintln!("compare: {why}");
+                        failure = Some(why);
                         break;
                     }
                 }
@@ -273,7 +296,10 @@ pub fn markdown(rows: &[Row], datasets: &[Dataset]) -> String {
     let mut md = String::from(
         "# Methods compared on the datasets of `cargo xtask repro`\n\nWritten by `cargo xtask compare`. Per-event scores \
          in percent, ids matched once for the whole recording (Hungarian), precision, recall and F1 macro-averaged over \
-         the classes (noise included), as in Table 1; means over a dataset's recordings, id switches and seconds summed. \
+         the classes (noise included; a predicted id matched to no true object is a class of its own, with precision \
+         and recall 0, as scikit-learn's macro average over the union of the labels), as in Table 1; id switches \
+         (changes of a true object's majority predicted id from one APS window to the next) and the scores are \
+         means over a dataset's recordings, seconds summed. \
          `evtrack`: hybrid k-means after DBSCAN noise removal, k from the truth. Its seconds are its pipeline's, in \
          process, on the recording in memory; a method's are its whole process (start-up, reading `{events}` or \
          `{mat}`, writing `{out}`).\n",
@@ -291,13 +317,13 @@ pub fn markdown(rows: &[Row], datasets: &[Dataset]) -> String {
             }
             let _ = writeln!(
                 md,
-                "| {} | {:.2} | {:.2} | {:.2} | {:.2} | {} | {:.2} |",
+                "| {} | {:.2} | {:.2} | {:.2} | {:.2} | {:.1} | {:.2} |",
                 r.method,
                 100.0 * r.accuracy,
                 100.0 * r.precision_macro,
                 100.0 * r.recall_macro,
                 100.0 * r.f1_macro,
-                r.id_switches,
+                r.id_switches.unwrap_or(f64::NAN),
                 r.seconds
             );
         }
@@ -370,5 +396,9 @@ mod tests {
         assert_eq!(fill("cp {events} {out}", &values), "cp '/d/pl{out}' '/d/o.csv'");
         assert_eq!(fill("é{out}{out}x", &values), "é'/d/o.csv''/d/o.csv'x");
         assert_eq!(fill("no placeholder", &values), "no placeholder");
+        // the command's own quotes around a placeholder give way to the value's
+        assert_eq!(fill("cp \"{events}\" '{out}'", &values), "cp '/d/pl{out}' '/d/o.csv'");
+        // quotes around more than the placeholder are the command's
+        assert_eq!(fill("echo \"in {out}\"", &values), "echo \"in '/d/o.csv'\"");
     }
 }

@@ -16,16 +16,22 @@ fn commands_are_scored_beside_evtrack_and_bad_ones_are_named() {
     let dir = tempfile::tempdir().unwrap();
     // all noise (the events file as it is) and a split of the sensor into halves
     let halves = "awk -F, 'BEGIN{OFS=\",\"} NR==1{print;next}{$6=($2<43)?1:2; print}' {events} > {out}";
-    let methods = [method("noise", "cp {events} {out}"), method("halves", halves)];
+    // the halves again with every `frame` set to 0, and quoted by the command itself
+    let halves_frame0 =
+        "awk -F, 'BEGIN{OFS=\",\"} NR==1{print;next}{$6=($2<43)?1:2; $5=0; print}' \"{events}\" > '{out}'";
+    let methods = [method("noise", "cp {events} {out}"), method("halves", halves), method("halves0", halves_frame0)];
     let long = Duration::from_secs(DEFAULT_TIMEOUT_S);
     let rows = compare(&datasets, &methods, dir.path(), long).unwrap();
     let names: Vec<&str> = rows.iter().map(|r| r.method.as_str()).collect();
-    assert_eq!(names, ["evtrack", "noise", "halves"]);
+    assert_eq!(names, ["evtrack", "noise", "halves", "halves0"]);
     // labelling everything noise is right exactly on the noise events
     let truth = &datasets[0].runs[0].truth;
     let noise_share = truth.iter().filter(|&&t| t == 0).count() as f64 / truth.len() as f64;
     assert!((rows[1].accuracy - noise_share).abs() < 1e-12, "{} vs {noise_share}", rows[1].accuracy);
-    assert_eq!(rows[1].id_switches, 0);
+    assert_eq!(rows[1].id_switches, Some(0.0));
+    // a method's own `frame` column is not read: the id switches are over the APS windows
+    assert!(rows[2].id_switches.is_some_and(|n| n > 0.0), "{:?}", rows[2]);
+    assert_eq!((rows[3].accuracy, rows[3].id_switches), (rows[2].accuracy, rows[2].id_switches));
     // evtrack: the reduced Table 1's hybrid k-means cell after noise removal
     let table = std::fs::read_to_string(xtask::workspace_root().join("docs/results/quick/sim_hands.csv")).unwrap();
     let cell = table
@@ -49,6 +55,7 @@ fn commands_are_scored_beside_evtrack_and_bad_ones_are_named() {
         method("short", "head -n 100 {events} > {out}"),
         method("slow", "sleep 30 & sleep 30; cp {events} {out}"),
         method("noise", "echo chatter; cp {events} {out}"),
+        method("nothing", "true {events} {out}"),
     ];
     let t = std::time::Instant::now();
     let rows = compare(&datasets, &methods, dir.path(), Duration::from_secs(1)).unwrap();
@@ -58,6 +65,10 @@ fn commands_are_scored_beside_evtrack_and_bad_ones_are_named() {
     let msg = why("short");
     assert!(msg.contains("short") && msg.contains("99 data rows") && msg.contains("one row per event"), "{msg}");
     assert!(why("slow").contains("timed out after 1 s"), "{}", why("slow"));
+    // (the file's error once, not again as its source)
+    let msg = why("nothing");
+    assert_eq!(msg.matches("No such file or directory").count(), 1, "{msg}");
+    assert!(rows.iter().filter(|r| r.error.is_some()).all(|r| r.id_switches.is_none() && r.accuracy.is_nan()));
     let good = rows.iter().find(|r| r.method == "noise").unwrap();
     assert!(good.error.is_none() && (good.accuracy - noise_share).abs() < 1e-12);
     let md = markdown(&rows, &datasets);
