@@ -49,9 +49,13 @@ pub struct Args {
     #[arg(long, value_name = "pixels|xyt:S")]
     pub space: Option<String>,
     /// dbscan: raise an elbow eps (on pixels) to the smallest eps at which a full pixel disk holds
-    /// MinPts pixels (below it no pixel can be core). The reference code has no such floor.
-    #[arg(long)]
+    /// MinPts pixels (below it no pixel can be core). The default, as in `evtrack run`.
+    #[arg(long, overrides_with = "no_eps_floor")]
     pub eps_floor: bool,
+    /// dbscan: no eps floor, as the reference code (on dense windows the elbow lands near 1.5
+    /// px, and with MinPts 10 every pixel of such a window is removed).
+    #[arg(long, overrides_with = "eps_floor")]
+    pub no_eps_floor: bool,
     /// dbscan: percentile of the k-distance curve that caps the elbow eps and is the fallback.
     /// Default: 90.
     #[arg(long, value_name = "P")]
@@ -148,12 +152,13 @@ const DEFAULT_MAX_RATE_HZ: f64 = 1000.0;
 /// the option and the methods it applies to.
 fn refuse_unused_options(args: &Args) -> anyhow::Result<()> {
     use Method::*;
-    let options: [(&str, bool, &[Method]); 12] = [
+    let options: [(&str, bool, &[Method]); 13] = [
         ("--eps", args.eps.is_some(), &[Dbscan]),
         ("--min-pts", args.min_pts.is_some(), &[Dbscan]),
         ("--keep", args.keep.is_some(), &[Dbscan]),
         ("--space", args.space.is_some(), &[Dbscan]),
         ("--eps-floor", args.eps_floor, &[Dbscan]),
+        ("--no-eps-floor", args.no_eps_floor, &[Dbscan]),
         ("--cap-percentile", args.cap_percentile.is_some(), &[Dbscan]),
         ("--dt-us", args.dt_us.is_some(), &[Baf, Stcf]),
         ("--with-self", args.with_self, &[Baf, Stcf]),
@@ -183,7 +188,7 @@ fn dbscan_params(args: &Args) -> anyhow::Result<DbscanParams> {
         EpsRule::Elbow(ElbowParams {
             curve,
             cap_percentile: args.cap_percentile.unwrap_or(ElbowParams::default().cap_percentile),
-            lattice_floor: args.eps_floor,
+            lattice_floor: !args.no_eps_floor,
             ..Default::default()
         })
     };
@@ -312,8 +317,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let res = rec.resolution();
     let rule: WindowRule = match &args.window {
         Some(s) => s.parse().with_context(|| format!("--window '{s}'"))?,
-        None if rec.aps_timestamps().is_empty() => WindowRule::Time { t_a_us: 33_000 },
-        None => WindowRule::default(),
+        None => crate::info::default_window(&args.input, &rec),
     };
     crate::info::check_window_count(&args.input, &rec, &rule)?;
     if args.method == Method::Hotpixel {

@@ -110,6 +110,26 @@ pub fn check_sensor(path: &Path, l: &Loaded) -> anyhow::Result<()> {
 /// 50 GB.
 pub const MAX_WINDOWS: i128 = 1_000_000;
 
+/// The windows of a 33 ms accumulation time (the paper's APS frame period, about 30 fps) for a
+/// recording without APS frames.
+pub const DEFAULT_TIME_WINDOW_US: i64 = 33_000;
+
+/// The window rule when none is given: `aps` (the reference's windows), or for a recording
+/// without APS frame timestamps (Prophesee RAW, a DVXplorer's AEDAT4, text) windows of
+/// [`DEFAULT_TIME_WINDOW_US`], said on standard error.
+pub fn default_window(path: &Path, rec: &evtrack_core::Recording) -> WindowRule {
+    if !rec.aps_timestamps().is_empty() {
+        return WindowRule::default();
+    }
+    eprintln!(
+        "{}: no APS frame timestamps: windows of {} ms (--window time:{DEFAULT_TIME_WINDOW_US}; give --window to \
+         choose)",
+        path.display(),
+        DEFAULT_TIME_WINDOW_US / 1000
+    );
+    WindowRule::Time { t_a_us: DEFAULT_TIME_WINDOW_US }
+}
+
 /// Refuses a `time:US` or `count:N` rule that cuts `rec` into more than [`MAX_WINDOWS`]
 /// windows, before any window is made.
 pub fn check_window_count(path: &Path, rec: &evtrack_core::Recording, rule: &WindowRule) -> anyhow::Result<()> {

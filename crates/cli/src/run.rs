@@ -120,7 +120,7 @@ pub fn config_from(args: &Args) -> anyhow::Result<PipelineConfig> {
 
 /// Runs the subcommand.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let cfg = config_from(&args)?;
+    let mut cfg = config_from(&args)?;
     if args.print_config {
         // (the rules that follow the noise removal are left out unless set, so that they still
         // follow it when the file's denoise.method is changed)
@@ -155,6 +155,18 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             let t = std::time::Instant::now();
             let loaded = crate::info::load_checked(p, &args.read)?;
             let read_s = t.elapsed().as_secs_f64();
+            if loaded.recording.aps_timestamps().is_empty()
+                && matches!(cfg.window, evtrack_core::WindowRule::Aps { .. })
+            {
+                if let Some(w) = &args.window {
+                    bail!(
+                        "{}: the recording has no APS frame timestamps, so --window {w} makes no window; give \
+                         --window time:US or count:N",
+                        p.display()
+                    );
+                }
+                cfg.window = crate::info::default_window(p, &loaded.recording);
+            }
             crate::info::check_window_count(p, &loaded.recording, &cfg.window)?;
             make_out()?;
             (loaded.recording, None, p.display().to_string(), Some(read_s))

@@ -217,3 +217,34 @@ fn a_hot_pixel_calibration_longer_than_the_recording_is_refused() {
     let r = evtrack(&["denoise", i, "--out", o, "--method", "hotpixel", "--calibration-us", "39000"]);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
 }
+
+/// The README's example (`--eps elbow --min-pts 10`) floors eps as `evtrack run` does: on the
+/// hands scene's dense windows the elbow lands near 1.5 px, where with MinPts 10 no pixel can be
+/// core, and without the floor (`--no-eps-floor`, the reference code) those windows lose every
+/// event.
+#[test]
+fn the_elbow_eps_is_floored_by_default_as_in_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let sim = simulate(&Scene::named("hands").unwrap().with_frames(20), 1).unwrap();
+    let input = dir.path().join("sim.mat");
+    write_recording(&input, &sim.recording, OutFormat::MatV7).unwrap();
+    let windows_of = |extra: &[&str]| -> Vec<serde_json::Value> {
+        let (out, report) = (dir.path().join("clean.mat"), dir.path().join("eps.json"));
+        let mut args = vec!["denoise", input.to_str().unwrap(), "--method", "dbscan", "--eps", "elbow"];
+        args.extend(["--min-pts", "10", "--out", out.to_str().unwrap(), "--report", report.to_str().unwrap()]);
+        args.extend(extra);
+        let o = evtrack(&args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&report).unwrap()).unwrap();
+        v["windows"].as_array().unwrap().clone()
+    };
+    let emptied = |ws: &[serde_json::Value]| {
+        ws.iter().filter(|w| w["events_in"].as_u64() > Some(1000) && w["events_out"] == 0).count()
+    };
+    let floored = windows_of(&[]);
+    assert_eq!(emptied(&floored), 0, "a busy window lost every event");
+    assert!(floored.iter().any(|w| w["raised_to_floor"] == true));
+    assert_eq!(windows_of(&["--eps-floor"]), floored, "--eps-floor is the default");
+    let bare = windows_of(&["--no-eps-floor"]);
+    assert!(emptied(&bare) > 0 && bare.iter().all(|w| w["raised_to_floor"] == false));
+}

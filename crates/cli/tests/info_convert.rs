@@ -86,10 +86,24 @@ fn prophesee_raw_files_are_read_and_run() {
     let Some(evt2) = shared("expelliarmus_evt2_sample.raw") else { return };
     let dir = tempfile::tempdir().unwrap();
     let out_dir = dir.path().join("run");
-    // no APS frames: the default window rule is refused with the way out
+    // no APS frames: without --window, 33 ms windows (as `evtrack denoise` takes), said; --window
+    // aps is refused with the way out, before the output directory is made
     let o = evtrack(&["run", evt2.to_str().unwrap(), "--out", out_dir.to_str().unwrap()]);
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(!o.status.success() && err.contains("--window time:US"), "{err}");
+    assert!(o.status.success() && err.contains("no APS frame timestamps: windows of 33 ms"), "{err}");
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out_dir.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["parameters"]["window"], "time:33000");
+    let elsewhere = dir.path().join("aps");
+    let o = evtrack(&["run", evt2.to_str().unwrap(), "--out", elsewhere.to_str().unwrap(), "--window", "aps"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success()
+            && err.contains("no APS frame timestamps, so --window aps")
+            && err.contains("--window time:US"),
+        "{err}"
+    );
+    assert!(!elsewhere.exists());
     // one blob moving on a circle, in 5 ms windows: one track through all 11 windows
     let o = evtrack(&[
         "run",
