@@ -36,12 +36,7 @@ use evtrack_viz::{ID_PALETTE, Rgb};
 
 use crate::frames::{frame_entries, frame_name};
 
-/// Make per-event ground truth from masks: one PNG per window
-/// (DIR/frame_00000.png, ...), sensor-sized, each object painted in its own
-/// colour. Gray/black/white = background (0); evtrack's palette colour i =
-/// id i (1..=24); colours from --colors FILE as listed; any other colour a
-/// new id (25, 26, ...) in order of first appearance (files in window order,
-/// pixels row by row).
+/// The options of `evtrack label` (its help text is on the subcommand in `main.rs`).
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Input recording (MAT v5/v7/v7.3 davis struct, AEDAT4, Prophesee RAW EVT 2.0/3.0, text or CSV).

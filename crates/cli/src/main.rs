@@ -42,12 +42,41 @@ enum Command {
     /// Convert a recording between MAT v5/v7/v7.3, AEDAT4 and Prophesee RAW EVT 2.0/3.0 (in), text and CSV (--mat-version 5|7|7.3).
     Convert(convert::Args),
     /// Find and track the moving objects of a recording (the hybrid method); without input, a built-in scene.
+    ///
+    /// Writes DIR/labels.csv (one row per input event, in input order: t_us,x,y,p,frame,label;
+    /// label 0 = noise or removed, else the object id, the same through the run), DIR/tracks.csv
+    /// (per window and object: id, mode, centroid, velocity, hull) and DIR/summary.json
+    /// (parameters, per-stage seconds, events per second, per-window eps). Without IN, simulates a
+    /// scene (--scene, default the built-in hands scene, 60 frames), also writes DIR/scene.mat and
+    /// DIR/truth_labels.csv (the scene's exact labels) and prints the per-event accuracy.
+    ///
+    /// Defaults: k-means, hybrid, DBSCAN noise removal with the elbow eps, 2 clusters, APS windows
+    /// (33 ms windows for a recording without APS frames); --print-config prints every setting.
+    /// Options override the --config file, which overrides the defaults.
     Run(run::Args),
     /// Simulate a scene (hands, cars, crowd or a .toml file): PREFIX.mat, PREFIX_gt.csv (exact labels), PREFIX_tracks.csv.
     Simulate(simulate::Args),
     /// Draw each window as a PNG (synthetic frame, or events coloured by label with hulls and velocities); --gif for an animation.
     Render(render::Args),
     /// Make per-event ground truth (label CSV) from hand-drawn PNG masks, one per window.
+    ///
+    /// The masks: DIR/frame_00000.png, frame_00001.png, ... (the names `evtrack render` gives the
+    /// synthetic frames, so that a mask can be painted over a copy of its frame), sensor-sized,
+    /// any PNG colour type, each object painted in a colour of its own. Every event of a window
+    /// gets the id of its mask's colour at its pixel:
+    ///
+    /// 1. gray, black and white (within --tolerance of gray) are background, id 0;
+    ///
+    /// 2. a colour listed in --colors FILE gets the id given there;
+    ///
+    /// 3. evtrack's palette colour i (the colour `evtrack render --labels` draws id i in) is
+    ///    id i, for i in 1..=24;
+    ///
+    /// 4. any other colour gets a new id (25, 26, ... and above every id of --colors), in
+    ///    order of first appearance (files in window order, pixels row by row); the same colour
+    ///    is the same id in every file, and the table of new colours is printed.
+    ///
+    /// A window without a mask gets label 0 for its events (with a warning).
     Label(label::Args),
     /// Score predicted labels (and tracks) against ground truth: accuracy, P/R/F1, IoU, MOTA, IDF1.
     Eval(eval::Args),

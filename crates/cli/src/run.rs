@@ -14,17 +14,7 @@ use serde_json::json;
 /// Frames of the built-in scene when no input is given (a few seconds of work).
 pub const BUILTIN_FRAMES: u32 = 60;
 
-/// Find and track the moving objects of a recording (the hybrid method).
-///
-/// Writes DIR/labels.csv (one row per input event, in input order:
-/// `t_us,x,y,p,frame,label`, label 0 = noise or removed, else the object id),
-/// DIR/tracks.csv (per window and object: id, mode, centroid, velocity, hull)
-/// and DIR/summary.json (parameters, per-stage seconds, events per second,
-/// per-window eps). Without IN, runs on the built-in simulated `hands` scene
-/// (60 frames), also writes DIR/scene.mat and DIR/truth_labels.csv and prints
-/// the per-event accuracy. Defaults: evtrack_track::PipelineConfig::default
-/// (k-means, hybrid, DBSCAN noise removal, 2 clusters, APS windows); command
-/// line options override the --config file, which overrides the defaults.
+/// The options of `evtrack run` (its help text is on the subcommand in `main.rs`).
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Input recording (MAT v5/v7/v7.3 davis struct, AEDAT4, Prophesee RAW EVT 2.0/3.0, text or CSV).
@@ -41,35 +31,38 @@ pub struct Args {
     /// exit: a starting point for a --config file.
     #[arg(long)]
     pub print_config: bool,
-    /// Clustering algorithm: kmeans, minibatch, gmm, birch or cure.
+    /// Clustering algorithm: kmeans, minibatch, gmm, birch or cure. Default: kmeans.
     #[arg(long, value_name = "NAME")]
     pub algorithm: Option<String>,
-    /// hybrid (warm starts + tracking through overlaps) or regular (each window alone).
+    /// hybrid (warm starts + tracking through overlaps) or regular (each window alone). Default: hybrid.
     #[arg(long, value_name = "MODE")]
     pub mode: Option<String>,
     /// Noise removal: dbscan (paper: drop DBSCAN noise), dbscan-core (reference: keep core points) or none.
+    /// Default: dbscan (elbow eps raised to the lattice floor, MinPts 10).
     #[arg(long, value_name = "METHOD")]
     pub denoise: Option<String>,
-    /// Number of objects K (at most 64), or auto (silhouette, 1 to 6), or auto:MIN-MAX.
+    /// Number of objects K (at most 64), or auto (silhouette, 1 to 6), or auto:MIN-MAX. Default: 2.
     #[arg(long, value_name = "K|auto")]
     pub clusters: Option<String>,
-    /// Windows: aps, aps-drop-tail, time:US or count:N.
+    /// Windows: aps, aps-drop-tail, time:US or count:N. Default: aps, or time:33000 for a recording
+    /// without APS frames.
     #[arg(long, value_name = "RULE")]
     pub window: Option<String>,
     /// Pipeline configuration TOML: every key is optional (--print-config prints them all, with
     /// the values this run would use); options given here override it.
     #[arg(long, value_name = "FILE.toml")]
     pub config: Option<PathBuf>,
-    /// Seed of every random choice (and of the built-in scene).
+    /// Seed of every random choice (and of the simulated scene without IN). Default: 0.
     #[arg(long, value_name = "N")]
     pub seed: Option<u64>,
-    /// Built-in scene used without IN: hands, cars, crowd or empty (background noise only).
-    #[arg(long, value_name = "NAME", default_value = "hands", conflicts_with = "input")]
+    /// Scene simulated without IN: hands, cars, crowd, empty (background noise only) or a scene
+    /// file (.toml, as `evtrack simulate --save-scene` writes).
+    #[arg(long, value_name = "NAME|FILE.toml", default_value = "hands", conflicts_with = "input")]
     pub scene: String,
-    /// Frames of the built-in scene (25 per second; a scene of more than 100 M events is refused).
-    #[arg(long, value_name = "N", default_value_t = BUILTIN_FRAMES, conflicts_with = "input",
-          value_parser = clap::value_parser!(u32).range(1..))]
-    pub frames: u32,
+    /// Frames of the simulated scene (25 per second in the built-in ones; a scene of more than
+    /// 100 M events is refused). Default: 60 for a built-in scene, a scene file's own.
+    #[arg(long, value_name = "N", conflicts_with = "input", value_parser = clap::value_parser!(u32).range(1..))]
+    pub frames: Option<u32>,
     /// Threads in all: the tracker's thread and N - 1 more, which share the framing and noise
     /// removal of the windows ahead of it (and, with --clusters auto, the candidates' fits);
     /// 1 runs everything on one core. The output is the same for any number. Default: the
@@ -172,10 +165,18 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             (loaded.recording, None, p.display().to_string(), Some(read_s))
         }
         None => {
-            make_out()?;
-            let scene = evtrack_sim::Scene::named(&args.scene)?.with_frames(args.frames);
+            let (scene, from_file) = crate::simulate::scene_from(&args.scene)?;
+            let scene = match (args.frames, from_file) {
+                (Some(f), _) => scene.with_frames(f),
+                (None, false) => scene.with_frames(BUILTIN_FRAMES),
+                (None, true) => scene,
+            };
+            scene.validate().with_context(|| format!("scene {}", args.scene))?;
+            crate::simulate::check_size(&scene)?;
             let sim = evtrack_sim::simulate(&scene, cfg.seed)?;
-            let desc = format!("built-in scene {} ({} frames, seed {})", args.scene, args.frames, cfg.seed);
+            make_out()?;
+            let what = if from_file { "scene file" } else { "built-in scene" };
+            let desc = format!("{what} {} ({} frames, seed {})", args.scene, scene.frames, cfg.seed);
             eprintln!("no input given: simulating the {desc}");
             let scene_path = out_dir.join("scene.mat");
             write_recording(&scene_path, &sim.recording, OutFormat::MatV7)
@@ -246,8 +247,17 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let summary_staged = crate::outputs::stage_json(&summary_path, &summary)?;
     // (each error names its file)
     commit_all([labels_staged, tracks_staged, summary_staged])?;
+    // (without an input, the simulated scene's files too)
+    let scene_files = match &args.input {
+        None => format!(
+            " (and the scene: {}, {})",
+            out_dir.join("scene.mat").display(),
+            out_dir.join("truth_labels.csv").display()
+        ),
+        Some(_) => String::new(),
+    };
     println!(
-        "{} events, {} windows in {:.3} s ({:.2} M events/s, writing labels.csv included); wrote {}, {}, {}",
+        "{} events, {} windows in {:.3} s ({:.2} M events/s, writing labels.csv included); wrote {}, {}, {}{scene_files}",
         n_events,
         out.windows.len(),
         out.timings.total_s,

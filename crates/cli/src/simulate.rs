@@ -66,16 +66,19 @@ fn parse_resolution(text: &str) -> anyhow::Result<(u16, u16)> {
     }
 }
 
+/// A built-in scene by name, or a scene file (a name ending `.toml`, or any existing file), and
+/// whether it came from a file.
+pub fn scene_from(spec: &str) -> anyhow::Result<(Scene, bool)> {
+    if spec.ends_with(".toml") || Path::new(spec).is_file() {
+        let text = std::fs::read_to_string(spec).with_context(|| format!("reading scene file {spec}"))?;
+        return Ok((Scene::from_toml(&text).with_context(|| format!("scene file {spec}"))?, true));
+    }
+    Ok((Scene::named(spec)?, false))
+}
+
 /// Loads a built-in scene or a TOML file and applies the overrides.
 fn load_scene(args: &Args) -> anyhow::Result<Scene> {
-    let looks_like_file = args.scene.ends_with(".toml") || Path::new(&args.scene).is_file();
-    let mut scene = if looks_like_file {
-        let text =
-            std::fs::read_to_string(&args.scene).with_context(|| format!("reading scene file {}", args.scene))?;
-        Scene::from_toml(&text).with_context(|| format!("scene file {}", args.scene))?
-    } else {
-        Scene::named(&args.scene)?
-    };
+    let (mut scene, _) = scene_from(&args.scene)?;
     if let Some(res) = &args.resolution {
         let (w, h) = parse_resolution(res)?;
         scene = scene.with_resolution(w, h);
@@ -148,7 +151,7 @@ fn why_no_events(scene: &Scene) -> String {
 /// Refuses a sensor too large for per-pixel maps before anything is simulated (it aborted on a
 /// failed allocation). A noise rate whose events would not fit in memory the simulator refuses
 /// itself (`SimError::TooMuchNoise`, which [`run`] words with this command's options).
-fn check_size(scene: &Scene) -> anyhow::Result<()> {
+pub fn check_size(scene: &Scene) -> anyhow::Result<()> {
     let pixels = usize::from(scene.width) * usize::from(scene.height);
     if pixels > evtrack_core::Resolution::MAX_MAP_PIXELS {
         bail!(

@@ -240,3 +240,49 @@ fn the_printed_config_is_a_config_file_and_the_input_is_never_overwritten() {
     assert!(!o.status.success() && err.contains("the input"), "{err}");
     assert_eq!(std::fs::read_to_string(&rec).unwrap(), "t,x,y,p\n0,1,1,1\n1000,2,2,0\n");
 }
+
+#[test]
+fn a_scene_file_runs_as_the_built_in_scenes_do() {
+    let dir = tempfile::tempdir().unwrap();
+    let prefix = dir.path().join("s");
+    let o = evtrack(&[
+        "simulate",
+        "--frames",
+        "4",
+        "--resolution",
+        "87x65",
+        "--save-scene",
+        "--out",
+        prefix.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let scene = dir.path().join("s_scene.toml");
+    // the file's own 4 frames (not the built-in scenes' 60), and the same events as simulate's
+    // at the same seed
+    let out = dir.path().join("q");
+    let o = evtrack(&["run", "--scene", scene.to_str().unwrap(), "--seed", "1", "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("simulating the scene file"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(String::from_utf8_lossy(&o.stdout).contains("truth_labels.csv"), "the final line names the scene's files");
+    assert_eq!(lines(&out.join("truth_labels.csv")), lines(&dir.path().join("s_gt.csv")));
+    // --frames overrides the file's
+    let o = evtrack(&["run", "--scene", scene.to_str().unwrap(), "--frames", "2", "--out", out.to_str().unwrap()]);
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("(2 frames, seed 0)"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    // a missing or bad file is named, and no output directory is made
+    let none = dir.path().join("none");
+    let o = evtrack(&["run", "--scene", "nope.toml", "--out", none.to_str().unwrap()]);
+    assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("nope.toml"));
+    std::fs::write(dir.path().join("bad.toml"), "name = 3").unwrap();
+    let bad = dir.path().join("bad.toml");
+    let o = evtrack(&["run", "--scene", bad.to_str().unwrap(), "--out", none.to_str().unwrap()]);
+    assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("bad.toml"));
+    assert!(!none.exists());
+}
