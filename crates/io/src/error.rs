@@ -22,7 +22,8 @@ pub enum IoError {
     /// The file is none of the supported formats.
     #[error(
         "{}: not a recognised event recording ({reason}); accepted: MAT v5/v7/v7.3 (.mat), AEDAT4 (.aedat4), \
-         text `t x y p` (.txt, .csv)",
+         Prophesee RAW EVT 2.0/3.0 (.raw; `--input-format evt2` or `evt3` for one without its `%` header), text \
+         `t x y p` (.txt, .csv)",
         file.display()
     )]
     UnknownFormat {

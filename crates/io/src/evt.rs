@@ -301,11 +301,37 @@ fn decode_evt3(data: &[u8], start: usize, file: &Path) -> Result<Decoded, IoErro
 
 /// Reads a Prophesee RAW file in EVT 2.0 or EVT 3.0 (see the module docs).
 pub(crate) fn read_evt(bytes: &[u8], file: &Path, opts: &ReadOptions) -> Result<(Recording, ReadReport), IoError> {
-    let header = parse_header(bytes).ok_or_else(|| IoError::UnknownFormat {
-        file: file.to_path_buf(),
-        reason: "a Prophesee RAW file starts with `% ` header lines (`% evt 3.0`, ...); this one has none".into(),
-    })?;
-    let format = raw_encoding(&header).map_err(|reason| IoError::UnknownFormat { file: file.to_path_buf(), reason })?;
+    // The encoding given (`--input-format evt2|evt3`) is taken over the header's, which a file
+    // may lack or get wrong; said in a warning where the header names another.
+    let given = opts.format.filter(|f| matches!(f, InFormat::Evt2 | InFormat::Evt3));
+    let header = match (parse_header(bytes), given) {
+        (Some(h), _) => h,
+        (None, Some(_)) => RawHeader { lines: Vec::new(), data_start: 0 },
+        (None, None) => {
+            return Err(IoError::UnknownFormat {
+                file: file.to_path_buf(),
+                reason: "a Prophesee RAW file starts with `% ` header lines (`% evt 3.0`, ...); this one has none; \
+                         give its encoding (`--input-format evt2` or `evt3`) to read it without one"
+                    .into(),
+            });
+        }
+    };
+    let mut given_warning = None;
+    let format = match (raw_encoding(&header), given) {
+        (Ok(announced), Some(g)) if announced != g => {
+            given_warning =
+                Some(format!("the RAW header announces {announced}, and the events were read as {g} (--input-format)"));
+            g
+        }
+        (_, Some(g)) => g,
+        (Ok(announced), None) => announced,
+        (Err(reason), None) => {
+            return Err(IoError::UnknownFormat {
+                file: file.to_path_buf(),
+                reason: format!("{reason}; give the encoding (`--input-format evt2` or `evt3`)"),
+            });
+        }
+    };
     let (word, name) = if format == InFormat::Evt2 { (4, "Prophesee EVT 2.0") } else { (2, "Prophesee EVT 3.0") };
     let start = header.data_start;
     let data = &bytes[start..];
@@ -395,6 +421,7 @@ pub(crate) fn read_evt(bytes: &[u8], file: &Path, opts: &ReadOptions) -> Result<
     report.resolution = Decision { value: SensorSize { width: res.width, height: res.height }, origin, reason };
     report.notes = notes;
     report.warnings = warnings;
+    report.warnings.extend(given_warning);
     check_order(file, &mut d.events, opts.sort, &mut report)?;
     let rec = finish(file, res, d.events, Vec::new(), &mut report)?;
     Ok((rec, report))
@@ -475,6 +502,53 @@ mod tests {
         assert_eq!(ev, [(2 << 6 | 5, 7, 1, true), (2 << 6 | 6, 639, 479, false)]);
         assert_eq!((report.width, report.height), (640, 480));
         assert!(report.notes.iter().any(|n| n.starts_with("1 CD events before the first time-high")));
+    }
+
+    #[test]
+    fn a_given_encoding_is_taken_over_the_header() {
+        let words = w16(&[0x8001, 0x6002, 0x0003, 0x2805]);
+        let given =
+            |f| ReadOptions { format: Some(f), resolution: Some(Resolution::new(32, 8)), ..ReadOptions::default() };
+        let read_as = |bytes: &[u8], f| read_evt(bytes, Path::new("t.raw"), &given(f));
+        // no header at all: read with the encoding and size given
+        let (rec, _) = read_as(&words, InFormat::Evt3).unwrap();
+        assert_eq!(rec.events().iter().map(|e| (e.t, e.x, e.y)).collect::<Vec<_>>(), [(4098, 5, 3)]);
+        let e = read(&words).unwrap_err().to_string();
+        assert!(e.contains("--input-format evt2") && e.contains("has none"), "{e}");
+        // a header naming no encoding, or another one: the given encoding, the latter with a warning
+        let (_, report) = read_as(
+            &raw(
+                "% geometry 32x8
+",
+                &words,
+            ),
+            InFormat::Evt3,
+        )
+        .unwrap();
+        assert!(report.warnings.is_empty(), "{:?}", report.warnings);
+        let (rec, report) = read_as(
+            &raw(
+                "% evt 2.0
+",
+                &words,
+            ),
+            InFormat::Evt3,
+        )
+        .unwrap();
+        assert_eq!(rec.events().len(), 1);
+        assert!(
+            report.warnings.iter().any(|w| w.contains("announces evt2") && w.contains("read as evt3")),
+            "{:?}",
+            report.warnings
+        );
+        let e = read(&raw(
+            "% geometry 32x8
+",
+            &words,
+        ))
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("no `% evt`") && e.contains("--input-format"), "{e}");
     }
 
     #[test]
