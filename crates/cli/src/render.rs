@@ -21,7 +21,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
-use evtrack_core::{Event, ObjectState, TrackMode, WindowRule, render_frame, windows};
+use evtrack_core::{Event, ObjectState, Resolution, TrackMode, WindowRule, render_frame, windows};
 use evtrack_io::{GifWriter, check_track_windows, commit_all, read_labels, read_tracks, stage_gray_png, stage_rgb_png};
 use evtrack_viz::{Canvas, colors, id_color};
 
@@ -195,6 +195,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         Some(p) => {
             let t = read_tracks(&p)?;
             tracing::info!(file = %p.display(), rows = t.len(), "drawing tracks");
+            warn_far_off_sensor(&p, &t, res);
             t
         }
         None => Vec::new(),
@@ -328,6 +329,33 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     remove_earlier_outputs(&args.out, &stale)?;
     Manifest::of_frames(&args.out, n)?.write(&args.out)
+}
+
+/// Warns when tracks lie far off the sensor (centroids more than half the sensor's size outside
+/// it: an object tracked through the sensor's edge is predicted a little outside, never that
+/// far), which is what the tracks of another recording (another sensor) look like.
+fn warn_far_off_sensor(path: &Path, tracks: &[ObjectState], res: Resolution) {
+    let (w, h) = (f64::from(res.width), f64::from(res.height));
+    let far = |o: &&ObjectState| {
+        let [x, y] = o.centroid;
+        x < -0.5 * w || x > 1.5 * w || y < -0.5 * h || y > 1.5 * h
+    };
+    let off: Vec<&ObjectState> = tracks.iter().filter(far).collect();
+    if let Some(first) = off.first() {
+        eprintln!(
+            "warning: {}: {} of its {} object rows have centroids far outside the {}x{} sensor (first: id {} in \
+             window {} at ({:.1}, {:.1})): the tracks of another recording?",
+            path.display(),
+            off.len(),
+            tracks.len(),
+            res.width,
+            res.height,
+            first.id,
+            first.window,
+            first.centroid[0],
+            first.centroid[1]
+        );
+    }
 }
 
 /// The files of an earlier render in `dir` that this one (`frames` frames `0..frames`, and

@@ -227,7 +227,18 @@ fn render_with_labels_and_tracks_draws_ids_hulls_and_mode() {
         .collect();
     write_tracks(&d.path().join("tracks.csv"), &tracks).unwrap();
     let out_dir = d.path().join("viz");
-    ok(&evtrack(&["render", s(&rec_path), "--labels", s(&labels), "--out", s(&out_dir), "--gif"]));
+    let o = evtrack(&["render", s(&rec_path), "--labels", s(&labels), "--out", s(&out_dir), "--gif"]);
+    ok(&o);
+    assert!(!String::from_utf8_lossy(&o.stderr).contains("far outside"), "{}", String::from_utf8_lossy(&o.stderr));
+    // tracks of a larger sensor (640 x 480) are drawn, with a warning
+    let far: Vec<ObjectState> = tracks.iter().map(|t| ObjectState { centroid: [544.0, 400.0], ..t.clone() }).collect();
+    let far_path = d.path().join("far_tracks.csv");
+    write_tracks(&far_path, &far).unwrap();
+    let far_dir = d.path().join("far");
+    let o = evtrack(&["render", s(&rec_path), "--labels", s(&labels), "--tracks", s(&far_path), "--out", s(&far_dir)]);
+    ok(&o);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("4 of its 4 object rows have centroids far outside the 60x40 sensor"), "{err}");
     let img = read_png_rgb(&out_dir.join("frame_00001.png")).unwrap();
     assert_eq!((img.width, img.height), (120, 80), "default scale 2 with labels");
     let count = |c: [u8; 3]| img.pixels.chunks_exact(3).filter(|p| *p == c).count();
