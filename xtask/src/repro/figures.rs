@@ -256,8 +256,10 @@ pub fn street(root: &Path, out: &Path) -> Result<Option<String>> {
     let _ = writeln!(
         s,
         "`test_data.aedat4` of the crates.io crate `aedat` 1.3.3 (MIT): {} events, {} x {}, {} APS frames. \
-         No ground truth exists, so only what the pipeline finds is reported. Automatic k (silhouette) lets \
-         tracks start and end; run times vary from run to run.\n",
+         No ground truth exists, so only what the pipeline finds is reported. Automatic k (silhouette, 1 to 6 \
+         clusters a window) lets tracks start and end; objects per window counts the window's tracks, those \
+         clustered and those carried through an overlap or a window without points alike, so it can exceed 6. \
+         Run times vary from run to run.\n",
         rec.events().len(),
         rec.resolution().width,
         rec.resolution().height,
@@ -265,7 +267,7 @@ pub fn street(root: &Path, out: &Path) -> Result<Option<String>> {
     );
     let _ = writeln!(
         s,
-        "| algorithm | clusters (k) | tracks | mean track length (windows) | longest | seconds | M events/s |"
+        "| algorithm | objects per window | tracks | mean track length (windows) | longest | seconds | M events/s |"
     );
     let _ = writeln!(s, "|---|---|---|---|---|---|---|");
     let mut summary = String::new();

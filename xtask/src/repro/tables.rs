@@ -144,8 +144,11 @@ pub fn markdown(r: &DatasetResult) -> String {
     let _ = writeln!(
         s,
         "Per-event scores in percent, ids matched once for the whole recording (Hungarian); precision, recall \
-         and F1 are macro averages over the classes (noise included). Each cell: ours (paper's Table 1, \
-         DVSMOTION20 hands). With several seeds: mean ± standard deviation.\n"
+         and F1 are macro averages over the classes (noise included; a predicted id matched to no true object \
+         is a class with precision and recall 0). Each cell: ours (paper's Table 1, DVSMOTION20 hands). With \
+         several seeds: mean ± standard deviation. The scenarios are the paper's: regular (every window \
+         clustered alone) or hybrid (warm starts from the previous centroids, tracking through overlaps), \
+         \"with noise\" (no noise removal) or \"without noise\" (after DBSCAN noise removal).\n"
     );
     let _ = write!(s, "| scenario | metric |");
     for a in ALGORITHM_TITLES {
@@ -172,7 +175,9 @@ pub fn markdown(r: &DatasetResult) -> String {
     );
     let _ = writeln!(
         s,
-        "## Beyond the paper\n\nPer-window accuracy: ids matched separately in every window (forgives id swaps). \
+        "## Beyond the paper\n\nPer-window accuracy: the unweighted mean over windows of the accuracy with ids \
+         matched separately in each window (it forgives id swaps, and counts a sparse window as much as a busy \
+         one, so it can be below the whole-recording accuracy). \
          Label id switches: changes of the majority predicted id of a true object between windows. MOTA, IDF1 and \
          track id switches: CLEAR MOT / identity metrics of the tracks against the true trajectories (centroid \
          match threshold {} px).\n",
