@@ -122,12 +122,23 @@ pub struct ElbowReport {
 /// The smallest eps at which a completely filled integer lattice gives every pixel at least
 /// `min_pts` neighbours (itself included): below it, DBSCAN on pixels finds no core point at all
 /// (for example an elbow eps of 1.6 with MinPts 10: the 3 x 3 disk holds only 9 pixels).
-/// 0 for `min_pts <= 1`.
+/// 0 for `min_pts <= 1`. A `min_pts` above [`crate::MAX_MIN_PTS`] (which the DBSCAN parameters
+/// refuse) is taken as that bound.
 pub fn lattice_eps_floor(min_pts: usize) -> f64 {
-    let r = (min_pts as f64).sqrt().ceil() as i64 + 1;
-    let mut d2: Vec<i64> = (-r..=r).flat_map(|dx| (-r..=r).map(move |dy| dx * dx + dy * dy)).collect();
-    d2.sort_unstable();
-    (d2[min_pts.clamp(1, d2.len()) - 1] as f64).sqrt()
+    let m = min_pts.clamp(1, crate::MAX_MIN_PTS) as u64;
+    // lattice points within squared distance `d2` of a pixel, itself included (Gauss's circle)
+    let within = |d2: u64| -> u64 {
+        let r = d2.isqrt();
+        (0..=r).map(|dx| (2 * (d2 - dx * dx).isqrt() + 1) * if dx == 0 { 1 } else { 2 }).sum()
+    };
+    // the m-th smallest squared distance: the least d2 with at least m points within it (the
+    // disk of squared radius m holds more than m points)
+    let (mut lo, mut hi) = (0u64, m);
+    while lo < hi {
+        let mid = (lo + hi) / 2;
+        if within(mid) >= m { hi = mid } else { lo = mid + 1 }
+    }
+    (lo as f64).sqrt()
 }
 
 /// The floor [`ElbowParams::lattice_floor`] applies: [`lattice_eps_floor`]`(min_pts)`, and at
@@ -383,6 +394,10 @@ pub fn k_distance_curve<const D: usize>(points: &[[f64; D]], k: usize, kind: Cur
     if k == 0 {
         return Vec::new();
     }
+    if D == 0 {
+        // (points of no dimension are all at distance 0 from each other)
+        return vec![0.0; points.len()];
+    }
     reduce(&knn_points(points, k), k, kind)
 }
 
@@ -504,6 +519,20 @@ mod tests {
         assert_eq!(lattice_eps_floor(10), 2.0);
         assert_eq!(lattice_eps_floor(13), 2.0);
         assert_eq!(lattice_eps_floor(14), 5f64.sqrt());
+        assert_eq!(lattice_eps_floor(0), 0.0);
+        assert_eq!(k_distance_curve::<0>(&[[], []], 2, CurveKind::MeanOfK), [0.0, 0.0]);
+        // the definition: the min_pts-th smallest squared distance of the lattice, sorted
+        let r = 40i64;
+        let mut d2: Vec<i64> = (-r..=r).flat_map(|dx| (-r..=r).map(move |dy| dx * dx + dy * dy)).collect();
+        d2.sort_unstable();
+        for m in 1..=4000 {
+            assert_eq!(lattice_eps_floor(m), (d2[m - 1] as f64).sqrt(), "min_pts {m}");
+        }
+        // beyond MAX_MIN_PTS: its floor, with no table of that size (it aborted on a huge one)
+        let top = lattice_eps_floor(crate::MAX_MIN_PTS);
+        assert!(top > 500.0 && top < 600.0, "{top}");
+        assert_eq!(lattice_eps_floor(usize::MAX), top);
+        assert_eq!(lattice_floor_for(1 << 40), top);
     }
 
     #[test]

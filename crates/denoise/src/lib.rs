@@ -77,9 +77,9 @@ pub use window::{
     ValidDbscanParams, WindowReport, denoise_window,
 };
 
-/// The event and sensor types of the API (from `evtrack-core`), so that a user of this crate
-/// alone need not depend on that one too.
-pub use evtrack_core::{Event, Resolution};
+/// The event and sensor types of the API, and the cutting of a recording into windows (from
+/// `evtrack-core`), so that a user of this crate alone need not depend on that one too.
+pub use evtrack_core::{Event, Recording, Resolution, Window, WindowRule, windows};
 
 /// Window-like pixel sets for the unit tests.
 #[cfg(test)]

@@ -501,6 +501,14 @@ impl ValidDbscanParams {
                     .iter()
                     .map(|e| [e.x as f64, e.y as f64, (i128::from(e.t) - i128::from(t0)) as f64 * px_per_us])
                     .collect();
+                // (a time scale that puts the times beyond DBSCAN's coordinate limit is named
+                // here, before the elbow's curve turns it into an eps of NaN)
+                if let Some(index) = pts.iter().position(|q| !q[2].is_finite() || q[2].abs() > crate::MAX_COORDINATE) {
+                    let value = pts[index][2];
+                    return Err(
+                        DbscanError::CoordinateTooLarge { index, dim: 2, value, limit: crate::MAX_COORDINATE }.into()
+                    );
+                }
                 let (eps, elbow) = match p.eps {
                     EpsRule::Fixed(eps) => (eps, None),
                     EpsRule::Elbow(ep) => {
@@ -672,6 +680,14 @@ mod tests {
             ..Default::default()
         };
         assert_eq!(p.check().unwrap().min_pts(), 6);
+        // a scale that puts the times beyond the coordinate limit: named, for the elbow too (its
+        // curve made an eps of NaN, and the error spoke of that eps)
+        let ev: Vec<Event> = (0..100).map(|i| Event::new(i * 10, (i % 7) as u16, (i % 5) as u16, true)).collect();
+        for eps in [EpsRule::Elbow(ElbowParams::default()), EpsRule::Fixed(2.0)] {
+            let p = DbscanParams { space: Space::EventsXyt { px_per_us: 1e300 }, eps, ..Default::default() };
+            let e = p.check().unwrap().denoise_window(&ev, Resolution::new(8, 8)).unwrap_err();
+            assert!(matches!(e, DenoiseError::Dbscan(DbscanError::CoordinateTooLarge { index: 1, dim: 2, .. })), "{e}");
+        }
     }
 
     #[test]
