@@ -266,7 +266,8 @@ fn assign(triples: impl Iterator<Item = (u32, u32, u64)>) -> Result<Vec<(u32, u3
 /// The whole-recording matching of predicted ids to ground-truth ids: an
 /// optimal one-to-one assignment (Hungarian) maximising the number of events
 /// carrying both ids. Noise (0) is matched to noise and takes no part; pairs
-/// with no common event are never matched. Returns pairs sorted by predicted id.
+/// with no common event are never matched. Returns pairs sorted by predicted id. More than
+/// [`crate::MAX_IDS`] distinct ids on either side are refused ([`EvalError::TooManyIds`]).
 ///
 /// ```
 /// // predicted 7 covers true 1, predicted 9 covers true 2
@@ -277,6 +278,8 @@ pub fn match_ids(truth: &[u32], pred: &[u32]) -> Result<Vec<IdPair>, EvalError> 
     if pred.len() != truth.len() {
         return Err(EvalError::LengthMismatch { what: "predicted labels", expected: truth.len(), found: pred.len() });
     }
+    crate::check_id_count(pred.iter().copied(), "predicted labels")?;
+    crate::check_id_count(truth.iter().copied(), "ground-truth labels")?;
     let triples = truth.iter().zip(pred).map(|(&t, &p)| (t, p, 1u64));
     Ok(assign(triples)?
         .into_iter()

@@ -178,3 +178,7 @@ pub use labels::{
 };
 pub use report::{Averages, MetricsReport};
 pub use tracking::{DEFAULT_MATCH_THRESHOLD_PX, TrackingMetrics, TrackingParams, score_tracks};
+
+/// The label rows and object states the API takes (from `evtrack-core`), so that a user of this
+/// crate alone need not depend on that one too.
+pub use evtrack_core::{LabelRow, ObjectState, TrackMode};

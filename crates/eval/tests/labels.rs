@@ -281,6 +281,9 @@ fn more_distinct_ids_than_are_scored_is_an_error_not_an_abort() {
     );
     let e = evtrack_eval::score_labels(&pred, &truth, &window).unwrap_err();
     assert!(e.to_string().contains("ground-truth labels hold 5000 distinct ids, at most 1000"), "{e}");
+    // the matching alone too
+    let e = evtrack_eval::match_ids(&truth, &pred).unwrap_err();
+    assert!(matches!(e, evtrack_eval::EvalError::TooManyIds { ids: 5000, .. }), "{e}");
     // at the limit it scores
     let pred: Vec<u32> = (0..n).map(|i| i % 1000).collect();
     evtrack_eval::score_labels(&truth, &pred, &window).unwrap();
