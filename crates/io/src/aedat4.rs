@@ -198,7 +198,7 @@ pub(crate) fn read_aedat4(bytes: &[u8], file: &Path, opts: &ReadOptions) -> Resu
                 file: file.to_path_buf(),
                 what: "sensor resolution".into(),
                 reason: format!("event stream {ev_id} declares no sizeX/sizeY"),
-                hint: "give it (`--resolution WxH`)".into(),
+                hint: "give it (option resolution; `--resolution WxH`)".into(),
             });
         }
     };

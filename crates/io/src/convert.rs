@@ -791,7 +791,7 @@ fn detect_polarity(
             PolarityEncoding::ZeroOne,
             format!(
                 "{name} ({class}) holds only the value 1: read as ON (as in both {{0,1}} and {{-1,1}}); \
-                 give `--polarity 1,2` if 1 means OFF"
+                 give the encoding 1,2 (option polarity; `--polarity 1,2`) if 1 means OFF"
             ),
         ),
         (false, false, false, false) => (PolarityEncoding::ZeroOne, format!("{name} is empty")),
@@ -966,7 +966,7 @@ pub(crate) fn assemble(
                 Origin::Detected,
                 format!(
                     "no size in the file: inferred from the largest coordinates (x up to {max_x}, y up to {max_y}, \
-                     {b}-based); give the resolution (`--resolution WxH`) to set it"
+                     {b}-based); give the resolution (option resolution; `--resolution WxH`) to set it"
                 ),
             )
         }

@@ -22,7 +22,8 @@ pub enum IoError {
     /// The file is none of the supported formats.
     #[error(
         "{}: not a recognised event recording ({reason}); accepted: MAT v5/v7/v7.3 (.mat), AEDAT4 (.aedat4), \
-         Prophesee RAW EVT 2.0/3.0 (.raw; `--input-format evt2` or `evt3` for one without its `%` header), text \
+         Prophesee RAW EVT 2.0/3.0 (.raw; for one without its `%` header, the encoding given: option format, \
+         `--input-format evt2` or `evt3`), text \
          `t x y p` (.txt, .csv)",
         file.display()
     )]
@@ -179,7 +180,7 @@ pub enum IoError {
     /// Event timestamps go backwards and sorting was not asked for.
     #[error(
         "{}: timestamps go backwards at event {index} (0-based{}): {prev_us} us then {t_us} us; \
-         pass the sort option (`--sort`) to sort the events stably by time",
+         ask for sorting (option sort; `--sort`) to sort the events stably by time",
         file.display(),
         line.map_or_else(String::new, |l| format!("; line {l}"))
     )]

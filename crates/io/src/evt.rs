@@ -311,7 +311,7 @@ pub(crate) fn read_evt(bytes: &[u8], file: &Path, opts: &ReadOptions) -> Result<
             return Err(IoError::UnknownFormat {
                 file: file.to_path_buf(),
                 reason: "a Prophesee RAW file starts with `% ` header lines (`% evt 3.0`, ...); this one has none; \
-                         give its encoding (`--input-format evt2` or `evt3`) to read it without one"
+                         give its encoding (option format; `--input-format evt2` or `evt3`) to read it without one"
                     .into(),
             });
         }
@@ -328,7 +328,7 @@ pub(crate) fn read_evt(bytes: &[u8], file: &Path, opts: &ReadOptions) -> Result<
         (Err(reason), None) => {
             return Err(IoError::UnknownFormat {
                 file: file.to_path_buf(),
-                reason: format!("{reason}; give the encoding (`--input-format evt2` or `evt3`)"),
+                reason: format!("{reason}; give the encoding (option format; `--input-format evt2` or `evt3`)"),
             });
         }
     };
@@ -360,7 +360,7 @@ pub(crate) fn read_evt(bytes: &[u8], file: &Path, opts: &ReadOptions) -> Result<
                 reason: "the RAW header has no `geometry`, no `format` with width and height, and no known \
                          `plugin_name`"
                     .into(),
-                hint: "give it (`--resolution WxH`)".into(),
+                hint: "give it (option resolution; `--resolution WxH`)".into(),
             });
         }
     };

@@ -36,3 +36,7 @@ pub use recording::{
     Loaded, OutFormat, davis_struct, read_recording, read_recording_bytes, stage_recording, write_recording,
 };
 pub use tracks::{TRACKS_HEADER, check_track_windows, read_tracks, read_tracks_from, write_tracks, write_tracks_to};
+
+/// The types the readers and writers take and give (from `evtrack-core`), so that a user of this
+/// crate alone need not depend on that one too.
+pub use evtrack_core::{Event, LabelRow, ObjectState, Recording, Resolution, TrackMode};
