@@ -72,6 +72,21 @@ pub enum ClusterError {
         /// Its y.
         y: f64,
     },
+    /// A warm-start centroid lies so far from the origin that its distances could overflow.
+    #[error(
+        "warm-start centroid {index} at ({x:e}, {y:e}) is too far from the origin: every coordinate must be at \
+         most {limit:e} in magnitude"
+    )]
+    WarmTooLarge {
+        /// Index of the centroid.
+        index: usize,
+        /// Its x.
+        x: f64,
+        /// Its y.
+        y: f64,
+        /// The largest magnitude accepted ([`crate::MAX_COORDINATE`]).
+        limit: f64,
+    },
     /// Labels and points differ in length (silhouette, ARI).
     #[error("{labels} labels were given for {points} points: give one label per point")]
     LabelsLength {

@@ -174,16 +174,8 @@ impl ValidParams {
 /// squared distances, and an infinite total weight has no distribution).
 pub const MAX_COORDINATE: f64 = 1e100;
 
-pub(crate) fn validate_input(points: &[Point], k: usize, warm: Option<&[Point]>) -> Result<(), ClusterError> {
-    if k == 0 {
-        return Err(ClusterError::ZeroK);
-    }
-    if points.is_empty() {
-        return Err(ClusterError::NoPoints);
-    }
-    if k > points.len() {
-        return Err(ClusterError::KExceedsPoints { k, n: points.len() });
-    }
+/// Refuses a point that is not finite, or beyond [`MAX_COORDINATE`] in magnitude.
+pub(crate) fn check_points(points: &[Point]) -> Result<(), ClusterError> {
     if let Some(i) = points.iter().position(|p| !(p[0].is_finite() && p[1].is_finite())) {
         return Err(ClusterError::NonFinitePoint { index: i, x: points[i][0], y: points[i][1] });
     }
@@ -195,12 +187,29 @@ pub(crate) fn validate_input(points: &[Point], k: usize, warm: Option<&[Point]>)
             limit: MAX_COORDINATE,
         });
     }
+    Ok(())
+}
+
+pub(crate) fn validate_input(points: &[Point], k: usize, warm: Option<&[Point]>) -> Result<(), ClusterError> {
+    if k == 0 {
+        return Err(ClusterError::ZeroK);
+    }
+    if points.is_empty() {
+        return Err(ClusterError::NoPoints);
+    }
+    if k > points.len() {
+        return Err(ClusterError::KExceedsPoints { k, n: points.len() });
+    }
+    check_points(points)?;
     if let Some(w) = warm {
         if w.len() != k {
             return Err(ClusterError::WarmShape { k, got: w.len() });
         }
         if let Some(i) = w.iter().position(|p| !(p[0].is_finite() && p[1].is_finite())) {
             return Err(ClusterError::NonFiniteWarm { index: i, x: w[i][0], y: w[i][1] });
+        }
+        if let Some(i) = w.iter().position(|p| p[0].abs().max(p[1].abs()) > MAX_COORDINATE) {
+            return Err(ClusterError::WarmTooLarge { index: i, x: w[i][0], y: w[i][1], limit: MAX_COORDINATE });
         }
     }
     let distinct = count_distinct_up_to(points, k);

@@ -22,6 +22,7 @@ pub fn silhouette_score(points: &[Point], labels: &[usize]) -> Result<f64, Clust
     if labels.len() != points.len() {
         return Err(ClusterError::LabelsLength { labels: labels.len(), points: points.len() });
     }
+    crate::check_points(points)?;
     let n = points.len();
     let (compact, counts) = compact_labels(labels)?;
     let m = counts.len();

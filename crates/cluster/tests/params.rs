@@ -201,6 +201,21 @@ fn non_finite_warm_start() {
 }
 
 #[test]
+fn warm_start_too_far_out_and_silhouettes_of_bad_points() {
+    // (its distances overflowed, the ids were then silently not matched to the warm start)
+    let w = [[1e300, 0.0], [0.0, 5.0]];
+    for alg in [Algorithm::KMeans, Algorithm::Cure] {
+        let e = fit(&two_blobs(), 2, Some(&w), &ClusterParams::new(alg), 0).unwrap_err();
+        assert!(matches!(e, ClusterError::WarmTooLarge { index: 0, .. }), "{e}");
+    }
+    // the silhouette takes the points fit takes
+    let e = evtrack_cluster::silhouette_score(&[[f64::NAN, 0.0], [1.0, 1.0], [5.0, 5.0]], &[0, 1, 1]).unwrap_err();
+    assert!(matches!(e, ClusterError::NonFinitePoint { index: 0, .. }), "{e}");
+    let e = evtrack_cluster::silhouette_score(&[[0.0, 0.0], [1.0, 1e200], [5.0, 5.0]], &[0, 1, 1]).unwrap_err();
+    assert!(matches!(e, ClusterError::CoordinateTooLarge { index: 1, .. }), "{e}");
+}
+
+#[test]
 fn birch_threshold_too_large_for_k() {
     let mut p = ClusterParams::new(Algorithm::Birch);
     p.birch.threshold = 1e4;
