@@ -18,7 +18,9 @@ pub struct Args {
     /// seconds) or .csv (`t,x,y,p` header).
     pub output: PathBuf,
     /// MAT version to write: 5 (uncompressed Level 5), 7 (compressed Level 5), 7.3 (HDF5,
-    /// uncompressed, loadable by every MATLAB) or 7.3-deflate (HDF5 with deflate, MATLAB R2021b+).
+    /// uncompressed, loadable by every MATLAB) or 7.3-deflate (HDF5 with deflate, MATLAB R2021b+;
+    /// recordings of 65,536 to 16,777,215 events are written uncompressed, with a warning: libhdf5
+    /// 2.0 cannot open the compressed form the HDF5 writer makes of them).
     #[arg(long, value_name = "VERSION", value_parser = OutFormat::mat_version)]
     pub mat_version: Option<OutFormat>,
     #[command(flatten)]

@@ -41,7 +41,8 @@ pub struct Args {
     /// Number of hot pixels.
     #[arg(long)]
     hot_pixels: Option<u32>,
-    /// MAT file version: 5, 7, 7.3 (HDF5, as DVSMOTION20) or 7.3-deflate.
+    /// MAT file version: 5, 7, 7.3 (HDF5, as DVSMOTION20) or 7.3-deflate (uncompressed, with a
+    /// warning, for 65,536 to 16,777,215 events: see `evtrack convert --help`).
     #[arg(long, default_value = "7.3")]
     mat_version: String,
     /// Also write the resolved scene as PREFIX_scene.toml (to reproduce or edit it).

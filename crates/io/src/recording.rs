@@ -407,8 +407,8 @@ pub fn stage_recording(path: &Path, rec: &Recording, format: OutFormat) -> Resul
             crate::stage_write(path, |w| match format {
                 OutFormat::MatV5 => write_v5(w, &vars, &V5Options { compress: false, ..V5Options::default() }),
                 OutFormat::MatV7 => write_v5(w, &vars, &V5Options::default()),
-                OutFormat::MatV73 => write_v73(w, &vars, &V73Options { deflate: None }),
-                _ => write_v73(w, &vars, &V73Options { deflate: Some(4) }),
+                OutFormat::MatV73 => write_v73(w, &vars, &V73Options::default()),
+                _ => write_v73(w, &vars, &V73Options { deflate: Some(4), ..V73Options::default() }),
             })
         }
         OutFormat::Text | OutFormat::Csv => {

@@ -27,6 +27,10 @@ pub struct V73Options {
     /// file format, which MATLAB releases before R2021b cannot open; uncompressed files use the
     /// HDF5 1.8 format every MATLAB release reads.
     pub deflate: Option<u8>,
+    /// Deflate arrays of any length, also those of [`DEFLATE_BAD_LENGTHS`] elements, which
+    /// libhdf5 2.0 then cannot open (hdf5-pure, and so evtrack, reads them): for tests and
+    /// benchmarks of readers of compressed files. Off by default (see [`write_v73`]).
+    pub deflate_any_length: bool,
 }
 
 /// The header text written into the user block (MATLAB writes
@@ -35,9 +39,23 @@ pub const V73_HEADER_TEXT: &str = "MATLAB 7.3 MAT-file, Platform: evtrack-io, Cr
 
 /// Writes top-level variables as a MAT v7.3 file to `w`. Supported values:
 /// numeric and logical arrays, char arrays and 1x1 structs of those.
+///
+/// Deflate is left out (with a warning) when an array holds [`DEFLATE_BAD_LENGTHS`] elements:
+/// hdf5-pure 0.47 writes each compressed array as one chunk, and the size of a chunk of 65,536
+/// to 16,777,215 elements in 4 bytes where libhdf5 2.0 (h5py 3.16, the reference code's reader)
+/// requires the 3 the size needs, and refuses the dataset. hdf5-pure's MAT writer offers no
+/// smaller chunks, so those files are written uncompressed, which every reader opens.
 pub fn write_v73<W: Write>(w: W, vars: &[(String, MatValue)], opts: &V73Options) -> std::io::Result<()> {
     let mut options = Options::default();
-    if let Some(level) = opts.deflate {
+    let bad =
+        vars.iter().filter(|_| !opts.deflate_any_length).find_map(|(name, v)| bad_length_in(v).map(|n| (name, n)));
+    if let (Some(_), Some((name, n))) = (opts.deflate, bad) {
+        tracing::warn!(
+            "MAT v7.3 written without deflate: `{name}` holds an array of {n} elements, and a compressed array of \
+             65,536 to 16,777,215 elements would be unreadable by libhdf5 2.0 (h5py) as hdf5-pure 0.47 writes it"
+        );
+    }
+    if let (Some(level), None) = (opts.deflate, bad) {
         options.compression = Compression::Deflate { level: level.clamp(1, 9), shuffle: true };
         options.libver = hdf5_pure::LibVer::V110;
     }
@@ -48,6 +66,21 @@ pub fn write_v73<W: Write>(w: W, vars: &[(String, MatValue)], opts: &V73Options)
     let mut w = HeaderPatch { inner: w, written: 0 };
     mb.finish_to(&mut w).map_err(std::io::Error::other)?;
     Ok(())
+}
+
+/// Element counts of a compressed array that hdf5-pure 0.47 writes in a form libhdf5 2.0 refuses
+/// (see [`write_v73`]).
+pub const DEFLATE_BAD_LENGTHS: std::ops::RangeInclusive<usize> = 0x1_0000..=0xFF_FFFF;
+
+/// The element count of an array in `v` (structs searched through) within
+/// [`DEFLATE_BAD_LENGTHS`], if there is one.
+fn bad_length_in(v: &MatValue) -> Option<usize> {
+    match v {
+        MatValue::Numeric(a) => Some(a.dims.iter().product()).filter(|n| DEFLATE_BAD_LENGTHS.contains(n)),
+        MatValue::Char { text, .. } => Some(text.chars().count()).filter(|n| DEFLATE_BAD_LENGTHS.contains(n)),
+        MatValue::Struct(s) => s.elements.iter().flatten().find_map(bad_length_in),
+        _ => None,
+    }
 }
 
 /// Replaces the description text of the user block (bytes 0..116) with
@@ -506,9 +539,39 @@ mod tests {
             elements: vec![vec![arr]],
         });
         let mut out = Vec::new();
-        write_v73(&mut out, &[("s".into(), s)], &V73Options { deflate }).unwrap();
+        write_v73(&mut out, &[("s".into(), s)], &V73Options { deflate, deflate_any_length: true }).unwrap();
         std::fs::write(&p, out).unwrap();
         (dir, p, v)
+    }
+
+    /// Deflate only where libhdf5 2.0 can open the result: arrays of 65,536 to 16,777,215
+    /// elements are written uncompressed (hdf5-pure encodes their one chunk's size in a form
+    /// libhdf5 2.0 refuses), shorter ones deflated; the values come back either way.
+    #[test]
+    fn deflate_is_left_out_where_libhdf5_would_refuse_the_file() {
+        for (n, deflated) in [(65_535, true), (65_536, false), (300_000, false)] {
+            let dir = tempfile::tempdir().unwrap();
+            let p = dir.path().join("v.mat");
+            let v: Vec<f64> = (0..n).map(|i| i as f64).collect();
+            let arr = MatValue::Numeric(NumericArray {
+                class: MatClass::Double,
+                stored: StoredType::Double,
+                dims: vec![n, 1],
+                data: NumericData::F64(v.clone()),
+            });
+            let s = MatValue::Struct(StructArray {
+                dims: vec![1, 1],
+                field_names: vec!["v".into()],
+                elements: vec![vec![arr]],
+            });
+            let mut out = Vec::new();
+            write_v73(&mut out, &[("s".into(), s)], &V73Options { deflate: Some(4), ..V73Options::default() }).unwrap();
+            std::fs::write(&p, out).unwrap();
+            let src = V73Source::open(&p).unwrap();
+            let ds = src.file.dataset("s/v").unwrap();
+            assert_eq!(!ds.filters().is_empty(), deflated, "{n} elements");
+            assert_eq!(ds.read_f64().unwrap(), v, "{n} elements");
+        }
     }
 
     /// Shuffled and deflated integer columns of 1, 2 and 4 bytes (the gather from the byte
@@ -532,7 +595,8 @@ mod tests {
             });
             let p = dir.path().join(format!("{class}.mat"));
             let mut out = Vec::new();
-            write_v73(&mut out, &[("s".into(), st)], &V73Options { deflate: Some(4) }).unwrap();
+            write_v73(&mut out, &[("s".into(), st)], &V73Options { deflate: Some(4), deflate_any_length: true })
+                .unwrap();
             std::fs::write(&p, out).unwrap();
             let src = V73Source::open(&p).unwrap();
             let ds = src.file.dataset("s/v").unwrap();
