@@ -106,7 +106,11 @@ fn files() -> &'static Files {
         let v73_deflate = dir.path().join("hands_like_v73_deflate.mat");
         let v7 = dir.path().join("hands_like_v7.mat");
         write_recording(&v73, &rec, OutFormat::MatV73).unwrap();
-        write_recording(&v73_deflate, &rec, OutFormat::MatV73Deflate).unwrap();
+        // (deflated as MATLAB's own files are, also at this length, where `MatV73Deflate` leaves
+        // compression out for libhdf5's sake: the reader is what is measured)
+        let deflated = evtrack_io::mat::V73Options { deflate: Some(4), deflate_any_length: true };
+        let file = std::io::BufWriter::new(std::fs::File::create(&v73_deflate).unwrap());
+        evtrack_io::mat::write_v73(file, &[("davis".into(), evtrack_io::davis_struct(&rec))], &deflated).unwrap();
         write_recording(&v7, &rec, OutFormat::MatV7).unwrap();
         for p in [&v73, &v73_deflate, &v7] {
             let size = std::fs::metadata(p).unwrap().len();
