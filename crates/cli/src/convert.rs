@@ -55,19 +55,30 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     write_recording(&args.output, &l.recording, format)
         .with_context(|| format!("cannot write {}", args.output.display()))?;
     // (text and CSV have no place for APS frame timestamps: the writer drops them, and says so)
+    // (MAT files keep the APS frames' timestamps, not their pixels)
     let aps = match (l.report.aps_frames, format) {
         (0, _) => "no APS frames".to_string(),
         (n, OutFormat::Text | OutFormat::Csv) => format!("{n} APS frame timestamps dropped"),
-        (n, _) => format!("{n} APS frames"),
+        (n, _) => format!("{n} APS frame timestamps (not the frames' pixels)"),
+    };
+    // (CSV has only its header: the sensor size is inferred from the events when read back)
+    let size = match format {
+        OutFormat::Csv => format!(
+            "{}x{} (not kept in CSV: give --resolution {}x{} when reading it, or write text, which keeps it)",
+            l.report.width, l.report.height, l.report.width, l.report.height
+        ),
+        _ => format!("{}x{}", l.report.width, l.report.height),
     };
     println!(
-        "{} -> {}: {} events, {}x{}, {aps}, written as {}",
+        "{} -> {}: {} events, {size}, {aps}, written as {}",
         args.input.display(),
         args.output.display(),
         l.report.events,
-        l.report.width,
-        l.report.height,
         format.name()
     );
+    // what the reader found in the file and did not read (IMU and trigger packets, ...)
+    for note in l.report.notes.iter().filter(|n| n.contains("not read")) {
+        eprintln!("{}: {note}; not written", args.input.display());
+    }
     Ok(())
 }

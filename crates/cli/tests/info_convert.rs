@@ -142,6 +142,12 @@ fn given_options_that_the_data_contradict_or_the_format_ignores_are_warned_in_pl
     // text keeps no APS frame timestamps, and the summary line says so
     let said = String::from_utf8_lossy(&o.stdout);
     assert!(said.contains("10 APS frame timestamps dropped"), "{said}");
+    // nor (CSV) the sensor size, which the summary says how to give back
+    assert!(said.contains("(not kept in CSV: give --resolution"), "{said}");
+    let mat = dir.path().join("a.mat");
+    let o = evtrack(&["convert", src.to_str().unwrap(), mat.to_str().unwrap()]);
+    let said = String::from_utf8_lossy(&o.stdout);
+    assert!(said.contains("10 APS frame timestamps (not the frames' pixels)") && !said.contains("not kept"), "{said}");
     // info shows the warning with the report, once
     let o = evtrack(&["info", src.to_str().unwrap(), "--time-unit", "us"]);
     let all = format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));

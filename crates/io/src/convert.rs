@@ -459,6 +459,9 @@ pub(crate) struct Spec<'a> {
     pub size: Option<(String, NumericArray)>,
     /// APS timestamps and their name, if present.
     pub aps_t: Option<(String, NumericArray)>,
+    /// The time unit the file itself states (a text header's `t_s`, a `# t [s]` comment) and
+    /// why: taken unless the options give one, and not second-guessed by the detection.
+    pub time_unit: Option<(TimeUnit, String)>,
 }
 
 /// The error for the non-finite value `value` at `index` of column `field`.
@@ -901,9 +904,10 @@ pub(crate) fn assemble(
     // Time.
     let t = fetch(Col::T, Vec::new())?;
     check_len(&t, nt)?;
-    let (unit, origin, reason) = match opts.time_unit {
-        Some(u) => (u, Origin::Override, format!("given as {u}")),
-        None => {
+    let (unit, origin, reason) = match (opts.time_unit, &spec.time_unit) {
+        (Some(u), _) => (u, Origin::Override, format!("given as {u}")),
+        (None, Some((u, why))) => (*u, Origin::Format, why.clone()),
+        (None, None) => {
             let (u, r) = detect_time_unit(&t, nt, ct, file)?;
             (u, Origin::Detected, r)
         }

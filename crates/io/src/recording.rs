@@ -241,6 +241,7 @@ fn read_mat(
         default_base: (CoordinateBase::One, "MATLAB indexes pixels from 1, so 1-based is assumed for MAT files"),
         size,
         aps_t,
+        time_unit: None,
     };
     let paths = [layout.x.clone(), layout.y.clone(), layout.p.clone(), layout.t.clone()];
     let mut fetch = |c: Col, spare: Vec<f64>| {

@@ -31,6 +31,20 @@ fn column_of(name: &str) -> Option<Col> {
 }
 
 /// The time unit a header's time column names (`t_s`, `t_ms`, `t_us`, `t_ns`), if it names one.
+/// The time unit a comment names as `t [s]`, `t [ms]`, `t [us]` or `t [ns]` (as evtrack's text
+/// files' first line does).
+fn unit_comment(comment: &str) -> Option<TimeUnit> {
+    let (_, rest) = comment.split_once("t [")?;
+    let (unit, _) = rest.split_once(']')?;
+    Some(match unit.trim() {
+        "s" => TimeUnit::Seconds,
+        "ms" => TimeUnit::Milliseconds,
+        "us" | "µs" => TimeUnit::Microseconds,
+        "ns" => TimeUnit::Nanoseconds,
+        _ => return None,
+    })
+}
+
 fn unit_of(name: &str) -> Option<TimeUnit> {
     Some(match name.trim().trim_matches('"').to_ascii_lowercase().as_str() {
         "t_s" => TimeUnit::Seconds,
@@ -85,6 +99,8 @@ pub(crate) fn read_text(bytes: &[u8], file: &Path, opts: &ReadOptions) -> Result
     let mut res_comment: Option<(Resolution, usize)> = None;
     // The unit named by the header's time column (`t_us`, ...), with the column's name.
     let mut header_unit: Option<(TimeUnit, String)> = None;
+    // The unit a comment names (`# ... t [s] ...`), with its line.
+    let mut comment_unit: Option<(TimeUnit, usize)> = None;
     let mut t_int: Vec<i64> = Vec::new();
     let mut t_f: Option<Vec<f64>> = None;
     let mut cols: [Vec<f64>; 3] = [Vec::new(), Vec::new(), Vec::new()];
@@ -101,6 +117,11 @@ pub(crate) fn read_text(bytes: &[u8], file: &Path, opts: &ReadOptions) -> Result
         if let Some(c) = line.strip_prefix('#').or_else(|| line.strip_prefix('%')) {
             if let Some(r) = resolution_comment(c, file, ln)? {
                 res_comment = Some((r, ln));
+            }
+            if comment_unit.is_none()
+                && let Some(u) = unit_comment(c)
+            {
+                comment_unit = Some((u, ln));
             }
             continue;
         }
@@ -229,11 +250,12 @@ pub(crate) fn read_text(bytes: &[u8], file: &Path, opts: &ReadOptions) -> Result
     {
         o.resolution = Some(r);
     }
-    if o.time_unit.is_none()
-        && let Some((u, _)) = &header_unit
-    {
-        o.time_unit = Some(*u);
-    }
+    // the unit the file states: the header's time column, else a `t [s]` comment
+    let stated_unit = match (&header_unit, comment_unit) {
+        (Some((u, name)), _) => Some((*u, format!("the header names the time column `{name}`: {u}"))),
+        (None, Some((u, line))) => Some((u, format!("the comment on line {line} gives the time as `t [{u}]`"))),
+        (None, None) => None,
+    };
     let mk = |v: Vec<f64>| NumericArray {
         class: MatClass::Double,
         stored: StoredType::Double,
@@ -250,6 +272,7 @@ pub(crate) fn read_text(bytes: &[u8], file: &Path, opts: &ReadOptions) -> Result
         default_base: (CoordinateBase::Zero, "text event files (RPG, DV CSV export) use 0-based pixel coordinates"),
         size: None,
         aps_t: None,
+        time_unit: stated_unit,
     };
     let mut fetch = |c: Col, _spare: Vec<f64>| {
         let k = match c {
@@ -292,25 +315,17 @@ pub(crate) fn read_text(bytes: &[u8], file: &Path, opts: &ReadOptions) -> Result
             reason: format!("from the file's `# resolution WxH` comment (line {line})"),
         };
     }
-    if opts.time_unit.is_none()
-        && let Some((u, name)) = header_unit
-    {
-        report.time_unit = Decision {
-            value: u,
-            origin: Origin::Format,
-            reason: format!("the header names the time column `{name}`: {u}"),
-        };
-    }
     Ok((rec, report))
 }
 
 /// Writes `t x y p` lines (t in seconds with 6 decimals, exact; x, y 0-based; p 1 = ON, 0 = OFF).
-/// `csv` writes a `t,x,y,p` header and commas; otherwise RPG style with a leading comment
-/// giving the resolution.
+/// `csv` writes a `t_s,x,y,p` header (the unit in the column's name, so that whole seconds read
+/// back as seconds) and commas; otherwise RPG style with a leading comment giving the unit
+/// (`t [s]`) and the resolution, which the reader takes back.
 pub(crate) fn write_text<W: Write>(w: &mut W, rec: &Recording, csv: bool) -> std::io::Result<()> {
     let r = rec.resolution();
     if csv {
-        writeln!(w, "t,x,y,p")?;
+        writeln!(w, "t_s,x,y,p")?;
     } else {
         writeln!(
             w,
@@ -345,6 +360,9 @@ mod tests {
 
     use crate::convert::{Origin, ReadOptions, TimeUnit};
     use crate::{IoError, read_recording_bytes};
+    use evtrack_core::Recording;
+
+    use super::write_text;
 
     fn read(text: &str, opts: &ReadOptions) -> Result<crate::Loaded, IoError> {
         read_recording_bytes(text.as_bytes().to_vec(), Path::new("ev.csv"), opts)
@@ -447,5 +465,28 @@ mod tests {
                 "{msg}"
             );
         }
+    }
+
+    #[test]
+    fn evtrack_text_and_csv_read_back_in_seconds_also_when_every_time_is_whole() {
+        // whole seconds up to 1990 s: the detection alone reads them as microseconds
+        let events: Vec<evtrack_core::Event> = (0..200)
+            .map(|i| evtrack_core::Event::new(i * 10_000_000, (i % 20) as u16, (i % 15) as u16, i % 2 == 0))
+            .collect();
+        let rec = Recording::new(evtrack_core::Resolution::new(20, 20), events, Vec::new()).unwrap();
+        for csv in [false, true] {
+            let mut bytes = Vec::new();
+            write_text(&mut bytes, &rec, csv).unwrap();
+            let l = read(std::str::from_utf8(&bytes).unwrap(), &ReadOptions::default()).unwrap();
+            assert_eq!(l.recording.events(), rec.events(), "csv {csv}");
+            assert_eq!(l.report.time_unit.value, TimeUnit::Seconds);
+            assert!(l.report.warnings.is_empty(), "csv {csv}: {:?}", l.report.warnings);
+        }
+        // any `t [unit]` comment states the unit; an option still overrides it
+        let l = read("# t [ms] x y p\n1 1 2 1\n2 2 2 0\n", &ReadOptions::default()).unwrap();
+        assert_eq!(times(&l), vec![1000, 2000]);
+        assert!(l.report.time_unit.reason.contains("comment on line 1"), "{}", l.report.time_unit.reason);
+        let opts = ReadOptions { time_unit: Some(TimeUnit::Microseconds), ..Default::default() };
+        assert_eq!(times(&read("# t [ms] x y p\n1 1 2 1\n2 2 2 0\n", &opts).unwrap()), vec![1, 2]);
     }
 }
