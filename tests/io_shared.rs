@@ -114,6 +114,12 @@ fn prophesee_evt3_sample_matches_the_reference_decoding() {
         assert_eq!(r.0 - e.t, 4096 * ovfs_at_event[i], "event {i}: {} us here, {} us in the reference", e.t, r.0);
     }
     assert!(ovfs > 0, "the sample does exercise the difference");
+
+    // and with expelliarmus's times asked for, its decoding exactly
+    let opts = ReadOptions { evt3_expelliarmus_times: true, ..ReadOptions::default() };
+    let same = read_recording(&raw, &opts).unwrap().recording;
+    let ours: Vec<(i64, u16, u16, bool)> = same.events().iter().map(|e| (e.t, e.x, e.y, e.p)).collect();
+    assert!(ours == reference, "expelliarmus's times: not its decoding exactly");
 }
 
 /// The two EVT 2.0 samples decode to their documented figures, on the sensor their header's plugin

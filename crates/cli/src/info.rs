@@ -55,6 +55,8 @@ impl ReadArgs {
             resolution: self.resolution,
             polarity: self.polarity,
             sort: self.sort,
+            // (expelliarmus's EVT 3.0 times are for library users comparing with its output)
+            ..ReadOptions::default()
         }
     }
 }

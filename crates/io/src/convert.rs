@@ -202,6 +202,11 @@ pub struct ReadOptions {
     pub polarity: Option<PolarityEncoding>,
     /// Sort events (stably) by time when timestamps go backwards, instead of failing.
     pub sort: bool,
+    /// Prophesee EVT 3.0 times as expelliarmus 1.x decodes them, 4096 us more for every time-low
+    /// word below the one before it (see the EVT module's docs: it reproduces expelliarmus's
+    /// decoding of the sample in `../shared/data` exactly, which runs 53.9 ms for a recording of
+    /// 8.8 ms); for comparing with data decoded that way. Off: the times the encoding defines.
+    pub evt3_expelliarmus_times: bool,
 }
 
 /// Recording formats that can be read.

@@ -23,7 +23,10 @@
 //! moves on: the camera re-sends time lows a few microseconds back at every millisecond, so its
 //! timestamps run ahead by 4096 us per such step (53.9 ms for a recording of 8.8 ms). The events, their
 //! order, pixels and polarities are the reference's exactly; the tests check that its timestamps differ
-//! from these by exactly that count (`tests/io_shared.rs`).
+//! from these by exactly that count (`tests/io_shared.rs`), and
+//! [`ReadOptions::evt3_expelliarmus_times`](crate::ReadOptions::evt3_expelliarmus_times) adds that
+//! count, for comparing with data decoded by expelliarmus: then the sample decodes to its reference
+//! event for event.
 //!
 //! CD events before the first time high (their time is unknown) and EVT 3.0 events before the first
 //! `EVT_ADDR_Y` (their row is unknown) are dropped, as OpenEB does, and the report says how many.
@@ -245,16 +248,20 @@ fn decode_evt2(data: &[u8], start: usize, file: &Path) -> Result<Decoded, IoErro
     Ok(d)
 }
 
-fn decode_evt3(data: &[u8], start: usize, file: &Path) -> Result<Decoded, IoError> {
+/// Decodes EVT 3.0 words; `expelliarmus` adds expelliarmus 1.x's count of time lows below the
+/// previous one, 4096 us each ([`crate::ReadOptions::evt3_expelliarmus_times`]).
+fn decode_evt3(data: &[u8], start: usize, file: &Path, expelliarmus: bool) -> Result<Decoded, IoError> {
     let mut d = Decoded::default();
     d.events.reserve(data.len() / 2);
     let (mut time_high, mut time_low) = (None::<u64>, 0u64);
+    // (expelliarmus's overflows: 4096 us for every time low below the previous one)
     let mut base = 0u64;
+    let mut low_drops = 0u64;
     let mut y: Option<u16> = None;
     let (mut base_x, mut vect_p) = (0u16, false);
     for (i, w) in data.chunks_exact(2).enumerate() {
         let w = u16::from_le_bytes([w[0], w[1]]);
-        let t = time_high.map(|th| (base + (th << 12 | time_low)) as i64);
+        let t = time_high.map(|th| (base + (th << 12 | time_low) + (low_drops << 12)) as i64);
         let emit = |x: u16, p: bool, d: &mut Decoded| match (t, y) {
             (Some(t), Some(y)) => d.events.push(Event::new(t, x, y, p)),
             (None, _) => d.before_time += 1,
@@ -276,7 +283,11 @@ fn decode_evt3(data: &[u8], start: usize, file: &Path) -> Result<Decoded, IoErro
                 }
                 base_x = base_x.wrapping_add(n);
             }
-            0x6 => time_low = u64::from(w & 0xfff),
+            0x6 => {
+                let low = u64::from(w & 0xfff);
+                low_drops += u64::from(expelliarmus && low < time_low);
+                time_low = low;
+            }
             0x8 => {
                 let th = u64::from(w & 0xfff);
                 if time_high.is_some_and(|prev| th < prev) {
@@ -344,8 +355,11 @@ pub(crate) fn read_evt(bytes: &[u8], file: &Path, opts: &ReadOptions) -> Result<
             available: (data.len() % word) as u64,
         });
     }
-    let mut d =
-        if format == InFormat::Evt2 { decode_evt2(data, start, file)? } else { decode_evt3(data, start, file)? };
+    let mut d = if format == InFormat::Evt2 {
+        decode_evt2(data, start, file)?
+    } else {
+        decode_evt3(data, start, file, opts.evt3_expelliarmus_times)?
+    };
     tracing::debug!(events = d.events.len(), loops = d.time_loops, "Prophesee RAW decoded");
     if d.events.is_empty() {
         return Err(IoError::Empty { file: file.to_path_buf() });
