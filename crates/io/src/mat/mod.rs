@@ -17,7 +17,7 @@ use serde::Serialize;
 pub use v5read::parse_v5;
 pub use v5write::{V5Options, write_v5};
 pub(crate) use v73::V73Source;
-pub use v73::{V73Options, write_v73};
+pub use v73::{DEFLATE_BAD_LENGTHS, V73Options, write_v73};
 
 /// The size of the MAT file header (Level 5) and of the v7.3 user block prefix
 /// that carries the same text.
