@@ -202,6 +202,11 @@ struct Axes {
     scale: u32,
 }
 
+/// The largest scale up to `preferred` (at least 1) at which `text` is at most `max_w` wide.
+fn fit_scale(text: &str, max_w: u32, preferred: u32) -> u32 {
+    (1..=preferred.max(1)).rev().find(|&sc| text_size(text, sc).0 <= max_w).unwrap_or(1)
+}
+
 impl Axes {
     /// Places the plot area: the y tick labels' width on the left, the
     /// legend (outside the plot, so it never hides data) on the right.
@@ -271,8 +276,10 @@ impl Axes {
     fn draw_frame(&self, c: &mut Canvas, title: &str, x_label: &str, y_label: &str, x_ticks: bool) {
         let s = self.scale;
         let ch = 8 * s as i64;
-        let (tw, _) = text_size(title, s * 2);
-        c.text((c.width() as i64 - tw as i64) / 2, ch / 2, title, BLACK, s * 2);
+        // (a text too long for its place at its scale is drawn smaller, never cut at the edge)
+        let ts = fit_scale(title, c.width().saturating_sub(2 * ch as u32), s * 2);
+        let (tw, _) = text_size(title, ts);
+        c.text((c.width() as i64 - tw as i64).max(0) / 2, ch / 2, title, BLACK, ts);
         let yt = nice_ticks(self.y.0.min(self.y.1), self.y.0.max(self.y.1), 6);
         let ystep = if yt.len() > 1 { yt[1] - yt[0] } else { 1.0 };
         for &v in &yt {
@@ -297,10 +304,14 @@ impl Axes {
             }
         }
         c.rect(self.left, self.top, (self.right - self.left + 1) as u32, (self.bottom - self.top + 1) as u32, BLACK);
-        let (xw, _) = text_size(x_label, s);
-        c.text((self.left + self.right - xw as i64) / 2, self.bottom + 2 * ch + 2, x_label, BLACK, s);
-        let (_, yh) = text_size(y_label, s);
-        c.text_vertical(ch / 2, (self.top + self.bottom - yh as i64) / 2, y_label, BLACK, s);
+        let xs = fit_scale(x_label, c.width().saturating_sub(ch as u32), s);
+        let (xw, _) = text_size(x_label, xs);
+        let x0 = ((self.left + self.right - xw as i64) / 2).clamp(0, (c.width() as i64 - xw as i64).max(0));
+        c.text(x0, self.bottom + 2 * ch + 2, x_label, BLACK, xs);
+        // (the y label runs along the plot's height: text_size's width is its length)
+        let ys = fit_scale(y_label, (self.bottom - self.top).max(1) as u32, s);
+        let (yl, _) = text_size(y_label, ys);
+        c.text_vertical(ch / 2, (self.top + self.bottom - yl as i64) / 2, y_label, BLACK, ys);
     }
 
     /// The legend, right of the plot area, top-aligned with it.
@@ -377,19 +388,30 @@ impl LinePlot {
         );
         ax.draw_frame(&mut c, &self.title, &self.x_label, &self.y_label, true);
         let t = ax.scale;
-        for m in &self.hlines {
+        for (k, m) in self.hlines.iter().enumerate() {
             if m.value.is_finite() {
                 let y = ax.px(ax.x.0, m.value)[1].round() as i64;
                 c.line(ax.left + 1, y, ax.right - 1, y, m.color, t);
-                let (_, lh) = text_size(&m.label, t);
-                c.text(ax.left + 4 * t as i64, y - lh as i64 - 2 * t as i64, &m.label, m.color, t);
+                // (every other line's label at the right end, so that near lines' labels do not
+                // meet)
+                let (lw, lh) = text_size(&m.label, t);
+                let lx = if k % 2 == 0 { ax.left + 4 * t as i64 } else { ax.right - 4 * t as i64 - lw as i64 };
+                c.text(lx, y - lh as i64 - 2 * t as i64, &m.label, m.color, t);
             }
         }
-        for m in &self.vlines {
+        for (k, m) in self.vlines.iter().enumerate() {
             if m.value.is_finite() {
                 let x = ax.px(m.value, ax.y.0)[0].round() as i64;
                 c.line(x, ax.top + 1, x, ax.bottom - 1, m.color, t);
-                c.text(x + 3 * t as i64, ax.top + 4 * t as i64, &m.label, m.color, t);
+                // (right of the line, or left of it where the label would leave the plot; each
+                // line's label a row below the one before, so that near lines' labels do not meet)
+                let (lw, lh) = text_size(&m.label, t);
+                let lx = if x + 3 * t as i64 + lw as i64 > ax.right {
+                    x - 3 * t as i64 - lw as i64
+                } else {
+                    x + 3 * t as i64
+                };
+                c.text(lx, ax.top + 4 * t as i64 + k as i64 * (lh + 3 * t) as i64, &m.label, m.color, t);
             }
         }
         for s in &self.series {
