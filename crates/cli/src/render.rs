@@ -148,17 +148,20 @@ fn draw_objects(c: &mut Canvas, objects: &[&ObjectState], scale: u32, arrow_seco
     }
 }
 
-/// The window's mode as written on the image.
-fn window_mode(objects: &[&ObjectState]) -> Option<&'static str> {
-    if objects.iter().any(|o| o.mode == TrackMode::Tracking) {
-        Some(TrackMode::Tracking.as_str())
-    } else if objects.iter().any(|o| o.mode == TrackMode::Clustering) {
-        Some(TrackMode::Clustering.as_str())
-    } else if objects.iter().any(|o| o.mode == TrackMode::Truth) {
-        Some(TrackMode::Truth.as_str())
-    } else {
-        None
+/// The window's mode as written on the image: the objects' mode when they share one, else
+/// `tracking 2, 5` (the ids tracking through an overlap; the others are clustered).
+fn window_mode(objects: &[&ObjectState]) -> Option<String> {
+    let first = objects.first()?.mode;
+    if objects.iter().all(|o| o.mode == first) {
+        return Some(first.as_str().to_string());
     }
+    let tracking: Vec<String> =
+        objects.iter().filter(|o| o.mode == TrackMode::Tracking).map(|o| o.id.to_string()).collect();
+    Some(if tracking.is_empty() {
+        TrackMode::Clustering.as_str().to_string()
+    } else {
+        format!("tracking {}", tracking.join(", "))
+    })
 }
 
 /// Runs `evtrack render`.
@@ -399,4 +402,20 @@ fn remove_earlier_outputs(dir: &Path, stale: &[PathBuf]) -> anyhow::Result<()> {
         dir.display()
     );
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_caption_names_the_tracking_ids_of_a_mixed_window() {
+        let o =
+            |id, mode| ObjectState { window: 0, id, mode, centroid: [0.0; 2], velocity: [0.0; 2], hull: Vec::new() };
+        let (a, b, c) = (o(1, TrackMode::Clustering), o(2, TrackMode::Tracking), o(5, TrackMode::Tracking));
+        assert_eq!(window_mode(&[]), None);
+        assert_eq!(window_mode(&[&a]).as_deref(), Some("clustering"));
+        assert_eq!(window_mode(&[&b, &c]).as_deref(), Some("tracking"));
+        assert_eq!(window_mode(&[&a, &b, &c]).as_deref(), Some("tracking 2, 5"));
+    }
 }
