@@ -7,7 +7,7 @@ use std::time::Instant;
 
 use anyhow::{Context, Result};
 use evtrack_core::{Event, ObjectState, Recording, TrackMode, WindowRule, render_frame, windows};
-use evtrack_denoise::{CurveKind, DbscanParams, ElbowParams, elbow_eps, k_distance_curve_pixels};
+use evtrack_denoise::{CurveKind, DbscanParams, ElbowParams, Fallback, elbow_eps, k_distance_curve_pixels};
 use evtrack_track::{PipelineConfig, RunOutput, run};
 use evtrack_viz::{BarChart, Canvas, LinePlot, Marker, ScatterPlot, ScatterPoint, Series, colors, id_color};
 
@@ -44,8 +44,9 @@ fn window_events(rec: &Recording, w: usize) -> Result<&[Event]> {
     Ok(&rec.events()[win.range.clone()])
 }
 
-/// A scatter of one window's events coloured by `labels` (0 = gray), with the
-/// objects' hulls in red and their centroids.
+/// A scatter of one window's events coloured by `labels` (0 = gray), with the objects' hulls in
+/// red (the predicted hulls of objects in tracking mode) and `extra` outlines; the legend names
+/// every id drawn (the objects', else the labels').
 fn labelled_scatter(
     title: &str,
     rec: &Recording,
@@ -71,7 +72,16 @@ fn labelled_scatter(
     for o in objects {
         legend.push((format!("id {} ({})", o.id, o.mode.as_str()), id_color(o.id)));
     }
-    legend.push(("hull".into(), colors::RED));
+    if objects.is_empty() {
+        let ids: std::collections::BTreeSet<u32> =
+            labels.iter().zip(frames).filter(|&(&l, &f)| f == w && l != 0).map(|(&l, _)| l).collect();
+        legend.extend(ids.into_iter().map(|id| (format!("object {id}"), id_color(id))));
+    }
+    match (objects.iter().any(|o| o.mode == TrackMode::Tracking), objects.is_empty()) {
+        (_, true) => {}
+        (true, false) => legend.push(("hull (predicted while tracking)".into(), colors::RED)),
+        (false, false) => legend.push(("hull".into(), colors::RED)),
+    }
     if let Some((_, c)) = extra.first() {
         legend.push(("true outline".into(), *c));
     }
@@ -111,20 +121,41 @@ pub fn all(datasets: &[Dataset], results: &[DatasetResult], out: &Path) -> Resul
     let ep = ElbowParams::default();
     let curve = k_distance_curve_pixels(&px, ep.k, CurveKind::MeanOfK);
     let rep = elbow_eps(&curve, &ep);
+    // the knee eps comes from, and where the rule set one aside, the knee it rejected and the cap
     let mut vlines = Vec::new();
-    if let Some(k) = &rep.knee {
-        vlines.push(Marker { value: k.index as f64, label: format!("knee {}", k.index), color: colors::DARK_GRAY });
-    }
+    let mut hlines = Vec::new();
+    let note = match &rep.fallback {
+        Some(Fallback::KneeInNoiseTail { knee, retry }) => {
+            vlines.push(Marker {
+                value: knee.index as f64,
+                label: "knee above the cap (rejected)".into(),
+                color: colors::DARK_GRAY,
+            });
+            hlines.push(Marker { value: rep.cap, label: format!("cap = {:.2}", rep.cap), color: colors::DARK_GRAY });
+            if let Some(r) = retry {
+                vlines.push(Marker { value: r.index as f64, label: "knee below the cap".into(), color: colors::RED });
+            }
+            ", knee in the noise tail"
+        }
+        Some(Fallback::NoKnee | Fallback::TooFewPoints { .. }) => ", eps = the cap",
+        None => {
+            if let Some(k) = &rep.knee {
+                vlines.push(Marker { value: k.index as f64, label: "knee".into(), color: colors::RED });
+            }
+            ""
+        }
+    };
+    hlines.push(Marker { value: rep.eps, label: format!("eps = {:.2}", rep.eps), color: colors::RED });
     let plot = LinePlot {
-        title: format!("k-distance elbow, window 3 ({} active pixels): eps = {:.2}", px.len(), rep.eps),
-        x_label: "points sorted by mean distance to their 12 nearest neighbours".into(),
-        y_label: "mean 12-NN distance (pixels)".into(),
+        title: format!("Elbow of window 3 ({} pixels): eps = {:.2}{note}", px.len(), rep.eps),
+        x_label: "pixels, sorted by their mean 12-NN distance".into(),
+        y_label: "mean 12-NN distance (px)".into(),
         series: vec![Series {
             label: "sorted mean k-distance".into(),
             points: curve.iter().enumerate().map(|(i, &d)| [i as f64, d]).collect(),
             color: [31, 119, 180],
         }],
-        hlines: vec![Marker { value: rep.eps, label: format!("eps = {:.2}", rep.eps), color: colors::RED }],
+        hlines,
         vlines,
     };
     save(&plot.render(W, H), &dir.join("fig6_elbow.png"))?;
