@@ -178,6 +178,18 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             let what = if from_file { "scene file" } else { "built-in scene" };
             let desc = format!("{what} {} ({} frames, seed {})", args.scene, scene.frames, cfg.seed);
             eprintln!("no input given: simulating the {desc}");
+            // (a fixed k other than the number of objects the scene shows scores the k, not the
+            // tracker)
+            let shown = sim.labels.iter().filter(|&&l| l != 0).collect::<std::collections::HashSet<_>>().len();
+            if let evtrack_track::ClusterCount::Fixed(k) = cfg.tracker.clusters
+                && k != shown
+            {
+                eprintln!(
+                    "warning: the scene shows {shown} objects in its {} frames and --clusters is {k}: give --clusters \
+                     {shown} (or auto) to track them all",
+                    scene.frames
+                );
+            }
             let scene_path = out_dir.join("scene.mat");
             write_recording(&scene_path, &sim.recording, OutFormat::MatV7)
                 .with_context(|| format!("writing {}", scene_path.display()))?;

@@ -286,3 +286,14 @@ fn a_scene_file_runs_as_the_built_in_scenes_do() {
     assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("bad.toml"));
     assert!(!none.exists());
 }
+
+#[test]
+fn a_simulated_scene_with_more_objects_than_clusters_is_warned() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("c");
+    let o = evtrack(&["run", "--scene", "cars", "--frames", "60", "--out", out.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success() && err.contains("shows 3 objects") && err.contains("--clusters 3"), "{err}");
+    let o = evtrack(&["run", "--scene", "cars", "--frames", "60", "--clusters", "3", "--out", out.to_str().unwrap()]);
+    assert!(!String::from_utf8_lossy(&o.stderr).contains("warning"), "{}", String::from_utf8_lossy(&o.stderr));
+}
