@@ -107,6 +107,9 @@ pub struct BarChart {
     /// `values[g][s]`: the bar of series `s` in group `g` (missing entries
     /// and non-finite values draw no bar).
     pub values: Vec<Vec<f64>>,
+    /// `errors[g][s]`: the half-length of an error bar on that bar (a standard deviation, say),
+    /// drawn in black; missing, zero and non-finite entries draw none.
+    pub errors: Vec<Vec<f64>>,
     /// Value range; `None` = from 0 (or the minimum if negative) to the maximum.
     pub y_range: Option<(f64, f64)>,
 }
@@ -540,6 +543,18 @@ impl BarChart {
                 if r >= l && btm >= t {
                     c.fill_rect(l, t, (r - l + 1) as u32, (btm - t + 1) as u32, *col);
                 }
+                if let Some(&e) = self.errors.get(g).and_then(|r| r.get(s))
+                    && e.is_finite()
+                    && e > 0.0
+                {
+                    let (lo, hi) = ((v - e).max(yr.0.min(yr.1)), (v + e).min(yr.0.max(yr.1)));
+                    let xm = ax.px((x0 + x1) / 2.0, lo)[0].round() as i64;
+                    let (y_lo, y_hi) = (ax.px(x0, lo)[1].round() as i64, ax.px(x0, hi)[1].round() as i64);
+                    let cap = ((r - l) / 4).max(2);
+                    c.line(xm, y_lo, xm, y_hi, BLACK, 1);
+                    c.line(xm - cap, y_lo, xm + cap, y_lo, BLACK, 1);
+                    c.line(xm - cap, y_hi, xm + cap, y_hi, BLACK, 1);
+                }
             }
             let cx = ax.px(g as f64 + 0.5, yr.0)[0].round() as i64;
             let s = ax.scale;
@@ -669,6 +684,7 @@ mod tests {
             groups: vec!["regular".into(), "hybrid".into()],
             series: vec![("k-means".into(), ID_PALETTE[0]), ("BIRCH".into(), ID_PALETTE[2])],
             values: vec![vec![0.5, 1.0], vec![0.25, f64::NAN]],
+            errors: vec![vec![0.1, 0.0]],
             y_range: Some((0.0, 1.0)),
         };
         let (c, ax) = chart.render_with_area(600, 400);
@@ -690,5 +706,12 @@ mod tests {
         let h_b0 = height_of(ID_PALETTE[2], ax.left, mid) as f64;
         assert!((h_b0 - plot_h).abs() <= 2.0, "{h_b0} vs {plot_h}");
         assert_eq!(height_of(ID_PALETTE[2], mid, ax.right), 0);
+        // the error bar of k-means in group 0: black, 0.2 of the plot high, in its bar
+        let black: Vec<(i64, i64)> = pixels_of(&c, BLACK)
+            .into_iter()
+            .filter(|p| p.0 > ax.left + 2 && p.0 < mid && p.1 > ax.top + 2 && p.1 < ax.bottom - 2)
+            .collect();
+        let span = black.iter().map(|p| p.1).max().unwrap() - black.iter().map(|p| p.1).min().unwrap();
+        assert!((span as f64 - 0.2 * plot_h).abs() <= 2.0, "{span} vs {}", 0.2 * plot_h);
     }
 }

@@ -25,7 +25,7 @@ pub const FIGURES: [(&str, &str); 8] = [
     ("fig12_truth.png", "the ground-truth labels of window 7 (figure 12)"),
     (
         "table1_bars.png",
-        "accuracy of Table 1 as bars (noisy = with noise, clean = after DBSCAN noise removal): ours on the simulated hands scene beside the paper's",
+        "accuracy of Table 1 as bars (noisy = with noise, clean = after DBSCAN noise removal): ours on the simulated hands scene (mean over the seeds, whiskers one standard deviation) beside the paper's",
     ),
     ("street.png", "the real DAVIS346 street recording: clusters and hulls of a late window"),
 ];
@@ -247,11 +247,13 @@ pub fn all(datasets: &[Dataset], results: &[DatasetResult], out: &Path) -> Resul
     let groups: Vec<String> =
         ["regular, noisy", "regular, clean", "hybrid, noisy", "hybrid, clean"].iter().map(|s| s.to_string()).collect();
     let ours = BarChart {
-        title: "Simulated hands (ours)".into(),
+        title: "Simulated hands (ours; whiskers: std over seeds)".into(),
         y_label: "accuracy (%)".into(),
         groups: groups.clone(),
         series: series.clone(),
         values: (0..4).map(|s| (0..5).map(|a| r.cell(s, a).paper_metrics[0].mean).collect()).collect(),
+        // (the standard deviation over the seeds)
+        errors: (0..4).map(|s| (0..5).map(|a| r.cell(s, a).paper_metrics[0].std).collect()).collect(),
         y_range: Some((0.0, 100.0)),
     };
     let theirs = BarChart {
@@ -260,6 +262,7 @@ pub fn all(datasets: &[Dataset], results: &[DatasetResult], out: &Path) -> Resul
         groups,
         series,
         values: (0..4).map(|s| (0..ALGORITHMS.len()).map(|a| TABLE1[s][0][a]).collect()).collect(),
+        errors: Vec::new(),
         y_range: Some((0.0, 100.0)),
     };
     // Wide enough for the group names under the bars.
