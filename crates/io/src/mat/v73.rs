@@ -523,7 +523,12 @@ mod tests {
     use super::*;
     use crate::mat::{MatValue, StructArray};
 
+    /// A file of one struct `s` holding `v`, `n` doubles, deflated at any length.
     fn file(deflate: Option<u8>, n: usize) -> (tempfile::TempDir, PathBuf, Vec<f64>) {
+        file_with(&V73Options { deflate, deflate_any_length: true }, n)
+    }
+
+    fn file_with(opts: &V73Options, n: usize) -> (tempfile::TempDir, PathBuf, Vec<f64>) {
         let dir = tempfile::tempdir().unwrap();
         let p = dir.path().join("v.mat");
         let v: Vec<f64> = (0..n).map(|i| (i as f64) * 0.5 - 7.0).collect();
@@ -539,7 +544,7 @@ mod tests {
             elements: vec![vec![arr]],
         });
         let mut out = Vec::new();
-        write_v73(&mut out, &[("s".into(), s)], &V73Options { deflate, deflate_any_length: true }).unwrap();
+        write_v73(&mut out, &[("s".into(), s)], opts).unwrap();
         std::fs::write(&p, out).unwrap();
         (dir, p, v)
     }
@@ -550,23 +555,7 @@ mod tests {
     #[test]
     fn deflate_is_left_out_where_libhdf5_would_refuse_the_file() {
         for (n, deflated) in [(65_535, true), (65_536, false), (300_000, false)] {
-            let dir = tempfile::tempdir().unwrap();
-            let p = dir.path().join("v.mat");
-            let v: Vec<f64> = (0..n).map(|i| i as f64).collect();
-            let arr = MatValue::Numeric(NumericArray {
-                class: MatClass::Double,
-                stored: StoredType::Double,
-                dims: vec![n, 1],
-                data: NumericData::F64(v.clone()),
-            });
-            let s = MatValue::Struct(StructArray {
-                dims: vec![1, 1],
-                field_names: vec!["v".into()],
-                elements: vec![vec![arr]],
-            });
-            let mut out = Vec::new();
-            write_v73(&mut out, &[("s".into(), s)], &V73Options { deflate: Some(4), ..V73Options::default() }).unwrap();
-            std::fs::write(&p, out).unwrap();
+            let (_d, p, v) = file_with(&V73Options { deflate: Some(4), ..V73Options::default() }, n);
             let src = V73Source::open(&p).unwrap();
             let ds = src.file.dataset("s/v").unwrap();
             assert_eq!(!ds.filters().is_empty(), deflated, "{n} elements");
