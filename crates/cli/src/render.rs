@@ -122,7 +122,7 @@ fn draw_objects(c: &mut Canvas, objects: &[&ObjectState], scale: u32, arrow_seco
         let hull: Vec<[f64; 2]> = o.hull.iter().map(|&p| scaled(p, scale)).collect();
         c.polygon(&hull, colors::RED, scale.div_ceil(2));
     }
-    let text_scale = scale.div_ceil(2).max(1);
+    let text_scale = scale.max(1);
     for o in objects {
         let cen = scaled(o.centroid, scale);
         let tip = [
@@ -138,13 +138,12 @@ fn draw_objects(c: &mut Canvas, objects: &[&ObjectState], scale: u32, arrow_seco
         c.disc(cen[0], cen[1], r, id_color(o.id));
         let label = format!("{}", o.id);
         let r = 2.0 * r + 3.0;
-        c.text_boxed(
-            (cen[0] + r).round() as i64,
-            (cen[1] - r - 8.0 * text_scale as f64).round() as i64,
-            &label,
-            [id_color(o.id), colors::BLACK],
-            text_scale,
-        );
+        // (the id on the side the arrow does not point to, so that it never covers the arrow)
+        let (lw, lh) = evtrack_viz::font::text_size(&label, text_scale);
+        let (lw, lh) = (f64::from(lw + 2 * text_scale), f64::from(lh + 2 * text_scale));
+        let x = if o.velocity[0] > 0.0 { cen[0] - r - lw } else { cen[0] + r };
+        let y = if o.velocity[1] < 0.0 { cen[1] + r } else { cen[1] - r - lh };
+        c.text_boxed(x.round() as i64, y.round() as i64, &label, [id_color(o.id), colors::BLACK], text_scale);
     }
 }
 
@@ -307,7 +306,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         if !objects.is_empty() {
             draw_objects(&mut c, objects, scale, args.arrow_seconds);
         }
-        let ts = scale.div_ceil(2).max(1);
+        let ts = scale.max(1);
         let mut caption = format!("frame {}", f.index);
         if let Some(mode) = window_mode(objects) {
             caption.push_str(&format!("  {mode}"));

@@ -254,7 +254,7 @@ fn render_with_labels_and_tracks_draws_ids_hulls_and_mode() {
     for (i, caption) in [(1, "frame 1  clustering"), (2, "frame 2  tracking")] {
         let im = read_png_rgb(&out_dir.join(format!("frame_{i:05}.png"))).unwrap();
         let mut want = Canvas::new(im.width, im.height, colors::GRAY);
-        let (bw, bh) = want.text_boxed(2, 2, caption, [colors::WHITE, colors::BLACK], 1);
+        let (bw, bh) = want.text_boxed(2, 2, caption, [colors::WHITE, colors::BLACK], 2);
         for y in 2..2 + bh as i64 {
             for x in 2..2 + bw as i64 {
                 assert_eq!(im.get(x as u32, y as u32), want.get(x, y), "frame {i} caption pixel ({x}, {y})");
