@@ -108,14 +108,10 @@ pub fn aps_frames(rec: &Recording) -> Result<Vec<u32>> {
     Ok(frame)
 }
 
-/// The rows of the `{events}` file of `rec`: label 0, frame = APS window ([`aps_frames`]).
-pub fn event_rows(rec: &Recording) -> Result<Vec<LabelRow>> {
-    Ok(rec
-        .events()
-        .iter()
-        .zip(aps_frames(rec)?)
-        .map(|(e, f)| LabelRow { t_us: e.t, x: e.x, y: e.y, p: e.p, frame: f, label: 0 })
-        .collect())
+/// The rows of the `{events}` file of `rec`: label 0, frame = `frames`, its APS windows
+/// ([`aps_frames`]).
+pub fn event_rows<'a>(rec: &'a Recording, frames: &'a [u32]) -> impl Iterator<Item = LabelRow> + 'a {
+    rec.events().iter().zip(frames).map(|(e, &f)| LabelRow { t_us: e.t, x: e.x, y: e.y, p: e.p, frame: f, label: 0 })
 }
 
 fn row(dataset: &str, method: &str, reports: &[LabelReport], seconds: f64) -> Row {
@@ -234,12 +230,12 @@ pub fn compare(datasets: &[Dataset], methods: &[Method], dir: &Path, timeout: st
         rows.push(row(&ds.key, "evtrack", &reports, seconds));
         // the recordings as files, once (before the methods: a file no method reads is not written)
         let mut inputs = Vec::new();
-        for (i, l) in ds.runs.iter().enumerate() {
+        for (i, (l, frames)) in ds.runs.iter().zip(&frames).enumerate() {
             let stem = dir.join(format!("{}_{}", ds.key, i + 1));
             let (events, mat) = (stem.with_extension("events.csv"), stem.with_extension("mat"));
             // (each form only when some command reads it)
             if methods.iter().any(|m| m.command.contains("{events}")) {
-                write_labels(&events, event_rows(&l.recording)?)?;
+                write_labels(&events, event_rows(&l.recording, frames))?;
             }
             if methods.iter().any(|m| m.command.contains("{mat}")) {
                 write_recording(&mat, &l.recording, OutFormat::MatV73)?;
