@@ -26,6 +26,11 @@ pub fn frame_index(name: &str) -> Option<usize> {
     (frame_name(index) == name).then_some(index)
 }
 
+/// The file name of `path` as text, for messages (empty when it has none).
+pub fn file_name_text(path: &Path) -> String {
+    path.file_name().map_or_else(String::new, |n| n.to_string_lossy().into_owned())
+}
+
 /// The entries of `dir` named by [`frame_name`], whatever they are (files, links, directories),
 /// with their windows, in window order.
 pub fn frame_entries(dir: &Path) -> anyhow::Result<Vec<(usize, PathBuf)>> {

@@ -34,7 +34,7 @@ use evtrack_core::{LabelRow, WindowRule, windows};
 use evtrack_io::{read_png_rgb, write_labels};
 use evtrack_viz::{ID_PALETTE, Rgb};
 
-use crate::frames::{frame_entries, frame_name};
+use crate::frames::{file_name_text, frame_entries, frame_name};
 
 /// The options of `evtrack label` (its help text is on the subcommand in `main.rs`).
 #[derive(Debug, clap::Args)]
@@ -166,11 +166,7 @@ impl ColorRule {
 
 /// The file names of the first 10 of `paths`, comma-separated.
 fn shown_names(paths: &[&Path]) -> String {
-    let names: Vec<String> = paths
-        .iter()
-        .take(10)
-        .map(|p| p.file_name().map_or_else(String::new, |n| n.to_string_lossy().into_owned()))
-        .collect();
+    let names: Vec<String> = paths.iter().take(10).map(|p| file_name_text(p)).collect();
     names.join(", ")
 }
 

@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use anyhow::Context;
 use sha2::{Digest, Sha256};
 
-use crate::frames::{frame_entries, frame_name};
+use crate::frames::{file_name_text, frame_entries, frame_name};
 
 /// The manifest's file name in render's output directory.
 pub const MANIFEST_NAME: &str = "render.json";
@@ -64,8 +64,7 @@ impl Manifest {
             if !std::fs::symlink_metadata(&path).is_ok_and(|m| m.is_file()) {
                 continue;
             }
-            let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-            match self.frames.get(&name) {
+            match self.frames.get(&file_name_text(&path)) {
                 Some(hash) if *hash == sha256_of(&path)? => {}
                 _ => unknown.push(path),
             }
@@ -97,8 +96,7 @@ pub fn refuse_unknown_frames(dir: &Path) -> anyhow::Result<()> {
     if unknown.is_empty() {
         return Ok(());
     }
-    let name = |p: &PathBuf| p.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    let listed: Vec<String> = unknown.iter().take(3).map(name).collect();
+    let listed: Vec<String> = unknown.iter().take(3).map(|p| file_name_text(p)).collect();
     let more = match unknown.len() {
         n if n > 3 => format!(" and {} more", n - 3),
         _ => String::new(),
@@ -136,7 +134,8 @@ mod tests {
         refuse_unknown_frames(dir).unwrap();
         std::fs::write(dir.join("frame_00001.png"), "painted").unwrap();
         std::fs::write(dir.join("frame_00002.png"), "new").unwrap();
-        let names: Vec<_> = Manifest::read(dir).unknown_frames(dir).unwrap().into_iter().map(|p| name_of(&p)).collect();
+        let names: Vec<_> =
+            Manifest::read(dir).unknown_frames(dir).unwrap().into_iter().map(|p| file_name_text(&p)).collect();
         assert_eq!(names, ["frame_00001.png", "frame_00002.png"]);
         // a file of that name that is not render's manifest lists nothing
         std::fs::write(dir.join(MANIFEST_NAME), r#"{"frames": {"frame_00000.png": "x"}}"#).unwrap();
@@ -145,9 +144,5 @@ mod tests {
         assert_eq!(Manifest::read(dir), Manifest::default());
         // a directory that does not exist yet holds nothing
         refuse_unknown_frames(&dir.join("new")).unwrap();
-    }
-
-    fn name_of(p: &Path) -> String {
-        p.file_name().unwrap().to_string_lossy().into_owned()
     }
 }

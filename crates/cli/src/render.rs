@@ -25,7 +25,7 @@ use evtrack_core::{Event, ObjectState, Resolution, TrackMode, WindowRule, render
 use evtrack_io::{GifWriter, check_track_windows, commit_all, read_labels, read_tracks, stage_gray_png, stage_rgb_png};
 use evtrack_viz::{Canvas, colors, id_color};
 
-use crate::frames::{GIF_NAME, frame_entries, frame_name};
+use crate::frames::{GIF_NAME, file_name_text, frame_entries, frame_name};
 use crate::manifest::Manifest;
 
 /// Draw each window of a recording as a PNG (the synthetic frame, or events
@@ -384,7 +384,7 @@ fn remove_earlier_outputs(dir: &Path, stale: &[PathBuf]) -> anyhow::Result<()> {
     for p in stale {
         std::fs::remove_file(p).with_context(|| format!("removing {}, left by an earlier render", p.display()))?;
     }
-    let name = |p: &PathBuf| p.file_name().map_or_else(String::new, |n| n.to_string_lossy().into_owned());
+    let name = |p: &PathBuf| file_name_text(p);
     let (gifs, frames): (Vec<&PathBuf>, Vec<&PathBuf>) = stale.iter().partition(|p| name(p) == GIF_NAME);
     let mut what = Vec::new();
     match frames.as_slice() {
