@@ -107,11 +107,17 @@ fn small_recording(dir: &std::path::Path) -> std::path::PathBuf {
     path
 }
 
-#[test]
-fn options_the_method_does_not_use_are_refused() {
+/// [`small_recording`] in a new directory, and an output path `out.csv` beside it.
+fn small_case() -> (tempfile::TempDir, std::path::PathBuf, std::path::PathBuf) {
     let dir = tempfile::tempdir().unwrap();
     let input = small_recording(dir.path());
     let out = dir.path().join("out.csv");
+    (dir, input, out)
+}
+
+#[test]
+fn options_the_method_does_not_use_are_refused() {
+    let (_dir, input, out) = small_case();
     let (i, o) = (input.to_str().unwrap(), out.to_str().unwrap());
     for (method, option, value, applies_to) in [
         ("baf", "--eps", Some("3"), "--method dbscan only"),
@@ -148,9 +154,7 @@ fn options_the_method_does_not_use_are_refused() {
 
 #[test]
 fn durations_and_rates_are_checked_in_the_options_units() {
-    let dir = tempfile::tempdir().unwrap();
-    let input = small_recording(dir.path());
-    let out = dir.path().join("out.csv");
+    let (_dir, input, out) = small_case();
     let (i, o) = (input.to_str().unwrap(), out.to_str().unwrap());
     for (method, option, value, expected) in [
         ("baf", "--dt-us", "0", "a whole number of microseconds, at least 1"),
@@ -196,10 +200,8 @@ fn removing_every_event_is_an_error_and_writes_nothing() {
 
 #[test]
 fn a_hot_pixel_calibration_longer_than_the_recording_is_refused() {
-    let dir = tempfile::tempdir().unwrap();
     // 40 events 1 ms apart: 39000 us from the first to the last
-    let input = small_recording(dir.path());
-    let out = dir.path().join("out.csv");
+    let (_dir, input, out) = small_case();
     let (i, o) = (input.to_str().unwrap(), out.to_str().unwrap());
     // the default 1 s calibration passed every event of a shorter recording, silently
     for (extra, given) in [

@@ -530,38 +530,16 @@ mod tests {
         let e = read(&words).unwrap_err().to_string();
         assert!(e.contains("--input-format evt2") && e.contains("has none"), "{e}");
         // a header naming no encoding, or another one: the given encoding, the latter with a warning
-        let (_, report) = read_as(
-            &raw(
-                "% geometry 32x8
-",
-                &words,
-            ),
-            InFormat::Evt3,
-        )
-        .unwrap();
+        let (_, report) = read_as(&raw("% geometry 32x8\n", &words), InFormat::Evt3).unwrap();
         assert!(report.warnings.is_empty(), "{:?}", report.warnings);
-        let (rec, report) = read_as(
-            &raw(
-                "% evt 2.0
-",
-                &words,
-            ),
-            InFormat::Evt3,
-        )
-        .unwrap();
+        let (rec, report) = read_as(&raw("% evt 2.0\n", &words), InFormat::Evt3).unwrap();
         assert_eq!(rec.events().len(), 1);
         assert!(
             report.warnings.iter().any(|w| w.contains("announces evt2") && w.contains("read as evt3")),
             "{:?}",
             report.warnings
         );
-        let e = read(&raw(
-            "% geometry 32x8
-",
-            &words,
-        ))
-        .unwrap_err()
-        .to_string();
+        let e = read(&raw("% geometry 32x8\n", &words)).unwrap_err().to_string();
         assert!(e.contains("no `% evt`") && e.contains("--input-format"), "{e}");
     }
 
