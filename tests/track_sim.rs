@@ -109,6 +109,8 @@ struct Figures {
     switches: u64,
     median_err: f64,
     tracked_windows: usize,
+    /// Distinct object ids in the labels.
+    ids: usize,
 }
 
 /// The figures of a run with the default parameters but `mode` and `clusters`.
@@ -129,10 +131,11 @@ fn measure(c: &Case, mode: &str, clusters: &str) -> Figures {
         switches: r.id_switches,
         median_err: errs[errs.len() / 2],
         tracked_windows: out.windows.iter().filter(|w| !w.overlaps.is_empty()).count(),
+        ids: out.labels.iter().filter(|&&l| l != 0).collect::<std::collections::BTreeSet<_>>().len(),
     };
     eprintln!(
         "{} {mode} k={clusters}: accuracy {:.4}, on {} overlap windows {:.4}, id switches {}, median centroid error {:.2} px, \
-         windows with tracking {}, ids lost outside crossings {}, {:.2} M events/s",
+         windows with tracking {}, ids lost outside crossings {}, {} ids, {:.2} M events/s",
         c.name,
         f.accuracy,
         ow.len(),
@@ -141,6 +144,7 @@ fn measure(c: &Case, mode: &str, clusters: &str) -> Figures {
         f.median_err,
         f.tracked_windows,
         f.lost_ids.len(),
+        f.ids,
         out.events_per_second() / 1e6
     );
     f
@@ -213,15 +217,23 @@ fn hands_more_seeds_heavy() {
 /// `cars` (190 frames, k = 4: five cars, zero to three in view at a time),
 /// seeds 1, 2 and 3, default parameters: the hybrid is above regular
 /// clustering on the overlap windows (per-event accuracy), switches ids far
-/// less often (at most 12 times per seed), follows the true trajectories
-/// more closely (median centroid error) and is more accurate over the whole
-/// scene. Measured (hybrid vs regular; accuracy: whole scene, one matching):
+/// less often (at most 3 times per seed), follows the true trajectories
+/// more closely (median centroid error), is more accurate over the whole
+/// scene (above 0.9), and labels the five cars with five ids. Measured
+/// (hybrid vs regular; accuracy: whole scene, one matching):
 ///
 /// | seed | overlap accuracy | id switches | accuracy |
 /// |---|---|---|---|
-/// | 1 | 0.865 vs 0.539 | 5 vs 36 | 0.699 vs 0.532 |
-/// | 2 | 0.904 vs 0.554 | 11 vs 47 | 0.700 vs 0.527 |
-/// | 3 | 0.880 vs 0.540 | 7 vs 40 | 0.703 vs 0.525 |
+/// | 1 | 0.866 vs 0.541 | 1 vs 37 | 0.947 vs 0.589 |
+/// | 2 | 0.905 vs 0.555 | 1 vs 44 | 0.960 vs 0.609 |
+/// | 3 | 0.882 vs 0.542 | 1 vs 39 | 0.953 vs 0.600 |
+///
+/// Before the leaving rule, the gate with fixed k and the 16 points a new
+/// track needs (crate docs, steps 4 and 5) it was 0.865 / 0.904 / 0.880 on
+/// the overlap windows with 5 / 11 / 7 id switches and accuracy 0.699 /
+/// 0.700 / 0.703, and three ids for the five cars: a car that left coasted
+/// on in its slot and took the next car to enter, anywhere on the sensor, so
+/// two true cars shared each of two ids (per window the accuracy was 0.95).
 ///
 /// Before the body points, the fragment rule and the stray-point rule (crate
 /// docs, step 4) it was 0.680 / 0.793 / 0.701 vs 0.534 / 0.512 / 0.520, with
@@ -247,7 +259,9 @@ fn cars_heavy() {
     }
     for (seed, h) in hybrid_beats_regular("cars", 190, "4") {
         assert!(h.overlap_accuracy > 0.85, "seed {seed}: hybrid overlap accuracy {}", h.overlap_accuracy);
-        assert!(h.switches <= 12, "seed {seed}: hybrid {} id switches", h.switches);
+        assert!(h.switches <= 3, "seed {seed}: hybrid {} id switches", h.switches);
+        assert!(h.accuracy > 0.9, "seed {seed}: hybrid accuracy {}", h.accuracy);
+        assert_eq!(h.ids, 5, "seed {seed}: ids for the five cars");
     }
 }
 
@@ -300,9 +314,19 @@ fn hybrid_beats_regular(scene: &str, frames: u32, k: &str) -> Vec<(u64, Figures)
 ///
 /// | seed | overlap accuracy | id switches | accuracy | centroid error |
 /// |---|---|---|---|---|
-/// | 1 | 0.716 vs 0.593 | 18 vs 26 | 0.726 vs 0.596 | 10.6 vs 11.1 |
-/// | 2 | 0.826 vs 0.546 | 13 vs 29 | 0.846 vs 0.511 | 9.2 vs 36.5 |
-/// | 3 | 0.725 vs 0.618 | 13 vs 25 | 0.669 vs 0.578 | 9.8 vs 15.2 |
+/// | 1 | 0.724 vs 0.593 | 18 vs 26 | 0.737 vs 0.596 | 9.9 vs 11.1 |
+/// | 2 | 0.825 vs 0.546 | 13 vs 29 | 0.844 vs 0.511 | 9.0 vs 36.5 |
+/// | 3 | 0.723 vs 0.618 | 13 vs 25 | 0.669 vs 0.578 | 9.3 vs 15.2 |
+///
+/// Before the leaving rule, the hybrid's gate with fixed k and the 16 points
+/// a new track needs (crate docs, steps 4 and 5) it was 0.716 / 0.826 / 0.725
+/// on the overlap windows with 18 / 13 / 13 id switches, accuracy 0.726 /
+/// 0.846 / 0.669, MOTA 0.776 / 0.726 / 0.696 (now 0.802 / 0.841 / 0.815).
+/// The gate measured from the predicted centroid instead of the predicted
+/// hull lost seed 3 (23 id switches, MOTA 0.573): a hand's track,
+/// re-clustered after an overlap, took a cluster 24 px from its last one as
+/// a velocity of 600 px/s, was tracked with it off the sensor and ended
+/// there, and the hand came back under a new id.
 ///
 /// These figures are for the default pipeline seed (0), and seed 1 of the
 /// scene depends on it: the first window's cold k-means (linfa, k-means++

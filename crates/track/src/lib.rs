@@ -192,17 +192,39 @@
 //!    are matched to the non-grouped tracks by an optimal
 //!    assignment (Hungarian, [`evtrack_core::hungarian`]) on the distance between
 //!    cluster centroid and predicted track centroid (so a warm fit that
-//!    swapped two objects does not swap their ids). With automatic k (cold
-//!    fits), a match farther than `gate_px` (60 px) is refused. A matched track takes the
+//!    swapped two objects does not swap their ids). *Gate* (with automatic k
+//!    for the cold fits, and with fixed k in hybrid mode; regular mode with
+//!    fixed k, the paper's baseline, carries ids by the assignment alone): a
+//!    match whose cluster centroid lies farther than `gate_px` (60 px) from
+//!    the track's predicted centroid, from its predicted hull and from its
+//!    hull of the last window it had points is refused, and the cluster is a
+//!    new object (step 5). So a slot's track whose object left or vanished
+//!    does not hand its id to an object entering elsewhere, while a large or
+//!    fast object's cluster may move by more than 60 px between windows
+//!    (it stays on or near its predicted hull), and a track that coasted on a
+//!    wrong velocity (one bad clustering window makes one: a cluster that
+//!    jumped to noise and back) still finds its object where it was last
+//!    seen. A matched track takes the
 //!    cluster's centroid and hull, updates its velocity, mode `Clustering`.
 //!    After an overlap ends, this is exactly "clustering resumes, warm from the
 //!    tracked centroids".
-//! 5. **Entering and leaving.** *Fixed k:* at most k live tracks; a track
-//!    without points coasts on its prediction (mode `Tracking`) until its slot is taken;
+//! 5. **Entering and leaving.** *Both* (hybrid, and automatic k; not regular
+//!    mode with fixed k, as for the gate): a track that gets no point and whose
+//!    coasted centroid lies off the sensor has left the view and ends
+//!    (reported in [`WindowOutput::ended`]); an unmatched cluster of fewer
+//!    than 16 points starts no track, its points stay label 0 (with a fixed k
+//!    above the objects in view the spare clusters land on a few isolated
+//!    noise pixels, whose tracks would coast on for the rest of the run).
+//!    *Fixed k:* at most k live tracks; a track
+//!    without points coasts on its prediction (mode `Tracking`) until it leaves the view or
+//!    its slot is taken;
 //!    unmatched clusters start a track while fewer than k exist (first
-//!    windows); should a cluster stay unmatched while k tracks live, the
+//!    windows, or after a track left); should a cluster stay unmatched while k tracks live, the
 //!    track without points that has been missing longest (ties: farthest
-//!    from it) ends, freeing its slot for the cluster under a new id
+//!    from it; in hybrid mode only a track missing for at least 2 windows in
+//!    a row, this one included, so that one window whose clustering gave an
+//!    object's points to another cluster does not end its track) ends,
+//!    freeing its slot for the cluster under a new id
 //!    (reported in [`WindowOutput::ended`]; with no such track its points
 //!    stay unattributed). *Automatic k:* an unmatched cluster starts a new track with the
 //!    next unused id (ids are never reused); a track that gets no point for more

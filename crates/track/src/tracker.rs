@@ -103,8 +103,11 @@ pub struct TrackerParams {
     /// forced back to clustering, and the pair is not allowed to re-enter
     /// tracking until its ratio first falls to `overlap_exit` (default 30).
     pub max_tracking_windows: u32,
-    /// Automatic k: a cluster farther than this from every predicted track
-    /// centroid starts a new track (default 60 px).
+    /// A cluster whose centroid lies farther than this from both the predicted
+    /// centroid and the predicted hull of the track it would be matched to
+    /// starts a new track instead (default 60 px; fixed k, hybrid only:
+    /// ending the slot's track that has been missing longest, crate docs step
+    /// 5). With fixed k also the reach of a warm start (its reseeding).
     pub gate_px: f64,
     /// Automatic k: a track that gets no cluster for more than this many
     /// windows in a row ends (default 5).
@@ -326,6 +329,9 @@ struct Track {
     /// made only when that window had tracks close to meeting
     /// ([`Tracker::pairs_close`]); `None` otherwise.
     edges: Option<([f64; 4], usize)>,
+    /// The hull of its last window with points (clustered, or tracked with points): a track
+    /// that coasts on a wrong velocity is still matched to its object's cluster there.
+    seen: Hull,
 }
 
 /// The tracker: feed it windows in time order with [`Tracker::step`].
@@ -812,6 +818,10 @@ impl Tracker {
             vec![true; pts.len()]
         };
         let fixed_k = matches!(self.params.clusters, ClusterCount::Fixed(_));
+        // Track management (the gate, leaving, the points a new track needs, the victim's
+        // missing windows: crate docs, steps 4 and 5) is the hybrid's, and automatic k's; regular
+        // mode with fixed k is the paper's baseline, ids carried by the optimal assignment alone.
+        let managed = self.params.approach == Approach::Hybrid || !fixed_k;
         let fragments = self.params.approach == Approach::Hybrid && fixed_k && self.params.fragment_link_px > 0;
         // The linked components, computed when first needed (not in windows
         // where every pair of clusters or tracks is already known distinct).
@@ -1136,11 +1146,17 @@ impl Tracker {
                         } else {
                             hungarian(&cost, rows, cols).map_err(|e| TrackError::Assign(e.to_string()))?
                         };
-                        let auto = matches!(self.params.clusters, ClusterCount::Auto { .. });
-                        if auto && !warm_ok {
+                        // (a warm fit with automatic k keeps cluster i for track i, above; the
+                        // other matches are gated when managed: a slot's track that lost its
+                        // object is no claim on a cluster across the sensor)
+                        if managed {
                             for (r, slot) in m.iter_mut().enumerate() {
+                                // (the distance to the predicted hull, not to its centroid: a
+                                // large object's cluster may move its size in a window)
                                 if let Some(f) = *slot
                                     && cost[r * cols + f] > self.params.gate_px
+                                    && !pred[free[f]].1.within(cent[objects[r]], self.params.gate_px)
+                                    && !self.tracks[free[f]].seen.within(cent[objects[r]], self.params.gate_px)
                                 {
                                     *slot = None;
                                 }
@@ -1251,6 +1267,9 @@ impl Tracker {
                 t.tracking_windows += 1;
                 // A tracked object that received no point was not seen.
                 t.missed = if group_pts[i].is_empty() { t.missed + 1 } else { 0 };
+                if t.missed == 0 {
+                    t.seen = t.hull.clone();
+                }
                 counts_by_track[i] = group_pts[i].len();
             } else if let Some(mem) = assigned[i].take() {
                 let (b, c, h, left) = geometry(&mem, &mut comp);
@@ -1267,6 +1286,7 @@ impl Tracker {
                 t.mode = TrackMode::Clustering;
                 t.tracking_windows = 0;
                 t.missed = 0;
+                t.seen = t.hull.clone();
                 label_object(&mut labels, &mem, &left, &t.hull, t.id);
                 counts_by_track[i] = mem.len();
                 clustered.push((t.id, b, c));
@@ -1282,8 +1302,21 @@ impl Tracker {
         let mut counts_map: Vec<(u32, usize)> =
             self.tracks.iter().zip(&counts_by_track).map(|(t, &c)| (t.id, c)).collect();
         let capacity = self.k_total();
-        let mut ended = Vec::new();
+        // Leaving: a track that got no point and whose (coasted) centroid lies off the sensor has
+        // left the view and ends (its slot is free at once with fixed k).
+        let (sw, sh) = (f64::from(w.resolution.width) - 0.5, f64::from(w.resolution.height) - 0.5);
+        let mut ended: Vec<u32> = (0..n_tr)
+            .filter(|&i| {
+                let c = self.tracks[i].centroid;
+                managed && counts_by_track[i] == 0 && !(c[0] >= -0.5 && c[0] <= sw && c[1] >= -0.5 && c[1] <= sh)
+            })
+            .map(|i| self.tracks[i].id)
+            .collect();
         for mem in new_tracks {
+            if managed && mem.len() < NEW_TRACK_MIN_POINTS {
+                // Too few points to be an object: they stay unattributed.
+                continue;
+            }
             if let Some(k) = capacity
                 && self.tracks.len() - ended.len() >= k
             {
@@ -1293,7 +1326,11 @@ impl Tracker {
                 // slot. Without such a track the points stay unattributed.
                 let (c, _) = object_geometry(pts, w.weights, &body_of(&mem), buffer).expect("non-empty cluster");
                 let victim = (0..n_tr.min(self.tracks.len()))
-                    .filter(|&i| counts_by_track[i] == 0 && !ended.contains(&self.tracks[i].id))
+                    .filter(|&i| {
+                        counts_by_track[i] == 0
+                            && (!managed || self.tracks[i].missed >= VICTIM_MISSED)
+                            && !ended.contains(&self.tracks[i].id)
+                    })
                     .max_by(|&a, &b| {
                         let (ta, tb) = (&self.tracks[a], &self.tracks[b]);
                         ta.missed.cmp(&tb.missed).then(d2(ta.centroid, c).total_cmp(&d2(tb.centroid, c)))
@@ -1309,12 +1346,13 @@ impl Tracker {
             self.tracks.push(Track {
                 id,
                 centroid: c,
-                hull: h,
+                hull: h.clone(),
                 velocity: Velocity::new(),
                 mode: TrackMode::Clustering,
                 missed: 0,
                 tracking_windows: 0,
                 edges: None,
+                seen: h,
             });
             clustered.push((id, b, c));
         }
@@ -1455,6 +1493,17 @@ fn reseed_unsupported(pts: &[[f64; 2]], mut warm: Vec<[f64; 2]>, gate: f64) -> V
 /// deterministic stride): enough to tell the about 0.1-0.4 of scattered
 /// noise from the 0.8-1.0 of an object (standard error under 0.07).
 const ADJACENT_SAMPLE: usize = 64;
+
+/// Fixed k: a track gives its slot to a new object only after this many windows in a row
+/// without points (this one included). An object whose points a clustering gave to another
+/// cluster for one window (a noise cluster took its slot, two objects in one cluster) keeps its
+/// track: with 1, one bad window ended it and the object came back under a new id.
+const VICTIM_MISSED: u32 = 2;
+
+/// An unmatched cluster of fewer points starts no track (its points stay label 0): the spare
+/// clusters of a fixed k above the objects in view land on a few isolated noise pixels, too few
+/// for the scatter test to judge, and such a track would coast on for the rest of the run.
+const NEW_TRACK_MIN_POINTS: usize = ADJACENT_MIN_POINTS;
 
 /// Clusters of fewer points are not given the scatter test (too few to
 /// judge: the standard error of the fraction would exceed 0.125); they are
@@ -2414,6 +2463,79 @@ pub(crate) mod tests {
         assert_eq!(ids_seen[19], vec![1]);
     }
 
+    /// Fixed k: an object that leaves the view ends its track, an object that appears far from
+    /// every track's prediction gets a new id (not the id of the slot's vanished object), and a
+    /// few stray points start no track.
+    #[test]
+    fn fixed_k_ends_leaving_tracks_and_gives_entering_objects_new_ids() {
+        let mut tr = Tracker::new(TrackerParams::default(), 0).unwrap();
+        let mut step = |t: u32, pts: &[[f64; 2]]| {
+            let w = WindowInput {
+                index: t,
+                t_start_us: i64::from(t) * 10_000,
+                t_end_us: i64::from(t) * 10_000 + 10_000,
+                points: pts,
+                weights: None,
+                resolution: RES,
+            };
+            tr.step(&w, &mut Lloyd).unwrap()
+        };
+        let b = |t: u32| blob([100.0 + f64::from(t), 150.0], 10);
+        // Object 1 moves right at 10 px per window, object 2 slowly.
+        for t in 0..4 {
+            let mut pts = blob([300.0 + 10.0 * f64::from(t), 60.0], 10);
+            pts.extend(b(t));
+            let o = step(t, &pts);
+            assert_eq!(o.objects.iter().map(|s| s.id).collect::<Vec<_>>(), vec![1, 2], "window {t}");
+        }
+        // Object 1 is gone (its edge at x = 335 last seen): its track coasts to x = 340, still
+        // on the sensor; two stray pixels start nothing.
+        let mut pts = b(4);
+        pts.extend([[10.0, 250.0], [200.0, 5.0]]);
+        let o = step(4, &pts);
+        assert!(o.ended.is_empty());
+        assert_eq!(
+            o.objects.iter().map(|s| (s.id, s.mode)).collect::<Vec<_>>(),
+            [(1, TrackMode::Tracking), (2, TrackMode::Clustering)]
+        );
+        assert_eq!(&o.labels[o.labels.len() - 2..], &[0, 0]);
+        // Its track coasts off the sensor and ends; a third object entering at the left gets a
+        // new id.
+        let mut pts = b(5);
+        pts.extend(blob([8.0, 60.0], 10));
+        let o = step(5, &pts);
+        assert_eq!(o.ended, vec![1]);
+        assert_eq!(o.objects.iter().map(|s| s.id).collect::<Vec<_>>(), vec![2, 3]);
+        // Object 3 vanishes mid-sensor (it stopped: no events) and object 4 appears 150 px
+        // away: the slot's coasting track is no claim on it, so it ends and 4 gets a new id.
+        let o = step(6, &b(6));
+        assert_eq!(o.objects.iter().map(|s| s.id).collect::<Vec<_>>(), vec![2, 3]);
+        let mut pts = b(7);
+        pts.extend(blob([160.0, 40.0], 10));
+        let o = step(7, &pts);
+        assert_eq!(o.ended, vec![3]);
+        assert_eq!(o.objects.iter().map(|s| s.id).collect::<Vec<_>>(), vec![2, 4]);
+        assert!(o.labels[..b(7).len()].iter().all(|&l| l == 2));
+        assert!(o.labels[b(7).len()..].iter().all(|&l| l == 4));
+        // One window without object 4, while a fifth object appears far away: track 4 has missed
+        // one window only, so it keeps its slot and the newcomer's points stay unattributed; then
+        // object 4 is back where it was last seen and keeps its id.
+        let mut pts = b(8);
+        pts.extend(blob([300.0, 220.0], 10));
+        let o = step(8, &pts);
+        assert!(o.ended.is_empty());
+        assert_eq!(o.objects.iter().map(|s| s.id).collect::<Vec<_>>(), vec![2, 4]);
+        assert!(o.labels[b(8).len()..].iter().all(|&l| l == 0));
+        let mut pts = b(9);
+        pts.extend(blob([160.0, 40.0], 10));
+        let o = step(9, &pts);
+        assert_eq!(o.objects.iter().map(|s| (s.id, s.mode)).collect::<Vec<_>>(), [
+            (2, TrackMode::Clustering),
+            (4, TrackMode::Clustering)
+        ]);
+        assert!(o.labels[b(9).len()..].iter().all(|&l| l == 4));
+    }
+
     #[test]
     fn empty_and_tiny_windows_and_bad_params() {
         let mut tr = Tracker::new(TrackerParams::default(), 0).unwrap();
@@ -2427,11 +2549,16 @@ pub(crate) mod tests {
         };
         let o = tr.step(&w(0, &[]), &mut Lloyd).unwrap();
         assert!(o.objects.is_empty() && o.labels.is_empty());
-        // One point with k = 2: one track made (too few points for the
-        // scatter test).
+        // One point with k = 2: too few points to start a track, label 0.
         let o = tr.step(&w(1, &[[1.0, 1.0]]), &mut Lloyd).unwrap();
-        assert_eq!(o.labels, vec![1]);
-        let o = tr.step(&w(2, &[]), &mut Lloyd).unwrap();
+        assert!(o.objects.is_empty());
+        assert_eq!(o.labels, vec![0]);
+        // A 4 x 4 square: 16 points, one track made (too few points for the scatter test).
+        let square: &'static [[f64; 2]] =
+            Box::leak((0..16).map(|i| [f64::from(i % 4) + 1.0, f64::from(i / 4) + 1.0]).collect());
+        let o = tr.step(&w(2, square), &mut Lloyd).unwrap();
+        assert_eq!(o.labels, vec![1; 16]);
+        let o = tr.step(&w(3, &[]), &mut Lloyd).unwrap();
         assert_eq!(o.objects.len(), 1);
         assert_eq!(o.objects[0].mode, TrackMode::Tracking);
         for bad in [
@@ -2446,12 +2573,12 @@ pub(crate) mod tests {
             assert!(Tracker::new(bad, 0).is_err());
         }
         let pts = [[0.0, 0.0]];
-        let bad = WindowInput { weights: Some(&[1.0, 2.0]), ..w(3, &[]) };
+        let bad = WindowInput { weights: Some(&[1.0, 2.0]), ..w(4, &[]) };
         let bad = WindowInput { points: &pts, ..bad };
         assert!(matches!(tr.step(&bad, &mut Lloyd), Err(TrackError::WeightsLength { .. })));
         // a window of NaN points is refused, naming the point (it would have no hull)
         let nan = [[1.0, 2.0], [f64::NAN, 3.0], [f64::NAN, f64::NAN]];
-        let e = tr.step(&WindowInput { points: &nan, ..w(4, &[]) }, &mut Lloyd).unwrap_err();
+        let e = tr.step(&WindowInput { points: &nan, ..w(5, &[]) }, &mut Lloyd).unwrap_err();
         assert!(matches!(e, TrackError::NonFinitePoint { index: 1, .. }), "{e}");
         assert!(e.to_string().contains("point 1"), "{e}");
     }
