@@ -402,3 +402,28 @@ fn crowd_heavy() {
         assert!(h.median_err < 15.0, "seed {seed}: hybrid median centroid error {} px", h.median_err);
     }
 }
+
+/// Automatic k (the silhouette's choice per window) on `hands` (120 frames)
+/// and `cars` (190 frames), seeds 1 and 2: as accurate as the fixed k of the
+/// scene, one id per true object. Measured (accuracy, label id switches, ids):
+/// hands 0.941 / 0.941, 2 / 0, 2 ids; cars 0.970 / 0.970, 2 / 2, 5 ids.
+/// Before the silhouette was taken on the body points, with the fragment rule
+/// and the minimum of supported tracks (crate docs, step 4): hands 0.54 (the
+/// two hands in one cluster as they met, the track that took it tracked off
+/// the sensor), cars 0.47 / 0.43 with 40-70 ids (a car split into its bands).
+#[test]
+fn auto_k_heavy() {
+    if !heavy() {
+        eprintln!("SKIPPED: automatic k on hands and cars, seeds 1 and 2 (set EVTRACK_HEAVY=1)");
+        return;
+    }
+    for (scene, frames, objects) in [("hands", 120, 2), ("cars", 190, 5)] {
+        for seed in [1, 2] {
+            let c = sim(scene, frames, seed);
+            let h = measure(&c, "hybrid", "auto");
+            assert!(h.accuracy > 0.9, "{scene} seed {seed}: accuracy {}", h.accuracy);
+            assert!(h.switches <= 4, "{scene} seed {seed}: {} id switches", h.switches);
+            assert_eq!(h.ids, objects, "{scene} seed {seed}: ids");
+        }
+    }
+}

@@ -28,7 +28,7 @@
 //! entry_touch_px = 0        # off; written to the file form only when set
 //! min_adjacent = 0.5        # the scatter test; unset: 0.5, or 0 with denoise.method = "none"
 //! body_neighbours = 2       # body points: at least 2 active 8-neighbours (0: all points)
-//! fragment_link_px = 4      # hybrid, fixed k: linked clusters are fragments of one object (0: off)
+//! fragment_link_px = 4      # hybrid: linked clusters are fragments of one object (0: off)
 //! part_min_points = 8       # geometry leaves out linked clumps of fewer body points (0: off)
 //! stray_px = 3.0            # stray points; unset: 3.0, or 0 (off) with denoise.method = "none"
 //! ```

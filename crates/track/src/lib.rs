@@ -119,7 +119,14 @@
 //!    the predicted, edge-corrected ones). The other points form the
 //!    clustering pool.
 //! 4. **Clustering the pool.** `k` = (fixed k) minus the grouped tracks, or the
-//!    silhouette choice over the automatic range.
+//!    silhouette choice over the automatic range, made on the pool's body
+//!    points (below) as the fit is; in hybrid mode the range starts at no
+//!    fewer than the tracks seen last window whose predicted hulls hold at
+//!    least 50 of the pool's body points (two objects that meet are still
+//!    two: the silhouette chose one cluster for the two hands as they met,
+//!    its centroid jumped 42 px, was taken as a velocity of 580 px/s and
+//!    tracked off the sensor; `hands` with automatic k went from 0.54 to
+//!    0.94 accuracy, the same as with k = 2).
 //!    *Body points* ([`TrackerParams::body_neighbours`], 2; 0: every point
 //!    is body): a point with at least 2 active pixels among its 8 neighbours
 //!    (in the whole window) is in an object's body; the others are scattered
@@ -147,9 +154,12 @@
 //!    3: the predicted hull) is noise, label 0; it still counts as the
 //!    object's point for the scatter test and the counts.
 //!    *Fragments* ([`TrackerParams::fragment_link_px`], 4 px; 0: off; hybrid
-//!    with fixed k only): a fixed k is an upper bound on the objects, and the
+//!    only): a fixed k is an upper bound on the objects, and the
 //!    clusters left over when fewer objects are in view split objects (a car
-//!    in two halves whose majority flips, a hand in two). The body points
+//!    in two halves whose majority flips, a hand in two); with automatic k
+//!    the silhouette splits a car, vertical bands of events, into its bands
+//!    (on `cars` 40-70 ids for five cars before the rule applied there, 5
+//!    with it). The body points
 //!    are chained into *linked components*: the sensor is cut into 4 x 4 px
 //!    cells, and body points in the same or 8-adjacent cells are linked (so
 //!    points at most 4 px apart on each axis always are, points 8 px or more
@@ -204,7 +214,10 @@
 //!    (it stays on or near its predicted hull), and a track that coasted on a
 //!    wrong velocity (one bad clustering window makes one: a cluster that
 //!    jumped to noise and back) still finds its object where it was last
-//!    seen. A matched track takes the
+//!    seen. With automatic k the matching is a cascade: first the clusters
+//!    against the tracks seen last window, then the clusters left against the
+//!    tracks missing since earlier (a track coasting without points does not
+//!    take an object from the track that followed it). A matched track takes the
 //!    cluster's centroid and hull, updates its velocity, mode `Clustering`.
 //!    After an overlap ends, this is exactly "clustering resumes, warm from the
 //!    tracked centroids".

@@ -139,7 +139,7 @@ pub struct TrackerParams {
     /// that denoising kept) take the label of the nearest fitted centroid.
     /// See the crate docs, step 4.
     pub body_neighbours: u32,
-    /// Hybrid with fixed k: clusters whose body points are linked (in the
+    /// Hybrid: clusters whose body points are linked (in the
     /// same or 8-adjacent square cells of this side, chained; so two body
     /// points at most this many pixels apart on each axis always are) are
     /// fragments of one object and merged, unless their tracks are known to
@@ -822,7 +822,7 @@ impl Tracker {
         // missing windows: crate docs, steps 4 and 5) is the hybrid's, and automatic k's; regular
         // mode with fixed k is the paper's baseline, ids carried by the optimal assignment alone.
         let managed = self.params.approach == Approach::Hybrid || !fixed_k;
-        let fragments = self.params.approach == Approach::Hybrid && fixed_k && self.params.fragment_link_px > 0;
+        let fragments = self.params.approach == Approach::Hybrid && self.params.fragment_link_px > 0;
         // The linked components, computed when first needed (not in windows
         // where every pair of clusters or tracks is already known distinct).
         let link = self.params.fragment_link_px as usize;
@@ -1050,8 +1050,36 @@ impl Tracker {
                 ClusterCount::Fixed(k) => k.saturating_sub(n_grouped),
                 ClusterCount::Auto { min, max } => {
                     let max = max.min(pool_pts.len());
-                    let min = min.min(max);
-                    if max <= 1 { max } else { clusterer.choose_k(&pool_pts, min, max, seed)? }
+                    // (hybrid: not fewer clusters than the tracks seen last window whose predicted
+                    // hulls hold an established object's body points now: two objects that
+                    // meet are still two, and tracking takes over once their hulls overlap)
+                    let supported = if self.params.approach == Approach::Hybrid {
+                        free.iter()
+                            .filter(|&&f| {
+                                self.tracks[f].missed == 0
+                                    && pool
+                                        .iter()
+                                        .filter(|&&i| body[i] && pred[f].1.within(pts[i], 0.0))
+                                        .take(ESTABLISHED_POINTS)
+                                        .count()
+                                        >= ESTABLISHED_POINTS
+                            })
+                            .count()
+                    } else {
+                        0
+                    };
+                    let min = min.max(supported).min(max);
+                    if max <= 1 {
+                        max
+                    } else {
+                        // (on the body points, as the fit: scattered noise is no object's)
+                        let body_pts: Vec<[f64; 2]> = pool.iter().filter(|&&i| body[i]).map(|&i| pts[i]).collect();
+                        if body_pts.len() > max && bn > 0 {
+                            clusterer.choose_k(&body_pts, min, max, seed)?
+                        } else {
+                            clusterer.choose_k(&pool_pts, min, max, seed)?
+                        }
+                    }
                 }
             };
             let k = k_want.min(pool_pts.len());
@@ -1141,24 +1169,52 @@ impl Tracker {
                                 cost.push(dist(cent[c], pred[f].0));
                             }
                         }
-                        let mut m = if rows == 0 || cols == 0 {
-                            vec![None; rows]
-                        } else {
-                            hungarian(&cost, rows, cols).map_err(|e| TrackError::Assign(e.to_string()))?
+                        let cost = &cost;
+                        let assign = |rs: &[usize], cs: &[usize]| -> Result<Vec<Option<usize>>, TrackError> {
+                            if rs.is_empty() || cs.is_empty() {
+                                return Ok(vec![None; rs.len()]);
+                            }
+                            let sub: Vec<f64> =
+                                rs.iter().flat_map(|&r| cs.iter().map(move |&f| cost[r * cols + f])).collect();
+                            let a =
+                                hungarian(&sub, rs.len(), cs.len()).map_err(|e| TrackError::Assign(e.to_string()))?;
+                            Ok(a.into_iter().map(|j| j.map(|j| cs[j])).collect())
                         };
-                        // (a warm fit with automatic k keeps cluster i for track i, above; the
-                        // other matches are gated when managed: a slot's track that lost its
-                        // object is no claim on a cluster across the sensor)
-                        if managed {
-                            for (r, slot) in m.iter_mut().enumerate() {
-                                // (the distance to the predicted hull, not to its centroid: a
-                                // large object's cluster may move its size in a window)
-                                if let Some(f) = *slot
-                                    && cost[r * cols + f] > self.params.gate_px
-                                    && !pred[free[f]].1.within(cent[objects[r]], self.params.gate_px)
-                                    && !self.tracks[free[f]].seen.within(cent[objects[r]], self.params.gate_px)
+                        let all_rows: Vec<usize> = (0..rows).collect();
+                        let all_cols: Vec<usize> = (0..cols).collect();
+                        if !managed {
+                            return assign(&all_rows, &all_cols);
+                        }
+                        // Managed: with automatic k a matching cascade, the tracks seen last window
+                        // first, then the clusters left over against the tracks missing since
+                        // earlier (so a track coasting without points does not take an object from
+                        // the track that followed it; on the street recording a coasting empty
+                        // hull took a car); with fixed k one stage (the cascade measured there:
+                        // cars, k-means, 93.6 -> 85.4 %, hands with CURE 92.7 -> 57.5 %). Each
+                        // match is gated: refused when the cluster centroid is
+                        // farther than gate_px from the predicted centroid, the predicted hull
+                        // (a large object's cluster may move its size in a window) and the hull
+                        // where the track was last seen (a track that coasted on a wrong velocity
+                        // still finds its object there).
+                        let gate = self.params.gate_px;
+                        let far = |r: usize, f: usize| {
+                            cost[r * cols + f] > gate
+                                && !pred[free[f]].1.within(cent[objects[r]], gate)
+                                && !self.tracks[free[f]].seen.within(cent[objects[r]], gate)
+                        };
+                        let mut m = vec![None; rows];
+                        let (seen_last, missing): (Vec<usize>, Vec<usize>) = if fixed_k {
+                            (all_cols, Vec::new())
+                        } else {
+                            all_cols.iter().partition(|&&f| self.tracks[free[f]].missed == 0)
+                        };
+                        for stage in [seen_last, missing] {
+                            let rs: Vec<usize> = (0..rows).filter(|&r| m[r].is_none()).collect();
+                            for (&r, f) in rs.iter().zip(assign(&rs, &stage)?) {
+                                if let Some(f) = f
+                                    && !far(r, f)
                                 {
-                                    *slot = None;
+                                    m[r] = Some(f);
                                 }
                             }
                         }
@@ -2529,10 +2585,10 @@ pub(crate) mod tests {
         let mut pts = b(9);
         pts.extend(blob([160.0, 40.0], 10));
         let o = step(9, &pts);
-        assert_eq!(o.objects.iter().map(|s| (s.id, s.mode)).collect::<Vec<_>>(), [
-            (2, TrackMode::Clustering),
-            (4, TrackMode::Clustering)
-        ]);
+        assert_eq!(
+            o.objects.iter().map(|s| (s.id, s.mode)).collect::<Vec<_>>(),
+            [(2, TrackMode::Clustering), (4, TrackMode::Clustering)]
+        );
         assert!(o.labels[b(9).len()..].iter().all(|&l| l == 4));
     }
 
