@@ -16,7 +16,7 @@
 //!   ([`evtrack_eval::roc_auc`]) and the best operating point by Youden's J
 //!   (signal kept - noise kept);
 //! - `figures/denoise_roc_<scene>.png`: noise kept (x) against signal kept (y),
-//!   one line per method.
+//!   one line per method, its measured points dotted.
 //!
 //! Deterministic: the scenes are seeded and nothing is timed, so two runs write
 //! byte-identical files. `--quick` scales the scenes to
@@ -335,7 +335,8 @@ pub fn markdown(rows: &[Row], quick: bool, scene_info: &[(String, String)]) -> R
          background activity (the few hot pixels are a small part of it). Their points sit near (1, 1), so their AUC \
          mostly measures the straight line to (0, 0) and is not comparable with the others'; read their points instead.\n\
          - Figures: `figures/denoise_roc_<scene>.png`, noise kept on x, signal kept on y, one line per method through \
-         its sorted operating points and the two ends.\n\n## Methods\n\n| method | what | parameter | values |\n|---|---|---|---|\n"
+         its sorted operating points (dots) and the two ends (0, 0) and (1, 1) (no dot: not measured, the \
+         curve's closure).\n\n## Methods\n\n| method | what | parameter | values |\n|---|---|---|---|\n"
     );
     for m in methods() {
         let vals: Vec<String> = m.values.iter().map(|&v| fmt_param(v)).collect();
@@ -379,15 +380,21 @@ const PALETTE: [[u8; 3]; 8] = [
 
 /// The ROC figure of one scene.
 fn figure(rows: &[Row], scene: &str, title: &str) -> LinePlot {
-    let mut series =
-        vec![Series { label: "chance".into(), points: vec![[0.0, 0.0], [1.0, 1.0]], color: colors::LIGHT_GRAY }];
+    let mut series = vec![Series {
+        label: "chance".into(),
+        points: vec![[0.0, 0.0], [1.0, 1.0]],
+        color: colors::LIGHT_GRAY,
+        marks: Vec::new(),
+    }];
     for (m, color) in methods().iter().zip(PALETTE) {
-        let mut pts: Vec<[f64; 2]> =
-            rows_of(rows, scene, m.key).iter().map(|r| [r.noise_kept, r.signal_kept]).collect();
+        // the measured points are marked; (0, 0) (remove every event) and (1, 1) (keep every
+        // event) close the curve unmarked
+        let marks: Vec<[f64; 2]> = rows_of(rows, scene, m.key).iter().map(|r| [r.noise_kept, r.signal_kept]).collect();
+        let mut pts = marks.clone();
         pts.push([0.0, 0.0]);
         pts.push([1.0, 1.0]);
         pts.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
-        series.push(Series { label: m.key.to_string(), points: pts, color });
+        series.push(Series { label: m.key.to_string(), points: pts, color, marks });
     }
     LinePlot {
         title: title.to_string(),

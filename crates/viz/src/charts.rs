@@ -21,6 +21,9 @@ pub struct Series {
     pub points: Vec<[f64; 2]>,
     /// Line colour.
     pub color: Rgb,
+    /// Points drawn as dots on the line (data units; e.g. the measured points of a curve whose
+    /// `points` also hold added end points). Empty: none.
+    pub marks: Vec<[f64; 2]>,
 }
 
 /// A horizontal or vertical marker line at a data value, with a label.
@@ -77,6 +80,9 @@ pub struct ScatterPlot {
     pub points: Vec<ScatterPoint>,
     /// Polygon outlines (closed) drawn over the points, with their colours.
     pub polygons: Vec<(Vec<[f64; 2]>, Rgb)>,
+    /// Arrows `(from, to, colour)` in data units drawn over the polygons, each with a dot at
+    /// `from` (an object's centroid and its velocity; `from == to`: the dot alone).
+    pub arrows: Vec<([f64; 2], [f64; 2], Rgb)>,
     /// x range; `None` = from the data.
     pub x_range: Option<(f64, f64)>,
     /// y range; `None` = from the data.
@@ -429,6 +435,12 @@ impl LinePlot {
                     c.line_f(a, b, s.color, t.max(2));
                 }
             }
+            for m in s.marks.iter().filter(|p| p[0].is_finite() && p[1].is_finite()) {
+                let q = ax.px(m[0], m[1]);
+                if ax.inside(q) {
+                    c.disc(q[0], q[1], 1.5 * t.max(2) as f64, s.color);
+                }
+            }
         }
         ax.legend(&mut c, &entries);
         (c, ax.area())
@@ -487,6 +499,22 @@ impl ScatterPlot {
                     c.line_f(a, b, *col, t);
                 }
             }
+        }
+        for &(from, to, col) in &self.arrows {
+            if !from.iter().chain(&to).all(|v| v.is_finite()) {
+                continue;
+            }
+            let (a, b) = (ax.px(from[0], from[1]), ax.px(to[0], to[1]));
+            if !ax.inside(a) {
+                continue;
+            }
+            if a != b
+                && let Some((p, q)) = clip_segment(&ax, a, b)
+            {
+                c.arrow(p, q, col, t, 4.0 * t as f64);
+            }
+            disc_clipped(&mut c, &ax, a, 2.0 * t as f64, col);
+            disc_clipped(&mut c, &ax, a, t as f64, WHITE);
         }
         ax.legend(&mut c, &entries);
         (c, ax.area())
@@ -610,7 +638,7 @@ mod tests {
             title: "k-distance".into(),
             x_label: "points sorted by distance".into(),
             y_label: "12-NN distance".into(),
-            series: vec![Series { label: "k=12".into(), points: curve, color: BLUE }],
+            series: vec![Series { label: "k=12".into(), points: curve, color: BLUE, marks: Vec::new() }],
             hlines: vec![Marker { value: 20.0, label: "eps = 20".into(), color: RED }],
             vlines: vec![Marker { value: 120.0, label: "knee".into(), color: RED }],
         };
@@ -645,6 +673,7 @@ mod tests {
             y_label: "y (px)".into(),
             points,
             polygons: vec![(vec![[10.0, 20.0], [19.0, 20.0], [19.0, 24.0], [10.0, 24.0]], RED)],
+            arrows: Vec::new(),
             x_range: Some((0.0, 346.0)),
             y_range: Some((0.0, 260.0)),
             y_down: true,
@@ -674,6 +703,26 @@ mod tests {
         let hull_red = pixels_of(&c, RED);
         assert!(!hull_red.is_empty());
         assert!(hull_red.iter().all(|p| (p.1 as f64) < (ax.top + ax.bottom) as f64 / 2.0));
+        // An arrow from the first cluster's centroid 100 px to the right: its pixels run from
+        // the centroid's place rightwards at that height, with a dot at its start.
+        let arrow_col = [1, 2, 3];
+        let with_arrow = ScatterPlot { arrows: vec![([14.5, 22.0], [114.5, 22.0], arrow_col)], ..plot.clone() };
+        let (c, ax) = with_arrow.render_with_area(700, 520);
+        let px = |x: f64, y: f64| {
+            [
+                ax.left as f64 + x / 346.0 * (ax.right - ax.left) as f64,
+                ax.top as f64 + y / 260.0 * (ax.bottom - ax.top) as f64,
+            ]
+        };
+        let (a, b) = (px(14.5, 22.0), px(114.5, 22.0));
+        let black: Vec<_> = pixels_of(&c, arrow_col).into_iter().filter(|p| ax.contains(p.0, p.1)).collect();
+        assert!(
+            black
+                .iter()
+                .all(|&(x, y)| (x as f64) >= a[0] - 8.0 && (x as f64) <= b[0] + 3.0 && (y as f64 - a[1]).abs() <= 8.0)
+        );
+        assert!(black.iter().any(|&(x, _)| (x as f64) > b[0] - 2.0), "reaches its head");
+        assert!(black.iter().filter(|&&(x, _)| (x as f64 - a[0]).abs() <= 4.0).count() >= 12, "dot at the start");
     }
 
     #[test]

@@ -47,6 +47,9 @@ fn window_events(rec: &Recording, w: usize) -> Result<&[Event]> {
 /// A scatter of one window's events coloured by `labels` (0 = gray), with the objects' hulls in
 /// red (the predicted hulls of objects in tracking mode) and `extra` outlines; the legend names
 /// every id drawn (the objects', else the labels').
+/// Velocity arrows show the displacement over this many seconds (`evtrack render`'s default).
+const ARROW_SECONDS: f64 = 0.25;
+
 fn labelled_scatter(
     title: &str,
     rec: &Recording,
@@ -68,6 +71,14 @@ fn labelled_scatter(
     points.sort_by_key(|p| p.color != [150, 150, 150]);
     let mut polygons: Vec<(Vec<[f64; 2]>, [u8; 3])> = objects.iter().map(|o| (o.hull.clone(), colors::RED)).collect();
     polygons.extend(extra.iter().cloned());
+    // each object's centroid and its velocity over ARROW_SECONDS, as `evtrack render` draws them
+    let arrows: Vec<([f64; 2], [f64; 2], [u8; 3])> = objects
+        .iter()
+        .map(|o| {
+            let c = o.centroid;
+            (c, [c[0] + o.velocity[0] * ARROW_SECONDS, c[1] + o.velocity[1] * ARROW_SECONDS], colors::BLACK)
+        })
+        .collect();
     let mut legend: Vec<(String, [u8; 3])> = vec![("noise / removed".into(), [150, 150, 150])];
     for o in objects {
         legend.push((format!("id {} ({})", o.id, o.mode.as_str()), id_color(o.id)));
@@ -82,6 +93,9 @@ fn labelled_scatter(
         (true, false) => legend.push(("hull (predicted while tracking)".into(), colors::RED)),
         (false, false) => legend.push(("hull".into(), colors::RED)),
     }
+    if !objects.is_empty() {
+        legend.push((format!("centroid, velocity x {ARROW_SECONDS} s"), colors::BLACK));
+    }
     if let Some((_, c)) = extra.first() {
         legend.push(("true outline".into(), *c));
     }
@@ -91,6 +105,7 @@ fn labelled_scatter(
         y_label: "y (pixels)".into(),
         points,
         polygons,
+        arrows,
         x_range: Some((0.0, res.width as f64)),
         y_range: Some((0.0, res.height as f64)),
         y_down: true,
@@ -154,6 +169,7 @@ pub fn all(datasets: &[Dataset], results: &[DatasetResult], out: &Path) -> Resul
             label: "sorted mean k-distance".into(),
             points: curve.iter().enumerate().map(|(i, &d)| [i as f64, d]).collect(),
             color: [31, 119, 180],
+            marks: Vec::new(),
         }],
         hlines,
         vlines,
