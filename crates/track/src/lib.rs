@@ -248,6 +248,31 @@
 //!
 //! Regular mode runs steps 1, 4 and 5 only (no tracking, every fit cold).
 //!
+//! # Limitations (measured, `evtrack run` on the simulated scenes)
+//!
+//! - **Passing objects in one cluster.** `cars` with k = 5 (seeds 1-4, every
+//!   algorithm): as two cars pass in opposite lanes (windows 44-57 of seed 1)
+//!   one cluster takes both, through the spare cluster between them (the
+//!   fragment rule joins the two known-distinct cars through it); the other
+//!   car's track coasts for 14 windows and takes its car back afterwards.
+//!   Splitting such a bridging cluster between the two objects instead was
+//!   measured: accuracy up on 6 of 8 seeds (0.92 -> 0.95), down on 2 (0.92 ->
+//!   0.83, and with k = 4 0.90 -> 0.74), not kept; ending coasting tracks
+//!   after `max_missed` windows with fixed k ended that car's track (k = 5:
+//!   0.92 -> 0.85 on every seed), not kept either.
+//! - **Long overlaps of objects moving the same way.** An overtaking on `cars`
+//!   lasts about 30 windows; the constant-velocity prediction of the tracked
+//!   pair drifts (the edge measurement is off: a car moves more than a tenth
+//!   of its width per window), the front car's track runs ahead off the
+//!   sensor and ends while its car is still in view, and another id takes it
+//!   (the one id switch per seed).
+//! - **Many touching objects.** `crowd` (five objects, several in contact from
+//!   the first window): ids move between objects 7-20 times per seed with
+//!   k = 5 (MOTA 0.70-0.85 over 16 seeds), and automatic k gives 9-22 ids for
+//!   the five objects (MOTA 0.24-0.31).
+//! - **Automatic k costs** a clustering per candidate k and window: `hands`
+//!   4 s with k-means against 0.4 s with k = 2, 13 s with BIRCH.
+//!
 //! # Pipeline
 //!
 //! [`run`] cuts a recording into windows, denoises, tracks and builds per-event
