@@ -265,7 +265,12 @@
 //!   pair drifts (the edge measurement is off: a car moves more than a tenth
 //!   of its width per window), the front car's track runs ahead off the
 //!   sensor and ends while its car is still in view, and another id takes it
-//!   (the one id switch per seed).
+//!   (the one id switch per seed). The velocity it runs ahead with (228 px/s
+//!   for 118) came from its first clustered window after an earlier overlap,
+//!   measured from the tracked (predicted) centroid; measuring it from the
+//!   last clustered centroid over the time since was tried: `cars` k = 4
+//!   accuracy 0.947 -> 0.953 (8 seeds), but `crowd` MOTA 0.78 -> 0.74 (16
+//!   seeds), not kept.
 //! - **Many touching objects.** `crowd` (five objects, several in contact from
 //!   the first window): ids move between objects 7-20 times per seed with
 //!   k = 5 (MOTA 0.70-0.85 over 16 seeds), and automatic k gives 9-22 ids for
