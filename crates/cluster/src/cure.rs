@@ -495,7 +495,7 @@ mod tests {
                 b.init_closest_full_scan();
                 b.run(k);
                 let (la, lb) = (memberships(&a, n), memberships(&b, n));
-                assert_eq!(crate::adjusted_rand_index(&la, &lb), 1.0, "trial {trial} k {k}");
+                assert_eq!(crate::adjusted_rand_index(&la, &lb).unwrap(), 1.0, "trial {trial} k {k}");
                 assert_eq!(a.live.len(), k.max(1));
             }
         }

@@ -87,13 +87,21 @@ pub enum ClusterError {
         /// The largest magnitude accepted ([`crate::MAX_COORDINATE`]).
         limit: f64,
     },
-    /// Labels and points differ in length (silhouette, ARI).
+    /// Labels and points differ in length (silhouette).
     #[error("{labels} labels were given for {points} points: give one label per point")]
     LabelsLength {
         /// Labels given.
         labels: usize,
         /// Points given.
         points: usize,
+    },
+    /// Two labelings to compare (the adjusted Rand index) differ in length.
+    #[error("the two labelings have {a} and {b} labels: give one label per point in each")]
+    LabelingsLength {
+        /// Labels in the first.
+        a: usize,
+        /// Labels in the second.
+        b: usize,
     },
     /// The silhouette needs between 2 and n - 1 distinct labels.
     #[error("the silhouette needs 2 <= distinct labels <= n - 1, got {labels} distinct labels for {n} points")]

@@ -414,7 +414,7 @@ mod tests {
                     let a = agglomerate(&pts, k, linkage);
                     let b = naive(&pts, k, linkage);
                     assert!(
-                        (crate::adjusted_rand_index(&a, &b) - 1.0).abs() < 1e-12,
+                        (crate::adjusted_rand_index(&a, &b).unwrap() - 1.0).abs() < 1e-12,
                         "trial {trial} {linkage:?} k {k}: {a:?} vs {b:?}"
                     );
                 }

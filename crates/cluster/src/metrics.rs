@@ -347,9 +347,16 @@ pub fn select_k_on(
 
 /// Adjusted Rand index of two labelings of the same points (Hubert and Arabie 1985), as scikit-learn's
 /// `adjusted_rand_score`: 1 for identical partitions (up to renaming), about 0 for independent ones.
-/// Labelings of different lengths compare only the common prefix; give equal lengths.
-pub fn adjusted_rand_index(a: &[usize], b: &[usize]) -> f64 {
-    let n = a.len().min(b.len());
+/// Labelings of different lengths are refused ([`ClusterError::LabelingsLength`]).
+pub fn adjusted_rand_index(a: &[usize], b: &[usize]) -> Result<f64, ClusterError> {
+    if a.len() != b.len() {
+        return Err(ClusterError::LabelingsLength { a: a.len(), b: b.len() });
+    }
+    Ok(ari(a, b))
+}
+
+fn ari(a: &[usize], b: &[usize]) -> f64 {
+    let n = a.len();
     let mut cont: HashMap<(usize, usize), u64> = HashMap::new();
     let mut ra: HashMap<usize, u64> = HashMap::new();
     let mut rb: HashMap<usize, u64> = HashMap::new();
@@ -451,12 +458,16 @@ mod tests {
 
     #[test]
     fn ari_basics() {
-        assert_eq!(adjusted_rand_index(&[0, 0, 1, 1], &[1, 1, 0, 0]), 1.0);
-        let v = adjusted_rand_index(&[0, 0, 1, 1], &[0, 1, 0, 1]);
+        assert_eq!(adjusted_rand_index(&[0, 0, 1, 1], &[1, 1, 0, 0]), Ok(1.0));
+        let v = adjusted_rand_index(&[0, 0, 1, 1], &[0, 1, 0, 1]).unwrap();
         assert!((v - -0.5).abs() < 1e-12, "{v}");
         // scikit-learn: adjusted_rand_score([0, 0, 1, 2], [0, 0, 1, 1]) = 0.5714285714285715
-        let v = adjusted_rand_index(&[0, 0, 1, 2], &[0, 0, 1, 1]);
+        let v = adjusted_rand_index(&[0, 0, 1, 2], &[0, 0, 1, 1]).unwrap();
         assert!((v - 0.571_428_571_428_571_5).abs() < 1e-12, "{v}");
+        // labelings of different lengths are refused (the common prefix [0, 0] would score 1)
+        let e = adjusted_rand_index(&[0, 0], &[0, 0, 1]).unwrap_err();
+        assert_eq!(e, ClusterError::LabelingsLength { a: 2, b: 3 });
+        assert!(e.to_string().contains("2 and 3 labels"), "{e}");
     }
 
     #[test]

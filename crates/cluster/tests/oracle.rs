@@ -139,7 +139,7 @@ fn birch_matches_sklearn_subclusters_and_labels() {
                     d.name
                 );
             }
-            let ari = adjusted_rand_index(&r.labels, &c.labels);
+            let ari = adjusted_rand_index(&r.labels, &c.labels).unwrap();
             let need = needed(c.self_ari_min);
             eprintln!("BIRCH {} t={} bf={}: ARI {ari} (needed {need})", d.name, c.threshold, c.branching_factor);
             assert!(ari >= need, "{} t={} bf={}: ARI {ari} < {need}", d.name, c.threshold, c.branching_factor);
@@ -162,7 +162,7 @@ fn cure_agrees_with_pyclustering() {
             let mut p = ClusterParams::new(Algorithm::Cure);
             p.cure = CureParams { representatives: c.c, alpha: c.alpha, sampling: None };
             let exact = fit(&d.points, c.k, None, &p, 0).unwrap();
-            let ari = adjusted_rand_index(&exact.labels, &c.labels);
+            let ari = adjusted_rand_index(&exact.labels, &c.labels).unwrap();
             let need = needed(c.self_ari_min);
             eprintln!(
                 "CURE exact {} c={} alpha={}: ARI {ari} sizes {:?} vs {:?}",
@@ -175,7 +175,7 @@ fn cure_agrees_with_pyclustering() {
             assert!(ari >= need, "{} exact: ARI {ari} < {need}", d.name);
             p.cure.sampling = Some(Default::default());
             let sampled = fit(&d.points, c.k, None, &p, 0).unwrap();
-            let ari = adjusted_rand_index(&sampled.labels, &c.labels);
+            let ari = adjusted_rand_index(&sampled.labels, &c.labels).unwrap();
             eprintln!("CURE sampled {} c={} alpha={}: ARI {ari}", d.name, c.c, c.alpha);
             let smallest = *sizes(&c.labels, c.k).iter().min().unwrap();
             if smallest * 100 >= d.points.len() && c.self_ari_min > 0.999 {

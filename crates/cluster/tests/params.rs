@@ -224,7 +224,7 @@ fn birch_threshold_too_large_for_k() {
     let pts = two_blobs();
     assert_eq!(c.diagnostics.summary_size, Some(pts.len()));
     let reference = fit(&pts, 2, None, &base(), 0).unwrap();
-    assert_eq!(adjusted_rand_index(&c.labels, &reference.labels), 1.0);
+    assert_eq!(adjusted_rand_index(&c.labels, &reference.labels).unwrap(), 1.0);
 }
 
 #[test]

@@ -103,11 +103,12 @@ pub struct TrackerParams {
     /// forced back to clustering, and the pair is not allowed to re-enter
     /// tracking until its ratio first falls to `overlap_exit` (default 30).
     pub max_tracking_windows: u32,
-    /// A cluster whose centroid lies farther than this from both the predicted
-    /// centroid and the predicted hull of the track it would be matched to
-    /// starts a new track instead (default 60 px; fixed k, hybrid only:
-    /// ending the slot's track that has been missing longest, crate docs step
-    /// 5). With fixed k also the reach of a warm start (its reseeding).
+    /// A cluster whose centroid lies farther than this from the predicted
+    /// centroid, the predicted hull and the last-seen hull of the track it
+    /// would be matched to starts a new track instead (default 60 px; automatic
+    /// k, and fixed k in hybrid mode, where the new track ends the slot's track
+    /// that has been missing longest: crate docs, steps 4 and 5). With fixed k
+    /// also the reach of a warm start (its reseeding).
     pub gate_px: f64,
     /// Automatic k: a track that gets no cluster for more than this many
     /// windows in a row ends (default 5).
