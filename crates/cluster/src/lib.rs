@@ -58,7 +58,7 @@ pub use birch::birch_leaf_subclusters;
 pub use error::ClusterError;
 pub use metrics::{
     KScore, KSelection, SILHOUETTE_EXACT_MAX, THREADS_FROM, adjusted_rand_index, select_k, select_k_on,
-    silhouette_sampled, silhouette_score,
+    select_k_on_sample, silhouette_sampled, silhouette_score,
 };
 pub use params::{
     AgglomerativeParams, Algorithm, BirchParams, ClusterParams, CureParams, CureSampling, GmmParams, KMeansBackend,

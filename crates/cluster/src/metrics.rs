@@ -293,6 +293,28 @@ pub fn select_k(
     select_k_on(points, range, params, seed, 1)
 }
 
+/// [`select_k_on`] with the candidates fitted on the sample they are scored on: above
+/// [`SILHOUETTE_EXACT_MAX`] points, on the seeded sample of that size [`select_k`] scores (the fits
+/// see 2000 points instead of all, so a window of 13,000 costs about a sixth), otherwise exactly
+/// [`select_k_on`]. `sampled` is then true. For choosing k where the chosen k is fitted again on all
+/// the points (the tracker's automatic k).
+pub fn select_k_on_sample(
+    points: &[Point],
+    range: RangeInclusive<usize>,
+    params: &ClusterParams,
+    seed: u64,
+    threads: usize,
+) -> Result<KSelection, ClusterError> {
+    if points.len() <= SILHOUETTE_EXACT_MAX {
+        return select_k_on(points, range, params, seed, threads);
+    }
+    let sample: Vec<Point> =
+        sample_indices(points.len(), SILHOUETTE_EXACT_MAX, seed).into_iter().map(|i| points[i]).collect();
+    let mut sel = select_k_on(&sample, range, params, seed, threads)?;
+    sel.sampled = true;
+    Ok(sel)
+}
+
 /// [`select_k`] on up to `threads` threads (0 counts as 1; one for fewer than [`THREADS_FROM`]
 /// points): the candidates' fits (each from its own generator seeded with `seed`, so independent
 /// of one another) and then the scoring's blocks of rows are shared among them. The selection,
@@ -430,6 +452,33 @@ mod tests {
         for (labels, s) in labelings.iter().zip(silhouettes(&pts, &compact, 1)) {
             assert_eq!(s.to_bits(), silhouette_score(&pts, labels).unwrap().to_bits());
         }
+    }
+
+    /// select_k_on_sample: select_k_on itself up to SILHOUETTE_EXACT_MAX points; above, select_k_on
+    /// on the scored sample (fits and scores on the same 2000 points), which finds the blobs of a
+    /// window as the full fits do.
+    #[test]
+    fn select_k_on_sample_fits_the_scored_sample() {
+        let params = ClusterParams::new(crate::Algorithm::KMeans);
+        let bits = |s: &KSelection| s.scores.iter().map(|x| (x.k, x.silhouette.to_bits())).collect::<Vec<_>>();
+        let small = pixels(1, 1500);
+        let (a, b) =
+            (select_k_on_sample(&small, 2..=5, &params, 1, 1).unwrap(), select_k(&small, 2..=5, &params, 1).unwrap());
+        assert_eq!((bits(&a), a.best_k, a.sampled), (bits(&b), b.best_k, false));
+        // three separated blobs of 3000 points each
+        let mut pts = Vec::new();
+        for (cx, cy) in [(40.0, 40.0), (200.0, 60.0), (120.0, 200.0)] {
+            for i in 0..3000 {
+                pts.push([cx + (i % 50) as f64 * 0.5, cy + (i / 50) as f64 * 0.5]);
+            }
+        }
+        let sel = select_k_on_sample(&pts, 2..=6, &params, 7, 2).unwrap();
+        assert!(sel.sampled);
+        assert_eq!(sel.best_k, 3);
+        assert_eq!(sel.best_k, select_k(&pts, 2..=6, &params, 7).unwrap().best_k);
+        let idx = sample_indices(pts.len(), SILHOUETTE_EXACT_MAX, 7);
+        let sample: Vec<Point> = idx.iter().map(|&i| pts[i]).collect();
+        assert_eq!(bits(&sel), bits(&select_k_on(&sample, 2..=6, &params, 7, 1).unwrap()));
     }
 
     /// Threads change nothing: the scores bit for bit, the choice, and the first error.

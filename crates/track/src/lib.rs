@@ -275,8 +275,13 @@
 //!   the first window): ids move between objects 7-20 times per seed with
 //!   k = 5 (MOTA 0.70-0.85 over 16 seeds), and automatic k gives 9-22 ids for
 //!   the five objects (MOTA 0.24-0.31).
-//! - **Automatic k costs** a clustering per candidate k and window: `hands`
-//!   4 s with k-means against 0.4 s with k = 2, 13 s with BIRCH.
+//! - **Automatic k costs** a clustering per candidate k and window, on a
+//!   seeded sample of 2000 of the window's body points (the sample the
+//!   silhouette scores; evtrack-cluster's `select_k_on_sample`), then the
+//!   chosen k on all of them: `hands` 1.3 s with k-means against 0.4 s with
+//!   k = 2, 2.1 s with BIRCH, 2.0 s with GMM (fitting the candidates on all
+//!   points: 4.1, 13.1 and 9.3 s, the same ids and accuracy on `hands` and
+//!   `cars`).
 //!
 //! # Pipeline
 //!

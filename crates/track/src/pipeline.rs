@@ -4,7 +4,7 @@
 use std::ops::{ControlFlow, Range};
 use std::time::{Duration, Instant};
 
-use evtrack_cluster::{ClusterParams, ValidParams, select_k_on};
+use evtrack_cluster::{ClusterParams, ValidParams, select_k_on_sample};
 use evtrack_core::{LabelRow, ObjectState, Recording, Window, windows};
 use evtrack_denoise::{EpsRule, Fallback, PixelKeep, PixelNeighbours, Space, ValidDbscanParams, WindowReport};
 
@@ -152,7 +152,7 @@ impl ClusterAdapter {
     }
 
     /// Lets [`Clusterer::choose_k`] share its candidates' fits and scoring among up to `threads`
-    /// threads (`select_k_on`; the same choice for any number).
+    /// threads (`select_k_on_sample`; the same choice for any number).
     pub fn with_threads(mut self, threads: usize) -> Self {
         self.threads = threads.max(1);
         self
@@ -196,7 +196,7 @@ impl Clusterer for ClusterAdapter {
             return Ok(min.min(max).max(1));
         }
         let t = Instant::now();
-        let r = select_k_on(points, lo..=max, &self.params, seed, self.threads);
+        let r = select_k_on_sample(points, lo..=max, &self.params, seed, self.threads);
         self.spent += t.elapsed();
         let sel = r.map_err(|e| self.err(e))?;
         let best = sel.scores.iter().map(|s| s.silhouette).fold(f64::NEG_INFINITY, f64::max);
