@@ -2593,6 +2593,35 @@ pub(crate) mod tests {
         assert!(o.labels[b(9).len()..].iter().all(|&l| l == 4));
     }
 
+    /// Automatic k never takes fewer clusters than the tracks seen last window whose predicted
+    /// hulls hold an object's points: two objects that come within a few pixels (the test
+    /// clusterer's choice of k then sees one blob) keep their own ids and points.
+    #[test]
+    fn auto_k_keeps_two_meeting_objects_apart() {
+        let params = TrackerParams { clusters: ClusterCount::Auto { min: 1, max: 4 }, ..TrackerParams::default() };
+        let mut tr = Tracker::new(params, 0).unwrap();
+        for t in 0..12u32 {
+            // 11 x 11 squares, their gap closing from 29 px by 4 px a window down to 5 px
+            let gap = (29 - 4 * t as i32).max(5);
+            let a = blob([100.0, 50.0], 10);
+            let b = blob([100.0 + 11.0 + f64::from(gap), 50.0], 10);
+            let mut pts = a.clone();
+            pts.extend(&b);
+            let w = WindowInput {
+                index: t,
+                t_start_us: i64::from(t) * 10_000,
+                t_end_us: i64::from(t) * 10_000 + 10_000,
+                points: &pts,
+                weights: None,
+                resolution: RES,
+            };
+            let o = tr.step(&w, &mut Lloyd).unwrap();
+            assert_eq!(o.objects.iter().map(|s| s.id).collect::<Vec<_>>(), vec![1, 2], "window {t} (gap {gap})");
+            assert!(o.labels[..a.len()].iter().all(|&l| l == 1), "window {t} (gap {gap})");
+            assert!(o.labels[a.len()..].iter().all(|&l| l == 2), "window {t} (gap {gap})");
+        }
+    }
+
     #[test]
     fn empty_and_tiny_windows_and_bad_params() {
         let mut tr = Tracker::new(TrackerParams::default(), 0).unwrap();
