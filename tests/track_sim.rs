@@ -5,7 +5,8 @@
 //! Heavy (`EVTRACK_HEAVY=1`): `hands` over 120 frames (three crossings) with
 //! seeds 1, 2 and 3, the `cars` scene with seeds 1, 2 and 3, and the
 //! `crowd` scene with seeds 1, 2 and 3 (measured figures and rejected
-//! variants: see [`cars_heavy`] and [`crowd_heavy`]).
+//! variants: see [`cars_heavy`] and [`crowd_heavy`]), and automatic k on
+//! `hands` and `cars` ([`auto_k_heavy`]).
 
 use evtrack_core::{ObjectState, Recording};
 use evtrack_eval::{LabelReport, majority_ids, score_labels};
@@ -409,7 +410,7 @@ fn crowd_heavy() {
 /// hands 0.941 / 0.941, 2 / 0, 2 ids; cars 0.970 / 0.970, 2 / 2, 5 ids.
 /// Before the silhouette was taken on the body points, with the fragment rule
 /// and the minimum of supported tracks (crate docs, step 4): hands 0.54 (the
-/// two hands in one cluster as they met (190 frames), the track that took it tracked off
+/// two hands in one cluster as they met, measured over 190 frames, the track that took it tracked off
 /// the sensor), cars 0.47 / 0.43 with 40-70 ids (a car split into its bands).
 #[test]
 fn auto_k_heavy() {

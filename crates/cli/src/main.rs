@@ -50,11 +50,12 @@ enum Command {
     /// scene (--scene, default the built-in hands scene, 60 frames), also writes DIR/scene.mat and
     /// DIR/truth_labels.csv (the scene's exact labels) and prints the per-event accuracy.
     ///
-    /// Ids (hybrid): an object keeps its id through overlaps; one that leaves the view ends its
-    /// track, and one that enters, or appears more than 60 px (tracker.gate_px) from every
-    /// track's predicted and last-seen hull, gets a new id (never a reused one); with a fixed
-    /// --clusters K at most K objects at once (the track missing longest gives its place up).
-    /// The rules: the evtrack-track crate docs.
+    /// Ids (hybrid, or --clusters auto): an object keeps its id through overlaps; one that leaves
+    /// the view ends its track; a cluster that enters, or lies more than 60 px (tracker.gate_px)
+    /// from the track it would be matched to (its predicted and last-seen hull), is a new object
+    /// with a new id (ids are never reused). With a fixed --clusters K at most K objects at once:
+    /// the track missing longest gives its place up after 2 windows without points, until then
+    /// the new object's events are labelled 0. The rules: the evtrack-track crate docs.
     ///
     /// Defaults: k-means, hybrid, DBSCAN noise removal with the elbow eps, 2 clusters, APS windows
     /// (33 ms windows for a recording without APS frames); --print-config prints every setting.

@@ -27,7 +27,8 @@
 //! runs exactly on all points.
 //!
 //! k can be chosen by [`select_k`] (mean silhouette, [`silhouette_score`]), or by [`select_k_on`] with its
-//! candidates fitted and scored on several threads (the same choice); points beyond [`MAX_COORDINATE`] in
+//! candidates fitted and scored on several threads (the same choice), or by [`select_k_on_sample`] with the
+//! candidates fitted on the silhouette's sample only (the tracker's automatic k); points beyond [`MAX_COORDINATE`] in
 //! magnitude are refused ([`ClusterError::CoordinateTooLarge`]).
 //!
 //! Cost per window (`cargo bench -p evtrack-cluster`, 5354 distinct pixels of two hands, k = 2, medians on a

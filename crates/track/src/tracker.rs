@@ -47,10 +47,14 @@ pub const MAX_CLUSTERS: usize = 64;
 /// How many clusters each window has.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ClusterCount {
-    /// Exactly `k` object slots, ids `1..=k`.
+    /// At most `k` objects at once (ids from 1; a new object after one left or gave its slot up
+    /// gets the next unused id, so ids go beyond `k`).
     Fixed(usize),
-    /// Chosen per clustered window by the highest mean silhouette over
-    /// `min..=max` (evtrack-cluster's `select_k`); new objects get new ids.
+    /// Chosen per clustered window by the highest mean silhouette over `min..=max`, on the
+    /// pool's body points (evtrack-cluster's `select_k_on_sample`: the candidates fitted on the
+    /// silhouette's 2000-point sample); in hybrid mode `min` is raised to the tracks seen last
+    /// window whose predicted hulls hold an established object's body points. New objects get
+    /// new ids.
     Auto {
         /// Smallest k tried (>= 1; 1 means "one object" is allowed when no
         /// k >= 2 scores a positive silhouette).
@@ -76,7 +80,8 @@ pub const DEFAULT_FRAGMENT_LINK_PX: u32 = 4;
 pub const DEFAULT_PART_MIN_POINTS: u32 = 8;
 
 /// Body points a track needs in a window to count as an established object
-/// there (for the fragment rule: [`Tracker`]'s pairs of distinct objects).
+/// there (for the fragment rule: [`Tracker`]'s pairs of distinct objects; and
+/// in its predicted hull, for automatic k's smallest k in hybrid mode).
 /// Fragments of scattered noise that passed the scatter test hold a few
 /// dozen; the objects of the simulated scenes hold hundreds to thousands.
 const ESTABLISHED_POINTS: usize = 50;
@@ -104,11 +109,13 @@ pub struct TrackerParams {
     /// tracking until its ratio first falls to `overlap_exit` (default 30).
     pub max_tracking_windows: u32,
     /// A cluster whose centroid lies farther than this from the predicted
-    /// centroid, the predicted hull and the last-seen hull of the track it
-    /// would be matched to starts a new track instead (default 60 px; automatic
-    /// k, and fixed k in hybrid mode, where the new track ends the slot's track
-    /// that has been missing longest: crate docs, steps 4 and 5). With fixed k
-    /// also the reach of a warm start (its reseeding).
+    /// centroid, the predicted hull and the last-seen hull of the track the
+    /// assignment would match it to is not matched: it is a new object
+    /// (default 60 px; automatic k's cold fits, and fixed k in hybrid mode;
+    /// with fixed k it takes the slot of the track missing longest, once that
+    /// one has had no points for 2 windows, else its points stay label 0; a
+    /// cluster of fewer than 16 points starts no track: crate docs, steps 4 and
+    /// 5). With fixed k also the reach of a warm start (its reseeding).
     pub gate_px: f64,
     /// Automatic k: a track that gets no cluster for more than this many
     /// windows in a row ends (default 5).

@@ -1,5 +1,6 @@
 //! Charts for the paper's figures: line plots (the k-distance elbow with its
-//! eps marker), scatter plots (events coloured by label, with hulls) and
+//! eps marker; dotted measured points), scatter plots (events coloured by
+//! label, with hulls, centroids and velocity arrows) and
 //! grouped bar charts (Table 1). Each chart renders to a [`Canvas`] of the
 //! requested size with a white background, a title, labelled axes with
 //! "nice" ticks (steps of 1, 2 or 5 times a power of ten) and, when series

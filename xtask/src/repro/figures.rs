@@ -19,15 +19,18 @@ use super::{Dataset, config};
 pub const FIGURES: [(&str, &str); 8] = [
     ("fig6_elbow.png", "k-distance elbow of window 3 with its eps (the paper's figure 6)"),
     ("fig7_noise_removal.png", "a window before and after DBSCAN noise removal (figure 7)"),
-    ("fig8_regular.png", "clusters and hulls of an overlap window, regular approach (figure 8)"),
+    ("fig8_regular.png", "clusters, hulls, centroids and velocities of an overlap window, regular approach (figure 8)"),
     ("fig9_hybrid.png", "the same window, hybrid approach (figure 9)"),
-    ("fig4_tracking.png", "a window in tracking mode during an overlap, with predicted hulls (figure 4)"),
+    (
+        "fig4_tracking.png",
+        "a window in tracking mode during an overlap, with predicted hulls, centroids and velocities (figure 4)",
+    ),
     ("fig12_truth.png", "the ground-truth labels of window 7 (figure 12)"),
     (
         "table1_bars.png",
         "accuracy of Table 1 as bars (noisy = with noise, clean = after DBSCAN noise removal): ours on the simulated hands scene (mean over the seeds, whiskers one standard deviation) beside the paper's",
     ),
-    ("street.png", "the real DAVIS346 street recording: clusters and hulls of a late window"),
+    ("street.png", "the real DAVIS346 street recording: clusters, hulls, centroids and velocities of a late window"),
 ];
 
 const W: u32 = 900;
@@ -44,12 +47,13 @@ fn window_events(rec: &Recording, w: usize) -> Result<&[Event]> {
     Ok(&rec.events()[win.range.clone()])
 }
 
-/// A scatter of one window's events coloured by `labels` (0 = gray), with the objects' hulls in
-/// red (the predicted hulls of objects in tracking mode) and `extra` outlines; the legend names
-/// every id drawn (the objects', else the labels').
 /// Velocity arrows show the displacement over this many seconds (`evtrack render`'s default).
 const ARROW_SECONDS: f64 = 0.25;
 
+/// A scatter of one window's events coloured by `labels` (0 = gray), with the objects' hulls in
+/// red (the predicted hulls of objects in tracking mode), their centroids and velocity arrows
+/// (over [`ARROW_SECONDS`]) and `extra` outlines; the legend names every id drawn (the objects',
+/// else the labels').
 fn labelled_scatter(
     title: &str,
     rec: &Recording,
