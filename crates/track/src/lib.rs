@@ -257,7 +257,8 @@
 //!   car's track coasts for 14 windows and takes its car back afterwards.
 //!   Splitting such a bridging cluster between the two objects instead was
 //!   measured: accuracy up on 6 of 8 seeds (0.92 -> 0.95), down on 2 (0.92 ->
-//!   0.83, and with k = 4 0.90 -> 0.74), not kept; ending coasting tracks
+//!   0.83, and with k = 4 0.90 -> 0.74), and joining it to the nearer of the
+//!   two (down on 5 of 8 seeds, to 0.74-0.85), not kept; ending coasting tracks
 //!   after `max_missed` windows with fixed k ended that car's track (k = 5:
 //!   0.92 -> 0.85 on every seed), not kept either.
 //! - **Long overlaps of objects moving the same way.** An overtaking on `cars`
