@@ -70,7 +70,7 @@ pub struct Args {
     #[arg(long, value_name = "CS", default_value_t = 4)]
     pub gif_delay: u16,
     /// Velocity arrows show the displacement over this many seconds (0 hides them).
-    #[arg(long, value_name = "S", default_value_t = 0.25, value_parser = parse_arrow_seconds)]
+    #[arg(long, value_name = "S", default_value_t = evtrack_viz::DEFAULT_ARROW_SECONDS, value_parser = parse_arrow_seconds)]
     pub arrow_seconds: f64,
 }
 

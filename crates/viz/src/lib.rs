@@ -23,6 +23,10 @@ pub mod font;
 mod geom;
 
 pub use canvas::{Canvas, Rgb};
+
+/// Velocity arrows show an object's displacement over this many seconds: `evtrack render`'s
+/// default (`--arrow-seconds`) and the repro's figures.
+pub const DEFAULT_ARROW_SECONDS: f64 = 0.25;
 pub use charts::{BarChart, LinePlot, Marker, PlotArea, ScatterPlot, ScatterPoint, Series};
 pub use colors::{ID_PALETTE, id_color, palette_id};
 pub use geom::point_in_polygon;

@@ -9,7 +9,9 @@ use anyhow::{Context, Result};
 use evtrack_core::{Event, ObjectState, Recording, TrackMode, WindowRule, render_frame, windows};
 use evtrack_denoise::{CurveKind, DbscanParams, ElbowParams, Fallback, elbow_eps, k_distance_curve_pixels};
 use evtrack_track::{PipelineConfig, RunOutput, run};
-use evtrack_viz::{BarChart, Canvas, LinePlot, Marker, ScatterPlot, ScatterPoint, Series, colors, id_color};
+use evtrack_viz::{
+    BarChart, Canvas, DEFAULT_ARROW_SECONDS, LinePlot, Marker, ScatterPlot, ScatterPoint, Series, colors, id_color,
+};
 
 use super::paper::{ALGORITHMS, TABLE1};
 use super::tables::{ALGORITHM_TITLES, DatasetResult, write_text};
@@ -47,12 +49,9 @@ fn window_events(rec: &Recording, w: usize) -> Result<&[Event]> {
     Ok(&rec.events()[win.range.clone()])
 }
 
-/// Velocity arrows show the displacement over this many seconds (`evtrack render`'s default).
-const ARROW_SECONDS: f64 = 0.25;
-
 /// A scatter of one window's events coloured by `labels` (0 = gray), with the objects' hulls in
 /// red (the predicted hulls of objects in tracking mode), their centroids and velocity arrows
-/// (over [`ARROW_SECONDS`]) and `extra` outlines; the legend names every id drawn (the objects',
+/// (over [`evtrack_viz::DEFAULT_ARROW_SECONDS`], as `evtrack render` draws them) and `extra` outlines; the legend names every id drawn (the objects',
 /// else the labels').
 fn labelled_scatter(
     title: &str,
@@ -75,12 +74,15 @@ fn labelled_scatter(
     points.sort_by_key(|p| p.color != [150, 150, 150]);
     let mut polygons: Vec<(Vec<[f64; 2]>, [u8; 3])> = objects.iter().map(|o| (o.hull.clone(), colors::RED)).collect();
     polygons.extend(extra.iter().cloned());
-    // each object's centroid and its velocity over ARROW_SECONDS, as `evtrack render` draws them
     let arrows: Vec<([f64; 2], [f64; 2], [u8; 3])> = objects
         .iter()
         .map(|o| {
             let c = o.centroid;
-            (c, [c[0] + o.velocity[0] * ARROW_SECONDS, c[1] + o.velocity[1] * ARROW_SECONDS], colors::BLACK)
+            (
+                c,
+                [c[0] + o.velocity[0] * DEFAULT_ARROW_SECONDS, c[1] + o.velocity[1] * DEFAULT_ARROW_SECONDS],
+                colors::BLACK,
+            )
         })
         .collect();
     let mut legend: Vec<(String, [u8; 3])> = vec![("noise / removed".into(), [150, 150, 150])];
@@ -98,7 +100,7 @@ fn labelled_scatter(
         (false, false) => legend.push(("hull".into(), colors::RED)),
     }
     if !objects.is_empty() {
-        legend.push((format!("centroid, velocity x {ARROW_SECONDS} s"), colors::BLACK));
+        legend.push((format!("centroid, velocity x {DEFAULT_ARROW_SECONDS} s"), colors::BLACK));
     }
     if let Some((_, c)) = extra.first() {
         legend.push(("true outline".into(), *c));
