@@ -1058,31 +1058,33 @@ impl Tracker {
                 ClusterCount::Fixed(k) => k.saturating_sub(n_grouped),
                 ClusterCount::Auto { min, max } => {
                     let max = max.min(pool_pts.len());
-                    // (hybrid: not fewer clusters than the tracks seen last window whose predicted
-                    // hulls hold an established object's body points now: two objects that
-                    // meet are still two, and tracking takes over once their hulls overlap)
-                    let supported = if self.params.approach == Approach::Hybrid {
-                        free.iter()
-                            .filter(|&&f| {
-                                self.tracks[f].missed == 0
-                                    && pool
-                                        .iter()
-                                        .filter(|&&i| body[i] && pred[f].1.within(pts[i], 0.0))
-                                        .take(ESTABLISHED_POINTS)
-                                        .count()
-                                        >= ESTABLISHED_POINTS
-                            })
-                            .count()
-                    } else {
-                        0
-                    };
-                    let min = min.max(supported).min(max);
                     if max <= 1 {
                         max
                     } else {
-                        // (on the body points, as the fit: scattered noise is no object's)
+                        // (hybrid: not fewer clusters than the tracks seen last window whose
+                        // predicted hulls hold an established object's body points now: two
+                        // objects that meet are still two, and tracking takes over once their
+                        // hulls overlap)
+                        let supported = if self.params.approach == Approach::Hybrid {
+                            free.iter()
+                                .filter(|&&f| {
+                                    self.tracks[f].missed == 0
+                                        && pool
+                                            .iter()
+                                            .filter(|&&i| body[i] && pred[f].1.within(pts[i], 0.0))
+                                            .take(ESTABLISHED_POINTS)
+                                            .count()
+                                            >= ESTABLISHED_POINTS
+                                })
+                                .count()
+                        } else {
+                            0
+                        };
+                        let min = min.max(supported).min(max);
+                        // (on the body points, as the fit: scattered noise is no object's; every
+                        // point is body with body_neighbours = 0)
                         let body_pts: Vec<[f64; 2]> = pool.iter().filter(|&&i| body[i]).map(|&i| pts[i]).collect();
-                        if body_pts.len() > max && bn > 0 {
+                        if body_pts.len() > max {
                             clusterer.choose_k(&body_pts, min, max, seed)?
                         } else {
                             clusterer.choose_k(&pool_pts, min, max, seed)?
@@ -1331,9 +1333,6 @@ impl Tracker {
                 t.tracking_windows += 1;
                 // A tracked object that received no point was not seen.
                 t.missed = if group_pts[i].is_empty() { t.missed + 1 } else { 0 };
-                if t.missed == 0 {
-                    t.seen = t.hull.clone();
-                }
                 counts_by_track[i] = group_pts[i].len();
             } else if let Some(mem) = assigned[i].take() {
                 let (b, c, h, left) = geometry(&mem, &mut comp);
@@ -1350,7 +1349,6 @@ impl Tracker {
                 t.mode = TrackMode::Clustering;
                 t.tracking_windows = 0;
                 t.missed = 0;
-                t.seen = t.hull.clone();
                 label_object(&mut labels, &mem, &left, &t.hull, t.id);
                 counts_by_track[i] = mem.len();
                 clustered.push((t.id, b, c));
@@ -1362,6 +1360,10 @@ impl Tracker {
                 t.tracking_windows = 0;
                 t.missed += 1;
             }
+        }
+        // the hulls of the tracks seen this window, for the gate's last-seen test
+        for t in self.tracks.iter_mut().filter(|t| t.missed == 0) {
+            t.seen.clone_from(&t.hull);
         }
         let mut counts_map: Vec<(u32, usize)> =
             self.tracks.iter().zip(&counts_by_track).map(|(t, &c)| (t.id, c)).collect();
