@@ -315,9 +315,15 @@ fn hybrid_beats_regular(scene: &str, frames: u32, k: &str) -> Vec<(u64, Figures)
 ///
 /// | seed | overlap accuracy | id switches | accuracy | centroid error |
 /// |---|---|---|---|---|
-/// | 1 | 0.724 vs 0.593 | 18 vs 26 | 0.737 vs 0.596 | 9.9 vs 11.1 |
-/// | 2 | 0.825 vs 0.546 | 13 vs 29 | 0.844 vs 0.511 | 9.0 vs 36.5 |
-/// | 3 | 0.723 vs 0.618 | 13 vs 25 | 0.669 vs 0.578 | 9.3 vs 15.2 |
+/// | 1 | 0.789 vs 0.593 | 16 vs 26 | 0.819 vs 0.596 | 9.4 vs 11.1 |
+/// | 2 | 0.878 vs 0.546 | 12 vs 29 | 0.903 vs 0.511 | 8.7 vs 36.5 |
+/// | 3 | 0.642 vs 0.618 | 23 vs 25 | 0.610 vs 0.578 | 14.4 vs 15.2 |
+///
+/// Before the component owners of the fragment rule with fixed k (crate docs,
+/// step 4) the hybrid had 0.724 / 0.825 / 0.723 on the overlap windows, 18 /
+/// 13 / 13 id switches, accuracy 0.737 / 0.844 / 0.669 and a median centroid
+/// error of 9.9 / 9.0 / 9.3 px (over 16 seeds accuracy 0.756 -> 0.820, MOTA
+/// 0.777 -> 0.817; seed 3 is the one that lost).
 ///
 /// Before the leaving rule, the hybrid's gate with fixed k and the 16 points
 /// a new track needs (crate docs, steps 4 and 5) it was 0.716 / 0.826 / 0.725

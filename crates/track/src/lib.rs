@@ -165,10 +165,27 @@
 //!    points at most 4 px apart on each axis always are, points 8 px or more
 //!    apart only through others: it bridges the gaps between an object's
 //!    edge and texture bands, 3-4 px on the cars, in one pass over the
-//!    points and the cells); two clusters whose body
-//!    points lie mostly in one component are one object and merged (the
-//!    larger keeps; after merging, the clusters are matched to the tracks
-//!    anew), unless the tracks they were matched to are known *distinct*:
+//!    points and the cells). With fixed k a component belongs to an object: each
+//!    component that some cluster's body lies mostly in is *owned* by the
+//!    largest of those clusters (ties: the first) or, when some of those
+//!    clusters were matched to tracks known *distinct* (below), by each of
+//!    those (objects that touch stay apart). Every body point of a component
+//!    goes to its owner (among several owners: the one whose cluster centroid
+//!    is nearest); the other points
+//!    stay with their cluster, and a cluster that owns no component (a
+//!    fragment) gives them to the owner of the component its body lies mostly
+//!    in. The clusters are then matched to the tracks anew. So a car in two
+//!    halves is one object again, and a spare cluster that straddles the
+//!    rear of one car and the front of the next is cut between them (merged
+//!    whole into one of them, as this rule first did, it made that car's
+//!    cluster reach into the other car, the two cars' clusters then joined as
+//!    the cars touched, and one track lost its car: the one id switch per
+//!    seed on `cars`, k = 4). With automatic k that first rule stands: two
+//!    clusters whose bodies lie mostly in one component are merged whole (the
+//!    larger keeps) unless their tracks are known distinct (the owners
+//!    measured there: `crowd` seeds 1 and 2 MOTA 0.31 / 0.25 -> 0.59 / 0.66,
+//!    but on the street recording, `tests/track_street.rs`, the two cars
+//!    that come close at the end lost their ids). Tracks are known distinct when
 //!    in some window both were established (at least 50 body points,
 //!    clustered or tracked) and in different components, or were tracked as
 //!    an overlapping pair, and both have stayed established in every window
@@ -250,32 +267,43 @@
 //!
 //! # Limitations (measured, `evtrack run` on the simulated scenes)
 //!
-//! - **Passing objects in one cluster.** `cars` with k = 5 (seeds 1-4, every
-//!   algorithm): as two cars pass in opposite lanes (windows 44-57 of seed 1)
-//!   one cluster takes both, through the spare cluster between them (the
-//!   fragment rule joins the two known-distinct cars through it); the other
-//!   car's track coasts for 14 windows and takes its car back afterwards.
-//!   Splitting such a bridging cluster between the two objects instead was
-//!   measured: accuracy up on 6 of 8 seeds (0.92 -> 0.95), down on 2 (0.92 ->
-//!   0.83, and with k = 4 0.90 -> 0.74), and joining it to the nearer of the
-//!   two (down on 5 of 8 seeds, to 0.74-0.85), not kept; ending coasting tracks
-//!   after `max_missed` windows with fixed k ended that car's track (k = 5:
-//!   0.92 -> 0.85 on every seed), not kept either.
+//! - **Touching objects split between clusters.** `cars`, 8 seeds each with
+//!   k = 4 and k = 5 (hybrid, k-means): accuracy 0.972 and 0.950, MOTA 0.93
+//!   and 0.89, 4 and 28 id switches in all (before the component owners of
+//!   step 4, when a fragment was merged whole into one object: 0.947 and
+//!   0.927, 10 and 24; a spare cluster between an overtaking car and the car
+//!   ahead joined the two, and the front car's track lost its car). What is
+//!   left: k = 4, seeds 1 and 4, two switches each as the overtaking pair
+//!   leaves the sensor side by side; k = 5, seed 5: as cars 1 and 2 first
+//!   touch, k-means halves both, and a half of car 1 goes to car 2's half,
+//!   whose centroid is nearer (10 switches, accuracy 0.85). Giving such
+//!   points to the owner whose track's predicted hull is nearest instead
+//!   (ties by predicted centroid, the rule of step 3; with it, grouped tracks
+//!   not given points beyond `gate_px` of their predicted hulls, so that a
+//!   tracked pair coasting off the sensor ends) was measured: `cars` 0
+//!   switches on all 16 runs (accuracy 0.982 / 0.983), but `crowd` (16
+//!   seeds, k = 5) accuracy 0.745 and MOTA 0.776 against 0.820 and 0.817,
+//!   and on seed 1 of `tests/track_sim.rs` 0.64 against 0.82 (its hands
+//!   swap ids before they cross); the predicted hull only for a point inside
+//!   exactly one owner's predicted hull: `cars` 0-2 switches, `crowd` MOTA
+//!   0.763; neither kept. Ending coasting tracks after `max_missed` windows
+//!   with fixed k ended a car's track (k = 5: 0.92 -> 0.85 on every seed
+//!   before the owners), not kept.
 //! - **Long overlaps of objects moving the same way.** An overtaking on `cars`
 //!   lasts about 30 windows; the constant-velocity prediction of the tracked
 //!   pair drifts (the edge measurement is off: a car moves more than a tenth
-//!   of its width per window), the front car's track runs ahead off the
-//!   sensor and ends while its car is still in view, and another id takes it
-//!   (the one id switch per seed). The velocity it runs ahead with (228 px/s
-//!   for 118) came from its first clustered window after an earlier overlap,
-//!   measured from the tracked (predicted) centroid; measuring it from the
-//!   last clustered centroid over the time since was tried: `cars` k = 4
-//!   accuracy 0.947 -> 0.953 (8 seeds), but `crowd` MOTA 0.78 -> 0.74 (16
-//!   seeds), not kept.
+//!   of its width per window). Before the component owners the front car's
+//!   track ran ahead with 228 px/s for 118 (from its first clustered window
+//!   after an earlier overlap, measured from the tracked, predicted,
+//!   centroid); measuring it from the last clustered centroid over the time
+//!   since was tried then: `cars` k = 4 accuracy 0.947 -> 0.953 (8 seeds),
+//!   but `crowd` MOTA 0.78 -> 0.74 (16 seeds), not kept.
 //! - **Many touching objects.** `crowd` (five objects, several in contact from
-//!   the first window): ids move between objects 7-20 times per seed with
-//!   k = 5 (MOTA 0.70-0.85 over 16 seeds), and automatic k gives 9-22 ids for
-//!   the five objects (MOTA 0.24-0.31).
+//!   the first window): ids move between objects 5-23 times per seed with
+//!   k = 5 (16 seeds: accuracy 0.820, MOTA 0.817, 0.53-0.92; before the
+//!   component owners 0.756 and 0.777), and automatic k gives 17 ids for
+//!   the five objects on seeds 1 and 2 (MOTA 0.31 / 0.25; 14-15 ids, 0.59 /
+//!   0.66 with the component owners, step 4, not applied there).
 //! - **Automatic k costs** a clustering per candidate k and window, on a
 //!   seeded sample of 2000 of the window's body points (the sample the
 //!   silhouette scores; evtrack-cluster's `select_k_on_sample`), then the

@@ -1239,10 +1239,70 @@ impl Tracker {
                     matches!((mapping[a], mapping[b]), (Some(fa), Some(fb))
                         if self.distinct.contains(&pair_key(self.tracks[free[fa]].id, self.tracks[free[fb]].id)))
                 };
-                if fragments && (0..n).any(|a| (a + 1..n).any(|b| !known_distinct(a, b))) {
-                    // Fragments: clusters whose bodies lie mostly in one linked
-                    // component are one object (the larger keeps), unless the
-                    // tracks they were matched to are known distinct objects.
+                let regrouped = if fragments && fixed_k && n > 1 {
+                    // Fragments, fixed k: every body point belongs with the object that owns its
+                    // linked component; a cluster that owns none is a fragment and joins the
+                    // owner of the component its body lies mostly in.
+                    let comp = comp.get_or_insert_with(|| components(&grid, &body, link));
+                    let dom: Vec<Option<u32>> = objects.iter().map(|&c| dominant(comp, &members[c])).collect();
+                    // The owners of each component some cluster's body lies mostly in: those
+                    // of its clusters matched to known-distinct tracks (touching objects stay
+                    // apart), else the largest of them (ties: the first).
+                    let mut owners: Vec<(u32, Vec<usize>)> = Vec::new();
+                    for c in dom.iter().flatten().copied() {
+                        if owners.iter().any(|e| e.0 == c) {
+                            continue;
+                        }
+                        let s: Vec<usize> = (0..n).filter(|&r| dom[r] == Some(c)).collect();
+                        let mut o: Vec<usize> =
+                            s.iter().copied().filter(|&a| s.iter().any(|&b| known_distinct(a, b))).collect();
+                        if o.is_empty() {
+                            let largest = s.iter().copied().rev().max_by_key(|&r| members[objects[r]].len());
+                            o.extend(largest);
+                        }
+                        owners.push((c, o));
+                    }
+                    let owners_of = |c: u32| owners.iter().find(|e| e.0 == c).map(|e| e.1.as_slice());
+                    let owns = |r: usize| owners.iter().any(|e| e.1.contains(&r));
+                    // Among several owners (known-distinct objects touching): the one whose
+                    // cluster centroid is nearest.
+                    let owner_for = |os: &[usize], p: [f64; 2]| -> usize {
+                        match os {
+                            [o] => *o,
+                            _ => os
+                                .iter()
+                                .copied()
+                                .min_by(|&a, &b| d2(p, cent[objects[a]]).total_cmp(&d2(p, cent[objects[b]])))
+                                .unwrap_or(os[0]),
+                        }
+                    };
+                    let mut target: Vec<(usize, usize)> = Vec::new(); // (point, new cluster) of moved points
+                    for (r, &c) in objects.iter().enumerate() {
+                        for &i in &members[c] {
+                            let to = match (comp[i] != u32::MAX).then(|| owners_of(comp[i])).flatten() {
+                                Some(os) if os.contains(&r) => r,
+                                Some(os) => owner_for(os, pts[i]),
+                                None if owns(r) => r,
+                                None => dom[r].and_then(owners_of).map_or(r, |os| owner_for(os, pts[i])),
+                            };
+                            if to != r {
+                                target.push((i, to));
+                            }
+                        }
+                    }
+                    target.sort_unstable();
+                    for &c in &objects {
+                        members[c].retain(|i| target.binary_search_by_key(i, |t| t.0).is_err());
+                    }
+                    for &(i, to) in &target {
+                        members[objects[to]].push(i);
+                    }
+                    !target.is_empty()
+                } else if fragments && (0..n).any(|a| (a + 1..n).any(|b| !known_distinct(a, b))) {
+                    // Automatic k: clusters whose bodies lie mostly in one linked component are
+                    // one object (the larger keeps), unless the tracks they were matched to are
+                    // known distinct objects (the component owners above cost the street
+                    // recording's two close cars their ids: crate docs, Limitations).
                     let comp = comp.get_or_insert_with(|| components(&grid, &body, link));
                     let dom: Vec<Option<u32>> = objects.iter().map(|&c| dominant(comp, &members[c])).collect();
                     let mut par: Vec<usize> = (0..n).collect();
@@ -1270,16 +1330,19 @@ impl Tracker {
                             merged = true;
                         }
                     }
-                    if merged {
-                        objects.retain(|&c| !members[c].is_empty());
-                        for &c in &objects {
-                            let b: Vec<[f64; 2]> = body_of(&members[c]).iter().map(|&i| pts[i]).collect();
-                            if let Some(m) = centroid(&b, None) {
-                                cent[c] = m;
-                            }
+                    merged
+                } else {
+                    false
+                };
+                if regrouped {
+                    objects.retain(|&c| !members[c].is_empty());
+                    for &c in &objects {
+                        let b: Vec<[f64; 2]> = body_of(&members[c]).iter().map(|&i| pts[i]).collect();
+                        if let Some(m) = centroid(&b, None) {
+                            cent[c] = m;
                         }
-                        mapping = map_objects(&objects, &cent)?;
                     }
+                    mapping = map_objects(&objects, &cent)?;
                 }
                 for (&c, slot) in objects.iter().zip(mapping) {
                     let mem = std::mem::take(&mut members[c]);
@@ -2600,6 +2663,71 @@ pub(crate) mod tests {
             [(2, TrackMode::Clustering), (4, TrackMode::Clustering)]
         );
         assert!(o.labels[b(9).len()..].iter().all(|&l| l == 4));
+    }
+
+    /// A clusterer that cuts the points into vertical bands at the given x positions (k = cuts
+    /// + 1), whatever the points: it makes the clusterings k-means makes of objects in a row.
+    struct Bands(Vec<f64>);
+
+    impl Clusterer for Bands {
+        fn fit(
+            &mut self,
+            points: &[[f64; 2]],
+            k: usize,
+            _warm: Option<&[[f64; 2]]>,
+            _seed: u64,
+        ) -> Result<ClusterFit, TrackError> {
+            assert_eq!(k, self.0.len() + 1);
+            let labels: Vec<usize> = points.iter().map(|p| self.0.iter().filter(|&&c| p[0] >= c).count()).collect();
+            let centroids = (0..k)
+                .map(|c| {
+                    let m: Vec<[f64; 2]> =
+                        points.iter().zip(&labels).filter(|(_, l)| **l == c).map(|(p, _)| *p).collect();
+                    centroid(&m, None).unwrap_or([0.0, 0.0])
+                })
+                .collect();
+            Ok(ClusterFit { labels, centroids })
+        }
+
+        fn choose_k(
+            &mut self,
+            _points: &[[f64; 2]],
+            _min: usize,
+            _max: usize,
+            _seed: u64,
+        ) -> Result<usize, TrackError> {
+            Ok(self.0.len() + 1)
+        }
+    }
+
+    /// The fragment rule's component owners: with a fixed k above the objects in view, a cluster
+    /// that straddles two objects 14 px apart (the right part of one square, the left part of the
+    /// other) is cut between them, and each square is one object under one id in every window.
+    /// (Merged whole into the square it lies mostly in, as the rule first did, that square's
+    /// object took four columns of the other: on `cars` an overtaking car's track then lost its
+    /// car.)
+    #[test]
+    fn a_cluster_straddling_two_objects_is_cut_between_them() {
+        let params = TrackerParams { clusters: ClusterCount::Fixed(3), ..TrackerParams::default() };
+        let mut tr = Tracker::new(params, 0).unwrap();
+        // x 95..=105 and 120..=130; the bands x < 99 | 99..124 (7 columns of a, 4 of b) | >= 124
+        let (a, b) = (blob([100.0, 100.0], 10), blob([125.0, 100.0], 10));
+        let pts: Vec<[f64; 2]> = a.iter().chain(&b).copied().collect();
+        for t in 0..3 {
+            let w = WindowInput {
+                index: t,
+                t_start_us: i64::from(t) * 10_000,
+                t_end_us: i64::from(t) * 10_000 + 10_000,
+                points: &pts,
+                weights: None,
+                resolution: RES,
+            };
+            let o = tr.step(&w, &mut Bands(vec![99.0, 124.0])).unwrap();
+            let (la, lb) = o.labels.split_at(a.len());
+            assert!(la.iter().all(|&l| l == 1), "window {t}: {la:?}");
+            assert!(lb.iter().all(|&l| l == 2), "window {t}: {lb:?}");
+            assert_eq!(o.objects.iter().map(|s| s.id).collect::<Vec<_>>(), vec![1, 2], "window {t}");
+        }
     }
 
     /// Automatic k never takes fewer clusters than the tracks seen last window whose predicted
