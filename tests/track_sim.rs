@@ -218,16 +218,24 @@ fn hands_more_seeds_heavy() {
 /// `cars` (190 frames, k = 4: five cars, zero to three in view at a time),
 /// seeds 1, 2 and 3, default parameters: the hybrid is above regular
 /// clustering on the overlap windows (per-event accuracy), switches ids far
-/// less often (at most 3 times per seed), follows the true trajectories
+/// less often (at most 2 times per seed), follows the true trajectories
 /// more closely (median centroid error), is more accurate over the whole
-/// scene (above 0.9), and labels the five cars with five ids. Measured
+/// scene (above 0.95), and labels the five cars with five ids. Measured
 /// (hybrid vs regular; accuracy: whole scene, one matching):
 ///
 /// | seed | overlap accuracy | id switches | accuracy |
 /// |---|---|---|---|
-/// | 1 | 0.866 vs 0.541 | 1 vs 37 | 0.947 vs 0.589 |
-/// | 2 | 0.905 vs 0.555 | 1 vs 44 | 0.960 vs 0.609 |
-/// | 3 | 0.882 vs 0.542 | 1 vs 39 | 0.953 vs 0.600 |
+/// | 1 | 0.943 vs 0.541 | 2 vs 36 | 0.975 vs 0.538 |
+/// | 2 | 0.921 vs 0.555 | 0 vs 46 | 0.969 vs 0.532 |
+/// | 3 | 0.927 vs 0.542 | 0 vs 39 | 0.971 vs 0.536 |
+///
+/// (Seed 1's two switches: the overtaking pair leaves the sensor side by
+/// side, and for four windows the front car's last part in view is the
+/// other's.) Before the component owners of the fragment rule (crate docs,
+/// step 4) it was 0.866 / 0.905 / 0.882 on the overlap windows with 1 / 1 /
+/// 1 id switches and accuracy 0.947 / 0.960 / 0.953: a spare cluster
+/// between the overtaking car and the car ahead joined the two, and the
+/// front car's track lost its car.
 ///
 /// Before the leaving rule, the gate with fixed k and the 16 points a new
 /// track needs (crate docs, steps 4 and 5) it was 0.865 / 0.904 / 0.880 on
@@ -259,9 +267,9 @@ fn cars_heavy() {
         return;
     }
     for (seed, h) in hybrid_beats_regular("cars", 190, "4") {
-        assert!(h.overlap_accuracy > 0.85, "seed {seed}: hybrid overlap accuracy {}", h.overlap_accuracy);
-        assert!(h.switches <= 3, "seed {seed}: hybrid {} id switches", h.switches);
-        assert!(h.accuracy > 0.9, "seed {seed}: hybrid accuracy {}", h.accuracy);
+        assert!(h.overlap_accuracy > 0.9, "seed {seed}: hybrid overlap accuracy {}", h.overlap_accuracy);
+        assert!(h.switches <= 2, "seed {seed}: hybrid {} id switches", h.switches);
+        assert!(h.accuracy > 0.95, "seed {seed}: hybrid accuracy {}", h.accuracy);
         assert_eq!(h.ids, 5, "seed {seed}: ids for the five cars");
     }
 }

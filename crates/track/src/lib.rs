@@ -241,7 +241,18 @@
 //! 5. **Entering and leaving.** *Both* (hybrid, and automatic k; not regular
 //!    mode with fixed k, as for the gate): a track that gets no point and whose
 //!    coasted centroid lies off the sensor has left the view and ends
-//!    (reported in [`WindowOutput::ended`]); an unmatched cluster of fewer
+//!    (reported in [`WindowOutput::ended`]). A track predicted off the sensor
+//!    is *leaving*: it is matched only to a cluster whose centroid lies on its
+//!    predicted hull (its object's last part in view; the gate's 60 px around
+//!    its last-seen hull at the border took the next car to enter there), and
+//!    when it is, its velocity stands (the centroid of the part still in view
+//!    is no measurement of its motion: measured from the predicted centroid it
+//!    turned a car leaving at 118 px/s into one coming back at 234 px/s).
+//!    `cars` with k = 5 (the repro's k, five cars), seeds 1 and 2, every
+//!    algorithm: BIRCH 0.83 / 0.82 -> 0.97 / 0.92 accuracy, minibatch 0.93 /
+//!    0.83 -> 0.93 / 0.93, each with its fifth id back (the car that entered
+//!    had taken the id of the one that left); k-means, GMM, CURE and the
+//!    `crowd` and `hands` scenes unchanged. An unmatched cluster of fewer
 //!    than 16 points starts no track, its points stay label 0 (with a fixed k
 //!    above the objects in view the spare clusters land on a few isolated
 //!    noise pixels, whose tracks would coast on for the rest of the run).

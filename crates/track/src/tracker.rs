@@ -1207,7 +1207,13 @@ impl Tracker {
                         // where the track was last seen (a track that coasted on a wrong velocity
                         // still finds its object there).
                         let gate = self.params.gate_px;
+                        // (a track predicted off the sensor is leaving: only a cluster whose centroid
+                        // lies on its predicted hull is its object's last part in view; its last-seen
+                        // hull at the border took the next car to enter there)
                         let far = |r: usize, f: usize| {
+                            if !on_sensor(pred[free[f]].0, w.resolution) {
+                                return !pred[free[f]].1.within(cent[objects[r]], 0.0);
+                            }
                             cost[r * cols + f] > gate
                                 && !pred[free[f]].1.within(cent[objects[r]], gate)
                                 && !self.tracks[free[f]].seen.within(cent[objects[r]], gate)
@@ -1403,6 +1409,11 @@ impl Tracker {
                     // Re-acquired after windows without points: its coasted
                     // position is no measurement, so its motion restarts.
                     t.velocity = Velocity::new();
+                } else if managed && !on_sensor(pc, w.resolution) {
+                    // Leaving (predicted off the sensor): the centroid of the part still in view
+                    // is no measurement of its motion, so its velocity stands (measured from the
+                    // predicted centroid, it turned a car leaving at 118 px/s into one coming
+                    // back at 234 px/s, which took the next car to enter).
                 } else {
                     t.velocity.update(t.centroid, c, dt, alpha);
                 }
@@ -1433,12 +1444,8 @@ impl Tracker {
         let capacity = self.k_total();
         // Leaving: a track that got no point and whose (coasted) centroid lies off the sensor has
         // left the view and ends (its slot is free at once with fixed k).
-        let (sw, sh) = (f64::from(w.resolution.width) - 0.5, f64::from(w.resolution.height) - 0.5);
         let mut ended: Vec<u32> = (0..n_tr)
-            .filter(|&i| {
-                let c = self.tracks[i].centroid;
-                managed && counts_by_track[i] == 0 && !(c[0] >= -0.5 && c[0] <= sw && c[1] >= -0.5 && c[1] <= sh)
-            })
+            .filter(|&i| managed && counts_by_track[i] == 0 && !on_sensor(self.tracks[i].centroid, w.resolution))
             .map(|i| self.tracks[i].id)
             .collect();
         for mem in new_tracks {
@@ -1591,6 +1598,11 @@ impl Tracker {
             objects.iter().map(|o| counts_map.iter().find(|(id, _)| *id == o.id).map_or(0, |(_, c)| *c)).collect();
         Ok(WindowOutput { labels, objects, counts, overlaps, ended })
     }
+}
+
+/// Whether `c` lies on the sensor (its pixels' area, -0.5 to the width or height - 0.5).
+fn on_sensor(c: [f64; 2], res: Resolution) -> bool {
+    c[0] >= -0.5 && c[0] <= f64::from(res.width) - 0.5 && c[1] >= -0.5 && c[1] <= f64::from(res.height) - 0.5
 }
 
 /// Warm starts without support are reseeded: a warm centroid with no point of
@@ -2663,6 +2675,60 @@ pub(crate) mod tests {
             [(2, TrackMode::Clustering), (4, TrackMode::Clustering)]
         );
         assert!(o.labels[b(9).len()..].iter().all(|&l| l == 4));
+    }
+
+    /// A car leaving at the right border: its last column in view keeps its id, its track is then
+    /// predicted off the sensor and does not take a second car entering 40 px below (within the
+    /// gate of its last-seen hull), which gets a new id once the leaving track has ended.
+    #[test]
+    fn a_leaving_track_does_not_take_an_object_entering_beside_it() {
+        let mut tr = Tracker::new(TrackerParams::default(), 0).unwrap();
+        let mut step = |t: u32, pts: &[[f64; 2]]| {
+            let w = WindowInput {
+                index: t,
+                t_start_us: i64::from(t) * 10_000,
+                t_end_us: i64::from(t) * 10_000 + 10_000,
+                points: pts,
+                weights: None,
+                resolution: RES,
+            };
+            tr.step(&w, &mut Lloyd).unwrap()
+        };
+        let b = blob([100.0, 150.0], 10);
+        // Object 1 moves right at 10 px per window: x 295..=305 at window 0, 335..=345 at 4.
+        // (windows of 10 ms: 1000 px/s)
+        let mut v4 = [0.0; 2];
+        for t in 0..5 {
+            let mut pts = blob([300.0 + 10.0 * f64::from(t), 60.0], 10);
+            pts.extend(&b);
+            let o = step(t, &pts);
+            assert_eq!(o.objects.iter().map(|s| s.id).collect::<Vec<_>>(), vec![1, 2], "window {t}");
+            v4 = o.objects[0].velocity;
+        }
+        assert!(v4[0] > 900.0, "{v4:?}");
+        // Window 5: its last column in view (x = 345), on its predicted hull: still object 1.
+        let mut pts: Vec<[f64; 2]> = (55..=65).map(|y| [345.0, f64::from(y)]).collect();
+        let n = pts.len();
+        pts.extend(&b);
+        let o = step(5, &pts);
+        assert!(o.labels[..n].iter().all(|&l| l == 1), "{:?}", &o.labels[..n]);
+        // That column's centroid is no measurement of its motion: the velocity stands.
+        assert_eq!(o.objects[0].velocity, v4);
+        // Window 6: object 3 enters at the right border 40 px below; track 1 (predicted at x = 360,
+        // off the sensor) does not take it.
+        let c = |t: u32| -> Vec<[f64; 2]> { blob([341.0 - f64::from(t - 6), 100.0], 8) };
+        let mut pts = c(6);
+        let n = pts.len();
+        pts.extend(&b);
+        let o = step(6, &pts);
+        assert!(o.labels[..n].iter().all(|&l| l != 1), "{:?}", &o.labels[..n]);
+        // Window 7: track 1 has ended and object 3 has a new id.
+        let mut pts = c(7);
+        let n = pts.len();
+        pts.extend(&b);
+        let o = step(7, &pts);
+        assert!(!o.objects.iter().any(|s| s.id == 1));
+        assert!(o.labels[..n].iter().all(|&l| l == 3), "{:?}", &o.labels[..n]);
     }
 
     /// A clusterer that cuts the points into vertical bands at the given x positions (k = cuts
