@@ -218,22 +218,22 @@ fn hands_more_seeds_heavy() {
 /// `cars` (190 frames, k = 4: five cars, zero to three in view at a time),
 /// seeds 1, 2 and 3, default parameters: the hybrid is above regular
 /// clustering on the overlap windows (per-event accuracy), switches ids far
-/// less often (at most 2 times per seed), follows the true trajectories
+/// less often (not once, seeds 1-3), follows the true trajectories
 /// more closely (median centroid error), is more accurate over the whole
 /// scene (above 0.95), and labels the five cars with five ids. Measured
 /// (hybrid vs regular; accuracy: whole scene, one matching):
 ///
 /// | seed | overlap accuracy | id switches | accuracy |
 /// |---|---|---|---|
-/// | 1 | 0.943 vs 0.541 | 2 vs 36 | 0.975 vs 0.538 |
-/// | 2 | 0.921 vs 0.555 | 0 vs 46 | 0.969 vs 0.532 |
-/// | 3 | 0.927 vs 0.542 | 0 vs 39 | 0.971 vs 0.536 |
+/// | 1 | 0.965 vs 0.541 | 0 vs 36 | 0.981 vs 0.538 |
+/// | 2 | 0.969 vs 0.555 | 0 vs 46 | 0.981 vs 0.532 |
+/// | 3 | 0.968 vs 0.542 | 0 vs 39 | 0.981 vs 0.536 |
 ///
-/// (Seed 1's two switches: the overtaking pair leaves the sensor side by
-/// side, and for four windows the front car's last part in view is the
-/// other's.) Before the component owners of the fragment rule (crate docs,
-/// step 4) it was 0.866 / 0.905 / 0.882 on the overlap windows with 1 / 1 /
-/// 1 id switches and accuracy 0.947 / 0.960 / 0.953: a spare cluster
+/// (Seeds 4, 6 and 7 have one switch each: for a window or two, car 4's
+/// first events go to the tracked pair that just left where it enters.)
+/// Before the component owners of the fragment rule and their vote (crate
+/// docs, step 4) it was 0.866 / 0.905 / 0.882 on the overlap windows with 1
+/// / 1 / 1 id switches and accuracy 0.947 / 0.960 / 0.953: a spare cluster
 /// between the overtaking car and the car ahead joined the two, and the
 /// front car's track lost its car.
 ///
@@ -268,7 +268,7 @@ fn cars_heavy() {
     }
     for (seed, h) in hybrid_beats_regular("cars", 190, "4") {
         assert!(h.overlap_accuracy > 0.9, "seed {seed}: hybrid overlap accuracy {}", h.overlap_accuracy);
-        assert!(h.switches <= 2, "seed {seed}: hybrid {} id switches", h.switches);
+        assert_eq!(h.switches, 0, "seed {seed}: hybrid id switches");
         assert!(h.accuracy > 0.95, "seed {seed}: hybrid accuracy {}", h.accuracy);
         assert_eq!(h.ids, 5, "seed {seed}: ids for the five cars");
     }
@@ -323,15 +323,15 @@ fn hybrid_beats_regular(scene: &str, frames: u32, k: &str) -> Vec<(u64, Figures)
 ///
 /// | seed | overlap accuracy | id switches | accuracy | centroid error |
 /// |---|---|---|---|---|
-/// | 1 | 0.789 vs 0.593 | 16 vs 26 | 0.819 vs 0.596 | 9.4 vs 11.1 |
-/// | 2 | 0.878 vs 0.546 | 12 vs 29 | 0.903 vs 0.511 | 8.7 vs 36.5 |
-/// | 3 | 0.642 vs 0.618 | 23 vs 25 | 0.610 vs 0.578 | 14.4 vs 15.2 |
+/// | 1 | 0.813 vs 0.593 | 13 vs 26 | 0.834 vs 0.596 | 9.2 vs 11.1 |
+/// | 2 | 0.880 vs 0.546 | 12 vs 29 | 0.904 vs 0.511 | 8.7 vs 36.5 |
+/// | 3 | 0.688 vs 0.618 | 17 vs 25 | 0.634 vs 0.578 | 10.9 vs 15.2 |
 ///
-/// Before the component owners of the fragment rule with fixed k (crate docs,
-/// step 4) the hybrid had 0.724 / 0.825 / 0.723 on the overlap windows, 18 /
-/// 13 / 13 id switches, accuracy 0.737 / 0.844 / 0.669 and a median centroid
-/// error of 9.9 / 9.0 / 9.3 px (over 16 seeds accuracy 0.756 -> 0.820, MOTA
-/// 0.777 -> 0.817; seed 3 is the one that lost).
+/// Before the component owners of the fragment rule and their vote (crate
+/// docs, step 4) the hybrid had 0.724 / 0.825 / 0.723 on the overlap
+/// windows, 18 / 13 / 13 id switches, accuracy 0.737 / 0.844 / 0.669 and a
+/// median centroid error of 9.9 / 9.0 / 9.3 px (over 16 seeds accuracy
+/// 0.756 -> 0.823, MOTA 0.777 -> 0.828; seed 3 is the one that lost).
 ///
 /// Before the leaving rule, the hybrid's gate with fixed k and the 16 points
 /// a new track needs (crate docs, steps 4 and 5) it was 0.716 / 0.826 / 0.725

@@ -165,13 +165,18 @@
 //!    points at most 4 px apart on each axis always are, points 8 px or more
 //!    apart only through others: it bridges the gaps between an object's
 //!    edge and texture bands, 3-4 px on the cars, in one pass over the
-//!    points and the cells). With fixed k a component belongs to an object: each
+//!    points and the cells). A component belongs to an object: each
 //!    component that some cluster's body lies mostly in is *owned* by the
 //!    largest of those clusters (ties: the first) or, when some of those
 //!    clusters were matched to tracks known *distinct* (below), by each of
 //!    those (objects that touch stay apart). Every body point of a component
-//!    goes to its owner (among several owners: the one whose cluster centroid
-//!    is nearest); the other points
+//!    goes to its owner; among several owners, the motion-compensated vote
+//!    of step 3 decides (the owner whose track's pixels of the previous
+//!    window, moved by its displacement this window, hold the point, when
+//!    exactly one does), else the owner whose cluster centroid is nearest
+//!    (k-means often halves two cars as they first touch, and the nearest
+//!    half-centroid alone gave half of one car to the other: `cars` k = 5
+//!    seed 5, 10 id switches, 1 with the vote); the other points
 //!    stay with their cluster, and a cluster that owns no component (a
 //!    fragment) gives them to the owner of the component its body lies mostly
 //!    in. The clusters are then matched to the tracks anew. So a car in two
@@ -180,12 +185,7 @@
 //!    whole into one of them, as this rule first did, it made that car's
 //!    cluster reach into the other car, the two cars' clusters then joined as
 //!    the cars touched, and one track lost its car: the one id switch per
-//!    seed on `cars`, k = 4). With automatic k that first rule stands: two
-//!    clusters whose bodies lie mostly in one component are merged whole (the
-//!    larger keeps) unless their tracks are known distinct (the owners
-//!    measured there: `crowd` seeds 1 and 2 MOTA 0.31 / 0.25 -> 0.59 / 0.66,
-//!    but on the street recording, `tests/track_street.rs`, the two cars
-//!    that come close at the end lost their ids). Tracks are known distinct when
+//!    seed on `cars`, k = 4). Tracks are known distinct when
 //!    in some window both were established (at least 50 body points,
 //!    clustered or tracked) and in different components, or were tracked as
 //!    an overlapping pair, and both have stayed established in every window
@@ -278,28 +278,26 @@
 //!
 //! # Limitations (measured, `evtrack run` on the simulated scenes)
 //!
-//! - **Touching objects split between clusters.** `cars`, 8 seeds each with
-//!   k = 4 and k = 5 (hybrid, k-means): accuracy 0.972 and 0.950, MOTA 0.93
-//!   and 0.89, 4 and 28 id switches in all (before the component owners of
-//!   step 4, when a fragment was merged whole into one object: 0.947 and
-//!   0.927, 10 and 24; a spare cluster between an overtaking car and the car
-//!   ahead joined the two, and the front car's track lost its car). What is
-//!   left: k = 4, seeds 1 and 4, two switches each as the overtaking pair
-//!   leaves the sensor side by side; k = 5, seed 5: as cars 1 and 2 first
-//!   touch, k-means halves both, and a half of car 1 goes to car 2's half,
-//!   whose centroid is nearer (10 switches, accuracy 0.85). Giving such
-//!   points to the owner whose track's predicted hull is nearest instead
-//!   (ties by predicted centroid, the rule of step 3; with it, grouped tracks
-//!   not given points beyond `gate_px` of their predicted hulls, so that a
-//!   tracked pair coasting off the sensor ends) was measured: `cars` 0
-//!   switches on all 16 runs (accuracy 0.982 / 0.983), but `crowd` (16
-//!   seeds, k = 5) accuracy 0.745 and MOTA 0.776 against 0.820 and 0.817,
-//!   and on seed 1 of `tests/track_sim.rs` 0.64 against 0.82 (its hands
-//!   swap ids before they cross); the predicted hull only for a point inside
-//!   exactly one owner's predicted hull: `cars` 0-2 switches, `crowd` MOTA
-//!   0.763; neither kept. Ending coasting tracks after `max_missed` windows
-//!   with fixed k ended a car's track (k = 5: 0.92 -> 0.85 on every seed
-//!   before the owners), not kept.
+//! - **Objects entering where another just left.** `cars`, 8 seeds each with
+//!   k = 4 and k = 5 (hybrid, k-means): accuracy 0.980 and 0.981, MOTA 0.92
+//!   and 0.93, 3 id switches in all for each (before the component owners
+//!   and the vote of step 4: 0.947 and 0.927, 10 and 24; a spare cluster
+//!   between an overtaking car and the car ahead joined the two, and the
+//!   front car's track lost its car). Each of the 3 is one or two windows: car 4's
+//!   first events, entering at the right border where cars 1 and 3 left side
+//!   by side, go to their tracked pair (predicted off the sensor, still
+//!   grouped; every point of a window goes to the nearest grouped hull).
+//!   Giving a leaving grouped track only the points on its predicted hull,
+//!   the others to the pool or to none, was measured: the pair's own last
+//!   parts in view, off their predicted hulls, then started ghost tracks
+//!   (`cars` 6-7 ids for 5, or 3 other switches), not kept. Giving a
+//!   touching pair's points to the owner whose predicted hull is nearest
+//!   (ties by predicted centroid) instead of the vote was measured before
+//!   the vote: `cars` 0 switches, but `crowd` (16 seeds, k = 5) MOTA 0.776
+//!   against 0.817 with the nearest cluster centroid, and on seed 1 of
+//!   `tests/track_sim.rs` 0.64 against 0.82 accuracy; not kept. Ending
+//!   coasting tracks after `max_missed` windows with fixed k ended a car's
+//!   track (k = 5: 0.92 -> 0.85 on every seed before the owners), not kept.
 //! - **Long overlaps of objects moving the same way.** An overtaking on `cars`
 //!   lasts about 30 windows; the constant-velocity prediction of the tracked
 //!   pair drifts (the edge measurement is off: a car moves more than a tenth
@@ -310,11 +308,11 @@
 //!   since was tried then: `cars` k = 4 accuracy 0.947 -> 0.953 (8 seeds),
 //!   but `crowd` MOTA 0.78 -> 0.74 (16 seeds), not kept.
 //! - **Many touching objects.** `crowd` (five objects, several in contact from
-//!   the first window): ids move between objects 5-23 times per seed with
-//!   k = 5 (16 seeds: accuracy 0.820, MOTA 0.817, 0.53-0.92; before the
-//!   component owners 0.756 and 0.777), and automatic k gives 17 ids for
-//!   the five objects on seeds 1 and 2 (MOTA 0.31 / 0.25; 14-15 ids, 0.59 /
-//!   0.66 with the component owners, step 4, not applied there).
+//!   the first window): ids move between objects 5-18 times per seed with
+//!   k = 5 (16 seeds: accuracy 0.823, MOTA 0.828, 0.71-0.92; before the
+//!   component owners 0.756 and 0.777), and automatic k gives 9-15 ids for
+//!   the five objects (120 frames, seeds 1-8: accuracy 0.640, MOTA 0.47;
+//!   before the owners 0.577 and 0.40).
 //! - **Automatic k costs** a clustering per candidate k and window, on a
 //!   seeded sample of 2000 of the window's body points (the sample the
 //!   silhouette scores; evtrack-cluster's `select_k_on_sample`), then the

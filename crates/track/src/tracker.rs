@@ -1245,10 +1245,10 @@ impl Tracker {
                     matches!((mapping[a], mapping[b]), (Some(fa), Some(fb))
                         if self.distinct.contains(&pair_key(self.tracks[free[fa]].id, self.tracks[free[fb]].id)))
                 };
-                let regrouped = if fragments && fixed_k && n > 1 {
-                    // Fragments, fixed k: every body point belongs with the object that owns its
-                    // linked component; a cluster that owns none is a fragment and joins the
-                    // owner of the component its body lies mostly in.
+                let regrouped = if fragments && n > 1 {
+                    // Fragments: every body point belongs with the object that owns its linked
+                    // component; a cluster that owns none is a fragment and joins the owner of
+                    // the component its body lies mostly in.
                     let comp = comp.get_or_insert_with(|| components(&grid, &body, link));
                     let dom: Vec<Option<u32>> = objects.iter().map(|&c| dominant(comp, &members[c])).collect();
                     // The owners of each component some cluster's body lies mostly in: those
@@ -1270,9 +1270,35 @@ impl Tracker {
                     }
                     let owners_of = |c: u32| owners.iter().find(|e| e.0 == c).map(|e| e.1.as_slice());
                     let owns = |r: usize| owners.iter().any(|e| e.1.contains(&r));
-                    // Among several owners (known-distinct objects touching): the one whose
-                    // cluster centroid is nearest.
+                    // Among several owners (known-distinct objects touching), the motion-compensated
+                    // vote of step 3 decides: a point goes to the owner whose track's pixels of the
+                    // previous window, moved by its displacement, hold it, when exactly one does;
+                    // otherwise to the owner whose cluster centroid is nearest (their clusters are
+                    // often halves of the objects, so that alone gave half of one car to the other).
+                    let votes: Vec<Option<(LabelBits, [f64; 2])>> = (0..n)
+                        .map(|r| {
+                            if !self.last_labels.kept || !owners.iter().any(|e| e.1.len() > 1 && e.1.contains(&r)) {
+                                return None;
+                            }
+                            let i = free[mapping[r]?];
+                            let d =
+                                [pred[i].0[0] - self.tracks[i].centroid[0], pred[i].0[1] - self.tracks[i].centroid[1]];
+                            Some((self.last_labels.label_bits(self.tracks[i].id), d))
+                        })
+                        .collect();
                     let owner_for = |os: &[usize], p: [f64; 2]| -> usize {
+                        let (mut vote, mut k) = (0, 0);
+                        for &o in os {
+                            if let Some((bits, d)) = &votes[o]
+                                && bits.has_at([p[0] - d[0], p[1] - d[1]])
+                            {
+                                vote = o;
+                                k += 1;
+                            }
+                        }
+                        if k == 1 {
+                            return vote;
+                        }
                         match os {
                             [o] => *o,
                             _ => os
@@ -1304,39 +1330,6 @@ impl Tracker {
                         members[objects[to]].push(i);
                     }
                     !target.is_empty()
-                } else if fragments && (0..n).any(|a| (a + 1..n).any(|b| !known_distinct(a, b))) {
-                    // Automatic k: clusters whose bodies lie mostly in one linked component are
-                    // one object (the larger keeps), unless the tracks they were matched to are
-                    // known distinct objects (the component owners above cost the street
-                    // recording's two close cars their ids: crate docs, Limitations).
-                    let comp = comp.get_or_insert_with(|| components(&grid, &body, link));
-                    let dom: Vec<Option<u32>> = objects.iter().map(|&c| dominant(comp, &members[c])).collect();
-                    let mut par: Vec<usize> = (0..n).collect();
-                    for a in 0..n {
-                        for b in a + 1..n {
-                            if dom[a].is_none() || dom[a] != dom[b] || known_distinct(a, b) {
-                                continue;
-                            }
-                            let (ra, rb) = (find(&mut par, a), find(&mut par, b));
-                            if ra != rb {
-                                if members[objects[ra]].len() >= members[objects[rb]].len() {
-                                    par[rb] = ra
-                                } else {
-                                    par[ra] = rb
-                                }
-                            }
-                        }
-                    }
-                    let mut merged = false;
-                    for r in 0..n {
-                        let root = find(&mut par, r);
-                        if root != r {
-                            let m = std::mem::take(&mut members[objects[r]]);
-                            members[objects[root]].extend(m);
-                            merged = true;
-                        }
-                    }
-                    merged
                 } else {
                     false
                 };
