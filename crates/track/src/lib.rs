@@ -295,7 +295,12 @@
 //!   (ties by predicted centroid) instead of the vote was measured before
 //!   the vote: `cars` 0 switches, but `crowd` (16 seeds, k = 5) MOTA 0.776
 //!   against 0.817 with the nearest cluster centroid, and on seed 1 of
-//!   `tests/track_sim.rs` 0.64 against 0.82 accuracy; not kept. Ending
+//!   `tests/track_sim.rs` 0.64 against 0.82 accuracy; not kept. A linked
+//!   component of at least 50 body points that no cluster's body lies mostly
+//!   in (on `crowd` seed 1 the ellipse entering at the top, clustered with a
+//!   hand for four windows) split off as a cluster of its own: `crowd` MOTA
+//!   0.828 -> 0.796 and automatic k on `hands` 2 -> 4-7 ids; only while
+//!   fixed k has a free slot: `crowd` 0.803; not kept. Ending
 //!   coasting tracks after `max_missed` windows with fixed k ended a car's
 //!   track (k = 5: 0.92 -> 0.85 on every seed before the owners), not kept.
 //! - **Long overlaps of objects moving the same way.** An overtaking on `cars`
