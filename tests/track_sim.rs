@@ -237,7 +237,8 @@ fn hands_more_seeds_heavy() {
 /// between the overtaking car and the car ahead joined the two, and the
 /// front car's track lost its car.
 ///
-/// Before the leaving rule, the gate with fixed k and the 16 points a new
+/// Before the first leaving rule (a track without points predicted off the
+/// sensor ends), the gate with fixed k and the 16 points a new
 /// track needs (crate docs, steps 4 and 5) it was 0.865 / 0.904 / 0.880 on
 /// the overlap windows with 5 / 11 / 7 id switches and accuracy 0.699 /
 /// 0.700 / 0.703, and three ids for the five cars: a car that left coasted
@@ -333,10 +334,11 @@ fn hybrid_beats_regular(scene: &str, frames: u32, k: &str) -> Vec<(u64, Figures)
 /// median centroid error of 9.9 / 9.0 / 9.3 px (over 16 seeds accuracy
 /// 0.756 -> 0.823, MOTA 0.777 -> 0.828; seed 3 is the one that lost).
 ///
-/// Before the leaving rule, the hybrid's gate with fixed k and the 16 points
-/// a new track needs (crate docs, steps 4 and 5) it was 0.716 / 0.826 / 0.725
-/// on the overlap windows with 18 / 13 / 13 id switches, accuracy 0.726 /
-/// 0.846 / 0.669, MOTA 0.776 / 0.726 / 0.696 (now 0.802 / 0.841 / 0.815).
+/// Before the first leaving rule (a track without points predicted off the
+/// sensor ends), the hybrid's gate with fixed k and the 16 points a new track
+/// needs (crate docs, steps 4 and 5) it was 0.716 / 0.826 / 0.725 on the
+/// overlap windows with 18 / 13 / 13 id switches, accuracy 0.726 / 0.846 /
+/// 0.669, MOTA 0.776 / 0.726 / 0.696 (with them 0.802 / 0.841 / 0.815).
 /// The gate measured from the predicted centroid instead of the predicted
 /// hull lost seed 3 (23 id switches, MOTA 0.573): a hand's track,
 /// re-clustered after an overlap, took a cluster 24 px from its last one as

@@ -165,33 +165,36 @@
 //!    points at most 4 px apart on each axis always are, points 8 px or more
 //!    apart only through others: it bridges the gaps between an object's
 //!    edge and texture bands, 3-4 px on the cars, in one pass over the
-//!    points and the cells). A component belongs to an object: each
-//!    component that some cluster's body lies mostly in is *owned* by the
-//!    largest of those clusters (ties: the first) or, when some of those
-//!    clusters were matched to tracks known *distinct* (below), by each of
-//!    those (objects that touch stay apart). Every body point of a component
-//!    goes to its owner; among several owners, the motion-compensated vote
-//!    of step 3 decides (the owner whose track's pixels of the previous
-//!    window, moved by its displacement this window, hold the point, when
-//!    exactly one does), else the owner whose cluster centroid is nearest
-//!    (k-means often halves two cars as they first touch, and the nearest
+//!    points and the cells). A component belongs to an object. Among the
+//!    object clusters (not the scattered ones, below) of a window with two or
+//!    more, each component that some cluster's body lies mostly in is
+//!    *owned* by the largest of those clusters (ties: the first) or, when some
+//!    of them are matched to tracks known *distinct* (below) from another of
+//!    them, by each of those (objects that touch stay apart). A body point in
+//!    a component owned by its own cluster stays; in a component owned by
+//!    others it goes to the owner, and among several owners the
+//!    motion-compensated vote of step 3 decides (the owner whose track's
+//!    pixels of the previous window, moved by its displacement this window,
+//!    hold the point, when exactly one does and the previous window's labels
+//!    were kept), else the owner whose cluster centroid is nearest (k-means
+//!    often halves two cars as they first touch, and the nearest
 //!    half-centroid alone gave half of one car to the other: `cars` k = 5
-//!    seed 5, 10 id switches, 1 with the vote); the other points
-//!    stay with their cluster, and a cluster that owns no component (a
-//!    fragment) gives them to the owner of the component its body lies mostly
-//!    in. The clusters are then matched to the tracks anew. So a car in two
-//!    halves is one object again, and a spare cluster that straddles the
-//!    rear of one car and the front of the next is cut between them (merged
-//!    whole into one of them, as this rule first did, it made that car's
-//!    cluster reach into the other car, the two cars' clusters then joined as
-//!    the cars touched, and one track lost its car: the one id switch per
-//!    seed on `cars`, k = 4). Tracks are known distinct when
-//!    in some window both were established (at least 50 body points,
+//!    seed 5, 10 id switches, 1 with the vote). The other points (not body,
+//!    or in a component nobody owns) stay with their cluster, unless it owns
+//!    no component (a fragment): then they go, as above, to the owner of the
+//!    component its body lies mostly in. The clusters are then matched to the
+//!    tracks anew. So a car in two halves is one object again, and a spare
+//!    cluster that straddles the rear of one car and the front of the next is
+//!    cut between them (merged whole into one of them, as this rule first
+//!    did, it made that car's cluster reach into the other car, the two cars'
+//!    clusters then joined as the cars touched, and one track lost its car:
+//!    the one id switch per seed on `cars`, k = 4). Tracks are known distinct
+//!    when in some window both were established (at least 50 body points,
 //!    clustered or tracked) and in different components, or were tracked as
 //!    an overlapping pair, and both have stayed established in every window
 //!    since. Two objects that meet (crossing or passing) were apart before,
-//!    so they stay two; a spare cluster's piece of an object is merged back
-//!    into it before the spare track can become established. Not in
+//!    so they stay two; a spare cluster's piece of an object goes back to it
+//!    before the spare track can become established. Not in
 //!    regular mode: it clusters each window alone (measured with it there
 //!    too: `tests/track_sim.rs` `crowd_heavy`).
 //!    *Scattered clusters are not objects* ([`TrackerParams::min_adjacent`],
@@ -235,19 +238,25 @@
 //!    against the tracks seen last window, then the clusters left against the
 //!    tracks missing since earlier (a track coasting without points does not
 //!    take an object from the track that followed it). A matched track takes the
-//!    cluster's centroid and hull, updates its velocity, mode `Clustering`.
+//!    cluster's centroid and hull, updates its velocity (not while leaving,
+//!    step 5), mode `Clustering`.
 //!    After an overlap ends, this is exactly "clustering resumes, warm from the
 //!    tracked centroids".
 //! 5. **Entering and leaving.** *Both* (hybrid, and automatic k; not regular
 //!    mode with fixed k, as for the gate): a track that gets no point and whose
 //!    coasted centroid lies off the sensor has left the view and ends
-//!    (reported in [`WindowOutput::ended`]). A track predicted off the sensor
-//!    is *leaving*: it is matched only to a cluster whose centroid lies on its
-//!    predicted hull (its object's last part in view; the gate's 60 px around
-//!    its last-seen hull at the border took the next car to enter there), and
-//!    when it is, its velocity stands (the centroid of the part still in view
-//!    is no measurement of its motion: measured from the predicted centroid it
-//!    turned a car leaving at 118 px/s into one coming back at 234 px/s).
+//!    (reported in [`WindowOutput::ended`]). A track in clustering mode that
+//!    is predicted off the sensor is *leaving*: it is matched only to a
+//!    cluster whose centroid lies on its predicted hull (its object's last
+//!    part in view; the gate's 60 px around its last-seen hull at the border
+//!    took the next car to enter there; not in a warm fit with automatic k,
+//!    where cluster `i` continues track `i`: measured there, `crowd` MOTA 0.47
+//!    -> 0.44), and when it is, its velocity stands (the centroid of the part
+//!    still in view is no measurement of its motion: measured from the
+//!    predicted centroid it turned a car leaving at 118 px/s into one coming
+//!    back at 234 px/s). A grouped (tracked) pair predicted off the sensor
+//!    keeps taking the points nearest to its predicted hulls (step 3) and
+//!    ends once it gets none (see Limitations).
 //!    `cars` with k = 5 (the repro's k, five cars), seeds 1 and 2, every
 //!    algorithm: BIRCH 0.83 / 0.82 -> 0.97 / 0.92 accuracy, minibatch 0.93 /
 //!    0.83 -> 0.93 / 0.93, each with its fifth id back (the car that entered
@@ -283,35 +292,36 @@
 //!   and 0.93, 3 id switches in all for each (before the component owners
 //!   and the vote of step 4: 0.947 and 0.927, 10 and 24; a spare cluster
 //!   between an overtaking car and the car ahead joined the two, and the
-//!   front car's track lost its car). Each of the 3 is one or two windows: car 4's
-//!   first events, entering at the right border where cars 1 and 3 left side
-//!   by side, go to their tracked pair (predicted off the sensor, still
-//!   grouped; every point of a window goes to the nearest grouped hull).
-//!   Giving a leaving grouped track only the points on its predicted hull,
-//!   the others to the pool or to none, was measured: the pair's own last
-//!   parts in view, off their predicted hulls, then started ghost tracks
-//!   (`cars` 6-7 ids for 5, or 3 other switches), not kept. Giving a
+//!   front car's track lost its car). Each of the 3 lasts one or two
+//!   windows: car 4's first events, entering at the right border where cars
+//!   1 and 3 left side by side, go to their tracked pair (predicted off the
+//!   sensor, still grouped; every point of a window goes to the nearest
+//!   grouped hull). Giving a leaving grouped track only the points on its
+//!   predicted hull, the others to the pool or to none, was measured: the
+//!   pair's own last parts in view, off their predicted hulls, then started
+//!   ghost tracks (`cars` 6-7 ids for 5, or 3 other switches), not kept.
+//! - **Variants of the fragment rule measured and not kept.** Giving a
 //!   touching pair's points to the owner whose predicted hull is nearest
-//!   (ties by predicted centroid) instead of the vote was measured before
-//!   the vote: `cars` 0 switches, but `crowd` (16 seeds, k = 5) MOTA 0.776
+//!   (ties by predicted centroid) instead of the vote, measured before the
+//!   vote: `cars` 0 switches, but `crowd` (16 seeds, k = 5) MOTA 0.776
 //!   against 0.817 with the nearest cluster centroid, and on seed 1 of
-//!   `tests/track_sim.rs` 0.64 against 0.82 accuracy; not kept. A linked
-//!   component of at least 50 body points that no cluster's body lies mostly
-//!   in (on `crowd` seed 1 the ellipse entering at the top, clustered with a
-//!   hand for four windows) split off as a cluster of its own: `crowd` MOTA
-//!   0.828 -> 0.796 and automatic k on `hands` 2 -> 4-7 ids; only while
-//!   fixed k has a free slot: `crowd` 0.803; not kept. Ending
-//!   coasting tracks after `max_missed` windows with fixed k ended a car's
-//!   track (k = 5: 0.92 -> 0.85 on every seed before the owners), not kept.
+//!   `tests/track_sim.rs` 0.64 against 0.82 accuracy. A linked component of
+//!   at least 50 body points that no cluster's body lies mostly in (on
+//!   `crowd` seed 1 the ellipse entering at the top, clustered with a hand
+//!   for four windows) split off as a cluster of its own: `crowd` MOTA 0.828
+//!   -> 0.796 and automatic k on `hands` 2 -> 4-7 ids; only while fixed k has
+//!   a free slot: `crowd` 0.803. Ending coasting tracks after `max_missed`
+//!   windows with fixed k ended a car's track (k = 5: 0.92 -> 0.85 on every
+//!   seed, before the owners).
 //! - **Long overlaps of objects moving the same way.** An overtaking on `cars`
-//!   lasts about 30 windows; the constant-velocity prediction of the tracked
-//!   pair drifts (the edge measurement is off: a car moves more than a tenth
-//!   of its width per window). Before the component owners the front car's
-//!   track ran ahead with 228 px/s for 118 (from its first clustered window
-//!   after an earlier overlap, measured from the tracked, predicted,
-//!   centroid); measuring it from the last clustered centroid over the time
-//!   since was tried then: `cars` k = 4 accuracy 0.947 -> 0.953 (8 seeds),
-//!   but `crowd` MOTA 0.78 -> 0.74 (16 seeds), not kept.
+//!   lasts about 30 windows, and the constant-velocity prediction of the
+//!   tracked pair drifts (the edge measurement is off: a car moves more than
+//!   a tenth of its width per window); with the component owners and the vote
+//!   of step 4 each car finds its cluster again afterwards (no switch on
+//!   seeds 1-3). Measuring a track's velocity after tracking from its last
+//!   clustered centroid over the time since, instead of from the predicted
+//!   centroid, was tried before those rules: `cars` k = 4 accuracy 0.947 ->
+//!   0.953 (8 seeds), but `crowd` MOTA 0.78 -> 0.74 (16 seeds), not kept.
 //! - **Many touching objects.** `crowd` (five objects, several in contact from
 //!   the first window): ids move between objects 5-18 times per seed with
 //!   k = 5 (16 seeds: accuracy 0.823, MOTA 0.828, 0.71-0.92; before the

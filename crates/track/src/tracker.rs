@@ -831,8 +831,8 @@ impl Tracker {
         // mode with fixed k is the paper's baseline, ids carried by the optimal assignment alone.
         let managed = self.params.approach == Approach::Hybrid || !fixed_k;
         let fragments = self.params.approach == Approach::Hybrid && self.params.fragment_link_px > 0;
-        // The linked components, computed when first needed (not in windows
-        // where every pair of clusters or tracks is already known distinct).
+        // The linked components, computed when first needed (step 4's fragment rule with two
+        // or more clusters, the part rule, the distinct pairs).
         let link = self.params.fragment_link_px as usize;
         let mut comp: Option<Vec<u32>> = None;
         // The body of a set of points (all of them when none is body).
@@ -975,11 +975,13 @@ impl Tracker {
         let any_group = in_group.iter().any(|&g| g);
         let mut pool: Vec<usize> = Vec::with_capacity(pts.len());
         let mut group_pts: Vec<Vec<usize>> = vec![Vec::new(); n_tr];
+        // every track's displacement this window (predicted, edge-corrected), for the votes here
+        // and in step 4
+        let disp: Vec<[f64; 2]> = (0..n_tr)
+            .map(|i| [pred[i].0[0] - self.tracks[i].centroid[0], pred[i].0[1] - self.tracks[i].centroid[1]])
+            .collect();
         if any_group {
             let roots: Vec<usize> = (0..n_tr).map(|i| find(&mut parent_snapshot, i)).collect();
-            let disp: Vec<[f64; 2]> = (0..n_tr)
-                .map(|i| [pred[i].0[0] - self.tracks[i].centroid[0], pred[i].0[1] - self.tracks[i].centroid[1]])
-                .collect();
             let steps: Vec<[VoteStep; 2]> = disp.iter().map(|d| [VoteStep::of(d[0]), VoteStep::of(d[1])]).collect();
             let boxes: Vec<[f64; 4]> = pred.iter().map(|(_, h)| h.bbox()).collect();
             let inner: Vec<InnerRows> = pred.iter().map(|(_, h)| h.inner_rows()).collect();
@@ -1000,9 +1002,8 @@ impl Tracker {
                     // Motion-compensated previous labels: a grouped track
                     // votes when the previous window's label at p - d (its
                     // displacement) is its own id; a single vote decides.
-                    let (mut vote, mut votes) = (t, 0);
-                    for j in 0..n_tr {
-                        if in_group[j]
+                    let voters = (0..n_tr).filter(|&j| {
+                        in_group[j]
                             && roots[j] == roots[t]
                             && vote_bits[j].as_ref().is_some_and(|b| {
                                 if whole {
@@ -1011,16 +1012,9 @@ impl Tracker {
                                     b.has_at([p[0] - disp[j][0], p[1] - disp[j][1]])
                                 }
                             })
-                        {
-                            vote = j;
-                            votes += 1;
-                            if votes > 1 {
-                                break;
-                            }
-                        }
-                    }
-                    if votes == 1 {
-                        t = vote;
+                    });
+                    if let Some(j) = sole(voters) {
+                        t = j;
                     }
                 }
                 if in_group[t] {
@@ -1169,6 +1163,9 @@ impl Tracker {
                 // objects[r] -> index into `free`
                 let map_objects = |objects: &[usize], cent: &[[f64; 2]]| -> Result<Vec<Option<usize>>, TrackError> {
                     Ok(if warm_ok && matches!(self.params.clusters, ClusterCount::Auto { .. }) {
+                        // (cluster c continues track free[c], leaving or not: the leaving test of
+                        // the gate below measured here too, crowd with automatic k MOTA 0.47 ->
+                        // 0.44)
                         objects.iter().map(|&c| Some(c)).collect()
                     } else {
                         let cols = free.len();
@@ -1281,32 +1278,18 @@ impl Tracker {
                                 return None;
                             }
                             let i = free[mapping[r]?];
-                            let d =
-                                [pred[i].0[0] - self.tracks[i].centroid[0], pred[i].0[1] - self.tracks[i].centroid[1]];
-                            Some((self.last_labels.label_bits(self.tracks[i].id), d))
+                            Some((self.last_labels.label_bits(self.tracks[i].id), disp[i]))
                         })
                         .collect();
                     let owner_for = |os: &[usize], p: [f64; 2]| -> usize {
-                        let (mut vote, mut k) = (0, 0);
-                        for &o in os {
-                            if let Some((bits, d)) = &votes[o]
-                                && bits.has_at([p[0] - d[0], p[1] - d[1]])
-                            {
-                                vote = o;
-                                k += 1;
-                            }
-                        }
-                        if k == 1 {
-                            return vote;
-                        }
-                        match os {
-                            [o] => *o,
-                            _ => os
-                                .iter()
-                                .copied()
-                                .min_by(|&a, &b| d2(p, cent[objects[a]]).total_cmp(&d2(p, cent[objects[b]])))
-                                .unwrap_or(os[0]),
-                        }
+                        let voters = os.iter().copied().filter(|&o| {
+                            votes[o].as_ref().is_some_and(|(bits, d)| bits.has_at([p[0] - d[0], p[1] - d[1]]))
+                        });
+                        sole(voters).unwrap_or_else(|| {
+                            let by_centroid =
+                                |a: &usize, b: &usize| d2(p, cent[objects[*a]]).total_cmp(&d2(p, cent[objects[*b]]));
+                            os.iter().copied().min_by(by_centroid).expect("a component's owners are some clusters")
+                        })
                     };
                     let mut target: Vec<(usize, usize)> = Vec::new(); // (point, new cluster) of moved points
                     for (r, &c) in objects.iter().enumerate() {
@@ -1591,6 +1574,13 @@ impl Tracker {
             objects.iter().map(|o| counts_map.iter().find(|(id, _)| *id == o.id).map_or(0, |(_, c)| *c)).collect();
         Ok(WindowOutput { labels, objects, counts, overlaps, ended })
     }
+}
+
+/// The one item of `it`, if it has exactly one (the motion-compensated vote's rule: a single
+/// vote decides); it reads at most two.
+fn sole<T>(mut it: impl Iterator<Item = T>) -> Option<T> {
+    let first = it.next()?;
+    it.next().is_none().then_some(first)
 }
 
 /// Whether `c` lies on the sensor (its pixels' area, -0.5 to the width or height - 0.5).
@@ -2670,9 +2660,46 @@ pub(crate) mod tests {
         assert!(o.labels[b(9).len()..].iter().all(|&l| l == 4));
     }
 
-    /// A car leaving at the right border: its last column in view keeps its id, its track is then
-    /// predicted off the sensor and does not take a second car entering 40 px below (within the
-    /// gate of its last-seen hull), which gets a new id once the leaving track has ended.
+    /// Two known-distinct objects that come to touch share a linked component, and each owner is
+    /// the half of an object k-means left nearest to the other; the points of the spare halves go
+    /// by the motion-compensated vote: object B's near half, whose nearest owner centroid is A's
+    /// half, stays B's. (By nearest centroid alone its left columns went to A: `cars` k = 5.)
+    #[test]
+    fn touching_objects_keep_their_points_by_the_vote() {
+        let params = TrackerParams { clusters: ClusterCount::Fixed(4), ..TrackerParams::default() };
+        let mut tr = Tracker::new(params, 0).unwrap();
+        let rect = |x0: i32, x1: i32, y0: i32, y1: i32| -> Vec<[f64; 2]> {
+            (x0..=x1).flat_map(|x| (y0..=y1).map(move |y| [f64::from(x), f64::from(y)])).collect()
+        };
+        // A stands at x 80..=110, y 95..=105; B moves left 4 px per window in the lane below
+        // (y 107..=117) until it touches A's corner (x 111..=141) in the last window.
+        let a = rect(80, 110, 95, 105);
+        let last = 6;
+        for t in 0..=last {
+            let x0 = 111 + 4 * (last - t) as i32;
+            let b = rect(x0, x0 + 30, 107, 117);
+            let pts: Vec<[f64; 2]> = a.iter().chain(&b).copied().collect();
+            let w = WindowInput {
+                index: t,
+                t_start_us: i64::from(t) * 10_000,
+                t_end_us: i64::from(t) * 10_000 + 10_000,
+                points: &pts,
+                weights: None,
+                resolution: RES,
+            };
+            // each object cut in two halves
+            let cuts = vec![95.0, f64::from(x0), f64::from(x0 + 15)];
+            let o = tr.step(&w, &mut Bands(cuts)).unwrap();
+            let (la, lb) = o.labels.split_at(a.len());
+            assert!(la.iter().all(|&l| l == 1), "window {t}: A {la:?}");
+            assert!(lb.iter().all(|&l| l == 2), "window {t}: B {lb:?}");
+        }
+    }
+
+    /// A car leaving at the right border: its last column in view keeps its id (its velocity
+    /// standing), its track is then predicted off the sensor and does not take a second car
+    /// entering 40 px below (within the gate of its last-seen hull): the leaving track ends and
+    /// the newcomer gets a new id.
     #[test]
     fn a_leaving_track_does_not_take_an_object_entering_beside_it() {
         let mut tr = Tracker::new(TrackerParams::default(), 0).unwrap();
@@ -2708,20 +2735,18 @@ pub(crate) mod tests {
         // That column's centroid is no measurement of its motion: the velocity stands.
         assert_eq!(o.objects[0].velocity, v4);
         // Window 6: object 3 enters at the right border 40 px below; track 1 (predicted at x = 360,
-        // off the sensor) does not take it.
+        // off the sensor) does not take it, gets no point and ends; object 3 has a new id, and keeps
+        // it in window 7.
         let c = |t: u32| -> Vec<[f64; 2]> { blob([341.0 - f64::from(t - 6), 100.0], 8) };
-        let mut pts = c(6);
-        let n = pts.len();
-        pts.extend(&b);
-        let o = step(6, &pts);
-        assert!(o.labels[..n].iter().all(|&l| l != 1), "{:?}", &o.labels[..n]);
-        // Window 7: track 1 has ended and object 3 has a new id.
-        let mut pts = c(7);
-        let n = pts.len();
-        pts.extend(&b);
-        let o = step(7, &pts);
-        assert!(!o.objects.iter().any(|s| s.id == 1));
-        assert!(o.labels[..n].iter().all(|&l| l == 3), "{:?}", &o.labels[..n]);
+        for t in [6, 7] {
+            let mut pts = c(t);
+            let n = pts.len();
+            pts.extend(&b);
+            let o = step(t, &pts);
+            assert_eq!(o.ended, if t == 6 { vec![1] } else { vec![] }, "window {t}");
+            assert_eq!(o.objects.iter().map(|s| s.id).collect::<Vec<_>>(), vec![2, 3], "window {t}");
+            assert!(o.labels[..n].iter().all(|&l| l == 3), "window {t}: {:?}", &o.labels[..n]);
+        }
     }
 
     /// A clusterer that cuts the points into vertical bands at the given x positions (k = cuts
