@@ -2473,7 +2473,7 @@ pub(crate) mod tests {
         (pts, truth)
     }
 
-    /// Window `t` of [`crossing`] (10 ms windows) over its points.
+    /// Window `t` of 10 ms (those of [`crossing`] and of the other scripted scenes) over `pts`.
     fn crossing_window(t: usize, pts: &[[f64; 2]]) -> WindowInput<'_> {
         WindowInput {
             index: t as u32,
@@ -2594,14 +2594,7 @@ pub(crate) mod tests {
     fn fixed_k_ends_leaving_tracks_and_gives_entering_objects_new_ids() {
         let mut tr = Tracker::new(TrackerParams::default(), 0).unwrap();
         let mut step = |t: u32, pts: &[[f64; 2]]| {
-            let w = WindowInput {
-                index: t,
-                t_start_us: i64::from(t) * 10_000,
-                t_end_us: i64::from(t) * 10_000 + 10_000,
-                points: pts,
-                weights: None,
-                resolution: RES,
-            };
+            let w = crossing_window(t as usize, pts);
             tr.step(&w, &mut Lloyd).unwrap()
         };
         let b = |t: u32| blob([100.0 + f64::from(t), 150.0], 10);
@@ -2674,19 +2667,12 @@ pub(crate) mod tests {
         // A stands at x 80..=110, y 95..=105; B moves left 4 px per window in the lane below
         // (y 107..=117) until it touches A's corner (x 111..=141) in the last window.
         let a = rect(80, 110, 95, 105);
-        let last = 6;
+        let last: u32 = 6;
         for t in 0..=last {
             let x0 = 111 + 4 * (last - t) as i32;
             let b = rect(x0, x0 + 30, 107, 117);
             let pts: Vec<[f64; 2]> = a.iter().chain(&b).copied().collect();
-            let w = WindowInput {
-                index: t,
-                t_start_us: i64::from(t) * 10_000,
-                t_end_us: i64::from(t) * 10_000 + 10_000,
-                points: &pts,
-                weights: None,
-                resolution: RES,
-            };
+            let w = crossing_window(t as usize, &pts);
             // each object cut in two halves
             let cuts = vec![95.0, f64::from(x0), f64::from(x0 + 15)];
             let o = tr.step(&w, &mut Bands(cuts)).unwrap();
@@ -2704,14 +2690,7 @@ pub(crate) mod tests {
     fn a_leaving_track_does_not_take_an_object_entering_beside_it() {
         let mut tr = Tracker::new(TrackerParams::default(), 0).unwrap();
         let mut step = |t: u32, pts: &[[f64; 2]]| {
-            let w = WindowInput {
-                index: t,
-                t_start_us: i64::from(t) * 10_000,
-                t_end_us: i64::from(t) * 10_000 + 10_000,
-                points: pts,
-                weights: None,
-                resolution: RES,
-            };
+            let w = crossing_window(t as usize, pts);
             tr.step(&w, &mut Lloyd).unwrap()
         };
         let b = blob([100.0, 150.0], 10);
@@ -2798,14 +2777,7 @@ pub(crate) mod tests {
         let (a, b) = (blob([100.0, 100.0], 10), blob([125.0, 100.0], 10));
         let pts: Vec<[f64; 2]> = a.iter().chain(&b).copied().collect();
         for t in 0..3 {
-            let w = WindowInput {
-                index: t,
-                t_start_us: i64::from(t) * 10_000,
-                t_end_us: i64::from(t) * 10_000 + 10_000,
-                points: &pts,
-                weights: None,
-                resolution: RES,
-            };
+            let w = crossing_window(t as usize, &pts);
             let o = tr.step(&w, &mut Bands(vec![99.0, 124.0])).unwrap();
             let (la, lb) = o.labels.split_at(a.len());
             assert!(la.iter().all(|&l| l == 1), "window {t}: {la:?}");
@@ -2828,14 +2800,7 @@ pub(crate) mod tests {
             let b = blob([100.0 + 11.0 + f64::from(gap), 50.0], 10);
             let mut pts = a.clone();
             pts.extend(&b);
-            let w = WindowInput {
-                index: t,
-                t_start_us: i64::from(t) * 10_000,
-                t_end_us: i64::from(t) * 10_000 + 10_000,
-                points: &pts,
-                weights: None,
-                resolution: RES,
-            };
+            let w = crossing_window(t as usize, &pts);
             let o = tr.step(&w, &mut Lloyd).unwrap();
             assert_eq!(o.objects.iter().map(|s| s.id).collect::<Vec<_>>(), vec![1, 2], "window {t} (gap {gap})");
             assert!(o.labels[..a.len()].iter().all(|&l| l == 1), "window {t} (gap {gap})");
