@@ -225,12 +225,14 @@ fn hands_more_seeds_heavy() {
 ///
 /// | seed | overlap accuracy | id switches | accuracy |
 /// |---|---|---|---|
-/// | 1 | 0.965 vs 0.541 | 0 vs 36 | 0.981 vs 0.538 |
-/// | 2 | 0.969 vs 0.555 | 0 vs 46 | 0.981 vs 0.532 |
+/// | 1 | 0.965 vs 0.541 | 0 vs 36 | 0.982 vs 0.538 |
+/// | 2 | 0.969 vs 0.555 | 0 vs 46 | 0.982 vs 0.532 |
 /// | 3 | 0.968 vs 0.542 | 0 vs 39 | 0.981 vs 0.536 |
 ///
-/// (Seeds 4, 6 and 7 have one switch each: for a window or two, car 4's
-/// first events go to the tracked pair that just left where it enters.)
+/// (Seeds 4-8 and k = 5 alike: no switch in 16 runs. Before the reach of
+/// the crate docs' step 3, seeds 4, 6 and 7 had one each: for a window or
+/// two, car 4's first events went to the tracked pair that had just left
+/// where it entered.)
 /// Before the component owners of the fragment rule and their vote (crate
 /// docs, step 4) it was 0.866 / 0.905 / 0.882 on the overlap windows with 1
 /// / 1 / 1 id switches and accuracy 0.947 / 0.960 / 0.953: a spare cluster
@@ -324,15 +326,15 @@ fn hybrid_beats_regular(scene: &str, frames: u32, k: &str) -> Vec<(u64, Figures)
 ///
 /// | seed | overlap accuracy | id switches | accuracy | centroid error |
 /// |---|---|---|---|---|
-/// | 1 | 0.813 vs 0.593 | 13 vs 26 | 0.834 vs 0.596 | 9.2 vs 11.1 |
-/// | 2 | 0.880 vs 0.546 | 12 vs 29 | 0.904 vs 0.511 | 8.7 vs 36.5 |
-/// | 3 | 0.688 vs 0.618 | 17 vs 25 | 0.634 vs 0.578 | 10.9 vs 15.2 |
+/// | 1 | 0.813 vs 0.593 | 12 vs 26 | 0.835 vs 0.596 | 9.2 vs 11.1 |
+/// | 2 | 0.882 vs 0.546 | 12 vs 29 | 0.905 vs 0.511 | 8.7 vs 36.5 |
+/// | 3 | 0.689 vs 0.618 | 16 vs 25 | 0.634 vs 0.578 | 10.9 vs 15.2 |
 ///
 /// Before the component owners of the fragment rule and their vote (crate
 /// docs, step 4) the hybrid had 0.724 / 0.825 / 0.723 on the overlap
 /// windows, 18 / 13 / 13 id switches, accuracy 0.737 / 0.844 / 0.669 and a
 /// median centroid error of 9.9 / 9.0 / 9.3 px (over 16 seeds accuracy
-/// 0.756 -> 0.823, MOTA 0.777 -> 0.828; seed 3 is the one that lost).
+/// 0.756 -> 0.824, MOTA 0.777 -> 0.828; seed 3 is the one that lost).
 ///
 /// Before the first leaving rule (a track without points predicted off the
 /// sensor ends), the hybrid's gate with fixed k and the 16 points a new track

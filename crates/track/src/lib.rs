@@ -117,7 +117,22 @@
 //!    Points that land on a grouped track get its id (mode `Tracking`:
 //!    clustering is paused for the group; the track's centroid and hull are
 //!    the predicted, edge-corrected ones). The other points form the
-//!    clustering pool.
+//!    clustering pool. After noise removal (the stray-point rule on), a
+//!    point farther than half of `gate_px` (30 px) from the predicted hull of
+//!    the grouped track it is nearest to is no tracked object's: label 0, not
+//!    counted as the track's point (so a tracked pair coasting off the sensor
+//!    gets none and ends, step 5), and not the pool's either (clustered, such
+//!    points became tracks). `cars` (8 seeds, k = 4 and 5): id switches 3 and
+//!    3 -> 0 and 0 (the first events of a car entering where a tracked pair
+//!    had just left took the pair's id), accuracy 0.980 / 0.981 -> 0.981 /
+//!    0.981; `crowd` (16 seeds) switches 187 -> 178, accuracy 0.823 -> 0.824,
+//!    MOTA 0.828 either way; `hands` (repro, 3 seeds) 94.28 -> 94.30 % with
+//!    k-means, but 92.74 -> 91.87 % with CURE, whose predictions drift
+//!    farther; a reach of 15, 45 or 60 px measured alike (`cars`
+//!    0 switches, `crowd` accuracy 0.820-0.824); giving those points to the
+//!    pool instead: `crowd` accuracy 0.76, MOTA 0.80. Without noise removal
+//!    every point stays some object's, as in the paper's "with noise"
+//!    scenario.
 //! 4. **Clustering the pool.** `k` = (fixed k) minus the grouped tracks, or the
 //!    silhouette choice over the automatic range, made on the pool's body
 //!    points (below) as the fit is; in hybrid mode the range starts at no
@@ -255,8 +270,8 @@
 //!    still in view is no measurement of its motion: measured from the
 //!    predicted centroid it turned a car leaving at 118 px/s into one coming
 //!    back at 234 px/s). A grouped (tracked) pair predicted off the sensor
-//!    keeps taking the points nearest to its predicted hulls (step 3) and
-//!    ends once it gets none (see Limitations).
+//!    takes the points within reach of its predicted hulls (step 3) and
+//!    ends once it gets none.
 //!    `cars` with k = 5 (the repro's k, five cars), seeds 1 and 2, every
 //!    algorithm: BIRCH 0.83 / 0.82 -> 0.97 / 0.92 accuracy, minibatch 0.93 /
 //!    0.83 -> 0.93 / 0.93, each with its fifth id back (the car that entered
@@ -287,19 +302,16 @@
 //!
 //! # Limitations (measured, `evtrack run` on the simulated scenes)
 //!
-//! - **Objects entering where another just left.** `cars`, 8 seeds each with
-//!   k = 4 and k = 5 (hybrid, k-means): accuracy 0.980 and 0.981, MOTA 0.92
-//!   and 0.93, 3 id switches in all for each (before the component owners
-//!   and the vote of step 4: 0.947 and 0.927, 10 and 24; a spare cluster
-//!   between an overtaking car and the car ahead joined the two, and the
-//!   front car's track lost its car). Each of the 3 lasts one or two
+//! - **Objects entering where another just left** were the last id switches
+//!   on `cars` (one per seed on 3 of 8 seeds, k = 4 and 5, for one or two
 //!   windows: car 4's first events, entering at the right border where cars
-//!   1 and 3 left side by side, go to their tracked pair (predicted off the
-//!   sensor, still grouped; every point of a window goes to the nearest
-//!   grouped hull). Giving a leaving grouped track only the points on its
-//!   predicted hull, the others to the pool or to none, was measured: the
-//!   pair's own last parts in view, off their predicted hulls, then started
-//!   ghost tracks (`cars` 6-7 ids for 5, or 3 other switches), not kept.
+//!   1 and 3 had left side by side, went to their tracked pair, predicted off
+//!   the sensor and still grouped), until the reach of step 3. Giving a
+//!   leaving grouped track only the points on its predicted hull (the others
+//!   to the pool or to none), and ending a group whose predicted hull lies
+//!   wholly off the sensor, were measured before it: the pair's own last
+//!   parts in view, off their predicted hulls, started ghost tracks (`cars`
+//!   6-7 ids for 5), not kept.
 //! - **Variants of the fragment rule measured and not kept.** Giving a
 //!   touching pair's points to the owner whose predicted hull is nearest
 //!   (ties by predicted centroid) instead of the vote, measured before the

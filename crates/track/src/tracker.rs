@@ -986,13 +986,18 @@ impl Tracker {
             let boxes: Vec<[f64; 4]> = pred.iter().map(|(_, h)| h.bbox()).collect();
             let inner: Vec<InnerRows> = pred.iter().map(|(_, h)| h.inner_rows()).collect();
             let outer: Vec<OuterRows> = pred.iter().map(|(_, h)| h.outer_rows()).collect();
-            // The grouped track of every point (u32::MAX: the pool), then the members sized
-            // up front.
+            // The grouped track of every point (u32::MAX: the pool; BEYOND_REACH: none), then the
+            // members sized up front.
             let mut owner = vec![u32::MAX; pts.len()];
             // the previous window's pixels of each grouped track, for the votes
             let vote_bits: Vec<Option<LabelBits>> = (0..n_tr)
                 .map(|j| (in_group[j] && self.last_labels.kept).then(|| self.last_labels.label_bits(self.tracks[j].id)))
                 .collect();
+            // A point farther than half of gate_px from the predicted hull of the grouped track
+            // it is nearest to is no tracked object's (crate docs, step 3): label 0, not the
+            // track's point, nor the pool's. Not without noise removal (the stray-point rule
+            // off): there every point is some object's.
+            let reach = if stray > 0.0 { 0.5 * self.params.gate_px } else { 0.0 };
             for (pi, &p) in pts.iter().enumerate() {
                 let mut t = nearest_track(&pred, &boxes, &inner, &outer, p);
                 if in_group[t] && self.last_labels.kept {
@@ -1017,7 +1022,9 @@ impl Tracker {
                         t = j;
                     }
                 }
-                if in_group[t] {
+                if in_group[t] && reach > 0.0 && !inner[t].contains(p) && !pred[t].1.within(p, reach) {
+                    owner[pi] = BEYOND_REACH;
+                } else if in_group[t] {
                     if body[pi] || stray_near(&pred[t].1, p, stray) {
                         labels[pi] = self.tracks[t].id;
                     }
@@ -1025,7 +1032,7 @@ impl Tracker {
                 }
             }
             let mut sizes = vec![0usize; n_tr];
-            for &t in owner.iter().filter(|&&t| t != u32::MAX) {
+            for &t in owner.iter().filter(|&&t| (t as usize) < n_tr) {
                 sizes[t as usize] += 1;
             }
             for (g, &n) in group_pts.iter_mut().zip(&sizes) {
@@ -1034,6 +1041,7 @@ impl Tracker {
             for (pi, &t) in owner.iter().enumerate() {
                 match group_pts.get_mut(t as usize) {
                     Some(g) => g.push(pi),
+                    None if t == BEYOND_REACH => {}
                     None => pool.push(pi),
                 }
             }
@@ -1582,6 +1590,10 @@ fn sole<T>(mut it: impl Iterator<Item = T>) -> Option<T> {
     let first = it.next()?;
     it.next().is_none().then_some(first)
 }
+
+/// Step 3's owner of a point beyond the reach of the grouped track nearest to it: neither a
+/// track's nor the pool's.
+const BEYOND_REACH: u32 = u32::MAX - 1;
 
 /// Whether `c` lies on the sensor (its pixels' area, -0.5 to the width or height - 0.5).
 fn on_sensor(c: [f64; 2], res: Resolution) -> bool {
@@ -2651,6 +2663,36 @@ pub(crate) mod tests {
             [(2, TrackMode::Clustering), (4, TrackMode::Clustering)]
         );
         assert!(o.labels[b(9).len()..].iter().all(|&l| l == 4));
+    }
+
+    /// While the crossing squares are tracked, a small object 150 px away (nearest to one of the
+    /// grouped hulls, as every point is) is beyond their reach: label 0, and not counted as the
+    /// track's points; the ids still hold.
+    #[test]
+    fn points_beyond_a_tracked_groups_reach_are_no_ones() {
+        let plain = run(Approach::Hybrid, ClusterCount::Fixed(2));
+        let params = TrackerParams { clusters: ClusterCount::Fixed(2), ..TrackerParams::default() };
+        let mut tr = Tracker::new(params, 0).unwrap();
+        let far = blob([80.0, 200.0], 4);
+        let mut tracked = 0;
+        for (t, (o0, truth)) in plain.iter().enumerate() {
+            let (mut pts, _) = crossing(t);
+            let n = pts.len();
+            // the far object appears in the windows the plain run tracked
+            let grouped = o0.objects.iter().all(|s| s.mode == TrackMode::Tracking);
+            if grouped {
+                pts.extend(&far);
+            }
+            let o = tr.step(&crossing_window(t, &pts), &mut Lloyd).unwrap();
+            assert_eq!(o.labels[..n], o0.labels[..], "window {t}");
+            assert_eq!(id_of_truth(&o, truth, 1), id_of_truth(o0, truth, 1), "window {t}");
+            if grouped {
+                tracked += 1;
+                assert!(o.labels[n..].iter().all(|&l| l == 0), "window {t}: {:?}", &o.labels[n..]);
+                assert_eq!(o.counts, o0.counts, "window {t}");
+            }
+        }
+        assert!(tracked >= 2);
     }
 
     /// Two known-distinct objects that come to touch share a linked component, and each owner is
