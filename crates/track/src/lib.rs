@@ -334,11 +334,19 @@
 //!   clustered centroid over the time since, instead of from the predicted
 //!   centroid, was tried before those rules: `cars` k = 4 accuracy 0.947 ->
 //!   0.953 (8 seeds), but `crowd` MOTA 0.78 -> 0.74 (16 seeds), not kept.
+//! - **Drifting predictions in a tangle.** `crowd` seeds 1 and 3: a hand
+//!   tracked in a pair with the low-contrast disc coasts on a velocity from
+//!   before (its prediction 20 px above the hand), its hand's points go to
+//!   the other hand's cluster, whose velocity becomes three times the true
+//!   one, and the two hands' tracks swap ids while approaching (back at the
+//!   crossing). Not updating a velocity from a clustered window whose step is
+//!   above twice the smoothed speed plus 100 px/s: `crowd` MOTA 0.828 ->
+//!   0.796 (16 seeds), not kept.
 //! - **Many touching objects.** `crowd` (five objects, several in contact from
-//!   the first window): ids move between objects 5-18 times per seed with
-//!   k = 5 (16 seeds: accuracy 0.823, MOTA 0.828, 0.71-0.92; before the
+//!   the first window): ids move between objects 4-18 times per seed with
+//!   k = 5 (16 seeds: accuracy 0.824, MOTA 0.828, 0.71-0.92; before the
 //!   component owners 0.756 and 0.777), and automatic k gives 9-15 ids for
-//!   the five objects (120 frames, seeds 1-8: accuracy 0.640, MOTA 0.47;
+//!   the five objects (120 frames, seeds 1-8: accuracy 0.639, MOTA 0.47;
 //!   before the owners 0.577 and 0.40).
 //! - **Automatic k costs** a clustering per candidate k and window, on a
 //!   seeded sample of 2000 of the window's body points (the sample the
