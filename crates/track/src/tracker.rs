@@ -1273,8 +1273,16 @@ impl Tracker {
                         }
                         owners.push((c, o));
                     }
-                    let owners_of = |c: u32| owners.iter().find(|e| e.0 == c).map(|e| e.1.as_slice());
-                    let owns = |r: usize| owners.iter().any(|e| e.1.contains(&r));
+                    // (looked up per point: per component number its entry in `owners`, per cluster
+                    // whether it owns a component)
+                    let mut entry = vec![u32::MAX; owners.iter().map(|e| e.0 as usize + 1).max().unwrap_or(0)];
+                    for (j, e) in owners.iter().enumerate() {
+                        entry[e.0 as usize] = j as u32;
+                    }
+                    let owners_of = |c: u32| {
+                        entry.get(c as usize).filter(|&&j| j != u32::MAX).map(|&j| owners[j as usize].1.as_slice())
+                    };
+                    let owns: Vec<bool> = (0..n).map(|r| owners.iter().any(|e| e.1.contains(&r))).collect();
                     // Among several owners (known-distinct objects touching), the motion-compensated
                     // vote of step 3 decides: a point goes to the owner whose track's pixels of the
                     // previous window, moved by its displacement, hold it, when exactly one does;
@@ -1305,7 +1313,7 @@ impl Tracker {
                             let to = match (comp[i] != u32::MAX).then(|| owners_of(comp[i])).flatten() {
                                 Some(os) if os.contains(&r) => r,
                                 Some(os) => owner_for(os, pts[i]),
-                                None if owns(r) => r,
+                                None if owns[r] => r,
                                 None => dom[r].and_then(owners_of).map_or(r, |os| owner_for(os, pts[i])),
                             };
                             if to != r {
@@ -1313,12 +1321,14 @@ impl Tracker {
                             }
                         }
                     }
-                    target.sort_unstable();
-                    for &c in &objects {
-                        members[c].retain(|i| target.binary_search_by_key(i, |t| t.0).is_err());
-                    }
-                    for &(i, to) in &target {
-                        members[objects[to]].push(i);
+                    if !target.is_empty() {
+                        target.sort_unstable();
+                        for &c in &objects {
+                            members[c].retain(|i| target.binary_search_by_key(i, |t| t.0).is_err());
+                        }
+                        for &(i, to) in &target {
+                            members[objects[to]].push(i);
+                        }
                     }
                     !target.is_empty()
                 } else {
@@ -2695,10 +2705,11 @@ pub(crate) mod tests {
         assert!(tracked >= 2);
     }
 
-    /// Two known-distinct objects that come to touch share a linked component, and each owner is
-    /// the half of an object k-means left nearest to the other; the points of the spare halves go
-    /// by the motion-compensated vote: object B's near half, whose nearest owner centroid is A's
-    /// half, stays B's. (By nearest centroid alone its left columns went to A: `cars` k = 5.)
+    /// Two known-distinct objects that come to touch share a linked component; each is cut in two
+    /// halves, and the owners are the halves the assignment matched (the right half of each);
+    /// the points of the other halves go by the motion-compensated vote: B's left half, nearer
+    /// A's owner than B's by centroid at its left columns, stays B's. (By nearest centroid alone
+    /// those columns went to A: `cars` k = 5.)
     #[test]
     fn touching_objects_keep_their_points_by_the_vote() {
         let params = TrackerParams { clusters: ClusterCount::Fixed(4), ..TrackerParams::default() };
