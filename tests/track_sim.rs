@@ -326,9 +326,18 @@ fn hybrid_beats_regular(scene: &str, frames: u32, k: &str) -> Vec<(u64, Figures)
 ///
 /// | seed | overlap accuracy | id switches | accuracy | centroid error |
 /// |---|---|---|---|---|
-/// | 1 | 0.813 vs 0.593 | 12 vs 26 | 0.835 vs 0.596 | 9.2 vs 11.1 |
-/// | 2 | 0.882 vs 0.546 | 12 vs 29 | 0.905 vs 0.511 | 8.7 vs 36.5 |
-/// | 3 | 0.689 vs 0.618 | 16 vs 25 | 0.634 vs 0.578 | 10.9 vs 15.2 |
+/// | 1 | 0.888 vs 0.593 | 8 vs 26 | 0.901 vs 0.596 | 8.9 vs 11.1 |
+/// | 2 | 0.858 vs 0.546 | 8 vs 29 | 0.870 vs 0.511 | 8.6 vs 36.5 |
+/// | 3 | 0.884 vs 0.618 | 13 vs 25 | 0.897 vs 0.578 | 8.7 vs 15.2 |
+///
+/// The hybrid also has above 0.85 accuracy and one id per object (5) on each
+/// seed. Before the edge measurement of objects moving up to a quarter of
+/// their size per window (a tenth before; the low-contrast disc moves 0.17 of
+/// its size, and its tracked pair with a hand coasted on a constant velocity
+/// while the disc turned) and the leaving match on the swept path (crate
+/// docs, steps 2b and 5) it was 0.813 / 0.882 / 0.689 on the overlap windows,
+/// 12 / 12 / 16 id switches, accuracy 0.835 / 0.905 / 0.634, median centroid
+/// error 9.2 / 8.7 / 10.9 px and 6 / 5 / 6 ids.
 ///
 /// Before the component owners of the fragment rule and their vote (crate
 /// docs, step 4) the hybrid had 0.724 / 0.825 / 0.723 on the overlap
@@ -419,13 +428,18 @@ fn crowd_heavy() {
     }
     for (seed, h) in hybrid_beats_regular("crowd", 120, "5") {
         assert!(h.median_err < 15.0, "seed {seed}: hybrid median centroid error {} px", h.median_err);
+        assert!(h.accuracy > 0.85, "seed {seed}: hybrid accuracy {}", h.accuracy);
+        assert_eq!(h.ids, 5, "seed {seed}: ids for the five objects");
     }
 }
 
 /// Automatic k (the silhouette's choice per window) on `hands` (120 frames)
 /// and `cars` (190 frames), seeds 1 and 2: as accurate as the fixed k of the
-/// scene, one id per true object. Measured (accuracy, label id switches, ids):
-/// hands 0.941 / 0.941, 2 / 0, 2 ids; cars 0.970 / 0.970, 2 / 2, 5 ids.
+/// scene, one id per true object, and no id switch on `cars`. Measured (accuracy,
+/// label id switches, ids): hands 0.941 / 0.941, 2 / 0, 2 ids; cars 0.974 /
+/// 0.974, 0 / 0, 5 ids (before the leaving match on the swept path, crate docs
+/// step 5: 0.970 / 0.970, 2 / 2: a leaving car's last part in view, behind its
+/// prediction, started a track).
 /// Before the silhouette was taken on the body points, with the fragment rule
 /// and the minimum of supported tracks (crate docs, step 4): hands 0.54 (the
 /// two hands in one cluster as they met, measured over 190 frames, the track that took it tracked off
@@ -441,7 +455,8 @@ fn auto_k_heavy() {
             let c = sim(scene, frames, seed);
             let h = measure(&c, "hybrid", "auto");
             assert!(h.accuracy > 0.9, "{scene} seed {seed}: accuracy {}", h.accuracy);
-            assert!(h.switches <= 4, "{scene} seed {seed}: {} id switches", h.switches);
+            let most = if scene == "cars" { 0 } else { 4 };
+            assert!(h.switches <= most, "{scene} seed {seed}: {} id switches", h.switches);
             assert_eq!(h.ids, objects, "{scene} seed {seed}: ids");
         }
     }

@@ -97,9 +97,16 @@
 //!    that left the view is not pulled into the others), not on a side where
 //!    its prediction reaches within the margin of the sensor's border (the
 //!    object may be partly out of view), and a group only
-//!    while every member's predicted step per window is at most a tenth of its
+//!    while every member's predicted step per window is at most a quarter of its
 //!    template's width and height (faster "objects" are clusters jumping
-//!    between objects, as in tangles, whose prediction is left alone).
+//!    between objects, as in tangles, whose prediction is left alone). With a
+//!    tenth, as first set, the low-contrast disc of `crowd` (0.17 of its size
+//!    per window, on a circle) was never measured: tracked in a pair with a
+//!    hand it coasted straight on while it turned, lost its points and came
+//!    back under new ids (`crowd`, 16 seeds, k = 5: accuracy 0.829 -> 0.883,
+//!    MOTA 0.832 -> 0.868, 6 -> 5 ids on 15 seeds; automatic k, seeds 1-8:
+//!    MOTA 0.51 -> 0.58; a fifth measured alike, a third the same as a
+//!    quarter; `cars` MOTA 0.944 -> 0.955 with k = 4, `hands` unchanged).
 //!    The corrected centroid and the hull translated
 //!    with it are the track's state and the next prediction starts from them,
 //!    so the overlap ends when the corrected predictions separate.
@@ -262,16 +269,24 @@
 //!    coasted centroid lies off the sensor has left the view and ends
 //!    (reported in [`WindowOutput::ended`]). A track in clustering mode that
 //!    is predicted off the sensor is *leaving*: it is matched only to a
-//!    cluster whose centroid lies on its predicted hull (its object's last
-//!    part in view; the gate's 60 px around its last-seen hull at the border
-//!    took the next car to enter there; not in a warm fit with automatic k,
+//!    cluster whose centroid lies on its predicted hull or on the path that
+//!    hull swept along its velocity over the last `gate_px` (its object's last
+//!    part in view, which lags behind the prediction as the object leaves;
+//!    the gate's 60 px around its last-seen hull at the border took the next
+//!    car to enter there, beside the path; not in a warm fit with automatic k,
 //!    where cluster `i` continues track `i`: measured there, `crowd` MOTA 0.47
 //!    -> 0.44), and when it is, its velocity stands (the centroid of the part
 //!    still in view is no measurement of its motion: measured from the
 //!    predicted centroid it turned a car leaving at 118 px/s into one coming
 //!    back at 234 px/s). A grouped (tracked) pair predicted off the sensor
 //!    takes the points within reach of its predicted hulls (step 3) and
-//!    ends once it gets none.
+//!    ends once it gets none. The swept path (measured against the predicted
+//!    hull alone, 8 seeds each): `cars` with the edge measurement of step 2b
+//!    at a quarter, 3 + 3 id switches (k = 4, 5) -> 0 (when a leaving pair's
+//!    partner ended first, the other, clustered again, predicted 30 px past
+//!    its car's last part in view, lost it to a new track); at a tenth 0 -> 0
+//!    and `crowd` 178 -> 171 switches, MOTA 0.828 -> 0.832; automatic k (with
+//!    both) `cars` 14 -> 0 switches.
 //!    `cars` with k = 5 (the repro's k, five cars), seeds 1 and 2, every
 //!    algorithm: BIRCH 0.83 / 0.82 -> 0.97 / 0.92 accuracy, minibatch 0.93 /
 //!    0.83 -> 0.93 / 0.93, each with its fifth id back (the car that entered
@@ -327,26 +342,38 @@
 //!   seed, before the owners).
 //! - **Long overlaps of objects moving the same way.** An overtaking on `cars`
 //!   lasts about 30 windows, and the constant-velocity prediction of the
-//!   tracked pair drifts (the edge measurement is off: a car moves more than
-//!   a tenth of its width per window); with the component owners and the vote
+//!   tracked pair drifts (the edge measurement moves a member only where it
+//!   sticks out of the pair's union, and one car hides the other's edges);
+//!   with the component owners and the vote
 //!   of step 4 each car finds its cluster again afterwards (no switch on
 //!   seeds 1-3). Measuring a track's velocity after tracking from its last
 //!   clustered centroid over the time since, instead of from the predicted
 //!   centroid, was tried before those rules: `cars` k = 4 accuracy 0.947 ->
 //!   0.953 (8 seeds), but `crowd` MOTA 0.78 -> 0.74 (16 seeds), not kept.
-//! - **Drifting predictions in a tangle.** `crowd` seeds 1 and 3: a hand
-//!   tracked in a pair with the low-contrast disc coasts on a velocity from
-//!   before (its prediction 20 px above the hand), its hand's points go to
-//!   the other hand's cluster, whose velocity becomes three times the true
-//!   one, and the two hands' tracks swap ids while approaching (back at the
-//!   crossing). Not updating a velocity from a clustered window whose step is
-//!   above twice the smoothed speed plus 100 px/s: `crowd` MOTA 0.828 ->
-//!   0.796 (16 seeds), not kept.
+//! - **Drifting predictions in a tangle.** Before the edge measurement took
+//!   steps up to a quarter of an object's size (step 2b), on `crowd` seeds 1
+//!   and 3 a hand tracked in a pair with the low-contrast disc coasted on
+//!   the velocity of the window in which their clusters first touched (k-means
+//!   cut the two along a line and moved both centroids; its prediction
+//!   ran 20 px above the hand), its hand's points went to the other hand's
+//!   cluster, and the two hands' tracks swapped ids while approaching. Not
+//!   kept: not updating a velocity from a clustered window whose step is
+//!   above twice the smoothed speed plus 100 px/s (`crowd` MOTA 0.828 ->
+//!   0.796, 16 seeds); restarting the prediction of a pair's member at the
+//!   overlap's entry from its state in the last window its cluster was apart
+//!   from the others' (its main parts in a linked component holding no other
+//!   track's; up to 2, 3, 4 or 8 windows back): 171-183 switches against
+//!   178 and MOTA 0.815-0.829 against 0.828 before the quarter, 182 against
+//!   168 and MOTA 0.883 against 0.868 with it (it fixed those two seeds and
+//!   broke others).
 //! - **Many touching objects.** `crowd` (five objects, several in contact from
-//!   the first window): ids move between objects 4-18 times per seed with
-//!   k = 5 (16 seeds: accuracy 0.824, MOTA 0.828, 0.71-0.92; before the
-//!   component owners 0.756 and 0.777), and automatic k gives 9-15 ids for
-//!   the five objects (120 frames, seeds 1-8: accuracy 0.639, MOTA 0.47;
+//!   the first window): ids move between objects 6-19 times per seed with
+//!   k = 5, mostly for one to four windows (the hands' full coincidence, the
+//!   ellipse passing over the disc; 16 seeds: accuracy 0.883, MOTA 0.868,
+//!   0.74-0.93, 5 ids on 15 seeds; before the quarter of step 2b 0.824 and
+//!   0.828 with 6 ids on most; before the component owners 0.756 and 0.777),
+//!   and automatic k gives 6-17 ids for the five objects (120 frames, seeds
+//!   1-8: accuracy 0.724, MOTA 0.584; before the quarter 0.650 and 0.513;
 //!   before the owners 0.577 and 0.40).
 //! - **Automatic k costs** a clustering per candidate k and window, on a
 //!   seeded sample of 2000 of the window's body points (the sample the

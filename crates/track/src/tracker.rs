@@ -1217,7 +1217,12 @@ impl Tracker {
                         // hull at the border took the next car to enter there)
                         let far = |r: usize, f: usize| {
                             if !on_sensor(pred[free[f]].0, w.resolution) {
-                                return !pred[free[f]].1.within(cent[objects[r]], 0.0);
+                                return !leaving_match(
+                                    &pred[free[f]].1,
+                                    self.tracks[free[f]].velocity.get(),
+                                    cent[objects[r]],
+                                    gate,
+                                );
                             }
                             cost[r * cols + f] > gate
                                 && !pred[free[f]].1.within(cent[objects[r]], gate)
@@ -1605,6 +1610,26 @@ fn sole<T>(mut it: impl Iterator<Item = T>) -> Option<T> {
 /// track's nor the pool's.
 const BEYOND_REACH: u32 = u32::MAX - 1;
 
+/// Whether a cluster centroid `c` is the last part in view of a leaving track (step 5): it lies
+/// on the track's predicted hull `h`, or on the path that hull swept along the track's velocity
+/// `v` over the last `gate` px (the visible part of an object leaving the view lags behind it, and
+/// its prediction runs ahead of it). Tested every [`SWEEP_STEP_PX`] along the path.
+fn leaving_match(h: &Hull, v: [f64; 2], c: [f64; 2], gate: f64) -> bool {
+    let speed = v[0].hypot(v[1]);
+    if !(speed > 0.0 && speed.is_finite() && gate > 0.0) {
+        return h.within(c, 0.0);
+    }
+    let u = [v[0] / speed, v[1] / speed];
+    let steps = (gate / SWEEP_STEP_PX).ceil() as usize;
+    (0..=steps).any(|s| {
+        let d = (s as f64 * SWEEP_STEP_PX).min(gate);
+        h.within([c[0] + u[0] * d, c[1] + u[1] * d], 0.0)
+    })
+}
+
+/// Step along a leaving track's swept path ([`leaving_match`]), px.
+const SWEEP_STEP_PX: f64 = 2.0;
+
 /// Whether `c` lies on the sensor (its pixels' area, -0.5 to the width or height - 0.5).
 fn on_sensor(c: [f64; 2], res: Resolution) -> bool {
     c[0] >= -0.5 && c[0] <= f64::from(res.width) - 0.5 && c[1] >= -0.5 && c[1] <= f64::from(res.height) - 0.5
@@ -1669,7 +1694,7 @@ const MIN_SUPPORT: f64 = 0.5;
 
 /// Largest predicted step per window, as a fraction of the object's robust
 /// width (height), for which a group is edge-measured.
-const MAX_STEP: f64 = 0.1;
+const MAX_STEP: f64 = 0.25;
 
 /// 2^52: every `f64` of at least this magnitude is an integer, and below it the truncating
 /// cast to `i64` and back is exact.
@@ -2779,6 +2804,33 @@ pub(crate) mod tests {
             assert_eq!(o.objects.iter().map(|s| s.id).collect::<Vec<_>>(), vec![2, 3], "window {t}");
             assert!(o.labels[..n].iter().all(|&l| l == 3), "window {t}: {:?}", &o.labels[..n]);
         }
+    }
+
+    /// A car leaving at the right border whose last part in view lags behind its prediction (the
+    /// visible part of a leaving object slows, its prediction does not): the part is on the path
+    /// its predicted hull swept along its velocity, so it keeps the car's id. (Matched only on the
+    /// predicted hull, it was an unmatched cluster: label 0 with k = 2 here, a new id on `cars`.)
+    #[test]
+    fn a_leaving_objects_last_part_behind_its_prediction_keeps_its_id() {
+        let mut tr = Tracker::new(TrackerParams::default(), 0).unwrap();
+        let b = blob([100.0, 150.0], 10);
+        // x 295..=305 at window 0, 335..=345 at 4: 1000 px/s
+        for t in 0..5u32 {
+            let mut pts = blob([300.0 + 10.0 * f64::from(t), 60.0], 10);
+            pts.extend(&b);
+            let o = tr.step(&crossing_window(t as usize, &pts), &mut Lloyd).unwrap();
+            assert_eq!(o.objects.iter().map(|s| s.id).collect::<Vec<_>>(), vec![1, 2], "window {t}");
+        }
+        // Window 5: predicted at x 345..=355 (centroid 350, off the sensor); in view x 335..=339,
+        // centroid 337, 8 px short of the predicted hull.
+        let mut pts: Vec<[f64; 2]> =
+            (335..=339).flat_map(|x| (55..=65).map(move |y| [f64::from(x), f64::from(y)])).collect();
+        let n = pts.len();
+        pts.extend(&b);
+        let o = tr.step(&crossing_window(5, &pts), &mut Lloyd).unwrap();
+        assert!(o.labels[..n].iter().all(|&l| l == 1), "{:?}", &o.labels[..n]);
+        assert!(o.labels[n..].iter().all(|&l| l == 2));
+        assert_eq!(o.objects.iter().map(|s| s.id).collect::<Vec<_>>(), vec![1, 2]);
     }
 
     /// A clusterer that cuts the points into vertical bands at the given x positions (k = cuts
