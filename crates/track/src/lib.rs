@@ -98,8 +98,11 @@
 //!    its prediction reaches within the margin of the sensor's border (the
 //!    object may be partly out of view), and a group only
 //!    while every member's predicted step per window is at most a quarter of its
-//!    template's width and height (faster "objects" are clusters jumping
-//!    between objects, as in tangles, whose prediction is left alone). With a
+//!    template's width and height after noise removal, a tenth without (faster
+//!    "objects" are clusters jumping between objects, as in tangles, whose
+//!    prediction is left alone; without noise removal the extents hold the
+//!    noise around the objects, and a quarter there took `crowd` k-means
+//!    "with noise" from 47.4 to 32.1 % in the repro). With a
 //!    tenth, as first set, the low-contrast disc of `crowd` (0.17 of its size
 //!    per window, on a circle) was never measured: tracked in a pair with a
 //!    hand it coasted straight on while it turned, lost its points and came
@@ -269,8 +272,10 @@
 //!    coasted centroid lies off the sensor has left the view and ends
 //!    (reported in [`WindowOutput::ended`]). A track in clustering mode that
 //!    is predicted off the sensor is *leaving*: it is matched only to a
-//!    cluster whose centroid lies on its predicted hull or on the path that
-//!    hull swept along its velocity over the last `gate_px` (its object's last
+//!    cluster whose centroid lies on its predicted hull or, after noise
+//!    removal, on the path that hull swept along its velocity over the last
+//!    `gate_px` (without it, clusters of noise on that path kept leaving tracks:
+//!    `cars` "with noise", k = 5, seeds 1-4, accuracy 0.70 -> 0.62; its object's last
 //!    part in view, which lags behind the prediction as the object leaves;
 //!    the gate's 60 px around its last-seen hull at the border took the next
 //!    car to enter there, beside the path; not in a warm fit with automatic k,

@@ -949,11 +949,12 @@ impl Tracker {
                 let Some(tpl) = tpl else { continue };
                 let (tpl, tpl_n): (Vec<[f64; 4]>, Vec<usize>) = tpl.into_iter().unzip();
                 // Plausible motion only: a member predicted to move more than
-                // MAX_STEP of its own size per window is following clusters
-                // that jumped between objects, not an object.
+                // MAX_STEP (without noise removal MAX_STEP_NOISY) of its own size per window is
+                // following clusters that jumped between objects, not an object.
+                let most = if stray > 0.0 { MAX_STEP } else { MAX_STEP_NOISY };
                 let plausible = members.iter().zip(&tpl).all(|(&i, t)| {
                     let d = self.tracks[i].velocity.displacement(dt);
-                    d[0].abs() <= MAX_STEP * (t[2] - t[0]) && d[1].abs() <= MAX_STEP * (t[3] - t[1])
+                    d[0].abs() <= most * (t[2] - t[0]) && d[1].abs() <= most * (t[3] - t[1])
                 });
                 if !plausible {
                     continue;
@@ -1213,15 +1214,17 @@ impl Tracker {
                         // still finds its object there).
                         let gate = self.params.gate_px;
                         // (a track predicted off the sensor is leaving: only a cluster whose centroid
-                        // lies on its predicted hull is its object's last part in view; its last-seen
-                        // hull at the border took the next car to enter there)
+                        // lies on its predicted hull, or after noise removal on the path it swept, is
+                        // its object's last part in view; its last-seen hull at the border took the
+                        // next car to enter there)
+                        let sweep = if stray > 0.0 { gate } else { 0.0 };
                         let far = |r: usize, f: usize| {
                             if !on_sensor(pred[free[f]].0, w.resolution) {
                                 return !leaving_match(
                                     &pred[free[f]].1,
                                     self.tracks[free[f]].velocity.get(),
                                     cent[objects[r]],
-                                    gate,
+                                    sweep,
                                 );
                             }
                             cost[r * cols + f] > gate
@@ -1612,17 +1615,18 @@ const BEYOND_REACH: u32 = u32::MAX - 1;
 
 /// Whether a cluster centroid `c` is the last part in view of a leaving track (step 5): it lies
 /// on the track's predicted hull `h`, or on the path that hull swept along the track's velocity
-/// `v` over the last `gate` px (the visible part of an object leaving the view lags behind it, and
-/// its prediction runs ahead of it). Tested every [`SWEEP_STEP_PX`] along the path.
-fn leaving_match(h: &Hull, v: [f64; 2], c: [f64; 2], gate: f64) -> bool {
+/// `v` over the last `sweep` px (the visible part of an object leaving the view lags behind it,
+/// and its prediction runs ahead of it; 0: the hull alone). Tested every [`SWEEP_STEP_PX`] along
+/// the path.
+fn leaving_match(h: &Hull, v: [f64; 2], c: [f64; 2], sweep: f64) -> bool {
     let speed = v[0].hypot(v[1]);
-    if !(speed > 0.0 && speed.is_finite() && gate > 0.0) {
+    if !(speed > 0.0 && speed.is_finite() && sweep > 0.0) {
         return h.within(c, 0.0);
     }
     let u = [v[0] / speed, v[1] / speed];
-    let steps = (gate / SWEEP_STEP_PX).ceil() as usize;
+    let steps = (sweep / SWEEP_STEP_PX).ceil() as usize;
     (0..=steps).any(|s| {
-        let d = (s as f64 * SWEEP_STEP_PX).min(gate);
+        let d = (s as f64 * SWEEP_STEP_PX).min(sweep);
         h.within([c[0] + u[0] * d, c[1] + u[1] * d], 0.0)
     })
 }
@@ -1693,8 +1697,12 @@ const EDGE_RANK: usize = 100;
 const MIN_SUPPORT: f64 = 0.5;
 
 /// Largest predicted step per window, as a fraction of the object's robust
-/// width (height), for which a group is edge-measured.
+/// width (height), for which a group is edge-measured (after noise removal).
 const MAX_STEP: f64 = 0.25;
+
+/// [`MAX_STEP`] without noise removal, where the clusters' extents include the noise around
+/// them (a quarter there: `crowd` k-means "with noise" 47.4 -> 32.1 % in the repro).
+const MAX_STEP_NOISY: f64 = 0.1;
 
 /// 2^52: every `f64` of at least this magnitude is an integer, and below it the truncating
 /// cast to `i64` and back is exact.
