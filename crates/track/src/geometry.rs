@@ -17,8 +17,8 @@
 //! vertex, or the two end points of the segment), see [`overlap_ratio`] for
 //! how those are compared.
 //!
-//! The convex hull is computed by geo's QuickHull (`geo::algorithm::convex_hull::quick_hull`)
-//! and intersections by geo's `BooleanOps`.
+//! The convex hull is computed by geo's QuickHull (`geo::algorithm::convex_hull::quick_hull`),
+//! intersections by geo's `BooleanOps`, and segments against hulls by geo's `Intersects`.
 //!
 //! # Overlap
 //!
@@ -29,7 +29,7 @@
 //! pair overlapping when `r` reaches an entry threshold and keeps it so while
 //! `r` stays above a lower exit threshold (hysteresis), see the crate docs.
 
-use geo::{Area, BooleanOps, Coord, LineString, Polygon};
+use geo::{Area, BooleanOps, Coord, Intersects, Line, LineString, Polygon};
 
 /// A convex hull: counter-clockwise vertices (not closed), its area and its bounding box.
 #[derive(Debug, Clone, PartialEq)]
@@ -260,6 +260,11 @@ impl Hull {
             return 0.0;
         }
         self.to_polygon().intersection(&other.to_polygon()).unsigned_area()
+    }
+
+    /// Whether the segment from `a` to `b` meets the hull (inside or on it; geo's `Intersects`).
+    pub fn meets_segment(&self, a: [f64; 2], b: [f64; 2]) -> bool {
+        Line::new(Coord { x: a[0], y: a[1] }, Coord { x: b[0], y: b[1] }).intersects(&self.to_polygon())
     }
 
     /// The hull as a closed geo polygon.
@@ -583,6 +588,22 @@ fn seg_d2(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A segment meets a hull when it crosses it, ends inside it or touches its boundary; not when
+    /// it stops short of it or passes beside it; a one-pixel hull is met by a segment through it.
+    #[test]
+    fn segments_meet_hulls() {
+        let h = Hull::from_points(&square(10.0, 10.0, 20.0, 20.0), 0.5).unwrap(); // 9.5..=20.5
+        assert!(h.meets_segment([0.0, 15.0], [30.0, 15.0]), "across");
+        assert!(h.meets_segment([0.0, 15.0], [12.0, 15.0]), "ends inside");
+        assert!(h.meets_segment([12.0, 12.0], [14.0, 14.0]), "wholly inside");
+        assert!(h.meets_segment([0.0, 9.5], [30.0, 9.5]), "along an edge");
+        assert!(!h.meets_segment([0.0, 15.0], [9.0, 15.0]), "short of it");
+        assert!(!h.meets_segment([0.0, 25.0], [30.0, 25.0]), "beside it");
+        let dot = Hull::from_points(&[[5.0, 5.0]], 0.5).unwrap();
+        assert!(dot.meets_segment([0.0, 5.2], [10.0, 5.2]));
+        assert!(!dot.meets_segment([0.0, 5.7], [10.0, 5.7]));
+    }
 
     fn square(x0: f64, y0: f64, x1: f64, y1: f64) -> Vec<[f64; 2]> {
         let mut v = Vec::new();

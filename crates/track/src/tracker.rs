@@ -814,6 +814,9 @@ impl Tracker {
             return Err(TrackError::NonFinitePoint { index, x, y });
         }
         let stray = self.params.stray_px.unwrap_or(DEFAULT_STRAY_PX);
+        // After noise removal (the stray-point rule on): the reach of step 3, the edge
+        // measurement's quarter step (2b) and the leaving match's swept path (step 5) apply.
+        let denoised = stray > 0.0;
         let tc = (w.t_start_us as f64 + w.t_end_us as f64) * 0.5e-6;
         let seed = self.seed ^ (w.index as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15);
         let mut labels = vec![0u32; pts.len()];
@@ -951,7 +954,7 @@ impl Tracker {
                 // Plausible motion only: a member predicted to move more than
                 // MAX_STEP (without noise removal MAX_STEP_NOISY) of its own size per window is
                 // following clusters that jumped between objects, not an object.
-                let most = if stray > 0.0 { MAX_STEP } else { MAX_STEP_NOISY };
+                let most = if denoised { MAX_STEP } else { MAX_STEP_NOISY };
                 let plausible = members.iter().zip(&tpl).all(|(&i, t)| {
                     let d = self.tracks[i].velocity.displacement(dt);
                     d[0].abs() <= most * (t[2] - t[0]) && d[1].abs() <= most * (t[3] - t[1])
@@ -998,7 +1001,7 @@ impl Tracker {
             // it is nearest to is no tracked object's (crate docs, step 3): label 0, not the
             // track's point, nor the pool's. Not without noise removal (the stray-point rule
             // off): there every point is some object's.
-            let reach = if stray > 0.0 { 0.5 * self.params.gate_px } else { 0.0 };
+            let reach = if denoised { 0.5 * self.params.gate_px } else { 0.0 };
             for (pi, &p) in pts.iter().enumerate() {
                 let mut t = nearest_track(&pred, &boxes, &inner, &outer, p);
                 if in_group[t] && self.last_labels.kept {
@@ -1217,7 +1220,7 @@ impl Tracker {
                         // lies on its predicted hull, or after noise removal on the path it swept, is
                         // its object's last part in view; its last-seen hull at the border took the
                         // next car to enter there)
-                        let sweep = if stray > 0.0 { gate } else { 0.0 };
+                        let sweep = if denoised { gate } else { 0.0 };
                         let far = |r: usize, f: usize| {
                             if !on_sensor(pred[free[f]].0, w.resolution) {
                                 return !leaving_match(
@@ -1616,23 +1619,16 @@ const BEYOND_REACH: u32 = u32::MAX - 1;
 /// Whether a cluster centroid `c` is the last part in view of a leaving track (step 5): it lies
 /// on the track's predicted hull `h`, or on the path that hull swept along the track's velocity
 /// `v` over the last `sweep` px (the visible part of an object leaving the view lags behind it,
-/// and its prediction runs ahead of it; 0: the hull alone). Tested every [`SWEEP_STEP_PX`] along
-/// the path.
+/// and its prediction runs ahead of it; 0: the hull alone), i.e. the segment from `c` `sweep` px
+/// along `v` meets `h`.
 fn leaving_match(h: &Hull, v: [f64; 2], c: [f64; 2], sweep: f64) -> bool {
     let speed = v[0].hypot(v[1]);
     if !(speed > 0.0 && speed.is_finite() && sweep > 0.0) {
         return h.within(c, 0.0);
     }
-    let u = [v[0] / speed, v[1] / speed];
-    let steps = (sweep / SWEEP_STEP_PX).ceil() as usize;
-    (0..=steps).any(|s| {
-        let d = (s as f64 * SWEEP_STEP_PX).min(sweep);
-        h.within([c[0] + u[0] * d, c[1] + u[1] * d], 0.0)
-    })
+    let d = sweep / speed;
+    h.within(c, 0.0) || h.meets_segment(c, [c[0] + v[0] * d, c[1] + v[1] * d])
 }
-
-/// Step along a leaving track's swept path ([`leaving_match`]), px.
-const SWEEP_STEP_PX: f64 = 2.0;
 
 /// Whether `c` lies on the sensor (its pixels' area, -0.5 to the width or height - 0.5).
 fn on_sensor(c: [f64; 2], res: Resolution) -> bool {
@@ -2768,6 +2764,24 @@ pub(crate) mod tests {
         }
     }
 
+    /// Windows 0-4 of the leaving scenes (default parameters, k = 2): object 1, an 11 x 11
+    /// square, moves right at 10 px per window (windows of 10 ms: 1000 px/s), x 295..=305 at
+    /// window 0 to 335..=345 at 4, beside object 2, a square standing at (100, 150); ids 1 and 2
+    /// in every window. Returns object 1's velocity after window 4 and object 2's points.
+    fn leave_right(tr: &mut Tracker) -> ([f64; 2], Vec<[f64; 2]>) {
+        let b = blob([100.0, 150.0], 10);
+        let mut v4 = [0.0; 2];
+        for t in 0..5u32 {
+            let mut pts = blob([300.0 + 10.0 * f64::from(t), 60.0], 10);
+            pts.extend(&b);
+            let o = tr.step(&crossing_window(t as usize, &pts), &mut Lloyd).unwrap();
+            assert_eq!(o.objects.iter().map(|s| s.id).collect::<Vec<_>>(), vec![1, 2], "window {t}");
+            v4 = o.objects[0].velocity;
+        }
+        assert!(v4[0] > 900.0, "{v4:?}");
+        (v4, b)
+    }
+
     /// A car leaving at the right border: its last column in view keeps its id (its velocity
     /// standing), its track is then predicted off the sensor and does not take a second car
     /// entering 40 px below (within the gate of its last-seen hull): the leaving track ends and
@@ -2775,22 +2789,11 @@ pub(crate) mod tests {
     #[test]
     fn a_leaving_track_does_not_take_an_object_entering_beside_it() {
         let mut tr = Tracker::new(TrackerParams::default(), 0).unwrap();
+        let (v4, b) = leave_right(&mut tr);
         let mut step = |t: u32, pts: &[[f64; 2]]| {
             let w = crossing_window(t as usize, pts);
             tr.step(&w, &mut Lloyd).unwrap()
         };
-        let b = blob([100.0, 150.0], 10);
-        // Object 1 moves right at 10 px per window: x 295..=305 at window 0, 335..=345 at 4.
-        // (windows of 10 ms: 1000 px/s)
-        let mut v4 = [0.0; 2];
-        for t in 0..5 {
-            let mut pts = blob([300.0 + 10.0 * f64::from(t), 60.0], 10);
-            pts.extend(&b);
-            let o = step(t, &pts);
-            assert_eq!(o.objects.iter().map(|s| s.id).collect::<Vec<_>>(), vec![1, 2], "window {t}");
-            v4 = o.objects[0].velocity;
-        }
-        assert!(v4[0] > 900.0, "{v4:?}");
         // Window 5: its last column in view (x = 345), on its predicted hull: still object 1.
         let mut pts: Vec<[f64; 2]> = (55..=65).map(|y| [345.0, f64::from(y)]).collect();
         let n = pts.len();
@@ -2821,14 +2824,7 @@ pub(crate) mod tests {
     #[test]
     fn a_leaving_objects_last_part_behind_its_prediction_keeps_its_id() {
         let mut tr = Tracker::new(TrackerParams::default(), 0).unwrap();
-        let b = blob([100.0, 150.0], 10);
-        // x 295..=305 at window 0, 335..=345 at 4: 1000 px/s
-        for t in 0..5u32 {
-            let mut pts = blob([300.0 + 10.0 * f64::from(t), 60.0], 10);
-            pts.extend(&b);
-            let o = tr.step(&crossing_window(t as usize, &pts), &mut Lloyd).unwrap();
-            assert_eq!(o.objects.iter().map(|s| s.id).collect::<Vec<_>>(), vec![1, 2], "window {t}");
-        }
+        let (_, b) = leave_right(&mut tr);
         // Window 5: predicted at x 345..=355 (centroid 350, off the sensor); in view x 335..=339,
         // centroid 337, 8 px short of the predicted hull.
         let mut pts: Vec<[f64; 2]> =
