@@ -327,11 +327,13 @@ fn hybrid_beats_regular(scene: &str, frames: u32, k: &str) -> Vec<(u64, Figures)
 /// | seed | overlap accuracy | id switches | accuracy | centroid error |
 /// |---|---|---|---|---|
 /// | 1 | 0.888 vs 0.593 | 8 vs 26 | 0.901 vs 0.596 | 8.9 vs 11.1 |
-/// | 2 | 0.858 vs 0.546 | 8 vs 29 | 0.870 vs 0.511 | 8.6 vs 36.5 |
+/// | 2 | 0.858 vs 0.546 | 7 vs 29 | 0.870 vs 0.511 | 8.6 vs 36.5 |
 /// | 3 | 0.884 vs 0.618 | 13 vs 25 | 0.897 vs 0.578 | 8.7 vs 15.2 |
 ///
 /// The hybrid also has above 0.85 accuracy and one id per object (5) on each
-/// seed. Before the edge measurement of objects moving up to a quarter of
+/// seed. Before the entering objects of step 4 (crate docs) seed 2 had 8 id
+/// switches (the ellipse's first rows, entering at the top, in a hand's
+/// cluster for one window). Before the edge measurement of objects moving up to a quarter of
 /// their size per window (a tenth before; the low-contrast disc moves 0.17 of
 /// its size, and its tracked pair with a hand coasted on a constant velocity
 /// while the disc turned) and the leaving match on the swept path (crate

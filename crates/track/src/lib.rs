@@ -222,6 +222,21 @@
 //!    before the spare track can become established. Not in
 //!    regular mode: it clusters each window alone (measured with it there
 //!    too: `tests/track_sim.rs` `crowd_heavy`).
+//!    *Entering objects* (with the fragment rule): after it, a linked
+//!    component of a cluster other than the one its body lies mostly in, of
+//!    at least 16 body points, that touches the sensor's border (within 2 px)
+//!    and lies farther than half of `gate_px` from the predicted hull of the
+//!    cluster's track is an object entering beside that one, and becomes a
+//!    cluster of its own (a new object, step 5) while fixed k has a slot for
+//!    it (live tracks and unmatched clusters below k; always with automatic
+//!    k). k-means gave the first rows of `crowd`'s ellipse, entering at the
+//!    top, to the nearest hand's cluster for one window (the hand's hull then
+//!    reached the border), on 8 of 16 seeds: `crowd` k = 5 switches 168 ->
+//!    159, MOTA 0.868 -> 0.869; automatic k (seeds 1-8) accuracy 0.724 ->
+//!    0.757, MOTA 0.584 -> 0.611, switches 154 -> 139 (one more id on 6
+//!    seeds); `cars`, `hands` and every run without noise removal unchanged.
+//!    Not touching the border is not enough: without that condition automatic
+//!    k on `hands` split hands into 4-9 ids (accuracy 0.94 -> 0.82).
 //!    *Scattered clusters are not objects* ([`TrackerParams::min_adjacent`],
 //!    0.5; 0 turns it off): a cluster of at least 16 points in which fewer
 //!    than half of the points (a deterministic sample of at most 64) have an
@@ -340,9 +355,11 @@
 //!   `tests/track_sim.rs` 0.64 against 0.82 accuracy. A linked component of
 //!   at least 50 body points that no cluster's body lies mostly in (on
 //!   `crowd` seed 1 the ellipse entering at the top, clustered with a hand
-//!   for four windows) split off as a cluster of its own: `crowd` MOTA 0.828
-//!   -> 0.796 and automatic k on `hands` 2 -> 4-7 ids; only while fixed k has
-//!   a free slot: `crowd` 0.803. Ending coasting tracks after `max_missed`
+//!   for four windows) split off as a cluster of its own, anywhere on the
+//!   sensor: `crowd` MOTA 0.828 -> 0.796 and automatic k on `hands` 2 -> 4-7
+//!   ids; only while fixed k has a free slot: `crowd` 0.803 (the kept rule,
+//!   step 4's entering objects, asks for the border and for distance from the
+//!   track's predicted hull). Ending coasting tracks after `max_missed`
 //!   windows with fixed k ended a car's track (k = 5: 0.92 -> 0.85 on every
 //!   seed, before the owners).
 //! - **Long overlaps of objects moving the same way.** An overtaking on `cars`
@@ -372,14 +389,30 @@
 //!   168 and MOTA 0.883 against 0.868 with it (it fixed those two seeds and
 //!   broke others).
 //! - **Many touching objects.** `crowd` (five objects, several in contact from
-//!   the first window): ids move between objects 6-19 times per seed with
-//!   k = 5, mostly for one to four windows (the hands' full coincidence, the
-//!   ellipse passing over the disc; 16 seeds: accuracy 0.883, MOTA 0.868,
-//!   0.74-0.93, 5 ids on 15 seeds; before the quarter of step 2b 0.824 and
-//!   0.828 with 6 ids on most; before the component owners 0.756 and 0.777),
-//!   and automatic k gives 6-17 ids for the five objects (120 frames, seeds
-//!   1-8: accuracy 0.724, MOTA 0.584; before the quarter 0.650 and 0.513;
-//!   before the owners 0.577 and 0.40).
+//!   the first window): ids move between objects 5-19 times per seed with
+//!   k = 5 (159 on 16 seeds), mostly for one to four windows: the disc and the
+//!   box, touching in the first windows, are one linked component and one
+//!   object until window 9 or 10, when the disc gets its own id (one switch
+//!   on every seed); the hands' full coincidence (frames 48-52, 9 seeds); a
+//!   hand and the box crossing (frames 63-81, 13 seeds, mostly two ids
+//!   exchanged and given back, for good on 2); the ellipse passing over the
+//!   disc (frames 82-101, every seed, 35 spells: the disc, on a circle, is
+//!   tracked on a straight prediction that lags it and runs into the
+//!   ellipse's predicted hull; afterwards the disc has a hand's id for good
+//!   on 4 seeds). 16 seeds: accuracy 0.883, MOTA 0.869, 0.74-0.93, 5 ids on 15
+//!   seeds; before the quarter of step 2b 0.824 and 0.828 with 6 ids on most;
+//!   before the component owners 0.756 and 0.777. Automatic k gives 7-18 ids
+//!   for the five objects (120 frames, seeds 1-8: accuracy 0.757, MOTA 0.611;
+//!   before the entering objects of step 4 0.724 and 0.584; before the
+//!   quarter 0.650 and 0.513; before the owners 0.577 and 0.40). Measured and
+//!   not kept: a turn rate (the smoothed change of the velocity's direction)
+//!   turning the prediction, for the disc's circle: `crowd` 168 -> 194-216
+//!   switches used everywhere or while tracking, and `hands` MOTA 0.970 ->
+//!   0.954; only for turn rates steady over 4 windows (above 2-3 standard
+//!   deviations of their own), 169-172 (seed 3 lost its ids), hands and cars
+//!   unchanged; holding the velocity in the first clustered window after an
+//!   overlap (its centroid displacement from the tracked prediction is a
+//!   jump, not a motion): 168 -> 184.
 //! - **Automatic k costs** a clustering per candidate k and window, on a
 //!   seeded sample of 2000 of the window's body points (the sample the
 //!   silhouette scores; evtrack-cluster's `select_k_on_sample`), then the

@@ -1355,6 +1355,32 @@ impl Tracker {
                     }
                     mapping = map_objects(&objects, &cent)?;
                 }
+                // Entering objects: a linked component of a cluster other than its main one, of at
+                // least NEW_TRACK_MIN_POINTS body points, that touches the sensor's border and lies
+                // farther than half of gate_px from the predicted hull of the cluster's track is an
+                // object entering beside that one (k-means gave its first points, a strip along the
+                // border, to the nearest object's cluster): it is a new cluster, while fixed k has
+                // a slot for it (crate docs, step 4).
+                if fragments && managed {
+                    let comp = comp.get_or_insert_with(|| components(&grid, &body, link));
+                    let cap = self.k_total().unwrap_or(usize::MAX);
+                    let mut live = n_tr + mapping.iter().filter(|m| m.is_none()).count();
+                    for (&c, slot) in objects.iter().zip(&mapping) {
+                        if live >= cap {
+                            break;
+                        }
+                        let hull = slot.map(|f| &pred[free[f]].1);
+                        let entering =
+                            entering_parts(comp, &members[c], pts, w.resolution, hull, 0.5 * self.params.gate_px);
+                        for part in entering.into_iter().take(cap - live) {
+                            let (split, rest): (Vec<usize>, Vec<usize>) =
+                                members[c].iter().partition(|&&i| comp[i] == part);
+                            members[c] = rest;
+                            new_tracks.push(split);
+                            live += 1;
+                        }
+                    }
+                }
                 for (&c, slot) in objects.iter().zip(mapping) {
                     let mem = std::mem::take(&mut members[c]);
                     match slot {
@@ -2170,6 +2196,43 @@ fn dominant(comp: &[u32], members: &[usize]) -> Option<u32> {
     n.into_iter().max_by(|a, b| a.1.cmp(&b.1).then(b.0.cmp(&a.0))).map(|e| e.0)
 }
 
+/// Points this near the sensor's border (on either axis, in pixels) touch it, for
+/// [`entering_parts`].
+const BORDER_PX: f64 = 2.0;
+
+/// The linked components (`comp`, as [`components`] numbers them) of a cluster's `members` that
+/// are an object entering the view beside the cluster's own (step 4): not the cluster's main
+/// component ([`dominant`]), at least [`NEW_TRACK_MIN_POINTS`] of its points, one of them within
+/// [`BORDER_PX`] of the sensor's border, and none within `reach` of `hull` (the predicted hull of
+/// the cluster's track; `None`: the cluster has none). In order of first appearance in `members`.
+fn entering_parts(
+    comp: &[u32],
+    members: &[usize],
+    pts: &[[f64; 2]],
+    res: Resolution,
+    hull: Option<&Hull>,
+    reach: f64,
+) -> Vec<u32> {
+    let Some(main) = dominant(comp, members) else { return Vec::new() };
+    let (w, h) = (f64::from(res.width), f64::from(res.height));
+    let at_border =
+        |p: [f64; 2]| p[0] < BORDER_PX || p[1] < BORDER_PX || p[0] > w - 1.0 - BORDER_PX || p[1] > h - 1.0 - BORDER_PX;
+    // (component, points, touches the border, within reach of the hull); few entries
+    let mut parts: Vec<(u32, usize, bool, bool)> = Vec::new();
+    for &i in members.iter().filter(|&&i| comp[i] != u32::MAX && comp[i] != main) {
+        let (border, near) = (at_border(pts[i]), hull.is_some_and(|hl| hl.within(pts[i], reach)));
+        match parts.iter_mut().find(|e| e.0 == comp[i]) {
+            Some(e) => {
+                e.1 += 1;
+                e.2 |= border;
+                e.3 |= near;
+            }
+            None => parts.push((comp[i], 1, border, near)),
+        }
+    }
+    parts.into_iter().filter(|e| e.1 >= NEW_TRACK_MIN_POINTS && e.2 && !e.3).map(|e| e.0).collect()
+}
+
 fn pair_key(a: u32, b: u32) -> (u32, u32) {
     if a < b { (a, b) } else { (b, a) }
 }
@@ -2869,6 +2932,41 @@ pub(crate) mod tests {
             _seed: u64,
         ) -> Result<usize, TrackError> {
             Ok(self.0.len() + 1)
+        }
+    }
+
+    /// An object entering at the top border beside another whose cluster k-means gave its first
+    /// points (a strip 48 px above that object's hull, here the band clusterer's cut): with a slot
+    /// free (k = 3, two objects), the strip is a new object under a new id, and the object beside
+    /// it keeps its own; with no slot (k = 2), away from the border, or within reach of the
+    /// object's predicted hull, it stays in the cluster k-means gave it to.
+    #[test]
+    fn an_object_entering_beside_another_gets_a_new_id() {
+        let (a, b) = (blob([100.0, 60.0], 20), blob([250.0, 150.0], 20));
+        // 3 rows of 21 pixels, x 95..=115, from row `y0` down
+        let strip = |y0: i32| -> Vec<[f64; 2]> {
+            (y0..y0 + 3).flat_map(|y| (95..=115).map(move |x| [f64::from(x), f64::from(y)])).collect()
+        };
+        let labels_of = |k: usize, y0: i32| -> (Vec<u32>, Vec<u32>) {
+            let params = TrackerParams { clusters: ClusterCount::Fixed(k), ..TrackerParams::default() };
+            let mut tr = Tracker::new(params, 0).unwrap();
+            let cuts = if k == 3 { vec![180.0, 300.0] } else { vec![180.0] };
+            let ab: Vec<[f64; 2]> = a.iter().chain(&b).copied().collect();
+            for t in 0..3 {
+                let o = tr.step(&crossing_window(t, &ab), &mut Bands(cuts.clone())).unwrap();
+                assert_eq!(o.objects.iter().map(|s| s.id).collect::<Vec<_>>(), vec![1, 2], "window {t}");
+            }
+            let pts: Vec<[f64; 2]> = ab.iter().copied().chain(strip(y0)).collect();
+            let o = tr.step(&crossing_window(3, &pts), &mut Bands(cuts)).unwrap();
+            (o.labels[..ab.len()].to_vec(), o.labels[ab.len()..].to_vec())
+        };
+        let (objects, entering) = labels_of(3, 0);
+        assert!(entering.iter().all(|&l| l == 3), "{entering:?}");
+        assert!(objects[..a.len()].iter().all(|&l| l == 1) && objects[a.len()..].iter().all(|&l| l == 2));
+        // no slot; away from the border (rows 5-7); within half the gate (30 px) of A's hull
+        for (k, y0) in [(2, 0), (3, 5), (3, 25)] {
+            let (_, entering) = labels_of(k, y0);
+            assert!(entering.iter().all(|&l| l == 1), "k = {k}, rows from {y0}: {entering:?}");
         }
     }
 
