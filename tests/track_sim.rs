@@ -201,7 +201,10 @@ fn hands_crossing_keeps_ids_and_hybrid_beats_regular() {
 /// which hand a pixel in the common area belongs to, and the tracker has no
 /// depth order (tried and measured: motion-compensated matching of each
 /// hand's previous active pixels picks the front hand by 1-2 % margins, not
-/// reliably). So seed 1 is held to the persistence criterion of
+/// reliably). Since the windows next to an overlap no longer update the
+/// velocities (crate docs, "Velocity") hand 2's events at window 95 split
+/// 8,102 to id 1 and 7,963 to id 2 and the evaluation counts no switch, by
+/// that 50.4 / 49.6 margin. So seed 1 is held to the persistence criterion of
 /// [`ids_persist_through_crossings`], with the overlap accuracy above regular.
 #[test]
 fn hands_more_seeds_heavy() {
@@ -225,9 +228,9 @@ fn hands_more_seeds_heavy() {
 ///
 /// | seed | overlap accuracy | id switches | accuracy |
 /// |---|---|---|---|
-/// | 1 | 0.965 vs 0.541 | 0 vs 36 | 0.982 vs 0.538 |
-/// | 2 | 0.969 vs 0.555 | 0 vs 46 | 0.982 vs 0.532 |
-/// | 3 | 0.968 vs 0.542 | 0 vs 39 | 0.981 vs 0.536 |
+/// | 1 | 0.966 vs 0.541 | 0 vs 36 | 0.982 vs 0.538 |
+/// | 2 | 0.971 vs 0.555 | 0 vs 46 | 0.982 vs 0.532 |
+/// | 3 | 0.971 vs 0.542 | 0 vs 39 | 0.982 vs 0.536 |
 ///
 /// (Seeds 4-8 and k = 5 alike: no switch in 16 runs. Before the reach of
 /// the crate docs' step 3, seeds 4, 6 and 7 had one each: for a window or
@@ -326,14 +329,17 @@ fn hybrid_beats_regular(scene: &str, frames: u32, k: &str) -> Vec<(u64, Figures)
 ///
 /// | seed | overlap accuracy | id switches | accuracy | centroid error |
 /// |---|---|---|---|---|
-/// | 1 | 0.888 vs 0.593 | 8 vs 26 | 0.901 vs 0.596 | 8.9 vs 11.1 |
-/// | 2 | 0.858 vs 0.546 | 7 vs 29 | 0.870 vs 0.511 | 8.6 vs 36.5 |
-/// | 3 | 0.884 vs 0.618 | 13 vs 25 | 0.897 vs 0.578 | 8.7 vs 15.2 |
+/// | 1 | 0.891 vs 0.593 | 8 vs 26 | 0.904 vs 0.596 | 8.8 vs 11.1 |
+/// | 2 | 0.894 vs 0.546 | 9 vs 29 | 0.908 vs 0.511 | 8.2 vs 36.5 |
+/// | 3 | 0.880 vs 0.618 | 9 vs 25 | 0.884 vs 0.578 | 8.7 vs 15.2 |
 ///
 /// The hybrid also has above 0.85 accuracy and one id per object (5) on each
-/// seed. Before the entering objects of step 4 (crate docs) seed 2 had 8 id
-/// switches (the ellipse's first rows, entering at the top, in a hand's
-/// cluster for one window). Before the edge measurement of objects moving up to a quarter of
+/// seed. Before the windows next to an overlap stopped updating velocities
+/// (crate docs, "Velocity") it was 0.888 / 0.858 / 0.884 on the overlap
+/// windows with 8 / 7 / 13 id switches and accuracy 0.901 / 0.870 / 0.897;
+/// before the entering objects of step 4 seed 2 had 8 id switches (the
+/// ellipse's first rows, entering at the top, in a hand's cluster for one
+/// window). Before the edge measurement of objects moving up to a quarter of
 /// their size per window (a tenth before; the low-contrast disc moves 0.17 of
 /// its size, and its tracked pair with a hand coasted on a constant velocity
 /// while the disc turned) and the leaving match on the swept path (crate

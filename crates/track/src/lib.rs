@@ -37,6 +37,33 @@
 //! cluster moved to another object or to noise) would be a spurious jump that
 //! later predictions, warm starts and overlap tests inherit.
 //!
+//! *The windows next to an overlap* (hybrid) measure no motion either. In the
+//! first window a track is clustered after being tracked (with points), its
+//! velocity stands: the displacement from its tracked prediction to its first
+//! cluster is the prediction's drift plus the cut k-means makes between
+//! objects that still touch. And with fixed k, in the window an overlap
+//! starts (step 2), each member that was clustered in the window before takes
+//! back the velocity it had before that window's update and is predicted
+//! again from it: in that window the two clusters touched (their predicted
+//! hulls meet now) and k-means' cut between them moved both centroids towards
+//! each other, so that tracking began on a velocity pointing at the other
+//! object (on `crowd` a hand tracked with the box, or the disc with a hand,
+//! drifted 20-25 px onto the other within a few windows, and the two ids
+//! changed places). Measured (16 seeds of `crowd`, k = 5; label id switches,
+//! accuracy, MOTA): before 159, 0.883, 0.869 (min 0.74); both 143, 0.893,
+//! 0.894 (min 0.78); the overlap's start alone 139, 0.890, 0.866 (min 0.72,
+//! its velocities from before the start are themselves the jumps after the
+//! previous overlap); the end alone 175, 0.869, 0.832; taking back two windows
+//! at the start 163, 0.864, 0.825. `hands` seeds 1-4: switches 2 -> 0 (seed
+//! 1, see `tests/track_sim.rs`), MOTA 0.970 either way; `cars` k = 4 / 5: 0
+//! switches, MOTA 0.955 / 0.961 -> 0.956 / 0.962. Without noise removal
+//! (`crowd` seeds 1-6, `cars` 1-4, k = 5): accuracy 0.447 -> 0.457 and 0.702
+//! -> 0.715, switches 135 -> 111 and 42 -> 28, MOTA 0.579 -> 0.575 and -0.51
+//! -> -0.62. Automatic k has the end's rule only (`crowd` seeds 1-8: accuracy
+//! 0.757 -> 0.784, MOTA 0.611 -> 0.615, switches 139 -> 122; `hands`, `cars`
+//! unchanged); the start's on top took `crowd` to 0.756 and MOTA 0.586, and a
+//! `cars` seed to one switch.
+//!
 //! # The state machine ([`Tracker`])
 //!
 //! Each live object (track) is, in each window, in mode `Clustering` or
@@ -53,7 +80,9 @@
 //!    components). Safety valve: when a member of an overlapping pair has been
 //!    tracked for `max_tracking_windows` (30) windows in a row, the pair is forced
 //!    back to clustering and may not re-enter tracking until its ratio has first
-//!    dropped to `overlap_exit`.
+//!    dropped to `overlap_exit`. With fixed k, the members of a pair that
+//!    starts overlapping take back their last clustered window's velocity
+//!    update and are predicted again ("Velocity" above).
 //!
 //!    *Touch test* ([`TrackerParams::entry_touch_px`], default 0: off): when
 //!    set to `n > 0`, a pair that was not overlapping may start only if, in
@@ -389,30 +418,32 @@
 //!   168 and MOTA 0.883 against 0.868 with it (it fixed those two seeds and
 //!   broke others).
 //! - **Many touching objects.** `crowd` (five objects, several in contact from
-//!   the first window): ids move between objects 5-19 times per seed with
-//!   k = 5 (159 on 16 seeds), mostly for one to four windows: the disc and the
+//!   the first window): ids move between objects 7-15 times per seed with
+//!   k = 5 (143 on 16 seeds), mostly for one to four windows: the disc and the
 //!   box, touching in the first windows, are one linked component and one
 //!   object until window 9 or 10, when the disc gets its own id (one switch
-//!   on every seed); the hands' full coincidence (frames 48-52, 9 seeds); a
-//!   hand and the box crossing (frames 63-81, 13 seeds, mostly two ids
-//!   exchanged and given back, for good on 2); the ellipse passing over the
-//!   disc (frames 82-101, every seed, 35 spells: the disc, on a circle, is
+//!   on every seed); the hands' full coincidence (frames 48-52, 7 seeds); a
+//!   hand and the box crossing (frames 57-81, 14 seeds, mostly two ids
+//!   exchanged and given back, for good on 1); the ellipse passing over the
+//!   disc (frames 82-101, every seed, 28 spells: the disc, on a circle, is
 //!   tracked on a straight prediction that lags it and runs into the
-//!   ellipse's predicted hull; afterwards the disc has a hand's id for good
-//!   on 4 seeds). 16 seeds: accuracy 0.883, MOTA 0.869, 0.74-0.93, 5 ids on 15
-//!   seeds; before the quarter of step 2b 0.824 and 0.828 with 6 ids on most;
-//!   before the component owners 0.756 and 0.777. Automatic k gives 7-18 ids
-//!   for the five objects (120 frames, seeds 1-8: accuracy 0.757, MOTA 0.611;
-//!   before the entering objects of step 4 0.724 and 0.584; before the
+//!   ellipse's predicted hull); afterwards the disc has a hand's id for good
+//!   on 4 seeds (from frame 102-104). 16 seeds: accuracy 0.893, MOTA 0.894,
+//!   0.78-0.94, 5 ids on 14 seeds; before the windows next to an overlap
+//!   stopped updating velocities (above) 0.883 and 0.869 with 159 switches;
+//!   before the quarter of step 2b 0.824 and 0.828 with 6 ids on most;
+//!   before the component owners 0.756 and 0.777. Automatic k gives 7-14 ids
+//!   for the five objects (120 frames, seeds 1-8: accuracy 0.784, MOTA 0.615;
+//!   before the end of an overlap stopped updating velocities 0.757 and
+//!   0.611; before the entering objects of step 4 0.724 and 0.584; before the
 //!   quarter 0.650 and 0.513; before the owners 0.577 and 0.40). Measured and
-//!   not kept: a turn rate (the smoothed change of the velocity's direction)
-//!   turning the prediction, for the disc's circle: `crowd` 168 -> 194-216
-//!   switches used everywhere or while tracking, and `hands` MOTA 0.970 ->
-//!   0.954; only for turn rates steady over 4 windows (above 2-3 standard
-//!   deviations of their own), 169-172 (seed 3 lost its ids), hands and cars
-//!   unchanged; holding the velocity in the first clustered window after an
-//!   overlap (its centroid displacement from the tracked prediction is a
-//!   jump, not a motion): 168 -> 184.
+//!   not kept (before the windows next to an overlap, with 168 switches): a
+//!   turn rate (the smoothed change of the velocity's direction) turning the
+//!   prediction, for the disc's circle: 194-216 switches used everywhere or
+//!   while tracking, and `hands` MOTA 0.970 -> 0.954; only for turn rates
+//!   steady over 4 windows (above 2-3 standard deviations of their own),
+//!   169-172 (seed 3 lost its ids), hands and cars unchanged; holding the
+//!   velocity in the first clustered window after an overlap alone: 184.
 //! - **Automatic k costs** a clustering per candidate k and window, on a
 //!   seeded sample of 2000 of the window's body points (the sample the
 //!   silhouette scores; evtrack-cluster's `select_k_on_sample`), then the

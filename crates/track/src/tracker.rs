@@ -340,6 +340,9 @@ struct Track {
     /// The hull of its last window with points (clustered, or tracked with points): a track
     /// that coasts on a wrong velocity is still matched to its object's cluster there.
     seen: Hull,
+    /// Its velocity before its last clustered window's update (the same when that window did
+    /// not update it): an overlap that starts in the next window takes it back (step 2).
+    before: Velocity,
 }
 
 /// The tracker: feed it windows in time order with [`Tracker::step`].
@@ -932,11 +935,29 @@ impl Tracker {
             new_pairs.retain(|(a, b)| ids.contains(a) && ids.contains(b));
             overlaps.retain(|o| ids.contains(&o.a) && ids.contains(&o.b));
         }
+        // An overlap starting this window (fixed k): in the window before, the two clusters
+        // touched (their predicted hulls meet now), and the cut k-means made between them moved
+        // both centroids towards each other, so that window's displacement is no measurement of
+        // their motion: each member clustered then takes back the velocity it had before it, and
+        // is predicted again from it.
+        let mut pred = pred;
+        if fixed_k {
+            for i in 0..n_tr {
+                let t = &self.tracks[i];
+                let starts =
+                    || new_pairs.iter().any(|&(a, b)| (a == t.id || b == t.id) && !self.pairs.contains(&(a, b)));
+                if in_group[i] && t.mode == TrackMode::Clustering && t.before.samples() > 0 && starts() {
+                    let t = &mut self.tracks[i];
+                    t.velocity = t.before;
+                    let d = t.velocity.displacement(dt);
+                    pred[i] = ([t.centroid[0] + d[0], t.centroid[1] + d[1]], t.hull.translated(d[0], d[1]));
+                }
+            }
+        }
         self.pairs = new_pairs;
 
         // 2b. Edge measurement: grouped predictions that stick out of the
         //     group's observed robust extent are moved back inside it.
-        let mut pred = pred;
         let mut measured = vec![[false; 2]; n_tr];
         if self.params.edge_margin_px > 0.0 && in_group.iter().any(|&g| g) {
             let mut groups: Vec<(usize, Vec<usize>)> = Vec::new();
@@ -1436,10 +1457,17 @@ impl Tracker {
                 counts_by_track[i] = group_pts[i].len();
             } else if let Some(mem) = assigned[i].take() {
                 let (b, c, h, left) = geometry(&mem, &mut comp);
+                // (the velocity before this window's update, for an overlap starting next window)
+                let before = t.velocity;
                 if t.missed > 0 {
                     // Re-acquired after windows without points: its coasted
                     // position is no measurement, so its motion restarts.
                     t.velocity = Velocity::new();
+                } else if t.mode == TrackMode::Tracking {
+                    // Clustered again after an overlap (tracked last window, with points): the
+                    // displacement from its tracked prediction to its first cluster is the
+                    // prediction's drift plus the cut between objects that still touch, no
+                    // measurement of its motion, so its velocity stands.
                 } else if managed && !on_sensor(pc, w.resolution) {
                     // Leaving (predicted off the sensor): the centroid of the part still in view
                     // is no measurement of its motion, so its velocity stands (measured from the
@@ -1448,6 +1476,8 @@ impl Tracker {
                 } else {
                     t.velocity.update(t.centroid, c, dt, alpha);
                 }
+                // (a window that did not update it, restarted or standing, has nothing to take back)
+                t.before = if t.velocity.samples() > before.samples() { before } else { t.velocity };
                 t.edges = None;
                 t.centroid = c;
                 t.hull = h;
@@ -1520,6 +1550,7 @@ impl Tracker {
                 tracking_windows: 0,
                 edges: None,
                 seen: h,
+                before: Velocity::new(),
             });
             clustered.push((id, b, c));
         }
@@ -2641,6 +2672,23 @@ pub(crate) mod tests {
         // Velocity: 3 px per 10 ms window = 300 px/s.
         let v = out[5].0.objects.iter().find(|s| s.id == first_a).unwrap().velocity;
         assert!((v[0] - 300.0).abs() < 1.0 && v[1].abs() < 1.0, "{v:?}");
+    }
+
+    /// The windows next to an overlap measure no motion: in the window an overlap starts, each
+    /// member takes back the velocity it had before its last clustered window (whose clusters
+    /// touched), and in the first window clustered after it, the velocity it was tracked with
+    /// stands.
+    #[test]
+    fn the_windows_next_to_an_overlap_do_not_update_velocities() {
+        let out = run(Approach::Hybrid, ClusterCount::Fixed(2));
+        let mode = |t: usize| out[t].0.objects[0].mode;
+        let v = |t: usize| -> Vec<[f64; 2]> { out[t].0.objects.iter().map(|s| s.velocity).collect() };
+        let start = (1..out.len()).find(|&t| mode(t) == TrackMode::Tracking).expect("an overlap");
+        let end = (start..out.len()).find(|&t| mode(t) == TrackMode::Clustering).expect("its end");
+        assert!(start >= 3 && out[start - 1].0.objects.iter().all(|s| s.mode == TrackMode::Clustering));
+        assert_eq!(v(start), v(start - 2), "window {start}");
+        assert_ne!(v(start - 1), v(start - 2), "window {}: the touching window updated them", start - 1);
+        assert_eq!(v(end), v(end - 1), "window {end}");
     }
 
     #[test]
