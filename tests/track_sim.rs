@@ -329,14 +329,19 @@ fn hybrid_beats_regular(scene: &str, frames: u32, k: &str) -> Vec<(u64, Figures)
 ///
 /// | seed | overlap accuracy | id switches | accuracy | centroid error |
 /// |---|---|---|---|---|
-/// | 1 | 0.891 vs 0.593 | 8 vs 26 | 0.904 vs 0.596 | 8.8 vs 11.1 |
-/// | 2 | 0.894 vs 0.546 | 9 vs 29 | 0.908 vs 0.511 | 8.2 vs 36.5 |
-/// | 3 | 0.880 vs 0.618 | 9 vs 25 | 0.884 vs 0.578 | 8.7 vs 15.2 |
+/// | 1 | 0.890 vs 0.593 | 11 vs 26 | 0.907 vs 0.596 | 8.5 vs 11.1 |
+/// | 2 | 0.897 vs 0.546 | 7 vs 29 | 0.913 vs 0.511 | 8.4 vs 36.5 |
+/// | 3 | 0.894 vs 0.618 | 11 vs 25 | 0.909 vs 0.578 | 8.0 vs 15.2 |
 ///
-/// The hybrid also has above 0.85 accuracy and one id per object (5) on each
-/// seed. Before the windows next to an overlap stopped updating velocities
-/// (crate docs, "Velocity") it was 0.888 / 0.858 / 0.884 on the overlap
-/// windows with 8 / 7 / 13 id switches and accuracy 0.901 / 0.870 / 0.897;
+/// The hybrid also has above 0.9 accuracy and one id per object (5) on each
+/// seed. Before a tracked pair seen apart was clustered again (crate docs,
+/// step 2) it was 0.891 / 0.894 / 0.880 on the overlap windows with 8 / 9 /
+/// 9 id switches and accuracy 0.904 / 0.908 / 0.884 (seed 3 below 0.9: the
+/// disc, tracked with a hand on a straight prediction behind it, lost its
+/// events to the ellipse). Before the windows next to an overlap stopped
+/// updating velocities (crate docs, "Velocity") it was 0.888 / 0.858 / 0.884
+/// on the overlap windows with 8 / 7 / 13 id switches and accuracy 0.901 /
+/// 0.870 / 0.897;
 /// before the entering objects of step 4 seed 2 had 8 id switches (the
 /// ellipse's first rows, entering at the top, in a hand's cluster for one
 /// window). Before the edge measurement of objects moving up to a quarter of
@@ -436,7 +441,7 @@ fn crowd_heavy() {
     }
     for (seed, h) in hybrid_beats_regular("crowd", 120, "5") {
         assert!(h.median_err < 15.0, "seed {seed}: hybrid median centroid error {} px", h.median_err);
-        assert!(h.accuracy > 0.85, "seed {seed}: hybrid accuracy {}", h.accuracy);
+        assert!(h.accuracy > 0.9, "seed {seed}: hybrid accuracy {}", h.accuracy);
         assert_eq!(h.ids, 5, "seed {seed}: ids for the five objects");
     }
 }

@@ -84,6 +84,25 @@
 //!    starts overlapping take back their last clustered window's velocity
 //!    update and are predicted again ("Velocity" above).
 //!
+//!    *Seen apart* (after noise removal): a tracked group whose points (those
+//!    step 3 gave it) held two or more linked components (step 4) of at least
+//!    50 body points each was two objects apart in the image, whatever its
+//!    predictions say: in the next window its pairs end, and as after the
+//!    valve may not start again before their predicted hulls have separated;
+//!    clustering, warm from the predictions, then finds each object where it
+//!    is. A constant-velocity prediction lags an object on a curved path: on
+//!    `crowd` the disc (on a circle) tracked with a hand was predicted 24 px
+//!    behind itself after 15 windows, ran into the ellipse's predicted hull,
+//!    and the ids of the two changed places or went for good. `crowd` (16
+//!    seeds, k = 5): accuracy 0.893 -> 0.911 (min 0.838 -> 0.901), MOTA 0.894
+//!    -> 0.937 (min 0.78 -> 0.86), label id switches 143 -> 120, 5 ids on
+//!    every seed (14 before); 190 frames (seeds 1-8) accuracy 0.793 -> 0.911,
+//!    MOTA 0.820 -> 0.939, switches 137 -> 82; automatic k (seeds 1-8)
+//!    accuracy 0.784 -> 0.834, MOTA 0.615 -> 0.839, 6-10 ids instead of 7-14;
+//!    `cars` and `hands` unchanged. Ending the pairs without holding them
+//!    back: 111 switches, but accuracy 0.908 (min 0.855) and MOTA 0.928 (min
+//!    0.79). Without noise removal `crowd` went 0.457 -> 0.414, not kept.
+//!
 //!    *Touch test* ([`TrackerParams::entry_touch_px`], default 0: off): when
 //!    set to `n > 0`, a pair that was not overlapping may start only if, in
 //!    the previous window's labels, at least `n` pixels of one of the two had
@@ -418,32 +437,32 @@
 //!   168 and MOTA 0.883 against 0.868 with it (it fixed those two seeds and
 //!   broke others).
 //! - **Many touching objects.** `crowd` (five objects, several in contact from
-//!   the first window): ids move between objects 7-15 times per seed with
-//!   k = 5 (143 on 16 seeds), mostly for one to four windows: the disc and the
-//!   box, touching in the first windows, are one linked component and one
-//!   object until window 9 or 10, when the disc gets its own id (one switch
-//!   on every seed); the hands' full coincidence (frames 48-52, 7 seeds); a
-//!   hand and the box crossing (frames 57-81, 14 seeds, mostly two ids
-//!   exchanged and given back, for good on 1); the ellipse passing over the
-//!   disc (frames 82-101, every seed, 28 spells: the disc, on a circle, is
-//!   tracked on a straight prediction that lags it and runs into the
-//!   ellipse's predicted hull); afterwards the disc has a hand's id for good
-//!   on 4 seeds (from frame 102-104). 16 seeds: accuracy 0.893, MOTA 0.894,
-//!   0.78-0.94, 5 ids on 14 seeds; before the windows next to an overlap
-//!   stopped updating velocities (above) 0.883 and 0.869 with 159 switches;
-//!   before the quarter of step 2b 0.824 and 0.828 with 6 ids on most;
-//!   before the component owners 0.756 and 0.777. Automatic k gives 7-14 ids
-//!   for the five objects (120 frames, seeds 1-8: accuracy 0.784, MOTA 0.615;
-//!   before the end of an overlap stopped updating velocities 0.757 and
-//!   0.611; before the entering objects of step 4 0.724 and 0.584; before the
-//!   quarter 0.650 and 0.513; before the owners 0.577 and 0.40). Measured and
-//!   not kept (before the windows next to an overlap, with 168 switches): a
-//!   turn rate (the smoothed change of the velocity's direction) turning the
-//!   prediction, for the disc's circle: 194-216 switches used everywhere or
-//!   while tracking, and `hands` MOTA 0.970 -> 0.954; only for turn rates
-//!   steady over 4 windows (above 2-3 standard deviations of their own),
-//!   169-172 (seed 3 lost its ids), hands and cars unchanged; holding the
-//!   velocity in the first clustered window after an overlap alone: 184.
+//!   the first window): ids move between objects 5-15 times per seed with
+//!   k = 5 (120 on 16 seeds), for one to five windows and never for good:
+//!   the disc and the box, touching in the first windows, are one linked
+//!   component and one object until window 9 or 10, when the disc gets its
+//!   own id (one switch on every seed); the hands' full coincidence (frames
+//!   48-52, 8 seeds); a hand and the box crossing (frames 68-82, 13 seeds:
+//!   the hand's events take the box's id for two or three windows); the
+//!   disc meeting the ellipse (frames 83-98, 15 seeds, 24 spells of one or
+//!   two windows). 16 seeds: accuracy 0.911, MOTA 0.937, 0.86-0.96, 5 ids on
+//!   every seed; before the seen-apart rule of step 2 0.893 and 0.894 with
+//!   143 switches; before the windows next to an overlap stopped updating
+//!   velocities ("Velocity") 0.883 and 0.869 with 159; before the quarter of
+//!   step 2b 0.824 and 0.828 with 6 ids on most; before the component owners
+//!   0.756 and 0.777. Automatic k gives 6-10 ids for the five objects (120
+//!   frames, seeds 1-8: accuracy 0.834, MOTA 0.839; before the seen-apart
+//!   rule 0.784 and 0.615; before the end of an overlap stopped updating
+//!   velocities 0.757 and 0.611; before the entering objects of step 4 0.724
+//!   and 0.584; before the quarter 0.650 and 0.513; before the owners 0.577
+//!   and 0.40). Measured and not kept (before the windows next to an
+//!   overlap, with 168 switches): a turn rate (the smoothed change of the
+//!   velocity's direction) turning the prediction, for the disc's circle:
+//!   194-216 switches used everywhere or while tracking, and `hands` MOTA
+//!   0.970 -> 0.954; only for turn rates steady over 4 windows (above 2-3
+//!   standard deviations of their own), 169-172 (seed 3 lost its ids), hands
+//!   and cars unchanged; holding the velocity in the first clustered window
+//!   after an overlap alone: 184.
 //! - **Automatic k costs** a clustering per candidate k and window, on a
 //!   seeded sample of 2000 of the window's body points (the sample the
 //!   silhouette scores; evtrack-cluster's `select_k_on_sample`), then the

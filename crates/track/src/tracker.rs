@@ -343,6 +343,9 @@ struct Track {
     /// Its velocity before its last clustered window's update (the same when that window did
     /// not update it): an overlap that starts in the next window takes it back (step 2).
     before: Velocity,
+    /// Tracked last window in a group whose points held two or more established linked
+    /// components (the objects were apart in the image): the group's overlap ends (step 2).
+    apart: bool,
 }
 
 /// The tracker: feed it windows in time order with [`Tracker::step`].
@@ -896,6 +899,12 @@ impl Tracker {
                         // predicted hulls meet, the objects do not yet.
                         over = false;
                     }
+                    if over && was && (self.tracks[i].apart || self.tracks[j].apart) {
+                        // Its objects were seen apart last window: the overlap is over (and, as
+                        // after the valve below, does not start again before the predicted hulls
+                        // have separated).
+                        self.suppressed.insert(key);
+                    }
                     let limit = self.params.max_tracking_windows;
                     if over
                         && was
@@ -1413,6 +1422,25 @@ impl Tracker {
         }
 
         // 5. Update the tracks.
+        // Groups seen apart (after noise removal): the points given to a group hold two or more
+        // linked components of at least ESTABLISHED_POINTS body points each.
+        let mut apart = vec![false; n_tr];
+        if denoised && in_group.iter().any(|&g| g) {
+            let comp = comp.get_or_insert_with(|| components(&grid, &body, link.max(1)));
+            let roots: Vec<usize> = (0..n_tr).map(|i| find(&mut parent_snapshot, i)).collect();
+            for r in 0..n_tr {
+                let members: Vec<usize> = (0..n_tr).filter(|&i| in_group[i] && roots[i] == r).collect();
+                let points = members.iter().flat_map(|&i| group_pts[i].iter().copied());
+                if members.len() >= 2 && established_components(comp, points) >= 2 {
+                    for &i in &members {
+                        apart[i] = true;
+                    }
+                }
+            }
+        }
+        for (t, a) in self.tracks.iter_mut().zip(apart) {
+            t.apart = a;
+        }
         let alpha = self.params.velocity_alpha;
         let buffer = self.params.hull_buffer;
         // An object's body points, its centroid and hull (of its main parts: the part rule), and
@@ -1551,6 +1579,7 @@ impl Tracker {
                 edges: None,
                 seen: h,
                 before: Velocity::new(),
+                apart: false,
             });
             clustered.push((id, b, c));
         }
@@ -2227,6 +2256,19 @@ fn dominant(comp: &[u32], members: &[usize]) -> Option<u32> {
     n.into_iter().max_by(|a, b| a.1.cmp(&b.1).then(b.0.cmp(&a.0))).map(|e| e.0)
 }
 
+/// The linked components (`comp`, as [`components`] numbers them) holding at least
+/// [`ESTABLISHED_POINTS`] of `points` (body points; the others have no component).
+fn established_components(comp: &[u32], points: impl Iterator<Item = usize>) -> usize {
+    let mut counts: Vec<(u32, usize)> = Vec::new(); // (component, points), few entries
+    for c in points.map(|p| comp[p]).filter(|&c| c != u32::MAX) {
+        match counts.iter_mut().find(|e| e.0 == c) {
+            Some(e) => e.1 += 1,
+            None => counts.push((c, 1)),
+        }
+    }
+    counts.iter().filter(|e| e.1 >= ESTABLISHED_POINTS).count()
+}
+
 /// Points this near the sensor's border (on either axis, in pixels) touch it, for
 /// [`entering_parts`].
 const BORDER_PX: f64 = 2.0;
@@ -2689,6 +2731,45 @@ pub(crate) mod tests {
         assert_eq!(v(start), v(start - 2), "window {start}");
         assert_ne!(v(start - 1), v(start - 2), "window {}: the touching window updated them", start - 1);
         assert_eq!(v(end), v(end - 1), "window {end}");
+    }
+
+    /// A tracked pair whose objects are seen apart (two linked components of established size
+    /// among the group's points) is clustered again in the next window, although the predicted
+    /// hulls still overlap: one square of the crossing stops and turns back one window into the
+    /// overlap, the other goes on.
+    #[test]
+    fn a_pair_seen_apart_is_clustered_again() {
+        let params = TrackerParams { clusters: ClusterCount::Fixed(2), ..TrackerParams::default() };
+        let mut tr = Tracker::new(params, 0).unwrap();
+        let mut outs = Vec::new();
+        let mut start = None;
+        for t in 0..30 {
+            let (pts, truth) = match start {
+                // square 2 back where it was 5 windows before the overlap started, 16 px from square 1
+                Some(s) if t > s => {
+                    let mut pts = blob([20.0 + 3.0 * t as f64, 50.0], 10);
+                    let n = pts.len();
+                    pts.extend(blob([140.0 - 3.0 * (s - 5) as f64, 54.0], 10));
+                    let truth: Vec<u32> = (0..pts.len()).map(|i| if i < n { 1 } else { 2 }).collect();
+                    (pts, truth)
+                }
+                _ => crossing(t),
+            };
+            let o = tr.step(&crossing_window(t, &pts), &mut Lloyd).unwrap();
+            if start.is_none() && o.objects.iter().all(|s| s.mode == TrackMode::Tracking) {
+                start = Some(t);
+            }
+            outs.push((o, truth));
+            if start.is_some_and(|s| t == s + 2) {
+                break;
+            }
+        }
+        let s = start.expect("an overlap");
+        let (last, truth) = outs.last().unwrap();
+        assert!(last.objects.iter().all(|o| o.mode == TrackMode::Clustering), "window {}", s + 2);
+        assert!(last.overlaps.is_empty());
+        let (a, b) = (id_of_truth(&outs[0].0, &outs[0].1, 1), id_of_truth(&outs[0].0, &outs[0].1, 2));
+        assert_eq!((id_of_truth(last, truth, 1), id_of_truth(last, truth, 2)), (a, b));
     }
 
     #[test]
