@@ -348,6 +348,14 @@ struct Track {
     apart: bool,
 }
 
+impl Track {
+    /// Its centroid and hull moved by its velocity over `dt` seconds (step 1).
+    fn predicted(&self, dt: f64) -> ([f64; 2], Hull) {
+        let d = self.velocity.displacement(dt);
+        ([self.centroid[0] + d[0], self.centroid[1] + d[1]], self.hull.translated(d[0], d[1]))
+    }
+}
+
 /// The tracker: feed it windows in time order with [`Tracker::step`].
 #[derive(Debug, Clone)]
 pub struct Tracker {
@@ -857,14 +865,7 @@ impl Tracker {
         };
 
         // 1. Predictions.
-        let pred: Vec<([f64; 2], Hull)> = self
-            .tracks
-            .iter()
-            .map(|t| {
-                let d = t.velocity.displacement(dt);
-                ([t.centroid[0] + d[0], t.centroid[1] + d[1]], t.hull.translated(d[0], d[1]))
-            })
-            .collect();
+        let pred: Vec<([f64; 2], Hull)> = self.tracks.iter().map(|t| t.predicted(dt)).collect();
         let n_tr = self.tracks.len();
 
         // 2. Overlap groups (hybrid only), with hysteresis.
@@ -958,8 +959,7 @@ impl Tracker {
                 if in_group[i] && t.mode == TrackMode::Clustering && t.before.samples() > 0 && starts() {
                     let t = &mut self.tracks[i];
                     t.velocity = t.before;
-                    let d = t.velocity.displacement(dt);
-                    pred[i] = ([t.centroid[0] + d[0], t.centroid[1] + d[1]], t.hull.translated(d[0], d[1]));
+                    pred[i] = t.predicted(dt);
                 }
             }
         }
@@ -2745,7 +2745,8 @@ pub(crate) mod tests {
         let mut start = None;
         for t in 0..30 {
             let (pts, truth) = match start {
-                // square 2 back where it was 5 windows before the overlap started, 16 px from square 1
+                // square 2 back where it was 5 windows before the overlap started (7 empty columns
+                // between the squares in the next window, 4 in the one after)
                 Some(s) if t > s => {
                     let mut pts = blob([20.0 + 3.0 * t as f64, 50.0], 10);
                     let n = pts.len();
