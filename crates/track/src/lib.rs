@@ -275,16 +275,24 @@
 //!    at least 16 body points, that touches the sensor's border (within 2 px)
 //!    and lies farther than half of `gate_px` from the predicted hull of the
 //!    cluster's track is an object entering beside that one, and becomes a
-//!    cluster of its own (a new object, step 5) while fixed k has a slot for
-//!    it (live tracks and unmatched clusters below k; always with automatic
-//!    k). k-means gave the first rows of `crowd`'s ellipse, entering at the
-//!    top, to the nearest hand's cluster for one window (the hand's hull then
-//!    reached the border), on 8 of 16 seeds: `crowd` k = 5 switches 168 ->
-//!    159, MOTA 0.868 -> 0.869; automatic k (seeds 1-8) accuracy 0.724 ->
-//!    0.757, MOTA 0.584 -> 0.611, switches 154 -> 139 (one more id on 6
-//!    seeds); `cars`, `hands` and every run without noise removal unchanged.
-//!    Not touching the border is not enough: without that condition automatic
-//!    k on `hands` split hands into 4-9 ids (accuracy 0.94 -> 0.82).
+//!    cluster of its own: a new object (step 5), or with fixed k and no slot
+//!    to free, no object's (label 0) rather than the other's. k-means gave the
+//!    first rows of `crowd`'s ellipse, entering at the top, to the nearest
+//!    hand's cluster for one window (the hand's hull then reached the
+//!    border), on 8 of 16 seeds: `crowd` k = 5 switches 168 -> 159, MOTA 0.868
+//!    -> 0.869; automatic k (seeds 1-8) accuracy 0.724 -> 0.757, MOTA 0.584 ->
+//!    0.611, switches 154 -> 139 (one more id on 6 seeds); `cars`, `hands` and
+//!    every run without noise removal unchanged. Not touching the border is
+//!    not enough: without that condition automatic k on `hands` split hands
+//!    into 4-9 ids (accuracy 0.94 -> 0.82). First made only while fixed k had
+//!    a slot (live tracks and unmatched clusters below k): on `crowd` (190
+//!    frames) seed 3 a ghost track coasting on noise held the fifth slot, the
+//!    ellipse grew inside a hand's cluster, took that hand's track and the
+//!    hand a new id (accuracy 0.83); without the condition the ellipse's
+//!    cluster ends the ghost (step 5) and takes its slot: 16 seeds of 190
+//!    frames accuracy 0.915 -> 0.921 (every seed 0.91-0.92), MOTA 0.936 ->
+//!    0.941; without noise removal (`crowd` seeds 1-6) 0.457 -> 0.480; the
+//!    120-frame runs unchanged.
 //!    *Scattered clusters are not objects* ([`TrackerParams::min_adjacent`],
 //!    0.5; 0 turns it off): a cluster of at least 16 points in which fewer
 //!    than half of the points (a deterministic sample of at most 64) have an

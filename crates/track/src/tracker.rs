@@ -1389,25 +1389,20 @@ impl Tracker {
                 // least NEW_TRACK_MIN_POINTS body points, that touches the sensor's border and lies
                 // farther than half of gate_px from the predicted hull of the cluster's track is an
                 // object entering beside that one (k-means gave its first points, a strip along the
-                // border, to the nearest object's cluster): it is a new cluster, while fixed k has
-                // a slot for it (crate docs, step 4).
+                // border, to the nearest object's cluster): it is a new cluster, which step 5 gives
+                // a new track or, with fixed k and no slot to free, leaves unattributed (crate
+                // docs, step 4).
                 if fragments && managed {
                     let comp = comp.get_or_insert_with(|| components(&grid, &body, link));
-                    let cap = self.k_total().unwrap_or(usize::MAX);
-                    let mut live = n_tr + mapping.iter().filter(|m| m.is_none()).count();
                     for (&c, slot) in objects.iter().zip(&mapping) {
-                        if live >= cap {
-                            break;
-                        }
                         let hull = slot.map(|f| &pred[free[f]].1);
-                        let entering =
-                            entering_parts(comp, &members[c], pts, w.resolution, hull, 0.5 * self.params.gate_px);
-                        for part in entering.into_iter().take(cap - live) {
+                        for part in
+                            entering_parts(comp, &members[c], pts, w.resolution, hull, 0.5 * self.params.gate_px)
+                        {
                             let (split, rest): (Vec<usize>, Vec<usize>) =
                                 members[c].iter().partition(|&&i| comp[i] == part);
                             members[c] = rest;
                             new_tracks.push(split);
-                            live += 1;
                         }
                     }
                 }
@@ -3068,8 +3063,9 @@ pub(crate) mod tests {
     /// An object entering at the top border beside another whose cluster k-means gave its first
     /// points (a strip 48 px above that object's hull, here the band clusterer's cut): with a slot
     /// free (k = 3, two objects), the strip is a new object under a new id, and the object beside
-    /// it keeps its own; with no slot (k = 2), away from the border, or within reach of the
-    /// object's predicted hull, it stays in the cluster k-means gave it to.
+    /// it keeps its own; with no slot (k = 2, both tracks seen) it is no object's (label 0), not
+    /// the other's; away from the border, or within reach of the object's predicted hull, it
+    /// stays in the cluster k-means gave it to.
     #[test]
     fn an_object_entering_beside_another_gets_a_new_id() {
         let (a, b) = (blob([100.0, 60.0], 20), blob([250.0, 150.0], 20));
@@ -3093,10 +3089,13 @@ pub(crate) mod tests {
         let (objects, entering) = labels_of(3, 0);
         assert!(entering.iter().all(|&l| l == 3), "{entering:?}");
         assert!(objects[..a.len()].iter().all(|&l| l == 1) && objects[a.len()..].iter().all(|&l| l == 2));
-        // no slot; away from the border (rows 5-7); within half the gate (30 px) of A's hull
-        for (k, y0) in [(2, 0), (3, 5), (3, 25)] {
-            let (_, entering) = labels_of(k, y0);
-            assert!(entering.iter().all(|&l| l == 1), "k = {k}, rows from {y0}: {entering:?}");
+        let (objects, entering) = labels_of(2, 0);
+        assert!(entering.iter().all(|&l| l == 0), "no slot: {entering:?}");
+        assert!(objects[..a.len()].iter().all(|&l| l == 1) && objects[a.len()..].iter().all(|&l| l == 2));
+        // away from the border (rows 5-7); within half the gate (30 px) of A's hull
+        for y0 in [5, 25] {
+            let (_, entering) = labels_of(3, y0);
+            assert!(entering.iter().all(|&l| l == 1), "rows from {y0}: {entering:?}");
         }
     }
 
