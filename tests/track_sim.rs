@@ -329,13 +329,15 @@ fn hybrid_beats_regular(scene: &str, frames: u32, k: &str) -> Vec<(u64, Figures)
 ///
 /// | seed | overlap accuracy | id switches | accuracy | centroid error |
 /// |---|---|---|---|---|
-/// | 1 | 0.890 vs 0.593 | 11 vs 26 | 0.907 vs 0.596 | 8.5 vs 11.1 |
+/// | 1 | 0.893 vs 0.593 | 9 vs 26 | 0.909 vs 0.596 | 8.5 vs 11.1 |
 /// | 2 | 0.897 vs 0.546 | 7 vs 29 | 0.913 vs 0.511 | 8.4 vs 36.5 |
-/// | 3 | 0.894 vs 0.618 | 11 vs 25 | 0.909 vs 0.578 | 8.0 vs 15.2 |
+/// | 3 | 0.897 vs 0.618 | 9 vs 25 | 0.912 vs 0.578 | 8.0 vs 15.2 |
 ///
 /// The hybrid also has above 0.9 accuracy and one id per object (5) on each
-/// seed. Before a tracked pair seen apart was clustered again (crate docs,
-/// step 2) it was 0.891 / 0.894 / 0.880 on the overlap windows with 8 / 9 /
+/// seed. Before the hold of a pair seen apart was released when its objects
+/// touch again (crate docs, step 2) seeds 1 and 3 had 11 id switches each
+/// (accuracy 0.907 and 0.909). Before a tracked pair seen apart was
+/// clustered again it was 0.891 / 0.894 / 0.880 on the overlap windows with 8 / 9 /
 /// 9 id switches and accuracy 0.904 / 0.908 / 0.884 (seed 3 below 0.9: the
 /// disc, tracked with a hand on a straight prediction behind it, lost its
 /// events to the ellipse). Before the windows next to an overlap stopped

@@ -87,10 +87,11 @@
 //!    *Seen apart* (after noise removal): a tracked group whose points (those
 //!    step 3 gave it) held two or more linked components (step 4) of at least
 //!    50 body points each was two objects apart in the image, whatever its
-//!    predictions say: in the next window its pairs end, and as after the
-//!    valve may not start again before their predicted hulls have separated;
-//!    clustering, warm from the predictions, then finds each object where it
-//!    is. A constant-velocity prediction lags an object on a curved path: on
+//!    predictions say: in the next window its pairs end, and may not start
+//!    again before their predicted hulls have separated or their clusters lie
+//!    mostly in one linked component again (the objects touch); clustering,
+//!    warm from the predictions, finds each object where it is meanwhile. A
+//!    constant-velocity prediction lags an object on a curved path: on
 //!    `crowd` the disc (on a circle) tracked with a hand was predicted 24 px
 //!    behind itself after 15 windows, ran into the ellipse's predicted hull,
 //!    and the ids of the two changed places or went for good. `crowd` (16
@@ -101,7 +102,14 @@
 //!    accuracy 0.784 -> 0.834, MOTA 0.615 -> 0.839, 6-10 ids instead of 7-14;
 //!    `cars` and `hands` unchanged. Ending the pairs without holding them
 //!    back: 111 switches, but accuracy 0.908 (min 0.855) and MOTA 0.928 (min
-//!    0.79). Without noise removal `crowd` went 0.457 -> 0.414, not kept.
+//!    0.79); holding them back until the predicted hulls separate only (as
+//!    after the valve), as first made: the disc and the ellipse, seen apart
+//!    just before they met, were clustered through their whole overlap
+//!    (frames 91-97) and k-means mixed them; releasing the hold once they
+//!    touch: 120 -> 110 switches, accuracy 0.911 -> 0.912, MOTA 0.937 either
+//!    way; 190 frames 160 -> 150 switches, accuracy 0.921 either way;
+//!    automatic k accuracy 0.834 -> 0.874, MOTA 0.839 -> 0.852, 6-9 ids.
+//!    Without noise removal `crowd` went 0.457 -> 0.414, not kept.
 //!
 //!    *Touch test* ([`TrackerParams::entry_touch_px`], default 0: off): when
 //!    set to `n > 0`, a pair that was not overlapping may start only if, in
@@ -446,20 +454,25 @@
 //!   broke others).
 //! - **Many touching objects.** `crowd` (five objects, several in contact from
 //!   the first window): ids move between objects 5-15 times per seed with
-//!   k = 5 (120 on 16 seeds), for one to five windows and never for good:
+//!   k = 5 (110 on 16 seeds), for one to five windows and never for good:
 //!   the disc and the box, touching in the first windows, are one linked
 //!   component and one object until window 9 or 10, when the disc gets its
 //!   own id (one switch on every seed); the hands' full coincidence (frames
-//!   48-52, 8 seeds); a hand and the box crossing (frames 68-82, 13 seeds:
-//!   the hand's events take the box's id for two or three windows); the
-//!   disc meeting the ellipse (frames 83-98, 15 seeds, 24 spells of one or
-//!   two windows). 16 seeds: accuracy 0.911, MOTA 0.937, 0.86-0.96, 5 ids on
-//!   every seed; before the seen-apart rule of step 2 0.893 and 0.894 with
-//!   143 switches; before the windows next to an overlap stopped updating
-//!   velocities ("Velocity") 0.883 and 0.869 with 159; before the quarter of
-//!   step 2b 0.824 and 0.828 with 6 ids on most; before the component owners
-//!   0.756 and 0.777. Automatic k gives 6-10 ids for the five objects (120
-//!   frames, seeds 1-8: accuracy 0.834, MOTA 0.839; before the seen-apart
+//!   50-51, 8 seeds); a hand and the box crossing (frames 68-82, 13 seeds:
+//!   the hand's events take the box's id for two or three windows, as the
+//!   ellipse comes near and the three-object rule of step 2 clusters them
+//!   while they still overlap; keeping the pair tracked and clustering only
+//!   the third, measured: accuracy 0.911 -> 0.906, MOTA 0.937 -> 0.921); the
+//!   disc meeting the ellipse (frames 83-98, 15 seeds, 19 spells of one or
+//!   two windows). 16 seeds: accuracy 0.912, MOTA 0.937, 0.86-0.96, CLEAR-MOT
+//!   id switches 18 (34 before this session's rules), 5 ids on every seed;
+//!   190 frames (16 seeds) accuracy 0.921 (0.91-0.92 each); before the
+//!   seen-apart rule of step 2 0.893 and 0.894 with 143 switches; before
+//!   the windows next to an overlap stopped updating velocities
+//!   ("Velocity") 0.883 and 0.869 with 159; before the quarter of step 2b
+//!   0.824 and 0.828 with 6 ids on most; before the component owners 0.756
+//!   and 0.777. Automatic k gives 6-9 ids for the five objects (120
+//!   frames, seeds 1-8: accuracy 0.874, MOTA 0.852; before the seen-apart
 //!   rule 0.784 and 0.615; before the end of an overlap stopped updating
 //!   velocities 0.757 and 0.611; before the entering objects of step 4 0.724
 //!   and 0.584; before the quarter 0.650 and 0.513; before the owners 0.577

@@ -369,6 +369,10 @@ pub struct Tracker {
     /// since which both have stayed established.
     distinct: HashSet<(u32, u32)>,
     suppressed: HashSet<(u32, u32)>,
+    /// Pairs whose overlap ended because their objects were seen apart (step 2): they may start
+    /// again once their predicted hulls have separated, or once their clusters are in one linked
+    /// component again (the objects touch).
+    held: HashSet<(u32, u32)>,
     seed: u64,
     /// This window's points (kept between windows for its allocation).
     grid: PixelGrid,
@@ -762,6 +766,7 @@ impl Tracker {
             last_t: None,
             pairs: HashSet::new(),
             suppressed: HashSet::new(),
+            held: HashSet::new(),
             distinct: HashSet::new(),
             seed,
             grid: PixelGrid::default(),
@@ -886,6 +891,7 @@ impl Tracker {
                     let r = overlap_ratio(&pred[i].1, &pred[j].1);
                     if r <= self.params.overlap_exit {
                         self.suppressed.remove(&key);
+                        self.held.remove(&key);
                     }
                     let was = self.pairs.contains(&key);
                     let mut over = if was { r > self.params.overlap_exit } else { r >= self.params.overlap_enter };
@@ -901,10 +907,13 @@ impl Tracker {
                         over = false;
                     }
                     if over && was && (self.tracks[i].apart || self.tracks[j].apart) {
-                        // Its objects were seen apart last window: the overlap is over (and, as
-                        // after the valve below, does not start again before the predicted hulls
-                        // have separated).
-                        self.suppressed.insert(key);
+                        // Its objects were seen apart last window: the overlap is over, and does
+                        // not start again before the predicted hulls have separated or the objects
+                        // touch again (`held`, released in step 5).
+                        self.held.insert(key);
+                    }
+                    if self.held.contains(&key) {
+                        over = false;
                     }
                     let limit = self.params.max_tracking_windows;
                     if over
@@ -1596,8 +1605,17 @@ impl Tracker {
             if !ended.is_empty() {
                 self.pairs.retain(|(a, b)| !ended.contains(a) && !ended.contains(b));
                 self.suppressed.retain(|(a, b)| !ended.contains(a) && !ended.contains(b));
+                self.held.retain(|(a, b)| !ended.contains(a) && !ended.contains(b));
                 self.distinct.retain(|(a, b)| !ended.contains(a) && !ended.contains(b));
             }
+        }
+        // Held pairs (step 2) whose clusters lie mostly in one linked component touch again: an
+        // overlap may start anew.
+        if !self.held.is_empty() {
+            let comp = comp.get_or_insert_with(|| components(&grid, &body, link.max(1)));
+            let doms: Vec<(u32, Option<u32>)> = clustered.iter().map(|(id, b, _)| (*id, dominant(comp, b))).collect();
+            let dom = |id: u32| doms.iter().find(|e| e.0 == id).and_then(|e| e.1);
+            self.held.retain(|&(a, b)| !matches!((dom(a), dom(b)), (Some(x), Some(y)) if x == y));
         }
         // The fragment rule's distinct pairs: tracks established this window
         // (clustered or tracked with at least ESTABLISHED_POINTS body points)
@@ -2731,7 +2749,7 @@ pub(crate) mod tests {
     /// A tracked pair whose objects are seen apart (two linked components of established size
     /// among the group's points) is clustered again in the next window, although the predicted
     /// hulls still overlap: one square of the crossing stops and turns back one window into the
-    /// overlap, the other goes on.
+    /// overlap, the other goes on; once they touch again, the overlap starts again.
     #[test]
     fn a_pair_seen_apart_is_clustered_again() {
         let params = TrackerParams { clusters: ClusterCount::Fixed(2), ..TrackerParams::default() };
@@ -2756,16 +2774,21 @@ pub(crate) mod tests {
                 start = Some(t);
             }
             outs.push((o, truth));
-            if start.is_some_and(|s| t == s + 2) {
+            if start.is_some_and(|s| t == s + 3) {
                 break;
             }
         }
         let s = start.expect("an overlap");
-        let (last, truth) = outs.last().unwrap();
+        let (last, truth) = &outs[s + 2];
         assert!(last.objects.iter().all(|o| o.mode == TrackMode::Clustering), "window {}", s + 2);
         assert!(last.overlaps.is_empty());
         let (a, b) = (id_of_truth(&outs[0].0, &outs[0].1, 1), id_of_truth(&outs[0].0, &outs[0].1, 2));
         assert_eq!((id_of_truth(last, truth, 1), id_of_truth(last, truth, 2)), (a, b));
+        // Square 1 goes on into square 2, which stands: in window s + 2 their clusters touch (one
+        // linked component), so the overlap starts again in the next window.
+        let (next, truth) = &outs[s + 3];
+        assert!(next.objects.iter().all(|o| o.mode == TrackMode::Tracking), "window {}", s + 3);
+        assert_eq!((id_of_truth(next, truth, 1), id_of_truth(next, truth, 2)), (a, b));
     }
 
     #[test]
