@@ -483,7 +483,11 @@
 //!   0.970 -> 0.954; only for turn rates steady over 4 windows (above 2-3
 //!   standard deviations of their own), 169-172 (seed 3 lost its ids), hands
 //!   and cars unchanged; holding the velocity in the first clustered window
-//!   after an overlap alone: 184.
+//!   after an overlap alone: 184. Measured with every rule above and not
+//!   kept: where step 3's vote is not a single one, the member with the
+//!   most of its own pixels among the 3 x 3 around p - d (for the hands'
+//!   full coincidence): `cars` accuracy 0.981 -> 0.983, `crowd` 0.912 ->
+//!   0.913 but 110 -> 117 switches, `hands` 0.943 -> 0.934 with 2 switches.
 //! - **Automatic k costs** a clustering per candidate k and window, on a
 //!   seeded sample of 2000 of the window's body points (the sample the
 //!   silhouette scores; evtrack-cluster's `select_k_on_sample`), then the
