@@ -1430,7 +1430,7 @@ impl Tracker {
         // linked components of at least ESTABLISHED_POINTS body points each.
         let mut apart = vec![false; n_tr];
         if denoised && in_group.iter().any(|&g| g) {
-            let comp = comp.get_or_insert_with(|| components(&grid, &body, link.max(1)));
+            let comp = comp.get_or_insert_with(|| components(&grid, &body, link));
             let roots: Vec<usize> = (0..n_tr).map(|i| find(&mut parent_snapshot, i)).collect();
             for r in 0..n_tr {
                 let members: Vec<usize> = (0..n_tr).filter(|&i| in_group[i] && roots[i] == r).collect();
@@ -1612,7 +1612,7 @@ impl Tracker {
         // Held pairs (step 2) whose clusters lie mostly in one linked component touch again: an
         // overlap may start anew.
         if !self.held.is_empty() {
-            let comp = comp.get_or_insert_with(|| components(&grid, &body, link.max(1)));
+            let comp = comp.get_or_insert_with(|| components(&grid, &body, link));
             let doms: Vec<(u32, Option<u32>)> = clustered.iter().map(|(id, b, _)| (*id, dominant(comp, b))).collect();
             let dom = |id: u32| doms.iter().find(|e| e.0 == id).and_then(|e| e.1);
             self.held.retain(|&(a, b)| !matches!((dom(a), dom(b)), (Some(x), Some(y)) if x == y));
@@ -2259,27 +2259,29 @@ fn components(grid: &PixelGrid, body: &[bool], s: usize) -> Vec<u32> {
 /// The component ([`components`]) holding most of the body points among
 /// `members` (ties: the smallest number); `None` without body points.
 fn dominant(comp: &[u32], members: &[usize]) -> Option<u32> {
-    let mut n: Vec<(u32, u32)> = Vec::new(); // (component, count), few entries
-    for c in members.iter().map(|&i| comp[i]).filter(|&c| c != u32::MAX) {
-        match n.iter_mut().find(|e| e.0 == c) {
-            Some(e) => e.1 += 1,
-            None => n.push((c, 1)),
-        }
-    }
-    n.into_iter().max_by(|a, b| a.1.cmp(&b.1).then(b.0.cmp(&a.0))).map(|e| e.0)
+    component_counts(comp, members.iter().copied())
+        .into_iter()
+        .max_by(|a, b| a.1.cmp(&b.1).then(b.0.cmp(&a.0)))
+        .map(|e| e.0)
 }
 
-/// The linked components (`comp`, as [`components`] numbers them) holding at least
-/// [`ESTABLISHED_POINTS`] of `points` (body points; the others have no component).
-fn established_components(comp: &[u32], points: impl Iterator<Item = usize>) -> usize {
-    let mut counts: Vec<(u32, usize)> = Vec::new(); // (component, points), few entries
+/// `(component, points)` for the components ([`components`]) of the body points among `points`
+/// (the others have none), in order of first appearance; few entries, so a list.
+fn component_counts(comp: &[u32], points: impl Iterator<Item = usize>) -> Vec<(u32, usize)> {
+    let mut counts: Vec<(u32, usize)> = Vec::new();
     for c in points.map(|p| comp[p]).filter(|&c| c != u32::MAX) {
         match counts.iter_mut().find(|e| e.0 == c) {
             Some(e) => e.1 += 1,
             None => counts.push((c, 1)),
         }
     }
-    counts.iter().filter(|e| e.1 >= ESTABLISHED_POINTS).count()
+    counts
+}
+
+/// The linked components (`comp`, as [`components`] numbers them) holding at least
+/// [`ESTABLISHED_POINTS`] of `points` (body points; the others have no component).
+fn established_components(comp: &[u32], points: impl Iterator<Item = usize>) -> usize {
+    component_counts(comp, points).iter().filter(|e| e.1 >= ESTABLISHED_POINTS).count()
 }
 
 /// Points this near the sensor's border (on either axis, in pixels) touch it, for
