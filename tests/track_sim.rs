@@ -329,12 +329,16 @@ fn hybrid_beats_regular(scene: &str, frames: u32, k: &str) -> Vec<(u64, Figures)
 ///
 /// | seed | overlap accuracy | id switches | accuracy | centroid error |
 /// |---|---|---|---|---|
-/// | 1 | 0.893 vs 0.593 | 9 vs 26 | 0.909 vs 0.596 | 8.5 vs 11.1 |
-/// | 2 | 0.897 vs 0.546 | 7 vs 29 | 0.913 vs 0.511 | 8.4 vs 36.5 |
-/// | 3 | 0.897 vs 0.618 | 9 vs 25 | 0.912 vs 0.578 | 8.0 vs 15.2 |
+/// | 1 | 0.895 vs 0.593 | 7 vs 26 | 0.913 vs 0.596 | 8.1 vs 11.1 |
+/// | 2 | 0.897 vs 0.546 | 5 vs 29 | 0.916 vs 0.511 | 8.0 vs 36.5 |
+/// | 3 | 0.900 vs 0.618 | 7 vs 25 | 0.917 vs 0.578 | 6.6 vs 15.2 |
 ///
 /// The hybrid also has above 0.9 accuracy and one id per object (5) on each
-/// seed. Before the hold of a pair seen apart was released when its objects
+/// seed. Before the lead of the edge measurement (crate docs, step 2b: the
+/// disc, speeding up on its circle while tracked with a hand, pulled forward)
+/// it was 0.893 / 0.897 / 0.897 on the overlap windows with 9 / 7 / 9 id
+/// switches, accuracy 0.909 / 0.913 / 0.912 and a median centroid error of
+/// 8.5 / 8.4 / 8.0 px. Before the hold of a pair seen apart was released when its objects
 /// touch again (crate docs, step 2) seeds 1 and 3 had 11 id switches each
 /// (accuracy 0.907 and 0.909). Before a tracked pair seen apart was
 /// clustered again it was 0.891 / 0.894 / 0.880 on the overlap windows with 8 / 9 /
@@ -445,6 +449,9 @@ fn crowd_heavy() {
         assert!(h.median_err < 15.0, "seed {seed}: hybrid median centroid error {} px", h.median_err);
         assert!(h.accuracy > 0.9, "seed {seed}: hybrid accuracy {}", h.accuracy);
         assert_eq!(h.ids, 5, "seed {seed}: ids for the five objects");
+        // 7 / 5 / 7 (9 / 7 / 9 before the lead of step 2b; the structural one of the disc
+        // and the box in the first windows is in every seed's count)
+        assert!(h.switches <= 8, "seed {seed}: hybrid id switches {}", h.switches);
     }
 }
 

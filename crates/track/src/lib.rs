@@ -169,6 +169,38 @@
 //!    The corrected centroid and the hull translated
 //!    with it are the track's state and the next prediction starts from them,
 //!    so the overlap ends when the corrected predictions separate.
+//!
+//!    *Lead.* One forward pull: when at least 100 points (outside the other
+//!    tracks' predicted boxes) lie beyond every member's predicted hull box on
+//!    a side, within two margins of it, something of the group moved out
+//!    farther than predicted there, and the member whose predicted box is
+//!    outermost on that side and that advances towards it faster than every
+//!    other member (by 1 px per window or more) is moved forward by the
+//!    margin (and its velocity updated on that axis). A constant-velocity
+//!    prediction lags an object that accelerates on a curve: on `crowd` the
+//!    disc, tracked with a hand while speeding up on its circle from 45 to
+//!    168 px/s, fell 24 px behind its prediction, and its leading half went
+//!    to the ellipse's cluster ahead of it (frames 88-90, 15 of 16 seeds).
+//!    The 100 points beyond every predicted box keep the robust extent's
+//!    bias out of it (two overlapping objects' union reaches its 100th point
+//!    farther out than either's template, so the outermost would always be
+//!    pulled); the relative advance keeps objects that move together out of
+//!    it (with any positive advance `crowd` seed 10's two hands, both going
+//!    down, 0.2 px per window apart, took each other's ids for good); the
+//!    other tracks' boxes keep a third object's edge out of it (counted, a
+//!    hand was pulled into the box beside it, seed 9). `crowd` (16 seeds,
+//!    k = 5): label id switches 110 -> 89 (the disc meeting the ellipse: 15
+//!    seeds -> 0), accuracy 0.9116 -> 0.9119, MOTA 0.937 -> 0.942; but seed
+//!    12 0.903 -> 0.866 (MOTA 0.86 -> 0.75, 6 ids): four pulls in its whole
+//!    run, two at the hands' crossing (window 48), sent the box on another
+//!    path into a turn at window 63 that the pair's restart took back, and
+//!    it coasted inside a hand's silhouette. 190 frames (16 seeds): accuracy
+//!    0.921 -> 0.917 (seed 12 0.80), MOTA 0.941 -> 0.948, switches 150 ->
+//!    129; automatic k (seeds 1-8): accuracy 0.874 -> 0.882, MOTA 0.852 ->
+//!    0.868, switches 87 -> 74; without noise removal (seeds 1-6) 0.480 ->
+//!    0.496, MOTA 0.596 -> 0.587; `cars` and `hands` unchanged (0
+//!    switches). A strip of one margin found no lead (a ring's leading arc is
+//!    sparse); three margins: 83 switches, but automatic k MOTA 0.853.
 //! 3. **Attribution.** If any group exists, every point goes to the track whose
 //!    predicted hull is nearest (distance 0 inside the hull); among hulls at
 //!    equal distance (e.g. a point inside two hulls) the nearest predicted
@@ -428,8 +460,9 @@
 //!   seed, before the owners).
 //! - **Long overlaps of objects moving the same way.** An overtaking on `cars`
 //!   lasts about 30 windows, and the constant-velocity prediction of the
-//!   tracked pair drifts (the edge measurement moves a member only where it
-//!   sticks out of the pair's union, and one car hides the other's edges);
+//!   tracked pair drifts (the edge measurement moves a member back only where it
+//!   sticks out of the pair's union, forward only where its lead is seen
+//!   beyond both, and one car hides the other's edges);
 //!   with the component owners and the vote
 //!   of step 4 each car finds its cluster again afterwards (no switch on
 //!   seeds 1-3). Measuring a track's velocity after tracking from its last
@@ -453,26 +486,31 @@
 //!   168 and MOTA 0.883 against 0.868 with it (it fixed those two seeds and
 //!   broke others).
 //! - **Many touching objects.** `crowd` (five objects, several in contact from
-//!   the first window): ids move between objects 5-15 times per seed with
-//!   k = 5 (110 on 16 seeds), for one to five windows and never for good:
+//!   the first window): ids move between objects 3-15 times per seed with
+//!   k = 5 (89 on 16 seeds), for one to a few windows, on 15 seeds never for good:
 //!   the disc and the box, touching in the first windows, are one linked
 //!   component and one object until window 9 or 10, when the disc gets its
-//!   own id (one switch on every seed); the hands' full coincidence (frames
-//!   50-51, 8 seeds); a hand and the box crossing (frames 68-82, 13 seeds:
+//!   own id (one switch on every seed); the hands' full coincidence (frame
+//!   50, 10 seeds); a hand and the box crossing (frames 57-82, 13 seeds:
 //!   the hand's events take the box's id for two or three windows, as the
 //!   ellipse comes near and the three-object rule of step 2 clusters them
 //!   while they still overlap; keeping the pair tracked and clustering only
 //!   the third, measured: accuracy 0.911 -> 0.906, MOTA 0.937 -> 0.921); the
-//!   disc meeting the ellipse (frames 83-98, 15 seeds, 19 spells of one or
-//!   two windows). 16 seeds: accuracy 0.912, MOTA 0.937, 0.86-0.96, CLEAR-MOT
-//!   id switches 18 (34 before this session's rules), 5 ids on every seed;
-//!   190 frames (16 seeds) accuracy 0.921 (0.91-0.92 each); before the
+//!   disc meeting the ellipse (frames 83-98: 15 seeds before step 2b's lead,
+//!   2 since); seed 12, where the box turned while tracked inside a hand
+//!   (step 2b's lead) and the box, the ellipse and the disc ended under each
+//!   other's ids. 16 seeds:
+//!   accuracy 0.912, MOTA 0.942, 0.75-0.97, CLEAR-MOT id switches 21 (34
+//!   before session 21's rules, 18 before the lead), 5 ids on 15 seeds;
+//!   190 frames (16 seeds) accuracy 0.917 (0.91-0.93 each but seed 12, 0.80); before the lead
+//!   0.921 with 150 switches (129 since); before the
 //!   seen-apart rule of step 2 0.893 and 0.894 with 143 switches; before
 //!   the windows next to an overlap stopped updating velocities
 //!   ("Velocity") 0.883 and 0.869 with 159; before the quarter of step 2b
 //!   0.824 and 0.828 with 6 ids on most; before the component owners 0.756
 //!   and 0.777. Automatic k gives 6-9 ids for the five objects (120
-//!   frames, seeds 1-8: accuracy 0.874, MOTA 0.852; before the seen-apart
+//!   frames, seeds 1-8: accuracy 0.882, MOTA 0.868; before the lead of
+//!   step 2b 0.874 and 0.852; before the seen-apart
 //!   rule 0.784 and 0.615; before the end of an overlap stopped updating
 //!   velocities 0.757 and 0.611; before the entering objects of step 4 0.724
 //!   and 0.584; before the quarter 0.650 and 0.513; before the owners 0.577

@@ -1001,7 +1001,18 @@ impl Tracker {
                 if !plausible {
                     continue;
                 }
-                let shifts = edge_shifts(&pred, members, &tpl, &tpl_n, pts, w.resolution, self.params.edge_margin_px);
+                let margin = self.params.edge_margin_px;
+                let steps: Vec<[f64; 2]> = members.iter().map(|&i| self.tracks[i].velocity.displacement(dt)).collect();
+                let foreign: Vec<[f64; 4]> = (0..n_tr)
+                    .filter(|i| !members.contains(i))
+                    .map(|i| {
+                        let b = pred[i].1.bbox();
+                        [b[0] - margin, b[1] - margin, b[2] + margin, b[3] + margin]
+                    })
+                    .collect();
+                let group =
+                    EdgeGroup { pred: &pred, members, tpl: &tpl, tpl_n: &tpl_n, steps: &steps, foreign: &foreign };
+                let shifts = edge_shifts(&group, pts, w.resolution, margin);
                 for (&i, (s, m)) in members.iter().zip(shifts) {
                     measured[i] = m;
                     if s != [0.0, 0.0] {
@@ -1928,9 +1939,38 @@ fn track_edges(pts: &[[f64; 2]], members: &[usize], c: [f64; 2]) -> Option<([f64
     Some(([e[0] - c[0], e[1] - c[1], e[2] - c[0], e[3] - c[1]], inner.count()))
 }
 
-/// The tracking-mode measurement of one overlapping group (track indices
-/// `members` into `pred`, their edge templates `tpl`): per member, the shift
-/// of its predicted position, and on which axes (`[x, y]`) it was measured.
+/// One overlapping group as the edge measurement ([`edge_shifts`]) sees it.
+struct EdgeGroup<'a> {
+    /// Every track's predicted centroid and hull (indexed by track).
+    pred: &'a [([f64; 2], Hull)],
+    /// The group's tracks (indices into `pred`).
+    members: &'a [usize],
+    /// Per member: its edge template ([`track_edges`]) relative to its centroid.
+    tpl: &'a [[f64; 4]],
+    /// Per member: how many points its template's box held.
+    tpl_n: &'a [usize],
+    /// Per member: its predicted step this window (velocity times `dt`), px.
+    steps: &'a [[f64; 2]],
+    /// The predicted hull boxes, grown by the margin, of the tracks outside the group: points
+    /// in them are not counted as a member's lead.
+    foreign: &'a [[f64; 4]],
+}
+
+/// Width of the strip, in edge margins, beyond the group's predicted boxes in which a lagging
+/// member's lead is counted ([`edge_shifts`]). Measured: 1 margin (3 px) found no lead (a
+/// lagging ring's leading arc is sparse), 2 and 3 alike on `crowd` with fixed k (3 slightly
+/// fewer switches), 3 worse with automatic k.
+const LEAD_REACH: f64 = 2.0;
+
+/// Least predicted advance per window, px, of a lagging member towards its lead side relative
+/// to every other member of its group ([`edge_shifts`]). Objects that move together (the
+/// hands of `crowd` both going down at 35 px/s, 0.2 px per window apart) cannot tell which one
+/// makes the group's edge; with any positive advance allowed, `crowd` seed 10's hands took each
+/// other's ids for good.
+const LEAD_MIN_ADVANCE_PX: f64 = 1.0;
+
+/// The tracking-mode measurement of one overlapping group: per member, the
+/// shift of its predicted position, and on which axes (`[x, y]`) it was measured.
 ///
 /// The points within `margin` of the union of the members' predicted hull
 /// bounding boxes give the group's observed robust extent ([`rank_extent`]);
@@ -1939,32 +1979,38 @@ fn track_edges(pts: &[[f64; 2]], members: &[usize], c: [f64; 2]) -> Option<([f64
 /// when one hides the other, so on each side (left, right, top, bottom) a
 /// member whose predicted edge lies beyond the observed one is moved back
 /// onto it (by at most `margin` per window; a member pushed from both sides
-/// of an axis takes the mean). A member inside the union is not moved: which
+/// of an axis takes the mean). A member inside the union is not moved by it: which
 /// object makes an edge is ambiguous where the objects cross, and pulling the
-/// outermost prediction out to the edge turns crossings into bounces. A
-/// member is not measured while its predicted robust box holds fewer than
+/// outermost prediction out to the edge turns crossings into bounces (the
+/// robust extent of two overlapping objects lies farther out than either's
+/// template, so the outermost would always be pulled).
+///
+/// *Lead.* Only when at least [`EDGE_RANK`] points (outside the other tracks'
+/// boxes, `foreign`) lie beyond every member's predicted hull box on a side, within
+/// [`LEAD_REACH`] margins of the outermost, something of the group moved out
+/// farther than predicted there: the member whose predicted box is outermost on that side and
+/// that advances towards it faster than every other member (by
+/// [`LEAD_MIN_ADVANCE_PX`] per window) lags, and is moved forward by `margin`.
+/// A constant-velocity prediction lags an object that accelerates or turns (on
+/// `crowd` the disc on its circle, tracked with a hand, fell 24 px behind and its
+/// leading half was clustered with the ellipse ahead of it).
+///
+/// A member is not measured while its predicted robust box holds fewer than
 /// [`MIN_SUPPORT`] of its template's `tpl_n` points, nor on a side where its
 /// predicted edge reaches within `margin` of the sensor's border (the
 /// outermost pixels of `res`).
-fn edge_shifts(
-    pred: &[([f64; 2], Hull)],
-    members: &[usize],
-    tpl: &[[f64; 4]],
-    tpl_n: &[usize],
-    pts: &[[f64; 2]],
-    res: Resolution,
-    margin: f64,
-) -> Vec<([f64; 2], [bool; 2])> {
+fn edge_shifts(g: &EdgeGroup<'_>, pts: &[[f64; 2]], res: Resolution, margin: f64) -> Vec<([f64; 2], [bool; 2])> {
+    let EdgeGroup { pred, members, tpl, tpl_n, steps, foreign } = *g;
     let n = members.len();
     let mut out = vec![([0.0; 2], [false; 2]); n];
-    let mut u = [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY];
-    for &i in members {
-        let b = pred[i].1.bbox();
-        u = [u[0].min(b[0]), u[1].min(b[1]), u[2].max(b[2]), u[3].max(b[3])];
+    let boxes_pred: Vec<[f64; 4]> = members.iter().map(|&i| pred[i].1.bbox()).collect();
+    let mut ub = [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY];
+    for b in &boxes_pred {
+        ub = [ub[0].min(b[0]), ub[1].min(b[1]), ub[2].max(b[2]), ub[3].max(b[3])];
     }
-    let u = [u[0] - margin, u[1] - margin, u[2] + margin, u[3] + margin];
+    let u = [ub[0] - margin, ub[1] - margin, ub[2] + margin, ub[3] + margin];
     // The sensor's outermost pixel centres.
-    let g = [0.0, 0.0, f64::from(res.width) - 1.0, f64::from(res.height) - 1.0];
+    let gr = [0.0, 0.0, f64::from(res.width) - 1.0, f64::from(res.height) - 1.0];
     // (branch-free, as in `support` below: whether a point of a crossing is in a box follows no
     // pattern; every point is written at the next free slot, which only one in the box takes)
     let inside = |p: [f64; 2], b: &[f64; 4]| (p[0] >= b[0]) & (p[0] <= b[2]) & (p[1] >= b[1]) & (p[1] <= b[3]);
@@ -1989,6 +2035,28 @@ fn edge_shifts(
             *s += usize::from(inside(p, b));
         }
     }
+    // Lead: the points beyond the union of the predicted boxes on each side, in a strip of
+    // LEAD_REACH margins (spanning the union grown by the margin on the other axis).
+    let reach = LEAD_REACH * margin;
+    let mut lead_n = [0usize; 4];
+    for &p in pts {
+        if !foreign.iter().any(|b| inside(p, b)) {
+            let (in_x, in_y) = ((p[0] >= u[0]) & (p[0] <= u[2]), (p[1] >= u[1]) & (p[1] <= u[3]));
+            lead_n[0] += usize::from(in_y & (p[0] < ub[0]) & (p[0] >= ub[0] - reach));
+            lead_n[1] += usize::from(in_x & (p[1] < ub[1]) & (p[1] >= ub[1] - reach));
+            lead_n[2] += usize::from(in_y & (p[0] > ub[2]) & (p[0] <= ub[2] + reach));
+            lead_n[3] += usize::from(in_x & (p[1] > ub[3]) & (p[1] <= ub[3] + reach));
+        }
+    }
+    // Per side, the member that may have lagged there.
+    let lagging: [Option<usize>; 4] = std::array::from_fn(|side| {
+        let (a, sign) = (side % 2, if side < 2 { -1.0 } else { 1.0 });
+        let edge = |k: usize| sign * boxes_pred[k][side];
+        let leads = |m: usize| {
+            (0..n).all(|k| k == m || (edge(k) < edge(m) && sign * (steps[m][a] - steps[k][a]) > LEAD_MIN_ADVANCE_PX))
+        };
+        (lead_n[side] >= EDGE_RANK).then(|| (0..n).find(|&m| leads(m))).flatten()
+    });
     let mut cnt = vec![[0u32; 2]; n];
     for (m, (o, measured)) in out.iter_mut().enumerate() {
         if (support[m] as f64) < MIN_SUPPORT * tpl_n[m] as f64 {
@@ -2000,12 +2068,19 @@ fn edge_shifts(
             // How far the predicted edge sticks out of the observed union.
             let sign = if side < 2 { -1.0 } else { 1.0 };
             let beyond = sign * (c[a] + tpl[m][side] - e[side]);
-            let at_border = sign * (c[a] + tpl[m][side] - g[side]) > -margin;
-            if beyond > 0.0 && !at_border {
-                o[a] -= sign * beyond.min(margin);
-                cnt[m][a] += 1;
-                measured[a] = true;
+            let at_border = sign * (c[a] + tpl[m][side] - gr[side]) > -margin;
+            if at_border {
+                continue;
             }
+            if beyond > 0.0 {
+                o[a] -= sign * beyond.min(margin);
+            } else if lagging[side] == Some(m) {
+                o[a] += sign * margin;
+            } else {
+                continue;
+            }
+            cnt[m][a] += 1;
+            measured[a] = true;
         }
         for a in 0..2 {
             if cnt[m][a] > 1 {
@@ -3216,6 +3291,19 @@ pub(crate) mod tests {
         assert!(e.to_string().contains("point 1"), "{e}");
     }
 
+    /// [`edge_shifts`] of members `0..pred.len()` standing still (no lead), none foreign.
+    fn shifts_of(
+        pred: &[([f64; 2], Hull)],
+        tpl: &[[f64; 4]],
+        tpl_n: &[usize],
+        pts: &[[f64; 2]],
+    ) -> Vec<([f64; 2], [bool; 2])> {
+        let members: Vec<usize> = (0..pred.len()).collect();
+        let steps = vec![[0.0; 2]; pred.len()];
+        let g = EdgeGroup { pred, members: &members, tpl, tpl_n, steps: &steps, foreign: &[] };
+        edge_shifts(&g, pts, RES, 3.0)
+    }
+
     #[test]
     fn rank_extent_ignores_stray_pixels_and_edge_shifts_push_back_only() {
         let mut pts = blob([50.0, 50.0], 30); // x, y in 35..=65
@@ -3235,12 +3323,12 @@ pub(crate) mod tests {
         let hull = |c: [f64; 2]| Hull::from_points(&blob(c, 30), 0.5).unwrap();
         // Member 0 predicted 2 px too far left (sticks out), member 1 inside.
         let pred = vec![([48.0, 50.0], hull([48.0, 50.0])), ([50.0, 50.0], hull([50.0, 50.0]))];
-        let s = edge_shifts(&pred, &[0, 1], &tpl, &[100, 100], &pts, RES, 3.0);
+        let s = shifts_of(&pred, &tpl, &[100, 100], &pts);
         assert_eq!(s[0], ([2.0, 0.0], [true, false]));
         assert_eq!(s[1], ([0.0, 0.0], [false, false]), "inside the union: not moved");
         // A prediction far outside is moved by at most the margin.
         let pred = vec![([40.0, 50.0], hull([40.0, 50.0])), ([50.0, 50.0], hull([50.0, 50.0]))];
-        let s = edge_shifts(&pred, &[0, 1], &tpl, &[100, 100], &pts, RES, 3.0);
+        let s = shifts_of(&pred, &tpl, &[100, 100], &pts);
         assert_eq!(s[0].0, [3.0, 0.0]);
         // Not where the prediction reaches within the margin of the sensor's
         // border (object leaving the view): the scene moved left so that
@@ -3250,13 +3338,44 @@ pub(crate) mod tests {
             let p: Vec<[f64; 2]> = pts.iter().map(|p| [p[0] - dx, p[1]]).collect();
             let q: Vec<([f64; 2], Hull)> =
                 pred.iter().map(|(c, h)| ([c[0] - dx, c[1]], h.translated(-dx, 0.0))).collect();
-            edge_shifts(&q, &[0, 1], &tpl, &[100, 100], &p, RES, 3.0)
+            shifts_of(&q, &tpl, &[100, 100], &p)
         };
         assert_eq!(moved(20.0)[0].0, [3.0, 0.0]);
         assert_eq!(moved(26.0)[0].0, [0.0, 0.0]);
         // Nor without support (fewer points than half its template).
-        let s = edge_shifts(&pred, &[0, 1], &tpl, &[2000, 100], &pts, RES, 3.0);
+        let s = shifts_of(&pred, &tpl, &[2000, 100], &pts);
         assert_eq!(s[0].0, [0.0, 0.0]);
+    }
+
+    #[test]
+    fn edge_shifts_pull_a_lagging_member_forward_only_where_its_lead_is_seen() {
+        // Member 0 predicted at x = 50 (where it is), member 1 at x = 80 but truly at 86: the
+        // 6 columns of member 1 beyond both predicted boxes (x 96..=101, 186 points) are its lead.
+        let tpl = [[-12.0, -12.0, 13.0, 13.0]; 2];
+        let hull = |c: [f64; 2]| Hull::from_points(&blob(c, 30), 0.5).unwrap();
+        let pred = vec![([50.0, 50.0], hull([50.0, 50.0])), ([80.0, 50.0], hull([80.0, 50.0]))];
+        let run = |ahead: f64, steps: [[f64; 2]; 2], foreign: &[[f64; 4]]| {
+            let mut pts = blob([50.0, 50.0], 30);
+            pts.extend(blob([80.0 + ahead, 50.0], 30));
+            let g = EdgeGroup { pred: &pred, members: &[0, 1], tpl: &tpl, tpl_n: &[100, 100], steps: &steps, foreign };
+            edge_shifts(&g, &pts, RES, 3.0)
+        };
+        // member 1 moving right at 4 px per window, member 0 left at 2
+        let apart = [[-2.0, 0.0], [4.0, 0.0]];
+        let s = run(6.0, apart, &[]);
+        assert_eq!(s[1], ([3.0, 0.0], [true, false]), "the lagging member is pulled by the margin");
+        assert_eq!(s[0], ([0.0, 0.0], [false, false]));
+        // Where it stands on its prediction nothing lies beyond: no pull (nor on y, where the
+        // two predicted boxes end alike).
+        assert_eq!(run(0.0, apart, &[])[1], ([0.0, 0.0], [false, false]));
+        // Two columns ahead (62 points) are too few to tell a lead from stray pixels.
+        assert_eq!(run(2.0, apart, &[])[1].0, [0.0, 0.0]);
+        // Moving with the other (no advance of its own): the group's edge could be either's.
+        assert_eq!(run(6.0, [[4.0, 0.0], [4.0, 0.0]], &[])[1].0, [0.0, 0.0]);
+        // Moving away from that side: not its lead either.
+        assert_eq!(run(6.0, [[2.0, 0.0], [-4.0, 0.0]], &[])[1].0, [0.0, 0.0]);
+        // The points beyond lie in another track's predicted box: that track's, not a lead.
+        assert_eq!(run(6.0, apart, &[[95.0, 30.0, 120.0, 70.0]])[1].0, [0.0, 0.0]);
     }
 
     #[test]
