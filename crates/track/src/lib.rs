@@ -347,7 +347,17 @@
 //!    measure 0.1-0.4. This matters with a fixed k above the number of
 //!    objects in view: the spare clusters land on such noise, and before
 //!    this rule they became tracks whose sensor-wide hulls "overlapped" real
-//!    objects and paused their clustering. *Hybrid:* when `k` equals the
+//!    objects and paused their clustering. With automatic k the clusters of
+//!    noise that pass it (their adjacency 0.47-0.57 where denoising left
+//!    clumps) are most of its extra ids (`crowd` seed 1: 3 of the 4 extra,
+//!    9 ids for 5 objects, each a few windows long). Measured and not kept: the
+//!    threshold at 0.65 (automatic k `crowd` seeds 1-8 accuracy 0.882 ->
+//!    0.821, `cars` 0.975 -> 0.961); requiring 30 % body points as well
+//!    (those clumps hold 10-27 %, objects and their clusters with noise 40 %
+//!    or more): 6-7 ids instead of 7-9 on seven of the eight seeds, MOTA
+//!    0.868 -> 0.869, but accuracy 0.882 -> 0.870 (seed 2 0.889 -> 0.793:
+//!    without the noise track one cluster fewer, and the box's cluster went
+//!    to a hand); fixed k unchanged. *Hybrid:* when `k` equals the
 //!    number of non-grouped tracks, the fit is warm-started from their predicted
 //!    centroids (or previous centroids, [`TrackerParams::warm_from_predicted`])
 //!    With fixed k, a warm centroid with no pool point within `gate_px` (its object left
@@ -495,7 +505,11 @@
 //!   the hand's events take the box's id for two or three windows, as the
 //!   ellipse comes near and the three-object rule of step 2 clusters them
 //!   while they still overlap; keeping the pair tracked and clustering only
-//!   the third, measured: accuracy 0.911 -> 0.906, MOTA 0.937 -> 0.921); the
+//!   the third, measured: accuracy 0.911 -> 0.906, MOTA 0.937 -> 0.921, and
+//!   again with step 2b's lead: switches 89 -> 83, but accuracy 0.912 ->
+//!   0.910, seed 3 0.917 -> 0.863; a pair whose established components'
+//!   boxes nest (the box inside a hand's outline) not seen apart: no change,
+//!   the seen-apart rule is not what ends these pairs); the
 //!   disc meeting the ellipse (frames 83-98: 15 seeds before step 2b's lead,
 //!   2 since); seed 12, where the box turned while tracked inside a hand
 //!   (step 2b's lead) and the box, the ellipse and the disc ended under each
