@@ -125,9 +125,11 @@ pub struct TrackerParams {
     pub warm_from_predicted: bool,
     /// Tracking mode: the predictions of an overlapping group are kept inside
     /// the group's observed robust extent, measured on the points within this
-    /// many pixels of the members' predicted bounding boxes; also the largest
-    /// correction per window (default 3 px; 0 turns the correction off: pure
-    /// constant-velocity prediction). See the crate docs, step 2b.
+    /// many pixels of the members' predicted bounding boxes, and a member
+    /// lagging its own lead (seen within two of these margins beyond them) is
+    /// pulled forward; also the largest correction per window (default 3 px; 0
+    /// turns the correction off: pure constant-velocity prediction). See the
+    /// crate docs, step 2b.
     pub edge_margin_px: f64,
     /// A cluster is an object only when at least this fraction of its points
     /// has an active pixel among its 8 neighbours (0 turns the test off). See
