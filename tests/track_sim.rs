@@ -204,7 +204,9 @@ fn hands_crossing_keeps_ids_and_hybrid_beats_regular() {
 /// reliably). Since the windows next to an overlap no longer update the
 /// velocities (crate docs, "Velocity") hand 2's events at window 95 split
 /// 8,102 to id 1 and 7,963 to id 2 and the evaluation counts no switch, by
-/// that 50.4 / 49.6 margin. So seed 1 is held to the persistence criterion of
+/// that 50.4 / 49.6 margin; since the local flow of the crate docs' step 3
+/// (the edges' motion read off the events' times where the vote does not
+/// decide) 8,861 / 7,205 (55 / 45). So seed 1 is held to the persistence criterion of
 /// [`ids_persist_through_crossings`], with the overlap accuracy above regular.
 #[test]
 fn hands_more_seeds_heavy() {
@@ -229,10 +231,11 @@ fn hands_more_seeds_heavy() {
 /// | seed | overlap accuracy | id switches | accuracy |
 /// |---|---|---|---|
 /// | 1 | 0.966 vs 0.541 | 0 vs 36 | 0.982 vs 0.538 |
-/// | 2 | 0.971 vs 0.555 | 0 vs 46 | 0.982 vs 0.532 |
-/// | 3 | 0.971 vs 0.542 | 0 vs 39 | 0.982 vs 0.536 |
+/// | 2 | 0.969 vs 0.555 | 0 vs 46 | 0.982 vs 0.532 |
+/// | 3 | 0.970 vs 0.542 | 0 vs 39 | 0.982 vs 0.536 |
 ///
-/// (Seeds 4-8 and k = 5 alike: no switch in 16 runs. Before the reach of
+/// (Before the local flow of the crate docs' step 3: 0.966 / 0.971 / 0.971 on the overlap
+/// windows. Seeds 4-8 and k = 5 alike: no switch in 16 runs. Before the reach of
 /// the crate docs' step 3, seeds 4, 6 and 7 had one each: for a window or
 /// two, car 4's first events went to the tracked pair that had just left
 /// where it entered.)
@@ -329,12 +332,15 @@ fn hybrid_beats_regular(scene: &str, frames: u32, k: &str) -> Vec<(u64, Figures)
 ///
 /// | seed | overlap accuracy | id switches | accuracy | centroid error |
 /// |---|---|---|---|---|
-/// | 1 | 0.895 vs 0.593 | 7 vs 26 | 0.913 vs 0.596 | 8.1 vs 11.1 |
-/// | 2 | 0.897 vs 0.546 | 5 vs 29 | 0.916 vs 0.511 | 8.0 vs 36.5 |
-/// | 3 | 0.900 vs 0.618 | 7 vs 25 | 0.917 vs 0.578 | 6.6 vs 15.2 |
+/// | 1 | 0.907 vs 0.593 | 3 vs 26 | 0.921 vs 0.596 | 8.1 vs 11.1 |
+/// | 2 | 0.909 vs 0.546 | 3 vs 29 | 0.924 vs 0.511 | 8.0 vs 36.5 |
+/// | 3 | 0.912 vs 0.618 | 5 vs 25 | 0.925 vs 0.578 | 6.6 vs 15.2 |
 ///
 /// The hybrid also has above 0.9 accuracy and one id per object (5) on each
-/// seed. Before the lead of the edge measurement (crate docs, step 2b: the
+/// seed. Before the local flow of step 3 (the events' times tell two
+/// coinciding objects moving differently apart) it was 0.895 / 0.897 / 0.900
+/// on the overlap windows with 7 / 5 / 7 id switches and accuracy 0.913 /
+/// 0.916 / 0.917. Before the lead of the edge measurement (crate docs, step 2b: the
 /// disc, speeding up on its circle while tracked with a hand, pulled forward)
 /// it was 0.893 / 0.897 / 0.897 on the overlap windows with 9 / 7 / 9 id
 /// switches, accuracy 0.909 / 0.913 / 0.912 and a median centroid error of
@@ -449,9 +455,10 @@ fn crowd_heavy() {
         assert!(h.median_err < 15.0, "seed {seed}: hybrid median centroid error {} px", h.median_err);
         assert!(h.accuracy > 0.9, "seed {seed}: hybrid accuracy {}", h.accuracy);
         assert_eq!(h.ids, 5, "seed {seed}: ids for the five objects");
-        // 7 / 5 / 7 (9 / 7 / 9 before the lead of step 2b; the structural one of the disc
-        // and the box in the first windows is in every seed's count)
-        assert!(h.switches <= 8, "seed {seed}: hybrid id switches {}", h.switches);
+        // 3 / 3 / 5 (7 / 5 / 7 before the local flow of step 3, 9 / 7 / 9 before the lead of
+        // step 2b; the structural one of the disc and the box in the first windows is in every
+        // seed's count)
+        assert!(h.switches <= 5, "seed {seed}: hybrid id switches {}", h.switches);
     }
 }
 

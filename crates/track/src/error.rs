@@ -53,6 +53,14 @@ pub enum TrackError {
         /// Weights.
         weights: usize,
     },
+    /// Event times given for a different number of points.
+    #[error("{times} point times given for {points} points")]
+    TimesLength {
+        /// Points.
+        points: usize,
+        /// Times.
+        times: usize,
+    },
     /// A point with a coordinate that is not a finite number.
     #[error("point {index} is ({x}, {y}); expected finite coordinates (pixels)")]
     NonFinitePoint {

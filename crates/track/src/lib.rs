@@ -212,6 +212,28 @@
 //!    member, otherwise the nearest-hull choice stands. Each object's labelled
 //!    region thus moves with its own velocity through the overlap instead of
 //!    being re-split by the line between two predicted centroids every window.
+//!    *Local flow* (when [`WindowInput::times`] are given, as the pipeline
+//!    does: each point's mean event time in the window): where no single vote
+//!    decides, the plane fitted to the event times of the points in the 5 x 5
+//!    pixels around the point (at least 6) gives the time gradient `g` (s/px);
+//!    an edge moving at velocity `v` sweeps pixels at `t0 + n . x / (n . v)`
+//!    (`n` its normal), so `g . v = 1` for its own object's velocity whatever
+//!    the edge's direction. The member whose velocity gives `|g . v - 1|` at
+//!    most 0.5, and 0.5 below every other member's, takes the point (an edge
+//!    along the motion, or members moving alike, decide nothing). Objects
+//!    that cross while moving differently are then told apart by their edges'
+//!    motion where they coincide (on `crowd` the two hands' full coincidence,
+//!    a hand and the box, the disc and the ellipse). Measured (each with every
+//!    rule above): `crowd` (16 seeds, k = 5) label id switches 89 -> 61,
+//!    accuracy 0.912 -> 0.920, MOTA 0.942 either way; 190 frames 129 -> 73,
+//!    0.917 -> 0.925; automatic k (seeds 1-8) 74 -> 52, 0.882 -> 0.890;
+//!    `hands` 0.9437 -> 0.9446; `cars` 0.981 either way, 0 switches; without
+//!    noise removal `crowd` 0.496 -> 0.488 but 98 -> 93 switches, `cars` 0.715
+//!    -> 0.719. Asking the flow first and the vote only where the flow does not
+//!    decide: `crowd` 63 switches with a tolerance of 0.4 (51 with no
+//!    tolerance, but `hands` 0.930), and the tracker's time 60 % above the
+//!    vote-first order's (15 %, every grouped point fitted); tolerance 0.4:
+//!    `crowd` 71 switches; 0.6: 57, `hands` 0.9433.
 //!    Points that land on a grouped track get its id (mode `Tracking`:
 //!    clustering is paused for the group; the track's centroid and hull are
 //!    the predicted, edge-corrected ones). The other points form the
@@ -496,12 +518,12 @@
 //!   168 and MOTA 0.883 against 0.868 with it (it fixed those two seeds and
 //!   broke others).
 //! - **Many touching objects.** `crowd` (five objects, several in contact from
-//!   the first window): ids move between objects 3-15 times per seed with
-//!   k = 5 (89 on 16 seeds), for one to a few windows, on 15 seeds never for good:
+//!   the first window): ids move between objects 1-11 times per seed with
+//!   k = 5 (61 on 16 seeds), for one to a few windows, on 15 seeds never for good:
 //!   the disc and the box, touching in the first windows, are one linked
 //!   component and one object until window 9 or 10, when the disc gets its
 //!   own id (one switch on every seed); the hands' full coincidence (frame
-//!   50, 10 seeds); a hand and the box crossing (frames 57-82, 13 seeds:
+//!   50: 10 seeds before step 3's local flow, 2 since); a hand and the box crossing (frames 67-82, 13 seeds:
 //!   the hand's events take the box's id for two or three windows, as the
 //!   ellipse comes near and the three-object rule of step 2 clusters them
 //!   while they still overlap; keeping the pair tracked and clustering only
@@ -514,16 +536,18 @@
 //!   2 since); seed 12, where the box turned while tracked inside a hand
 //!   (step 2b's lead) and the box, the ellipse and the disc ended under each
 //!   other's ids. 16 seeds:
-//!   accuracy 0.912, MOTA 0.942, 0.75-0.97, CLEAR-MOT id switches 21 (34
+//!   accuracy 0.920 (0.87-0.93), MOTA 0.942, 0.75-0.97, CLEAR-MOT id switches 21 (34
 //!   before session 21's rules, 18 before the lead), 5 ids on 15 seeds;
-//!   190 frames (16 seeds) accuracy 0.917 (0.91-0.93 each but seed 12, 0.80); before the lead
-//!   0.921 with 150 switches (129 since); before the
+//!   190 frames (16 seeds) accuracy 0.925 (0.92-0.94 each but seed 12, 0.81)
+//!   with 73 switches; before the local flow 0.917 with 129; before the lead
+//!   0.921 with 150; before the
 //!   seen-apart rule of step 2 0.893 and 0.894 with 143 switches; before
 //!   the windows next to an overlap stopped updating velocities
 //!   ("Velocity") 0.883 and 0.869 with 159; before the quarter of step 2b
 //!   0.824 and 0.828 with 6 ids on most; before the component owners 0.756
 //!   and 0.777. Automatic k gives 6-9 ids for the five objects (120
-//!   frames, seeds 1-8: accuracy 0.882, MOTA 0.868; before the lead of
+//!   frames, seeds 1-8: accuracy 0.890, MOTA 0.868; before step 3's local
+//!   flow 0.882 and 0.868; before the lead of
 //!   step 2b 0.874 and 0.852; before the seen-apart
 //!   rule 0.784 and 0.615; before the end of an overlap stopped updating
 //!   velocities 0.757 and 0.611; before the entering objects of step 4 0.724

@@ -563,6 +563,8 @@ struct Prepared {
     points: Vec<[f64; 2]>,
     /// Events per point, when centroids are weighted by them.
     weights: Vec<f64>,
+    /// Mean time of each point's events, microseconds from the window's start.
+    times: Vec<f64>,
     /// Per event of the window: its slot, an index into `slot_point` (its pixel's, or with
     /// per-event decisions its point's or the removed events' slot).
     event_slot: Vec<u32>,
@@ -752,6 +754,24 @@ impl<'a> Preparer<'a> {
                 points.truncate(m);
             }
         }
+        {
+            // mean event time per point (the tracker's local flow)
+            let mut cnt = vec![0u32; points.len()];
+            out.times.clear();
+            out.times.resize(points.len(), 0.0);
+            for (e, &q) in ev.iter().zip(event_slot.iter()) {
+                let s = slot_point[q as usize];
+                if s != u32::MAX {
+                    out.times[s as usize] += (e.t - w.t_start) as f64;
+                    cnt[s as usize] += 1;
+                }
+            }
+            for (t, &c) in out.times.iter_mut().zip(&cnt) {
+                if c > 0 {
+                    *t /= f64::from(c);
+                }
+            }
+        }
         if self.weight_by_events {
             out.weights.resize(points.len(), 0.0);
             for &q in event_slot.iter() {
@@ -821,6 +841,7 @@ impl Sequential<'_> {
             t_end_us: w.t_end,
             points: &p.points,
             weights: self.config.weight_by_events.then_some(&p.weights[..]),
+            times: Some(&p.times[..]),
             resolution: self.res,
         };
         let out = self.tracker.step(&input, &mut self.clusterer)?;
@@ -994,7 +1015,7 @@ mod tests {
     /// its pixel, with per-pixel decisions (the elbow) and per-event ones (x, y, t); every event
     /// maps to its point's slot or to a removed one.
     #[test]
-    fn prepared_weights_count_each_points_kept_events() {
+    fn prepared_weights_and_times_are_each_points_kept_events() {
         let (rec, _) = crossing_recording();
         let wins = windows(&rec, &evtrack_core::WindowRule::Aps { keep_tail: true }).unwrap();
         for space in [Space::Pixels, Space::EventsXyt { px_per_us: 0.001 }] {
@@ -1004,14 +1025,21 @@ mod tests {
             for w in wins.iter().take(4) {
                 prep.prepare(w, &mut p).unwrap();
                 let mut count = vec![0.0; p.points.len()];
+                let mut t_sum = vec![0.0; p.points.len()];
                 for (e, &q) in rec.events()[w.range.clone()].iter().zip(&p.event_slot) {
                     let s = p.slot_point[q as usize];
                     if s != u32::MAX {
                         assert_eq!(p.points[s as usize], [e.x as f64, e.y as f64], "{space:?}: an event on its point");
                         count[s as usize] += 1.0;
+                        t_sum[s as usize] += (e.t - w.t_start) as f64;
                     }
                 }
                 assert_eq!(p.weights, count, "{space:?}, window {}", w.index);
+                // each point's time: the mean of its kept events' (from the window's start)
+                for ((&t, &n), &sum) in p.times.iter().zip(&count).zip(&t_sum) {
+                    assert!((t - sum / n).abs() < 1e-6, "{space:?}, window {}: {t} vs {}", w.index, sum / n);
+                }
+                assert_eq!(p.times.len(), p.points.len());
                 assert!(count.iter().all(|&c| c >= 1.0), "{space:?}: every point has a kept event");
             }
         }

@@ -295,6 +295,9 @@ pub struct WindowInput<'a> {
     pub points: &'a [[f64; 2]],
     /// Optional weights (events per pixel) for weighted centroids.
     pub weights: Option<&'a [f64]>,
+    /// Optional mean event time of each point, microseconds from the window's
+    /// start: the local flow of step 3.
+    pub times: Option<&'a [f64]>,
     /// The sensor's size (the pixel grid of the points; points off it have
     /// no neighbours, and its border is where objects leave the view).
     pub resolution: Resolution,
@@ -823,6 +826,11 @@ impl Tracker {
         {
             return Err(TrackError::WeightsLength { points: pts.len(), weights: ws.len() });
         }
+        if let Some(ts) = w.times
+            && ts.len() != pts.len()
+        {
+            return Err(TrackError::TimesLength { points: pts.len(), times: ts.len() });
+        }
         let mut grid = std::mem::take(&mut self.grid);
         // (every object's hull and centroid need finite points: a cluster of NaNs has neither;
         // a NaN or infinite point is off the grid, so the search runs only when the fill found
@@ -1054,8 +1062,21 @@ impl Tracker {
             // track's point, nor the pool's. Not without noise removal (the stray-point rule
             // off): there every point is some object's.
             let reach = if denoised { 0.5 * self.params.gate_px } else { 0.0 };
+            // The local flow (the gradient of the points' event times) for the points the vote
+            // leaves undecided; the per-pixel point indices it reads are filled here.
+            if w.times.is_some() {
+                grid.fill_cells();
+            }
+            let vel: Vec<[f64; 2]> = self.tracks.iter().map(|t| t.velocity.displacement(1.0)).collect();
+            let flow_pick = |pi: usize, t: usize, grid: &PixelGrid| -> Option<usize> {
+                let g = local_time_gradient(grid, w.times?, pi)?;
+                let members = (0..n_tr).filter(|&j| in_group[j] && roots[j] == roots[t]);
+                flow_choice(g, members.map(|j| (j, vel[j])))
+            };
             for (pi, &p) in pts.iter().enumerate() {
                 let mut t = nearest_track(&pred, &boxes, &inner, &outer, p);
+                let t_near = t;
+                let mut decided = false;
                 if in_group[t] && self.last_labels.kept {
                     // (p on its own pixel, a whole number: p - d found through the vote steps)
                     let at = grid.at[pi];
@@ -1076,7 +1097,16 @@ impl Tracker {
                     });
                     if let Some(j) = sole(voters) {
                         t = j;
+                        decided = true;
                     }
+                }
+                // Local flow: where no single vote decides, the member whose velocity moves the
+                // edge through p as its events' times say.
+                if !decided
+                    && in_group[t_near]
+                    && let Some(j) = flow_pick(pi, t_near, &grid)
+                {
+                    t = j;
                 }
                 if in_group[t] && reach > 0.0 && !inner[t].contains(p) && !pred[t].1.within(p, reach) {
                     owner[pi] = BEYOND_REACH;
@@ -1929,6 +1959,90 @@ fn rank_extent(pts: &[[f64; 2]], idx: impl Iterator<Item = usize>) -> Option<[f6
     Some([x_lo, y_lo, x_hi, y_hi])
 }
 
+/// Largest `|g . v - 1|` of the member the local flow picks ([`flow_choice`]): its velocity
+/// explains the edge's normal speed through the point within half.
+const FLOW_TOLERANCE: f64 = 0.5;
+
+/// Least lead of the local flow's pick over the next member ([`flow_choice`]), in `|g . v - 1|`.
+const FLOW_MARGIN: f64 = 0.5;
+
+/// The member (of `members`: index and velocity in px/s) whose velocity `v` best explains the
+/// local time gradient `g` (s/px): an edge moving at `v` sweeps pixels at times `t0 + n . x /
+/// (n . v)` (`n` its normal), so `g . v = 1` for its own velocity, whatever the edge's direction;
+/// the best `|g . v - 1|` must be at most [`FLOW_TOLERANCE`] and below every other member's by
+/// [`FLOW_MARGIN`] (an edge along the motion, or two members moving alike, decide nothing).
+fn flow_choice(g: [f64; 2], members: impl Iterator<Item = (usize, [f64; 2])>) -> Option<usize> {
+    let (mut best, mut second) = (None::<(usize, f64)>, f64::INFINITY);
+    for (j, v) in members {
+        let score = (g[0] * v[0] + g[1] * v[1] - 1.0).abs();
+        match best {
+            Some((_, b)) if score >= b => second = second.min(score),
+            _ => {
+                second = second.min(best.map_or(f64::INFINITY, |(_, b)| b));
+                best = Some((j, score));
+            }
+        }
+    }
+    let (j, b) = best?;
+    (b <= FLOW_TOLERANCE && second - b >= FLOW_MARGIN).then_some(j)
+}
+
+/// The gradient of the points' mean event times around point `pi` (a plane fitted over the
+/// 5 x 5 pixels around it), in seconds per pixel; `None` with fewer than 6 points there or a
+/// degenerate fit.
+fn local_time_gradient(grid: &PixelGrid, times: &[f64], pi: usize) -> Option<[f64; 2]> {
+    let [x, y] = grid.at[pi];
+    if x == u16::MAX {
+        return None;
+    }
+    let (x, y) = (x as i64, y as i64);
+    let (mut n, mut sx, mut sy, mut sxx, mut syy, mut sxy, mut st, mut sxt, mut syt) =
+        (0.0f64, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+    for dy in -2i64..=2 {
+        let yy = y + dy;
+        if yy < 0 || yy >= grid.h as i64 {
+            continue;
+        }
+        for dx in -2i64..=2 {
+            let xx = x + dx;
+            if xx < 0 || xx >= grid.w as i64 {
+                continue;
+            }
+            let c = grid.cell[yy as usize * grid.w + xx as usize];
+            if c == 0 {
+                continue;
+            }
+            let t = times[c as usize - 1];
+            let (fx, fy) = (dx as f64, dy as f64);
+            n += 1.0;
+            sx += fx;
+            sy += fy;
+            sxx += fx * fx;
+            syy += fy * fy;
+            sxy += fx * fy;
+            st += t;
+            sxt += fx * t;
+            syt += fy * t;
+        }
+    }
+    if n < 6.0 {
+        return None;
+    }
+    // normal equations [sxx sxy sx; sxy syy sy; sx sy n] [a b c] = [sxt syt st]
+    let det3 = |m: [[f64; 3]; 3]| {
+        m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+            + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
+    };
+    let m = [[sxx, sxy, sx], [sxy, syy, sy], [sx, sy, n]];
+    let d = det3(m);
+    if d.abs() < 1e-6 * n * n * n {
+        return None;
+    }
+    let ma = [[sxt, sxy, sx], [syt, syy, sy], [st, sy, n]];
+    let mb = [[sxx, sxt, sx], [sxy, syt, sy], [sx, st, n]];
+    Some([det3(ma) / d * 1e-6, det3(mb) / d * 1e-6])
+}
+
 /// A clustered object's edge template: its [`rank_extent`] relative to its
 /// centroid `c`, and how many of its points lie within that extent (`None`
 /// for objects of fewer than `4 * EDGE_RANK` points).
@@ -2760,6 +2874,7 @@ pub(crate) mod tests {
             t_end_us: (t as i64 + 1) * 10_000,
             points: pts,
             weights: None,
+            times: None,
             resolution: RES,
         }
     }
@@ -2912,6 +3027,7 @@ pub(crate) mod tests {
                 t_end_us: t as i64 * 1000 + 1000,
                 points: &pts,
                 weights: None,
+                times: None,
                 resolution: RES,
             };
             let o = tr.step(&w, &mut Lloyd).unwrap();
@@ -3255,6 +3371,7 @@ pub(crate) mod tests {
             t_end_us: i as i64 * 10 + 10,
             points: p,
             weights: None,
+            times: None,
             resolution: RES,
         };
         let o = tr.step(&w(0, &[]), &mut Lloyd).unwrap();
@@ -3286,6 +3403,9 @@ pub(crate) mod tests {
         let bad = WindowInput { weights: Some(&[1.0, 2.0]), ..w(4, &[]) };
         let bad = WindowInput { points: &pts, ..bad };
         assert!(matches!(tr.step(&bad, &mut Lloyd), Err(TrackError::WeightsLength { .. })));
+        let bad = WindowInput { points: &pts, times: Some(&[1.0, 2.0]), ..w(4, &[]) };
+        let e = tr.step(&bad, &mut Lloyd).unwrap_err();
+        assert!(matches!(e, TrackError::TimesLength { times: 2, .. }), "{e}");
         // a window of NaN points is refused, naming the point (it would have no hull)
         let nan = [[1.0, 2.0], [f64::NAN, 3.0], [f64::NAN, f64::NAN]];
         let e = tr.step(&WindowInput { points: &nan, ..w(5, &[]) }, &mut Lloyd).unwrap_err();
@@ -3304,6 +3424,49 @@ pub(crate) mod tests {
         let steps = vec![[0.0; 2]; pred.len()];
         let g = EdgeGroup { pred, members: &members, tpl, tpl_n, steps: &steps, foreign: &[] };
         edge_shifts(&g, pts, RES, 3.0)
+    }
+
+    #[test]
+    fn local_time_gradient_fits_the_plane_of_event_times() {
+        // A 7 x 7 block whose events come at t = 1000 + 40 x + 25 y us: 40 and 25 us per pixel.
+        let pts: Vec<[f64; 2]> = (0..49).map(|i| [(20 + i % 7) as f64, (30 + i / 7) as f64]).collect();
+        let times: Vec<f64> = pts.iter().map(|p| 1000.0 + 40.0 * p[0] + 25.0 * p[1]).collect();
+        let mut grid = PixelGrid::default();
+        grid.fill(RES, &pts);
+        grid.fill_cells();
+        for pi in [0, 24, 48] {
+            let g = local_time_gradient(&grid, &times, pi).unwrap();
+            assert!((g[0] - 40e-6).abs() < 1e-12 && (g[1] - 25e-6).abs() < 1e-12, "{pi}: {g:?}");
+        }
+        // One row: no plane (its y slope is undetermined).
+        let row: Vec<[f64; 2]> = (0..9).map(|i| [(20 + i) as f64, 30.0]).collect();
+        let mut grid = PixelGrid::default();
+        grid.fill(RES, &row);
+        grid.fill_cells();
+        assert_eq!(local_time_gradient(&grid, &times[..9], 4), None);
+        // An isolated pixel and its few neighbours: too few points.
+        let few = [[50.0, 50.0], [51.0, 50.0], [50.0, 51.0]];
+        let mut grid = PixelGrid::default();
+        grid.fill(RES, &few);
+        grid.fill_cells();
+        assert_eq!(local_time_gradient(&grid, &times[..3], 0), None);
+    }
+
+    #[test]
+    fn the_local_flow_picks_the_member_moving_the_edge() {
+        // An edge sweeping right at 64 px/s: 1/64 s per pixel along x.
+        let g = [1.0 / 64.0, 0.0];
+        let apart = [(0, [64.0, 35.0]), (1, [-64.0, 35.0])];
+        assert_eq!(flow_choice(g, apart.into_iter()), Some(0));
+        assert_eq!(flow_choice(g, apart.into_iter().rev()), Some(0), "order does not matter");
+        // An edge along the motion (sweeping down at 35 px/s, as both move down): either's.
+        assert_eq!(flow_choice([0.0, 1.0 / 35.0], apart.into_iter()), None);
+        // Neither explains it within the tolerance (the edge moves at 64 px/s, the members at
+        // 200 px/s and left).
+        assert_eq!(flow_choice(g, [(0, [200.0, 0.0]), (1, [-64.0, 0.0])].into_iter()), None);
+        // Two members moving alike: no margin.
+        assert_eq!(flow_choice(g, [(0, [64.0, 0.0]), (1, [60.0, 0.0])].into_iter()), None);
+        assert_eq!(flow_choice(g, std::iter::empty()), None);
     }
 
     #[test]
@@ -3399,8 +3562,15 @@ pub(crate) mod tests {
             // The body rule off: the fit sees the scattered pixels too.
             let params = TrackerParams { min_adjacent, body_neighbours: 0, ..TrackerParams::default() };
             let mut tr = Tracker::new(params, 0).unwrap();
-            let w =
-                WindowInput { index: 0, t_start_us: 0, t_end_us: 10_000, points: &pts, weights: None, resolution: RES };
+            let w = WindowInput {
+                index: 0,
+                t_start_us: 0,
+                t_end_us: 10_000,
+                points: &pts,
+                weights: None,
+                times: None,
+                resolution: RES,
+            };
             let o = tr.step(&w, &mut Lloyd).unwrap();
             assert_eq!(o.objects.len(), tracks, "min_adjacent {min_adjacent:?}");
             assert!(o.labels[..n_obj].iter().all(|&l| l == 1));
@@ -3420,8 +3590,15 @@ pub(crate) mod tests {
         pts.extend((0..40).map(|i| [100.0 + 3.0 * (i % 8) as f64, 60.0 + 3.0 * (i / 8) as f64]));
         let step = |params: TrackerParams| {
             let mut tr = Tracker::new(params, 0).unwrap();
-            let w =
-                WindowInput { index: 0, t_start_us: 0, t_end_us: 10_000, points: &pts, weights: None, resolution: RES };
+            let w = WindowInput {
+                index: 0,
+                t_start_us: 0,
+                t_end_us: 10_000,
+                points: &pts,
+                weights: None,
+                times: None,
+                resolution: RES,
+            };
             tr.step(&w, &mut Lloyd).unwrap()
         };
         // Defaults: k = 2 is fitted to the object's points alone (the isolated
@@ -3466,8 +3643,15 @@ pub(crate) mod tests {
             let params =
                 TrackerParams { clusters: ClusterCount::Fixed(1), part_min_points, ..TrackerParams::default() };
             let mut tr = Tracker::new(params, 0).unwrap();
-            let w =
-                WindowInput { index: 0, t_start_us: 0, t_end_us: 10_000, points: &pts, weights: None, resolution: RES };
+            let w = WindowInput {
+                index: 0,
+                t_start_us: 0,
+                t_end_us: 10_000,
+                points: &pts,
+                weights: None,
+                times: None,
+                resolution: RES,
+            };
             tr.step(&w, &mut Lloyd).unwrap()
         };
         // by default (8) the clumps of 4 are left out: the object's own centroid and hull
