@@ -3562,15 +3562,7 @@ pub(crate) mod tests {
             // The body rule off: the fit sees the scattered pixels too.
             let params = TrackerParams { min_adjacent, body_neighbours: 0, ..TrackerParams::default() };
             let mut tr = Tracker::new(params, 0).unwrap();
-            let w = WindowInput {
-                index: 0,
-                t_start_us: 0,
-                t_end_us: 10_000,
-                points: &pts,
-                weights: None,
-                times: None,
-                resolution: RES,
-            };
+            let w = crossing_window(0, &pts);
             let o = tr.step(&w, &mut Lloyd).unwrap();
             assert_eq!(o.objects.len(), tracks, "min_adjacent {min_adjacent:?}");
             assert!(o.labels[..n_obj].iter().all(|&l| l == 1));
@@ -3590,15 +3582,7 @@ pub(crate) mod tests {
         pts.extend((0..40).map(|i| [100.0 + 3.0 * (i % 8) as f64, 60.0 + 3.0 * (i / 8) as f64]));
         let step = |params: TrackerParams| {
             let mut tr = Tracker::new(params, 0).unwrap();
-            let w = WindowInput {
-                index: 0,
-                t_start_us: 0,
-                t_end_us: 10_000,
-                points: &pts,
-                weights: None,
-                times: None,
-                resolution: RES,
-            };
+            let w = crossing_window(0, &pts);
             tr.step(&w, &mut Lloyd).unwrap()
         };
         // Defaults: k = 2 is fitted to the object's points alone (the isolated
@@ -3643,15 +3627,7 @@ pub(crate) mod tests {
             let params =
                 TrackerParams { clusters: ClusterCount::Fixed(1), part_min_points, ..TrackerParams::default() };
             let mut tr = Tracker::new(params, 0).unwrap();
-            let w = WindowInput {
-                index: 0,
-                t_start_us: 0,
-                t_end_us: 10_000,
-                points: &pts,
-                weights: None,
-                times: None,
-                resolution: RES,
-            };
+            let w = crossing_window(0, &pts);
             tr.step(&w, &mut Lloyd).unwrap()
         };
         // by default (8) the clumps of 4 are left out: the object's own centroid and hull
