@@ -754,32 +754,25 @@ impl<'a> Preparer<'a> {
                 points.truncate(m);
             }
         }
-        {
-            // mean event time per point (the tracker's local flow)
-            let mut cnt = vec![0u32; points.len()];
-            out.times.clear();
-            out.times.resize(points.len(), 0.0);
-            for (e, &q) in ev.iter().zip(event_slot.iter()) {
-                let s = slot_point[q as usize];
-                if s != u32::MAX {
-                    out.times[s as usize] += (e.t - w.t_start) as f64;
-                    cnt[s as usize] += 1;
-                }
+        // Per point: its kept events' number (the weights of weighted centroids) and mean time
+        // from the window's start (the tracker's local flow), in one pass over the events.
+        let mut count = vec![0u32; points.len()];
+        out.times.clear();
+        out.times.resize(points.len(), 0.0);
+        for (e, &q) in ev.iter().zip(event_slot.iter()) {
+            let s = slot_point[q as usize];
+            if s != u32::MAX {
+                out.times[s as usize] += (e.t - w.t_start) as f64;
+                count[s as usize] += 1;
             }
-            for (t, &c) in out.times.iter_mut().zip(&cnt) {
-                if c > 0 {
-                    *t /= f64::from(c);
-                }
+        }
+        for (t, &c) in out.times.iter_mut().zip(&count) {
+            if c > 0 {
+                *t /= f64::from(c);
             }
         }
         if self.weight_by_events {
-            out.weights.resize(points.len(), 0.0);
-            for &q in event_slot.iter() {
-                let s = slot_point[q as usize];
-                if s != u32::MAX {
-                    out.weights[s as usize] += 1.0;
-                }
-            }
+            out.weights.extend(count.iter().map(|&c| f64::from(c)));
         }
         out.framing_s += t.elapsed().as_secs_f64();
         Ok(())
