@@ -233,7 +233,16 @@
 //!    decide: `crowd` 63 switches with a tolerance of 0.4 (51 with no
 //!    tolerance, but `hands` 0.930), and the tracker's time 60 % above the
 //!    vote-first order's (15 %, every grouped point fitted); tolerance 0.4:
-//!    `crowd` 71 switches; 0.6: 57, `hands` 0.9433.
+//!    `crowd` 71 switches; 0.6: 57, `hands` 0.9433. Measured and not kept:
+//!    the flow also moving points between the clusters k-means cut (of tracks
+//!    whose predicted hulls both hold the point): `crowd` 62 switches,
+//!    accuracy 0.920 -> 0.920, MOTA 0.942 -> 0.939 (seeds traded: 12 mended,
+//!    9 lost), and only for tracks tracked the window before: 0.914; a
+//!    velocity fitted to a tracked member's gradients (least squares of
+//!    `g . v = 1`) while clustering is paused: it came out 1.2-1.5 times the
+//!    true speed (the window cuts each pixel's events at its ends, so the mean
+//!    times crowd towards its middle and the gradients flatten), no
+//!    measurement; the tolerance absorbs that bias.
 //!    Points that land on a grouped track get its id (mode `Tracking`:
 //!    clustering is paused for the group; the track's centroid and hull are
 //!    the predicted, edge-corrected ones). The other points form the
