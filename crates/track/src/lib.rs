@@ -540,7 +540,10 @@
 //!   again with step 2b's lead: switches 89 -> 83, but accuracy 0.912 ->
 //!   0.910, seed 3 0.917 -> 0.863; a pair whose established components'
 //!   boxes nest (the box inside a hand's outline) not seen apart: no change,
-//!   the seen-apart rule is not what ends these pairs); the
+//!   the seen-apart rule is not what ends these pairs; with step 3's local
+//!   flow, no three-object rule at all (groups of three tracked): 61
+//!   switches either way, accuracy 0.920 -> 0.918 (min 0.870 -> 0.829), MOTA
+//!   0.942 -> 0.948); the
 //!   disc meeting the ellipse (frames 83-98: 15 seeds before step 2b's lead,
 //!   2 since); seed 12, where the box turned while tracked inside a hand
 //!   (step 2b's lead) and the box, the ellipse and the disc ended under each
