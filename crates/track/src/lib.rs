@@ -543,7 +543,9 @@
 //!   the seen-apart rule is not what ends these pairs; with step 3's local
 //!   flow, no three-object rule at all (groups of three tracked): 61
 //!   switches either way, accuracy 0.920 -> 0.918 (min 0.870 -> 0.829), MOTA
-//!   0.942 -> 0.948); the
+//!   0.942 -> 0.948; a tangle's members attributed as a tracked group (step
+//!   3) but placed at the centroids and hulls of the points they got: 66
+//!   switches, accuracy 0.902, MOTA 0.920); the
 //!   disc meeting the ellipse (frames 83-98: 15 seeds before step 2b's lead,
 //!   2 since); seed 12, where the box turned while tracked inside a hand
 //!   (step 2b's lead) and the box, the ellipse and the disc ended under each
