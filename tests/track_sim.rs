@@ -332,12 +332,15 @@ fn hybrid_beats_regular(scene: &str, frames: u32, k: &str) -> Vec<(u64, Figures)
 ///
 /// | seed | overlap accuracy | id switches | accuracy | centroid error |
 /// |---|---|---|---|---|
-/// | 1 | 0.907 vs 0.593 | 3 vs 26 | 0.921 vs 0.596 | 8.1 vs 11.1 |
-/// | 2 | 0.909 vs 0.546 | 3 vs 29 | 0.924 vs 0.511 | 8.0 vs 36.5 |
-/// | 3 | 0.912 vs 0.618 | 5 vs 25 | 0.925 vs 0.578 | 6.6 vs 15.2 |
+/// | 1 | 0.911 vs 0.593 | 3 vs 26 | 0.923 vs 0.596 | 7.0 vs 11.1 |
+/// | 2 | 0.914 vs 0.546 | 3 vs 29 | 0.926 vs 0.511 | 7.2 vs 36.5 |
+/// | 3 | 0.915 vs 0.618 | 5 vs 25 | 0.926 vs 0.578 | 6.1 vs 15.2 |
 ///
 /// The hybrid also has above 0.9 accuracy and one id per object (5) on each
-/// seed. Before the local flow of step 3 (the events' times tell two
+/// seed. Before the local flow's velocity of tracked objects (crate docs,
+/// "Velocity") it was 0.907 / 0.909 / 0.912 on the overlap windows, accuracy
+/// 0.921 / 0.924 / 0.925 and a median centroid error of 8.1 / 8.0 / 6.6 px.
+/// Before the local flow of step 3 (the events' times tell two
 /// coinciding objects moving differently apart) it was 0.895 / 0.897 / 0.900
 /// on the overlap windows with 7 / 5 / 7 id switches and accuracy 0.913 /
 /// 0.916 / 0.917. Before the lead of the edge measurement (crate docs, step 2b: the

@@ -28,14 +28,43 @@
 //! Centroid displacement between successive windows divided by the time between
 //! the window centres (so windows of unequal length are handled), in px/s,
 //! exponentially smoothed with `alpha` ([`TrackerParams::velocity_alpha`], 0.5).
-//! It is updated when the object is clustered, and while tracked only on the
-//! axes where the edge measurement (step 2b below) moved it; otherwise it is
-//! held constant. A track clustered again after windows without points
+//! It is updated when the object is clustered, and while tracked on the
+//! axes where the edge measurement (step 2b below) moved it and from the
+//! local flow of its points (below); otherwise it is held constant.
+//!
+//! A track clustered again after windows without points
 //! (`missed > 0`: it coasted on its prediction) restarts its velocity from
 //! zero samples: its coasted position is no measurement, and the displacement
 //! from it to the new cluster (often a different place, when the slot's
 //! cluster moved to another object or to noise) would be a spurious jump that
 //! later predictions, warm starts and overlap tests inherit.
+//!
+//! *The local flow while tracking* (when [`WindowInput::arrival`] is given,
+//! as the pipeline does: each point's first event time in the window): the
+//! velocity that best explains the arrival-time gradients of a tracked
+//! object's body points (step 3's plane fit over the 5 x 5 pixels around each;
+//! an edge moving at `v` has `g . v = 1`, solved in least squares with each
+//! point as its edge's unit normal and normal speed, then again on the points
+//! it explains within 0.5) is blended in with `alpha`, when there are at least
+//! 50 such points, edges of more than one direction (the aperture problem:
+//! one straight edge tells only the speed across it) and at least 70 % of
+//! them explained. Points whose first event came in the window's first
+//! eighth are left out: the window cut their events, so that time is the
+//! window's start, not the edge's arrival (with them, or with the mean
+//! times of step 3, the fitted speeds came out 1.2-1.5 times too fast; with
+//! the cut the disc's within 15 %). So a tracked object that speeds up or
+//! turns is followed while clustering is paused (on `crowd` the disc on its
+//! circle, the box turning inside a hand's outline). Measured (with every
+//! other rule): `crowd` (16 seeds, k = 5) label id switches 61 -> 53,
+//! accuracy 0.920 -> 0.923, MOTA 0.942 -> 0.950; 190 frames 73 -> 65, 0.925 ->
+//! 0.927, MOTA 0.948 -> 0.954; automatic k (seeds 1-8) 52 -> 42, 0.890 ->
+//! 0.893; without noise removal `crowd` 0.488 -> 0.544, MOTA 0.60 -> 0.76;
+//! `hands` and `cars` unchanged. Measured with the arrival times in step 3
+//! as well (plain least squares): half the points explained instead of 70 %
+//! let a car's spurious vertical gradients through (`cars` MOTA 0.963 ->
+//! 0.950 on seeds 1-4, automatic k `crowd` 0.868 -> 0.818); both directions
+//! required to carry a fifth of the normal equations (instead of a
+//! twentieth): the gains on `crowd` gone (accuracy 0.917).
 //!
 //! *The windows next to an overlap* (hybrid) measure no motion either. In the
 //! first window a track is clustered after being tracked (with points), its
@@ -237,12 +266,12 @@
 //!    the flow also moving points between the clusters k-means cut (of tracks
 //!    whose predicted hulls both hold the point): `crowd` 62 switches,
 //!    accuracy 0.920 -> 0.920, MOTA 0.942 -> 0.939 (seeds traded: 12 mended,
-//!    9 lost), and only for tracks tracked the window before: 0.914; a
-//!    velocity fitted to a tracked member's gradients (least squares of
-//!    `g . v = 1`) while clustering is paused: it came out 1.2-1.5 times the
-//!    true speed (the window cuts each pixel's events at its ends, so the mean
-//!    times crowd towards its middle and the gradients flatten), no
-//!    measurement; the tolerance absorbs that bias.
+//!    9 lost), and only for tracks tracked the window before: 0.914. The
+//!    mean times' gradients are flattened (the window cuts each pixel's
+//!    events at its ends, so the mean times crowd towards its middle): a
+//!    velocity fitted to them comes out 1.2-1.5 times too fast, which the
+//!    tolerance absorbs here; the velocity of a tracked object is fitted to
+//!    the first event times instead ("Velocity").
 //!    Points that land on a grouped track get its id (mode `Tracking`:
 //!    clustering is paused for the group; the track's centroid and hull are
 //!    the predicted, edge-corrected ones). The other points form the

@@ -565,6 +565,8 @@ struct Prepared {
     weights: Vec<f64>,
     /// Mean time of each point's events, microseconds from the window's start.
     times: Vec<f64>,
+    /// Time of each point's first event, microseconds from the window's start.
+    arrival: Vec<f64>,
     /// Per event of the window: its slot, an index into `slot_point` (its pixel's, or with
     /// per-event decisions its point's or the removed events' slot).
     event_slot: Vec<u32>,
@@ -754,15 +756,20 @@ impl<'a> Preparer<'a> {
                 points.truncate(m);
             }
         }
-        // Per point: its kept events' number (the weights of weighted centroids) and mean time
-        // from the window's start (the tracker's local flow), in one pass over the events.
+        // Per point: its kept events' number (the weights of weighted centroids), mean time and
+        // first time from the window's start (the tracker's local flow), in one pass over the
+        // events.
         let mut count = vec![0u32; points.len()];
         out.times.clear();
         out.times.resize(points.len(), 0.0);
+        out.arrival.clear();
+        out.arrival.resize(points.len(), f64::INFINITY);
         for (e, &q) in ev.iter().zip(event_slot.iter()) {
             let s = slot_point[q as usize];
             if s != u32::MAX {
-                out.times[s as usize] += (e.t - w.t_start) as f64;
+                let t = (e.t - w.t_start) as f64;
+                out.times[s as usize] += t;
+                out.arrival[s as usize] = out.arrival[s as usize].min(t);
                 count[s as usize] += 1;
             }
         }
@@ -835,6 +842,7 @@ impl Sequential<'_> {
             points: &p.points,
             weights: self.config.weight_by_events.then_some(&p.weights[..]),
             times: Some(&p.times[..]),
+            arrival: Some(&p.arrival[..]),
             resolution: self.res,
         };
         let out = self.tracker.step(&input, &mut self.clusterer)?;
@@ -1019,12 +1027,14 @@ mod tests {
                 prep.prepare(w, &mut p).unwrap();
                 let mut count = vec![0.0; p.points.len()];
                 let mut t_sum = vec![0.0; p.points.len()];
+                let mut first = vec![f64::INFINITY; p.points.len()];
                 for (e, &q) in rec.events()[w.range.clone()].iter().zip(&p.event_slot) {
                     let s = p.slot_point[q as usize];
                     if s != u32::MAX {
                         assert_eq!(p.points[s as usize], [e.x as f64, e.y as f64], "{space:?}: an event on its point");
                         count[s as usize] += 1.0;
                         t_sum[s as usize] += (e.t - w.t_start) as f64;
+                        first[s as usize] = first[s as usize].min((e.t - w.t_start) as f64);
                     }
                 }
                 assert_eq!(p.weights, count, "{space:?}, window {}", w.index);
@@ -1033,6 +1043,7 @@ mod tests {
                     assert!((t - sum / n).abs() < 1e-6, "{space:?}, window {}: {t} vs {}", w.index, sum / n);
                 }
                 assert_eq!(p.times.len(), p.points.len());
+                assert_eq!(p.arrival, first, "{space:?}, window {}: each point's first kept event", w.index);
                 assert!(count.iter().all(|&c| c >= 1.0), "{space:?}: every point has a kept event");
             }
         }

@@ -298,6 +298,9 @@ pub struct WindowInput<'a> {
     /// Optional mean event time of each point, microseconds from the window's
     /// start: the local flow of step 3.
     pub times: Option<&'a [f64]>,
+    /// Optional time of each point's first event, microseconds from the
+    /// window's start: the local flow's velocity of tracked objects (step 5).
+    pub arrival: Option<&'a [f64]>,
     /// The sensor's size (the pixel grid of the points; points off it have
     /// no neighbours, and its border is where objects leave the view).
     pub resolution: Resolution,
@@ -826,10 +829,10 @@ impl Tracker {
         {
             return Err(TrackError::WeightsLength { points: pts.len(), weights: ws.len() });
         }
-        if let Some(ts) = w.times
-            && ts.len() != pts.len()
-        {
-            return Err(TrackError::TimesLength { points: pts.len(), times: ts.len() });
+        for ts in [w.times, w.arrival].into_iter().flatten() {
+            if ts.len() != pts.len() {
+                return Err(TrackError::TimesLength { points: pts.len(), times: ts.len() });
+            }
         }
         let mut grid = std::mem::take(&mut self.grid);
         // (every object's hull and centroid need finite points: a cluster of NaNs has neither;
@@ -1069,7 +1072,7 @@ impl Tracker {
             }
             let vel: Vec<[f64; 2]> = self.tracks.iter().map(|t| t.velocity.displacement(1.0)).collect();
             let flow_pick = |pi: usize, t: usize, grid: &PixelGrid| -> Option<usize> {
-                let g = local_time_gradient(grid, w.times?, pi)?;
+                let g = local_time_gradient(grid, w.times?, pi, f64::NEG_INFINITY)?;
                 let members = (0..n_tr).filter(|&j| in_group[j] && roots[j] == roots[t]);
                 flow_choice(g, members.map(|j| (j, vel[j])))
             };
@@ -1523,6 +1526,12 @@ impl Tracker {
                 if measured[i] != [false, false] {
                     t.velocity.update_axes(t.centroid, pc, dt, alpha, measured[i]);
                 }
+                // Its local flow (step 5): the velocity its points' edges move at.
+                if let Some(arrival) = w.arrival
+                    && let Some(vf) = flow_velocity(&grid, arrival, &group_pts[i], &body, w.t_end_us - w.t_start_us)
+                {
+                    t.velocity.blend(vf, alpha);
+                }
                 t.centroid = pc;
                 t.hull = ph;
                 t.mode = TrackMode::Tracking;
@@ -1959,6 +1968,71 @@ fn rank_extent(pts: &[[f64; 2]], idx: impl Iterator<Item = usize>) -> Option<[f6
     Some([x_lo, y_lo, x_hi, y_hi])
 }
 
+/// Points whose first event in the window came within this fraction of the window's length
+/// from its start are left out of [`flow_velocity`] (and of the gradients it fits): the window
+/// cut their events, so their first time is the window's start, not when the edge arrived.
+/// Measured on `crowd` (40 ms windows): 5 ms (an eighth) brought the disc's fitted speed to within
+/// 15 % of the truth; without the cut (or with the mean times) it came out 1.2-1.5 times too fast.
+const ARRIVAL_CUT: f64 = 0.125;
+
+/// Least number of body points with a local gradient for [`flow_velocity`].
+const FLOW_VELOCITY_MIN_POINTS: usize = 50;
+
+/// Least share of [`flow_velocity`]'s gradients that its velocity must explain (within
+/// [`FLOW_TOLERANCE`]); measured (with the arrival times in step 3 too): a half let a car's
+/// spurious vertical gradients through (`cars` MOTA 0.963 -> 0.950), 0.6 and 0.7 alike
+/// elsewhere.
+const FLOW_VELOCITY_INLIERS: f64 = 0.7;
+
+/// The velocity (px/s) of a tracked object from the local flow of its body points among
+/// `members`: the least-squares solution of `g . v = 1` over their arrival-time gradients
+/// ([`local_time_gradient`] of the first event times `arrival`, leaving out the points the
+/// window's start cut, [`ARRIVAL_CUT`] of `window_us`), solved again on the gradients it
+/// explains within [`FLOW_TOLERANCE`]. `None` with fewer than [`FLOW_VELOCITY_MIN_POINTS`]
+/// gradients, edges of one direction only (the normal equations' determinant below a twentieth
+/// of their trace squared: the aperture problem), or fewer than [`FLOW_VELOCITY_INLIERS`]
+/// explained. (At most 1,500 members are read, evenly spaced.)
+fn flow_velocity(
+    grid: &PixelGrid,
+    arrival: &[f64],
+    members: &[usize],
+    body: &[bool],
+    window_us: i64,
+) -> Option<[f64; 2]> {
+    let cut = ARRIVAL_CUT * window_us as f64;
+    let gs: Vec<[f64; 2]> = members
+        .iter()
+        .step_by(members.len().div_ceil(1500).max(1))
+        .filter(|&&m| body[m] && arrival[m] >= cut)
+        .filter_map(|&m| local_time_gradient(grid, arrival, m, cut))
+        .collect();
+    let solve = |gs: &mut dyn Iterator<Item = &[f64; 2]>| -> Option<([f64; 2], usize)> {
+        let (mut axx, mut axy, mut ayy, mut bx, mut by, mut n) = (0.0, 0.0, 0.0, 0.0, 0.0, 0usize);
+        for g in gs {
+            // (each gradient as its edge's unit normal and normal speed, `n . v = 1 / |g|`: every
+            // point weighs alike in px/s, however slow its edge)
+            let w = 1.0 / (g[0] * g[0] + g[1] * g[1]);
+            if !w.is_finite() {
+                continue;
+            }
+            axx += w * g[0] * g[0];
+            axy += w * g[0] * g[1];
+            ayy += w * g[1] * g[1];
+            bx += w * g[0];
+            by += w * g[1];
+            n += 1;
+        }
+        let det = axx * ayy - axy * axy;
+        let tr = axx + ayy;
+        (n >= FLOW_VELOCITY_MIN_POINTS && det > 0.05 * tr * tr)
+            .then(|| ([(ayy * bx - axy * by) / det, (axx * by - axy * bx) / det], n))
+    };
+    let (v0, _) = solve(&mut gs.iter())?;
+    let explains = |g: &&[f64; 2]| (g[0] * v0[0] + g[1] * v0[1] - 1.0).abs() < FLOW_TOLERANCE;
+    let (v, n) = solve(&mut gs.iter().filter(explains))?;
+    (n as f64 >= FLOW_VELOCITY_INLIERS * gs.len() as f64 && v.iter().all(|c| c.is_finite())).then_some(v)
+}
+
 /// Largest `|g . v - 1|` of the member the local flow picks ([`flow_choice`]): its velocity
 /// explains the edge's normal speed through the point within half.
 const FLOW_TOLERANCE: f64 = 0.5;
@@ -1987,10 +2061,10 @@ fn flow_choice(g: [f64; 2], members: impl Iterator<Item = (usize, [f64; 2])>) ->
     (b <= FLOW_TOLERANCE && second - b >= FLOW_MARGIN).then_some(j)
 }
 
-/// The gradient of the points' mean event times around point `pi` (a plane fitted over the
-/// 5 x 5 pixels around it), in seconds per pixel; `None` with fewer than 6 points there or a
-/// degenerate fit.
-fn local_time_gradient(grid: &PixelGrid, times: &[f64], pi: usize) -> Option<[f64; 2]> {
+/// The gradient of the points' event `times` (microseconds) around point `pi` (a plane fitted
+/// over the points in the 5 x 5 pixels around it whose time is at least `cut`), in seconds per
+/// pixel; `None` with fewer than 6 such points or a degenerate fit.
+fn local_time_gradient(grid: &PixelGrid, times: &[f64], pi: usize, cut: f64) -> Option<[f64; 2]> {
     let [x, y] = grid.at[pi];
     if x == u16::MAX {
         return None;
@@ -2013,6 +2087,9 @@ fn local_time_gradient(grid: &PixelGrid, times: &[f64], pi: usize) -> Option<[f6
                 continue;
             }
             let t = times[c as usize - 1];
+            if t < cut {
+                continue;
+            }
             let (fx, fy) = (dx as f64, dy as f64);
             n += 1.0;
             sx += fx;
@@ -2875,6 +2952,7 @@ pub(crate) mod tests {
             points: pts,
             weights: None,
             times: None,
+            arrival: None,
             resolution: RES,
         }
     }
@@ -3028,6 +3106,7 @@ pub(crate) mod tests {
                 points: &pts,
                 weights: None,
                 times: None,
+                arrival: None,
                 resolution: RES,
             };
             let o = tr.step(&w, &mut Lloyd).unwrap();
@@ -3372,6 +3451,7 @@ pub(crate) mod tests {
             points: p,
             weights: None,
             times: None,
+            arrival: None,
             resolution: RES,
         };
         let o = tr.step(&w(0, &[]), &mut Lloyd).unwrap();
@@ -3406,6 +3486,9 @@ pub(crate) mod tests {
         let bad = WindowInput { points: &pts, times: Some(&[1.0, 2.0]), ..w(4, &[]) };
         let e = tr.step(&bad, &mut Lloyd).unwrap_err();
         assert!(matches!(e, TrackError::TimesLength { times: 2, .. }), "{e}");
+        let bad = WindowInput { points: &pts, arrival: Some(&[]), ..w(4, &[]) };
+        let e = tr.step(&bad, &mut Lloyd).unwrap_err();
+        assert!(matches!(e, TrackError::TimesLength { times: 0, .. }), "{e}");
         // a window of NaN points is refused, naming the point (it would have no hull)
         let nan = [[1.0, 2.0], [f64::NAN, 3.0], [f64::NAN, f64::NAN]];
         let e = tr.step(&WindowInput { points: &nan, ..w(5, &[]) }, &mut Lloyd).unwrap_err();
@@ -3435,7 +3518,7 @@ pub(crate) mod tests {
         grid.fill(RES, &pts);
         grid.fill_cells();
         for pi in [0, 24, 48] {
-            let g = local_time_gradient(&grid, &times, pi).unwrap();
+            let g = local_time_gradient(&grid, &times, pi, f64::NEG_INFINITY).unwrap();
             assert!((g[0] - 40e-6).abs() < 1e-12 && (g[1] - 25e-6).abs() < 1e-12, "{pi}: {g:?}");
         }
         // One row: no plane (its y slope is undetermined).
@@ -3443,13 +3526,56 @@ pub(crate) mod tests {
         let mut grid = PixelGrid::default();
         grid.fill(RES, &row);
         grid.fill_cells();
-        assert_eq!(local_time_gradient(&grid, &times[..9], 4), None);
+        assert_eq!(local_time_gradient(&grid, &times[..9], 4, f64::NEG_INFINITY), None);
         // An isolated pixel and its few neighbours: too few points.
         let few = [[50.0, 50.0], [51.0, 50.0], [50.0, 51.0]];
         let mut grid = PixelGrid::default();
         grid.fill(RES, &few);
         grid.fill_cells();
-        assert_eq!(local_time_gradient(&grid, &times[..3], 0), None);
+        assert_eq!(local_time_gradient(&grid, &times[..3], 0, f64::NEG_INFINITY), None);
+    }
+
+    #[test]
+    fn the_local_flow_gives_a_tracked_objects_velocity_from_two_edge_directions() {
+        // An object moving at (400, 200) px/s, seen as two edges: a vertical one whose pixels
+        // the edge reaches at x / 400 s, and a horizontal one reached at y / 200 s (each alone
+        // tells only the speed across it: g . v = 1 for every v on a line).
+        let (vx, vy) = (400.0, 200.0);
+        let mut pts = Vec::new();
+        let mut arrival = Vec::new();
+        for i in 0..81 {
+            let (a, b) = ((i % 9) as f64, (i / 9) as f64);
+            pts.push([20.0 + a, 20.0 + b]);
+            arrival.push(10_000.0 + 1e6 * a / vx);
+            pts.push([60.0 + a, 20.0 + b]);
+            arrival.push(10_000.0 + 1e6 * b / vy);
+        }
+        let body = vec![true; pts.len()];
+        let mut grid = PixelGrid::default();
+        grid.fill(RES, &pts);
+        grid.fill_cells();
+        let all: Vec<usize> = (0..pts.len()).collect();
+        let v = flow_velocity(&grid, &arrival, &all, &body, 40_000).unwrap();
+        assert!((v[0] - vx).abs() < 1e-6 && (v[1] - vy).abs() < 1e-6, "{v:?}");
+        // One edge direction only: the aperture problem, no velocity.
+        let vertical: Vec<usize> = (0..pts.len()).step_by(2).collect();
+        assert_eq!(flow_velocity(&grid, &arrival, &vertical, &body, 40_000), None);
+        // Points the window's start cut (first event within an eighth of it) are left out:
+        // with the whole object before 5 ms (times scaled into 0.9-4.5 ms) there is nothing to fit.
+        let early: Vec<f64> = arrival.iter().map(|t| 0.09 * t).collect();
+        assert_eq!(flow_velocity(&grid, &early, &all, &body, 40_000), None);
+        // Times of another motion on a third of the horizontal edge's rows (wrong gradients
+        // there): still the object's velocity, from the gradients it explains.
+        let mut mixed = arrival.clone();
+        for (k, t) in mixed.iter_mut().enumerate() {
+            if k % 2 == 1 && (k / 2) / 9 < 3 {
+                *t = 10_000.0 + 1e6 * ((k / 2) % 9) as f64 / 50.0;
+            }
+        }
+        let v = flow_velocity(&grid, &mixed, &all, &body, 40_000).unwrap();
+        assert!((v[0] - vx).abs() < 0.05 * vx && (v[1] - vy).abs() < 0.05 * vy, "{v:?}");
+        // Not body points: not read.
+        assert_eq!(flow_velocity(&grid, &arrival, &all, &vec![false; pts.len()], 40_000), None);
     }
 
     #[test]

@@ -50,13 +50,26 @@ impl Velocity {
         }
     }
 
+    /// Blends in a velocity `raw` (px/s) measured otherwise than by a
+    /// displacement (the local flow of a tracked object, crate docs step 5), as
+    /// [`Velocity::update`] blends a displacement's. Needs an earlier
+    /// measurement, like [`Velocity::update_axes`]; a non-finite `raw` is ignored.
+    pub fn blend(&mut self, raw: [f64; 2], alpha: f64) {
+        if self.samples > 0 {
+            self.fold_raw(raw, alpha, [true, true]);
+        }
+    }
+
     /// The common body: the raw velocity on the `axes` blended in (the first
     /// sample is taken as it is).
     fn fold(&mut self, prev: [f64; 2], now: [f64; 2], dt_s: f64, alpha: f64, axes: [bool; 2]) {
         if !(dt_s.is_finite() && dt_s > 0.0) {
             return;
         }
-        let raw = [(now[0] - prev[0]) / dt_s, (now[1] - prev[1]) / dt_s];
+        self.fold_raw([(now[0] - prev[0]) / dt_s, (now[1] - prev[1]) / dt_s], alpha, axes);
+    }
+
+    fn fold_raw(&mut self, raw: [f64; 2], alpha: f64, axes: [bool; 2]) {
         if (0..2).any(|k| axes[k] && !raw[k].is_finite()) {
             return;
         }
@@ -106,5 +119,15 @@ mod tests {
         v.update([0.0, 0.0], [f64::INFINITY, 0.0], 0.01, 0.5);
         v.update_axes([0.0, 0.0], [0.0, f64::NAN], 0.01, 0.5, [false, true]);
         assert_eq!((v.get(), v.samples()), ([500.0, 200.0], 2));
+        // A velocity measured otherwise (the local flow) blends in like a displacement's, once
+        // there is an earlier measurement; a non-finite one is ignored.
+        let mut v = Velocity::new();
+        v.blend([100.0, 0.0], 0.5);
+        assert_eq!((v.get(), v.samples()), ([0.0, 0.0], 0), "no earlier measurement: ignored");
+        v.update([0.0, 0.0], [2.0, 0.0], 0.01, 0.5);
+        v.blend([100.0, 40.0], 0.5);
+        assert_eq!((v.get(), v.samples()), ([150.0, 20.0], 2));
+        v.blend([f64::NAN, 0.0], 0.5);
+        assert_eq!((v.get(), v.samples()), ([150.0, 20.0], 2));
     }
 }
