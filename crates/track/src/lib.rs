@@ -556,8 +556,8 @@
 //!   168 and MOTA 0.883 against 0.868 with it (it fixed those two seeds and
 //!   broke others).
 //! - **Many touching objects.** `crowd` (five objects, several in contact from
-//!   the first window): ids move between objects 1-11 times per seed with
-//!   k = 5 (61 on 16 seeds), for one to a few windows, on 15 seeds never for good:
+//!   the first window): ids move between objects 1-7 times per seed with
+//!   k = 5 (53 on 16 seeds), for one to a few windows, on 15 seeds never for good:
 //!   the disc and the box, touching in the first windows, are one linked
 //!   component and one object until window 9 or 10, when the disc gets its
 //!   own id (one switch on every seed); the hands' full coincidence (frame
@@ -576,20 +576,22 @@
 //!   3) but placed at the centroids and hulls of the points they got: 66
 //!   switches, accuracy 0.902, MOTA 0.920); the
 //!   disc meeting the ellipse (frames 83-98: 15 seeds before step 2b's lead,
-//!   2 since); seed 12, where the box turned while tracked inside a hand
+//!   none since the local flow's velocity); seed 12, where the box turned while tracked inside a hand
 //!   (step 2b's lead) and the box, the ellipse and the disc ended under each
 //!   other's ids. 16 seeds:
-//!   accuracy 0.920 (0.87-0.93), MOTA 0.942, 0.75-0.97, CLEAR-MOT id switches 21 (34
+//!   accuracy 0.923 (0.87-0.93), MOTA 0.950, 0.76-0.97, CLEAR-MOT id switches 19 (34
 //!   before session 21's rules, 18 before the lead), 5 ids on 15 seeds;
-//!   190 frames (16 seeds) accuracy 0.925 (0.92-0.94 each but seed 12, 0.81)
-//!   with 73 switches; before the local flow 0.917 with 129; before the lead
+//!   190 frames (16 seeds) accuracy 0.927 (0.93-0.94 each but seed 12, 0.81)
+//!   with 65 switches; before the local flow's velocity 0.925 with 73; before
+//!   the local flow 0.917 with 129; before the lead
 //!   0.921 with 150; before the
 //!   seen-apart rule of step 2 0.893 and 0.894 with 143 switches; before
 //!   the windows next to an overlap stopped updating velocities
 //!   ("Velocity") 0.883 and 0.869 with 159; before the quarter of step 2b
 //!   0.824 and 0.828 with 6 ids on most; before the component owners 0.756
 //!   and 0.777. Automatic k gives 6-9 ids for the five objects (120
-//!   frames, seeds 1-8: accuracy 0.890, MOTA 0.868; before step 3's local
+//!   frames, seeds 1-8: accuracy 0.893, MOTA 0.871; before the local flow's
+//!   velocity 0.890 and 0.868; before step 3's local
 //!   flow 0.882 and 0.868; before the lead of
 //!   step 2b 0.874 and 0.852; before the seen-apart
 //!   rule 0.784 and 0.615; before the end of an overlap stopped updating
