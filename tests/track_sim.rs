@@ -455,7 +455,8 @@ fn crowd_heavy() {
         return;
     }
     for (seed, h) in hybrid_beats_regular("crowd", 120, "5") {
-        assert!(h.median_err < 15.0, "seed {seed}: hybrid median centroid error {} px", h.median_err);
+        // 7.0 / 7.2 / 6.1 px (8.1 / 8.0 / 6.6 before the local flow's velocity of tracked objects)
+        assert!(h.median_err < 7.5, "seed {seed}: hybrid median centroid error {} px", h.median_err);
         assert!(h.accuracy > 0.9, "seed {seed}: hybrid accuracy {}", h.accuracy);
         assert_eq!(h.ids, 5, "seed {seed}: ids for the five objects");
         // 3 / 3 / 5 (7 / 5 / 7 before the local flow of step 3, 9 / 7 / 9 before the lead of
