@@ -1066,11 +1066,12 @@ impl Tracker {
             // off): there every point is some object's.
             let reach = if denoised { 0.5 * self.params.gate_px } else { 0.0 };
             // The local flow (the gradient of the points' event times) for the points the vote
-            // leaves undecided; the per-pixel point indices it reads are filled here.
-            if w.times.is_some() {
+            // leaves undecided here and for the tracked velocities of step 5: the per-pixel point
+            // indices it reads are filled here, for this window's points, whichever times are given.
+            if w.times.is_some() || w.arrival.is_some() {
                 grid.fill_cells();
             }
-            let vel: Vec<[f64; 2]> = self.tracks.iter().map(|t| t.velocity.displacement(1.0)).collect();
+            let vel: Vec<[f64; 2]> = self.tracks.iter().map(|t| t.velocity.get()).collect();
             let flow_pick = |pi: usize, t: usize, grid: &PixelGrid| -> Option<usize> {
                 let g = local_time_gradient(grid, w.times?, pi, f64::NEG_INFINITY)?;
                 let members = (0..n_tr).filter(|&j| in_group[j] && roots[j] == roots[t]);
@@ -2233,12 +2234,18 @@ fn edge_shifts(g: &EdgeGroup<'_>, pts: &[[f64; 2]], res: Resolution, margin: f64
     let reach = LEAD_REACH * margin;
     let mut lead_n = [0usize; 4];
     for &p in pts {
-        if !foreign.iter().any(|b| inside(p, b)) {
-            let (in_x, in_y) = ((p[0] >= u[0]) & (p[0] <= u[2]), (p[1] >= u[1]) & (p[1] <= u[3]));
-            lead_n[0] += usize::from(in_y & (p[0] < ub[0]) & (p[0] >= ub[0] - reach));
-            lead_n[1] += usize::from(in_x & (p[1] < ub[1]) & (p[1] >= ub[1] - reach));
-            lead_n[2] += usize::from(in_y & (p[0] > ub[2]) & (p[0] <= ub[2] + reach));
-            lead_n[3] += usize::from(in_x & (p[1] > ub[3]) & (p[1] <= ub[3] + reach));
+        let (in_x, in_y) = ((p[0] >= u[0]) & (p[0] <= u[2]), (p[1] >= u[1]) & (p[1] <= u[3]));
+        let strip = [
+            in_y & (p[0] < ub[0]) & (p[0] >= ub[0] - reach),
+            in_x & (p[1] < ub[1]) & (p[1] >= ub[1] - reach),
+            in_y & (p[0] > ub[2]) & (p[0] <= ub[2] + reach),
+            in_x & (p[1] > ub[3]) & (p[1] <= ub[3] + reach),
+        ];
+        // (the other tracks' boxes are asked only for the few points in a strip)
+        if strip.iter().any(|&s| s) && !foreign.iter().any(|b| inside(p, b)) {
+            for (n, s) in lead_n.iter_mut().zip(strip) {
+                *n += usize::from(s);
+            }
         }
     }
     // Per side, the member that may have lagged there.
@@ -3576,6 +3583,27 @@ pub(crate) mod tests {
         assert!((v[0] - vx).abs() < 0.05 * vx && (v[1] - vy).abs() < 0.05 * vy, "{v:?}");
         // Not body points: not read.
         assert_eq!(flow_velocity(&grid, &arrival, &all, &vec![false; pts.len()], 40_000), None);
+    }
+
+    #[test]
+    fn windows_with_one_kind_of_point_times_run() {
+        // The crossing scene with the points' mean times in even windows and their first times
+        // only in odd ones (a caller that has one or the other): every window's flow reads the
+        // per-pixel indices of its own points, filled for either kind (while the blobs merge a
+        // window holds fewer points than the one before; indices left from it would point past
+        // this window's times).
+        let mut tr = Tracker::new(TrackerParams::default(), 0).unwrap();
+        for t in 0..40 {
+            let (pts, _) = crossing(t);
+            let times: Vec<f64> = pts.iter().map(|p| 1000.0 + 100.0 * p[0]).collect();
+            let w = crossing_window(t, &pts);
+            let w = if t % 2 == 0 {
+                WindowInput { times: Some(&times), ..w }
+            } else {
+                WindowInput { arrival: Some(&times), ..w }
+            };
+            tr.step(&w, &mut Lloyd).unwrap();
+        }
     }
 
     #[test]
