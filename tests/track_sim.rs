@@ -466,6 +466,25 @@ fn crowd_heavy() {
     }
 }
 
+/// `crowd` seed 12 (120 frames, k = 5): the box turns (window 62) while tracked with a hand,
+/// is clustered for one window with too few points for an edge template, and is tracked with
+/// the hand again for 20 windows; the hand's edges must still be measured (crate docs, step 2b).
+/// Measured: accuracy 0.925, 4 label id switches (the structural one of the first windows among
+/// them), 5 ids, median centroid error 8.3 px; with the group left unmeasured while one member
+/// has no template: 0.870, 6 switches, 6 ids, 9.4 px (the box, the ellipse and the disc took
+/// each other's ids for good).
+#[test]
+fn crowd_turn_heavy() {
+    if !heavy() {
+        eprintln!("SKIPPED: crowd scene, seed 12 (set EVTRACK_HEAVY=1)");
+        return;
+    }
+    let h = measure(&sim("crowd", 120, 12), "hybrid", "5");
+    assert!(h.accuracy > 0.9, "accuracy {}", h.accuracy);
+    assert_eq!(h.ids, 5, "ids for the five objects");
+    assert!(h.switches <= 5, "label id switches {}", h.switches);
+}
+
 /// Automatic k (the silhouette's choice per window) on `hands` (120 frames)
 /// and `cars` (190 frames), seeds 1 and 2: as accurate as the fixed k of the
 /// scene, one id per true object, and no id switch on `cars`. Measured (accuracy,

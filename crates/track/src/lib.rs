@@ -198,6 +198,19 @@
 //!    The corrected centroid and the hull translated
 //!    with it are the track's state and the next prediction starts from them,
 //!    so the overlap ends when the corrected predictions separate.
+//!    A member without a template (its last clustered window held fewer than
+//!    400 of its points) is not measured, but the others of its group are (its
+//!    predicted hull box stands in for its size in the plausibility test).
+//!    Measured: with the whole group left unmeasured, as first set, `crowd`
+//!    seed 12's box, clustered for one window inside a hand just after it
+//!    turned (too few points for a template), was tracked with the hand for
+//!    20 windows with neither measured: both coasted on stale velocities (the
+//!    box 64 px from where it was), and when they came apart the box, the
+//!    ellipse and the disc took each other's ids for good. With the hand
+//!    measured: seed 12 accuracy 0.870 -> 0.920, MOTA 0.76 -> 0.90, 6 -> 5 ids
+//!    (`crowd` 16 seeds: accuracy 0.9227 -> 0.9261, MOTA 0.950 -> 0.960,
+//!    switches 53 -> 51; 190 frames: 0.9274 -> 0.9348, MOTA 0.954 -> 0.960;
+//!    the other seeds, `cars`, `hands` and automatic k unchanged).
 //!
 //!    *Lead.* One forward pull: when at least 100 points (outside the other
 //!    tracks' predicted boxes) lie beyond every member's predicted hull box on

@@ -69,8 +69,9 @@ pub(super) struct EdgeGroup<'a> {
     pub(super) pred: &'a [([f64; 2], Hull)],
     /// The group's tracks (indices into `pred`).
     pub(super) members: &'a [usize],
-    /// Per member: its edge template ([`track_edges`]) relative to its centroid.
-    pub(super) tpl: &'a [[f64; 4]],
+    /// Per member: its edge template ([`track_edges`]) relative to its centroid (`None`: it has
+    /// none, and is not measured).
+    pub(super) tpl: &'a [Option<[f64; 4]>],
     /// Per member: how many points its template's box held.
     pub(super) tpl_n: &'a [usize],
     /// Per member: its predicted step this window (velocity times `dt`), px.
@@ -119,7 +120,8 @@ pub(super) const LEAD_MIN_ADVANCE_PX: f64 = 1.0;
 /// `crowd` the disc on its circle, tracked with a hand, fell 24 px behind and its
 /// leading half was clustered with the ellipse ahead of it).
 ///
-/// A member is not measured while its predicted robust box holds fewer than
+/// A member without a template is not measured (the others of its group still
+/// are). A member is not measured while its predicted robust box holds fewer than
 /// [`MIN_SUPPORT`] of its template's `tpl_n` points, nor on a side where its
 /// predicted edge reaches within `margin` of the sensor's border (the
 /// outermost pixels of `res`).
@@ -152,10 +154,13 @@ pub(super) fn edge_shifts(
     near.truncate(m);
     let Some(e) = rank_extent(pts, near.iter().copied()) else { return out };
     // Support: points inside each member's predicted robust box.
+    // (a member without a template: an empty box)
     let boxes: Vec<[f64; 4]> = (0..n)
         .map(|m| {
             let c = pred[members[m]].0;
-            [c[0] + tpl[m][0], c[1] + tpl[m][1], c[0] + tpl[m][2], c[1] + tpl[m][3]]
+            tpl[m].map_or([f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY], |t| {
+                [c[0] + t[0], c[1] + t[1], c[0] + t[2], c[1] + t[3]]
+            })
         })
         .collect();
     let mut support = vec![0usize; n];
@@ -194,6 +199,7 @@ pub(super) fn edge_shifts(
     });
     let mut cnt = vec![[0u32; 2]; n];
     for (m, (o, measured)) in out.iter_mut().enumerate() {
+        let Some(tpl) = tpl[m] else { continue };
         if (support[m] as f64) < MIN_SUPPORT * tpl_n[m] as f64 {
             continue;
         }
@@ -202,8 +208,8 @@ pub(super) fn edge_shifts(
             let a = side % 2;
             // How far the predicted edge sticks out of the observed union.
             let sign = if side < 2 { -1.0 } else { 1.0 };
-            let beyond = sign * (c[a] + tpl[m][side] - e[side]);
-            let at_border = sign * (c[a] + tpl[m][side] - gr[side]) > -margin;
+            let beyond = sign * (c[a] + tpl[side] - e[side]);
+            let at_border = sign * (c[a] + tpl[side] - gr[side]) > -margin;
             if at_border {
                 continue;
             }
@@ -234,7 +240,7 @@ mod tests {
     /// [`edge_shifts`] of members `0..pred.len()` standing still (no lead), none foreign.
     fn shifts_of(
         pred: &[([f64; 2], Hull)],
-        tpl: &[[f64; 4]],
+        tpl: &[Option<[f64; 4]>],
         tpl_n: &[usize],
         pts: &[[f64; 2]],
     ) -> Vec<([f64; 2], [bool; 2])> {
@@ -259,7 +265,7 @@ mod tests {
 
         // Two members with the same template; the union spans 35..=65 on x.
         let pts = blob([50.0, 50.0], 30);
-        let tpl = [[-12.0, -12.0, 13.0, 13.0]; 2];
+        let tpl = [Some([-12.0, -12.0, 13.0, 13.0]); 2];
         let hull = |c: [f64; 2]| Hull::from_points(&blob(c, 30), 0.5).unwrap();
         // Member 0 predicted 2 px too far left (sticks out), member 1 inside.
         let pred = vec![([48.0, 50.0], hull([48.0, 50.0])), ([50.0, 50.0], hull([50.0, 50.0]))];
@@ -288,10 +294,25 @@ mod tests {
     }
 
     #[test]
+    fn a_member_without_a_template_leaves_the_others_measured() {
+        let pts = blob([50.0, 50.0], 30);
+        let t = [-12.0, -12.0, 13.0, 13.0];
+        let hull = |c: [f64; 2]| Hull::from_points(&blob(c, 30), 0.5).unwrap();
+        // Member 0 predicted 2 px too far left (it sticks out of the union), member 1 inside.
+        let pred = vec![([48.0, 50.0], hull([48.0, 50.0])), ([50.0, 50.0], hull([50.0, 50.0]))];
+        let s = shifts_of(&pred, &[Some(t), None], &[100, 0], &pts);
+        assert_eq!(s[0], ([2.0, 0.0], [true, false]), "measured beside a member without a template");
+        assert_eq!(s[1], ([0.0, 0.0], [false, false]));
+        // Without its own template the member sticking out is not measured.
+        let s = shifts_of(&pred, &[None, Some(t)], &[0, 100], &pts);
+        assert_eq!(s[0], ([0.0, 0.0], [false, false]));
+    }
+
+    #[test]
     fn edge_shifts_pull_a_lagging_member_forward_only_where_its_lead_is_seen() {
         // Member 0 predicted at x = 50 (where it is), member 1 at x = 80 but truly at 86: the
         // 6 columns of member 1 beyond both predicted boxes (x 96..=101, 186 points) are its lead.
-        let tpl = [[-12.0, -12.0, 13.0, 13.0]; 2];
+        let tpl = [Some([-12.0, -12.0, 13.0, 13.0]); 2];
         let hull = |c: [f64; 2]| Hull::from_points(&blob(c, 30), 0.5).unwrap();
         let pred = vec![([50.0, 50.0], hull([50.0, 50.0])), ([80.0, 50.0], hull([80.0, 50.0]))];
         let run = |ahead: f64, steps: [[f64; 2]; 2], foreign: &[[f64; 4]]| {

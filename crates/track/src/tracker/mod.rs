@@ -634,16 +634,23 @@ impl Tracker {
                 }
             }
             for (_, members) in &groups {
-                let tpl: Option<Vec<([f64; 4], usize)>> = members.iter().map(|&i| self.tracks[i].edges).collect();
-                let Some(tpl) = tpl else { continue };
-                let (tpl, tpl_n): (Vec<[f64; 4]>, Vec<usize>) = tpl.into_iter().unzip();
+                let tpl: Vec<Option<([f64; 4], usize)>> = members.iter().map(|&i| self.tracks[i].edges).collect();
+                // (members without a template are not measured, the others of their group are:
+                // edge_shifts)
+                if tpl.iter().all(|t| t.is_none()) {
+                    continue;
+                }
+                let tpl_n: Vec<usize> = tpl.iter().map(|t| t.map_or(0, |t| t.1)).collect();
+                let tpl: Vec<Option<[f64; 4]>> = tpl.iter().map(|t| t.map(|t| t.0)).collect();
                 // Plausible motion only: a member predicted to move more than
                 // MAX_STEP (without noise removal MAX_STEP_NOISY) of its own size per window is
                 // following clusters that jumped between objects, not an object.
                 let most = if denoised { MAX_STEP } else { MAX_STEP_NOISY };
                 let plausible = members.iter().zip(&tpl).all(|(&i, t)| {
                     let d = self.tracks[i].velocity.displacement(dt);
-                    d[0].abs() <= most * (t[2] - t[0]) && d[1].abs() <= most * (t[3] - t[1])
+                    // (without a template, its predicted hull's box)
+                    let size = t.unwrap_or_else(|| pred[i].1.bbox());
+                    d[0].abs() <= most * (size[2] - size[0]) && d[1].abs() <= most * (size[3] - size[1])
                 });
                 if !plausible {
                     continue;
