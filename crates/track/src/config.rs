@@ -23,6 +23,7 @@
 //! max_tracking_windows = 30
 //! gate_px = 60.0
 //! max_missed = 5
+//! confirm_windows = 1       # automatic k: new tracks confirmed at once; written only when above 1
 //! warm_from_predicted = true
 //! edge_margin_px = 3.0
 //! entry_touch_px = 0        # off; written to the file form only when set
@@ -273,6 +274,8 @@ pub struct TrackerFile {
     pub max_tracking_windows: Option<u32>,
     pub gate_px: Option<f64>,
     pub max_missed: Option<u32>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub confirm_windows: Option<u32>,
     pub warm_from_predicted: Option<bool>,
     pub edge_margin_px: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -376,6 +379,7 @@ impl PipelineConfig {
                 max_tracking_windows,
                 gate_px,
                 max_missed,
+                confirm_windows,
                 warm_from_predicted,
                 edge_margin_px,
                 entry_touch_px,
@@ -443,6 +447,7 @@ impl PipelineConfig {
                 max_tracking_windows: Some(t.max_tracking_windows),
                 gate_px: Some(t.gate_px),
                 max_missed: Some(t.max_missed),
+                confirm_windows: (t.confirm_windows > 1).then_some(t.confirm_windows),
                 warm_from_predicted: Some(t.warm_from_predicted),
                 edge_margin_px: Some(t.edge_margin_px),
                 entry_touch_px: (t.entry_touch_px > 0).then_some(t.entry_touch_px),
@@ -548,7 +553,13 @@ mod tests {
         assert_eq!(s.tracker_params().stray_px, Some(5.0));
         assert_eq!((s.tracker.body_neighbours, s.tracker.fragment_link_px), (3, 0));
         round_trips(&s);
-        for bad in ["stray_px = -1.0", "body_neighbours = 9"] {
+        // tentative tracks: off by default and then absent from the file form
+        assert!(!PipelineConfig::default().to_toml().contains("confirm_windows"));
+        let c = PipelineConfig::from_toml("[tracker]\nconfirm_windows = 2").unwrap();
+        assert_eq!(c.tracker.confirm_windows, 2);
+        assert!(c.to_toml().contains("confirm_windows = 2"));
+        round_trips(&c);
+        for bad in ["stray_px = -1.0", "body_neighbours = 9", "confirm_windows = 0"] {
             let e = PipelineConfig::from_toml(&format!("[tracker]\n{bad}")).unwrap_err().to_string();
             assert!(e.contains(bad.split(' ').next().unwrap()), "{e}");
         }

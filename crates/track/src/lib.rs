@@ -509,6 +509,23 @@
 //!    next unused id (ids are never reused); a track that gets no point for more
 //!    than `max_missed` (5) windows in a row ends (reported in
 //!    [`WindowOutput::ended`]); while missing it coasts on its prediction.
+//!    *Tentative tracks* (`confirm_windows`, default 1: off): with
+//!    `confirm_windows = n > 1` a track started after the first window with
+//!    objects is tentative until it has had points in `n` windows in a row: its
+//!    points are labelled 0, it is in no output (objects, overlaps, ended), it
+//!    ends at its first window without points, and once confirmed it takes the
+//!    next id (so ids stay dense). Measured with 2, `crowd` (120 frames, 16
+//!    seeds, silhouette k): 6.3 ids a seed for 5 objects, against 8.1 (the
+//!    one-window clumps a hand or the box sheds as they cross, each a track
+//!    that coasted 5 windows; what is left are clumps seen in 2-4 windows),
+//!    MOTA 0.850 -> 0.875, CLEAR-MOT id switches 52 -> 49, label id switches
+//!    111 -> 87, but accuracy 0.8954 -> 0.8893 (every entering object's first
+//!    window is lost, 0.13 % a seed; on seeds 2 and 9 the runs part later, when
+//!    a hand and the box cross, -4.3 and -4.8 %); `cars`
+//!    (4 seeds, each car entering once) accuracy 0.9704 -> 0.9658, MOTA 0.927
+//!    -> 0.909; `hands` unchanged. So it is off by default (per-event accuracy,
+//!    the paper's measure, decides the defaults) and there for a count of
+//!    objects. With fixed k the slots bound the tracks, and it does not apply.
 //! 6. **The first window** with points (and any window after all tracks ended) is
 //!    clustered cold.
 //!
@@ -570,7 +587,7 @@
 //!   broke others).
 //! - **Many touching objects.** `crowd` (five objects, several in contact from
 //!   the first window): ids move between objects 1-7 times per seed with
-//!   k = 5 (53 on 16 seeds), for one to a few windows, on 15 seeds never for good:
+//!   k = 5 (51 on 16 seeds), for one to a few windows, never for good:
 //!   the disc and the box, touching in the first windows, are one linked
 //!   component and one object until window 9 or 10, when the disc gets its
 //!   own id (one switch on every seed); the hands' full coincidence (frame
@@ -589,12 +606,14 @@
 //!   3) but placed at the centroids and hulls of the points they got: 66
 //!   switches, accuracy 0.902, MOTA 0.920); the
 //!   disc meeting the ellipse (frames 83-98: 15 seeds before step 2b's lead,
-//!   none since the local flow's velocity); seed 12, where the box turned while tracked inside a hand
-//!   (step 2b's lead) and the box, the ellipse and the disc ended under each
-//!   other's ids. 16 seeds:
-//!   accuracy 0.923 (0.87-0.93), MOTA 0.950, 0.76-0.97, CLEAR-MOT id switches 19 (34
-//!   before session 21's rules, 18 before the lead), 5 ids on 15 seeds;
-//!   190 frames (16 seeds) accuracy 0.927 (0.93-0.94 each but seed 12, 0.81)
+//!   none since the local flow's velocity). 16 seeds:
+//!   accuracy 0.926 (0.920-0.93), MOTA 0.960 (0.90-0.97), CLEAR-MOT id switches
+//!   16, one a seed, the disc and the box's merge above (19 and seed 12 at
+//!   0.870 before step 2b measured the members beside one without a template:
+//!   the box, tracked inside a hand, had left the three of them coasting; 34
+//!   before session 21's rules, 18 before the lead), 5 ids on every seed;
+//!   190 frames (16 seeds) accuracy 0.935 (0.924-0.94; 0.927 with seed 12 at
+//!   0.81 before the template-less member), MOTA 0.953, 5-7 ids,
 //!   with 65 switches; before the local flow's velocity 0.925 with 73; before
 //!   the local flow 0.917 with 129; before the lead
 //!   0.921 with 150; before the
@@ -602,8 +621,10 @@
 //!   the windows next to an overlap stopped updating velocities
 //!   ("Velocity") 0.883 and 0.869 with 159; before the quarter of step 2b
 //!   0.824 and 0.828 with 6 ids on most; before the component owners 0.756
-//!   and 0.777. Automatic k gives 6-9 ids for the five objects (120
-//!   frames, seeds 1-8: accuracy 0.893, MOTA 0.871; before the local flow's
+//!   and 0.777. Automatic k gives 6-10 ids for the five objects (120
+//!   frames, seeds 1-8: accuracy 0.896, MOTA 0.865; 5-7 with tentative tracks,
+//!   step 5; 16 seeds: 0.895, 0.850; 0.893 and 0.871 before step 2b's
+//!   template-less member; before the local flow's
 //!   velocity 0.890 and 0.868; before step 3's local
 //!   flow 0.882 and 0.868; before the lead of
 //!   step 2b 0.874 and 0.852; before the seen-apart
@@ -622,6 +643,14 @@
 //!   most of its own pixels among the 3 x 3 around p - d (for the hands'
 //!   full coincidence): `cars` accuracy 0.981 -> 0.983, `crowd` 0.912 ->
 //!   0.913 but 110 -> 117 switches, `hands` 0.943 -> 0.934 with 2 switches.
+//! - **Young tracks' shorter coasting, measured and not kept.** With automatic k, a track
+//!   seen in fewer windows than `max_missed` ending after as many windows without points
+//!   as it had points in (the clumps a hand or the box sheds while they cross coast 5
+//!   windows as false positives): `crowd` (16 seeds) MOTA 0.850 -> 0.876, CLEAR-MOT id
+//!   switches 52 -> 45, accuracy 0.8954 -> 0.8945, `hands` and `cars` unchanged; but on
+//!   the real street recording a clump's track that ended sooner changed the assignment
+//!   two windows later: the two cars that come close at the end went to two clumps'
+//!   ids (`tests/track_street.rs` `street_auto_k` fails).
 //! - **Automatic k costs** a clustering per candidate k and window, on a
 //!   seeded sample of 2000 of the window's body points (the sample the
 //!   silhouette scores; evtrack-cluster's `select_k_on_sample`), then the

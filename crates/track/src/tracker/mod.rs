@@ -128,6 +128,14 @@ pub struct TrackerParams {
     /// Automatic k: a track that gets no cluster for more than this many
     /// windows in a row ends (default 5).
     pub max_missed: u32,
+    /// Automatic k: a new track (after the first window with objects) is
+    /// tentative until it has had points in this many windows in a row: its
+    /// points are labelled 0 and it is not reported, and it ends at its first
+    /// window without points; once confirmed it gets the next id (default 1:
+    /// every new track is confirmed at once; 2 drops the one-window clumps
+    /// that would each take an id, and costs every object that enters its
+    /// first window). See the crate docs, step 6.
+    pub confirm_windows: u32,
     /// Warm-start from the predicted centroids `c + v dt` (true, default) or
     /// from the previous centroids `c` as the paper describes (false).
     pub warm_from_predicted: bool,
@@ -192,6 +200,7 @@ impl Default for TrackerParams {
             max_tracking_windows: 30,
             gate_px: 60.0,
             max_missed: 5,
+            confirm_windows: 1,
             warm_from_predicted: true,
             edge_margin_px: 3.0,
             min_adjacent: None,
@@ -251,6 +260,9 @@ impl TrackerParams {
                 Err(TrackError::OutOfRange { name, value: v, accepted: "a finite value >= 0" })
             }
         };
+        if self.confirm_windows == 0 {
+            return Err(TrackError::OutOfRange { name: "confirm_windows", value: 0.0, accepted: "at least 1" });
+        }
         nonneg("hull_buffer", self.hull_buffer)?;
         nonneg("gate_px", self.gate_px)?;
         nonneg("edge_margin_px", self.edge_margin_px)?;
@@ -289,6 +301,10 @@ pub trait Clusterer {
     /// Chooses k in `min..=max` for `points` (highest mean silhouette).
     fn choose_k(&mut self, points: &[[f64; 2]], min: usize, max: usize, seed: u64) -> Result<usize, TrackError>;
 }
+
+/// First internal id of the tentative tracks (automatic k's new tracks, step 6), above every
+/// public id.
+const TENTATIVE_BASE: u32 = 1 << 31;
 
 /// One window as the tracker sees it.
 #[derive(Debug, Clone, Copy)]
@@ -362,6 +378,11 @@ struct Track {
     /// Tracked last window in a group whose points held two or more established linked
     /// components (the objects were apart in the image): the group's overlap ends (step 2).
     apart: bool,
+    /// Windows in which it had points (saturating).
+    seen_windows: u32,
+    /// Its id in the outputs: the same as `id` for a confirmed track, 0 while it is tentative
+    /// (step 6: automatic k's new tracks, whose internal ids lie from [`TENTATIVE_BASE`]).
+    public: u32,
 }
 
 impl Track {
@@ -378,6 +399,8 @@ pub struct Tracker {
     params: TrackerParams,
     tracks: Vec<Track>,
     next_id: u32,
+    /// Internal id of the next tentative track, from [`TENTATIVE_BASE`].
+    next_tentative: u32,
     last_t: Option<f64>,
     pairs: HashSet<(u32, u32)>,
     /// Pairs of tracks known to be distinct objects (the fragment rule, step
@@ -405,6 +428,7 @@ impl Tracker {
             params,
             tracks: Vec::new(),
             next_id: 1,
+            next_tentative: TENTATIVE_BASE,
             last_t: None,
             pairs: HashSet::new(),
             suppressed: HashSet::new(),
@@ -421,9 +445,9 @@ impl Tracker {
         &self.params
     }
 
-    /// Ids of the live tracks.
+    /// Ids of the live tracks (not the tentative ones, which have none yet).
     pub fn live_ids(&self) -> Vec<u32> {
-        self.tracks.iter().map(|t| t.id).collect()
+        self.tracks.iter().filter(|t| t.public != 0).map(|t| t.public).collect()
     }
 
     /// Whether two live tracks' hull bounding boxes are closer than the
@@ -1225,6 +1249,7 @@ impl Tracker {
         // the hulls of the tracks seen this window, for the gate's last-seen test
         for t in self.tracks.iter_mut().filter(|t| t.missed == 0) {
             t.seen.clone_from(&t.hull);
+            t.seen_windows = t.seen_windows.saturating_add(1);
         }
         let mut counts_map: Vec<(u32, usize)> =
             self.tracks.iter().zip(&counts_by_track).map(|(t, &c)| (t.id, c)).collect();
@@ -1262,8 +1287,14 @@ impl Tracker {
                 ended.push(self.tracks[v].id);
             }
             let (b, c, h, left) = geometry(&mem, &mut comp);
-            let id = self.next_id;
-            self.next_id += 1;
+            let tentative = capacity.is_none() && self.params.confirm_windows > 1 && self.last_t.is_some();
+            let id = if tentative {
+                self.next_tentative = self.next_tentative.saturating_add(1);
+                self.next_tentative - 1
+            } else {
+                self.next_id += 1;
+                self.next_id - 1
+            };
             label_object(&mut labels, &mem, &left, &h, id);
             counts_map.push((id, mem.len()));
             self.tracks.push(Track {
@@ -1278,21 +1309,29 @@ impl Tracker {
                 seen: h,
                 before: Velocity::new(),
                 apart: false,
+                seen_windows: 1,
+                public: if tentative { 0 } else { id },
             });
             clustered.push((id, b, c));
         }
 
         // 6. End lost tracks (automatic k), and the tracks that gave their
         //    slot to a new object (fixed k).
+        // Public ids of the tracks that end (a tentative track that ends had none).
+        let mut ended_public: Vec<u32> = Vec::new();
         if capacity.is_none() || !ended.is_empty() {
             let max_missed = self.params.max_missed;
             let auto = capacity.is_none();
             let freed = ended.clone();
             ended.clear();
             self.tracks.retain(|t| {
-                let keep = !freed.contains(&t.id) && (!auto || t.missed <= max_missed);
+                let most = if t.public == 0 { 0 } else { max_missed };
+                let keep = !freed.contains(&t.id) && (!auto || t.missed <= most);
                 if !keep {
                     ended.push(t.id);
+                    if t.public != 0 {
+                        ended_public.push(t.public);
+                    }
                 }
                 keep
             });
@@ -1302,6 +1341,12 @@ impl Tracker {
                 self.held.retain(|(a, b)| !ended.contains(a) && !ended.contains(b));
                 self.distinct.retain(|(a, b)| !ended.contains(a) && !ended.contains(b));
             }
+        }
+        // A tentative track seen in `confirm_windows` windows in a row is confirmed: the next id.
+        let confirm = self.params.confirm_windows;
+        for t in self.tracks.iter_mut().filter(|t| t.public == 0 && t.missed == 0 && t.seen_windows >= confirm) {
+            t.public = self.next_id;
+            self.next_id += 1;
         }
         // Held pairs (step 2) whose clusters lie mostly in one linked component touch again: an
         // overlap may start anew.
@@ -1376,15 +1421,29 @@ impl Tracker {
 
         self.grid = grid;
 
-        let mut order: Vec<usize> = (0..self.tracks.len()).collect();
-        order.sort_by_key(|&i| self.tracks[i].id);
+        // The outputs use the public ids: a tentative track's points are labelled 0, and it is
+        // not reported.
+        if self.tracks.iter().any(|t| t.public != t.id) || ended.iter().any(|&e| e >= TENTATIVE_BASE) {
+            let public = |id: u32| self.tracks.iter().find(|t| t.id == id).map_or(0, |t| t.public);
+            for l in labels.iter_mut().filter(|l| **l >= TENTATIVE_BASE) {
+                *l = public(*l);
+            }
+            overlaps.retain(|o| public(o.a) != 0 && public(o.b) != 0);
+            for o in &mut overlaps {
+                let (a, b) = (public(o.a), public(o.b));
+                (o.a, o.b) = (a.min(b), a.max(b));
+            }
+        }
+        let ended = ended_public;
+        let mut order: Vec<usize> = (0..self.tracks.len()).filter(|&i| self.tracks[i].public != 0).collect();
+        order.sort_by_key(|&i| self.tracks[i].public);
         let objects: Vec<ObjectState> = order
             .iter()
             .map(|&i| {
                 let t = &self.tracks[i];
                 ObjectState {
                     window: w.index,
-                    id: t.id,
+                    id: t.public,
                     mode: t.mode,
                     centroid: t.centroid,
                     velocity: t.velocity.get(),
@@ -1392,8 +1451,10 @@ impl Tracker {
                 }
             })
             .collect();
-        let counts =
-            objects.iter().map(|o| counts_map.iter().find(|(id, _)| *id == o.id).map_or(0, |(_, c)| *c)).collect();
+        let counts = order
+            .iter()
+            .map(|&i| counts_map.iter().find(|(id, _)| *id == self.tracks[i].id).map_or(0, |(_, c)| *c))
+            .collect();
         Ok(WindowOutput { labels, objects, counts, overlaps, ended })
     }
 }
@@ -2166,6 +2227,51 @@ pub(crate) mod tests {
         assert_eq!(ids_seen[14], vec![1, 2]);
         assert_eq!(ids_seen[15], vec![1]);
         assert_eq!(ids_seen[19], vec![1]);
+    }
+
+    /// Automatic k: with `confirm_windows = 2` a one-window clump gets no id (its points are
+    /// labelled 0, it is never reported, not even as ended), and an object that stays gets the
+    /// next id from its second window on; with 1 the clump is a track that coasts `max_missed`
+    /// windows.
+    #[test]
+    fn auto_k_tentative_tracks() {
+        for confirm in [1, 2] {
+            let params = TrackerParams {
+                clusters: ClusterCount::Auto { min: 1, max: 4 },
+                confirm_windows: confirm,
+                ..TrackerParams::default()
+            };
+            let mut tr = Tracker::new(params, 0).unwrap();
+            for t in 0..14u32 {
+                // Object 1 always; a clump in window 3 only; an object from window 10 on.
+                let mut pts = blob([30.0 + f64::from(t), 30.0], 6);
+                let first = pts.len();
+                if t == 3 {
+                    pts.extend(blob([150.0, 100.0], 6));
+                }
+                if t >= 10 {
+                    pts.extend(blob([250.0, 60.0 + f64::from(t)], 6));
+                }
+                let w = WindowInput { points: &pts, ..crossing_window(t as usize, &pts) };
+                let o = tr.step(&w, &mut Lloyd).unwrap();
+                let ids: Vec<u32> = o.objects.iter().map(|s| s.id).collect();
+                assert!(o.labels[..first].iter().all(|&l| l == 1), "confirm {confirm}, window {t}");
+                let rest: Vec<u32> = o.labels[first..].to_vec();
+                match (confirm, t) {
+                    (1, 3) => assert!(ids == [1, 2] && rest.iter().all(|&l| l == 2)),
+                    (1, 4..=8) => assert!(ids == [1, 2] && o.ended.is_empty()),
+                    // its 6th window without points
+                    (1, 9) => assert!(ids == [1] && o.ended == [2]),
+                    (1, 10..) => assert!(ids == [1, 3] && rest.iter().all(|&l| l == 3), "window {t}: {ids:?}"),
+                    (2, 3) => assert!(ids == [1] && rest.iter().all(|&l| l == 0) && o.ended.is_empty()),
+                    (2, 10) => assert!(ids == [1] && rest.iter().all(|&l| l == 0), "{ids:?}"),
+                    (2, 11..) => assert!(ids == [1, 2] && rest.iter().all(|&l| l == 2), "window {t}: {ids:?}"),
+                    _ => assert!(ids == [1] && o.ended.is_empty() && rest.is_empty(), "confirm {confirm}, window {t}"),
+                }
+            }
+        }
+        let bad = TrackerParams { confirm_windows: 0, ..TrackerParams::default() };
+        assert!(Tracker::new(bad, 0).is_err());
     }
 
     /// Fixed k: an object that leaves the view ends its track, an object that appears far from
