@@ -55,7 +55,10 @@ enum Command {
     /// from the track it would be matched to (its predicted and last-seen hull), is a new object
     /// with a new id (ids are never reused). With a fixed --clusters K at most K objects at once:
     /// the track missing longest gives its place up after 2 windows without points, until then
-    /// the new object's events are labelled 0. The rules: the evtrack-track crate docs.
+    /// the new object's events are labelled 0. With --clusters auto a track ends after 5 windows
+    /// without points (tracker.max_missed); with tracker.confirm_windows = 2 in the --config file
+    /// a new object gets its id only in its second window in a row (its first is labelled 0), so
+    /// clumps seen for one window take no id. The rules: the evtrack-track crate docs.
     ///
     /// Defaults: k-means, hybrid, DBSCAN noise removal with the elbow eps, 2 clusters, APS windows
     /// (33 ms windows for a recording without APS frames); --print-config prints every setting.
