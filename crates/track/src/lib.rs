@@ -437,17 +437,20 @@
 //!    the view) is reseeded at the pool point farthest from the other seeds
 //!    (the farthest-point step of k-means++), so it does not drag a cluster
 //!    across the sensor. *With fixed k every fit* (warm or cold), *with
-//!    automatic k the cold fits* (a warm fit keeps cluster `i` for track `i`)
+//!    automatic k the cold fits* (a warm fit keeps cluster `i` for track `i`,
+//!    gated as below but for the leaving test)
 //!    are matched to the non-grouped tracks by an optimal
 //!    assignment (Hungarian, [`evtrack_core::hungarian`]) on the distance between
 //!    cluster centroid and predicted track centroid (so a warm fit that
 //!    swapped two objects does not swap their ids). *Gate* (with automatic k
-//!    for the cold fits, and with fixed k in hybrid mode; regular mode with
+//!    for every fit, and with fixed k in hybrid mode; regular mode with
 //!    fixed k, the paper's baseline, carries ids by the assignment alone): a
 //!    match whose cluster centroid lies farther than `gate_px` (60 px) from
 //!    the track's predicted centroid, from its predicted hull and from its
 //!    hull of the last window it had points is refused, and the cluster is a
-//!    new object (step 5). So a slot's track whose object left or vanished
+//!    new object (step 5; on automatic k's warm fits, where it keeps an object
+//!    that enters while a clump's track coasts far away from taking that id,
+//!    no change on `hands`, `cars`, `crowd` or the street recording). So a slot's track whose object left or vanished
 //!    does not hand its id to an object entering elsewhere, while a large or
 //!    fast object's cluster may move by more than 60 px between windows
 //!    (it stays on or near its predicted hull), and a track that coasted on a

@@ -926,10 +926,21 @@ impl Tracker {
                 // objects[r] -> index into `free`
                 let map_objects = |objects: &[usize], cent: &[[f64; 2]]| -> Result<Vec<Option<usize>>, TrackError> {
                     Ok(if warm_ok && matches!(self.params.clusters, ClusterCount::Auto { .. }) {
-                        // (cluster c continues track free[c], leaving or not: the leaving test of
-                        // the gate below measured here too, crowd with automatic k MOTA 0.47 ->
-                        // 0.44)
-                        objects.iter().map(|&c| Some(c)).collect()
+                        // Cluster c continues track free[c], leaving or not (the leaving test of the
+                        // gate below measured here too: crowd with automatic k MOTA 0.47 -> 0.44),
+                        // unless it lies beyond the gate of it (the rest of the gate below): then
+                        // it is a new object (an object entering while a clump's track coasted far
+                        // away took that track's id).
+                        let gate = self.params.gate_px;
+                        objects
+                            .iter()
+                            .map(|&c| {
+                                let far = dist(cent[c], pred[free[c]].0) > gate
+                                    && !pred[free[c]].1.within(cent[c], gate)
+                                    && !self.tracks[free[c]].seen.within(cent[c], gate);
+                                (!far).then_some(c)
+                            })
+                            .collect()
                     } else {
                         let cols = free.len();
                         let rows = objects.len();
@@ -2272,6 +2283,31 @@ pub(crate) mod tests {
         }
         let bad = TrackerParams { confirm_windows: 0, ..TrackerParams::default() };
         assert!(Tracker::new(bad, 0).is_err());
+    }
+
+    /// Automatic k's warm fits are gated: an object that enters while a clump's track coasts far
+    /// away, the fit warm from both tracks, gets a new id, not the clump's.
+    #[test]
+    fn auto_k_warm_fits_are_gated() {
+        let params = TrackerParams { clusters: ClusterCount::Auto { min: 1, max: 4 }, ..TrackerParams::default() };
+        let mut tr = Tracker::new(params, 0).unwrap();
+        for t in 0..8u32 {
+            let mut pts = blob([30.0 + f64::from(t), 30.0], 6);
+            let first = pts.len();
+            if t == 3 {
+                pts.extend(blob([150.0, 100.0], 6));
+            }
+            if t >= 5 {
+                pts.extend(blob([250.0, 60.0 + f64::from(t)], 6));
+            }
+            let o = tr.step(&crossing_window(t as usize, &pts), &mut Lloyd).unwrap();
+            let ids: Vec<u32> = o.objects.iter().map(|s| s.id).collect();
+            if t >= 5 {
+                // the clump's track 2 still coasts (5 windows), 100 px from the new object
+                assert_eq!(ids, [1, 2, 3], "window {t}");
+                assert!(o.labels[first..].iter().all(|&l| l == 3), "window {t}");
+            }
+        }
     }
 
     /// Fixed k: an object that leaves the view ends its track, an object that appears far from
