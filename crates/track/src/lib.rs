@@ -357,15 +357,28 @@
 //!    *owned* by the largest of those clusters (ties: the first) or, when some
 //!    of them are matched to tracks known *distinct* (below) from another of
 //!    them, by each of those (objects that touch stay apart). A body point in
-//!    a component owned by its own cluster stays; in a component owned by
-//!    others it goes to the owner, and among several owners the
+//!    a component owned by its own cluster alone stays; in a component owned by
+//!    others it goes to the owner, and among several owners (its own cluster
+//!    among them or not) the
 //!    motion-compensated vote of step 3 decides (the owner whose track's
 //!    pixels of the previous window, moved by its displacement this window,
 //!    hold the point, when exactly one does and the previous window's labels
 //!    were kept), else the owner whose cluster centroid is nearest (k-means
 //!    often halves two cars as they first touch, and the nearest
 //!    half-centroid alone gave half of one car to the other: `cars` k = 5
-//!    seed 5, 10 id switches, 1 with the vote). The other points (not body,
+//!    seed 5, 10 id switches, 1 with the vote; a point of one of the owners
+//!    that no single vote claims stays with it). The vote for the owners' own
+//!    points: k-means cuts a large object touching a small one halfway between
+//!    their centroids, inside the large one, and those columns had kept the
+//!    small one's id (a hand and the box after their overlap on `crowd`); with
+//!    it, `crowd` (120 frames, 16 seeds, k = 5) accuracy 0.9261 -> 0.9310, MOTA
+//!    0.960 -> 0.970, label id switches 51 -> 26; 190 frames 0.9347 -> 0.9388,
+//!    MOTA 0.953 -> 0.963, 65 -> 43; automatic k 0.8954 -> 0.9051, MOTA 0.850
+//!    -> 0.883, CLEAR-MOT id switches 52 -> 29; `cars` with automatic k (8
+//!    seeds) 0.9713 -> 0.9765; `cars` with k = 4 and 5, `hands`, and the other
+//!    algorithms on `crowd` unchanged; on the street recording with k = 3 the
+//!    two cars that meet at the end pass each other (before it they bounced
+//!    back, each leaving with the other's id). The other points (not body,
 //!    or in a component nobody owns) stay with their cluster, unless it owns
 //!    no component (a fragment): then they go, as above, to the owner of the
 //!    component its body lies mostly in. The clusters are then matched to the
@@ -518,15 +531,15 @@
 //!    points are labelled 0, it is in no output (objects, overlaps, ended), it
 //!    ends at its first window without points, and once confirmed it takes the
 //!    next id (so ids stay dense). Measured with 2, `crowd` (120 frames, 16
-//!    seeds, silhouette k): 6.3 ids a seed for 5 objects, against 8.1 (the
+//!    seeds, silhouette k): 6.2 ids a seed for 5 objects, against 7.8 (the
 //!    one-window clumps a hand or the box sheds as they cross, each a track
 //!    that coasted 5 windows; what is left are clumps seen in 2-4 windows),
-//!    MOTA 0.850 -> 0.875, CLEAR-MOT id switches 52 -> 49, label id switches
-//!    111 -> 87, but accuracy 0.8954 -> 0.8893 (every entering object's first
-//!    window is lost, 0.13 % a seed; on seeds 2 and 9 the runs part later, when
-//!    a hand and the box cross, -4.3 and -4.8 %); `cars`
-//!    (4 seeds, each car entering once) accuracy 0.9704 -> 0.9658, MOTA 0.927
-//!    -> 0.909; `hands` unchanged. So it is off by default (per-event accuracy,
+//!    MOTA 0.883 -> 0.890, label id switches 80 -> 67, but CLEAR-MOT id
+//!    switches 29 -> 34 and accuracy 0.9051 -> 0.8982 (every entering object's
+//!    first window is lost, 0.13 % a seed; on seed 2 the run parts later, when
+//!    a hand and the box cross, -11 %, on seed 8 +2 %); `cars` (8 seeds, each
+//!    car entering once) accuracy 0.9765 -> 0.9721, MOTA 0.937
+//!    -> 0.920; `hands` unchanged. So it is off by default (per-event accuracy,
 //!    the paper's measure, decides the defaults) and there for a count of
 //!    objects. With fixed k the slots bound the tracks, and it does not apply.
 //! 6. **The first window** with points (and any window after all tracks ended) is
@@ -589,12 +602,14 @@
 //!   168 and MOTA 0.883 against 0.868 with it (it fixed those two seeds and
 //!   broke others).
 //! - **Many touching objects.** `crowd` (five objects, several in contact from
-//!   the first window): ids move between objects 1-7 times per seed with
-//!   k = 5 (51 on 16 seeds), for one to a few windows, never for good:
+//!   the first window): ids move between objects 1-5 times per seed with
+//!   k = 5 (26 on 16 seeds, 1 on 12 of them; 51 before the owners' own points
+//!   went by the vote, step 4), for one to a few windows, never for good:
 //!   the disc and the box, touching in the first windows, are one linked
 //!   component and one object until window 9 or 10, when the disc gets its
 //!   own id (one switch on every seed); the hands' full coincidence (frame
-//!   50: 10 seeds before step 3's local flow, 2 since); a hand and the box crossing (frames 67-82, 13 seeds:
+//!   50: 10 seeds before step 3's local flow, 2 since); a hand and the box crossing (frames 67-82, 13 seeds
+//!   before the owners' vote, 3 since:
 //!   the hand's events take the box's id for two or three windows, as the
 //!   ellipse comes near and the three-object rule of step 2 clusters them
 //!   while they still overlap; keeping the pair tracked and clustering only
@@ -610,23 +625,25 @@
 //!   switches, accuracy 0.902, MOTA 0.920); the
 //!   disc meeting the ellipse (frames 83-98: 15 seeds before step 2b's lead,
 //!   none since the local flow's velocity). 16 seeds:
-//!   accuracy 0.926 (0.920-0.93), MOTA 0.960 (0.90-0.97), CLEAR-MOT id switches
+//!   accuracy 0.931 (0.920-0.934), MOTA 0.970 (0.96-0.97; 0.926 and 0.960
+//!   before the owners' vote), CLEAR-MOT id switches
 //!   16, one a seed, the disc and the box's merge above (19 and seed 12 at
 //!   0.870 before step 2b measured the members beside one without a template:
 //!   the box, tracked inside a hand, had left the three of them coasting; 34
 //!   before session 21's rules, 18 before the lead), 5 ids on every seed;
-//!   190 frames (16 seeds) accuracy 0.935 (0.924-0.94; 0.927 with seed 12 at
-//!   0.81 before the template-less member), MOTA 0.953, 5-7 ids,
-//!   with 65 switches; before the local flow's velocity 0.925 with 73; before
+//!   190 frames (16 seeds) accuracy 0.939 (0.932-0.941; 0.935 before the
+//!   owners' vote, 0.927 with seed 12 at 0.81 before the template-less
+//!   member), MOTA 0.963, 5-7 ids, with 43 switches (65 before the vote); before the local flow's velocity 0.925 with 73; before
 //!   the local flow 0.917 with 129; before the lead
 //!   0.921 with 150; before the
 //!   seen-apart rule of step 2 0.893 and 0.894 with 143 switches; before
 //!   the windows next to an overlap stopped updating velocities
 //!   ("Velocity") 0.883 and 0.869 with 159; before the quarter of step 2b
 //!   0.824 and 0.828 with 6 ids on most; before the component owners 0.756
-//!   and 0.777. Automatic k gives 6-10 ids for the five objects (120
-//!   frames, seeds 1-8: accuracy 0.896, MOTA 0.865; 5-7 with tentative tracks,
-//!   step 5; 16 seeds: 0.895, 0.850; 0.893 and 0.871 before step 2b's
+//!   and 0.777. Automatic k gives 6-9 ids for the five objects (120
+//!   frames, seeds 1-8: accuracy 0.907, MOTA 0.894; fewer with tentative
+//!   tracks, step 5; 16 seeds: 0.905, 0.883; 0.896 and 0.865 before the
+//!   owners' vote of step 4; 0.893 and 0.871 before step 2b's
 //!   template-less member; before the local flow's
 //!   velocity 0.890 and 0.868; before step 3's local
 //!   flow 0.882 and 0.868; before the lead of
@@ -646,7 +663,8 @@
 //!   most of its own pixels among the 3 x 3 around p - d (for the hands'
 //!   full coincidence): `cars` accuracy 0.981 -> 0.983, `crowd` 0.912 ->
 //!   0.913 but 110 -> 117 switches, `hands` 0.943 -> 0.934 with 2 switches.
-//! - **Young tracks' shorter coasting, measured and not kept.** With automatic k, a track
+//! - **Young tracks' shorter coasting, measured and not kept** (before the owners' vote of
+//!   step 4). With automatic k, a track
 //!   seen in fewer windows than `max_missed` ending after as many windows without points
 //!   as it had points in (the clumps a hand or the box sheds while they cross coast 5
 //!   windows as false positives): `crowd` (16 seeds) MOTA 0.850 -> 0.876, CLEAR-MOT id

@@ -1061,6 +1061,8 @@ impl Tracker {
                     // previous window, moved by its displacement, hold it, when exactly one does;
                     // otherwise to the owner whose cluster centroid is nearest (their clusters are
                     // often halves of the objects, so that alone gave half of one car to the other).
+                    // An owner's own body points go by the vote too, else stay (k-means cuts a large
+                    // object touching a small one halfway between their centroids, inside the large).
                     let votes: Vec<Option<(LabelBits, [f64; 2])>> = (0..n)
                         .map(|r| {
                             if !self.last_labels.kept || !owners.iter().any(|e| e.1.len() > 1 && e.1.contains(&r)) {
@@ -1070,11 +1072,13 @@ impl Tracker {
                             Some((self.last_labels.label_bits(self.tracks[i].id), disp[i]))
                         })
                         .collect();
-                    let owner_for = |os: &[usize], p: [f64; 2]| -> usize {
-                        let voters = os.iter().copied().filter(|&o| {
+                    let voted = |os: &[usize], p: [f64; 2]| -> Option<usize> {
+                        sole(os.iter().copied().filter(|&o| {
                             votes[o].as_ref().is_some_and(|(bits, d)| bits.has_at([p[0] - d[0], p[1] - d[1]]))
-                        });
-                        sole(voters).unwrap_or_else(|| {
+                        }))
+                    };
+                    let owner_for = |os: &[usize], p: [f64; 2]| -> usize {
+                        voted(os, p).unwrap_or_else(|| {
                             let by_centroid =
                                 |a: &usize, b: &usize| d2(p, cent[objects[*a]]).total_cmp(&d2(p, cent[objects[*b]]));
                             os.iter().copied().min_by(by_centroid).expect("a component's owners are some clusters")
@@ -1084,6 +1088,9 @@ impl Tracker {
                     for (r, &c) in objects.iter().enumerate() {
                         for &i in &members[c] {
                             let to = match (comp[i] != u32::MAX).then(|| owners_of(comp[i])).flatten() {
+                                Some(os) if os.len() > 1 && os.contains(&r) && body[i] => {
+                                    voted(os, pts[i]).unwrap_or(r)
+                                }
                                 Some(os) if os.contains(&r) => r,
                                 Some(os) => owner_for(os, pts[i]),
                                 None if owns[r] => r,
@@ -2433,6 +2440,32 @@ pub(crate) mod tests {
             let (la, lb) = o.labels.split_at(a.len());
             assert!(la.iter().all(|&l| l == 1), "window {t}: A {la:?}");
             assert!(lb.iter().all(|&l| l == 2), "window {t}: B {lb:?}");
+        }
+    }
+
+    /// Two known-distinct objects that touch, each cluster an owner of their linked component
+    /// but the cut between them inside the larger one (k-means' halfway boundary between a large
+    /// object's centroid and a small one's): the owners' own points go by the vote too, so the
+    /// larger one's columns beyond the cut stay its own. (Kept by cluster, they took the smaller
+    /// one's id: `crowd`, a hand and the box after their overlap.)
+    #[test]
+    fn touching_owners_points_go_by_the_vote() {
+        let params = TrackerParams { clusters: ClusterCount::Fixed(2), ..TrackerParams::default() };
+        let mut tr = Tracker::new(params, 0).unwrap();
+        let rect = |x0: i32, x1: i32| -> Vec<[f64; 2]> {
+            (x0..=x1).flat_map(|x| (95..=105).map(move |y| [f64::from(x), f64::from(y)])).collect()
+        };
+        // A stands at x 60..=110; B, 11 px wide, moves left 4 px per window until it touches A.
+        let a = rect(60, 110);
+        let last: u32 = 6;
+        for t in 0..=last {
+            let x0 = 111 + 4 * (last - t) as i32;
+            let pts: Vec<[f64; 2]> = a.iter().chain(&rect(x0, x0 + 10)).copied().collect();
+            let cut = if t == last { 100.0 } else { f64::from(x0) };
+            let o = tr.step(&crossing_window(t as usize, &pts), &mut Bands(vec![cut])).unwrap();
+            let (la, lb) = o.labels.split_at(a.len());
+            let wrong = la.iter().filter(|&&l| l != 1).count() + lb.iter().filter(|&&l| l != 2).count();
+            assert_eq!(wrong, 0, "window {t}: points of A not 1 or of B not 2");
         }
     }
 
