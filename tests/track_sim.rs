@@ -461,7 +461,7 @@ fn crowd_heavy() {
         return;
     }
     for (seed, h) in hybrid_beats_regular("crowd", 120, "5") {
-        // 4.4 / 4.3 / 4.4 px (7.0 / 7.2 / 6.1 before the touching owners' own points went by the
+        // 3.9 / 4.3 / 4.4 px (7.0 / 7.2 / 6.1 before the touching owners' own points went by the
         // vote, crate docs step 4; 8.1 / 8.0 / 6.6 before the local flow's velocity of tracked
         // objects)
         assert!(h.median_err < 5.5, "seed {seed}: hybrid median centroid error {} px", h.median_err);
