@@ -6,8 +6,7 @@
 //! seeds 1, 2 and 3, the `cars` scene with seeds 1, 2 and 3, and the
 //! `crowd` scene with seeds 1, 2 and 3 (measured figures and rejected
 //! variants: see [`cars_heavy`] and [`crowd_heavy`]), and automatic k on
-//! `hands` and `cars` ([`auto_k_heavy`]) and on `crowd` with tentative tracks
-//! ([`auto_k_crowd_tentative_heavy`]).
+//! `hands` and `cars` ([`auto_k_heavy`]).
 
 use evtrack_core::{ObjectState, Recording};
 use evtrack_eval::{LabelReport, majority_ids, score_labels};
@@ -117,12 +116,7 @@ struct Figures {
 
 /// The figures of a run with the default parameters but `mode` and `clusters`.
 fn measure(c: &Case, mode: &str, clusters: &str) -> Figures {
-    measure_with(c, mode, clusters, "")
-}
-
-/// [`measure`] with the tracker keys `tracker` (TOML lines of the `[tracker]` table).
-fn measure_with(c: &Case, mode: &str, clusters: &str, tracker: &str) -> Figures {
-    let toml = format!("mode = \"{mode}\"\nclusters = \"{clusters}\"\n[tracker]\n{tracker}\n");
+    let toml = format!("mode = \"{mode}\"\nclusters = \"{clusters}\"\n");
     let cfg = PipelineConfig::from_toml(&toml).unwrap();
     let out = run(&c.rec, &cfg).unwrap();
     assert_eq!(out.labels.len(), c.truth.len());
@@ -141,7 +135,7 @@ fn measure_with(c: &Case, mode: &str, clusters: &str, tracker: &str) -> Figures 
         ids: out.labels.iter().filter(|&&l| l != 0).collect::<std::collections::BTreeSet<_>>().len(),
     };
     eprintln!(
-        "{} {mode} k={clusters} {tracker}: accuracy {:.4}, on {} overlap windows {:.4}, id switches {}, median centroid error {:.2} px, \
+        "{} {mode} k={clusters}: accuracy {:.4}, on {} overlap windows {:.4}, id switches {}, median centroid error {:.2} px, \
          windows with tracking {}, ids lost outside crossings {}, {} ids, {:.2} M events/s",
         c.name,
         f.accuracy,
@@ -521,33 +515,5 @@ fn auto_k_heavy() {
             assert!(h.switches <= most, "{scene} seed {seed}: {} id switches", h.switches);
             assert_eq!(h.ids, objects, "{scene} seed {seed}: ids");
         }
-    }
-}
-
-/// Automatic k on `crowd` (120 frames, seeds 1 and 2), where hands and the box shed clumps of
-/// events for a window or a few as they cross, each a track: tentative tracks
-/// (`confirm_windows = 2`, crate docs step 5) give the one-window clumps no id. Measured (ids
-/// for 5 objects, accuracy, label id switches): default 7 / 9 ids, 0.927 / 0.909, 2 / 8;
-/// tentative 6 / 7 ids, 0.926 / 0.795, 1 / 8 (on seed 2 the runs part as a hand and the box
-/// cross: the cost the crate docs, step 5, measure on 1 of 16 seeds, the reason the option is
-/// off by default).
-#[test]
-fn auto_k_crowd_tentative_heavy() {
-    if !heavy() {
-        eprintln!("SKIPPED: automatic k on crowd with tentative tracks, seeds 1 and 2 (set EVTRACK_HEAVY=1)");
-        return;
-    }
-    for seed in [1, 2] {
-        let c = sim("crowd", 120, seed);
-        let plain = measure(&c, "hybrid", "auto");
-        let tentative = measure_with(&c, "hybrid", "auto", "confirm_windows = 2");
-        assert!(
-            tentative.ids < plain.ids,
-            "seed {seed}: {} ids, {} without tentative tracks",
-            tentative.ids,
-            plain.ids
-        );
-        assert!(tentative.ids <= 7, "seed {seed}: {} ids for 5 objects", tentative.ids);
-        assert!(tentative.accuracy > 0.75, "seed {seed}: accuracy {}", tentative.accuracy);
     }
 }

@@ -509,7 +509,20 @@
 //!    `crowd` and `hands` scenes unchanged. An unmatched cluster of fewer
 //!    than 16 points starts no track, its points stay label 0 (with a fixed k
 //!    above the objects in view the spare clusters land on a few isolated
-//!    noise pixels, whose tracks would coast on for the rest of the run).
+//!    noise pixels, whose tracks would coast on for the rest of the run); nor
+//!    does one whose largest linked component (the cells of step 4) holds less
+//!    than 30 % of its body points: noise that the noise removal kept, spread
+//!    over a region in clumps that each pass the scatter test (on `crowd`, while
+//!    the objects were tracked, such a cluster with a hot pixel took an id).
+//!    Measured: `crowd` with automatic k (16 seeds) 7.8 -> 6.6 ids a seed for 5
+//!    objects, MOTA 0.883 -> 0.898, label id switches 80 -> 76, accuracy 0.9051
+//!    -> 0.9054; without noise removal `crowd` k = 5 (8 seeds) accuracy 0.606 ->
+//!    0.701, MOTA 0.763 -> 0.932, label id switches 69 -> 23, `cars` k = 5
+//!    0.748 -> 0.748 with 45 -> 35 ids, `crowd` with automatic k 0.488 -> 0.463
+//!    but MOTA -0.40 -> 0.39 (28-43 -> 9-25 ids); after noise removal fixed k,
+//!    `hands`, `cars` and the street recording unchanged; shares 0.2 / 0.4 / 0.5
+//!    on `crowd` with automatic k: MOTA 0.889 / 0.892 / 0.892, accuracy 0.9051 /
+//!    0.8998 / 0.8998.
 //!    *Fixed k:* at most k live tracks; a track
 //!    without points coasts on its prediction (mode `Tracking`) until it leaves the view or
 //!    its slot is taken;
@@ -531,12 +544,12 @@
 //!    points are labelled 0, it is in no output (objects, overlaps, ended), it
 //!    ends at its first window without points, and once confirmed it takes the
 //!    next id (so ids stay dense). Measured with 2, `crowd` (120 frames, 16
-//!    seeds, silhouette k): 6.2 ids a seed for 5 objects, against 7.8 (the
+//!    seeds, silhouette k): 6.0 ids a seed for 5 objects, against 6.6 (the
 //!    one-window clumps a hand or the box sheds as they cross, each a track
 //!    that coasted 5 windows; what is left are clumps seen in 2-4 windows),
-//!    MOTA 0.883 -> 0.890, label id switches 80 -> 67, but CLEAR-MOT id
-//!    switches 29 -> 34 and accuracy 0.9051 -> 0.8982 (every entering object's
-//!    first window is lost, 0.13 % a seed; on seed 2 the run parts later, when
+//!    label id switches 76 -> 63, but MOTA 0.898 -> 0.892, CLEAR-MOT id
+//!    switches 29 -> 34 and accuracy 0.9054 -> 0.8984 (every entering object's
+//!    first window is lost, 0.14 % a seed; on seed 2 the run parts later, when
 //!    a hand and the box cross, -11 %, on seed 8 +2 %); `cars` (8 seeds, each
 //!    car entering once) accuracy 0.9765 -> 0.9721, MOTA 0.937
 //!    -> 0.920; `hands` unchanged. So it is off by default (per-event accuracy,
@@ -640,9 +653,10 @@
 //!   the windows next to an overlap stopped updating velocities
 //!   ("Velocity") 0.883 and 0.869 with 159; before the quarter of step 2b
 //!   0.824 and 0.828 with 6 ids on most; before the component owners 0.756
-//!   and 0.777. Automatic k gives 6-9 ids for the five objects (120
-//!   frames, seeds 1-8: accuracy 0.907, MOTA 0.894; fewer with tentative
-//!   tracks, step 5; 16 seeds: 0.905, 0.883; 0.896 and 0.865 before the
+//!   and 0.777. Automatic k gives 6-8 ids for the five objects (120
+//!   frames, seeds 1-8: accuracy 0.907, MOTA 0.906; fewer with tentative
+//!   tracks, step 5; 16 seeds: 0.905, 0.898; 0.907 and 0.894 before the
+//!   linked share new tracks need, step 5; 0.896 and 0.865 before the
 //!   owners' vote of step 4; 0.893 and 0.871 before step 2b's
 //!   template-less member; before the local flow's
 //!   velocity 0.890 and 0.868; before step 3's local

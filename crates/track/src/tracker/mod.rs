@@ -1283,6 +1283,17 @@ impl Tracker {
                 // Too few points to be an object: they stay unattributed.
                 continue;
             }
+            if managed {
+                // Nor does a cluster whose largest linked component holds less than
+                // NEW_TRACK_MIN_LINKED of its body points: scattered noise that the noise removal
+                // kept, over a region, in clumps that each pass the scatter test.
+                let comp = comp.get_or_insert_with(|| components(&grid, &body, link));
+                let b = body_of(&mem);
+                let top = component_counts(comp, b.iter().copied()).iter().map(|e| e.1).max().unwrap_or(0);
+                if (top as f64) < NEW_TRACK_MIN_LINKED * b.len() as f64 {
+                    continue;
+                }
+            }
             if let Some(k) = capacity
                 && self.tracks.len() - ended.len() >= k
             {
@@ -1547,6 +1558,12 @@ const VICTIM_MISSED: u32 = 2;
 /// clusters of a fixed k above the objects in view land on a few isolated noise pixels, too few
 /// for the scatter test to judge, and such a track would coast on for the rest of the run.
 const NEW_TRACK_MIN_POINTS: usize = ADJACENT_MIN_POINTS;
+
+/// An unmatched cluster whose largest linked component ([`components`]) holds less than this
+/// share of its body points starts no track either (its points stay label 0): noise the
+/// noise removal kept, spread over a region in clumps (a hot pixel among them), that each pass
+/// the scatter test. Crate docs, step 5.
+const NEW_TRACK_MIN_LINKED: f64 = 0.3;
 
 /// Clusters of fewer points are not given the scatter test (too few to
 /// judge: the standard error of the fraction would exceed 0.125); they are
@@ -2313,6 +2330,37 @@ pub(crate) mod tests {
                 // the clump's track 2 still coasts (5 windows), 100 px from the new object
                 assert_eq!(ids, [1, 2, 3], "window {t}");
                 assert!(o.labels[first..].iter().all(|&l| l == 3), "window {t}");
+            }
+        }
+    }
+
+    /// A cluster of clumps spread over a region (each 3 x 3, every point with active neighbours:
+    /// it passes the scatter test) starts no track, its points stay label 0; the same points
+    /// packed into one square do.
+    #[test]
+    fn a_cluster_of_scattered_clumps_starts_no_track() {
+        for packed in [false, true] {
+            let mut tr = Tracker::new(TrackerParams::default(), 0).unwrap();
+            let mut pts = blob([50.0, 50.0], 10);
+            let first = pts.len();
+            if packed {
+                pts.extend(blob([250.0, 150.0], 8));
+            } else {
+                for i in 0..3 {
+                    for j in 0..3 {
+                        pts.extend(blob([220.0 + 25.0 * f64::from(i), 120.0 + 25.0 * f64::from(j)], 2));
+                    }
+                }
+            }
+            let o = tr.step(&crossing_window(0, &pts), &mut Lloyd).unwrap();
+            assert!(o.labels[..first].iter().all(|&l| l == 1), "packed {packed}");
+            let rest = &o.labels[first..];
+            if packed {
+                assert_eq!(o.objects.len(), 2);
+                assert!(rest.iter().all(|&l| l == 2));
+            } else {
+                assert_eq!(o.objects.len(), 1, "no track for the clumps");
+                assert!(rest.iter().all(|&l| l == 0));
             }
         }
     }
