@@ -522,7 +522,9 @@
 //!    but MOTA -0.40 -> 0.39 (28-43 -> 9-25 ids); after noise removal fixed k,
 //!    `hands`, `cars` and the street recording unchanged; shares 0.2 / 0.4 / 0.5
 //!    on `crowd` with automatic k: MOTA 0.889 / 0.892 / 0.892, accuracy 0.9051 /
-//!    0.8998 / 0.8998.
+//!    0.8998 / 0.8998. In the repro's "with noise" rows (one seed each) most
+//!    cells rose (`crowd` k-means 66.5 -> 71.4 %, GMM 42.2 -> 50.7, `cars` GMM
+//!    69.8 -> 74.8), but `crowd` BIRCH fell 71.6 -> 56.8.
 //!    *Fixed k:* at most k live tracks; a track
 //!    without points coasts on its prediction (mode `Tracking`) until it leaves the view or
 //!    its slot is taken;
