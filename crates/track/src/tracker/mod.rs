@@ -134,7 +134,7 @@ pub struct TrackerParams {
     /// window without points; once confirmed it gets the next id (default 1:
     /// every new track is confirmed at once; 2 drops the one-window clumps
     /// that would each take an id, and costs every object that enters its
-    /// first window). See the crate docs, step 6.
+    /// first window). See the crate docs, step 5.
     pub confirm_windows: u32,
     /// Warm-start from the predicted centroids `c + v dt` (true, default) or
     /// from the previous centroids `c` as the paper describes (false).
@@ -302,7 +302,7 @@ pub trait Clusterer {
     fn choose_k(&mut self, points: &[[f64; 2]], min: usize, max: usize, seed: u64) -> Result<usize, TrackError>;
 }
 
-/// First internal id of the tentative tracks (automatic k's new tracks, step 6), above every
+/// First internal id of the tentative tracks (automatic k's new tracks, crate docs step 5), above every
 /// public id.
 const TENTATIVE_BASE: u32 = 1 << 31;
 
@@ -381,7 +381,7 @@ struct Track {
     /// Windows in which it had points (saturating).
     seen_windows: u32,
     /// Its id in the outputs: the same as `id` for a confirmed track, 0 while it is tentative
-    /// (step 6: automatic k's new tracks, whose internal ids lie from [`TENTATIVE_BASE`]).
+    /// (crate docs step 5: automatic k's new tracks, whose internal ids lie from [`TENTATIVE_BASE`]).
     public: u32,
 }
 
@@ -923,6 +923,13 @@ impl Tracker {
                                 || grid.adjacent_fraction(pts, m) >= min_adjacent)
                     })
                     .collect();
+                // The gate (step 4): cluster centroid `c` lies farther than gate_px from the predicted
+                // centroid, the predicted hull and the last-seen hull of track `free[f]`.
+                let gate = self.params.gate_px;
+                let beyond_gate = |f: usize, c: [f64; 2]| {
+                    let t = free[f];
+                    dist(c, pred[t].0) > gate && !pred[t].1.within(c, gate) && !self.tracks[t].seen.within(c, gate)
+                };
                 // objects[r] -> index into `free`
                 let map_objects = |objects: &[usize], cent: &[[f64; 2]]| -> Result<Vec<Option<usize>>, TrackError> {
                     Ok(if warm_ok && matches!(self.params.clusters, ClusterCount::Auto { .. }) {
@@ -931,16 +938,7 @@ impl Tracker {
                         // unless it lies beyond the gate of it (the rest of the gate below): then
                         // it is a new object (an object entering while a clump's track coasted far
                         // away took that track's id).
-                        let gate = self.params.gate_px;
-                        objects
-                            .iter()
-                            .map(|&c| {
-                                let far = dist(cent[c], pred[free[c]].0) > gate
-                                    && !pred[free[c]].1.within(cent[c], gate)
-                                    && !self.tracks[free[c]].seen.within(cent[c], gate);
-                                (!far).then_some(c)
-                            })
-                            .collect()
+                        objects.iter().map(|&c| (!beyond_gate(c, cent[c])).then_some(c)).collect()
                     } else {
                         let cols = free.len();
                         let rows = objects.len();
@@ -977,7 +975,6 @@ impl Tracker {
                         // (a large object's cluster may move its size in a window) and the hull
                         // where the track was last seen (a track that coasted on a wrong velocity
                         // still finds its object there).
-                        let gate = self.params.gate_px;
                         // (a track predicted off the sensor is leaving: only a cluster whose centroid
                         // lies on its predicted hull, or after noise removal on the path it swept, is
                         // its object's last part in view; its last-seen hull at the border took the
@@ -992,9 +989,7 @@ impl Tracker {
                                     sweep,
                                 );
                             }
-                            cost[r * cols + f] > gate
-                                && !pred[free[f]].1.within(cent[objects[r]], gate)
-                                && !self.tracks[free[f]].seen.within(cent[objects[r]], gate)
+                            beyond_gate(f, cent[objects[r]])
                         };
                         let mut m = vec![None; rows];
                         let (seen_last, missing): (Vec<usize>, Vec<usize>) = if fixed_k {
@@ -1346,8 +1341,8 @@ impl Tracker {
 
         // 6. End lost tracks (automatic k), and the tracks that gave their
         //    slot to a new object (fixed k).
-        // Public ids of the tracks that end (a tentative track that ends had none).
-        let mut ended_public: Vec<u32> = Vec::new();
+        // (internal, public) ids of the tracks that end (a tentative one's public id is 0).
+        let mut ended_ids: Vec<(u32, u32)> = Vec::new();
         if capacity.is_none() || !ended.is_empty() {
             let max_missed = self.params.max_missed;
             let auto = capacity.is_none();
@@ -1358,9 +1353,7 @@ impl Tracker {
                 let keep = !freed.contains(&t.id) && (!auto || t.missed <= most);
                 if !keep {
                     ended.push(t.id);
-                    if t.public != 0 {
-                        ended_public.push(t.public);
-                    }
+                    ended_ids.push((t.id, t.public));
                 }
                 keep
             });
@@ -1451,9 +1444,15 @@ impl Tracker {
         self.grid = grid;
 
         // The outputs use the public ids: a tentative track's points are labelled 0, and it is
-        // not reported.
-        if self.tracks.iter().any(|t| t.public != t.id) || ended.iter().any(|&e| e >= TENTATIVE_BASE) {
-            let public = |id: u32| self.tracks.iter().find(|t| t.id == id).map_or(0, |t| t.public);
+        // not reported. (Internal ids below TENTATIVE_BASE are public ones.)
+        if self.next_tentative > TENTATIVE_BASE {
+            let tracks = self.tracks.iter().map(|t| (t.id, t.public));
+            let public = |id: u32| {
+                if id < TENTATIVE_BASE {
+                    return id;
+                }
+                tracks.clone().chain(ended_ids.iter().copied()).find(|e| e.0 == id).map_or(0, |e| e.1)
+            };
             for l in labels.iter_mut().filter(|l| **l >= TENTATIVE_BASE) {
                 *l = public(*l);
             }
@@ -1463,7 +1462,7 @@ impl Tracker {
                 (o.a, o.b) = (a.min(b), a.max(b));
             }
         }
-        let ended = ended_public;
+        let ended: Vec<u32> = ended_ids.iter().filter(|e| e.1 != 0).map(|e| e.1).collect();
         let mut order: Vec<usize> = (0..self.tracks.len()).filter(|&i| self.tracks[i].public != 0).collect();
         order.sort_by_key(|&i| self.tracks[i].public);
         let objects: Vec<ObjectState> = order
