@@ -489,6 +489,34 @@ fn crowd_turn_heavy() {
     assert!(h.switches <= 5, "label id switches {}", h.switches);
 }
 
+/// `crowd` (120 frames, k = 5), seeds 1-3: the disc (true object 4) and the box (5) overlap in
+/// the first windows, one linked component and so one track; the motion split (crate docs,
+/// step 5) gives them two ids while they still touch. Measured: distinct majority ids from
+/// window 5 on every seed (without the split, `tracker.motion_split = false`: from window 9 or 10,
+/// when they come apart); on 16 seeds accuracy 0.9310 -> 0.9364, MOTA 0.970 -> 0.985.
+#[test]
+fn crowd_disc_and_box_split_heavy() {
+    if !heavy() {
+        eprintln!("SKIPPED: crowd scene, seeds 1, 2 and 3, the disc and the box (set EVTRACK_HEAVY=1)");
+        return;
+    }
+    // the first window from which the disc's and the box's majority ids differ in every window to 30
+    let apart_from = |c: &Case, motion_split: bool| {
+        let toml = format!("mode = \"hybrid\"\nclusters = \"5\"\n[tracker]\nmotion_split = {motion_split}\n");
+        let out = run(&c.rec, &PipelineConfig::from_toml(&toml).unwrap()).unwrap();
+        let maj = majority_ids(&c.truth, &out.labels, &out.frames()).unwrap();
+        let id_at = |o: u32, w: u32| maj[&o].iter().find(|e| e.0 == w).map(|e| e.1);
+        (0..=30u32).rev().take_while(|&w| matches!((id_at(4, w), id_at(5, w)), (Some(a), Some(b)) if a != b)).last()
+    };
+    for seed in 1..=3 {
+        let c = sim("crowd", 120, seed);
+        let (on, off) = (apart_from(&c, true), apart_from(&c, false));
+        eprintln!("crowd seed {seed}: disc and box apart from window {on:?} (without the split {off:?})");
+        assert!(on.is_some_and(|w| w <= 6), "seed {seed}: split late or never: {on:?}");
+        assert!(off.is_some_and(|w| w >= 8), "seed {seed}: without the split: {off:?}");
+    }
+}
+
 /// Automatic k (the silhouette's choice per window) on `hands` (120 frames)
 /// and `cars` (190 frames), seeds 1 and 2: as accurate as the fixed k of the
 /// scene, one id per true object, and no id switch on `cars`. Measured (accuracy,

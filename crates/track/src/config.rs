@@ -24,6 +24,7 @@
 //! gate_px = 60.0
 //! max_missed = 5
 //! confirm_windows = 1       # automatic k: new tracks confirmed at once; written only when above 1
+//! motion_split = true       # hybrid: a track whose halves move apart splits in two
 //! warm_from_predicted = true
 //! edge_margin_px = 3.0
 //! entry_touch_px = 0        # off; written to the file form only when set
@@ -276,6 +277,7 @@ pub struct TrackerFile {
     pub max_missed: Option<u32>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub confirm_windows: Option<u32>,
+    pub motion_split: Option<bool>,
     pub warm_from_predicted: Option<bool>,
     pub edge_margin_px: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -380,6 +382,7 @@ impl PipelineConfig {
                 gate_px,
                 max_missed,
                 confirm_windows,
+                motion_split,
                 warm_from_predicted,
                 edge_margin_px,
                 entry_touch_px,
@@ -448,6 +451,7 @@ impl PipelineConfig {
                 gate_px: Some(t.gate_px),
                 max_missed: Some(t.max_missed),
                 confirm_windows: (t.confirm_windows > 1).then_some(t.confirm_windows),
+                motion_split: Some(t.motion_split),
                 warm_from_predicted: Some(t.warm_from_predicted),
                 edge_margin_px: Some(t.edge_margin_px),
                 entry_touch_px: (t.entry_touch_px > 0).then_some(t.entry_touch_px),

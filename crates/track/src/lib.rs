@@ -557,6 +557,38 @@
 //!    -> 0.920; `hands` unchanged. So it is off by default (per-event accuracy,
 //!    the paper's measure, decides the defaults) and there for a count of
 //!    objects. With fixed k the slots bound the tracks, and it does not apply.
+//!    *Motion split* (hybrid, `motion_split`, default on): two objects that touch
+//!    when first seen are one linked component, so one cluster (the fragment rule
+//!    of step 4) and one track. Every clustered window cuts a track's body points
+//!    in two by two-means, warm from its last window's halves moved by the track's
+//!    displacement (from the two ends of the principal axis at first; no history
+//!    while its hull is within 2 px of the sensor's border, where the visible
+//!    part of an entering or leaving object grows or shrinks). When over five
+//!    clustered windows in a row each half held 50 body points or more, the
+//!    halves' distance grew by 8 px or more (by the least-squares line through the
+//!    windows, and from the first to the last), their spread (RMS distance from
+//!    their centroids) by at most 0.35 of that (an object coming closer grows
+//!    as a whole), and their separation vector kept within 7 px of its
+//!    least-squares line on either axis (the two-means cut turning inside one
+//!    object, or another object joining its cluster, makes it jump: on `crowd`
+//!    190 frames, seed 7, a box's halves turned by 90 degrees, 9.6 px off the line;
+//!    the touching disc and box are at most 5.9 px off it), the track splits:
+//!    its points go to the nearer half, the half with more body points keeps
+//!    the id, the other is a new track (with fixed k only while a slot is free),
+//!    each with its half's velocity (the least-squares slope of its centroid),
+//!    and the two are a distinct pair (step 4), so they stay apart while they
+//!    touch. Measured, `crowd` (the disc and the box overlap from window 0):
+//!    their ids part at window 5 (6 on one seed of 16) instead of 9-10, when they
+//!    come apart; k = 5, 16 seeds, accuracy 0.9310 -> 0.9364, MOTA 0.970 ->
+//!    0.985, CLEAR-MOT id switches 16 -> 15, label id switches 26 -> 26 (what is
+//!    left of the structural switch: the disc's first windows carry the shared
+//!    id); 190 frames (8 seeds) 0.9400 -> 0.9434, MOTA 0.973 -> 0.983; automatic
+//!    k (16 seeds) 0.9054 -> 0.9196, MOTA 0.898 -> 0.939, id switches 29 -> 26.
+//!    No split on `hands`, `cars` (fixed and automatic k, 8 seeds each), the
+//!    street recording or the DVXplorer recording. Without the residual test
+//!    (growth and spread alone) the box of seed 7 above split as a hand joined
+//!    it, and with automatic k clusters that another object joined split on 5
+//!    of 16 seeds: 190 frames MOTA 0.981, 9 CLEAR-MOT switches against 8.
 //! 6. **The first window** with points (and any window after all tracks ended) is
 //!    clustered cold.
 //!
@@ -620,9 +652,10 @@
 //!   the first window): ids move between objects 1-5 times per seed with
 //!   k = 5 (26 on 16 seeds, 1 on 12 of them; 51 before the owners' own points
 //!   went by the vote, step 4), for one to a few windows, never for good:
-//!   the disc and the box, touching in the first windows, are one linked
-//!   component and one object until window 9 or 10, when the disc gets its
-//!   own id (one switch on every seed); the hands' full coincidence (frame
+//!   the disc and the box, overlapping in the first windows, are one linked
+//!   component and one object until the motion split of step 5 parts them at
+//!   window 5 (9 or 10 before it, when they came apart), so the disc's first
+//!   windows carry the box's id (one switch on every seed); the hands' full coincidence (frame
 //!   50: 10 seeds before step 3's local flow, 2 since); a hand and the box crossing (frames 67-82, 13 seeds
 //!   before the owners' vote, 3 since:
 //!   the hand's events take the box's id for two or three windows, as the

@@ -15,10 +15,12 @@ use crate::velocity::Velocity;
 mod edges;
 mod flow;
 mod grid;
+mod split;
 
 use edges::*;
 use flow::*;
 use grid::*;
+use split::*;
 
 /// Regular (each window clustered alone) or hybrid (warm starts + tracking
 /// through overlaps), the paper's two approaches.
@@ -136,6 +138,12 @@ pub struct TrackerParams {
     /// that would each take an id, and costs every object that enters its
     /// first window). See the crate docs, step 5.
     pub confirm_windows: u32,
+    /// Hybrid: a track whose two halves (two-means of its body points) move apart steadily for
+    /// five clustered windows in a row is split into two tracks, the half with more points
+    /// keeping the id (default true; with fixed k only while a slot is free). Two objects that
+    /// touch when first seen are one linked component and so one track until then. See the
+    /// crate docs, step 5.
+    pub motion_split: bool,
     /// Warm-start from the predicted centroids `c + v dt` (true, default) or
     /// from the previous centroids `c` as the paper describes (false).
     pub warm_from_predicted: bool,
@@ -201,6 +209,7 @@ impl Default for TrackerParams {
             gate_px: 60.0,
             max_missed: 5,
             confirm_windows: 1,
+            motion_split: true,
             warm_from_predicted: true,
             edge_margin_px: 3.0,
             min_adjacent: None,
@@ -380,6 +389,9 @@ struct Track {
     apart: bool,
     /// Windows in which it had points (saturating).
     seen_windows: u32,
+    /// The halves of its body points in its last clustered windows in a row, oldest first, at
+    /// most [`SPLIT_WINDOWS`] (step 5's motion split).
+    halves: Vec<HalvesSeen>,
     /// Its id in the outputs: the same as `id` for a confirmed track, 0 while it is tentative
     /// (crate docs step 5: automatic k's new tracks, whose internal ids lie from [`TENTATIVE_BASE`]).
     public: u32,
@@ -1198,6 +1210,10 @@ impl Tracker {
         // templates and the distinct pairs.
         let mut clustered: Vec<(u32, Vec<usize>, [f64; 2])> = Vec::new();
         let mut counts_by_track = vec![0usize; n_tr];
+        // Step 5's motion split: on (hybrid, managed), and the tracks whose halves move apart
+        // with their points.
+        let split_on = self.params.approach == Approach::Hybrid && managed && self.params.motion_split;
+        let mut splits: Vec<(usize, Vec<usize>)> = Vec::new();
         for i in 0..n_tr {
             let (pc, ph) = pred[i].clone();
             let t = &mut self.tracks[i];
@@ -1220,6 +1236,29 @@ impl Tracker {
                 counts_by_track[i] = group_pts[i].len();
             } else if let Some(mem) = assigned[i].take() {
                 let (b, c, h, left) = geometry(&mem, &mut comp);
+                // Step 5's motion split: this window's halves, warm from the last clustered
+                // window's moved by the track's displacement (a track on the sensor's border
+                // enters or leaves: its visible part grows or shrinks, so no history there).
+                let in_view = split_on && !near_border(&h, w.resolution);
+                if !(in_view && t.mode == TrackMode::Clustering && t.missed == 0) {
+                    t.halves.clear();
+                }
+                if in_view {
+                    let d = [c[0] - t.centroid[0], c[1] - t.centroid[1]];
+                    let init = t.halves.last().map(|hv| hv.c.map(|q| [q[0] + d[0], q[1] + d[1]]));
+                    match HalvesSeen::of(pts, &b, init, tc) {
+                        Some((hs, _)) => {
+                            if t.halves.len() == SPLIT_WINDOWS {
+                                t.halves.remove(0);
+                            }
+                            t.halves.push(hs);
+                        }
+                        None => t.halves.clear(),
+                    }
+                    if moving_apart(&t.halves, ESTABLISHED_POINTS) {
+                        splits.push((i, mem.clone()));
+                    }
+                }
                 // (the velocity before this window's update, for an overlap starting next window)
                 let before = t.velocity;
                 if t.missed > 0 {
@@ -1334,9 +1373,78 @@ impl Tracker {
                 before: Velocity::new(),
                 apart: false,
                 seen_windows: 1,
+                halves: Vec::new(),
                 public: if tentative { 0 } else { id },
             });
             clustered.push((id, b, c));
+        }
+
+        // Motion split (step 5): a track whose halves moved apart is two objects; with fixed k
+        // only while a slot is free. Its points go to the nearer half's centroid; the half with
+        // more body points keeps the id, the other is a new track, and the two are distinct.
+        for (i, mem) in splits {
+            if let Some(k) = capacity
+                && self.tracks.len() - ended.len() >= k
+            {
+                continue;
+            }
+            let hist = std::mem::take(&mut self.tracks[i].halves);
+            let Some(last) = hist.last().copied() else { continue };
+            let (s0, s1): (Vec<usize>, Vec<usize>) =
+                mem.iter().partition(|&&p| d2(pts[p], last.c[0]) <= d2(pts[p], last.c[1]));
+            if s0.is_empty() || s1.is_empty() {
+                continue;
+            }
+            let keep0 = last.n[0] >= last.n[1];
+            let (kept, other) = if keep0 { (s0, s1) } else { (s1, s0) };
+            let (kk, ko) = if keep0 { (0, 1) } else { (1, 0) };
+            let velocity_of = |k: usize| {
+                let mut v = Velocity::new();
+                v.update([0.0, 0.0], half_velocity(&hist, k), 1.0, 1.0);
+                v
+            };
+            for &p in &mem {
+                labels[p] = 0;
+            }
+            let id = self.next_id;
+            self.next_id += 1;
+            let (b, c, h, left) = geometry(&kept, &mut comp);
+            let t = &mut self.tracks[i];
+            t.velocity = velocity_of(kk);
+            t.before = t.velocity;
+            t.centroid = c;
+            t.hull = h.clone();
+            t.seen = h;
+            label_object(&mut labels, &kept, &left, &t.hull, t.id);
+            let kept_id = t.id;
+            if let Some(e) = counts_map.iter_mut().find(|e| e.0 == kept_id) {
+                e.1 = kept.len();
+            }
+            if let Some(e) = clustered.iter_mut().find(|e| e.0 == kept_id) {
+                *e = (kept_id, b, c);
+            }
+            let (b, c, h, left) = geometry(&other, &mut comp);
+            label_object(&mut labels, &other, &left, &h, id);
+            counts_map.push((id, other.len()));
+            let v = velocity_of(ko);
+            self.tracks.push(Track {
+                id,
+                centroid: c,
+                hull: h.clone(),
+                velocity: v,
+                mode: TrackMode::Clustering,
+                missed: 0,
+                tracking_windows: 0,
+                edges: None,
+                seen: h,
+                before: v,
+                apart: false,
+                seen_windows: 1,
+                halves: Vec::new(),
+                public: id,
+            });
+            clustered.push((id, b, c));
+            self.distinct.insert(pair_key(kept_id, id));
         }
 
         // 6. End lost tracks (automatic k), and the tracks that gave their
@@ -1821,6 +1929,13 @@ fn stray_near(h: &Hull, p: [f64; 2], d: f64) -> bool {
 /// Points this near the sensor's border (on either axis, in pixels) touch it, for
 /// [`entering_parts`].
 const BORDER_PX: f64 = 2.0;
+
+/// Whether hull `h`'s bounding box comes within [`BORDER_PX`] of the sensor's border.
+fn near_border(h: &Hull, res: Resolution) -> bool {
+    let [x0, y0, x1, y1] = h.bbox();
+    let (w, ht) = (f64::from(res.width), f64::from(res.height));
+    x0 < BORDER_PX || y0 < BORDER_PX || x1 > w - 1.0 - BORDER_PX || y1 > ht - 1.0 - BORDER_PX
+}
 
 /// The linked components (`comp`, as [`components`] numbers them) of a cluster's `members` that
 /// are an object entering the view beside the cluster's own (step 4): not the cluster's main
@@ -2669,6 +2784,51 @@ pub(crate) mod tests {
     /// (Merged whole into the square it lies mostly in, as the rule first did, that square's
     /// object took four columns of the other: on `cars` an overtaking car's track then lost its
     /// car.)
+    /// Two squares side by side when first seen, moving apart at 150 px/s each, joined by a
+    /// bridge of points 3 px high (so one linked component throughout: one track): the motion
+    /// split (step 5) gives them two ids within a few windows, kept to the end; without it they
+    /// stay one object.
+    #[test]
+    fn touching_objects_that_move_apart_split() {
+        // (points, truth: 1 the left square, 2 the right one, 0 the bridge)
+        let scene = |t: usize| {
+            let (a, b) = (100.0 - 1.5 * t as f64, 121.0 + 1.5 * t as f64);
+            let (mut pts, mut truth) = (Vec::new(), Vec::new());
+            for (id, c) in [(1, a), (2, b)] {
+                let sq = blob([c, 100.0], 20);
+                truth.extend(std::iter::repeat_n(id, sq.len()));
+                pts.extend(sq);
+            }
+            let (x0, x1) = (a.round() as i32 + 11, b.round() as i32 - 11);
+            for x in x0..=x1 {
+                for y in 99..=101 {
+                    pts.push([f64::from(x), f64::from(y)]);
+                    truth.push(0);
+                }
+            }
+            (pts, truth)
+        };
+        // the windows in which the two squares' majority ids differ
+        let apart = |motion_split: bool| {
+            let mut tr = Tracker::new(TrackerParams { motion_split, ..TrackerParams::default() }, 0).unwrap();
+            let mut apart = Vec::new();
+            for t in 0..20 {
+                let (pts, truth) = scene(t);
+                let o = tr.step(&crossing_window(t, &pts), &mut Lloyd).unwrap();
+                let (a, b) = (id_of_truth(&o, &truth, 1), id_of_truth(&o, &truth, 2));
+                assert!(a > 0 && b > 0, "window {t}: both labelled");
+                if a != b {
+                    apart.push(t);
+                }
+            }
+            apart
+        };
+        let on = apart(true);
+        assert!(on.first().is_some_and(|&t| t <= 6), "split late or never: {on:?}");
+        assert_eq!(on.len(), 20 - on[0], "once split, two ids to the end: {on:?}");
+        assert!(apart(false).is_empty(), "without the split one object");
+    }
+
     #[test]
     fn a_cluster_straddling_two_objects_is_cut_between_them() {
         let params = TrackerParams { clusters: ClusterCount::Fixed(3), ..TrackerParams::default() };
