@@ -455,13 +455,15 @@ fn crowd_heavy() {
         return;
     }
     for (seed, h) in hybrid_beats_regular("crowd", 120, "5") {
-        // 3.9 / 4.3 / 4.4 px (7.0 / 7.2 / 6.1 before the touching owners' own points went by the
-        // vote, crate docs step 4; 8.1 / 8.0 / 6.6 before the local flow's velocity of tracked
-        // objects)
+        // 3.7 / 4.4 / 3.4 px (3.9 / 4.3 / 4.4 before the motion split of step 5; 7.0 / 7.2 / 6.1
+        // before the touching owners' own points went by the vote, crate docs step 4; 8.1 / 8.0 /
+        // 6.6 before the local flow's velocity of tracked objects)
         assert!(h.median_err < 5.5, "seed {seed}: hybrid median centroid error {} px", h.median_err);
-        assert!(h.accuracy > 0.9, "seed {seed}: hybrid accuracy {}", h.accuracy);
+        // 0.937 / 0.939 / 0.940 (0.931 / 0.934 / 0.933 before the motion split)
+        assert!(h.accuracy > 0.93, "seed {seed}: hybrid accuracy {}", h.accuracy);
         assert_eq!(h.ids, 5, "seed {seed}: ids for the five objects");
-        // 1 / 1 / 1, the structural one of the disc and the box in the first windows (3 / 3 / 5
+        // 1 / 1 / 1, the structural one of the disc and the box in the first windows (the disc's
+        // first five windows carry the id they share until the motion split; 3 / 3 / 5
         // before the owners' vote: a hand's columns beyond k-means' cut kept the box's id after
         // their overlap; 7 / 5 / 7 before the local flow of step 3, 9 / 7 / 9 before the lead of
         // step 2b)

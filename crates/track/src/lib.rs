@@ -559,8 +559,10 @@
 //!    objects. With fixed k the slots bound the tracks, and it does not apply.
 //!    *Motion split* (hybrid, `motion_split`, default on): two objects that touch
 //!    when first seen are one linked component, so one cluster (the fragment rule
-//!    of step 4) and one track. Every clustered window cuts a track's body points
-//!    in two by two-means, warm from its last window's halves moved by the track's
+//!    of step 4) and one track. Every clustered window (with fixed k, while fewer
+//!    than k tracks live: with k tracked the halves cost nothing) cuts a track's
+//!    body points in two by two-means (Lloyd's iterations, at most 12, until
+//!    neither centroid moves by 0.1 px), warm from its last window's halves moved by the track's
 //!    displacement (from the two ends of the principal axis at first; no history
 //!    while its hull is within 2 px of the sensor's border, where the visible
 //!    part of an entering or leaving object grows or shrinks). When over five

@@ -1210,9 +1210,13 @@ impl Tracker {
         // templates and the distinct pairs.
         let mut clustered: Vec<(u32, Vec<usize>, [f64; 2])> = Vec::new();
         let mut counts_by_track = vec![0usize; n_tr];
-        // Step 5's motion split: on (hybrid, managed), and the tracks whose halves move apart
+        // Step 5's motion split: on (hybrid, managed; with fixed k while a slot is free, so the
+        // halves cost nothing once k objects are tracked), and the tracks whose halves move apart
         // with their points.
-        let split_on = self.params.approach == Approach::Hybrid && managed && self.params.motion_split;
+        let split_on = self.params.approach == Approach::Hybrid
+            && managed
+            && self.params.motion_split
+            && self.k_total().is_none_or(|k| n_tr < k);
         let mut splits: Vec<(usize, Vec<usize>)> = Vec::new();
         for i in 0..n_tr {
             let (pc, ph) = pred[i].clone();
@@ -1247,7 +1251,7 @@ impl Tracker {
                     let d = [c[0] - t.centroid[0], c[1] - t.centroid[1]];
                     let init = t.halves.last().map(|hv| hv.c.map(|q| [q[0] + d[0], q[1] + d[1]]));
                     match HalvesSeen::of(pts, &b, init, tc) {
-                        Some((hs, _)) => {
+                        Some(hs) => {
                             if t.halves.len() == SPLIT_WINDOWS {
                                 t.halves.remove(0);
                             }

@@ -6,8 +6,12 @@
 
 use super::*;
 
-/// Lloyd iterations of [`halves`] at most (it stops once no point changes side).
+/// Lloyd iterations of [`halves`] at most (it stops once no centroid moves by
+/// [`HALVES_SETTLED_PX`]).
 const HALVES_ITERATIONS: usize = 12;
+
+/// [`halves`] has settled when neither centroid moved by this much in an iteration, px.
+const HALVES_SETTLED_PX: f64 = 0.1;
 
 /// The two-means of the points `idx` of `pts`, started from `init` (or, without it, from the
 /// two ends of their principal axis: the points on either side of the centroid along the
@@ -25,30 +29,40 @@ pub(super) fn halves(
         Some(c) => c,
         None => axis_ends(pts, idx)?,
     };
-    let mut side = vec![false; idx.len()];
-    for it in 0..HALVES_ITERATIONS {
-        let mut changed = false;
-        let mut sum = [[0.0f64; 2]; 2];
-        let mut n = [0usize; 2];
-        for (s, &i) in side.iter_mut().zip(idx) {
-            let p = pts[i];
-            let b = d2(p, c[1]) < d2(p, c[0]);
-            changed |= b != *s || it == 0;
-            *s = b;
-            let k = b as usize;
-            sum[k][0] += p[0];
-            sum[k][1] += p[1];
-            n[k] += 1;
+    // (the points gathered once; each iteration tests one side of the perpendicular bisector,
+    // `p . (c1 - c0) > (|c1|^2 - |c0|^2) / 2`, i.e. nearer c1, and sums that side alone)
+    let q: Vec<[f64; 2]> = idx.iter().map(|&i| pts[i]).collect();
+    let total = q.iter().fold([0.0f64; 2], |s, p| [s[0] + p[0], s[1] + p[1]]);
+    let nearer_second = |c: &[[f64; 2]; 2], p: [f64; 2]| {
+        let u = [c[1][0] - c[0][0], c[1][1] - c[0][1]];
+        let h = 0.5 * (c[1][0] * c[1][0] + c[1][1] * c[1][1] - c[0][0] * c[0][0] - c[0][1] * c[0][1]);
+        p[0] * u[0] + p[1] * u[1] > h
+    };
+    for _ in 0..HALVES_ITERATIONS {
+        let u = [c[1][0] - c[0][0], c[1][1] - c[0][1]];
+        let h = 0.5 * (c[1][0] * c[1][0] + c[1][1] * c[1][1] - c[0][0] * c[0][0] - c[0][1] * c[0][1]);
+        let (mut sx, mut sy, mut n1) = (0.0f64, 0.0f64, 0usize);
+        for p in &q {
+            if p[0] * u[0] + p[1] * u[1] > h {
+                sx += p[0];
+                sy += p[1];
+                n1 += 1;
+            }
         }
-        if n[0] == 0 || n[1] == 0 {
+        let n0 = q.len() - n1;
+        if n0 == 0 || n1 == 0 {
             return None;
         }
-        for k in 0..2 {
-            c[k] = [sum[k][0] / n[k] as f64, sum[k][1] / n[k] as f64];
-        }
-        if !changed {
+        let next = [[(total[0] - sx) / n0 as f64, (total[1] - sy) / n0 as f64], [sx / n1 as f64, sy / n1 as f64]];
+        let moved = d2(next[0], c[0]).max(d2(next[1], c[1]));
+        c = next;
+        if moved < HALVES_SETTLED_PX * HALVES_SETTLED_PX {
             break;
         }
+    }
+    let side: Vec<bool> = q.iter().map(|&p| nearer_second(&c, p)).collect();
+    if side.iter().all(|&b| b) || !side.iter().any(|&b| b) {
+        return None;
     }
     Some((c, side))
 }
@@ -124,12 +138,7 @@ pub(super) struct HalvesSeen {
 
 impl HalvesSeen {
     /// The halves of the body points `idx` of `pts` seen at time `t`, warm from `init`.
-    pub(super) fn of(
-        pts: &[[f64; 2]],
-        idx: &[usize],
-        init: Option<[[f64; 2]; 2]>,
-        t: f64,
-    ) -> Option<(Self, Vec<bool>)> {
+    pub(super) fn of(pts: &[[f64; 2]], idx: &[usize], init: Option<[[f64; 2]; 2]>, t: f64) -> Option<Self> {
         let (c, side) = halves(pts, idx, init)?;
         let mut r = [0.0f64; 2];
         let mut n = [0usize; 2];
@@ -139,7 +148,7 @@ impl HalvesSeen {
             n[k] += 1;
         }
         let spread = 0.5 * ((r[0] / n[0] as f64).sqrt() + (r[1] / n[1] as f64).sqrt());
-        Some((HalvesSeen { t, c, spread, n }, side))
+        Some(HalvesSeen { t, c, spread, n })
     }
 
     fn separation(&self) -> f64 {
