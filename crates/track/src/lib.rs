@@ -525,6 +525,19 @@
 //!    0.8998 / 0.8998. In the repro's "with noise" rows (one seed each) most
 //!    cells rose (`crowd` k-means 66.5 -> 71.4 %, GMM 42.2 -> 50.7, `cars` GMM
 //!    69.8 -> 74.8), but `crowd` BIRCH fell 71.6 -> 56.8.
+//!    Nor does an unmatched cluster with 90 % of its body points within 1 px of
+//!    the predicted hull of a track that took another cluster: a part of that
+//!    object, its points stay label 0 (on `cars`, k = 4 and 5, in the recording's
+//!    last, half-length window the leading car's sparser events formed two
+//!    unlinked edge bands; the rear one started a sixth track on 3 of 8 seeds).
+//!    Measured: `cars` k = 4 and 5 (8 seeds) 6 ids on 3 seeds -> 5 on all,
+//!    accuracy level (0.9770, 0.9774); `crowd` k = 5 (16 seeds) unchanged;
+//!    automatic k 0.9196 -> 0.9257, MOTA 0.939 -> 0.951, CLEAR-MOT id switches
+//!    26 -> 22; `hands`, `cars` with automatic k unchanged. Joining such a part to
+//!    the track instead: `cars` 0.9777, but automatic k on `crowd` 0.9180; and
+//!    before the motion split below it cost `crowd` k = 5 0.9310 -> 0.9302 (the
+//!    disc, come apart from the box whose track it shared, lay inside that
+//!    track's prediction for a few windows).
 //!    *Fixed k:* at most k live tracks; a track
 //!    without points coasts on its prediction (mode `Tracking`) until it leaves the view or
 //!    its slot is taken;
@@ -675,15 +688,19 @@
 //!   switches, accuracy 0.902, MOTA 0.920); the
 //!   disc meeting the ellipse (frames 83-98: 15 seeds before step 2b's lead,
 //!   none since the local flow's velocity). 16 seeds:
-//!   accuracy 0.931 (0.920-0.934), MOTA 0.970 (0.96-0.97; 0.926 and 0.960
+//!   accuracy 0.936 (0.925-0.941; 0.931 before step 5's motion split), MOTA
+//!   0.985 (0.970 before it; 0.926 and 0.960
 //!   before the owners' vote), CLEAR-MOT id switches
-//!   16, one a seed, the disc and the box's merge above (19 and seed 12 at
+//!   15, one a seed on 15 of 16, the disc and the box's first windows above (16 before
+//!   the split; 19 and seed 12 at
 //!   0.870 before step 2b measured the members beside one without a template:
 //!   the box, tracked inside a hand, had left the three of them coasting; 34
 //!   before session 21's rules, 18 before the lead), 5 ids on every seed;
-//!   190 frames (16 seeds) accuracy 0.939 (0.932-0.941; 0.935 before the
-//!   owners' vote, 0.927 with seed 12 at 0.81 before the template-less
-//!   member), MOTA 0.963, 5-7 ids, with 43 switches (65 before the vote); before the local flow's velocity 0.925 with 73; before
+//!   190 frames (16 seeds) accuracy 0.942 (0.935-0.944; 0.939 before the motion
+//!   split; 0.935 before the owners' vote, 0.927 with seed 12 at 0.81 before
+//!   the template-less member), MOTA 0.982 (0.972 before the split), 5-6 ids,
+//!   16 CLEAR-MOT and 47 label id switches (as before the split; 65 label
+//!   switches before the vote); before the local flow's velocity 0.925 with 73; before
 //!   the local flow 0.917 with 129; before the lead
 //!   0.921 with 150; before the
 //!   seen-apart rule of step 2 0.893 and 0.894 with 143 switches; before
@@ -691,8 +708,10 @@
 //!   ("Velocity") 0.883 and 0.869 with 159; before the quarter of step 2b
 //!   0.824 and 0.828 with 6 ids on most; before the component owners 0.756
 //!   and 0.777. Automatic k gives 6-8 ids for the five objects (120
-//!   frames, seeds 1-8: accuracy 0.907, MOTA 0.906; fewer with tentative
-//!   tracks, step 5; 16 seeds: 0.905, 0.898; 0.907 and 0.894 before the
+//!   frames, 16 seeds: accuracy 0.926, MOTA 0.951; fewer ids with tentative
+//!   tracks, step 5; 0.920 and 0.939 before the parts inside a prediction of
+//!   step 5, 0.905 and 0.898 before its motion split; seeds 1-8: 0.907, 0.906
+//!   before them; 0.907 and 0.894 before the
 //!   linked share new tracks need, step 5; 0.896 and 0.865 before the
 //!   owners' vote of step 4; 0.893 and 0.871 before step 2b's
 //!   template-less member; before the local flow's

@@ -1152,10 +1152,31 @@ impl Tracker {
                         }
                     }
                 }
+                // Parts inside a prediction: an unmatched cluster with INSIDE_SHARE of its body
+                // points inside the predicted hull of a track that took another cluster is a part
+                // of that object, and starts no track; its points stay unattributed (crate docs,
+                // step 5: a car's sparse last window gave its front and rear edges two unlinked
+                // clusters, and the rear one started a track).
+                if managed && mapping.iter().any(Option::is_none) {
+                    for r in (0..objects.len()).filter(|&r| mapping[r].is_none()) {
+                        let b = body_of(&members[objects[r]]);
+                        let need = ((INSIDE_SHARE * b.len() as f64).ceil() as usize).max(1);
+                        let inside = (0..objects.len()).any(|h| {
+                            mapping[h].is_some_and(|f| {
+                                let hull = &pred[free[f]].1;
+                                b.iter().filter(|&&i| hull.within(pts[i], INSIDE_PX)).take(need).count() >= need
+                            })
+                        });
+                        if inside {
+                            members[objects[r]].clear();
+                        }
+                    }
+                }
                 for (&c, slot) in objects.iter().zip(mapping) {
                     let mem = std::mem::take(&mut members[c]);
                     match slot {
                         Some(f) => assigned[free[f]] = Some(mem),
+                        None if mem.is_empty() => {}
                         None => new_tracks.push(mem),
                     }
                 }
@@ -1675,6 +1696,15 @@ const NEW_TRACK_MIN_POINTS: usize = ADJACENT_MIN_POINTS;
 /// noise removal kept, spread over a region in clumps (a hot pixel among them), that each pass
 /// the scatter test. Crate docs, step 5.
 const NEW_TRACK_MIN_LINKED: f64 = 0.3;
+
+/// Step 5's parts inside a prediction: the share of an unmatched cluster's body points inside
+/// (within [`INSIDE_PX`] of) the predicted hull of a track that took another cluster for it to be
+/// a part of that object, which starts no track.
+const INSIDE_SHARE: f64 = 0.9;
+
+/// The distance from a predicted hull within which a point counts as inside it for
+/// [`INSIDE_SHARE`], px.
+const INSIDE_PX: f64 = 1.0;
 
 /// Clusters of fewer points are not given the scatter test (too few to
 /// judge: the standard error of the fraction would exceed 0.125); they are
@@ -2831,6 +2861,35 @@ pub(crate) mod tests {
         assert!(on.first().is_some_and(|&t| t <= 6), "split late or never: {on:?}");
         assert_eq!(on.len(), 20 - on[0], "once split, two ids to the end: {on:?}");
         assert!(apart(false).is_empty(), "without the split one object");
+    }
+
+    /// A 30 x 20 px box moving right at 2 px a window (k = 3, so spare clusters), whose last
+    /// window shows only its front and rear edges, 5 px wide and 21 px apart (unlinked): the
+    /// cluster of the edge the track does not take lies inside the box's predicted hull and
+    /// starts no track (step 5).
+    #[test]
+    fn a_part_inside_a_prediction_starts_no_track() {
+        let params = TrackerParams { clusters: ClusterCount::Fixed(3), ..TrackerParams::default() };
+        let mut tr = Tracker::new(params, 0).unwrap();
+        let rect = |x0: i32, x1: i32| -> Vec<[f64; 2]> {
+            (x0..=x1).flat_map(|x| (90..=110).map(move |y| [f64::from(x), f64::from(y)])).collect()
+        };
+        for t in 0..6 {
+            let x0 = 100 + 2 * t;
+            let pts = rect(x0, x0 + 30);
+            let o = tr.step(&crossing_window(t as usize, &pts), &mut Lloyd).unwrap();
+            assert_eq!(o.objects.len(), 1, "window {t}");
+        }
+        let x0 = 112;
+        let (mut pts, rear) = (rect(x0 + 27, x0 + 31), rect(x0 + 1, x0 + 5));
+        let n_front = pts.len();
+        pts.extend(rear);
+        let o = tr.step(&crossing_window(6, &pts), &mut Lloyd).unwrap();
+        assert_eq!(o.objects.iter().map(|s| s.id).collect::<Vec<_>>(), vec![1], "no new track for the rear edge");
+        // (the edge nearer the predicted centroid keeps the id; the other's points are no one's)
+        let (front, rear) = o.labels.split_at(n_front);
+        let whole = |ls: &[u32], id: u32| ls.iter().all(|&l| l == id);
+        assert!(whole(front, 1) && whole(rear, 0) || whole(front, 0) && whole(rear, 1), "{front:?} {rear:?}");
     }
 
     #[test]
