@@ -418,7 +418,15 @@
 //!    cluster ends the ghost (step 5) and takes its slot: 16 seeds of 190
 //!    frames accuracy 0.915 -> 0.921 (every seed 0.91-0.92), MOTA 0.936 ->
 //!    0.941; without noise removal (`crowd` seeds 1-6) 0.457 -> 0.480; the
-//!    120-frame runs unchanged.
+//!    120-frame runs unchanged. Such a part within half of `gate_px` of the
+//!    predicted hull of a track that no cluster continues this window is
+//!    that track's object instead (the nearest such track's): with automatic
+//!    k, as `crowd`'s ellipse left at the bottom, the silhouette's k had no
+//!    cluster for its last few dozen points in view, the fit gave them to a
+//!    hand's cluster, and they started a track, the sixth id on 10 of 16
+//!    seeds. Measured, `crowd` automatic k (16 seeds): ids 6.4 -> 5.5 a seed
+//!    (5 on 10 seeds), MOTA 0.951 -> 0.955, label id switches 71 -> 55,
+//!    accuracy 0.9257 -> 0.9258; fixed k, `cars` and `hands` unchanged.
 //!    *Scattered clusters are not objects* ([`TrackerParams::min_adjacent`],
 //!    0.5; 0 turns it off): a cluster of at least 16 points in which fewer
 //!    than half of the points (a deterministic sample of at most 64) have an
@@ -707,8 +715,10 @@
 //!   the windows next to an overlap stopped updating velocities
 //!   ("Velocity") 0.883 and 0.869 with 159; before the quarter of step 2b
 //!   0.824 and 0.828 with 6 ids on most; before the component owners 0.756
-//!   and 0.777. Automatic k gives 6-8 ids for the five objects (120
-//!   frames, 16 seeds: accuracy 0.926, MOTA 0.951; fewer ids with tentative
+//!   and 0.777. Automatic k gives 5-7 ids for the five objects (120
+//!   frames, 16 seeds: 5 on 10, 5.5 a seed; 6-8 before a leaving object's last
+//!   part went to its track, step 4; accuracy 0.926, MOTA 0.955 (0.951 before
+//!   it); fewer ids with tentative
 //!   tracks, step 5; 0.920 and 0.939 before the parts inside a prediction of
 //!   step 5, 0.905 and 0.898 before its motion split; seeds 1-8: 0.907, 0.906
 //!   before them; 0.907 and 0.894 before the

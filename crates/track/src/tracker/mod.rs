@@ -1138,17 +1138,38 @@ impl Tracker {
                 // border, to the nearest object's cluster): it is a new cluster, which step 5 gives
                 // a new track or, with fixed k and no slot to free, leaves unattributed (crate
                 // docs, step 4).
+                // (per entry of `free`, the entering part it takes)
+                let mut part_of: Vec<Option<Vec<usize>>> = vec![None; free.len()];
                 if fragments && managed {
                     let comp = comp.get_or_insert_with(|| components(&grid, &body, link));
+                    let reach = 0.5 * self.params.gate_px;
+                    // (the tracks no cluster continues, for the parts at their predicted hulls)
+                    let mut unclaimed: Vec<usize> = (0..free.len()).filter(|f| !mapping.contains(&Some(*f))).collect();
                     for (&c, slot) in objects.iter().zip(&mapping) {
                         let hull = slot.map(|f| &pred[free[f]].1);
-                        for part in
-                            entering_parts(comp, &members[c], pts, w.resolution, hull, 0.5 * self.params.gate_px)
-                        {
+                        for part in entering_parts(comp, &members[c], pts, w.resolution, hull, reach) {
                             let (split, rest): (Vec<usize>, Vec<usize>) =
                                 members[c].iter().partition(|&&i| comp[i] == part);
                             members[c] = rest;
-                            new_tracks.push(split);
+                            // A part within reach of the predicted hull of a track that no
+                            // cluster continues is that track's object (a leaving object's last
+                            // part in view, which the fit gave to another's cluster), the nearest
+                            // such track's; otherwise a new object.
+                            let at = centroid(&body_of(&split).iter().map(|&i| pts[i]).collect::<Vec<_>>(), None);
+                            let owner = at.and_then(|at| {
+                                unclaimed
+                                    .iter()
+                                    .map(|&f| (pred[free[f]].1.distance(at), f))
+                                    .filter(|e| e.0 <= reach)
+                                    .min_by(|a, b| a.0.total_cmp(&b.0))
+                            });
+                            match owner {
+                                Some((_, f)) => {
+                                    unclaimed.retain(|&u| u != f);
+                                    part_of[f] = Some(split);
+                                }
+                                None => new_tracks.push(split),
+                            }
                         }
                     }
                 }
@@ -1170,6 +1191,11 @@ impl Tracker {
                         if inside {
                             members[objects[r]].clear();
                         }
+                    }
+                }
+                for (f, part) in part_of.into_iter().enumerate() {
+                    if let Some(part) = part {
+                        assigned[free[f]] = Some(part);
                     }
                 }
                 for (&c, slot) in objects.iter().zip(mapping) {
@@ -2771,6 +2797,30 @@ pub(crate) mod tests {
         ) -> Result<usize, TrackError> {
             Ok(self.0.len() + 1)
         }
+    }
+
+    /// Automatic k: an object leaving at the right border, whose last part in view the fit gave
+    /// to another object's cluster (the band clusterer's cut beyond the sensor), is that part's
+    /// object by its predicted hull (step 4's entering parts): it keeps its id, and no new track
+    /// starts.
+    #[test]
+    fn a_leaving_objects_last_part_in_anothers_cluster_keeps_its_id() {
+        let params = TrackerParams { clusters: ClusterCount::Auto { min: 1, max: 4 }, ..TrackerParams::default() };
+        let mut tr = Tracker::new(params, 0).unwrap();
+        let a = blob([100.0, 60.0], 20);
+        for t in 0..4 {
+            let pts: Vec<[f64; 2]> = a.iter().copied().chain(blob([300.0 + 10.0 * t as f64, 60.0], 20)).collect();
+            let o = tr.step(&crossing_window(t, &pts), &mut Bands(vec![200.0])).unwrap();
+            assert_eq!(o.objects.iter().map(|s| s.id).collect::<Vec<_>>(), vec![1, 2], "window {t}");
+        }
+        // window 4: predicted at x 330..=350; in view x 338..=345
+        let part: Vec<[f64; 2]> =
+            (338..=345).flat_map(|x| (50..=70).map(move |y| [f64::from(x), f64::from(y)])).collect();
+        let pts: Vec<[f64; 2]> = a.iter().copied().chain(part.iter().copied()).collect();
+        let o = tr.step(&crossing_window(4, &pts), &mut Bands(vec![400.0])).unwrap();
+        assert!(o.labels[..a.len()].iter().all(|&l| l == 1));
+        assert!(o.labels[a.len()..].iter().all(|&l| l == 2), "{:?}", &o.labels[a.len()..]);
+        assert_eq!(o.objects.iter().map(|s| s.id).collect::<Vec<_>>(), vec![1, 2]);
     }
 
     /// An object entering at the top border beside another whose cluster k-means gave its first
