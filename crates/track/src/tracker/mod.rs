@@ -2237,6 +2237,11 @@ pub(crate) mod tests {
         v
     }
 
+    /// The pixels of the rectangle x0..=x1 by y0..=y1, column by column.
+    pub(crate) fn rect(x0: i32, x1: i32, y0: i32, y1: i32) -> Vec<[f64; 2]> {
+        (x0..=x1).flat_map(|x| (y0..=y1).map(move |y| [f64::from(x), f64::from(y)])).collect()
+    }
+
     /// Two squares moving towards each other along x at 3 px per window,
     /// crossing at window 20, each carrying its true id (1: from the left,
     /// 2: from the right; 0 for the pixels they share).
@@ -2644,9 +2649,6 @@ pub(crate) mod tests {
     fn touching_objects_keep_their_points_by_the_vote() {
         let params = TrackerParams { clusters: ClusterCount::Fixed(4), ..TrackerParams::default() };
         let mut tr = Tracker::new(params, 0).unwrap();
-        let rect = |x0: i32, x1: i32, y0: i32, y1: i32| -> Vec<[f64; 2]> {
-            (x0..=x1).flat_map(|x| (y0..=y1).map(move |y| [f64::from(x), f64::from(y)])).collect()
-        };
         // A stands at x 80..=110, y 95..=105; B moves left 4 px per window in the lane below
         // (y 107..=117) until it touches A's corner (x 111..=141) in the last window.
         let a = rect(80, 110, 95, 105);
@@ -2674,15 +2676,12 @@ pub(crate) mod tests {
     fn touching_owners_points_go_by_the_vote() {
         let params = TrackerParams { clusters: ClusterCount::Fixed(2), ..TrackerParams::default() };
         let mut tr = Tracker::new(params, 0).unwrap();
-        let rect = |x0: i32, x1: i32| -> Vec<[f64; 2]> {
-            (x0..=x1).flat_map(|x| (95..=105).map(move |y| [f64::from(x), f64::from(y)])).collect()
-        };
         // A stands at x 60..=110; B, 11 px wide, moves left 4 px per window until it touches A.
-        let a = rect(60, 110);
+        let a = rect(60, 110, 95, 105);
         let last: u32 = 6;
         for t in 0..=last {
             let x0 = 111 + 4 * (last - t) as i32;
-            let pts: Vec<[f64; 2]> = a.iter().chain(&rect(x0, x0 + 10)).copied().collect();
+            let pts: Vec<[f64; 2]> = a.iter().chain(&rect(x0, x0 + 10, 95, 105)).copied().collect();
             let cut = if t == last { 100.0 } else { f64::from(x0) };
             let o = tr.step(&crossing_window(t as usize, &pts), &mut Bands(vec![cut])).unwrap();
             let (la, lb) = o.labels.split_at(a.len());
@@ -2754,8 +2753,7 @@ pub(crate) mod tests {
         let (_, b) = leave_right(&mut tr);
         // Window 5: predicted at x 345..=355 (centroid 350, off the sensor); in view x 335..=339,
         // centroid 337, 8 px short of the predicted hull.
-        let mut pts: Vec<[f64; 2]> =
-            (335..=339).flat_map(|x| (55..=65).map(move |y| [f64::from(x), f64::from(y)])).collect();
+        let mut pts: Vec<[f64; 2]> = rect(335, 339, 55, 65);
         let n = pts.len();
         pts.extend(&b);
         let o = tr.step(&crossing_window(5, &pts), &mut Lloyd).unwrap();
@@ -2814,8 +2812,7 @@ pub(crate) mod tests {
             assert_eq!(o.objects.iter().map(|s| s.id).collect::<Vec<_>>(), vec![1, 2], "window {t}");
         }
         // window 4: predicted at x 330..=350; in view x 338..=345
-        let part: Vec<[f64; 2]> =
-            (338..=345).flat_map(|x| (50..=70).map(move |y| [f64::from(x), f64::from(y)])).collect();
+        let part: Vec<[f64; 2]> = rect(338, 345, 50, 70);
         let pts: Vec<[f64; 2]> = a.iter().copied().chain(part.iter().copied()).collect();
         let o = tr.step(&crossing_window(4, &pts), &mut Bands(vec![400.0])).unwrap();
         assert!(o.labels[..a.len()].iter().all(|&l| l == 1));
@@ -2921,17 +2918,14 @@ pub(crate) mod tests {
     fn a_part_inside_a_prediction_starts_no_track() {
         let params = TrackerParams { clusters: ClusterCount::Fixed(3), ..TrackerParams::default() };
         let mut tr = Tracker::new(params, 0).unwrap();
-        let rect = |x0: i32, x1: i32| -> Vec<[f64; 2]> {
-            (x0..=x1).flat_map(|x| (90..=110).map(move |y| [f64::from(x), f64::from(y)])).collect()
-        };
         for t in 0..6 {
             let x0 = 100 + 2 * t;
-            let pts = rect(x0, x0 + 30);
+            let pts = rect(x0, x0 + 30, 90, 110);
             let o = tr.step(&crossing_window(t as usize, &pts), &mut Lloyd).unwrap();
             assert_eq!(o.objects.len(), 1, "window {t}");
         }
         let x0 = 112;
-        let (mut pts, rear) = (rect(x0 + 27, x0 + 31), rect(x0 + 1, x0 + 5));
+        let (mut pts, rear) = (rect(x0 + 27, x0 + 31, 90, 110), rect(x0 + 1, x0 + 5, 90, 110));
         let n_front = pts.len();
         pts.extend(rear);
         let o = tr.step(&crossing_window(6, &pts), &mut Lloyd).unwrap();
