@@ -58,7 +58,10 @@ enum Command {
     /// the new object's events are labelled 0. With --clusters auto a track ends after 5 windows
     /// without points (tracker.max_missed); with tracker.confirm_windows = 2 in the --config file
     /// a new object gets its id only in its second window in a row (its first is labelled 0), so
-    /// clumps seen for one window take no id. The rules: the evtrack-track crate docs.
+    /// clumps seen for one window take no id. Two objects that touch when first seen share one
+    /// id until they move apart steadily for 5 windows; then one of them gets a new id
+    /// (hybrid, tracker.motion_split; with a fixed K only while fewer than K objects are
+    /// tracked). The rules: the evtrack-track crate docs.
     ///
     /// Defaults: k-means, hybrid, DBSCAN noise removal with the elbow eps, 2 clusters, APS windows
     /// (33 ms windows for a recording without APS frames); --print-config prints every setting.
