@@ -533,6 +533,18 @@
 //!    0.8998 / 0.8998. In the repro's "with noise" rows (one seed each) most
 //!    cells rose (`crowd` k-means 66.5 -> 71.4 %, GMM 42.2 -> 50.7, `cars` GMM
 //!    69.8 -> 74.8), but `crowd` BIRCH fell 71.6 -> 56.8.
+//!    Nor does a sparse one: fewer than 0.01 body points per square pixel of
+//!    their hull (objects' clusters, first seen or entering, measured 0.029 and
+//!    above on `hands`, `cars` and `crowd`; noise clumps over a region 0.004-0.005:
+//!    on `crowd` over 190 frames, once the ellipse had left, the free fifth slot
+//!    of k = 5 took such a clump from window 140 on 6 of 16 seeds, and the track
+//!    coasted on to take others). Measured: `crowd` 190 frames (16 seeds) MOTA
+//!    0.982 -> 0.989, 6 ids on 6 seeds -> on 2, accuracy 0.9422 -> 0.9427, label
+//!    id switches 47 -> 51 (seed 6: without the clump's track, the box's events
+//!    at the end, shared with a hand's in a tangle, flip between their ids);
+//!    automatic k 5.5 -> 5.25 ids a seed, MOTA 0.955 -> 0.957; without noise
+//!    removal `cars` k = 5 (8 seeds) 0.746 -> 0.756; 120 frames, `cars` and
+//!    `hands` after noise removal unchanged.
 //!    Nor does an unmatched cluster with 90 % of its body points within 1 px of
 //!    the predicted hull of a track that took another cluster: a part of that
 //!    object, its points stay label 0 (on `cars`, k = 4 and 5, in the recording's
@@ -704,10 +716,11 @@
 //!   0.870 before step 2b measured the members beside one without a template:
 //!   the box, tracked inside a hand, had left the three of them coasting; 34
 //!   before session 21's rules, 18 before the lead), 5 ids on every seed;
-//!   190 frames (16 seeds) accuracy 0.942 (0.935-0.944; 0.939 before the motion
+//!   190 frames (16 seeds) accuracy 0.943 (0.935-0.944; 0.939 before the motion
 //!   split; 0.935 before the owners' vote, 0.927 with seed 12 at 0.81 before
-//!   the template-less member), MOTA 0.982 (0.972 before the split), 5-6 ids,
-//!   16 CLEAR-MOT and 47 label id switches (as before the split; 65 label
+//!   the template-less member), MOTA 0.989 (0.982 before step 5's density, 0.972
+//!   before the split), 5 ids on 14 seeds, 6 on 2,
+//!   16 CLEAR-MOT and 51 label id switches (47 before the density; 65 label
 //!   switches before the vote); before the local flow's velocity 0.925 with 73; before
 //!   the local flow 0.917 with 129; before the lead
 //!   0.921 with 150; before the

@@ -1378,6 +1378,13 @@ impl Tracker {
                 if (top as f64) < NEW_TRACK_MIN_LINKED * b.len() as f64 {
                     continue;
                 }
+                // Nor does a sparse one: fewer than NEW_TRACK_MIN_DENSITY body points per square
+                // pixel of their hull (noise the noise removal kept, in clumps over a region that
+                // a free slot of fixed k took).
+                let bp: Vec<[f64; 2]> = b.iter().map(|&i| pts[i]).collect();
+                if Hull::from_points(&bp, buffer).is_some_and(|h| (b.len() as f64) < NEW_TRACK_MIN_DENSITY * h.area()) {
+                    continue;
+                }
             }
             if let Some(k) = capacity
                 && self.tracks.len() - ended.len() >= k
@@ -1722,6 +1729,11 @@ const NEW_TRACK_MIN_POINTS: usize = ADJACENT_MIN_POINTS;
 /// noise removal kept, spread over a region in clumps (a hot pixel among them), that each pass
 /// the scatter test. Crate docs, step 5.
 const NEW_TRACK_MIN_LINKED: f64 = 0.3;
+
+/// Least body points per square pixel of their hull (the hull buffer included) for an unmatched
+/// cluster to start a track (step 5). Measured: the clusters of objects, first seen or entering,
+/// 0.029 and above on `hands`, `cars` and `crowd`; noise clumps over a region 0.004-0.005.
+const NEW_TRACK_MIN_DENSITY: f64 = 0.01;
 
 /// Step 5's parts inside a prediction: the share of an unmatched cluster's body points inside
 /// (within [`INSIDE_PX`] of) the predicted hull of a track that took another cluster for it to be
@@ -2516,6 +2528,31 @@ pub(crate) mod tests {
     /// A cluster of clumps spread over a region (each 3 x 3, every point with active neighbours:
     /// it passes the scatter test) starts no track, its points stay label 0; the same points
     /// packed into one square do.
+    /// Three clumps of 3 x 3 pixels 80 px apart (a third of the body points in one linked
+    /// component, so the linked share passes): 27 body points over a hull of about 3,200 square
+    /// pixels start no track (step 5's density); packed 10 px apart they are an object.
+    #[test]
+    fn a_sparse_cluster_starts_no_track() {
+        for gap in [80.0, 10.0] {
+            let mut tr = Tracker::new(TrackerParams::default(), 0).unwrap();
+            let mut pts = blob([50.0, 50.0], 10);
+            let first = pts.len();
+            for c in [[220.0, 120.0], [220.0 + gap, 120.0], [220.0, 120.0 + gap]] {
+                pts.extend(blob(c, 2));
+            }
+            let o = tr.step(&crossing_window(0, &pts), &mut Lloyd).unwrap();
+            assert!(o.labels[..first].iter().all(|&l| l == 1), "gap {gap}");
+            let rest = &o.labels[first..];
+            if gap > 50.0 {
+                assert_eq!(o.objects.len(), 1, "no track for the sparse clumps");
+                assert!(rest.iter().all(|&l| l == 0));
+            } else {
+                assert_eq!(o.objects.len(), 2);
+                assert!(rest.iter().all(|&l| l == 2));
+            }
+        }
+    }
+
     #[test]
     fn a_cluster_of_scattered_clumps_starts_no_track() {
         for packed in [false, true] {
