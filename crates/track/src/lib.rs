@@ -728,10 +728,11 @@
 //!   the windows next to an overlap stopped updating velocities
 //!   ("Velocity") 0.883 and 0.869 with 159; before the quarter of step 2b
 //!   0.824 and 0.828 with 6 ids on most; before the component owners 0.756
-//!   and 0.777. Automatic k gives 5-7 ids for the five objects (120
-//!   frames, 16 seeds: 5 on 10, 5.5 a seed; 6-8 before a leaving object's last
-//!   part went to its track, step 4; accuracy 0.926, MOTA 0.955 (0.951 before
-//!   it); fewer ids with tentative
+//!   and 0.777. Automatic k gives 5-6 ids for the five objects (120
+//!   frames, 16 seeds: 5 on 12, 5.25 a seed; 5.5 before step 5's density, 6-8
+//!   before a leaving object's last part went to its track, step 4; accuracy
+//!   0.926, MOTA 0.957 (0.955 before the density, 0.951 before the last part);
+//!   fewer ids with tentative
 //!   tracks, step 5; 0.920 and 0.939 before the parts inside a prediction of
 //!   step 5, 0.905 and 0.898 before its motion split; seeds 1-8: 0.907, 0.906
 //!   before them; 0.907 and 0.894 before the
