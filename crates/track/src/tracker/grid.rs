@@ -251,9 +251,9 @@ impl LabelGrid {
         self.grid.xy(p).and_then(|(x, y)| self.grid.point(y * self.grid.w + x)).map_or(0, |i| self.labels[i])
     }
 
-    /// The pixels whose label is `id` (a pixel's label is its first point's, as for
-    /// [`LabelGrid::get`]; `id` is a track's, never the 0 of pixels without a point), as a
-    /// bitmap.
+    /// The pixels whose label is `id` (a pixel's label is its first point's, as the tests'
+    /// `LabelGrid::get` reads it; `id` is a track's, never the 0 of pixels without a point), as
+    /// a bitmap.
     pub(super) fn label_bits(&mut self, id: u32) -> LabelBits {
         // (the points in order, with their labels: no read from the per-pixel table unless some
         // pixel has more than one point, when only the first holds it; the occupancy bitmap has

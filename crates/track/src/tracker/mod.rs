@@ -1448,8 +1448,8 @@ impl Tracker {
             }
             let hist = std::mem::take(&mut self.tracks[i].halves);
             let Some(last) = hist.last().copied() else { continue };
-            let (s0, s1): (Vec<usize>, Vec<usize>) =
-                mem.iter().partition(|&&p| d2(pts[p], last.c[0]) <= d2(pts[p], last.c[1]));
+            let cut = Bisector::of(&last.c);
+            let (s1, s0): (Vec<usize>, Vec<usize>) = mem.iter().partition(|&&p| cut.second(pts[p]));
             if s0.is_empty() || s1.is_empty() {
                 continue;
             }
@@ -2002,11 +2002,16 @@ fn stray_near(h: &Hull, p: [f64; 2], d: f64) -> bool {
 /// [`entering_parts`].
 const BORDER_PX: f64 = 2.0;
 
+/// Whether point `p` lies within [`BORDER_PX`] of the sensor's border.
+fn at_border(p: [f64; 2], res: Resolution) -> bool {
+    let (w, h) = (f64::from(res.width), f64::from(res.height));
+    p[0] < BORDER_PX || p[1] < BORDER_PX || p[0] > w - 1.0 - BORDER_PX || p[1] > h - 1.0 - BORDER_PX
+}
+
 /// Whether hull `h`'s bounding box comes within [`BORDER_PX`] of the sensor's border.
 fn near_border(h: &Hull, res: Resolution) -> bool {
     let [x0, y0, x1, y1] = h.bbox();
-    let (w, ht) = (f64::from(res.width), f64::from(res.height));
-    x0 < BORDER_PX || y0 < BORDER_PX || x1 > w - 1.0 - BORDER_PX || y1 > ht - 1.0 - BORDER_PX
+    at_border([x0, y0], res) || at_border([x1, y1], res)
 }
 
 /// The linked components (`comp`, as [`components`] numbers them) of a cluster's `members` that
@@ -2023,13 +2028,10 @@ fn entering_parts(
     reach: f64,
 ) -> Vec<u32> {
     let Some(main) = dominant(comp, members) else { return Vec::new() };
-    let (w, h) = (f64::from(res.width), f64::from(res.height));
-    let at_border =
-        |p: [f64; 2]| p[0] < BORDER_PX || p[1] < BORDER_PX || p[0] > w - 1.0 - BORDER_PX || p[1] > h - 1.0 - BORDER_PX;
     // (component, points, touches the border, within reach of the hull); few entries
     let mut parts: Vec<(u32, usize, bool, bool)> = Vec::new();
     for &i in members.iter().filter(|&&i| comp[i] != u32::MAX && comp[i] != main) {
-        let (border, near) = (at_border(pts[i]), hull.is_some_and(|hl| hl.within(pts[i], reach)));
+        let (border, near) = (at_border(pts[i], res), hull.is_some_and(|hl| hl.within(pts[i], reach)));
         match parts.iter_mut().find(|e| e.0 == comp[i]) {
             Some(e) => {
                 e.1 += 1;
@@ -2478,8 +2480,7 @@ pub(crate) mod tests {
                 if t >= 10 {
                     pts.extend(blob([250.0, 60.0 + f64::from(t)], 6));
                 }
-                let w = WindowInput { points: &pts, ..crossing_window(t as usize, &pts) };
-                let o = tr.step(&w, &mut Lloyd).unwrap();
+                let o = tr.step(&crossing_window(t as usize, &pts), &mut Lloyd).unwrap();
                 let ids: Vec<u32> = o.objects.iter().map(|s| s.id).collect();
                 assert!(o.labels[..first].iter().all(|&l| l == 1), "confirm {confirm}, window {t}");
                 let rest: Vec<u32> = o.labels[first..].to_vec();

@@ -2,7 +2,7 @@
 //! linked component, so one cluster and one track. The track's body points are cut in two
 //! each window by two-means ([`halves`], warm from the last window's halves moved by the
 //! track's displacement); when the two halves' centroids move apart at a steady rate for
-//! several windows in a row ([`SplitEvidence`]), they are two objects and the track splits.
+//! several windows in a row ([`moving_apart`]), they are two objects and the track splits.
 
 use super::*;
 
@@ -13,15 +13,33 @@ const HALVES_ITERATIONS: usize = 12;
 /// [`halves`] has settled when neither centroid moved by this much in an iteration, px.
 const HALVES_SETTLED_PX: f64 = 0.1;
 
+/// The perpendicular bisector of two centroids: `p . (c1 - c0) > (|c1|^2 - |c0|^2) / 2` holds
+/// exactly when `p` is nearer the second (ties: the first).
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Bisector {
+    u: [f64; 2],
+    h: f64,
+}
+
+impl Bisector {
+    pub(super) fn of(c: &[[f64; 2]; 2]) -> Self {
+        let u = [c[1][0] - c[0][0], c[1][1] - c[0][1]];
+        let h = 0.5 * (c[1][0] * c[1][0] + c[1][1] * c[1][1] - c[0][0] * c[0][0] - c[0][1] * c[0][1]);
+        Bisector { u, h }
+    }
+
+    /// Whether `p` is nearer the second centroid.
+    #[inline]
+    pub(super) fn second(&self, p: [f64; 2]) -> bool {
+        p[0] * self.u[0] + p[1] * self.u[1] > self.h
+    }
+}
+
 /// The two-means of the points `idx` of `pts`, started from `init` (or, without it, from the
 /// two ends of their principal axis: the points on either side of the centroid along the
-/// direction of largest spread): the two centroids and each point's side (`false`: the first).
-/// `None` with fewer than two points or when a side ends empty. Deterministic.
-pub(super) fn halves(
-    pts: &[[f64; 2]],
-    idx: &[usize],
-    init: Option<[[f64; 2]; 2]>,
-) -> Option<([[f64; 2]; 2], Vec<bool>)> {
+/// direction of largest spread): the two centroids, each point's side given by their
+/// [`Bisector`]. `None` with fewer than two points or when a side ends empty. Deterministic.
+pub(super) fn halves(pts: &[[f64; 2]], idx: &[usize], init: Option<[[f64; 2]; 2]>) -> Option<[[f64; 2]; 2]> {
     if idx.len() < 2 {
         return None;
     }
@@ -29,21 +47,14 @@ pub(super) fn halves(
         Some(c) => c,
         None => axis_ends(pts, idx)?,
     };
-    // (the points gathered once; each iteration tests one side of the perpendicular bisector,
-    // `p . (c1 - c0) > (|c1|^2 - |c0|^2) / 2`, i.e. nearer c1, and sums that side alone)
+    // (the points gathered once; each iteration sums the second centroid's side alone)
     let q: Vec<[f64; 2]> = idx.iter().map(|&i| pts[i]).collect();
     let total = q.iter().fold([0.0f64; 2], |s, p| [s[0] + p[0], s[1] + p[1]]);
-    let nearer_second = |c: &[[f64; 2]; 2], p: [f64; 2]| {
-        let u = [c[1][0] - c[0][0], c[1][1] - c[0][1]];
-        let h = 0.5 * (c[1][0] * c[1][0] + c[1][1] * c[1][1] - c[0][0] * c[0][0] - c[0][1] * c[0][1]);
-        p[0] * u[0] + p[1] * u[1] > h
-    };
     for _ in 0..HALVES_ITERATIONS {
-        let u = [c[1][0] - c[0][0], c[1][1] - c[0][1]];
-        let h = 0.5 * (c[1][0] * c[1][0] + c[1][1] * c[1][1] - c[0][0] * c[0][0] - c[0][1] * c[0][1]);
+        let cut = Bisector::of(&c);
         let (mut sx, mut sy, mut n1) = (0.0f64, 0.0f64, 0usize);
-        for p in &q {
-            if p[0] * u[0] + p[1] * u[1] > h {
+        for &p in &q {
+            if cut.second(p) {
                 sx += p[0];
                 sy += p[1];
                 n1 += 1;
@@ -60,11 +71,9 @@ pub(super) fn halves(
             break;
         }
     }
-    let side: Vec<bool> = q.iter().map(|&p| nearer_second(&c, p)).collect();
-    if side.iter().all(|&b| b) || !side.iter().any(|&b| b) {
-        return None;
-    }
-    Some((c, side))
+    let cut = Bisector::of(&c);
+    let n1 = q.iter().filter(|&&p| cut.second(p)).count();
+    (n1 > 0 && n1 < q.len()).then_some(c)
 }
 
 /// The means of the points on either side of the centroid along the principal axis.
@@ -139,11 +148,12 @@ pub(super) struct HalvesSeen {
 impl HalvesSeen {
     /// The halves of the body points `idx` of `pts` seen at time `t`, warm from `init`.
     pub(super) fn of(pts: &[[f64; 2]], idx: &[usize], init: Option<[[f64; 2]; 2]>, t: f64) -> Option<Self> {
-        let (c, side) = halves(pts, idx, init)?;
+        let c = halves(pts, idx, init)?;
+        let cut = Bisector::of(&c);
         let mut r = [0.0f64; 2];
         let mut n = [0usize; 2];
-        for (&s, &i) in side.iter().zip(idx) {
-            let k = s as usize;
+        for &i in idx {
+            let k = cut.second(pts[i]) as usize;
             r[k] += d2(pts[i], c[k]);
             n[k] += 1;
         }
@@ -256,13 +266,14 @@ mod tests {
         let mut pts = crate::tracker::tests::blob([50.0, 50.0], 10);
         pts.extend(crate::tracker::tests::blob([80.0, 54.0], 10));
         let idx: Vec<usize> = (0..pts.len()).collect();
-        let (c, side) = halves(&pts, &idx, None).unwrap();
+        let c = halves(&pts, &idx, None).unwrap();
+        let side: Vec<bool> = pts.iter().map(|&p| Bisector::of(&c).second(p)).collect();
         let n = pts.len() / 2;
         assert!(side[..n].iter().all(|&s| s == side[0]) && side[n..].iter().all(|&s| s != side[0]));
         let k = side[0] as usize;
         assert!(dist(c[k], [50.0, 50.0]) < 1e-9 && dist(c[1 - k], [80.0, 54.0]) < 1e-9);
         // warm from swapped centroids: the sides follow the start
-        let (w, _) = halves(&pts, &idx, Some([c[1], c[0]])).unwrap();
+        let w = halves(&pts, &idx, Some([c[1], c[0]])).unwrap();
         assert_eq!(w, [c[1], c[0]]);
         assert!(halves(&pts, &idx[..1], None).is_none());
         // all points at one place: no second side
