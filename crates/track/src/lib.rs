@@ -106,10 +106,22 @@
 //!    `r >= overlap_enter` (0.05); an overlapping pair stays so while
 //!    `r > overlap_exit` (0.0, i.e. until the predicted hulls are disjoint or only
 //!    touch) — hysteresis. Overlapping pairs are joined into groups (connected
-//!    components). Safety valve: when a member of an overlapping pair has been
-//!    tracked for `max_tracking_windows` (30) windows in a row, the pair is forced
-//!    back to clustering and may not re-enter tracking until its ratio has first
-//!    dropped to `overlap_exit`. With fixed k, the members of a pair that
+//!    components). Safety valve: when a pair has overlapped for
+//!    `max_tracking_windows` (30) windows in a row, it is forced back to
+//!    clustering and may not re-enter tracking until its ratio has first
+//!    dropped to `overlap_exit`. The count is the pair's own: counted as the
+//!    windows a member had been tracked in a row, a hand tracked with the
+//!    other hand from window 38 met the box at 58 and that pair was forced
+//!    out at 68, mid-crossing, with automatic k (no three-object rule below):
+//!    the box's track slid onto the hand, which then carried two ids to the
+//!    end (`crowd` automatic k, 120 frames, 16 seeds: accuracy 0.926 -> 0.936,
+//!    minimum 0.887 -> 0.932, MOTA 0.957 -> 0.975, CLEAR-MOT id switches 22 ->
+//!    16, 5 ids on 12 -> 16 seeds; 190 frames 0.918 -> 0.942, MOTA 0.948 ->
+//!    0.976, switches 37 -> 19; fixed k = 5 0.9364 -> 0.9369, 190 frames label
+//!    switches 51 -> 49; `cars`, `hands` unchanged). Applying the
+//!    three-object rule to automatic k instead: seeds 8 and 9 mended, but the
+//!    silhouette's k for the clustered tangle of the two hands, the disc and
+//!    the ellipse broke seeds 3 and 14 (0.69, 0.83). With fixed k, the members of a pair that
 //!    starts overlapping take back their last clustered window's velocity
 //!    update and are predicted again ("Velocity" above).
 //!
@@ -720,7 +732,8 @@
 //!   split; 0.935 before the owners' vote, 0.927 with seed 12 at 0.81 before
 //!   the template-less member), MOTA 0.989 (0.982 before step 5's density, 0.972
 //!   before the split), 5 ids on 14 seeds, 6 on 2,
-//!   16 CLEAR-MOT and 51 label id switches (47 before the density; 65 label
+//!   16 CLEAR-MOT and 49 label id switches (51 before step 2's per-pair limit,
+//!   47 before the density; 65 label
 //!   switches before the vote); before the local flow's velocity 0.925 with 73; before
 //!   the local flow 0.917 with 129; before the lead
 //!   0.921 with 150; before the
@@ -728,10 +741,12 @@
 //!   the windows next to an overlap stopped updating velocities
 //!   ("Velocity") 0.883 and 0.869 with 159; before the quarter of step 2b
 //!   0.824 and 0.828 with 6 ids on most; before the component owners 0.756
-//!   and 0.777. Automatic k gives 5-6 ids for the five objects (120
-//!   frames, 16 seeds: 5 on 12, 5.25 a seed; 5.5 before step 5's density, 6-8
+//!   and 0.777. Automatic k gives 5 ids for the five objects (120
+//!   frames, 16 seeds: 5 on every seed; on 12, 5.25 a seed, before step 2's
+//!   limit counted per pair; 5.5 before step 5's density, 6-8
 //!   before a leaving object's last part went to its track, step 4; accuracy
-//!   0.926, MOTA 0.957 (0.955 before the density, 0.951 before the last part);
+//!   0.936, MOTA 0.975 (0.926 and 0.957 before the per-pair limit, 0.955 before
+//!   the density, 0.951 before the last part);
 //!   fewer ids with tentative
 //!   tracks, step 5; 0.920 and 0.939 before the parts inside a prediction of
 //!   step 5, 0.905 and 0.898 before its motion split; seeds 1-8: 0.907, 0.906

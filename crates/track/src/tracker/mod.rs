@@ -4,7 +4,7 @@
 //! plain points (one per active pixel), independent of how the window was
 //! made, denoised or clustered (the clustering algorithm is a [`Clusterer`]).
 
-use std::collections::HashSet;
+use std::collections::{HashMap, HashSet};
 
 use evtrack_core::{ObjectState, Resolution, TrackMode, hungarian};
 
@@ -114,9 +114,10 @@ pub struct TrackerParams {
     /// hulls falls to this or below (default 0.0: the predicted hulls are
     /// disjoint or only touch).
     pub overlap_exit: f64,
-    /// An object tracked (not clustered) for this many windows in a row is
-    /// forced back to clustering, and the pair is not allowed to re-enter
-    /// tracking until its ratio first falls to `overlap_exit` (default 30).
+    /// A pair that has overlapped (been tracked) for this many windows in a row is forced back
+    /// to clustering, and is not allowed to re-enter tracking until its ratio first falls to
+    /// `overlap_exit` (default 30). Counted per pair: an object tracked through a chain of
+    /// crossings (one pair, then another) is not forced out by the windows of the first.
     pub max_tracking_windows: u32,
     /// A cluster whose centroid lies farther than this from the predicted
     /// centroid, the predicted hull and the last-seen hull of the track the
@@ -373,7 +374,6 @@ struct Track {
     velocity: Velocity,
     mode: TrackMode,
     missed: u32,
-    tracking_windows: u32,
     /// The edge template ([`track_edges`]) from its last clustered window,
     /// made only when that window had tracks close to meeting
     /// ([`Tracker::pairs_close`]); `None` otherwise.
@@ -414,7 +414,9 @@ pub struct Tracker {
     /// Internal id of the next tentative track, from [`TENTATIVE_BASE`].
     next_tentative: u32,
     last_t: Option<f64>,
-    pairs: HashSet<(u32, u32)>,
+    /// The overlapping pairs of the last window (step 2), with the windows in a row each has
+    /// overlapped.
+    pairs: HashMap<(u32, u32), u32>,
     /// Pairs of tracks known to be distinct objects (the fragment rule, step
     /// 4): both established, in different linked components, in some window
     /// since which both have stayed established.
@@ -442,7 +444,7 @@ impl Tracker {
             next_id: 1,
             next_tentative: TENTATIVE_BASE,
             last_t: None,
-            pairs: HashSet::new(),
+            pairs: HashMap::new(),
             suppressed: HashSet::new(),
             held: HashSet::new(),
             distinct: HashSet::new(),
@@ -559,7 +561,7 @@ impl Tracker {
         // 2. Overlap groups (hybrid only), with hysteresis.
         let mut in_group = vec![false; n_tr];
         let mut overlaps = Vec::new();
-        let mut new_pairs = HashSet::new();
+        let mut new_pairs = HashMap::new();
         let mut parent_snapshot: Vec<usize> = (0..n_tr).collect();
         if self.params.approach == Approach::Hybrid {
             let parent = &mut parent_snapshot;
@@ -576,7 +578,8 @@ impl Tracker {
                         self.suppressed.remove(&key);
                         self.held.remove(&key);
                     }
-                    let was = self.pairs.contains(&key);
+                    let age = self.pairs.get(&key).copied();
+                    let was = age.is_some();
                     let mut over = if was { r > self.params.overlap_exit } else { r >= self.params.overlap_enter };
                     let touch = self.params.entry_touch_px as usize;
                     if over
@@ -599,17 +602,14 @@ impl Tracker {
                         over = false;
                     }
                     let limit = self.params.max_tracking_windows;
-                    if over
-                        && was
-                        && (self.tracks[i].tracking_windows >= limit || self.tracks[j].tracking_windows >= limit)
-                    {
+                    if over && age.is_some_and(|a| a >= limit) {
                         self.suppressed.insert(key);
                     }
                     if self.suppressed.contains(&key) {
                         over = false;
                     }
                     if over {
-                        new_pairs.insert(key);
+                        new_pairs.insert(key, age.map_or(1, |a| a + 1));
                         overlaps.push(OverlapPair { a: key.0, b: key.1, ratio: r });
                         let (ri, rj) = (find(parent, i), find(parent, j));
                         parent[ri] = rj;
@@ -634,7 +634,7 @@ impl Tracker {
                 }
             }
             let ids: Vec<u32> = (0..n_tr).filter(|&i| in_group[i]).map(|i| self.tracks[i].id).collect();
-            new_pairs.retain(|(a, b)| ids.contains(a) && ids.contains(b));
+            new_pairs.retain(|(a, b), _| ids.contains(a) && ids.contains(b));
             overlaps.retain(|o| ids.contains(&o.a) && ids.contains(&o.b));
         }
         // An overlap starting this window (fixed k): in the window before, the two clusters
@@ -647,7 +647,7 @@ impl Tracker {
             for i in 0..n_tr {
                 let t = &self.tracks[i];
                 let starts =
-                    || new_pairs.iter().any(|&(a, b)| (a == t.id || b == t.id) && !self.pairs.contains(&(a, b)));
+                    || new_pairs.keys().any(|&(a, b)| (a == t.id || b == t.id) && !self.pairs.contains_key(&(a, b)));
                 if in_group[i] && t.mode == TrackMode::Clustering && t.before.samples() > 0 && starts() {
                     let t = &mut self.tracks[i];
                     t.velocity = t.before;
@@ -1281,7 +1281,6 @@ impl Tracker {
                 t.centroid = pc;
                 t.hull = ph;
                 t.mode = TrackMode::Tracking;
-                t.tracking_windows += 1;
                 // A tracked object that received no point was not seen.
                 t.missed = if group_pts[i].is_empty() { t.missed + 1 } else { 0 };
                 counts_by_track[i] = group_pts[i].len();
@@ -1335,7 +1334,6 @@ impl Tracker {
                 t.centroid = c;
                 t.hull = h;
                 t.mode = TrackMode::Clustering;
-                t.tracking_windows = 0;
                 t.missed = 0;
                 label_object(&mut labels, &mem, &left, &t.hull, t.id);
                 counts_by_track[i] = mem.len();
@@ -1345,7 +1343,6 @@ impl Tracker {
                 t.centroid = pc;
                 t.hull = ph;
                 t.mode = TrackMode::Tracking;
-                t.tracking_windows = 0;
                 t.missed += 1;
             }
         }
@@ -1425,7 +1422,6 @@ impl Tracker {
                 velocity: Velocity::new(),
                 mode: TrackMode::Clustering,
                 missed: 0,
-                tracking_windows: 0,
                 edges: None,
                 seen: h,
                 before: Velocity::new(),
@@ -1492,7 +1488,6 @@ impl Tracker {
                 velocity: v,
                 mode: TrackMode::Clustering,
                 missed: 0,
-                tracking_windows: 0,
                 edges: None,
                 seen: h,
                 before: v,
@@ -1524,7 +1519,7 @@ impl Tracker {
                 keep
             });
             if !ended.is_empty() {
-                self.pairs.retain(|(a, b)| !ended.contains(a) && !ended.contains(b));
+                self.pairs.retain(|(a, b), _| !ended.contains(a) && !ended.contains(b));
                 self.suppressed.retain(|(a, b)| !ended.contains(a) && !ended.contains(b));
                 self.held.retain(|(a, b)| !ended.contains(a) && !ended.contains(b));
                 self.distinct.retain(|(a, b)| !ended.contains(a) && !ended.contains(b));
@@ -2552,6 +2547,60 @@ pub(crate) mod tests {
                 assert!(rest.iter().all(|&l| l == 2));
             }
         }
+    }
+
+    /// `max_tracking_windows` counts the windows a pair has overlapped, not the windows one of
+    /// its members has been tracked in a row: a long object crossed by one square and, while
+    /// that one is still on it, by a second (a chain of two crossings, as `crowd`'s hand meeting
+    /// the other hand and then the box, with automatic k) is tracked to the end of the second
+    /// crossing. Counted by the member (limit 24 here), the long object was forced back to
+    /// clustering at its 24th tracked window, in the middle of the second crossing.
+    #[test]
+    fn the_tracking_limit_counts_a_pairs_own_windows() {
+        let params = TrackerParams {
+            clusters: ClusterCount::Auto { min: 1, max: 4 },
+            max_tracking_windows: 24,
+            ..TrackerParams::default()
+        };
+        let mut tr = Tracker::new(params, 0).unwrap();
+        // a (31 x 11 px) still at x = 100; b and c (11 x 11) from the right at 2 px a window,
+        // c 24 px behind b: each crossing lasts about 20 windows, the two together 33
+        let at = |t: u32| [100.0, 140.0 - 2.0 * f64::from(t), 164.0 - 2.0 * f64::from(t)];
+        let mut ids = [0u32; 3];
+        let mut a_modes = Vec::new();
+        let mut pairs_ac = 0;
+        for t in 0..70 {
+            let x = at(t);
+            let mut pts = rect(85, 115, 55, 65);
+            for q in blob([x[1], 60.0], 10).into_iter().chain(blob([x[2], 60.0], 10)) {
+                if !pts.contains(&q) {
+                    pts.push(q);
+                }
+            }
+            let o = tr.step(&crossing_window(t as usize, &pts), &mut Lloyd).unwrap();
+            let nearest = |x: f64| {
+                let d = |s: &ObjectState| (s.centroid[0] - x).abs() + (s.centroid[1] - 60.0).abs();
+                o.objects.iter().min_by(|p, q| d(p).total_cmp(&d(q))).unwrap()
+            };
+            for (id, &x0) in ids.iter_mut().zip(&x) {
+                let s = nearest(x0);
+                if t == 0 {
+                    *id = s.id;
+                }
+                // (where two objects' centroids are within 6 px the nearest is ambiguous)
+                let alone = x.iter().filter(|&&y| (y - x0).abs() < 6.0).count() == 1;
+                if alone && (s.centroid[0] - x0).abs() < 3.0 {
+                    assert_eq!(s.id, *id, "window {t}: the object at x = {x0} has id {}, not {id}", s.id);
+                }
+            }
+            a_modes.push(o.objects.iter().find(|s| s.id == ids[0]).unwrap().mode);
+            pairs_ac += o.overlaps.iter().filter(|p| pair_key(p.a, p.b) == pair_key(ids[0], ids[2])).count();
+        }
+        let first = a_modes.iter().position(|&m| m == TrackMode::Tracking).unwrap();
+        let last = a_modes.iter().rposition(|&m| m == TrackMode::Tracking).unwrap();
+        assert!(a_modes[first..=last].iter().all(|&m| m == TrackMode::Tracking), "{a_modes:?}");
+        assert!(last - first >= 30, "a tracked in windows {first}..={last}");
+        assert!(pairs_ac >= 20, "a and c overlapped in {pairs_ac} windows");
     }
 
     #[test]
