@@ -368,7 +368,19 @@
 //!    more, each component that some cluster's body lies mostly in is
 //!    *owned* by the largest of those clusters (ties: the first) or, when some
 //!    of them are matched to tracks known *distinct* (below) from another of
-//!    them, by each of those (objects that touch stay apart). A body point in
+//!    them, by each of those (objects that touch stay apart); a cluster whose
+//!    body lies mostly in another component is an owner too where it holds at
+//!    least 50 body points that were its track's in the previous window (most
+//!    of them on its pixels then, moved by its displacement) and is known
+//!    distinct from an owner: an object of separate parts (the box's edge
+//!    bands, each its own component) keeps the part that touches another
+//!    object (given to the hand whose component it joined, the box's centroid
+//!    jumped to its far band and its track was lost: `crowd` 190 frames, 16
+//!    seeds, k = 5, label id switches 49 -> 26, MOTA 0.989 -> 0.990; automatic
+//!    k accuracy 0.9418 -> 0.9423, MOTA 0.976 -> 0.981, CLEAR-MOT switches 19
+//!    -> 16, label switches 39 -> 26; 120 frames, `cars`, `hands` unchanged;
+//!    without the previous window's pixels, any such part of 50 points:
+//!    `crowd` k = 5 accuracy 0.937 -> 0.920). A body point in
 //!    a component owned by its own cluster alone stays; in a component owned by
 //!    others it goes to the owner, and among several owners (its own cluster
 //!    among them or not) the
@@ -730,10 +742,10 @@
 //!   before session 21's rules, 18 before the lead), 5 ids on every seed;
 //!   190 frames (16 seeds) accuracy 0.943 (0.935-0.944; 0.939 before the motion
 //!   split; 0.935 before the owners' vote, 0.927 with seed 12 at 0.81 before
-//!   the template-less member), MOTA 0.989 (0.982 before step 5's density, 0.972
+//!   the template-less member), MOTA 0.990 (0.989 before step 4's separate parts, 0.982 before step 5's density, 0.972
 //!   before the split), 5 ids on 14 seeds, 6 on 2,
-//!   16 CLEAR-MOT and 49 label id switches (51 before step 2's per-pair limit,
-//!   47 before the density; 65 label
+//!   16 CLEAR-MOT and 26 label id switches (49 before the separate parts of step
+//!   4's owners, 51 before step 2's per-pair limit, 47 before the density; 65 label
 //!   switches before the vote); before the local flow's velocity 0.925 with 73; before
 //!   the local flow 0.917 with 129; before the lead
 //!   0.921 with 150; before the

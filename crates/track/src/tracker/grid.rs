@@ -464,10 +464,12 @@ pub(super) fn components(grid: &PixelGrid, body: &[bool], s: usize) -> Vec<u32> 
 /// The component ([`components`]) holding most of the body points among
 /// `members` (ties: the smallest number); `None` without body points.
 pub(super) fn dominant(comp: &[u32], members: &[usize]) -> Option<u32> {
-    component_counts(comp, members.iter().copied())
-        .into_iter()
-        .max_by(|a, b| a.1.cmp(&b.1).then(b.0.cmp(&a.0)))
-        .map(|e| e.0)
+    dominant_of(&component_counts(comp, members.iter().copied()))
+}
+
+/// [`dominant`] from the `(component, points)` counts of [`component_counts`].
+pub(super) fn dominant_of(counts: &[(u32, usize)]) -> Option<u32> {
+    counts.iter().max_by(|a, b| a.1.cmp(&b.1).then(b.0.cmp(&a.0))).map(|e| e.0)
 }
 
 /// `(component, points)` for the components ([`components`]) of the body points among `points`

@@ -1035,16 +1035,47 @@ impl Tracker {
                     // component; a cluster that owns none is a fragment and joins the owner of
                     // the component its body lies mostly in.
                     let comp = comp.get_or_insert_with(|| components(&grid, &body, link));
-                    let dom: Vec<Option<u32>> = objects.iter().map(|&c| dominant(comp, &members[c])).collect();
+                    let counts: Vec<Vec<(u32, usize)>> =
+                        objects.iter().map(|&c| component_counts(comp, members[c].iter().copied())).collect();
+                    let dom: Vec<Option<u32>> = counts.iter().map(|e| dominant_of(e)).collect();
                     // The owners of each component some cluster's body lies mostly in: those
                     // of its clusters matched to known-distinct tracks (touching objects stay
-                    // apart), else the largest of them (ties: the first).
+                    // apart), with any other cluster that holds an established object's body
+                    // points in it and is known distinct from one of them (an object of separate
+                    // parts, as the box's edge bands, one of which touches another object), else
+                    // the largest of them (ties: the first).
+                    // (per cluster the components other than its main one where it holds such a
+                    // part that was its track's last window: most of its body points there are on
+                    // the track's last pixels moved by its displacement)
+                    let mut parts: Vec<Vec<u32>> = vec![Vec::new(); n];
+                    for r in 0..n {
+                        let Some(f) = mapping[r].filter(|_| self.last_labels.kept) else { continue };
+                        for &(c, m) in &counts[r] {
+                            if Some(c) == dom[r] || m < ESTABLISHED_POINTS {
+                                continue;
+                            }
+                            let i = free[f];
+                            let bits = self.last_labels.label_bits(self.tracks[i].id);
+                            let d = disp[i];
+                            let on = members[objects[r]]
+                                .iter()
+                                .filter(|&&q| comp[q] == c && bits.has_at([pts[q][0] - d[0], pts[q][1] - d[1]]))
+                                .count();
+                            if 2 * on >= m {
+                                parts[r].push(c);
+                            }
+                        }
+                    }
                     let mut owners: Vec<(u32, Vec<usize>)> = Vec::new();
                     for c in dom.iter().flatten().copied() {
                         if owners.iter().any(|e| e.0 == c) {
                             continue;
                         }
                         let s: Vec<usize> = (0..n).filter(|&r| dom[r] == Some(c)).collect();
+                        let part = |r: usize| parts[r].contains(&c);
+                        let s: Vec<usize> = (0..n)
+                            .filter(|&r| s.contains(&r) || (part(r) && s.iter().any(|&b| known_distinct(r, b))))
+                            .collect();
                         let mut o: Vec<usize> =
                             s.iter().copied().filter(|&a| s.iter().any(|&b| known_distinct(a, b))).collect();
                         if o.is_empty() {
@@ -2601,6 +2632,37 @@ pub(crate) mod tests {
         assert!(a_modes[first..=last].iter().all(|&m| m == TrackMode::Tracking), "{a_modes:?}");
         assert!(last - first >= 30, "a tracked in windows {first}..={last}");
         assert!(pairs_ac >= 20, "a and c overlapped in {pairs_ac} windows");
+    }
+
+    /// An object of two separate parts (a box's two edge bands, each its own linked component)
+    /// keeps the part that comes to touch another, known-distinct object: the part was its
+    /// track's in the last window, so it co-owns the other's component there. Before, the
+    /// fragment rule gave the band to the other object (the component's only owner), and the
+    /// box's centroid jumped to its far band (`crowd`'s box touching a hand at the end).
+    #[test]
+    fn a_separate_part_touching_another_object_stays_its_objects() {
+        let mut tr = Tracker::new(TrackerParams::default(), 0).unwrap();
+        // the box: bands x 100..=105 and 114..=117 (y 50..=70), 8 px apart; the square comes
+        // from the right at 2 px a window and stops 2 px from the right band
+        let bands = [rect(100, 105, 50, 70), rect(114, 117, 50, 70)].concat();
+        let right_band = 6 * 21..bands.len();
+        let mut box_id = None;
+        for t in 0..30 {
+            let x0 = (160 - 2 * t).max(120);
+            let mut pts = bands.clone();
+            pts.extend(rect(x0, x0 + 19, 50, 69));
+            let o = tr.step(&crossing_window(t as usize, &pts), &mut Lloyd).unwrap();
+            let id = *box_id.get_or_insert(o.labels[0]);
+            assert_ne!(id, 0);
+            let band = &o.labels[right_band.clone()];
+            let of_box = band.iter().filter(|&&l| l == id).count();
+            assert!(
+                of_box == band.len(),
+                "window {t} (square at x = {x0}): {of_box} of the box's right band's {} points",
+                band.len()
+            );
+            assert!(o.labels[bands.len()..].iter().all(|&l| l != id && l != 0), "window {t}");
+        }
     }
 
     #[test]
