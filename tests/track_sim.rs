@@ -6,7 +6,7 @@
 //! seeds 1, 2 and 3, the `cars` scene with seeds 1, 2 and 3, and the
 //! `crowd` scene with seeds 1, 2 and 3 (measured figures and rejected
 //! variants: see [`cars_heavy`] and [`crowd_heavy`]), and automatic k on
-//! `hands` and `cars` ([`auto_k_heavy`]).
+//! `hands` and `cars` ([`auto_k_heavy`]) and on `crowd` ([`crowd_auto_k_chained_crossings_heavy`]).
 
 use evtrack_core::{ObjectState, Recording};
 use evtrack_eval::{LabelReport, majority_ids, score_labels};
@@ -516,6 +516,46 @@ fn crowd_disc_and_box_split_heavy() {
         eprintln!("crowd seed {seed}: disc and box apart from window {on:?} (without the split {off:?})");
         assert!(on.is_some_and(|w| w <= 6), "seed {seed}: split late or never: {on:?}");
         assert!(off.is_some_and(|w| w >= 8), "seed {seed}: without the split: {off:?}");
+    }
+}
+
+/// `crowd` with automatic k (120 frames), seeds 8 and 9: a hand tracked with the other hand
+/// (from window 38) meets the box (58) and is tracked through that crossing too. While
+/// `max_tracking_windows` counted a member's tracked windows in a row, the second pair was
+/// forced back to clustering mid-crossing (window 68), the box's track slid onto the hand, and
+/// the hand carried two ids to the end (crate docs, step 2). Measured: 0.938 / 0.941, 1 / 1
+/// label id switch, 5 ids; before, seed 8 0.839 with 5 switches.
+#[test]
+fn crowd_auto_k_chained_crossings_heavy() {
+    if !heavy() {
+        eprintln!("SKIPPED: crowd scene with automatic k, seeds 8 and 9 (set EVTRACK_HEAVY=1)");
+        return;
+    }
+    for seed in [8, 9] {
+        let h = measure(&sim("crowd", 120, seed), "hybrid", "auto");
+        assert!(h.accuracy > 0.93, "seed {seed}: accuracy {}", h.accuracy);
+        assert_eq!(h.ids, 5, "seed {seed}: ids for the five objects");
+        assert!(h.switches <= 2, "seed {seed}: label id switches {}", h.switches);
+    }
+}
+
+/// `crowd` (190 frames, k = 5), seeds 3 and 6: at the end (windows 184-189) the box touches a
+/// hand. The box's two edge bands are separate linked components, and the one touching the
+/// hand went with the hand's component to the hand (its only owner): the box's centroid jumped
+/// to its far band, and its events split between the two ids (seed 3: 4 label id switches).
+/// The band was the box's track's in the previous window, so the box co-owns the hand's
+/// component (crate docs, step 4's owners). Measured: 0.944 / 0.945, 1 / 1 switch, 5 ids.
+#[test]
+fn crowd_box_band_touching_a_hand_heavy() {
+    if !heavy() {
+        eprintln!("SKIPPED: crowd scene of 190 frames, seeds 3 and 6 (set EVTRACK_HEAVY=1)");
+        return;
+    }
+    for seed in [3, 6] {
+        let h = measure(&sim("crowd", 190, seed), "hybrid", "5");
+        assert!(h.accuracy > 0.935, "seed {seed}: accuracy {}", h.accuracy);
+        assert_eq!(h.ids, 5, "seed {seed}: ids for the five objects");
+        assert!(h.switches <= 2, "seed {seed}: label id switches {}", h.switches);
     }
 }
 
