@@ -532,10 +532,7 @@ fn crowd_auto_k_chained_crossings_heavy() {
         return;
     }
     for seed in [8, 9] {
-        let h = measure(&sim("crowd", 120, seed), "hybrid", "auto");
-        assert!(h.accuracy > 0.93, "seed {seed}: accuracy {}", h.accuracy);
-        assert_eq!(h.ids, 5, "seed {seed}: ids for the five objects");
-        assert!(h.switches <= 2, "seed {seed}: label id switches {}", h.switches);
+        expect_crowd(120, seed, "auto", 0.93);
     }
 }
 
@@ -552,11 +549,18 @@ fn crowd_box_band_touching_a_hand_heavy() {
         return;
     }
     for seed in [3, 6] {
-        let h = measure(&sim("crowd", 190, seed), "hybrid", "5");
-        assert!(h.accuracy > 0.935, "seed {seed}: accuracy {}", h.accuracy);
-        assert_eq!(h.ids, 5, "seed {seed}: ids for the five objects");
-        assert!(h.switches <= 2, "seed {seed}: label id switches {}", h.switches);
+        expect_crowd(190, seed, "5", 0.935);
     }
+}
+
+/// Hybrid `crowd` of `frames` frames with `clusters`: above `accuracy`, one id for each of the
+/// five objects, at most 2 label id switches (the structural one of the disc and the box's first
+/// windows, crate docs, and one more).
+fn expect_crowd(frames: u32, seed: u64, clusters: &str, accuracy: f64) {
+    let h = measure(&sim("crowd", frames, seed), "hybrid", clusters);
+    assert!(h.accuracy > accuracy, "seed {seed}: accuracy {}", h.accuracy);
+    assert_eq!(h.ids, 5, "seed {seed}: ids for the five objects");
+    assert!(h.switches <= 2, "seed {seed}: label id switches {}", h.switches);
 }
 
 /// Automatic k (the silhouette's choice per window) on `hands` (120 frames)

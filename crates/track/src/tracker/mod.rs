@@ -1071,10 +1071,12 @@ impl Tracker {
                         if owners.iter().any(|e| e.0 == c) {
                             continue;
                         }
-                        let s: Vec<usize> = (0..n).filter(|&r| dom[r] == Some(c)).collect();
-                        let part = |r: usize| parts[r].contains(&c);
+                        let main: Vec<usize> = (0..n).filter(|&r| dom[r] == Some(c)).collect();
                         let s: Vec<usize> = (0..n)
-                            .filter(|&r| s.contains(&r) || (part(r) && s.iter().any(|&b| known_distinct(r, b))))
+                            .filter(|&r| {
+                                main.contains(&r)
+                                    || (parts[r].contains(&c) && main.iter().any(|&b| known_distinct(r, b)))
+                            })
                             .collect();
                         let mut o: Vec<usize> =
                             s.iter().copied().filter(|&a| s.iter().any(|&b| known_distinct(a, b))).collect();
