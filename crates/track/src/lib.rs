@@ -569,6 +569,26 @@
 //!    automatic k 5.5 -> 5.25 ids a seed, MOTA 0.955 -> 0.957; without noise
 //!    removal `cars` k = 5 (8 seeds) 0.746 -> 0.756; 120 frames, `cars` and
 //!    `hands` after noise removal unchanged.
+//!    Nor does one with fewer than a quarter of its body points inside a
+//!    surface: with at least 6 active pixels (its own included) in the 5 x 5
+//!    around (the points step 3's local time gradient needs for its plane;
+//!    with the body rule on, `body_neighbours` above 0).
+//!    Objects' clusters, first seen or entering, measured 0.71 and above
+//!    (`cars`, `crowd`, `hands`, the street recording); the noise clumps that
+//!    the free slot of k = 5 or automatic k still took on `crowd` over 190
+//!    frames, dense enough for the density above, 0.00-0.07 (a few active
+//!    pixels each). Measured: `crowd` 190 frames (16 seeds) 6 ids on 2 seeds
+//!    -> 5 on all, with automatic k 6-7 ids on 2 -> 5 on all (MOTA 0.981 ->
+//!    0.982); without noise removal `cars` k = 4 (8 seeds) 19-31 ids -> 5 (6 on
+//!    one seed), MOTA 0.258 -> 0.881, accuracy 0.760 -> 0.793, and `crowd` 6
+//!    ids on one of 8 seeds -> 5; after noise removal 120 frames, `cars`,
+//!    `hands` unchanged. The same share of body points with a local time
+//!    gradient (the first events' times, after the window's first eighth)
+//!    measured alike (`cars` without noise removal MOTA 0.887), but needs the
+//!    times and refuses objects whose pixels all fired early in the window.
+//!    In the repro's "with noise" rows `cars` rose 74.4-75.0 -> 79.3-80.3 %
+//!    (CURE 48.0 -> 69.4); `crowd` and `hands` level, but after noise removal
+//!    `crowd` CURE 47.9 -> 46.9.
 //!    Nor does an unmatched cluster with 90 % of its body points within 1 px of
 //!    the predicted hull of a track that took another cluster: a part of that
 //!    object, its points stay label 0 (on `cars`, k = 4 and 5, in the recording's
@@ -743,7 +763,8 @@
 //!   190 frames (16 seeds) accuracy 0.943 (0.935-0.944; 0.939 before the motion
 //!   split; 0.935 before the owners' vote, 0.927 with seed 12 at 0.81 before
 //!   the template-less member), MOTA 0.990 (0.989 before step 4's separate parts, 0.982 before step 5's density, 0.972
-//!   before the split), 5 ids on 14 seeds, 6 on 2,
+//!   before the split), 5 ids on every seed (6 on 2 before step 5's local
+//!   gradients),
 //!   16 CLEAR-MOT and 26 label id switches (49 before the separate parts of step
 //!   4's owners, 51 before step 2's per-pair limit, 47 before the density; 65 label
 //!   switches before the vote); before the local flow's velocity 0.925 with 73; before

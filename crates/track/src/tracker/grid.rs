@@ -125,6 +125,18 @@ impl PixelGrid {
         n
     }
 
+    /// How many pixels of the 5 x 5 around pixel `(x, y)`, itself included, hold a point (on the
+    /// occupancy bitmap; pixels off the grid hold none).
+    pub(super) fn count_5x5(&self, x: usize, y: usize) -> usize {
+        let mut n = 0;
+        for yy in y.saturating_sub(2)..(y + 3).min(self.h) {
+            for xx in x.saturating_sub(2)..(x + 3).min(self.w) {
+                n += (self.bits[yy * self.words + (xx + 1) / 64] >> ((xx + 1) % 64) & 1) as usize;
+            }
+        }
+        n
+    }
+
     /// The pixels holding a point with at least `at_least` (1 to 8) points among their 8
     /// neighbours, as a bitmap laid out like the occupancy's (pixel `x` of row `y` at bit `x + 1`
     /// of the row's words): the 8 neighbour bitmaps of a word are summed bit-sliced (carry-save

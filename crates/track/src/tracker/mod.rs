@@ -1415,6 +1415,22 @@ impl Tracker {
                 if Hull::from_points(&bp, buffer).is_some_and(|h| (b.len() as f64) < NEW_TRACK_MIN_DENSITY * h.area()) {
                     continue;
                 }
+                // Nor does one with too few body points inside a surface: fewer than
+                // NEW_TRACK_MIN_FILLED of them with NEW_TRACK_FILLED_PIXELS active pixels in their
+                // 5 x 5 (noise clumps, a few active pixels each). With the body rule on.
+                let filled = if bn == 0 {
+                    b.len()
+                } else {
+                    b.iter()
+                        .filter(|&&m| {
+                            let [x, y] = grid.at[m];
+                            x != u16::MAX && grid.count_5x5(x as usize, y as usize) >= NEW_TRACK_FILLED_PIXELS
+                        })
+                        .count()
+                };
+                if (filled as f64) < NEW_TRACK_MIN_FILLED * b.len() as f64 {
+                    continue;
+                }
             }
             if let Some(k) = capacity
                 && self.tracks.len() - ended.len() >= k
@@ -1762,6 +1778,16 @@ const NEW_TRACK_MIN_LINKED: f64 = 0.3;
 /// cluster to start a track (step 5). Measured: the clusters of objects, first seen or entering,
 /// 0.029 and above on `hands`, `cars` and `crowd`; noise clumps over a region 0.004-0.005.
 const NEW_TRACK_MIN_DENSITY: f64 = 0.01;
+
+/// Least share of an unmatched cluster's body points with [`NEW_TRACK_FILLED_PIXELS`] active
+/// pixels in their 5 x 5 for it to start a track (step 5). Measured: new objects' clusters 0.71
+/// and above (`cars`, `crowd`, `hands`, the street recording); the noise clumps that the free
+/// slot of fixed k or automatic k took on `crowd` 0.00-0.07.
+const NEW_TRACK_MIN_FILLED: f64 = 0.25;
+
+/// Active pixels (the point's own included) in the 5 x 5 around a body point for
+/// [`NEW_TRACK_MIN_FILLED`]: the points step 3's local time gradient needs for its plane.
+const NEW_TRACK_FILLED_PIXELS: usize = 6;
 
 /// Step 5's parts inside a prediction: the share of an unmatched cluster's body points inside
 /// (within [`INSIDE_PX`] of) the predicted hull of a track that took another cluster for it to be
@@ -2664,6 +2690,35 @@ pub(crate) mod tests {
                 band.len()
             );
             assert!(o.labels[bands.len()..].iter().all(|&l| l != id && l != 0), "window {t}");
+        }
+    }
+
+    /// An unmatched cluster with fewer than a quarter of its body points inside a surface (6
+    /// active pixels in their 5 x 5) starts no track: a clump of 2 x 2 px noise blocks 3 px apart
+    /// (all body, one linked component, dense enough for the density rule) beside an object. The
+    /// same clump of 3 x 3 px blocks (each block's centre sees 9) starts one.
+    #[test]
+    fn a_clump_of_small_blocks_starts_no_track() {
+        for side in [2, 3] {
+            let object = blob([60.0, 60.0], 10);
+            let mut pts = object.clone();
+            for i in 0..3 {
+                for j in 0..3 {
+                    let (x, y) = (200 + (side + 3) * i, 150 + (side + 3) * j);
+                    pts.extend(rect(x, x + side - 1, y, y + side - 1));
+                }
+            }
+            let mut tr = Tracker::new(TrackerParams::default(), 0).unwrap();
+            let o = tr.step(&crossing_window(0, &pts), &mut Lloyd).unwrap();
+            assert!(o.labels[..object.len()].iter().all(|&l| l == 1), "blocks of {side}");
+            let clump = &o.labels[object.len()..];
+            if side == 2 {
+                assert_eq!(o.objects.len(), 1, "no track for the clump");
+                assert!(clump.iter().all(|&l| l == 0));
+            } else {
+                assert_eq!(o.objects.len(), 2);
+                assert!(clump.iter().all(|&l| l == 2));
+            }
         }
     }
 
