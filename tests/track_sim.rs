@@ -553,6 +553,23 @@ fn crowd_box_band_touching_a_hand_heavy() {
     }
 }
 
+/// `crowd` (190 frames, k = 5), seeds 4 and 11: once the ellipse has left (window 119) the free
+/// fifth slot took clumps of noise (a few active pixels each, dense enough for the density
+/// rule) and started a sixth track; a new track now needs a quarter of its body points inside a
+/// surface (crate docs, step 5). Measured: 0.945 / 0.935, 5 ids (6 on seed 4 before).
+#[test]
+fn crowd_noise_clumps_start_no_track_heavy() {
+    if !heavy() {
+        eprintln!("SKIPPED: crowd scene of 190 frames, seeds 4 and 11 (set EVTRACK_HEAVY=1)");
+        return;
+    }
+    for seed in [4, 11] {
+        let h = measure(&sim("crowd", 190, seed), "hybrid", "5");
+        assert!(h.accuracy > 0.93, "seed {seed}: accuracy {}", h.accuracy);
+        assert_eq!(h.ids, 5, "seed {seed}: ids for the five objects");
+    }
+}
+
 /// Hybrid `crowd` of `frames` frames with `clusters`: above `accuracy`, one id for each of the
 /// five objects, at most 2 label id switches (the structural one of the disc and the box's first
 /// windows, crate docs, and one more).
