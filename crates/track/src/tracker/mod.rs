@@ -1398,39 +1398,17 @@ impl Tracker {
                 // Too few points to be an object: they stay unattributed.
                 continue;
             }
-            if managed {
-                // Nor does a cluster whose largest linked component holds less than
-                // NEW_TRACK_MIN_LINKED of its body points: scattered noise that the noise removal
-                // kept, over a region, in clumps that each pass the scatter test.
-                let comp = comp.get_or_insert_with(|| components(&grid, &body, link));
-                let b = body_of(&mem);
-                let top = component_counts(comp, b.iter().copied()).iter().map(|e| e.1).max().unwrap_or(0);
-                if (top as f64) < NEW_TRACK_MIN_LINKED * b.len() as f64 {
-                    continue;
-                }
-                // Nor does a sparse one: fewer than NEW_TRACK_MIN_DENSITY body points per square
-                // pixel of their hull (noise the noise removal kept, in clumps over a region that
-                // a free slot of fixed k took).
-                let bp: Vec<[f64; 2]> = b.iter().map(|&i| pts[i]).collect();
-                if Hull::from_points(&bp, buffer).is_some_and(|h| (b.len() as f64) < NEW_TRACK_MIN_DENSITY * h.area()) {
-                    continue;
-                }
-                // Nor does one with too few body points inside a surface: fewer than
-                // NEW_TRACK_MIN_FILLED of them with NEW_TRACK_FILLED_PIXELS active pixels in their
-                // 5 x 5 (noise clumps, a few active pixels each). With the body rule on.
-                let filled = if bn == 0 {
-                    b.len()
-                } else {
-                    b.iter()
-                        .filter(|&&m| {
-                            let [x, y] = grid.at[m];
-                            x != u16::MAX && grid.count_5x5(x as usize, y as usize) >= NEW_TRACK_FILLED_PIXELS
-                        })
-                        .count()
-                };
-                if (filled as f64) < NEW_TRACK_MIN_FILLED * b.len() as f64 {
-                    continue;
-                }
+            if managed
+                && !object_like(
+                    &body_of(&mem),
+                    comp.get_or_insert_with(|| components(&grid, &body, link)),
+                    pts,
+                    &grid,
+                    buffer,
+                    bn > 0,
+                )
+            {
+                continue;
             }
             if let Some(k) = capacity
                 && self.tracks.len() - ended.len() >= k
@@ -1788,6 +1766,36 @@ const NEW_TRACK_MIN_FILLED: f64 = 0.25;
 /// Active pixels (the point's own included) in the 5 x 5 around a body point for
 /// [`NEW_TRACK_MIN_FILLED`]: the points step 3's local time gradient needs for its plane.
 const NEW_TRACK_FILLED_PIXELS: usize = 6;
+
+/// Whether the body points `b` of an unmatched cluster may start a track (step 5; its points
+/// stay unattributed otherwise). Not when its largest linked component (`comp`, [`components`])
+/// holds less than [`NEW_TRACK_MIN_LINKED`] of them (noise the noise removal kept, over a region,
+/// in clumps that each pass the scatter test); nor when they are fewer than
+/// [`NEW_TRACK_MIN_DENSITY`] per square pixel of their hull (with `buffer`: noise in clumps over
+/// a region that a free slot of fixed k took); nor, with the body rule on (`surface`), when fewer
+/// than [`NEW_TRACK_MIN_FILLED`] of them have [`NEW_TRACK_FILLED_PIXELS`] active pixels in their
+/// 5 x 5 on `grid` (noise clumps, a few active pixels each).
+fn object_like(b: &[usize], comp: &[u32], pts: &[[f64; 2]], grid: &PixelGrid, buffer: f64, surface: bool) -> bool {
+    let share = |n: usize, of: f64| n as f64 >= of * b.len() as f64;
+    let top = component_counts(comp, b.iter().copied()).iter().map(|e| e.1).max().unwrap_or(0);
+    if !share(top, NEW_TRACK_MIN_LINKED) {
+        return false;
+    }
+    let bp: Vec<[f64; 2]> = b.iter().map(|&i| pts[i]).collect();
+    if Hull::from_points(&bp, buffer).is_some_and(|h| (b.len() as f64) < NEW_TRACK_MIN_DENSITY * h.area()) {
+        return false;
+    }
+    !surface || {
+        let filled = b
+            .iter()
+            .filter(|&&m| {
+                let [x, y] = grid.at[m];
+                x != u16::MAX && grid.count_5x5(x as usize, y as usize) >= NEW_TRACK_FILLED_PIXELS
+            })
+            .count();
+        share(filled, NEW_TRACK_MIN_FILLED)
+    }
+}
 
 /// Step 5's parts inside a prediction: the share of an unmatched cluster's body points inside
 /// (within [`INSIDE_PX`] of) the predicted hull of a track that took another cluster for it to be
@@ -2580,31 +2588,36 @@ pub(crate) mod tests {
         }
     }
 
-    /// A cluster of clumps spread over a region (each 3 x 3, every point with active neighbours:
-    /// it passes the scatter test) starts no track, its points stay label 0; the same points
-    /// packed into one square do.
+    /// One window of `pts` with the default tracker: its first `first` points (an object) take id
+    /// 1, and the rest is either left unattributed with no second track (`false`) or all a second
+    /// track's (`true`); anything else fails the calling test.
+    fn the_rest_starts_a_track(pts: &[[f64; 2]], first: usize) -> bool {
+        let mut tr = Tracker::new(TrackerParams::default(), 0).unwrap();
+        let o = tr.step(&crossing_window(0, pts), &mut Lloyd).unwrap();
+        assert!(o.labels[..first].iter().all(|&l| l == 1), "the object's points");
+        let rest = &o.labels[first..];
+        if rest.iter().all(|&l| l == 0) {
+            assert_eq!(o.objects.len(), 1, "no track for the rest");
+            false
+        } else {
+            assert!(rest.iter().all(|&l| l == 2), "the rest is one track's");
+            assert_eq!(o.objects.len(), 2);
+            true
+        }
+    }
+
     /// Three clumps of 3 x 3 pixels 80 px apart (a third of the body points in one linked
     /// component, so the linked share passes): 27 body points over a hull of about 3,200 square
     /// pixels start no track (step 5's density); packed 10 px apart they are an object.
     #[test]
     fn a_sparse_cluster_starts_no_track() {
         for gap in [80.0, 10.0] {
-            let mut tr = Tracker::new(TrackerParams::default(), 0).unwrap();
             let mut pts = blob([50.0, 50.0], 10);
             let first = pts.len();
             for c in [[220.0, 120.0], [220.0 + gap, 120.0], [220.0, 120.0 + gap]] {
                 pts.extend(blob(c, 2));
             }
-            let o = tr.step(&crossing_window(0, &pts), &mut Lloyd).unwrap();
-            assert!(o.labels[..first].iter().all(|&l| l == 1), "gap {gap}");
-            let rest = &o.labels[first..];
-            if gap > 50.0 {
-                assert_eq!(o.objects.len(), 1, "no track for the sparse clumps");
-                assert!(rest.iter().all(|&l| l == 0));
-            } else {
-                assert_eq!(o.objects.len(), 2);
-                assert!(rest.iter().all(|&l| l == 2));
-            }
+            assert_eq!(the_rest_starts_a_track(&pts, first), gap < 50.0, "gap {gap}");
         }
     }
 
@@ -2708,24 +2721,16 @@ pub(crate) mod tests {
                     pts.extend(rect(x, x + side - 1, y, y + side - 1));
                 }
             }
-            let mut tr = Tracker::new(TrackerParams::default(), 0).unwrap();
-            let o = tr.step(&crossing_window(0, &pts), &mut Lloyd).unwrap();
-            assert!(o.labels[..object.len()].iter().all(|&l| l == 1), "blocks of {side}");
-            let clump = &o.labels[object.len()..];
-            if side == 2 {
-                assert_eq!(o.objects.len(), 1, "no track for the clump");
-                assert!(clump.iter().all(|&l| l == 0));
-            } else {
-                assert_eq!(o.objects.len(), 2);
-                assert!(clump.iter().all(|&l| l == 2));
-            }
+            assert_eq!(the_rest_starts_a_track(&pts, object.len()), side == 3, "blocks of {side}");
         }
     }
 
+    /// A cluster of clumps spread over a region (each 3 x 3, every point with active neighbours:
+    /// it passes the scatter test) starts no track, its points stay label 0; the same points
+    /// packed into one square do.
     #[test]
     fn a_cluster_of_scattered_clumps_starts_no_track() {
         for packed in [false, true] {
-            let mut tr = Tracker::new(TrackerParams::default(), 0).unwrap();
             let mut pts = blob([50.0, 50.0], 10);
             let first = pts.len();
             if packed {
@@ -2737,16 +2742,7 @@ pub(crate) mod tests {
                     }
                 }
             }
-            let o = tr.step(&crossing_window(0, &pts), &mut Lloyd).unwrap();
-            assert!(o.labels[..first].iter().all(|&l| l == 1), "packed {packed}");
-            let rest = &o.labels[first..];
-            if packed {
-                assert_eq!(o.objects.len(), 2);
-                assert!(rest.iter().all(|&l| l == 2));
-            } else {
-                assert_eq!(o.objects.len(), 1, "no track for the clumps");
-                assert!(rest.iter().all(|&l| l == 0));
-            }
+            assert_eq!(the_rest_starts_a_track(&pts, first), packed, "packed {packed}");
         }
     }
 
