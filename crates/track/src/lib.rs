@@ -324,7 +324,20 @@
 //!    two: the silhouette chose one cluster for the two hands as they met,
 //!    its centroid jumped 42 px, was taken as a velocity of 580 px/s and
 //!    tracked off the sensor; `hands` with automatic k went from 0.54 to
-//!    0.94 accuracy, the same as with k = 2).
+//!    0.94 accuracy, the same as with k = 2). Such a k can still be one
+//!    short when an object enters: if two of those tracks each hold 50
+//!    body points of one fitted cluster that the other's predicted hull does
+//!    not hold, the fit merged their objects and is made again, cold, with
+//!    one cluster more (up to the range's top). On `crowd` an ellipse
+//!    entering while the silhouette kept k at the tracks' number took, from
+//!    the warm seeds, the cluster of the disc, whose object went to a hand's
+//!    cluster: the disc lost its id and a hand carried two. Measured,
+//!    automatic k (32 seeds, 120 frames): accuracy 0.932 -> 0.936 (min
+//!    0.838 -> 0.897), MOTA 0.972 -> 0.978, label switches 52 -> 43; 190
+//!    frames (24 seeds) 0.9421 -> 0.9425, switches 54 -> 43; `cars`, `hands`
+//!    unchanged. Without the test on the points the other's hull does not
+//!    hold, a track whose prediction had slid onto a hand "merged" with the
+//!    hand's and the cold fit lost the box (`crowd` 190 frames seed 5: 6 ids).
 //!    *Body points* ([`TrackerParams::body_neighbours`], 2; 0: every point
 //!    is body): a point with at least 2 active pixels among its 8 neighbours
 //!    (in the whole window) is in an object's body; the others are scattered

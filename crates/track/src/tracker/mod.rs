@@ -63,8 +63,9 @@ pub enum ClusterCount {
     /// Chosen per clustered window by the highest mean silhouette over `min..=max`, on the
     /// pool's body points (evtrack-cluster's `select_k_on_sample`: the candidates fitted on the
     /// silhouette's 2000-point sample); in hybrid mode `min` is raised to the tracks seen last
-    /// window whose predicted hulls hold an established object's body points. New objects get
-    /// new ids.
+    /// window whose predicted hulls hold an established object's body points, and a fit that
+    /// puts two such tracks' objects in one cluster is fitted again with one cluster more (up
+    /// to `max`). New objects get new ids.
     Auto {
         /// Smallest k tried (>= 1; 1 means "one object" is allowed when no
         /// k >= 2 scores a positive silhouette).
@@ -823,10 +824,15 @@ impl Tracker {
         let mut new_tracks: Vec<Vec<usize>> = Vec::new();
         if !pool.is_empty() {
             let pool_pts: Vec<[f64; 2]> = pool.iter().map(|&i| pts[i]).collect();
+            // (automatic k, hybrid: the free tracks that hold an established object's body points
+            // in their predicted hulls, and the largest k tried)
+            let mut supported: Vec<usize> = Vec::new();
+            let mut k_max = 0;
             let k_want = match self.params.clusters {
                 ClusterCount::Fixed(k) => k.saturating_sub(n_grouped),
                 ClusterCount::Auto { min, max } => {
                     let max = max.min(pool_pts.len());
+                    k_max = max;
                     if max <= 1 {
                         max
                     } else {
@@ -834,22 +840,18 @@ impl Tracker {
                         // predicted hulls hold an established object's body points now: two
                         // objects that meet are still two, and tracking takes over once their
                         // hulls overlap)
-                        let supported = if self.params.approach == Approach::Hybrid {
-                            free.iter()
-                                .filter(|&&f| {
-                                    self.tracks[f].missed == 0
-                                        && pool
-                                            .iter()
-                                            .filter(|&&i| body[i] && pred[f].1.within(pts[i], 0.0))
-                                            .take(ESTABLISHED_POINTS)
-                                            .count()
-                                            >= ESTABLISHED_POINTS
-                                })
-                                .count()
-                        } else {
-                            0
-                        };
-                        let min = min.max(supported).min(max);
+                        if self.params.approach == Approach::Hybrid {
+                            supported.extend(free.iter().copied().filter(|&f| {
+                                self.tracks[f].missed == 0
+                                    && pool
+                                        .iter()
+                                        .filter(|&&i| body[i] && pred[f].1.within(pts[i], 0.0))
+                                        .take(ESTABLISHED_POINTS)
+                                        .count()
+                                        >= ESTABLISHED_POINTS
+                            }));
+                        }
+                        let min = min.max(supported.len()).min(max);
                         // (on the body points, as the fit: scattered noise is no object's; every
                         // point is body with body_neighbours = 0)
                         let body_pts: Vec<[f64; 2]> = pool.iter().filter(|&&i| body[i]).map(|&i| pts[i]).collect();
@@ -861,10 +863,10 @@ impl Tracker {
                     }
                 }
             };
-            let k = k_want.min(pool_pts.len());
+            let mut k = k_want.min(pool_pts.len());
             if k > 0 {
                 let hybrid = self.params.approach == Approach::Hybrid;
-                let warm_ok = hybrid && k == free.len() && !free.is_empty();
+                let mut warm_ok = hybrid && k == free.len() && !free.is_empty();
                 let warm: Option<Vec<[f64; 2]>> = warm_ok.then(|| {
                     let w: Vec<[f64; 2]> = free
                         .iter()
@@ -886,7 +888,50 @@ impl Tracker {
                 let use_body = body_pool.len() >= k && body_pool.len() < pool.len();
                 let fit_pts: Vec<[f64; 2]> =
                     if use_body { body_pool.iter().map(|&j| pool_pts[j]).collect() } else { pool_pts.clone() };
-                let fit = clusterer.fit(&fit_pts, k, warm.as_deref(), seed)?;
+                let mut fit = clusterer.fit(&fit_pts, k, warm.as_deref(), seed)?;
+                // (automatic k: two supported tracks whose predicted hulls' points fell mostly in
+                // one cluster are two objects the fit merged, k too small for what is in view:
+                // fitted again, cold, with one cluster more; crowd with automatic k, an ellipse
+                // entering while the silhouette kept k at the tracks' number: the warm fit gave it
+                // the cluster of the disc, which shared a hand's)
+                if supported.len() >= 2 && k < k_max && k < fit_pts.len() && fit.labels.len() == fit_pts.len() {
+                    let majority = |f: usize| {
+                        let mut n = vec![0usize; k];
+                        for (p, &l) in fit_pts.iter().zip(&fit.labels) {
+                            if l < k && pred[f].1.within(*p, 0.0) {
+                                n[l] += 1;
+                            }
+                        }
+                        (0..k).max_by_key(|&l| n[l])
+                    };
+                    let major: Vec<Option<usize>> = supported.iter().map(|&f| majority(f)).collect();
+                    // (each of the two holding an established object's points of the cluster that
+                    // the other's hull does not hold: a track whose prediction slid onto another
+                    // object shares its points, it does not tell of a merge)
+                    let own = |l: usize, a: usize, b: usize| {
+                        fit_pts
+                            .iter()
+                            .zip(&fit.labels)
+                            .filter(|&(p, &m)| m == l && pred[a].1.within(*p, 0.0) && !pred[b].1.within(*p, 0.0))
+                            .take(ESTABLISHED_POINTS)
+                            .count()
+                            >= ESTABLISHED_POINTS
+                    };
+                    let merged = (0..supported.len()).any(|a| {
+                        (a + 1..supported.len()).any(|b| match (major[a], major[b]) {
+                            (Some(la), Some(lb)) if la == lb => {
+                                let (fa, fb) = (supported[a], supported[b]);
+                                own(la, fa, fb) && own(la, fb, fa)
+                            }
+                            _ => false,
+                        })
+                    });
+                    if merged {
+                        k += 1;
+                        warm_ok = false;
+                        fit = clusterer.fit(&fit_pts, k, None, seed)?;
+                    }
+                }
                 if fit.labels.len() != fit_pts.len() || fit.centroids.len() != k || fit.labels.iter().any(|&l| l >= k) {
                     return Err(TrackError::BadClustering { points: fit_pts.len(), k });
                 }
@@ -2519,6 +2564,44 @@ pub(crate) mod tests {
         assert_eq!(ids_seen[19], vec![1]);
     }
 
+    /// Automatic k: when an object enters while the chosen k stays at the tracks' number, the
+    /// warm fit that gives it a track's cluster and merges that track's object with another's
+    /// is fitted again with one cluster more (two tracks each holding an established object's
+    /// points of one cluster, points the other's hull does not hold): both keep their ids.
+    #[test]
+    fn auto_k_refits_when_two_tracks_objects_fall_in_one_cluster() {
+        let params = TrackerParams { clusters: ClusterCount::Auto { min: 1, max: 4 }, ..TrackerParams::default() };
+        let mut tr = Tracker::new(params, 0).unwrap();
+        for t in 0..8u32 {
+            // A (id 1) and B (id 2) 40 px apart; from t = 5 a large C below B, within B's
+            // columns (the test clusterer's choose_k counts blobs along x: still 2). From the
+            // warm seeds C first joins B's cluster, whose centroid then draws C's way and leaves
+            // B to A's.
+            let (a, b) = (blob([100.0, 50.0], 10), blob([140.0, 50.0], 10));
+            let mut pts = [a.clone(), b.clone()].concat();
+            if t >= 5 {
+                pts.extend(blob([150.0, 120.0], 30));
+            }
+            let w = WindowInput {
+                index: t,
+                t_start_us: t as i64 * 1000,
+                t_end_us: t as i64 * 1000 + 1000,
+                points: &pts,
+                weights: None,
+                times: None,
+                arrival: None,
+                resolution: RES,
+            };
+            let o = tr.step(&w, &mut Lloyd).unwrap();
+            let (la, lb) = (&o.labels[..a.len()], &o.labels[a.len()..a.len() + b.len()]);
+            assert!(la.iter().all(|&l| l == 1), "window {t}: A's points {:?}", &la[..5]);
+            assert!(lb.iter().all(|&l| l == 2), "window {t}: B's points {:?}", &lb[..5]);
+            if t >= 5 {
+                assert!(o.labels[a.len() + b.len()..].iter().all(|&l| l == 3), "window {t}: C is a new object");
+            }
+        }
+    }
+
     /// Automatic k: with `confirm_windows = 2` a one-window clump gets no id (its points are
     /// labelled 0, it is never reported, not even as ended), and an object that stays gets the
     /// next id from its second window on; with 1 the clump is a track that coasts `max_missed`
@@ -3005,7 +3088,9 @@ pub(crate) mod tests {
     /// starts.
     #[test]
     fn a_leaving_objects_last_part_in_anothers_cluster_keeps_its_id() {
-        let params = TrackerParams { clusters: ClusterCount::Auto { min: 1, max: 4 }, ..TrackerParams::default() };
+        // (at most 2 clusters: with more, the fit that merged the part with A would be made
+        // again with 3, which the band clusterer cannot make)
+        let params = TrackerParams { clusters: ClusterCount::Auto { min: 1, max: 2 }, ..TrackerParams::default() };
         let mut tr = Tracker::new(params, 0).unwrap();
         let a = blob([100.0, 60.0], 20);
         for t in 0..4 {
