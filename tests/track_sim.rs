@@ -570,6 +570,27 @@ fn crowd_noise_clumps_start_no_track_heavy() {
     }
 }
 
+/// `crowd` (120 frames, k = 5), seeds 11 and 14: while hand A and the box were tracked, a strip
+/// of the hand outside their predicted hulls lay nearer the ellipse's and went to its cluster
+/// (seed 11: the three objects' ids mixed, 5 label switches, accuracy 0.925; seed 14: 3, 0.931).
+/// Points that one grouped track's moved previous pixels hold, and the nearer free track's do
+/// not, now stay the grouped object's (crate docs, step 3), and a cluster's points in a linked
+/// component mostly a grouped track's are that track's (step 4). Measured: 0.937 / 0.936, 1
+/// label switch each (the disc's first windows).
+#[test]
+fn crowd_tracked_objects_strips_heavy() {
+    if !heavy() {
+        eprintln!("SKIPPED: crowd scene of 120 frames, seeds 11 and 14 (set EVTRACK_HEAVY=1)");
+        return;
+    }
+    for seed in [11, 14] {
+        let h = measure(&sim("crowd", 120, seed), "hybrid", "5");
+        assert!(h.accuracy > 0.933, "seed {seed}: accuracy {}", h.accuracy);
+        assert_eq!(h.ids, 5, "seed {seed}: ids for the five objects");
+        assert!(h.switches <= 1, "seed {seed}: label id switches {}", h.switches);
+    }
+}
+
 /// Hybrid `crowd` of `frames` frames with `clusters`: above `accuracy`, one id for each of the
 /// five objects, at most 2 label id switches (the structural one of the disc and the box's first
 /// windows, crate docs, and one more).

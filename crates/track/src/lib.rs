@@ -316,6 +316,30 @@
 //!    pool instead: `crowd` accuracy 0.76, MOTA 0.80. Without noise removal
 //!    every point stays some object's, as in the paper's "with noise"
 //!    scenario.
+//!    *A grouped object's strip* (after noise removal): a point whose nearest
+//!    predicted hull is a free track's, but which exactly one grouped track's
+//!    previous pixels, moved by its displacement, hold (and that free track's
+//!    do not), within the reach above of the grouped track's predicted hull,
+//!    is the grouped track's. A tracked object's predicted hull lags it on
+//!    one side when its velocity is off: on `crowd` a strip of hand A, tracked
+//!    with the box, lay nearer the ellipse's hull, went to the ellipse's
+//!    cluster, and the three objects' ids mixed (seed 11: 5 label switches).
+//!    With step 5's *parts of a tracked object* (its linked components), measured
+//!    (k = 5, 32 seeds, 120 frames): accuracy 0.9367 -> 0.9381 (min 0.925 ->
+//!    0.934; 30 seeds up), label switches 46 -> 38, MOTA 0.985 -> 0.984 (one
+//!    seed 0.970 -> 0.911: the runs part at window 36 by a velocity's third
+//!    decimal, and the tangle of windows 65-82 went otherwise); 190 frames
+//!    0.9429 -> 0.9439, switches 48 -> 40, MOTA 0.990 -> 0.989; automatic k
+//!    0.9357 -> 0.9378 (min 0.897 -> 0.930), MOTA 0.978 -> 0.979; 190 frames
+//!    0.9416 -> 0.9430 (min 0.917 -> 0.938); `cars`, `hands` unchanged.
+//!    Each alone: this rule 0.9374 (automatic k: two seeds 6 ids, the strip
+//!    left in the ellipse's cluster split off as a sixth track), step 5's
+//!    0.9373 (automatic k 0.931, one seed 0.77). Without noise removal
+//!    neither applies (`crowd` MOTA 0.946 -> 0.938 with them). Other
+//!    algorithms (`crowd` 190 frames, k = 5, 6 seeds): BIRCH 0.9413 ->
+//!    0.9416, minibatch 0.9353 -> 0.9362; GMM, whose runs vary 0.72-0.94 from
+//!    seed to seed either way, 0.854 -> 0.831 (seeds 2 and 3 down, 4 up; the
+//!    repro's seed 93.05 -> 92.80 %).
 //! 4. **Clustering the pool.** `k` = (fixed k) minus the grouped tracks, or the
 //!    silhouette choice over the automatic range, made on the pool's body
 //!    points (below) as the fit is; in hybrid mode the range starts at no
@@ -602,6 +626,12 @@
 //!    In the repro's "with noise" rows `cars` rose 74.4-75.0 -> 79.3-80.3 %
 //!    (CURE 48.0 -> 69.4); `crowd` and `hands` level, but after noise removal
 //!    `crowd` CURE 47.9 -> 46.9.
+//!    *Parts of a tracked object* (after noise removal, hybrid): a cluster's
+//!    points in a linked component holding more of a grouped track's body
+//!    points (step 3) than of the cluster's are that track's, except in the
+//!    main component of a cluster that continues a track; an unmatched
+//!    cluster lying mostly in such a component goes to that track whole
+//!    (step 3's strip, measured there).
 //!    Nor does an unmatched cluster with 90 % of its body points within 1 px of
 //!    the predicted hull of a track that took another cluster: a part of that
 //!    object, its points stay label 0 (on `cars`, k = 4 and 5, in the recording's

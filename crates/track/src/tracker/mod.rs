@@ -749,6 +749,8 @@ impl Tracker {
             if w.times.is_some() || w.arrival.is_some() {
                 grid.fill_cells();
             }
+            // (the previous window's pixels of free tracks, read when a pool point's vote needs them)
+            let mut free_bits: Vec<Option<LabelBits>> = vec![None; n_tr];
             let vel: Vec<[f64; 2]> = self.tracks.iter().map(|t| t.velocity.get()).collect();
             let flow_pick = |pi: usize, t: usize, grid: &PixelGrid| -> Option<usize> {
                 let g = local_time_gradient(grid, w.times?, pi, f64::NEG_INFINITY)?;
@@ -789,6 +791,29 @@ impl Tracker {
                     && let Some(j) = flow_pick(pi, t_near, &grid)
                 {
                     t = j;
+                }
+                // A point nearest a free track's hull that exactly one grouped track's previous
+                // pixels (moved by its displacement) hold, and that free track's do not, within
+                // reach of the grouped track's predicted hull, stays that grouped object's (its
+                // predicted hull lagging its object on one side left a strip of it nearer another
+                // object's hull).
+                if denoised && !in_group[t] && self.last_labels.kept {
+                    let at = grid.at[pi];
+                    let whole = at[0] != u16::MAX && f64::from(at[0]) == p[0] && f64::from(at[1]) == p[1];
+                    let holds = |b: &LabelBits, j: usize| {
+                        if whole {
+                            b.has_moved(p, at, &steps[j])
+                        } else {
+                            b.has_at([p[0] - disp[j][0], p[1] - disp[j][1]])
+                        }
+                    };
+                    let voter = sole((0..n_tr).filter(|&j| vote_bits[j].as_ref().is_some_and(|b| holds(b, j))));
+                    if let Some(j) = voter.filter(|&j| pred[j].1.within(p, 0.5 * self.params.gate_px)) {
+                        let own = free_bits[t].get_or_insert_with(|| self.last_labels.label_bits(self.tracks[t].id));
+                        if !holds(own, t) {
+                            t = j;
+                        }
+                    }
                 }
                 if in_group[t] && reach > 0.0 && !inner[t].contains(p) && !pred[t].1.within(p, reach) {
                     owner[pi] = BEYOND_REACH;
@@ -1249,6 +1274,59 @@ impl Tracker {
                                 None => new_tracks.push(split),
                             }
                         }
+                    }
+                }
+                // Parts of a tracked object: the points of a cluster in a linked component that
+                // holds more of a grouped track's body points (step 3) than of the cluster's, other
+                // than the main component of a cluster that continues a track (an unmatched
+                // cluster lying mostly in it: all its points), are that object's part: that
+                // track's points.
+                if denoised && fragments && managed && any_group {
+                    let comp = comp.get_or_insert_with(|| components(&grid, &body, link));
+                    let grouped: Vec<(usize, Vec<(u32, usize)>)> = (0..n_tr)
+                        .filter(|&t| in_group[t])
+                        .map(|t| (t, component_counts(comp, group_pts[t].iter().copied().filter(|&i| body[i]))))
+                        .collect();
+                    let holder = |c: u32, m: usize| {
+                        grouped
+                            .iter()
+                            .filter_map(|(t, e)| e.iter().find(|x| x.0 == c).map(|x| (x.1, *t)))
+                            .max()
+                            .filter(|x| x.0 > m)
+                            .map(|x| x.1)
+                    };
+                    for r in 0..objects.len() {
+                        let mem = &members[objects[r]];
+                        let counts = component_counts(comp, mem.iter().copied().filter(|&i| body[i]));
+                        let main = dominant_of(&counts);
+                        let n_body = counts.iter().map(|e| e.1).sum::<usize>();
+                        let mut take: Vec<(u32, usize)> = Vec::new();
+                        for &(c, m) in &counts {
+                            if Some(c) == main && (mapping[r].is_some() || 2 * m < n_body) {
+                                continue;
+                            }
+                            if let Some(t) = holder(c, m) {
+                                take.push((c, t));
+                            }
+                        }
+                        if take.is_empty() {
+                            continue;
+                        }
+                        let whole = mapping[r].is_none() && take.iter().any(|e| Some(e.0) == main);
+                        let (moved, kept): (Vec<usize>, Vec<usize>) = std::mem::take(&mut members[objects[r]])
+                            .into_iter()
+                            .partition(|&i| whole || take.iter().any(|e| e.0 == comp[i]));
+                        members[objects[r]] = kept;
+                        for i in moved {
+                            let t = take.iter().find(|e| e.0 == comp[i]).map_or(take[0].1, |e| e.1);
+                            if body[i] || stray_near(&pred[t].1, pts[i], stray) {
+                                labels[i] = self.tracks[t].id;
+                            }
+                            group_pts[t].push(i);
+                        }
+                    }
+                    for g in group_pts.iter_mut() {
+                        g.sort_unstable();
                     }
                 }
                 // Parts inside a prediction: an unmatched cluster with INSIDE_SHARE of its body
@@ -2923,6 +3001,49 @@ pub(crate) mod tests {
             }
         }
         assert!(tracked >= 2);
+    }
+
+    /// While the crossing squares are tracked, A has a strip downwards, and a third object C
+    /// (free, clustered) rises towards it: each window more of the strip lies nearer C's
+    /// predicted hull than the pair's. The strip's pixels that A's previous pixels, moved by its
+    /// displacement, hold (and C's do not) stay the pair's (step 3): none of A's strip pixels
+    /// goes to C in the next window.
+    #[test]
+    fn a_tracked_objects_strip_nearer_a_free_objects_hull_stays_its_own() {
+        let plain = run(Approach::Hybrid, ClusterCount::Fixed(2));
+        let params = TrackerParams { clusters: ClusterCount::Fixed(3), ..TrackerParams::default() };
+        let mut tr = Tracker::new(params, 0).unwrap();
+        let mut first = None;
+        let mut checked = 0;
+        let mut last: Option<Vec<u32>> = None;
+        for (t, (o0, _)) in plain.iter().enumerate() {
+            let (mut pts, _) = crossing(t);
+            let n = pts.len();
+            let grouped = o0.objects.iter().all(|s| s.mode == TrackMode::Tracking);
+            if grouped && first.is_none() {
+                first = Some(t);
+            }
+            // A's centre (20 + 3 t, 50); the strip: columns x - 5..=x - 3 (A's left edge, away
+            // from B, which comes from the right) below A, rows 56..=85
+            // (column by column: pixel j of a window is pixel j of the next, moved with A)
+            let ax = 20 + 3 * t as i32;
+            let strip = if first.is_some() { rect(ax - 5, ax - 3, 56, 85) } else { Vec::new() };
+            pts.extend(&strip);
+            // C: a 10 px square below the strip, its top at row 90, rising by 4 px a window once
+            // the pair is tracked
+            let rise = first.map_or(0.0, |f| 4.0 * (t - f) as f64);
+            pts.extend(blob([(ax - 4) as f64, 95.0 - rise], 10));
+            let o = tr.step(&crossing_window(t, &pts), &mut Lloyd).unwrap();
+            let s = o.labels[n..n + strip.len()].to_vec();
+            if let Some(prev) = last.as_ref().filter(|_| grouped) {
+                for (j, (&p, &l)) in prev.iter().zip(&s).enumerate() {
+                    assert!(!(p == 1 && l == 3), "window {t}: A's strip pixel {j} went to C");
+                }
+                checked += 1;
+            }
+            last = (!strip.is_empty()).then_some(s);
+        }
+        assert!(checked >= 2, "{checked}");
     }
 
     /// Two known-distinct objects that come to touch share a linked component; each is cut in two
