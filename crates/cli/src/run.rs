@@ -269,9 +269,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         Some(_) => String::new(),
     };
     println!(
-        "{} events, {} windows in {:.3} s ({:.2} M events/s, writing labels.csv included); wrote {}, {}, {}{scene_files}",
+        "{} events, {} window{} in {:.3} s ({:.2} M events/s, writing labels.csv included); wrote {}, {}, {}{scene_files}",
         n_events,
         out.windows.len(),
+        if out.windows.len() == 1 { "" } else { "s" },
         out.timings.total_s,
         out.events_per_second() / 1e6,
         labels_path.display(),
