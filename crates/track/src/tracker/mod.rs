@@ -2650,7 +2650,7 @@ pub(crate) mod tests {
     fn auto_k_refits_when_two_tracks_objects_fall_in_one_cluster() {
         let params = TrackerParams { clusters: ClusterCount::Auto { min: 1, max: 4 }, ..TrackerParams::default() };
         let mut tr = Tracker::new(params, 0).unwrap();
-        for t in 0..8u32 {
+        for t in 0..8 {
             // A (id 1) and B (id 2) 40 px apart; from t = 5 a large C below B, within B's
             // columns (the test clusterer's choose_k counts blobs along x: still 2). From the
             // warm seeds C first joins B's cluster, whose centroid then draws C's way and leaves
@@ -2660,17 +2660,7 @@ pub(crate) mod tests {
             if t >= 5 {
                 pts.extend(blob([150.0, 120.0], 30));
             }
-            let w = WindowInput {
-                index: t,
-                t_start_us: t as i64 * 1000,
-                t_end_us: t as i64 * 1000 + 1000,
-                points: &pts,
-                weights: None,
-                times: None,
-                arrival: None,
-                resolution: RES,
-            };
-            let o = tr.step(&w, &mut Lloyd).unwrap();
+            let o = tr.step(&crossing_window(t, &pts), &mut Lloyd).unwrap();
             let (la, lb) = (&o.labels[..a.len()], &o.labels[a.len()..a.len() + b.len()]);
             assert!(la.iter().all(|&l| l == 1), "window {t}: A's points {:?}", &la[..5]);
             assert!(lb.iter().all(|&l| l == 2), "window {t}: B's points {:?}", &lb[..5]);
