@@ -771,9 +771,10 @@
 //!   168 and MOTA 0.883 against 0.868 with it (it fixed those two seeds and
 //!   broke others).
 //! - **Many touching objects.** `crowd` (five objects, several in contact from
-//!   the first window): ids move between objects 1-5 times per seed with
-//!   k = 5 (26 on 16 seeds, 1 on 12 of them; 51 before the owners' own points
-//!   went by the vote, step 4), for one to a few windows, never for good:
+//!   the first window): ids move between objects 1-3 times per seed with
+//!   k = 5 (18 on 16 seeds, 1 on 15 of them; 24 before step 3's grouped
+//!   object's strip, seed 11 with 5; 51 before the owners' own points went by
+//!   the vote, step 4), for one to a few windows, never for good:
 //!   the disc and the box, overlapping in the first windows, are one linked
 //!   component and one object until the motion split of step 5 parts them at
 //!   window 5 (9 or 10 before it, when they came apart), so the disc's first
@@ -795,7 +796,8 @@
 //!   switches, accuracy 0.902, MOTA 0.920); the
 //!   disc meeting the ellipse (frames 83-98: 15 seeds before step 2b's lead,
 //!   none since the local flow's velocity). 16 seeds:
-//!   accuracy 0.936 (0.925-0.941; 0.931 before step 5's motion split), MOTA
+//!   accuracy 0.938 (0.936-0.941; 0.937 and 0.925-0.941 before step 3's
+//!   grouped object's strip, 0.931 before step 5's motion split), MOTA
 //!   0.985 (0.970 before it; 0.926 and 0.960
 //!   before the owners' vote), CLEAR-MOT id switches
 //!   15, one a seed on 15 of 16, the disc and the box's first windows above (16 before
@@ -803,12 +805,14 @@
 //!   0.870 before step 2b measured the members beside one without a template:
 //!   the box, tracked inside a hand, had left the three of them coasting; 34
 //!   before session 21's rules, 18 before the lead), 5 ids on every seed;
-//!   190 frames (16 seeds) accuracy 0.943 (0.935-0.944; 0.939 before the motion
+//!   190 frames (16 seeds) accuracy 0.944 (0.943-0.945; 0.943 and 0.935-0.944
+//!   before step 3's grouped object's strip, 0.939 before the motion
 //!   split; 0.935 before the owners' vote, 0.927 with seed 12 at 0.81 before
 //!   the template-less member), MOTA 0.990 (0.989 before step 4's separate parts, 0.982 before step 5's density, 0.972
 //!   before the split), 5 ids on every seed (6 on 2 before step 5's local
 //!   gradients),
-//!   16 CLEAR-MOT and 26 label id switches (49 before the separate parts of step
+//!   16 CLEAR-MOT and 20 label id switches (26 before step 3's grouped
+//!   object's strip, 49 before the separate parts of step
 //!   4's owners, 51 before step 2's per-pair limit, 47 before the density; 65 label
 //!   switches before the vote); before the local flow's velocity 0.925 with 73; before
 //!   the local flow 0.917 with 129; before the lead
