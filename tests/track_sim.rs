@@ -524,7 +524,9 @@ fn crowd_disc_and_box_split_heavy() {
 /// `max_tracking_windows` counted a member's tracked windows in a row, the second pair was
 /// forced back to clustering mid-crossing (window 68), the box's track slid onto the hand, and
 /// the hand carried two ids to the end (crate docs, step 2). Measured: 0.938 / 0.941, 1 / 1
-/// label id switch, 5 ids; before, seed 8 0.839 with 5 switches.
+/// label id switch, 5 ids; before, seed 8 0.839 with 5 switches. Seed 8 also needs the motion
+/// split to wait while a cluster touches a tracked object (step 5): with step 3's grouped
+/// object's strip alone, a hand's strip in the ellipse's cluster split off as a sixth track.
 #[test]
 fn crowd_auto_k_chained_crossings_heavy() {
     if !heavy() {

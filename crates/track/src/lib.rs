@@ -333,7 +333,8 @@
 //!    0.9357 -> 0.9378 (min 0.897 -> 0.930), MOTA 0.978 -> 0.979; 190 frames
 //!    0.9416 -> 0.9430 (min 0.917 -> 0.938); `cars`, `hands` unchanged.
 //!    Each alone: this rule 0.9374 (automatic k: two seeds 6 ids, the strip
-//!    left in the ellipse's cluster split off as a sixth track), step 5's
+//!    left in the ellipse's cluster split off as a sixth track, until step 5's
+//!    motion split waited for the cluster to part from tracked objects), step 5's
 //!    0.9373 (automatic k 0.931, one seed 0.77). Without noise removal
 //!    neither applies (`crowd` MOTA 0.946 -> 0.938 with them). Other
 //!    algorithms (`crowd` 190 frames, k = 5, 6 seeds): BIRCH 0.9413 ->
@@ -711,6 +712,14 @@
 //!    (growth and spread alone) the box of seed 7 above split as a hand joined
 //!    it, and with automatic k clusters that another object joined split on 5
 //!    of 16 seeds: 190 frames MOTA 0.981, 9 CLEAR-MOT switches against 8.
+//!    After noise removal no track splits while one of its linked components
+//!    of 50 body points or more holds 50 of a grouped track's (step 3): a
+//!    cluster touching a tracked object can hold a strip of it that moves
+//!    apart from the cluster's own object (`crowd`, automatic k, seeds 8
+//!    and 31: a hand's strip in the ellipse's cluster split off as a sixth
+//!    track). Measured, automatic k (32 seeds): 120 frames 6 ids on 2 seeds
+//!    -> on none, accuracy 0.9378 -> 0.9381, MOTA 0.979 -> 0.982; 190 frames
+//!    6 ids on 3 -> 1, MOTA 0.983 -> 0.985; k = 5, `cars`, `hands` unchanged.
 //! 6. **The first window** with points (and any window after all tracks ended) is
 //!    clustered cold.
 //!

@@ -1592,6 +1592,25 @@ impl Tracker {
             {
                 continue;
             }
+            // Not while the track shares a linked component with a grouped track (after noise
+            // removal): a cluster touching a tracked object can take a strip of it, which then
+            // moves apart from the cluster's own object (crowd, automatic k: a hand's strip in
+            // the ellipse's cluster split off as a sixth track).
+            if denoised && fragments && in_group.iter().any(|&g| g) {
+                let comp = comp.get_or_insert_with(|| components(&grid, &body, link));
+                let mine: Vec<u32> = component_counts(comp, mem.iter().copied())
+                    .into_iter()
+                    .filter(|e| e.1 >= ESTABLISHED_POINTS)
+                    .map(|e| e.0)
+                    .collect();
+                let touches = (0..n_tr).filter(|&g| in_group[g]).any(|g| {
+                    group_pts[g].iter().filter(|&&q| mine.contains(&comp[q])).take(ESTABLISHED_POINTS).count()
+                        >= ESTABLISHED_POINTS
+                });
+                if touches {
+                    continue;
+                }
+            }
             let hist = std::mem::take(&mut self.tracks[i].halves);
             let Some(last) = hist.last().copied() else { continue };
             let cut = Bisector::of(&last.c);
