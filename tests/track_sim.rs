@@ -586,10 +586,7 @@ fn crowd_tracked_objects_strips_heavy() {
         return;
     }
     for seed in [11, 14] {
-        let h = measure(&sim("crowd", 120, seed), "hybrid", "5");
-        assert!(h.accuracy > 0.933, "seed {seed}: accuracy {}", h.accuracy);
-        assert_eq!(h.ids, 5, "seed {seed}: ids for the five objects");
-        assert!(h.switches <= 1, "seed {seed}: label id switches {}", h.switches);
+        expect_crowd(120, seed, "5", 0.933);
     }
 }
 
