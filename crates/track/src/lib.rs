@@ -550,7 +550,16 @@
 //! 5. **Entering and leaving.** *Both* (hybrid, and automatic k; not regular
 //!    mode with fixed k, as for the gate): a track that gets no point and whose
 //!    coasted centroid lies off the sensor has left the view and ends
-//!    (reported in [`WindowOutput::ended`]). A track in clustering mode that
+//!    (reported in [`WindowOutput::ended`]); with fixed k so does one whose
+//!    hull is at the sensor's border after more than `max_missed` windows
+//!    without points (a car leaving whose last sliver in view came back after
+//!    a window without points restarted its velocity at 0, coasted at the
+//!    border for 20 windows and took the next car to enter there: `cars` k = 4,
+//!    24 seeds, 4 ids on one seed -> 5 on all, accuracy 0.9764 -> 0.9772, min
+//!    0.959 -> 0.970; k = 5, `crowd`, `hands` unchanged; CURE, whose `crowd`
+//!    runs are chaotic (accuracy about 0.41, 15-21 ids), 0.412 -> 0.425 on 6
+//!    seeds, the repro's seed 46.85 -> 41.97 %; with automatic k such a track
+//!    ends in step 6 anyway). A track in clustering mode that
 //!    is predicted off the sensor is *leaving*: it is matched only to a
 //!    cluster whose centroid lies on its predicted hull or, after noise
 //!    removal, on the path that hull swept along its velocity over the last

@@ -130,7 +130,8 @@ pub struct TrackerParams {
     /// 5). With fixed k also the reach of a warm start (its reseeding).
     pub gate_px: f64,
     /// Automatic k: a track that gets no cluster for more than this many
-    /// windows in a row ends (default 5).
+    /// windows in a row ends (default 5). Fixed k: so does one whose hull is at
+    /// the sensor's border (crate docs, step 5).
     pub max_missed: u32,
     /// Automatic k: a new track (after the first window with objects) is
     /// tentative until it has had points in this many windows in a row: its
@@ -1512,8 +1513,18 @@ impl Tracker {
         let capacity = self.k_total();
         // Leaving: a track that got no point and whose (coasted) centroid lies off the sensor has
         // left the view and ends (its slot is free at once with fixed k).
+        // (with fixed k also a track at the sensor's border that got no point for more than
+        // max_missed windows: an object leaving whose last sliver in view restarted its velocity,
+        // so that its coasted centroid stays on the sensor; with automatic k such a track ends in
+        // step 6 anyway)
+        let border_lost =
+            |t: &Track| capacity.is_some() && t.missed > self.params.max_missed && near_border(&t.hull, w.resolution);
         let mut ended: Vec<u32> = (0..n_tr)
-            .filter(|&i| managed && counts_by_track[i] == 0 && !on_sensor(self.tracks[i].centroid, w.resolution))
+            .filter(|&i| {
+                managed
+                    && counts_by_track[i] == 0
+                    && (!on_sensor(self.tracks[i].centroid, w.resolution) || border_lost(&self.tracks[i]))
+            })
             .map(|i| self.tracks[i].id)
             .collect();
         for mem in new_tracks {
@@ -3053,6 +3064,39 @@ pub(crate) mod tests {
             last = (!strip.is_empty()).then_some(s);
         }
         assert!(checked >= 2, "{checked}");
+    }
+
+    /// Fixed k: an object leaving at the left border whose last sliver in view came back after a
+    /// window without points (re-acquired: its velocity restarts at 0, so its coasted centroid
+    /// stays on the sensor) ends once it has had no point for more than `max_missed` windows at
+    /// the border; an object entering there later is a new object, not the one that left.
+    #[test]
+    fn a_track_lost_at_the_border_ends_with_fixed_k() {
+        let params = TrackerParams { clusters: ClusterCount::Fixed(2), ..TrackerParams::default() };
+        let mut tr = Tracker::new(params, 0).unwrap();
+        let a = blob([250.0, 100.0], 10);
+        let mut b_id = None;
+        let mut ended = Vec::new();
+        for t in 0..26 {
+            let mut pts = a.clone();
+            let n = pts.len();
+            match t {
+                0..=9 => pts.extend(blob([40.0 - 3.0 * t as f64, 100.0], 10)),
+                11 => pts.extend(rect(0, 1, 95, 105)),
+                21.. => pts.extend(blob([8.0 + 3.0 * (t - 21) as f64, 100.0], 10)),
+                _ => {}
+            }
+            let o = tr.step(&crossing_window(t, &pts), &mut Lloyd).unwrap();
+            ended.extend(o.ended.iter().copied());
+            let other = &o.labels[n..];
+            if t == 0 {
+                b_id = other.first().copied();
+            }
+            if t >= 21 {
+                assert!(other.iter().all(|&l| l != 0 && Some(l) != b_id), "window {t}: {:?}", &other[..3]);
+            }
+        }
+        assert!(b_id.is_some_and(|b| ended.contains(&b)), "{b_id:?} ended: {ended:?}");
     }
 
     /// Two known-distinct objects that come to touch share a linked component; each is cut in two
