@@ -762,23 +762,19 @@ impl Tracker {
                 let mut t = nearest_track(&pred, &boxes, &inner, &outer, p);
                 let t_near = t;
                 let mut decided = false;
+                // Whether track j's previous pixels `b` hold p moved back by j's displacement (p on
+                // its own pixel, a whole number: p - d found through the vote steps).
+                let at = grid.at[pi];
+                let whole = at[0] != u16::MAX && f64::from(at[0]) == p[0] && f64::from(at[1]) == p[1];
+                let holds = |b: &LabelBits, j: usize| {
+                    if whole { b.has_moved(p, at, &steps[j]) } else { b.has_at([p[0] - disp[j][0], p[1] - disp[j][1]]) }
+                };
                 if in_group[t] && self.last_labels.kept {
-                    // (p on its own pixel, a whole number: p - d found through the vote steps)
-                    let at = grid.at[pi];
-                    let whole = at[0] != u16::MAX && f64::from(at[0]) == p[0] && f64::from(at[1]) == p[1];
                     // Motion-compensated previous labels: a grouped track
                     // votes when the previous window's label at p - d (its
                     // displacement) is its own id; a single vote decides.
                     let voters = (0..n_tr).filter(|&j| {
-                        in_group[j]
-                            && roots[j] == roots[t]
-                            && vote_bits[j].as_ref().is_some_and(|b| {
-                                if whole {
-                                    b.has_moved(p, at, &steps[j])
-                                } else {
-                                    b.has_at([p[0] - disp[j][0], p[1] - disp[j][1]])
-                                }
-                            })
+                        in_group[j] && roots[j] == roots[t] && vote_bits[j].as_ref().is_some_and(|b| holds(b, j))
                     });
                     if let Some(j) = sole(voters) {
                         t = j;
@@ -799,15 +795,6 @@ impl Tracker {
                 // predicted hull lagging its object on one side left a strip of it nearer another
                 // object's hull).
                 if denoised && !in_group[t] && self.last_labels.kept {
-                    let at = grid.at[pi];
-                    let whole = at[0] != u16::MAX && f64::from(at[0]) == p[0] && f64::from(at[1]) == p[1];
-                    let holds = |b: &LabelBits, j: usize| {
-                        if whole {
-                            b.has_moved(p, at, &steps[j])
-                        } else {
-                            b.has_at([p[0] - disp[j][0], p[1] - disp[j][1]])
-                        }
-                    };
                     let voter = sole((0..n_tr).filter(|&j| vote_bits[j].as_ref().is_some_and(|b| holds(b, j))));
                     if let Some(j) = voter.filter(|&j| pred[j].1.within(p, 0.5 * self.params.gate_px)) {
                         let own = free_bits[t].get_or_insert_with(|| self.last_labels.label_bits(self.tracks[t].id));
@@ -1121,13 +1108,14 @@ impl Tracker {
                     let mut parts: Vec<Vec<u32>> = vec![Vec::new(); n];
                     for r in 0..n {
                         let Some(f) = mapping[r].filter(|_| self.last_labels.kept) else { continue };
+                        let i = free[f];
+                        let d = disp[i];
+                        let mut bits: Option<LabelBits> = None;
                         for &(c, m) in &counts[r] {
                             if Some(c) == dom[r] || m < ESTABLISHED_POINTS {
                                 continue;
                             }
-                            let i = free[f];
-                            let bits = self.last_labels.label_bits(self.tracks[i].id);
-                            let d = disp[i];
+                            let bits = bits.get_or_insert_with(|| self.last_labels.label_bits(self.tracks[i].id));
                             let on = members[objects[r]]
                                 .iter()
                                 .filter(|&&q| comp[q] == c && bits.has_at([pts[q][0] - d[0], pts[q][1] - d[1]]))
@@ -1286,7 +1274,7 @@ impl Tracker {
                     let comp = comp.get_or_insert_with(|| components(&grid, &body, link));
                     let grouped: Vec<(usize, Vec<(u32, usize)>)> = (0..n_tr)
                         .filter(|&t| in_group[t])
-                        .map(|t| (t, component_counts(comp, group_pts[t].iter().copied().filter(|&i| body[i]))))
+                        .map(|t| (t, component_counts(comp, group_pts[t].iter().copied())))
                         .collect();
                     let holder = |c: u32, m: usize| {
                         grouped
@@ -1298,7 +1286,7 @@ impl Tracker {
                     };
                     for r in 0..objects.len() {
                         let mem = &members[objects[r]];
-                        let counts = component_counts(comp, mem.iter().copied().filter(|&i| body[i]));
+                        let counts = component_counts(comp, mem.iter().copied());
                         let main = dominant_of(&counts);
                         let n_body = counts.iter().map(|e| e.1).sum::<usize>();
                         let mut take: Vec<(u32, usize)> = Vec::new();
