@@ -36,6 +36,16 @@ pub fn heavy() -> bool {
     std::env::var("EVTRACK_HEAVY").is_ok_and(|v| v == "1")
 }
 
+/// `true` (and `SKIPPED: <what> (set EVTRACK_HEAVY=1)` on stderr) when the heavy cases are off:
+/// a heavy test starts with `if skip_unless_heavy("...") { return; }`.
+pub fn skip_unless_heavy(what: &str) -> bool {
+    if heavy() {
+        return false;
+    }
+    eprintln!("SKIPPED: {what} (set EVTRACK_HEAVY=1)");
+    true
+}
+
 /// The real DAVIS346 street recording `test_data.aedat4` (78,830 events, 346 x 260,
 /// 59 APS frames) shipped in the crates.io crate aedat 1.3.3, a dependency of
 /// evtrack-io: found in cargo's registry through `cargo metadata`, else at

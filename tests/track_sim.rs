@@ -11,7 +11,7 @@
 use evtrack_core::{ObjectState, Recording};
 use evtrack_eval::{LabelReport, majority_ids, score_labels};
 use evtrack_sim::{Scene, simulate};
-use evtrack_tests::heavy;
+use evtrack_tests::skip_unless_heavy;
 use evtrack_track::{Hull, PipelineConfig, RunOutput, overlap_ratio, run};
 
 struct Case {
@@ -210,8 +210,7 @@ fn hands_crossing_keeps_ids_and_hybrid_beats_regular() {
 /// [`ids_persist_through_crossings`], with the overlap accuracy above regular.
 #[test]
 fn hands_more_seeds_heavy() {
-    if !heavy() {
-        eprintln!("SKIPPED: hands over 120 frames, seeds 1, 2 and 3 (set EVTRACK_HEAVY=1)");
+    if skip_unless_heavy("hands over 120 frames, seeds 1, 2 and 3") {
         return;
     }
     check_hands(1, 120, false);
@@ -271,8 +270,7 @@ fn hands_more_seeds_heavy() {
 /// The other measured variants are listed at [`crowd_heavy`].
 #[test]
 fn cars_heavy() {
-    if !heavy() {
-        eprintln!("SKIPPED: cars scene, seeds 1, 2 and 3 (set EVTRACK_HEAVY=1)");
+    if skip_unless_heavy("cars scene, seeds 1, 2 and 3") {
         return;
     }
     for (seed, h) in hybrid_beats_regular("cars", 190, "4") {
@@ -450,8 +448,7 @@ fn hybrid_beats_regular(scene: &str, frames: u32, k: &str) -> Vec<(u64, Figures)
 /// `warm_from_predicted = false`, `edge_margin_px = 0`.
 #[test]
 fn crowd_heavy() {
-    if !heavy() {
-        eprintln!("SKIPPED: crowd scene, seeds 1, 2 and 3 (set EVTRACK_HEAVY=1)");
+    if skip_unless_heavy("crowd scene, seeds 1, 2 and 3") {
         return;
     }
     for (seed, h) in hybrid_beats_regular("crowd", 120, "5") {
@@ -481,8 +478,7 @@ fn crowd_heavy() {
 /// each other's ids for good).
 #[test]
 fn crowd_turn_heavy() {
-    if !heavy() {
-        eprintln!("SKIPPED: crowd scene, seed 12 (set EVTRACK_HEAVY=1)");
+    if skip_unless_heavy("crowd scene, seed 12") {
         return;
     }
     let h = measure(&sim("crowd", 120, 12), "hybrid", "5");
@@ -498,8 +494,7 @@ fn crowd_turn_heavy() {
 /// when they come apart); on 16 seeds accuracy 0.9310 -> 0.9364, MOTA 0.970 -> 0.985.
 #[test]
 fn crowd_disc_and_box_split_heavy() {
-    if !heavy() {
-        eprintln!("SKIPPED: crowd scene, seeds 1, 2 and 3, the disc and the box (set EVTRACK_HEAVY=1)");
+    if skip_unless_heavy("crowd scene, seeds 1, 2 and 3, the disc and the box") {
         return;
     }
     // the first window from which the disc's and the box's majority ids differ in every window to 30
@@ -529,8 +524,7 @@ fn crowd_disc_and_box_split_heavy() {
 /// object's strip alone, a hand's strip in the ellipse's cluster split off as a sixth track.
 #[test]
 fn crowd_auto_k_chained_crossings_heavy() {
-    if !heavy() {
-        eprintln!("SKIPPED: crowd scene with automatic k, seeds 8 and 9 (set EVTRACK_HEAVY=1)");
+    if skip_unless_heavy("crowd scene with automatic k, seeds 8 and 9") {
         return;
     }
     for seed in [8, 9] {
@@ -546,8 +540,7 @@ fn crowd_auto_k_chained_crossings_heavy() {
 /// component (crate docs, step 4's owners). Measured: 0.944 / 0.945, 1 / 1 switch, 5 ids.
 #[test]
 fn crowd_box_band_touching_a_hand_heavy() {
-    if !heavy() {
-        eprintln!("SKIPPED: crowd scene of 190 frames, seeds 3 and 6 (set EVTRACK_HEAVY=1)");
+    if skip_unless_heavy("crowd scene of 190 frames, seeds 3 and 6") {
         return;
     }
     for seed in [3, 6] {
@@ -561,8 +554,7 @@ fn crowd_box_band_touching_a_hand_heavy() {
 /// surface (crate docs, step 5). Measured: 0.945 / 0.935, 5 ids (6 on seed 4 before).
 #[test]
 fn crowd_noise_clumps_start_no_track_heavy() {
-    if !heavy() {
-        eprintln!("SKIPPED: crowd scene of 190 frames, seeds 4 and 11 (set EVTRACK_HEAVY=1)");
+    if skip_unless_heavy("crowd scene of 190 frames, seeds 4 and 11") {
         return;
     }
     for seed in [4, 11] {
@@ -581,8 +573,7 @@ fn crowd_noise_clumps_start_no_track_heavy() {
 /// label switch each (the disc's first windows).
 #[test]
 fn crowd_tracked_objects_strips_heavy() {
-    if !heavy() {
-        eprintln!("SKIPPED: crowd scene of 120 frames, seeds 11 and 14 (set EVTRACK_HEAVY=1)");
+    if skip_unless_heavy("crowd scene of 120 frames, seeds 11 and 14") {
         return;
     }
     for seed in [11, 14] {
@@ -613,8 +604,7 @@ fn expect_crowd(frames: u32, seed: u64, clusters: &str, accuracy: f64) {
 /// the sensor), cars 0.47 / 0.43 with 40-70 ids (a car split into its bands).
 #[test]
 fn auto_k_heavy() {
-    if !heavy() {
-        eprintln!("SKIPPED: automatic k on hands and cars, seeds 1 and 2 (set EVTRACK_HEAVY=1)");
+    if skip_unless_heavy("automatic k on hands and cars, seeds 1 and 2") {
         return;
     }
     for (scene, frames, objects) in [("hands", 120, 2), ("cars", 190, 5)] {
