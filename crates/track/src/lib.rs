@@ -37,7 +37,17 @@
 //! zero samples: its coasted position is no measurement, and the displacement
 //! from it to the new cluster (often a different place, when the slot's
 //! cluster moved to another object or to noise) would be a spurious jump that
-//! later predictions, warm starts and overlap tests inherit.
+//! later predictions, warm starts and overlap tests inherit. Except at the
+//! sensor's border: a track re-acquired there (its new hull at the border) is an
+//! object leaving or entering whose part in view came back, and that part's
+//! centroid lags its motion, so its velocity stands (restarted, a car's last
+//! sliver coasted at the border and took the next car to enter: `cars`, 24
+//! seeds, MOTA up on 4 of 72 runs (k = 4 seed 18 0.928 -> 0.948, automatic k
+//! seeds 13 and 22 +0.016), accuracy and every other run unchanged, `crowd`,
+//! `hands` unchanged; in the repro only CURE's rows and three of the regular
+//! approach's moved: CURE on `hands` regular 70.19 -> 73.75 %, on `crowd`
+//! hybrid with noise 20.27 -> 18.89; `cars` regular minibatch 48.16 -> 47.79,
+//! GMM 52.52 -> 53.86).
 //!
 //! *The local flow while tracking* (when [`WindowInput::arrival`] is given,
 //! as the pipeline does: each point's first event time in the window): the
@@ -552,14 +562,16 @@
 //!    coasted centroid lies off the sensor has left the view and ends
 //!    (reported in [`WindowOutput::ended`]); with fixed k so does one whose
 //!    hull is at the sensor's border after more than `max_missed` windows
-//!    without points (a car leaving whose last sliver in view came back after
-//!    a window without points restarted its velocity at 0, coasted at the
-//!    border for 20 windows and took the next car to enter there: `cars` k = 4,
-//!    24 seeds, 4 ids on one seed -> 5 on all, accuracy 0.9764 -> 0.9772, min
-//!    0.959 -> 0.970; k = 5, `crowd`, `hands` unchanged; CURE, whose `crowd`
-//!    runs are chaotic (accuracy about 0.41, 15-21 ids), 0.412 -> 0.425 on 6
-//!    seeds, the repro's seed 46.85 -> 41.97 %; with automatic k such a track
-//!    ends in step 6 anyway). A track in clustering mode that
+//!    without points (an object that stood at the border and vanished there
+//!    coasts on the sensor and would take the next object to enter; found when
+//!    a car leaving whose last sliver in view came back after a window without
+//!    points restarted its velocity at 0, coasted at the border for 20 windows
+//!    and took the next car to enter there: `cars` k = 4, 24 seeds, 4 ids on
+//!    one seed -> 5 on all, accuracy 0.9764 -> 0.9772, min 0.959 -> 0.970;
+//!    k = 5, `crowd`, `hands` unchanged; CURE, whose `crowd` runs are chaotic
+//!    (accuracy about 0.41, 15-21 ids), 0.412 -> 0.425 on 6 seeds, the repro's
+//!    seed 46.85 -> 41.97 %; that car's velocity now stands, see "Velocity";
+//!    with automatic k such a track ends in step 6 anyway). A track in clustering mode that
 //!    is predicted off the sensor is *leaving*: it is matched only to a
 //!    cluster whose centroid lies on its predicted hull or, after noise
 //!    removal, on the path that hull swept along its velocity over the last

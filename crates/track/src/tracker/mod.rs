@@ -1456,7 +1456,13 @@ impl Tracker {
                 }
                 // (the velocity before this window's update, for an overlap starting next window)
                 let before = t.velocity;
-                if t.missed > 0 {
+                if t.missed > 0 && near_border(&h, w.resolution) {
+                    // Re-acquired at the sensor's border after windows without points: an object
+                    // leaving (or entering) whose part in view came back; that part's centroid is
+                    // no measurement of its motion, so its velocity stands (restarted at 0, the
+                    // track of a car's last sliver coasted at the border for 20 windows and took
+                    // the next car to enter there: cars, k = 4).
+                } else if t.missed > 0 {
                     // Re-acquired after windows without points: its coasted
                     // position is no measurement, so its motion restarts.
                     t.velocity = Velocity::new();
@@ -1502,9 +1508,8 @@ impl Tracker {
         // Leaving: a track that got no point and whose (coasted) centroid lies off the sensor has
         // left the view and ends (its slot is free at once with fixed k).
         // (with fixed k also a track at the sensor's border that got no point for more than
-        // max_missed windows: an object leaving whose last sliver in view restarted its velocity,
-        // so that its coasted centroid stays on the sensor; with automatic k such a track ends in
-        // step 6 anyway)
+        // max_missed windows: an object that stood at the border and vanished there, whose coasted
+        // centroid stays on the sensor; with automatic k such a track ends in step 6 anyway)
         let border_lost =
             |t: &Track| capacity.is_some() && t.missed > self.params.max_missed && near_border(&t.hull, w.resolution);
         let mut ended: Vec<u32> = (0..n_tr)
@@ -3054,10 +3059,10 @@ pub(crate) mod tests {
         assert!(checked >= 2, "{checked}");
     }
 
-    /// Fixed k: an object leaving at the left border whose last sliver in view came back after a
-    /// window without points (re-acquired: its velocity restarts at 0, so its coasted centroid
-    /// stays on the sensor) ends once it has had no point for more than `max_missed` windows at
-    /// the border; an object entering there later is a new object, not the one that left.
+    /// Fixed k: an object that stood at the left border and vanished there (its velocity about
+    /// 0, so its coasted centroid stays on the sensor) ends once it has had no point for more than
+    /// `max_missed` windows at the border; an object entering there later is a new object, not
+    /// the one that vanished.
     #[test]
     fn a_track_lost_at_the_border_ends_with_fixed_k() {
         let params = TrackerParams { clusters: ClusterCount::Fixed(2), ..TrackerParams::default() };
@@ -3069,8 +3074,7 @@ pub(crate) mod tests {
             let mut pts = a.clone();
             let n = pts.len();
             match t {
-                0..=9 => pts.extend(blob([40.0 - 3.0 * t as f64, 100.0], 10)),
-                11 => pts.extend(rect(0, 1, 95, 105)),
+                0..=9 => pts.extend(blob([6.0, 100.0], 10)),
                 21.. => pts.extend(blob([8.0 + 3.0 * (t - 21) as f64, 100.0], 10)),
                 _ => {}
             }
@@ -3085,6 +3089,40 @@ pub(crate) mod tests {
             }
         }
         assert!(b_id.is_some_and(|b| ended.contains(&b)), "{b_id:?} ended: {ended:?}");
+    }
+
+    /// An object leaving at the left border (3 px per window: 300 px/s) whose last sliver in view
+    /// came back after a window without points keeps its velocity (re-acquired at the border, the
+    /// sliver's centroid is no measurement of its motion): its track is predicted off the sensor
+    /// and ends two windows later, not after coasting at the border.
+    #[test]
+    fn a_leaving_objects_sliver_back_at_the_border_keeps_its_velocity() {
+        let params = TrackerParams { clusters: ClusterCount::Fixed(2), ..TrackerParams::default() };
+        let mut tr = Tracker::new(params, 0).unwrap();
+        let a = blob([250.0, 100.0], 10);
+        let mut b_id = None;
+        let mut ended_at = None;
+        for t in 0..20 {
+            let mut pts = a.clone();
+            let n = pts.len();
+            match t {
+                0..=9 => pts.extend(blob([40.0 - 3.0 * t as f64, 100.0], 10)),
+                11 => pts.extend(rect(0, 1, 95, 105)),
+                _ => {}
+            }
+            let o = tr.step(&crossing_window(t, &pts), &mut Lloyd).unwrap();
+            if t == 0 {
+                b_id = o.labels[n..].first().copied();
+            }
+            if t == 11 {
+                let b = o.objects.iter().find(|s| Some(s.id) == b_id).expect("the sliver keeps its id");
+                assert!(b.velocity[0] < -200.0, "{:?}", b.velocity);
+            }
+            if ended_at.is_none() && o.ended.iter().any(|&e| Some(e) == b_id) {
+                ended_at = Some(t);
+            }
+        }
+        assert!(ended_at.is_some_and(|t| t <= 14), "{b_id:?} ended at {ended_at:?}");
     }
 
     /// Two known-distinct objects that come to touch share a linked component; each is cut in two
