@@ -106,39 +106,56 @@ pub(super) fn local_time_gradient(grid: &PixelGrid, times: &[f64], pi: usize, cu
     if x == u16::MAX {
         return None;
     }
-    let (x, y) = (x as i64, y as i64);
-    let (mut n, mut sx, mut sy, mut sxx, mut syy, mut sxy, mut st, mut sxt, mut syt) =
-        (0.0f64, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
-    for dy in -2i64..=2 {
-        let yy = y + dy;
-        if yy < 0 || yy >= grid.h as i64 {
-            continue;
+    let (x, y) = (x as usize, y as usize);
+    // The sums of the plane's normal equations: the offsets' (small integers, exact in any
+    // order) as integers, the times' in the order of the offsets (dy, then dx), a left-out
+    // pixel adding zero (a sum that starts at +0.0 and adds finite values is never -0.0, so
+    // adding a zero of either sign leaves it as it was): the same values as adding only the
+    // pixels kept, without a branch per pixel.
+    let (mut n, mut sx, mut sy, mut sxx, mut syy, mut sxy) = (0i32, 0i32, 0i32, 0i32, 0i32, 0i32);
+    let (mut st, mut sxt, mut syt) = (0.0f64, 0.0f64, 0.0f64);
+    let mut add = |dx: i32, dy: i32, c: u32| {
+        // (a pixel without a point reads the first point's time and is left out)
+        let t = times[c.max(1) as usize - 1];
+        let keep = c != 0 && t >= cut;
+        let k = i32::from(keep);
+        let tk = if keep { t } else { 0.0 };
+        let (fx, fy) = (f64::from(dx), f64::from(dy));
+        n += k;
+        sx += k * dx;
+        sy += k * dy;
+        sxx += k * dx * dx;
+        syy += k * dy * dy;
+        sxy += k * dx * dy;
+        st += tk;
+        sxt += fx * tk;
+        syt += fy * tk;
+    };
+    if x >= 2 && y >= 2 && x + 2 < grid.w && y + 2 < grid.h {
+        // inside: the 5 x 5 rows read as slices, no test per pixel
+        for dy in -2i32..=2 {
+            let row = &grid.cell[(y as i64 + i64::from(dy)) as usize * grid.w + x - 2..][..5];
+            for (dx, &c) in (-2i32..=2).zip(row) {
+                add(dx, dy, c);
+            }
         }
-        for dx in -2i64..=2 {
-            let xx = x + dx;
-            if xx < 0 || xx >= grid.w as i64 {
+    } else {
+        for dy in -2i32..=2 {
+            let yy = y as i64 + i64::from(dy);
+            if yy < 0 || yy >= grid.h as i64 {
                 continue;
             }
-            let c = grid.cell[yy as usize * grid.w + xx as usize];
-            if c == 0 {
-                continue;
+            for dx in -2i32..=2 {
+                let xx = x as i64 + i64::from(dx);
+                if xx < 0 || xx >= grid.w as i64 {
+                    continue;
+                }
+                add(dx, dy, grid.cell[yy as usize * grid.w + xx as usize]);
             }
-            let t = times[c as usize - 1];
-            if t < cut {
-                continue;
-            }
-            let (fx, fy) = (dx as f64, dy as f64);
-            n += 1.0;
-            sx += fx;
-            sy += fy;
-            sxx += fx * fx;
-            syy += fy * fy;
-            sxy += fx * fy;
-            st += t;
-            sxt += fx * t;
-            syt += fy * t;
         }
     }
+    let (n, sx, sy, sxx, syy, sxy) =
+        (f64::from(n), f64::from(sx), f64::from(sy), f64::from(sxx), f64::from(syy), f64::from(sxy));
     if n < 6.0 {
         return None;
     }
