@@ -196,6 +196,57 @@ fn anchors_evtrack(dir: &Path, threads: usize) -> Result<AnchorsRun> {
     Ok(AnchorsRun { one, many, threads, events: rec.events().len(), windows: out.windows.len(), labels })
 }
 
+/// One core, fixed against automatic k on the scenes with more than two objects (`crowd`: five,
+/// `cars`: up to five, their default lengths; best of [`BEST_OF`] each, no file written): the
+/// events per second and where the time goes, the silhouette's choice of k among its candidates
+/// (evtrack-cluster's `select_k_on_sample`) being the clustering stage's. Appended to `md`.
+fn automatic_k(md: &mut String) -> Result<()> {
+    eprintln!("bench: fixed against automatic k (crowd, cars)");
+    let _ = writeln!(
+        md,
+        "## Fixed and automatic k\n\nOne core, default pipeline but for the number of clusters; seed {SEED}, \
+         each scene at its default length, every run the fastest of {BEST_OF}. With automatic k every clustered \
+         window chooses k by the silhouette over the candidates (fitted and scored on a sample of 2000 body \
+         points: about 4 million point distances a window): the clustering stage.\n"
+    );
+    let _ = writeln!(
+        md,
+        "| scene | clusters | events | windows | M events/s | ms per window | clustering (s) | noise removal (s) | tracking (s) |\n|---|---|---|---|---|---|---|---|---|"
+    );
+    for (name, fixed) in [("crowd", 5), ("cars", 5)] {
+        let scene = Scene::named(name).map_err(|e| anyhow::anyhow!("{e}"))?;
+        let rec = simulate(&scene, SEED).map_err(|e| anyhow::anyhow!("{e}"))?.recording;
+        let n = rec.events().len();
+        for clusters in [fixed.to_string(), "auto".to_string()] {
+            let cfg = PipelineConfig::from_toml(&format!("clusters = \"{clusters}\""))?;
+            let mut best = None::<evtrack_track::StageTimings>;
+            let mut windows = 0;
+            best_of(|| {
+                let o = run(&rec, &cfg)?;
+                windows = o.windows.len();
+                let t = o.timings;
+                let s = t.total_s;
+                if best.as_ref().is_none_or(|b| s < b.total_s) {
+                    best = Some(t);
+                }
+                Ok(s)
+            })?;
+            let t = best.context("the runs")?;
+            let _ = writeln!(
+                md,
+                "| {name} | {clusters} | {n} | {windows} | {:.1} | {:.3} | {:.3} | {:.3} | {:.3} |",
+                n as f64 / t.total_s / 1e6,
+                1000.0 * t.total_s / windows.max(1) as f64,
+                t.clustering_s,
+                t.denoise_s,
+                t.tracking_s
+            );
+        }
+    }
+    let _ = writeln!(md);
+    Ok(())
+}
+
 /// The hands scene side by side: the scikit-learn reference on one core and with its default
 /// thread pools (`runs`), against evtrack's pipeline on one core (`one_s`) and with its `threads`
 /// (`many_s`); the ratios one core against one core, and each on the whole machine as it runs by
@@ -489,6 +540,9 @@ pub fn main(args: &[String], root: &Path) -> Result<()> {
             anchors.threads
         );
     }
+    // evtrack against evtrack: after the reference, whose runs it would otherwise slow (above)
+    md.push('\n');
+    automatic_k(&mut md)?;
     // (a scene of another size is not the committed benchmark's: its table goes under target/)
     let path = match frames {
         None => root.join("docs").join("results").join("bench.md"),
