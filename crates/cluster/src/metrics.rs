@@ -1,5 +1,6 @@
 //! Silhouette, k selection and the adjusted Rand index.
 
+use std::array::from_fn;
 use std::collections::HashMap;
 use std::ops::RangeInclusive;
 
@@ -107,6 +108,10 @@ type Compact = (Vec<usize>, Vec<usize>);
 /// `a - b` is exactly `-(b - a)`, so the squares, and the distances, are the same bits either way)
 /// and then summed for every labeling while they are in cache: no `n x n` matrix (2000 points
 /// made it 32 MB, written once and read once per labeling, which bound [`select_k`]'s scoring).
+/// They are stored point by point, each point's distances to the block's `ROWS` rows side by
+/// side, so that a cluster's sums add one contiguous lane group per member (stored row by row,
+/// the sums read `ROWS` strided values per member: `select_k` on `crowd` with automatic k
+/// 25 % slower).
 fn silhouettes(points: &[Point], labelings: &[Compact], threads: usize) -> Vec<f64> {
     /// Rows per block: independent sums, so that the additions of one wait on nothing of the
     /// others (a block's distances, `ROWS x n`, stay in the L2 cache up to a few thousand points).
@@ -140,14 +145,20 @@ fn silhouettes(points: &[Point], labelings: &[Compact], threads: usize) -> Vec<f
     let per_block: Vec<Vec<Option<f64>>> = indexed_on(
         blocks,
         threads,
-        || (vec![0.0f64; ROWS * n], Vec::<f64>::new()),
+        || (vec![[0.0f64; ROWS]; n], Vec::<f64>::new()),
         |(dist, sums), block| {
             let i0 = block * ROWS;
-            let rows_pts = &points[i0..(i0 + ROWS).min(n)];
-            let rows = rows_pts.len();
-            for (out, pi) in dist.chunks_exact_mut(n).zip(rows_pts) {
-                for (o, pj) in out.iter_mut().zip(points) {
-                    *o = sqdist(pi, pj).sqrt();
+            let rows = (n - i0).min(ROWS);
+            // the block's rows as coordinate lanes (a last, short block repeats its last point:
+            // lanes computed and never read)
+            let lane = |r: usize| points[i0 + r.min(rows - 1)];
+            let (bx, by): ([f64; ROWS], [f64; ROWS]) = (from_fn(|r| lane(r)[0]), from_fn(|r| lane(r)[1]));
+            // dist[j][r] = d(p_(i0 + r), p_j): a point's distances to the block's rows side by
+            // side, so that the sums below add whole lanes (the same values as sqdist's)
+            for (o, pj) in dist.iter_mut().zip(points) {
+                for r in 0..ROWS {
+                    let (dx, dy) = (bx[r] - pj[0], by[r] - pj[1]);
+                    o[r] = (dx * dx + dy * dy).sqrt();
                 }
             }
             let mut scores = Vec::with_capacity(labelings.len() * rows);
@@ -158,8 +169,9 @@ fn silhouettes(points: &[Point], labelings: &[Compact], threads: usize) -> Vec<f
                 for c in 0..m {
                     let mut acc = [0.0f64; ROWS];
                     for &j in &order[start[c]..start[c + 1]] {
-                        for (r, a) in acc.iter_mut().enumerate().take(rows) {
-                            *a += dist[r * n + j];
+                        let d = &dist[j];
+                        for r in 0..ROWS {
+                            acc[r] += d[r];
                         }
                     }
                     for (r, &a) in acc.iter().enumerate().take(rows) {
