@@ -527,9 +527,7 @@ fn crowd_auto_k_chained_crossings_heavy() {
     if skip_unless_heavy("crowd scene with automatic k, seeds 8 and 9") {
         return;
     }
-    for seed in [8, 9] {
-        expect_crowd(120, seed, "auto", 0.93);
-    }
+    expect_crowd(120, &[8, 9], "auto", 0.93);
 }
 
 /// `crowd` (190 frames, k = 5), seeds 3 and 6: at the end (windows 184-189) the box touches a
@@ -543,9 +541,7 @@ fn crowd_box_band_touching_a_hand_heavy() {
     if skip_unless_heavy("crowd scene of 190 frames, seeds 3 and 6") {
         return;
     }
-    for seed in [3, 6] {
-        expect_crowd(190, seed, "5", 0.935);
-    }
+    expect_crowd(190, &[3, 6], "5", 0.935);
 }
 
 /// `crowd` (190 frames, k = 5), seeds 4 and 11: once the ellipse has left (window 119) the free
@@ -576,19 +572,19 @@ fn crowd_tracked_objects_strips_heavy() {
     if skip_unless_heavy("crowd scene of 120 frames, seeds 11 and 14") {
         return;
     }
-    for seed in [11, 14] {
-        expect_crowd(120, seed, "5", 0.933);
-    }
+    expect_crowd(120, &[11, 14], "5", 0.933);
 }
 
-/// Hybrid `crowd` of `frames` frames with `clusters`: above `accuracy`, one id for each of the
-/// five objects, at most 2 label id switches (the structural one of the disc and the box's first
-/// windows, crate docs, and one more).
-fn expect_crowd(frames: u32, seed: u64, clusters: &str, accuracy: f64) {
-    let h = measure(&sim("crowd", frames, seed), "hybrid", clusters);
-    assert!(h.accuracy > accuracy, "seed {seed}: accuracy {}", h.accuracy);
-    assert_eq!(h.ids, 5, "seed {seed}: ids for the five objects");
-    assert!(h.switches <= 2, "seed {seed}: label id switches {}", h.switches);
+/// Hybrid `crowd` of `frames` frames with `clusters`, on each of `seeds`: above `accuracy`, one
+/// id for each of the five objects, at most 2 label id switches (the structural one of the disc
+/// and the box's first windows, crate docs, and one more).
+fn expect_crowd(frames: u32, seeds: &[u64], clusters: &str, accuracy: f64) {
+    for &seed in seeds {
+        let h = measure(&sim("crowd", frames, seed), "hybrid", clusters);
+        assert!(h.accuracy > accuracy, "seed {seed}: accuracy {}", h.accuracy);
+        assert_eq!(h.ids, 5, "seed {seed}: ids for the five objects");
+        assert!(h.switches <= 2, "seed {seed}: label id switches {}", h.switches);
+    }
 }
 
 /// Automatic k (the silhouette's choice per window) on `hands` (120 frames)
