@@ -177,30 +177,29 @@ struct AnchorsRun {
 /// before any reference run: on these machines a core slows for a while after tens of seconds
 /// of full load (the cars windows at 1.2 ms right after a 20 s busy loop, 0.74 ms before), and
 /// the reference runs for that long.
-fn anchors_evtrack(dir: &Path, threads: usize) -> Result<AnchorsRun> {
+fn anchors_evtrack(dir: &Path, threads: usize, rec: &evtrack_core::Recording) -> Result<AnchorsRun> {
     eprintln!("bench: the anchors' case, 33 ms windows of the cars scene");
-    let scene = Scene::named("cars").map_err(|e| anyhow::anyhow!("{e}"))?;
-    let rec = simulate(&scene, SEED).map_err(|e| anyhow::anyhow!("{e}"))?.recording;
     let cfg = PipelineConfig::from_toml("window = \"time:33000\"")?;
     let mut out = None;
     let one = best_of(|| {
-        let o = run(&rec, &cfg)?;
+        let o = run(rec, &cfg)?;
         let s = o.timings.total_s;
         out = Some(o);
         Ok(s)
     })?;
     let out = out.context("the runs")?;
-    let many = best_of(|| Ok(run(&rec, &PipelineConfig { threads, ..cfg.clone() })?.timings.total_s))?;
+    let many = best_of(|| Ok(run(rec, &PipelineConfig { threads, ..cfg.clone() })?.timings.total_s))?;
     let labels = dir.join("cars_33ms_labels.csv");
-    write_labels(&labels, out.label_rows_iter(&rec))?;
+    write_labels(&labels, out.label_rows_iter(rec))?;
     Ok(AnchorsRun { one, many, threads, events: rec.events().len(), windows: out.windows.len(), labels })
 }
 
-/// One core, fixed against automatic k on the scenes with more than two objects (`crowd`: five,
-/// `cars`: up to five, their default lengths; best of [`BEST_OF`] each, no file written): the
-/// events per second and where the time goes, the silhouette's choice of k among its candidates
-/// (evtrack-cluster's `select_k_on_sample`) being the clustering stage's. Appended to `md`.
-fn automatic_k(md: &mut String) -> Result<()> {
+/// One core, k = 5 against automatic k on the scenes with more than two objects (`crowd`: five,
+/// `cars`: up to five, their default lengths, seed [`SEED`]; `cars` is the anchors' recording;
+/// best of [`BEST_OF`] each, no file written): the events per second and where the time goes,
+/// the silhouette's choice of k among its candidates (evtrack-cluster's `select_k_on_sample`)
+/// being the clustering stage's. Appended to `md`.
+fn automatic_k(md: &mut String, cars: &evtrack_core::Recording) -> Result<()> {
     eprintln!("bench: fixed against automatic k (crowd, cars)");
     let _ = writeln!(
         md,
@@ -213,16 +212,17 @@ fn automatic_k(md: &mut String) -> Result<()> {
         md,
         "| scene | clusters | events | windows | M events/s | ms per window | clustering (s) | noise removal (s) | tracking (s) |\n|---|---|---|---|---|---|---|---|---|"
     );
-    for (name, fixed) in [("crowd", 5), ("cars", 5)] {
-        let scene = Scene::named(name).map_err(|e| anyhow::anyhow!("{e}"))?;
-        let rec = simulate(&scene, SEED).map_err(|e| anyhow::anyhow!("{e}"))?.recording;
+    let crowd = simulate(&Scene::named("crowd").map_err(|e| anyhow::anyhow!("{e}"))?, SEED)
+        .map_err(|e| anyhow::anyhow!("{e}"))?
+        .recording;
+    for (name, rec) in [("crowd", &crowd), ("cars", cars)] {
         let n = rec.events().len();
-        for clusters in [fixed.to_string(), "auto".to_string()] {
+        for clusters in ["5", "auto"] {
             let cfg = PipelineConfig::from_toml(&format!("clusters = \"{clusters}\""))?;
             let mut best = None::<evtrack_track::StageTimings>;
             let mut windows = 0;
             best_of(|| {
-                let o = run(&rec, &cfg)?;
+                let o = run(rec, &cfg)?;
                 windows = o.windows.len();
                 let t = o.timings;
                 let s = t.total_s;
@@ -507,7 +507,10 @@ pub fn main(args: &[String], root: &Path) -> Result<()> {
     );
 
     // evtrack's side of the anchors' case, before any reference run (see anchors_evtrack)
-    let anchors = anchors_evtrack(&dir, j["threads"].as_u64().unwrap_or(1) as usize)?;
+    let cars = simulate(&Scene::named("cars").map_err(|e| anyhow::anyhow!("{e}"))?, SEED)
+        .map_err(|e| anyhow::anyhow!("{e}"))?
+        .recording;
+    let anchors = anchors_evtrack(&dir, j["threads"].as_u64().unwrap_or(1) as usize, &cars)?;
 
     // The paper's pipeline in scikit-learn, same events.
     let script = root.join("xtask").join("python").join("reference_pipeline.py");
@@ -542,7 +545,7 @@ pub fn main(args: &[String], root: &Path) -> Result<()> {
     }
     // evtrack against evtrack: after the reference, whose runs it would otherwise slow (above)
     md.push('\n');
-    automatic_k(&mut md)?;
+    automatic_k(&mut md, &cars)?;
     // (a scene of another size is not the committed benchmark's: its table goes under target/)
     let path = match frames {
         None => root.join("docs").join("results").join("bench.md"),
