@@ -64,5 +64,11 @@ fn street_fixed_k() {
 fn street_auto_k() {
     if let Some(out) = run_street("auto") {
         check(&out);
+        // Three cars and the short-lived sliver at the border (windows 23-28): no more ids.
+        // The parts the clustering cuts off a car near the end, which touch the car's
+        // predicted hull, stay tentative and take no id (six ids without that rule).
+        let ids: std::collections::BTreeSet<u32> =
+            out.windows.iter().flat_map(|w| w.objects.iter().map(|o| o.id)).collect();
+        assert!(ids.len() <= 4, "ids {ids:?}: more tracks than the three cars and the border sliver");
     }
 }

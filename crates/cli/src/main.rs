@@ -58,7 +58,8 @@ enum Command {
     /// the new object's events are labelled 0. With --clusters auto a track ends after 5 windows
     /// without points (tracker.max_missed); with tracker.confirm_windows = 2 in the --config file
     /// a new object gets its id only in its second window in a row (its first is labelled 0), so
-    /// clumps seen for one window take no id. Two objects that touch when first seen share one
+    /// clumps seen for one window take no id (a new object whose hull touches a tracked
+    /// object's predicted hull always waits for its second window). Two objects that touch when first seen share one
     /// id until they move apart steadily for 5 windows; then one of them gets a new id
     /// (hybrid, tracker.motion_split; with a fixed K only while fewer than K objects are
     /// tracked). The rules: the evtrack-track crate docs.

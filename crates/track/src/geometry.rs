@@ -267,6 +267,19 @@ impl Hull {
         Line::new(Coord { x: a[0], y: a[1] }, Coord { x: b[0], y: b[1] }).intersects(&self.to_polygon())
     }
 
+    /// Whether the two hulls meet: they overlap, touch, or one holds the other (a vertex of
+    /// either within the other, or an edge of this one meeting the other: convex hulls that
+    /// cross with no vertex inside the other still have crossing edges).
+    pub fn meets(&self, other: &Hull) -> bool {
+        if !self.bbox_intersects(other) {
+            return false;
+        }
+        let (v, w) = (&self.vertices, &other.vertices);
+        v.iter().any(|&p| other.within(p, 0.0))
+            || w.iter().any(|&p| self.within(p, 0.0))
+            || (v.len() >= 2 && (0..v.len()).any(|i| other.meets_segment(v[i], v[(i + 1) % v.len()])))
+    }
+
     /// The hull as a closed geo polygon.
     pub fn to_polygon(&self) -> Polygon<f64> {
         let ls: LineString<f64> = self.vertices.iter().map(|v| Coord { x: v[0], y: v[1] }).collect();
@@ -603,6 +616,32 @@ mod tests {
         let dot = Hull::from_points(&[[5.0, 5.0]], 0.5).unwrap();
         assert!(dot.meets_segment([0.0, 5.2], [10.0, 5.2]));
         assert!(!dot.meets_segment([0.0, 5.7], [10.0, 5.7]));
+    }
+
+    /// Hulls meet when they overlap, touch or one holds the other, also when they cross with no
+    /// vertex inside the other; not when a gap separates them, whichever is asked.
+    #[test]
+    fn hulls_meet_when_they_overlap_touch_or_hold_one_another() {
+        let rect = |x0: f64, y0: f64, x1: f64, y1: f64| Hull::from_ccw(vec![[x0, y0], [x1, y0], [x1, y1], [x0, y1]]);
+        let a = rect(10.0, 10.0, 20.0, 20.0);
+        let cases = [
+            (rect(15.0, 15.0, 25.0, 25.0), true, "overlap"),
+            (rect(20.0, 12.0, 30.0, 18.0), true, "touching edges"),
+            (rect(20.0, 20.0, 30.0, 30.0), true, "touching corners"),
+            (rect(12.0, 12.0, 14.0, 14.0), true, "held"),
+            (rect(0.0, 0.0, 30.0, 30.0), true, "holding"),
+            (rect(14.0, 0.0, 16.0, 30.0), true, "crossing, no vertex inside"),
+            (rect(21.0, 10.0, 30.0, 20.0), false, "a gap of 1"),
+            (rect(10.0, 20.5, 20.0, 30.0), false, "a gap of 0.5 above"),
+        ];
+        for (b, meets, what) in cases {
+            assert_eq!(a.meets(&b), meets, "{what}");
+            assert_eq!(b.meets(&a), meets, "{what}, asked the other way");
+        }
+        // pixels' hulls (buffered by half a pixel): adjacent pixels' hulls touch
+        let p = Hull::from_points(&[[5.0, 5.0]], 0.5).unwrap();
+        assert!(p.meets(&Hull::from_points(&[[6.0, 5.0]], 0.5).unwrap()));
+        assert!(!p.meets(&Hull::from_points(&[[7.0, 5.0]], 0.5).unwrap()));
     }
 
     fn square(x0: f64, y0: f64, x1: f64, y1: f64) -> Vec<[f64; 2]> {

@@ -699,6 +699,17 @@
 //!    -> 0.920; `hands` unchanged. So it is off by default (per-event accuracy,
 //!    the paper's measure, decides the defaults) and there for a count of
 //!    objects. With fixed k the slots bound the tracks, and it does not apply.
+//!    *Born touching* (automatic k, whatever `confirm_windows`): a track started
+//!    after the first window whose hull meets ([`Hull::meets`]: overlaps, touches
+//!    or holds) the predicted hull of a confirmed track that lives on is tentative
+//!    for at least two windows: such a cluster is more often a part the clustering
+//!    cut off the object it touches than an object of its own, and as a track it
+//!    was then carried through an "overlap" with that object. Measured: the real
+//!    street recording 6 -> 4 ids (two parts cut off cars near its end, at windows
+//!    50 and 53, each a standing track tracked with its car; gone), the DVXplorer
+//!    sample 3 -> 2; simulated `crowd` (120 frames, 32 seeds: accuracy 0.9381, MOTA
+//!    0.982; 190 frames, 16 seeds: 0.9433), `cars` (24 seeds: 0.9760, 0.934) and the
+//!    held-out seeds unchanged, and fixed k (any scene) byte-identical.
 //!    *Motion split* (hybrid, `motion_split`, default on): two objects that touch
 //!    when first seen are one linked component, so one cluster (the fragment rule
 //!    of step 4) and one track. Every clustered window (with fixed k, while fewer

@@ -139,7 +139,10 @@ pub struct TrackerParams {
     /// window without points; once confirmed it gets the next id (default 1:
     /// every new track is confirmed at once; 2 drops the one-window clumps
     /// that would each take an id, and costs every object that enters its
-    /// first window). See the crate docs, step 5.
+    /// first window). Whatever its value, a new track whose hull meets a
+    /// confirmed track's predicted hull is tentative for at least two windows
+    /// (a part the clustering cut off an object it touches). See the crate
+    /// docs, step 5.
     pub confirm_windows: u32,
     /// Hybrid: a track whose two halves (two-means of its body points) move apart steadily for
     /// five clustered windows in a row is split into two tracks, the half with more points
@@ -397,6 +400,10 @@ struct Track {
     /// Its id in the outputs: the same as `id` for a confirmed track, 0 while it is tentative
     /// (crate docs step 5: automatic k's new tracks, whose internal ids lie from [`TENTATIVE_BASE`]).
     public: u32,
+    /// Started (automatic k) with its hull meeting a confirmed track's predicted hull: a part of
+    /// that object the clustering cut off, more likely than an object of its own, so it stays
+    /// tentative for at least two windows (see [`TrackerParams::confirm_windows`]).
+    born_touching: bool,
 }
 
 impl Track {
@@ -1559,7 +1566,17 @@ impl Tracker {
                 ended.push(self.tracks[v].id);
             }
             let (b, c, h, left) = geometry(&mem, &mut comp);
-            let tentative = capacity.is_none() && self.params.confirm_windows > 1 && self.last_t.is_some();
+            // (automatic k, after the first window: a new cluster whose hull meets a confirmed
+            // track's predicted hull; the street recording's cars each shed such a part near the
+            // end, which took an id and was then tracked with its car as an overlap)
+            let born_touching = capacity.is_none()
+                && self.last_t.is_some()
+                && (0..n_tr).any(|i| {
+                    let t = &self.tracks[i];
+                    t.public != 0 && !ended.contains(&t.id) && h.meets(&pred[i].1)
+                });
+            let tentative =
+                capacity.is_none() && self.last_t.is_some() && (self.params.confirm_windows > 1 || born_touching);
             let id = if tentative {
                 self.next_tentative = self.next_tentative.saturating_add(1);
                 self.next_tentative - 1
@@ -1583,6 +1600,7 @@ impl Tracker {
                 seen_windows: 1,
                 halves: Vec::new(),
                 public: if tentative { 0 } else { id },
+                born_touching,
             });
             clustered.push((id, b, c));
         }
@@ -1668,6 +1686,7 @@ impl Tracker {
                 seen_windows: 1,
                 halves: Vec::new(),
                 public: id,
+                born_touching: false,
             });
             clustered.push((id, b, c));
             self.distinct.insert(pair_key(kept_id, id));
@@ -1698,9 +1717,12 @@ impl Tracker {
                 self.distinct.retain(|(a, b)| !ended.contains(a) && !ended.contains(b));
             }
         }
-        // A tentative track seen in `confirm_windows` windows in a row is confirmed: the next id.
+        // A tentative track seen in `confirm_windows` windows in a row (at least two when it was
+        // born touching a confirmed track) is confirmed: the next id.
         let confirm = self.params.confirm_windows;
-        for t in self.tracks.iter_mut().filter(|t| t.public == 0 && t.missed == 0 && t.seen_windows >= confirm) {
+        for t in self.tracks.iter_mut().filter(|t| {
+            t.public == 0 && t.missed == 0 && t.seen_windows >= if t.born_touching { confirm.max(2) } else { confirm }
+        }) {
             t.public = self.next_id;
             self.next_id += 1;
         }
