@@ -544,6 +544,24 @@ fn crowd_box_band_touching_a_hand_heavy() {
     expect_crowd(190, &[3, 6], "5", 0.935);
 }
 
+/// `crowd` (190 frames, automatic k), seed 18: from window 166 the box's motion turns, so the
+/// edges it shows do (top and bottom, then left and right) and the two-means cut of its halves
+/// turns with them; the separation grew 25 -> 37 px by the turn alone while the box touched a
+/// clustered hand (one linked component), the box split at window 174 and its old id went onto
+/// the hand: 7 ids. No split now while a track's component holds 50 body points of another
+/// track (crate docs, step 5's motion split). Measured: 0.9427, 5 ids, 3 label id switches
+/// (0.9379, 7 ids, 4 switches before).
+#[test]
+fn crowd_box_turning_cut_touching_a_hand_heavy() {
+    if skip_unless_heavy("crowd scene of 190 frames with automatic k, seed 18") {
+        return;
+    }
+    let h = measure(&sim("crowd", 190, 18), "hybrid", "auto");
+    assert!(h.accuracy > 0.94, "accuracy {}", h.accuracy);
+    assert_eq!(h.ids, 5, "ids for the five objects");
+    assert!(h.switches <= 3, "label id switches {}", h.switches);
+}
+
 /// `crowd` (190 frames, k = 5), seeds 4 and 11: once the ellipse has left (window 119) the free
 /// fifth slot took clumps of noise (a few active pixels each, dense enough for the density
 /// rule) and started a sixth track; a new track now needs a quarter of its body points inside a

@@ -752,6 +752,20 @@
 //!    track). Measured, automatic k (32 seeds): 120 frames 6 ids on 2 seeds
 //!    -> on none, accuracy 0.9378 -> 0.9381, MOTA 0.979 -> 0.982; 190 frames
 //!    6 ids on 3 -> 1, MOTA 0.983 -> 0.985; k = 5, `cars`, `hands` unchanged.
+//!    Nor while such a component holds 50 body points of another clustered
+//!    track: the halves of an object touching another are no evidence of two
+//!    objects. On `crowd` 190 frames, automatic k, seed 18, the box's two-means
+//!    cut turned as its motion did (its top and bottom edges, then its left and
+//!    right ones: the separation grew 25 -> 37 px by the turn alone) while it
+//!    touched a clustered hand; the box split, its old id went with a half onto
+//!    the hand. Measured: that run (clustering seed 18) 0.9387 -> 0.9436, MOTA
+//!    0.967 -> 0.987, 6 -> 5 ids, and with clustering seed 0 0.9379 -> 0.9427,
+//!    0.953 -> 0.987, 7 -> 5 ids (automatic k 190 frames, 24 seeds, 0.9431 ->
+//!    0.9433, no other run changed); crowd 120 frames automatic k (32 seeds, clustering
+//!    seeds 1-32 and 0), k = 5 (32), 190 frames k = 5 (16), BIRCH automatic k
+//!    (12), held-out seeds 33-40, `cars` automatic k, k = 4 and 5 (24 each),
+//!    `hands` (8), the street and DVXplorer recordings: byte-identical labels.
+//!    The cut turning with the motion away from other objects would still split.
 //! 6. **The first window** with points (and any window after all tracks ended) is
 //!    clustered cold.
 //!

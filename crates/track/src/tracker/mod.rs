@@ -1614,21 +1614,27 @@ impl Tracker {
             {
                 continue;
             }
-            // Not while the track shares a linked component with a grouped track (after noise
-            // removal): a cluster touching a tracked object can take a strip of it, which then
-            // moves apart from the cluster's own object (crowd, automatic k: a hand's strip in
-            // the ellipse's cluster split off as a sixth track).
-            if denoised && fragments && in_group.iter().any(|&g| g) {
+            // Not while the track shares a linked component with another track, tracked or
+            // clustered (after noise removal): a cluster touching a tracked object can take a
+            // strip of it, which then moves apart from the cluster's own object (crowd,
+            // automatic k: a hand's strip in the ellipse's cluster split off as a sixth track);
+            // and the halves of an object touching another are no evidence of two objects
+            // (crowd 190 frames, automatic k, seed 18: the box's cut turned with its motion while
+            // it touched a clustered hand, the box split, and its old id went onto the hand).
+            if denoised && fragments {
                 let comp = comp.get_or_insert_with(|| components(&grid, &body, link));
                 let mine: Vec<u32> = component_counts(comp, mem.iter().copied())
                     .into_iter()
                     .filter(|e| e.1 >= ESTABLISHED_POINTS)
                     .map(|e| e.0)
                     .collect();
-                let touches = (0..n_tr).filter(|&g| in_group[g]).any(|g| {
-                    group_pts[g].iter().filter(|&&q| mine.contains(&comp[q])).take(ESTABLISHED_POINTS).count()
+                let holds = |q: &[usize]| {
+                    q.iter().filter(|&&q| mine.contains(&comp[q])).take(ESTABLISHED_POINTS).count()
                         >= ESTABLISHED_POINTS
-                });
+                };
+                let me = self.tracks[i].id;
+                let touches = (0..n_tr).filter(|&g| in_group[g]).any(|g| holds(&group_pts[g]))
+                    || clustered.iter().any(|(id, b, _)| *id != me && holds(b));
                 if touches {
                     continue;
                 }
