@@ -916,9 +916,9 @@
 //!   the real street recording a clump's track that ended sooner changed the assignment
 //!   two windows later: the two cars that come close at the end went to two clumps'
 //!   ids (`tests/track_street.rs` `street_auto_k` fails).
-//! - **Automatic k and the clustering seed.** The figures above take the
-//!   clustering seed (`--seed`) equal to the scene's, as `evtrack run --scene`
-//!   does; `evtrack run FILE` takes 0. With fixed k the seed changes little
+//! - **Automatic k and the clustering seed.** The sweeps over seeds in these
+//!   docs take the clustering seed (`--seed`) equal to the scene's, as
+//!   `evtrack run --scene` does; `evtrack run FILE` and the tests take 0. With fixed k the seed changes little
 //!   (`crowd` 120 frames, k = 5, 32 seeds: 0.9381, MOTA 0.984, 5 ids on all,
 //!   with either), nor on `cars` with automatic k (24 seeds: 0.9795 either way);
 //!   `crowd` with automatic k: 0.9381, MOTA 0.982, 5 ids on all 32 with the
