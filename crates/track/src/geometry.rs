@@ -267,17 +267,10 @@ impl Hull {
         Line::new(Coord { x: a[0], y: a[1] }, Coord { x: b[0], y: b[1] }).intersects(&self.to_polygon())
     }
 
-    /// Whether the two hulls meet: they overlap, touch, or one holds the other (a vertex of
-    /// either within the other, or an edge of this one meeting the other: convex hulls that
-    /// cross with no vertex inside the other still have crossing edges).
+    /// Whether the two hulls meet: they overlap, touch, or one holds the other (no gap between
+    /// them: a vertex of either on or inside the other, or two edges crossing).
     pub fn meets(&self, other: &Hull) -> bool {
-        if !self.bbox_intersects(other) {
-            return false;
-        }
-        let (v, w) = (&self.vertices, &other.vertices);
-        v.iter().any(|&p| other.within(p, 0.0))
-            || w.iter().any(|&p| self.within(p, 0.0))
-            || (v.len() >= 2 && (0..v.len()).any(|i| other.meets_segment(v[i], v[(i + 1) % v.len()])))
+        self.bbox_intersects(other) && hull_gap_sq(self, other) == 0.0
     }
 
     /// The hull as a closed geo polygon.
