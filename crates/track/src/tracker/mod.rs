@@ -400,10 +400,11 @@ struct Track {
     /// Its id in the outputs: the same as `id` for a confirmed track, 0 while it is tentative
     /// (crate docs step 5: automatic k's new tracks, whose internal ids lie from [`TENTATIVE_BASE`]).
     public: u32,
-    /// Started (automatic k) with its hull meeting a confirmed track's predicted hull: a part of
-    /// that object the clustering cut off, more likely than an object of its own, so it stays
-    /// tentative for at least two windows (see [`TrackerParams::confirm_windows`]).
-    born_touching: bool,
+    /// Windows in a row with points a tentative track needs to be confirmed (crate docs step 5):
+    /// `confirm_windows`, at least 2 for one started (automatic k) with its hull meeting a
+    /// confirmed track's predicted hull, a part of that object the clustering cut off more likely
+    /// than an object of its own (see [`TrackerParams::confirm_windows`]).
+    confirm_after: u32,
 }
 
 impl Track {
@@ -1569,14 +1570,15 @@ impl Tracker {
             // (automatic k, after the first window: a new cluster whose hull meets a confirmed
             // track's predicted hull; the street recording's cars each shed such a part near the
             // end, which took an id and was then tracked with its car as an overlap)
-            let born_touching = capacity.is_none()
-                && self.last_t.is_some()
+            let after_first = capacity.is_none() && self.last_t.is_some();
+            let born_touching = after_first
                 && (0..n_tr).any(|i| {
                     let t = &self.tracks[i];
                     t.public != 0 && !ended.contains(&t.id) && h.meets(&pred[i].1)
                 });
-            let tentative =
-                capacity.is_none() && self.last_t.is_some() && (self.params.confirm_windows > 1 || born_touching);
+            let confirm_after =
+                if born_touching { self.params.confirm_windows.max(2) } else { self.params.confirm_windows };
+            let tentative = after_first && confirm_after > 1;
             let id = if tentative {
                 self.next_tentative = self.next_tentative.saturating_add(1);
                 self.next_tentative - 1
@@ -1600,7 +1602,7 @@ impl Tracker {
                 seen_windows: 1,
                 halves: Vec::new(),
                 public: if tentative { 0 } else { id },
-                born_touching,
+                confirm_after,
             });
             clustered.push((id, b, c));
         }
@@ -1692,7 +1694,7 @@ impl Tracker {
                 seen_windows: 1,
                 halves: Vec::new(),
                 public: id,
-                born_touching: false,
+                confirm_after: 1,
             });
             clustered.push((id, b, c));
             self.distinct.insert(pair_key(kept_id, id));
@@ -1723,12 +1725,9 @@ impl Tracker {
                 self.distinct.retain(|(a, b)| !ended.contains(a) && !ended.contains(b));
             }
         }
-        // A tentative track seen in `confirm_windows` windows in a row (at least two when it was
-        // born touching a confirmed track) is confirmed: the next id.
-        let confirm = self.params.confirm_windows;
-        for t in self.tracks.iter_mut().filter(|t| {
-            t.public == 0 && t.missed == 0 && t.seen_windows >= if t.born_touching { confirm.max(2) } else { confirm }
-        }) {
+        // A tentative track seen in its `confirm_after` windows in a row is confirmed: the next id.
+        for t in self.tracks.iter_mut().filter(|t| t.public == 0 && t.missed == 0 && t.seen_windows >= t.confirm_after)
+        {
             t.public = self.next_id;
             self.next_id += 1;
         }
