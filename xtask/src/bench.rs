@@ -194,6 +194,12 @@ fn anchors_evtrack(dir: &Path, threads: usize, rec: &evtrack_core::Recording) ->
     Ok(AnchorsRun { one, many, threads, events: rec.events().len(), windows: out.windows.len(), labels })
 }
 
+/// The built-in scene `name` at its default size, simulated with seed [`SEED`].
+fn scene_recording(name: &str) -> Result<evtrack_core::Recording> {
+    let scene = Scene::named(name).map_err(|e| anyhow::anyhow!("scene {name}: {e}"))?;
+    Ok(simulate(&scene, SEED).map_err(|e| anyhow::anyhow!("simulating {name} seed {SEED}: {e}"))?.recording)
+}
+
 /// One core, k = 5 against automatic k on the scenes with more than two objects (`crowd`: five,
 /// `cars`: up to five, their default lengths, seed [`SEED`]; `cars` is the anchors' recording;
 /// best of [`BEST_OF`] each, no file written): the events per second and where the time goes,
@@ -212,9 +218,7 @@ fn automatic_k(md: &mut String, cars: &evtrack_core::Recording) -> Result<()> {
         md,
         "| scene | clusters | events | windows | M events/s | ms per window | clustering (s) | noise removal (s) | tracking (s) |\n|---|---|---|---|---|---|---|---|---|"
     );
-    let crowd = simulate(&Scene::named("crowd").map_err(|e| anyhow::anyhow!("{e}"))?, SEED)
-        .map_err(|e| anyhow::anyhow!("{e}"))?
-        .recording;
+    let crowd = scene_recording("crowd")?;
     for (name, rec) in [("crowd", &crowd), ("cars", cars)] {
         let n = rec.events().len();
         for clusters in ["5", "auto"] {
@@ -507,9 +511,7 @@ pub fn main(args: &[String], root: &Path) -> Result<()> {
     );
 
     // evtrack's side of the anchors' case, before any reference run (see anchors_evtrack)
-    let cars = simulate(&Scene::named("cars").map_err(|e| anyhow::anyhow!("{e}"))?, SEED)
-        .map_err(|e| anyhow::anyhow!("{e}"))?
-        .recording;
+    let cars = scene_recording("cars")?;
     let anchors = anchors_evtrack(&dir, j["threads"].as_u64().unwrap_or(1) as usize, &cars)?;
 
     // The paper's pipeline in scikit-learn, same events.
