@@ -503,7 +503,8 @@ impl Tracker {
         }
     }
 
-    /// Processes one window (windows must come in time order).
+    /// Processes one window (windows must come in time order): the steps of the crate docs, one
+    /// method each, in order.
     pub fn step(&mut self, w: &WindowInput<'_>, clusterer: &mut dyn Clusterer) -> Result<WindowOutput, TrackError> {
         let pts = w.points;
         if let Some(ws) = w.weights
@@ -527,14 +528,12 @@ impl Tracker {
             let [x, y] = pts[index];
             return Err(TrackError::NonFinitePoint { index, x, y });
         }
-        let stray = self.params.stray_px.unwrap_or(DEFAULT_STRAY_PX);
-        // After noise removal (the stray-point rule on): the reach of step 3, the edge
-        // measurement's quarter step (2b) and the leaving match's swept path (step 5) apply.
-        let denoised = stray > 0.0;
         let tc = (w.t_start_us as f64 + w.t_end_us as f64) * 0.5e-6;
-        let seed = self.seed ^ (w.index as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15);
-        let mut labels = vec![0u32; pts.len()];
-        // Body points (step 4), and with the fragment rule their linked components.
+        let dt = match self.last_t {
+            Some(t) if !self.tracks.is_empty() => tc - t,
+            _ => 0.0,
+        };
+        // Body points (step 4).
         let bn = self.params.body_neighbours as usize;
         let body: Vec<bool> = if bn > 0 {
             let mask = grid.neighbour_mask(bn);
@@ -542,39 +541,112 @@ impl Tracker {
         } else {
             vec![true; pts.len()]
         };
-        let fixed_k = matches!(self.params.clusters, ClusterCount::Fixed(_));
-        // Track management (the gate, leaving, the points a new track needs, the victim's
-        // missing windows: crate docs, steps 4 and 5) is the hybrid's, and automatic k's; regular
-        // mode with fixed k is the paper's baseline, ids carried by the optimal assignment alone.
-        let managed = self.params.approach == Approach::Hybrid || !fixed_k;
-        let fragments = self.params.approach == Approach::Hybrid && self.params.fragment_link_px > 0;
-        // The linked components, computed when first needed (step 4's fragment rule with two
-        // or more clusters, the part rule, the distinct pairs).
-        let link = self.params.fragment_link_px as usize;
-        let mut comp: Option<Vec<u32>> = None;
-        // The body of a set of points (all of them when none is body).
-        // (vectors sized up front here and below: a filtered collect grows by reallocation)
-        let body_of = |m: &[usize]| -> Vec<usize> {
-            let mut b = Vec::with_capacity(m.len());
-            b.extend(m.iter().copied().filter(|&i| body[i]));
-            if b.is_empty() { m.to_vec() } else { b }
-        };
-        let dt = match self.last_t {
-            Some(t) if !self.tracks.is_empty() => tc - t,
-            _ => 0.0,
-        };
 
         // 1. Predictions.
-        let pred: Vec<([f64; 2], Hull)> = self.tracks.iter().map(|t| t.predicted(dt)).collect();
-        let n_tr = self.tracks.len();
-
+        let mut pred: Vec<([f64; 2], Hull)> = self.tracks.iter().map(|t| t.predicted(dt)).collect();
         // 2. Overlap groups (hybrid only), with hysteresis.
+        let groups = self.overlap_groups(&mut pred, dt);
+        // The local flow (the gradient of the points' event times) for the points step 3's vote
+        // leaves undecided and for the tracked velocities of step 5: the per-pixel point indices
+        // it reads are filled here, for this window's points, whichever times are given.
+        if groups.any() && (w.times.is_some() || w.arrival.is_some()) {
+            grid.fill_cells();
+        }
+        let fr = self.frame(w, &grid, body, dt, tc);
+        // 2b. Edge measurement.
+        let measured = self.measure_edges(&fr, &groups, &mut pred);
+        // 3. Points of overlapping groups.
+        let mut labels = vec![0u32; pts.len()];
+        // every track's displacement this window (predicted, edge-corrected), for the votes of
+        // steps 3 and 4
+        let disp: Vec<[f64; 2]> = (0..self.tracks.len())
+            .map(|i| [pred[i].0[0] - self.tracks[i].centroid[0], pred[i].0[1] - self.tracks[i].centroid[1]])
+            .collect();
+        let (pool, mut group_pts) = self.attribute_groups(&fr, &groups, &pred, &disp, &mut labels);
+        // 4. Cluster the pool among the tracks in clustering mode.
+        let mut found = Found { assigned: vec![None; self.tracks.len()], new_tracks: Vec::new() };
+        if !pool.is_empty() {
+            let at = Attributed { groups: &groups, pred: &pred, disp: &disp, pool: &pool };
+            self.cluster_pool(&fr, clusterer, &at, &mut found, &mut group_pts, &mut labels)?;
+        }
+        // 5. Update the tracks.
+        self.mark_apart(&fr, &groups, &group_pts);
+        let mut done = self.update_tracks(&fr, &groups, &pred, &measured, &group_pts, found.assigned, &mut labels);
+        self.start_tracks(&fr, &pred, found.new_tracks, &mut done, &mut labels);
+        self.motion_splits(&fr, &groups, &group_pts, &mut done, &mut labels);
+        // 6. End lost tracks (automatic k), and the tracks that gave their slot to a new object
+        //    (fixed k); confirm tentative ones; the pairs' states for the next window.
+        let ended_ids = self.end_tracks(std::mem::take(&mut done.ended));
+        for t in self.tracks.iter_mut().filter(|t| t.public == 0 && t.missed == 0 && t.seen_windows >= t.confirm_after)
+        {
+            // A tentative track seen in its `confirm_after` windows in a row is confirmed: the
+            // next id.
+            t.public = self.next_id;
+            self.next_id += 1;
+        }
+        self.release_held(&fr, &done.clustered);
+        if fr.fragments {
+            self.update_distinct(&fr, &groups, &group_pts, &done.clustered);
+        }
+        drop(fr);
+        if !self.tracks.is_empty() {
+            self.last_t = Some(tc);
+        }
+        self.keep_labels(&mut grid, &labels, pts, &done.clustered, dt);
+        self.grid = grid;
+        Ok(self.outputs(w.index, labels, groups.overlaps, &ended_ids, &done.counts))
+    }
+
+    /// The window's [`Frame`]: its inputs, grid and body points, and the rules that apply.
+    fn frame<'f, 'w>(
+        &self,
+        w: &WindowInput<'w>,
+        grid: &'f PixelGrid,
+        body: Vec<bool>,
+        dt: f64,
+        tc: f64,
+    ) -> Frame<'f, 'w> {
+        let p = &self.params;
+        let stray = p.stray_px.unwrap_or(DEFAULT_STRAY_PX);
+        let fixed_k = matches!(p.clusters, ClusterCount::Fixed(_));
+        Frame {
+            w: *w,
+            grid,
+            body,
+            dt,
+            tc,
+            seed: self.seed ^ (w.index as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15),
+            stray,
+            // After noise removal (the stray-point rule on): the reach of step 3, the edge
+            // measurement's quarter step (2b) and the leaving match's swept path (step 5) apply.
+            denoised: stray > 0.0,
+            fixed_k,
+            // Track management (the gate, leaving, the points a new track needs, the victim's
+            // missing windows: crate docs, steps 4 and 5) is the hybrid's, and automatic k's;
+            // regular mode with fixed k is the paper's baseline, ids carried by the optimal
+            // assignment alone.
+            managed: p.approach == Approach::Hybrid || !fixed_k,
+            fragments: p.approach == Approach::Hybrid && p.fragment_link_px > 0,
+            link: p.fragment_link_px as usize,
+            min_part: p.part_min_points as usize,
+            buffer: p.hull_buffer,
+            comp: std::cell::OnceCell::new(),
+        }
+    }
+
+    /// Step 2: the pairs of tracks whose predicted hulls overlap (with hysteresis, the entry
+    /// touch test, the held and suppressed pairs), grouped; `self.pairs` becomes this window's.
+    /// With fixed k a group of three or more is clustered instead, and a member whose overlap
+    /// starts now takes back its velocity of before its last clustered window (`pred` is
+    /// predicted again from it).
+    fn overlap_groups(&mut self, pred: &mut [([f64; 2], Hull)], dt: f64) -> Groups {
+        let n_tr = self.tracks.len();
+        let fixed_k = matches!(self.params.clusters, ClusterCount::Fixed(_));
         let mut in_group = vec![false; n_tr];
         let mut overlaps = Vec::new();
         let mut new_pairs = HashMap::new();
-        let mut parent_snapshot: Vec<usize> = (0..n_tr).collect();
+        let mut parent: Vec<usize> = (0..n_tr).collect();
         if self.params.approach == Approach::Hybrid {
-            let parent = &mut parent_snapshot;
             for i in 0..n_tr {
                 for j in i + 1..n_tr {
                     if fixed_k && (self.tracks[i].missed > 0 || self.tracks[j].missed > 0) {
@@ -605,7 +677,7 @@ impl Tracker {
                     if over && was && (self.tracks[i].apart || self.tracks[j].apart) {
                         // Its objects were seen apart last window: the overlap is over, and does
                         // not start again before the predicted hulls have separated or the objects
-                        // touch again (`held`, released in step 5).
+                        // touch again (`held`, released in step 6).
                         self.held.insert(key);
                     }
                     if self.held.contains(&key) {
@@ -621,7 +693,7 @@ impl Tracker {
                     if over {
                         new_pairs.insert(key, age.map_or(1, |a| a + 1));
                         overlaps.push(OverlapPair { a: key.0, b: key.1, ratio: r });
-                        let (ri, rj) = (find(parent, i), find(parent, j));
+                        let (ri, rj) = (find(&mut parent, i), find(&mut parent, j));
                         parent[ri] = rj;
                         in_group[i] = true;
                         in_group[j] = true;
@@ -629,16 +701,15 @@ impl Tracker {
                 }
             }
         }
+        let root: Vec<usize> = (0..n_tr).map(|i| find(&mut parent, i)).collect();
         // Velocity prediction is for a crossing pair: a tangle of three or
         // more objects is clustered instead.
-        if matches!(self.params.clusters, ClusterCount::Fixed(_)) && in_group.iter().filter(|&&g| g).count() > 2 {
-            let parent = &mut parent_snapshot;
-            let roots: Vec<usize> = (0..n_tr).map(|i| find(parent, i)).collect();
+        if fixed_k && in_group.iter().filter(|&&g| g).count() > 2 {
             let mut size = vec![0usize; n_tr];
-            for (&r, _) in roots.iter().zip(&in_group).filter(|(_, g)| **g) {
+            for (&r, _) in root.iter().zip(&in_group).filter(|(_, g)| **g) {
                 size[r] += 1;
             }
-            for (g, &r) in in_group.iter_mut().zip(&roots) {
+            for (g, &r) in in_group.iter_mut().zip(&root) {
                 if *g && size[r] > 2 {
                     *g = false;
                 }
@@ -652,7 +723,6 @@ impl Tracker {
         // both centroids towards each other, so that window's displacement is no measurement of
         // their motion: each member clustered then takes back the velocity it had before it, and
         // is predicted again from it.
-        let mut pred = pred;
         if fixed_k {
             for i in 0..n_tr {
                 let t = &self.tracks[i];
@@ -666,711 +736,733 @@ impl Tracker {
             }
         }
         self.pairs = new_pairs;
+        Groups { in_group, overlaps, root }
+    }
 
-        // 2b. Edge measurement: grouped predictions that stick out of the
-        //     group's observed robust extent are moved back inside it.
+    /// Step 2b, edge measurement: grouped predictions that stick out of the group's observed
+    /// robust extent are moved back inside it (`pred`); per track, the axes measured so.
+    fn measure_edges(&self, fr: &Frame<'_, '_>, groups: &Groups, pred: &mut [([f64; 2], Hull)]) -> Vec<[bool; 2]> {
+        let n_tr = self.tracks.len();
         let mut measured = vec![[false; 2]; n_tr];
-        if self.params.edge_margin_px > 0.0 && in_group.iter().any(|&g| g) {
-            let mut groups: Vec<(usize, Vec<usize>)> = Vec::new();
-            for i in (0..n_tr).filter(|&i| in_group[i]) {
-                let r = find(&mut parent_snapshot, i);
-                match groups.iter_mut().find(|(gr, _)| *gr == r) {
-                    Some((_, m)) => m.push(i),
-                    None => groups.push((r, vec![i])),
-                }
+        if self.params.edge_margin_px <= 0.0 || !groups.any() {
+            return measured;
+        }
+        let in_group = &groups.in_group;
+        let mut by_root: Vec<(usize, Vec<usize>)> = Vec::new();
+        for i in (0..n_tr).filter(|&i| in_group[i]) {
+            let r = groups.root[i];
+            match by_root.iter_mut().find(|(gr, _)| *gr == r) {
+                Some((_, m)) => m.push(i),
+                None => by_root.push((r, vec![i])),
             }
-            for (_, members) in &groups {
-                let tpl: Vec<Option<([f64; 4], usize)>> = members.iter().map(|&i| self.tracks[i].edges).collect();
-                // (members without a template are not measured, the others of their group are:
-                // edge_shifts)
-                if tpl.iter().all(|t| t.is_none()) {
-                    continue;
-                }
-                let tpl_n: Vec<usize> = tpl.iter().map(|t| t.map_or(0, |t| t.1)).collect();
-                let tpl: Vec<Option<[f64; 4]>> = tpl.iter().map(|t| t.map(|t| t.0)).collect();
-                // Plausible motion only: a member predicted to move more than
-                // MAX_STEP (without noise removal MAX_STEP_NOISY) of its own size per window is
-                // following clusters that jumped between objects, not an object.
-                let most = if denoised { MAX_STEP } else { MAX_STEP_NOISY };
-                let plausible = members.iter().zip(&tpl).all(|(&i, t)| {
-                    let d = self.tracks[i].velocity.displacement(dt);
-                    // (without a template, its predicted hull's box)
-                    let size = t.unwrap_or_else(|| pred[i].1.bbox());
-                    d[0].abs() <= most * (size[2] - size[0]) && d[1].abs() <= most * (size[3] - size[1])
-                });
-                if !plausible {
-                    continue;
-                }
-                let margin = self.params.edge_margin_px;
-                let steps: Vec<[f64; 2]> = members.iter().map(|&i| self.tracks[i].velocity.displacement(dt)).collect();
-                let foreign: Vec<[f64; 4]> = (0..n_tr)
-                    .filter(|i| !members.contains(i))
-                    .map(|i| {
-                        let b = pred[i].1.bbox();
-                        [b[0] - margin, b[1] - margin, b[2] + margin, b[3] + margin]
-                    })
-                    .collect();
-                let group =
-                    EdgeGroup { pred: &pred, members, tpl: &tpl, tpl_n: &tpl_n, steps: &steps, foreign: &foreign };
-                let shifts = edge_shifts(&group, pts, w.resolution, margin);
-                for (&i, (s, m)) in members.iter().zip(shifts) {
-                    measured[i] = m;
-                    if s != [0.0, 0.0] {
-                        let (c, h) = &pred[i];
-                        pred[i] = ([c[0] + s[0], c[1] + s[1]], h.translated(s[0], s[1]));
-                    }
+        }
+        for (_, members) in &by_root {
+            let tpl: Vec<Option<([f64; 4], usize)>> = members.iter().map(|&i| self.tracks[i].edges).collect();
+            // (members without a template are not measured, the others of their group are:
+            // edge_shifts)
+            if tpl.iter().all(|t| t.is_none()) {
+                continue;
+            }
+            let tpl_n: Vec<usize> = tpl.iter().map(|t| t.map_or(0, |t| t.1)).collect();
+            let tpl: Vec<Option<[f64; 4]>> = tpl.iter().map(|t| t.map(|t| t.0)).collect();
+            // Plausible motion only: a member predicted to move more than
+            // MAX_STEP (without noise removal MAX_STEP_NOISY) of its own size per window is
+            // following clusters that jumped between objects, not an object.
+            let most = if fr.denoised { MAX_STEP } else { MAX_STEP_NOISY };
+            let plausible = members.iter().zip(&tpl).all(|(&i, t)| {
+                let d = self.tracks[i].velocity.displacement(fr.dt);
+                // (without a template, its predicted hull's box)
+                let size = t.unwrap_or_else(|| pred[i].1.bbox());
+                d[0].abs() <= most * (size[2] - size[0]) && d[1].abs() <= most * (size[3] - size[1])
+            });
+            if !plausible {
+                continue;
+            }
+            let margin = self.params.edge_margin_px;
+            let steps: Vec<[f64; 2]> = members.iter().map(|&i| self.tracks[i].velocity.displacement(fr.dt)).collect();
+            let foreign: Vec<[f64; 4]> = (0..n_tr)
+                .filter(|i| !members.contains(i))
+                .map(|i| {
+                    let b = pred[i].1.bbox();
+                    [b[0] - margin, b[1] - margin, b[2] + margin, b[3] + margin]
+                })
+                .collect();
+            let group = EdgeGroup { pred: &*pred, members, tpl: &tpl, tpl_n: &tpl_n, steps: &steps, foreign: &foreign };
+            let shifts = edge_shifts(&group, fr.w.points, fr.w.resolution, margin);
+            for (&i, (s, m)) in members.iter().zip(shifts) {
+                measured[i] = m;
+                if s != [0.0, 0.0] {
+                    let (c, h) = &pred[i];
+                    pred[i] = ([c[0] + s[0], c[1] + s[1]], h.translated(s[0], s[1]));
                 }
             }
         }
+        measured
+    }
 
-        // 3. Points of overlapping groups: nearest predicted hull, ties by
-        //    nearest predicted centroid, then the motion-compensated previous
-        //    labels. The others go to the clustering pool.
-        let any_group = in_group.iter().any(|&g| g);
+    /// Step 3: the points of overlapping groups go to the nearest predicted hull, ties by the
+    /// nearest predicted centroid, then the motion-compensated previous labels and the local
+    /// flow (labelled in `labels`); the others go to the clustering pool. Returns the pool and
+    /// each track's points (empty for the tracks not grouped).
+    fn attribute_groups(
+        &mut self,
+        fr: &Frame<'_, '_>,
+        groups: &Groups,
+        pred: &[([f64; 2], Hull)],
+        disp: &[[f64; 2]],
+        labels: &mut [u32],
+    ) -> (Vec<usize>, Vec<Vec<usize>>) {
+        let (pts, grid, body, w) = (fr.w.points, fr.grid, &fr.body, &fr.w);
+        let n_tr = self.tracks.len();
         let mut pool: Vec<usize> = Vec::with_capacity(pts.len());
         let mut group_pts: Vec<Vec<usize>> = vec![Vec::new(); n_tr];
-        // every track's displacement this window (predicted, edge-corrected), for the votes here
-        // and in step 4
-        let disp: Vec<[f64; 2]> = (0..n_tr)
-            .map(|i| [pred[i].0[0] - self.tracks[i].centroid[0], pred[i].0[1] - self.tracks[i].centroid[1]])
-            .collect();
-        if any_group {
-            let roots: Vec<usize> = (0..n_tr).map(|i| find(&mut parent_snapshot, i)).collect();
-            let steps: Vec<[VoteStep; 2]> = disp.iter().map(|d| [VoteStep::of(d[0]), VoteStep::of(d[1])]).collect();
-            let boxes: Vec<[f64; 4]> = pred.iter().map(|(_, h)| h.bbox()).collect();
-            let inner: Vec<InnerRows> = pred.iter().map(|(_, h)| h.inner_rows()).collect();
-            let outer: Vec<OuterRows> = pred.iter().map(|(_, h)| h.outer_rows()).collect();
-            // The grouped track of every point (u32::MAX: the pool; BEYOND_REACH: none), then the
-            // members sized up front.
-            let mut owner = vec![u32::MAX; pts.len()];
-            // the previous window's pixels of each grouped track, for the votes
-            let vote_bits: Vec<Option<LabelBits>> = (0..n_tr)
-                .map(|j| (in_group[j] && self.last_labels.kept).then(|| self.last_labels.label_bits(self.tracks[j].id)))
-                .collect();
-            // A point farther than half of gate_px from the predicted hull of the grouped track
-            // it is nearest to is no tracked object's (crate docs, step 3): label 0, not the
-            // track's point, nor the pool's. Not without noise removal (the stray-point rule
-            // off): there every point is some object's.
-            let reach = if denoised { 0.5 * self.params.gate_px } else { 0.0 };
-            // The local flow (the gradient of the points' event times) for the points the vote
-            // leaves undecided here and for the tracked velocities of step 5: the per-pixel point
-            // indices it reads are filled here, for this window's points, whichever times are given.
-            if w.times.is_some() || w.arrival.is_some() {
-                grid.fill_cells();
-            }
-            // (the previous window's pixels of free tracks, read when a pool point's vote needs them)
-            let mut free_bits: Vec<Option<LabelBits>> = vec![None; n_tr];
-            let vel: Vec<[f64; 2]> = self.tracks.iter().map(|t| t.velocity.get()).collect();
-            let flow_pick = |pi: usize, t: usize, grid: &PixelGrid| -> Option<usize> {
-                let g = local_time_gradient(grid, w.times?, pi, f64::NEG_INFINITY)?;
-                let members = (0..n_tr).filter(|&j| in_group[j] && roots[j] == roots[t]);
-                flow_choice(g, members.map(|j| (j, vel[j])))
-            };
-            for (pi, &p) in pts.iter().enumerate() {
-                let mut t = nearest_track(&pred, &boxes, &inner, &outer, p);
-                let t_near = t;
-                let mut decided = false;
-                // Whether track j's previous pixels `b` hold p moved back by j's displacement (p on
-                // its own pixel, a whole number: p - d found through the vote steps).
-                let at = grid.at[pi];
-                let whole = at[0] != u16::MAX && f64::from(at[0]) == p[0] && f64::from(at[1]) == p[1];
-                let holds = |b: &LabelBits, j: usize| {
-                    if whole { b.has_moved(p, at, &steps[j]) } else { b.has_at([p[0] - disp[j][0], p[1] - disp[j][1]]) }
-                };
-                if in_group[t] && self.last_labels.kept {
-                    // Motion-compensated previous labels: a grouped track
-                    // votes when the previous window's label at p - d (its
-                    // displacement) is its own id; a single vote decides.
-                    let voters = (0..n_tr).filter(|&j| {
-                        in_group[j] && roots[j] == roots[t] && vote_bits[j].as_ref().is_some_and(|b| holds(b, j))
-                    });
-                    if let Some(j) = sole(voters) {
-                        t = j;
-                        decided = true;
-                    }
-                }
-                // Local flow: where no single vote decides, the member whose velocity moves the
-                // edge through p as its events' times say.
-                if !decided
-                    && in_group[t_near]
-                    && let Some(j) = flow_pick(pi, t_near, &grid)
-                {
-                    t = j;
-                }
-                // A point nearest a free track's hull that exactly one grouped track's previous
-                // pixels (moved by its displacement) hold, and that free track's do not, within
-                // reach of the grouped track's predicted hull, stays that grouped object's (its
-                // predicted hull lagging its object on one side left a strip of it nearer another
-                // object's hull).
-                if denoised && !in_group[t] && self.last_labels.kept {
-                    let voter = sole((0..n_tr).filter(|&j| vote_bits[j].as_ref().is_some_and(|b| holds(b, j))));
-                    if let Some(j) = voter.filter(|&j| pred[j].1.within(p, 0.5 * self.params.gate_px)) {
-                        let own = free_bits[t].get_or_insert_with(|| self.last_labels.label_bits(self.tracks[t].id));
-                        if !holds(own, t) {
-                            t = j;
-                        }
-                    }
-                }
-                if in_group[t] && reach > 0.0 && !inner[t].contains(p) && !pred[t].1.within(p, reach) {
-                    owner[pi] = BEYOND_REACH;
-                } else if in_group[t] {
-                    if body[pi] || stray_near(&pred[t].1, p, stray) {
-                        labels[pi] = self.tracks[t].id;
-                    }
-                    owner[pi] = t as u32;
-                }
-            }
-            let mut sizes = vec![0usize; n_tr];
-            for &t in owner.iter().filter(|&&t| (t as usize) < n_tr) {
-                sizes[t as usize] += 1;
-            }
-            for (g, &n) in group_pts.iter_mut().zip(&sizes) {
-                g.reserve_exact(n);
-            }
-            for (pi, &t) in owner.iter().enumerate() {
-                match group_pts.get_mut(t as usize) {
-                    Some(g) => g.push(pi),
-                    None if t == BEYOND_REACH => {}
-                    None => pool.push(pi),
-                }
-            }
-        } else {
+        if !groups.any() {
             pool.extend(0..pts.len());
+            return (pool, group_pts);
         }
+        let (in_group, roots) = (&groups.in_group, &groups.root);
+        let steps: Vec<[VoteStep; 2]> = disp.iter().map(|d| [VoteStep::of(d[0]), VoteStep::of(d[1])]).collect();
+        let boxes: Vec<[f64; 4]> = pred.iter().map(|(_, h)| h.bbox()).collect();
+        let inner: Vec<InnerRows> = pred.iter().map(|(_, h)| h.inner_rows()).collect();
+        let outer: Vec<OuterRows> = pred.iter().map(|(_, h)| h.outer_rows()).collect();
+        // The grouped track of every point (u32::MAX: the pool; BEYOND_REACH: none), then the
+        // members sized up front.
+        let mut owner = vec![u32::MAX; pts.len()];
+        // the previous window's pixels of each grouped track, for the votes
+        let vote_bits: Vec<Option<LabelBits>> = (0..n_tr)
+            .map(|j| (in_group[j] && self.last_labels.kept).then(|| self.last_labels.label_bits(self.tracks[j].id)))
+            .collect();
+        // A point farther than half of gate_px from the predicted hull of the grouped track
+        // it is nearest to is no tracked object's (crate docs, step 3): label 0, not the
+        // track's point, nor the pool's. Not without noise removal (the stray-point rule
+        // off): there every point is some object's.
+        let reach = if fr.denoised { 0.5 * self.params.gate_px } else { 0.0 };
+        // (the previous window's pixels of free tracks, read when a pool point's vote needs them)
+        let mut free_bits: Vec<Option<LabelBits>> = vec![None; n_tr];
+        let vel: Vec<[f64; 2]> = self.tracks.iter().map(|t| t.velocity.get()).collect();
+        let flow_pick = |pi: usize, t: usize, grid: &PixelGrid| -> Option<usize> {
+            let g = local_time_gradient(grid, w.times?, pi, f64::NEG_INFINITY)?;
+            let members = (0..n_tr).filter(|&j| in_group[j] && roots[j] == roots[t]);
+            flow_choice(g, members.map(|j| (j, vel[j])))
+        };
+        for (pi, &p) in pts.iter().enumerate() {
+            let mut t = nearest_track(pred, &boxes, &inner, &outer, p);
+            let t_near = t;
+            let mut decided = false;
+            // Whether track j's previous pixels `b` hold p moved back by j's displacement (p on
+            // its own pixel, a whole number: p - d found through the vote steps).
+            let at = grid.at[pi];
+            let whole = at[0] != u16::MAX && f64::from(at[0]) == p[0] && f64::from(at[1]) == p[1];
+            let holds = |b: &LabelBits, j: usize| {
+                if whole { b.has_moved(p, at, &steps[j]) } else { b.has_at([p[0] - disp[j][0], p[1] - disp[j][1]]) }
+            };
+            if in_group[t] && self.last_labels.kept {
+                // Motion-compensated previous labels: a grouped track
+                // votes when the previous window's label at p - d (its
+                // displacement) is its own id; a single vote decides.
+                let voters = (0..n_tr).filter(|&j| {
+                    in_group[j] && roots[j] == roots[t] && vote_bits[j].as_ref().is_some_and(|b| holds(b, j))
+                });
+                if let Some(j) = sole(voters) {
+                    t = j;
+                    decided = true;
+                }
+            }
+            // Local flow: where no single vote decides, the member whose velocity moves the
+            // edge through p as its events' times say.
+            if !decided
+                && in_group[t_near]
+                && let Some(j) = flow_pick(pi, t_near, grid)
+            {
+                t = j;
+            }
+            // A point nearest a free track's hull that exactly one grouped track's previous
+            // pixels (moved by its displacement) hold, and that free track's do not, within
+            // reach of the grouped track's predicted hull, stays that grouped object's (its
+            // predicted hull lagging its object on one side left a strip of it nearer another
+            // object's hull).
+            if fr.denoised && !in_group[t] && self.last_labels.kept {
+                let voter = sole((0..n_tr).filter(|&j| vote_bits[j].as_ref().is_some_and(|b| holds(b, j))));
+                if let Some(j) = voter.filter(|&j| pred[j].1.within(p, 0.5 * self.params.gate_px)) {
+                    let own = free_bits[t].get_or_insert_with(|| self.last_labels.label_bits(self.tracks[t].id));
+                    if !holds(own, t) {
+                        t = j;
+                    }
+                }
+            }
+            if in_group[t] && reach > 0.0 && !inner[t].contains(p) && !pred[t].1.within(p, reach) {
+                owner[pi] = BEYOND_REACH;
+            } else if in_group[t] {
+                if body[pi] || stray_near(&pred[t].1, p, fr.stray) {
+                    labels[pi] = self.tracks[t].id;
+                }
+                owner[pi] = t as u32;
+            }
+        }
+        let mut sizes = vec![0usize; n_tr];
+        for &t in owner.iter().filter(|&&t| (t as usize) < n_tr) {
+            sizes[t as usize] += 1;
+        }
+        for (g, &n) in group_pts.iter_mut().zip(&sizes) {
+            g.reserve_exact(n);
+        }
+        for (pi, &t) in owner.iter().enumerate() {
+            match group_pts.get_mut(t as usize) {
+                Some(g) => g.push(pi),
+                None if t == BEYOND_REACH => {}
+                None => pool.push(pi),
+            }
+        }
+        (pool, group_pts)
+    }
 
-        // 4. Cluster the pool among the tracks in clustering mode.
+    /// Step 4: clusters the pool (at least one point) among the tracks in clustering mode (the
+    /// number of clusters: the free tracks' slots with fixed k, else the silhouette's choice),
+    /// matches the clusters to those tracks (`found.assigned`; the others are new objects,
+    /// `found.new_tracks`), and applies the fragment, entering-part and part rules (a cluster's
+    /// part that is a grouped object's goes to its points, `group_pts`, and is labelled).
+    fn cluster_pool(
+        &mut self,
+        fr: &Frame<'_, '_>,
+        clusterer: &mut dyn Clusterer,
+        at: &Attributed<'_>,
+        found: &mut Found,
+        group_pts: &mut [Vec<usize>],
+        labels: &mut [u32],
+    ) -> Result<(), TrackError> {
+        let (pts, body, pool, pred, disp) = (fr.w.points, &fr.body, at.pool, at.pred, at.disp);
+        let n_tr = self.tracks.len();
+        let in_group = &at.groups.in_group;
         let free: Vec<usize> = (0..n_tr).filter(|&i| !in_group[i]).collect();
         let n_grouped = n_tr - free.len();
-        let mut assigned: Vec<Option<Vec<usize>>> = vec![None; n_tr];
-        let mut new_tracks: Vec<Vec<usize>> = Vec::new();
-        if !pool.is_empty() {
-            let pool_pts: Vec<[f64; 2]> = pool.iter().map(|&i| pts[i]).collect();
-            // (automatic k, hybrid: the free tracks that hold an established object's body points
-            // in their predicted hulls, and the largest k tried)
-            let mut supported: Vec<usize> = Vec::new();
-            let mut k_max = 0;
-            let k_want = match self.params.clusters {
-                ClusterCount::Fixed(k) => k.saturating_sub(n_grouped),
-                ClusterCount::Auto { min, max } => {
-                    let max = max.min(pool_pts.len());
-                    k_max = max;
-                    if max <= 1 {
-                        max
-                    } else {
-                        // (hybrid: not fewer clusters than the tracks seen last window whose
-                        // predicted hulls hold an established object's body points now: two
-                        // objects that meet are still two, and tracking takes over once their
-                        // hulls overlap)
-                        if self.params.approach == Approach::Hybrid {
-                            supported.extend(free.iter().copied().filter(|&f| {
-                                self.tracks[f].missed == 0
-                                    && pool
-                                        .iter()
-                                        .filter(|&&i| body[i] && pred[f].1.within(pts[i], 0.0))
-                                        .take(ESTABLISHED_POINTS)
-                                        .count()
-                                        >= ESTABLISHED_POINTS
-                            }));
-                        }
-                        let min = min.max(supported.len()).min(max);
-                        // (on the body points, as the fit: scattered noise is no object's; every
-                        // point is body with body_neighbours = 0)
-                        let body_pts: Vec<[f64; 2]> = pool.iter().filter(|&&i| body[i]).map(|&i| pts[i]).collect();
-                        if body_pts.len() > max {
-                            clusterer.choose_k(&body_pts, min, max, seed)?
-                        } else {
-                            clusterer.choose_k(&pool_pts, min, max, seed)?
-                        }
-                    }
-                }
-            };
-            let mut k = k_want.min(pool_pts.len());
-            if k > 0 {
-                let hybrid = self.params.approach == Approach::Hybrid;
-                let mut warm_ok = hybrid && k == free.len() && !free.is_empty();
-                let warm: Option<Vec<[f64; 2]>> = warm_ok.then(|| {
-                    let w: Vec<[f64; 2]> = free
-                        .iter()
-                        .map(|&i| if self.params.warm_from_predicted { pred[i].0 } else { self.tracks[i].centroid })
-                        .collect();
-                    if matches!(self.params.clusters, ClusterCount::Fixed(_)) {
-                        reseed_unsupported(&pool_pts, w, self.params.gate_px)
-                    } else {
-                        w
-                    }
-                });
-                // The fit sees the body points only (when there are at least
-                // k); the others take the nearest fitted centroid's cluster.
-                let mut body_pool: Vec<usize> = Vec::new();
-                if bn > 0 {
-                    body_pool.reserve_exact(pool.len());
-                    body_pool.extend((0..pool.len()).filter(|&j| body[pool[j]]));
-                }
-                let use_body = body_pool.len() >= k && body_pool.len() < pool.len();
-                let fit_pts: Vec<[f64; 2]> =
-                    if use_body { body_pool.iter().map(|&j| pool_pts[j]).collect() } else { pool_pts.clone() };
-                let mut fit = clusterer.fit(&fit_pts, k, warm.as_deref(), seed)?;
-                // (automatic k: two supported tracks whose predicted hulls' points fell mostly in
-                // one cluster are two objects the fit merged, k too small for what is in view:
-                // fitted again, cold, with one cluster more; crowd with automatic k, an ellipse
-                // entering while the silhouette kept k at the tracks' number: the warm fit gave it
-                // the cluster of the disc, which shared a hand's)
-                if supported.len() >= 2 && k < k_max && k < fit_pts.len() && fit.labels.len() == fit_pts.len() {
-                    let majority = |f: usize| {
-                        let mut n = vec![0usize; k];
-                        for (p, &l) in fit_pts.iter().zip(&fit.labels) {
-                            if l < k && pred[f].1.within(*p, 0.0) {
-                                n[l] += 1;
-                            }
-                        }
-                        (0..k).max_by_key(|&l| n[l])
-                    };
-                    let major: Vec<Option<usize>> = supported.iter().map(|&f| majority(f)).collect();
-                    // (each of the two holding an established object's points of the cluster that
-                    // the other's hull does not hold: a track whose prediction slid onto another
-                    // object shares its points, it does not tell of a merge)
-                    let own = |l: usize, a: usize, b: usize| {
-                        fit_pts
-                            .iter()
-                            .zip(&fit.labels)
-                            .filter(|&(p, &m)| m == l && pred[a].1.within(*p, 0.0) && !pred[b].1.within(*p, 0.0))
-                            .take(ESTABLISHED_POINTS)
-                            .count()
-                            >= ESTABLISHED_POINTS
-                    };
-                    let merged = (0..supported.len()).any(|a| {
-                        (a + 1..supported.len()).any(|b| match (major[a], major[b]) {
-                            (Some(la), Some(lb)) if la == lb => {
-                                let (fa, fb) = (supported[a], supported[b]);
-                                own(la, fa, fb) && own(la, fb, fa)
-                            }
-                            _ => false,
-                        })
-                    });
-                    if merged {
-                        k += 1;
-                        warm_ok = false;
-                        fit = clusterer.fit(&fit_pts, k, None, seed)?;
-                    }
-                }
-                if fit.labels.len() != fit_pts.len() || fit.centroids.len() != k || fit.labels.iter().any(|&l| l >= k) {
-                    return Err(TrackError::BadClustering { points: fit_pts.len(), k });
-                }
-                // The cluster of every pool point, then the members (in pool order) sized up front.
-                let nearest_labels: Vec<usize>;
-                let pool_labels: &[usize] = if use_body {
-                    // body_pool is in pool order: fit label f of body point f.
-                    let mut f = 0;
-                    nearest_labels = pool
-                        .iter()
-                        .enumerate()
-                        .map(|(j, &pi)| {
-                            if body[pi] {
-                                f += 1;
-                                fit.labels[f - 1]
-                            } else {
-                                let p = pool_pts[j];
-                                (0..k)
-                                    .min_by(|&a, &b| d2(p, fit.centroids[a]).total_cmp(&d2(p, fit.centroids[b])))
-                                    .unwrap_or(0)
-                            }
-                        })
-                        .collect();
-                    &nearest_labels
+        let pool_pts: Vec<[f64; 2]> = pool.iter().map(|&i| pts[i]).collect();
+        // (automatic k, hybrid: the free tracks that hold an established object's body points
+        // in their predicted hulls, and the largest k tried)
+        let mut supported: Vec<usize> = Vec::new();
+        let mut k_max = 0;
+        let k_want = match self.params.clusters {
+            ClusterCount::Fixed(k) => k.saturating_sub(n_grouped),
+            ClusterCount::Auto { min, max } => {
+                let max = max.min(pool_pts.len());
+                k_max = max;
+                if max <= 1 {
+                    max
                 } else {
-                    &fit.labels
-                };
-                let mut sizes = vec![0usize; k];
-                for &l in pool_labels {
-                    sizes[l] += 1;
-                }
-                let mut members: Vec<Vec<usize>> = sizes.iter().map(|&n| Vec::with_capacity(n)).collect();
-                for (&pi, &l) in pool.iter().zip(pool_labels) {
-                    members[l].push(pi);
-                }
-                // Scattered clusters (noise the denoiser left) are not objects:
-                // their points stay unattributed and no track takes them.
-                let min_adjacent = self.params.min_adjacent.unwrap_or(DEFAULT_MIN_ADJACENT);
-
-                let objects: Vec<usize> = (0..k)
-                    .filter(|&c| {
-                        let m = &members[c];
-                        !m.is_empty()
-                            && (m.len() < ADJACENT_MIN_POINTS
-                                || min_adjacent <= 0.0
-                                || grid.adjacent_fraction(pts, m) >= min_adjacent)
-                    })
-                    .collect();
-                // The gate (step 4): cluster centroid `c` lies farther than gate_px from the predicted
-                // centroid, the predicted hull and the last-seen hull of track `free[f]`.
-                let gate = self.params.gate_px;
-                let beyond_gate = |f: usize, c: [f64; 2]| {
-                    let t = free[f];
-                    dist(c, pred[t].0) > gate && !pred[t].1.within(c, gate) && !self.tracks[t].seen.within(c, gate)
-                };
-                // objects[r] -> index into `free`
-                let map_objects = |objects: &[usize], cent: &[[f64; 2]]| -> Result<Vec<Option<usize>>, TrackError> {
-                    Ok(if warm_ok && matches!(self.params.clusters, ClusterCount::Auto { .. }) {
-                        // Cluster c continues track free[c], leaving or not (the leaving test of the
-                        // gate below measured here too: crowd with automatic k MOTA 0.47 -> 0.44),
-                        // unless it lies beyond the gate of it (the rest of the gate below): then
-                        // it is a new object (an object entering while a clump's track coasted far
-                        // away took that track's id).
-                        objects.iter().map(|&c| (!beyond_gate(c, cent[c])).then_some(c)).collect()
-                    } else {
-                        let cols = free.len();
-                        let rows = objects.len();
-                        let mut cost = Vec::with_capacity(rows * cols);
-                        for &c in objects {
-                            for &f in &free {
-                                cost.push(dist(cent[c], pred[f].0));
-                            }
-                        }
-                        let cost = &cost;
-                        let assign = |rs: &[usize], cs: &[usize]| -> Result<Vec<Option<usize>>, TrackError> {
-                            if rs.is_empty() || cs.is_empty() {
-                                return Ok(vec![None; rs.len()]);
-                            }
-                            let sub: Vec<f64> =
-                                rs.iter().flat_map(|&r| cs.iter().map(move |&f| cost[r * cols + f])).collect();
-                            let a =
-                                hungarian(&sub, rs.len(), cs.len()).map_err(|e| TrackError::Assign(e.to_string()))?;
-                            Ok(a.into_iter().map(|j| j.map(|j| cs[j])).collect())
-                        };
-                        let all_rows: Vec<usize> = (0..rows).collect();
-                        let all_cols: Vec<usize> = (0..cols).collect();
-                        if !managed {
-                            return assign(&all_rows, &all_cols);
-                        }
-                        // Managed: with automatic k a matching cascade, the tracks seen last window
-                        // first, then the clusters left over against the tracks missing since
-                        // earlier (so a track coasting without points does not take an object from
-                        // the track that followed it; on the street recording a coasting empty
-                        // hull took a car); with fixed k one stage (the cascade measured there:
-                        // cars, k-means, 93.6 -> 85.4 %, hands with CURE 92.7 -> 57.5 %). Each
-                        // match is gated: refused when the cluster centroid is
-                        // farther than gate_px from the predicted centroid, the predicted hull
-                        // (a large object's cluster may move its size in a window) and the hull
-                        // where the track was last seen (a track that coasted on a wrong velocity
-                        // still finds its object there).
-                        // (a track predicted off the sensor is leaving: only a cluster whose centroid
-                        // lies on its predicted hull, or after noise removal on the path it swept, is
-                        // its object's last part in view; its last-seen hull at the border took the
-                        // next car to enter there)
-                        let sweep = if denoised { gate } else { 0.0 };
-                        let far = |r: usize, f: usize| {
-                            if !on_sensor(pred[free[f]].0, w.resolution) {
-                                return !leaving_match(
-                                    &pred[free[f]].1,
-                                    self.tracks[free[f]].velocity.get(),
-                                    cent[objects[r]],
-                                    sweep,
-                                );
-                            }
-                            beyond_gate(f, cent[objects[r]])
-                        };
-                        let mut m = vec![None; rows];
-                        let (seen_last, missing): (Vec<usize>, Vec<usize>) = if fixed_k {
-                            (all_cols, Vec::new())
-                        } else {
-                            all_cols.iter().partition(|&&f| self.tracks[free[f]].missed == 0)
-                        };
-                        for stage in [seen_last, missing] {
-                            let rs: Vec<usize> = (0..rows).filter(|&r| m[r].is_none()).collect();
-                            for (&r, f) in rs.iter().zip(assign(&rs, &stage)?) {
-                                if let Some(f) = f
-                                    && !far(r, f)
-                                {
-                                    m[r] = Some(f);
-                                }
-                            }
-                        }
-                        m
-                    })
-                };
-                let mut cent = fit.centroids.clone();
-                let mut objects = objects;
-                let mut mapping = map_objects(&objects, &cent)?;
-                let n = objects.len();
-                let known_distinct = |a: usize, b: usize| {
-                    matches!((mapping[a], mapping[b]), (Some(fa), Some(fb))
-                        if self.distinct.contains(&pair_key(self.tracks[free[fa]].id, self.tracks[free[fb]].id)))
-                };
-                let regrouped = if fragments && n > 1 {
-                    // Fragments: every body point belongs with the object that owns its linked
-                    // component; a cluster that owns none is a fragment and joins the owner of
-                    // the component its body lies mostly in.
-                    let comp = comp.get_or_insert_with(|| components(&grid, &body, link));
-                    let counts: Vec<Vec<(u32, usize)>> =
-                        objects.iter().map(|&c| component_counts(comp, members[c].iter().copied())).collect();
-                    let dom: Vec<Option<u32>> = counts.iter().map(|e| dominant_of(e)).collect();
-                    // The owners of each component some cluster's body lies mostly in: those
-                    // of its clusters matched to known-distinct tracks (touching objects stay
-                    // apart), with any other cluster that holds an established object's body
-                    // points in it and is known distinct from one of them (an object of separate
-                    // parts, as the box's edge bands, one of which touches another object), else
-                    // the largest of them (ties: the first).
-                    // (per cluster the components other than its main one where it holds such a
-                    // part that was its track's last window: most of its body points there are on
-                    // the track's last pixels moved by its displacement)
-                    let mut parts: Vec<Vec<u32>> = vec![Vec::new(); n];
-                    for r in 0..n {
-                        let Some(f) = mapping[r].filter(|_| self.last_labels.kept) else { continue };
-                        let i = free[f];
-                        let d = disp[i];
-                        let mut bits: Option<LabelBits> = None;
-                        for &(c, m) in &counts[r] {
-                            if Some(c) == dom[r] || m < ESTABLISHED_POINTS {
-                                continue;
-                            }
-                            let bits = bits.get_or_insert_with(|| self.last_labels.label_bits(self.tracks[i].id));
-                            let on = members[objects[r]]
-                                .iter()
-                                .filter(|&&q| comp[q] == c && bits.has_at([pts[q][0] - d[0], pts[q][1] - d[1]]))
-                                .count();
-                            if 2 * on >= m {
-                                parts[r].push(c);
-                            }
-                        }
-                    }
-                    let mut owners: Vec<(u32, Vec<usize>)> = Vec::new();
-                    for c in dom.iter().flatten().copied() {
-                        if owners.iter().any(|e| e.0 == c) {
-                            continue;
-                        }
-                        let main: Vec<usize> = (0..n).filter(|&r| dom[r] == Some(c)).collect();
-                        let s: Vec<usize> = (0..n)
-                            .filter(|&r| {
-                                main.contains(&r)
-                                    || (parts[r].contains(&c) && main.iter().any(|&b| known_distinct(r, b)))
-                            })
-                            .collect();
-                        let mut o: Vec<usize> =
-                            s.iter().copied().filter(|&a| s.iter().any(|&b| known_distinct(a, b))).collect();
-                        if o.is_empty() {
-                            let largest = s.iter().copied().rev().max_by_key(|&r| members[objects[r]].len());
-                            o.extend(largest);
-                        }
-                        owners.push((c, o));
-                    }
-                    // (looked up per point: per component number its entry in `owners`, per cluster
-                    // whether it owns a component)
-                    let mut entry = vec![u32::MAX; owners.iter().map(|e| e.0 as usize + 1).max().unwrap_or(0)];
-                    for (j, e) in owners.iter().enumerate() {
-                        entry[e.0 as usize] = j as u32;
-                    }
-                    let owners_of = |c: u32| {
-                        entry.get(c as usize).filter(|&&j| j != u32::MAX).map(|&j| owners[j as usize].1.as_slice())
-                    };
-                    let owns: Vec<bool> = (0..n).map(|r| owners.iter().any(|e| e.1.contains(&r))).collect();
-                    // Among several owners (known-distinct objects touching), the motion-compensated
-                    // vote of step 3 decides: a point goes to the owner whose track's pixels of the
-                    // previous window, moved by its displacement, hold it, when exactly one does;
-                    // otherwise to the owner whose cluster centroid is nearest (their clusters are
-                    // often halves of the objects, so that alone gave half of one car to the other).
-                    // An owner's own body points go by the vote too, else stay (k-means cuts a large
-                    // object touching a small one halfway between their centroids, inside the large).
-                    let votes: Vec<Option<(LabelBits, [f64; 2])>> = (0..n)
-                        .map(|r| {
-                            if !self.last_labels.kept || !owners.iter().any(|e| e.1.len() > 1 && e.1.contains(&r)) {
-                                return None;
-                            }
-                            let i = free[mapping[r]?];
-                            Some((self.last_labels.label_bits(self.tracks[i].id), disp[i]))
-                        })
-                        .collect();
-                    let voted = |os: &[usize], p: [f64; 2]| -> Option<usize> {
-                        sole(os.iter().copied().filter(|&o| {
-                            votes[o].as_ref().is_some_and(|(bits, d)| bits.has_at([p[0] - d[0], p[1] - d[1]]))
-                        }))
-                    };
-                    let owner_for = |os: &[usize], p: [f64; 2]| -> usize {
-                        voted(os, p).unwrap_or_else(|| {
-                            let by_centroid =
-                                |a: &usize, b: &usize| d2(p, cent[objects[*a]]).total_cmp(&d2(p, cent[objects[*b]]));
-                            os.iter().copied().min_by(by_centroid).expect("a component's owners are some clusters")
-                        })
-                    };
-                    let mut target: Vec<(usize, usize)> = Vec::new(); // (point, new cluster) of moved points
-                    for (r, &c) in objects.iter().enumerate() {
-                        for &i in &members[c] {
-                            let to = match (comp[i] != u32::MAX).then(|| owners_of(comp[i])).flatten() {
-                                Some(os) if os.len() > 1 && os.contains(&r) && body[i] => {
-                                    voted(os, pts[i]).unwrap_or(r)
-                                }
-                                Some(os) if os.contains(&r) => r,
-                                Some(os) => owner_for(os, pts[i]),
-                                None if owns[r] => r,
-                                None => dom[r].and_then(owners_of).map_or(r, |os| owner_for(os, pts[i])),
-                            };
-                            if to != r {
-                                target.push((i, to));
-                            }
-                        }
-                    }
-                    if !target.is_empty() {
-                        target.sort_unstable();
-                        for &c in &objects {
-                            members[c].retain(|i| target.binary_search_by_key(i, |t| t.0).is_err());
-                        }
-                        for &(i, to) in &target {
-                            members[objects[to]].push(i);
-                        }
-                    }
-                    !target.is_empty()
-                } else {
-                    false
-                };
-                if regrouped {
-                    objects.retain(|&c| !members[c].is_empty());
-                    for &c in &objects {
-                        let b: Vec<[f64; 2]> = body_of(&members[c]).iter().map(|&i| pts[i]).collect();
-                        if let Some(m) = centroid(&b, None) {
-                            cent[c] = m;
-                        }
-                    }
-                    mapping = map_objects(&objects, &cent)?;
-                }
-                // Entering objects: a linked component of a cluster other than its main one, of at
-                // least NEW_TRACK_MIN_POINTS body points, that touches the sensor's border and lies
-                // farther than half of gate_px from the predicted hull of the cluster's track is an
-                // object entering beside that one (k-means gave its first points, a strip along the
-                // border, to the nearest object's cluster): it is a new cluster, which step 5 gives
-                // a new track or, with fixed k and no slot to free, leaves unattributed (crate
-                // docs, step 4).
-                // (per entry of `free`, the entering part it takes)
-                let mut part_of: Vec<Option<Vec<usize>>> = vec![None; free.len()];
-                if fragments && managed {
-                    let comp = comp.get_or_insert_with(|| components(&grid, &body, link));
-                    let reach = 0.5 * self.params.gate_px;
-                    // (the tracks no cluster continues, for the parts at their predicted hulls)
-                    let mut unclaimed: Vec<usize> = (0..free.len()).filter(|f| !mapping.contains(&Some(*f))).collect();
-                    for (&c, slot) in objects.iter().zip(&mapping) {
-                        let hull = slot.map(|f| &pred[free[f]].1);
-                        for part in entering_parts(comp, &members[c], pts, w.resolution, hull, reach) {
-                            let (split, rest): (Vec<usize>, Vec<usize>) =
-                                members[c].iter().partition(|&&i| comp[i] == part);
-                            members[c] = rest;
-                            // A part within reach of the predicted hull of a track that no
-                            // cluster continues is that track's object (a leaving object's last
-                            // part in view, which the fit gave to another's cluster), the nearest
-                            // such track's; otherwise a new object.
-                            let at = centroid(&body_of(&split).iter().map(|&i| pts[i]).collect::<Vec<_>>(), None);
-                            let owner = at.and_then(|at| {
-                                unclaimed
+                    // (hybrid: not fewer clusters than the tracks seen last window whose
+                    // predicted hulls hold an established object's body points now: two
+                    // objects that meet are still two, and tracking takes over once their
+                    // hulls overlap)
+                    if self.params.approach == Approach::Hybrid {
+                        supported.extend(free.iter().copied().filter(|&f| {
+                            self.tracks[f].missed == 0
+                                && pool
                                     .iter()
-                                    .map(|&f| (pred[free[f]].1.distance(at), f))
-                                    .filter(|e| e.0 <= reach)
-                                    .min_by(|a, b| a.0.total_cmp(&b.0))
-                            });
-                            match owner {
-                                Some((_, f)) => {
-                                    unclaimed.retain(|&u| u != f);
-                                    part_of[f] = Some(split);
-                                }
-                                None => new_tracks.push(split),
-                            }
-                        }
+                                    .filter(|&&i| body[i] && pred[f].1.within(pts[i], 0.0))
+                                    .take(ESTABLISHED_POINTS)
+                                    .count()
+                                    >= ESTABLISHED_POINTS
+                        }));
+                    }
+                    let min = min.max(supported.len()).min(max);
+                    // (on the body points, as the fit: scattered noise is no object's; every
+                    // point is body with body_neighbours = 0)
+                    let body_pts: Vec<[f64; 2]> = pool.iter().filter(|&&i| body[i]).map(|&i| pts[i]).collect();
+                    if body_pts.len() > max {
+                        clusterer.choose_k(&body_pts, min, max, fr.seed)?
+                    } else {
+                        clusterer.choose_k(&pool_pts, min, max, fr.seed)?
                     }
                 }
-                // Parts of a tracked object: the points of a cluster in a linked component that
-                // holds more of a grouped track's body points (step 3) than of the cluster's, other
-                // than the main component of a cluster that continues a track (an unmatched
-                // cluster lying mostly in it: all its points), are that object's part: that
-                // track's points.
-                if denoised && fragments && managed && any_group {
-                    let comp = comp.get_or_insert_with(|| components(&grid, &body, link));
-                    let grouped: Vec<(usize, Vec<(u32, usize)>)> = (0..n_tr)
-                        .filter(|&t| in_group[t])
-                        .map(|t| (t, component_counts(comp, group_pts[t].iter().copied())))
-                        .collect();
-                    let holder = |c: u32, m: usize| {
-                        grouped
+            }
+        };
+        let mut k = k_want.min(pool_pts.len());
+        if k == 0 {
+            return Ok(());
+        }
+        let hybrid = self.params.approach == Approach::Hybrid;
+        let mut warm_ok = hybrid && k == free.len() && !free.is_empty();
+        let warm: Option<Vec<[f64; 2]>> = warm_ok.then(|| {
+            let w: Vec<[f64; 2]> = free
+                .iter()
+                .map(|&i| if self.params.warm_from_predicted { pred[i].0 } else { self.tracks[i].centroid })
+                .collect();
+            if fr.fixed_k { reseed_unsupported(&pool_pts, w, self.params.gate_px) } else { w }
+        });
+        // The fit sees the body points only (when there are at least
+        // k); the others take the nearest fitted centroid's cluster.
+        let mut body_pool: Vec<usize> = Vec::new();
+        if self.params.body_neighbours > 0 {
+            body_pool.reserve_exact(pool.len());
+            body_pool.extend((0..pool.len()).filter(|&j| body[pool[j]]));
+        }
+        let use_body = body_pool.len() >= k && body_pool.len() < pool.len();
+        let fit_pts: Vec<[f64; 2]> =
+            if use_body { body_pool.iter().map(|&j| pool_pts[j]).collect() } else { pool_pts.clone() };
+        let mut fit = clusterer.fit(&fit_pts, k, warm.as_deref(), fr.seed)?;
+        // (automatic k: two supported tracks whose predicted hulls' points fell mostly in
+        // one cluster are two objects the fit merged, k too small for what is in view:
+        // fitted again, cold, with one cluster more; crowd with automatic k, an ellipse
+        // entering while the silhouette kept k at the tracks' number: the warm fit gave it
+        // the cluster of the disc, which shared a hand's)
+        if supported.len() >= 2 && k < k_max && k < fit_pts.len() && fit.labels.len() == fit_pts.len() {
+            let majority = |f: usize| {
+                let mut n = vec![0usize; k];
+                for (p, &l) in fit_pts.iter().zip(&fit.labels) {
+                    if l < k && pred[f].1.within(*p, 0.0) {
+                        n[l] += 1;
+                    }
+                }
+                (0..k).max_by_key(|&l| n[l])
+            };
+            let major: Vec<Option<usize>> = supported.iter().map(|&f| majority(f)).collect();
+            // (each of the two holding an established object's points of the cluster that
+            // the other's hull does not hold: a track whose prediction slid onto another
+            // object shares its points, it does not tell of a merge)
+            let own = |l: usize, a: usize, b: usize| {
+                fit_pts
+                    .iter()
+                    .zip(&fit.labels)
+                    .filter(|&(p, &m)| m == l && pred[a].1.within(*p, 0.0) && !pred[b].1.within(*p, 0.0))
+                    .take(ESTABLISHED_POINTS)
+                    .count()
+                    >= ESTABLISHED_POINTS
+            };
+            let merged = (0..supported.len()).any(|a| {
+                (a + 1..supported.len()).any(|b| match (major[a], major[b]) {
+                    (Some(la), Some(lb)) if la == lb => {
+                        let (fa, fb) = (supported[a], supported[b]);
+                        own(la, fa, fb) && own(la, fb, fa)
+                    }
+                    _ => false,
+                })
+            });
+            if merged {
+                k += 1;
+                warm_ok = false;
+                fit = clusterer.fit(&fit_pts, k, None, fr.seed)?;
+            }
+        }
+        if fit.labels.len() != fit_pts.len() || fit.centroids.len() != k || fit.labels.iter().any(|&l| l >= k) {
+            return Err(TrackError::BadClustering { points: fit_pts.len(), k });
+        }
+        // The cluster of every pool point, then the members (in pool order) sized up front.
+        let nearest_labels: Vec<usize>;
+        let pool_labels: &[usize] = if use_body {
+            // body_pool is in pool order: fit label f of body point f.
+            let mut f = 0;
+            nearest_labels = pool
+                .iter()
+                .enumerate()
+                .map(|(j, &pi)| {
+                    if body[pi] {
+                        f += 1;
+                        fit.labels[f - 1]
+                    } else {
+                        let p = pool_pts[j];
+                        (0..k).min_by(|&a, &b| d2(p, fit.centroids[a]).total_cmp(&d2(p, fit.centroids[b]))).unwrap_or(0)
+                    }
+                })
+                .collect();
+            &nearest_labels
+        } else {
+            &fit.labels
+        };
+        let mut sizes = vec![0usize; k];
+        for &l in pool_labels {
+            sizes[l] += 1;
+        }
+        let mut members: Vec<Vec<usize>> = sizes.iter().map(|&n| Vec::with_capacity(n)).collect();
+        for (&pi, &l) in pool.iter().zip(pool_labels) {
+            members[l].push(pi);
+        }
+        // Scattered clusters (noise the denoiser left) are not objects:
+        // their points stay unattributed and no track takes them.
+        let min_adjacent = self.params.min_adjacent.unwrap_or(DEFAULT_MIN_ADJACENT);
+        let mut objects: Vec<usize> = (0..k)
+            .filter(|&c| {
+                let m = &members[c];
+                !m.is_empty()
+                    && (m.len() < ADJACENT_MIN_POINTS
+                        || min_adjacent <= 0.0
+                        || fr.grid.adjacent_fraction(pts, m) >= min_adjacent)
+            })
+            .collect();
+        let mut cent = fit.centroids.clone();
+        let matching = Matching { free: &free, pred, warm_ok };
+        let mut mapping = self.match_clusters(fr, &matching, &objects, &cent)?;
+        if fr.fragments && objects.len() > 1 {
+            let mut clusters = Clusters { objects: &objects, members: &mut members, cent: &cent, mapping: &mapping };
+            if self.regroup_fragments(fr, &free, disp, &mut clusters) {
+                objects.retain(|&c| !members[c].is_empty());
+                for &c in &objects {
+                    let b: Vec<[f64; 2]> = fr.body_of(&members[c]).iter().map(|&i| pts[i]).collect();
+                    if let Some(m) = centroid(&b, None) {
+                        cent[c] = m;
+                    }
+                }
+                mapping = self.match_clusters(fr, &matching, &objects, &cent)?;
+            }
+        }
+        // Entering objects: a linked component of a cluster other than its main one, of at
+        // least NEW_TRACK_MIN_POINTS body points, that touches the sensor's border and lies
+        // farther than half of gate_px from the predicted hull of the cluster's track is an
+        // object entering beside that one (k-means gave its first points, a strip along the
+        // border, to the nearest object's cluster): it is a new cluster, which step 5 gives
+        // a new track or, with fixed k and no slot to free, leaves unattributed (crate
+        // docs, step 4).
+        // (per entry of `free`, the entering part it takes)
+        let mut part_of: Vec<Option<Vec<usize>>> = vec![None; free.len()];
+        if fr.fragments && fr.managed {
+            let comp = fr.comp();
+            let reach = 0.5 * self.params.gate_px;
+            // (the tracks no cluster continues, for the parts at their predicted hulls)
+            let mut unclaimed: Vec<usize> = (0..free.len()).filter(|f| !mapping.contains(&Some(*f))).collect();
+            for (&c, slot) in objects.iter().zip(&mapping) {
+                let hull = slot.map(|f| &pred[free[f]].1);
+                for part in entering_parts(comp, &members[c], pts, fr.w.resolution, hull, reach) {
+                    let (split, rest): (Vec<usize>, Vec<usize>) = members[c].iter().partition(|&&i| comp[i] == part);
+                    members[c] = rest;
+                    // A part within reach of the predicted hull of a track that no
+                    // cluster continues is that track's object (a leaving object's last
+                    // part in view, which the fit gave to another's cluster), the nearest
+                    // such track's; otherwise a new object.
+                    let at = centroid(&fr.body_of(&split).iter().map(|&i| pts[i]).collect::<Vec<_>>(), None);
+                    let owner = at.and_then(|at| {
+                        unclaimed
                             .iter()
-                            .filter_map(|(t, e)| e.iter().find(|x| x.0 == c).map(|x| (x.1, *t)))
-                            .max()
-                            .filter(|x| x.0 > m)
-                            .map(|x| x.1)
-                    };
-                    for r in 0..objects.len() {
-                        let mem = &members[objects[r]];
-                        let counts = component_counts(comp, mem.iter().copied());
-                        let main = dominant_of(&counts);
-                        let n_body = counts.iter().map(|e| e.1).sum::<usize>();
-                        let mut take: Vec<(u32, usize)> = Vec::new();
-                        for &(c, m) in &counts {
-                            if Some(c) == main && (mapping[r].is_some() || 2 * m < n_body) {
-                                continue;
-                            }
-                            if let Some(t) = holder(c, m) {
-                                take.push((c, t));
-                            }
+                            .map(|&f| (pred[free[f]].1.distance(at), f))
+                            .filter(|e| e.0 <= reach)
+                            .min_by(|a, b| a.0.total_cmp(&b.0))
+                    });
+                    match owner {
+                        Some((_, f)) => {
+                            unclaimed.retain(|&u| u != f);
+                            part_of[f] = Some(split);
                         }
-                        if take.is_empty() {
-                            continue;
-                        }
-                        let whole = mapping[r].is_none() && take.iter().any(|e| Some(e.0) == main);
-                        let (moved, kept): (Vec<usize>, Vec<usize>) = std::mem::take(&mut members[objects[r]])
-                            .into_iter()
-                            .partition(|&i| whole || take.iter().any(|e| e.0 == comp[i]));
-                        members[objects[r]] = kept;
-                        for i in moved {
-                            let t = take.iter().find(|e| e.0 == comp[i]).map_or(take[0].1, |e| e.1);
-                            if body[i] || stray_near(&pred[t].1, pts[i], stray) {
-                                labels[i] = self.tracks[t].id;
-                            }
-                            group_pts[t].push(i);
-                        }
-                    }
-                    for g in group_pts.iter_mut() {
-                        g.sort_unstable();
-                    }
-                }
-                // Parts inside a prediction: an unmatched cluster with INSIDE_SHARE of its body
-                // points inside the predicted hull of a track that took another cluster is a part
-                // of that object, and starts no track; its points stay unattributed (crate docs,
-                // step 5: a car's sparse last window gave its front and rear edges two unlinked
-                // clusters, and the rear one started a track).
-                if managed && mapping.iter().any(Option::is_none) {
-                    for r in (0..objects.len()).filter(|&r| mapping[r].is_none()) {
-                        let b = body_of(&members[objects[r]]);
-                        let need = ((INSIDE_SHARE * b.len() as f64).ceil() as usize).max(1);
-                        let inside = (0..objects.len()).any(|h| {
-                            mapping[h].is_some_and(|f| {
-                                let hull = &pred[free[f]].1;
-                                b.iter().filter(|&&i| hull.within(pts[i], INSIDE_PX)).take(need).count() >= need
-                            })
-                        });
-                        if inside {
-                            members[objects[r]].clear();
-                        }
-                    }
-                }
-                for (f, part) in part_of.into_iter().enumerate() {
-                    if let Some(part) = part {
-                        assigned[free[f]] = Some(part);
-                    }
-                }
-                for (&c, slot) in objects.iter().zip(mapping) {
-                    let mem = std::mem::take(&mut members[c]);
-                    match slot {
-                        Some(f) => assigned[free[f]] = Some(mem),
-                        None if mem.is_empty() => {}
-                        None => new_tracks.push(mem),
+                        None => found.new_tracks.push(split),
                     }
                 }
             }
         }
+        // Parts of a tracked object: the points of a cluster in a linked component that
+        // holds more of a grouped track's body points (step 3) than of the cluster's, other
+        // than the main component of a cluster that continues a track (an unmatched
+        // cluster lying mostly in it: all its points), are that object's part: that
+        // track's points.
+        if fr.denoised && fr.fragments && fr.managed && at.groups.any() {
+            let comp = fr.comp();
+            let grouped: Vec<(usize, Vec<(u32, usize)>)> = (0..n_tr)
+                .filter(|&t| in_group[t])
+                .map(|t| (t, component_counts(comp, group_pts[t].iter().copied())))
+                .collect();
+            let holder = |c: u32, m: usize| {
+                grouped
+                    .iter()
+                    .filter_map(|(t, e)| e.iter().find(|x| x.0 == c).map(|x| (x.1, *t)))
+                    .max()
+                    .filter(|x| x.0 > m)
+                    .map(|x| x.1)
+            };
+            for r in 0..objects.len() {
+                let mem = &members[objects[r]];
+                let counts = component_counts(comp, mem.iter().copied());
+                let main = dominant_of(&counts);
+                let n_body = counts.iter().map(|e| e.1).sum::<usize>();
+                let mut take: Vec<(u32, usize)> = Vec::new();
+                for &(c, m) in &counts {
+                    if Some(c) == main && (mapping[r].is_some() || 2 * m < n_body) {
+                        continue;
+                    }
+                    if let Some(t) = holder(c, m) {
+                        take.push((c, t));
+                    }
+                }
+                if take.is_empty() {
+                    continue;
+                }
+                let whole = mapping[r].is_none() && take.iter().any(|e| Some(e.0) == main);
+                let (moved, kept): (Vec<usize>, Vec<usize>) = std::mem::take(&mut members[objects[r]])
+                    .into_iter()
+                    .partition(|&i| whole || take.iter().any(|e| e.0 == comp[i]));
+                members[objects[r]] = kept;
+                for i in moved {
+                    let t = take.iter().find(|e| e.0 == comp[i]).map_or(take[0].1, |e| e.1);
+                    if body[i] || stray_near(&pred[t].1, pts[i], fr.stray) {
+                        labels[i] = self.tracks[t].id;
+                    }
+                    group_pts[t].push(i);
+                }
+            }
+            for g in group_pts.iter_mut() {
+                g.sort_unstable();
+            }
+        }
+        // Parts inside a prediction: an unmatched cluster with INSIDE_SHARE of its body
+        // points inside the predicted hull of a track that took another cluster is a part
+        // of that object, and starts no track; its points stay unattributed (crate docs,
+        // step 5: a car's sparse last window gave its front and rear edges two unlinked
+        // clusters, and the rear one started a track).
+        if fr.managed && mapping.iter().any(Option::is_none) {
+            for r in (0..objects.len()).filter(|&r| mapping[r].is_none()) {
+                let b = fr.body_of(&members[objects[r]]);
+                let need = ((INSIDE_SHARE * b.len() as f64).ceil() as usize).max(1);
+                let inside = (0..objects.len()).any(|h| {
+                    mapping[h].is_some_and(|f| {
+                        let hull = &pred[free[f]].1;
+                        b.iter().filter(|&&i| hull.within(pts[i], INSIDE_PX)).take(need).count() >= need
+                    })
+                });
+                if inside {
+                    members[objects[r]].clear();
+                }
+            }
+        }
+        for (f, part) in part_of.into_iter().enumerate() {
+            if let Some(part) = part {
+                found.assigned[free[f]] = Some(part);
+            }
+        }
+        for (&c, slot) in objects.iter().zip(mapping) {
+            let mem = std::mem::take(&mut members[c]);
+            match slot {
+                Some(f) => found.assigned[free[f]] = Some(mem),
+                None if mem.is_empty() => {}
+                None => found.new_tracks.push(mem),
+            }
+        }
+        Ok(())
+    }
 
-        // 5. Update the tracks.
-        // Groups seen apart (after noise removal): the points given to a group hold two or more
-        // linked components of at least ESTABLISHED_POINTS body points each.
+    /// Step 4's matching of clusters to tracks: per cluster of `objects` (centroids `cent`), the
+    /// entry of `m.free` whose track it continues, if any.
+    fn match_clusters(
+        &self,
+        fr: &Frame<'_, '_>,
+        m: &Matching<'_>,
+        objects: &[usize],
+        cent: &[[f64; 2]],
+    ) -> Result<Vec<Option<usize>>, TrackError> {
+        let (free, pred) = (m.free, m.pred);
+        // The gate (step 4): cluster centroid `c` lies farther than gate_px from the predicted
+        // centroid, the predicted hull and the last-seen hull of track `free[f]`.
+        let gate = self.params.gate_px;
+        let beyond_gate = |f: usize, c: [f64; 2]| {
+            let t = free[f];
+            dist(c, pred[t].0) > gate && !pred[t].1.within(c, gate) && !self.tracks[t].seen.within(c, gate)
+        };
+        if m.warm_ok && matches!(self.params.clusters, ClusterCount::Auto { .. }) {
+            // Cluster c continues track free[c], leaving or not (the leaving test of the
+            // gate below measured here too: crowd with automatic k MOTA 0.47 -> 0.44),
+            // unless it lies beyond the gate of it (the rest of the gate below): then
+            // it is a new object (an object entering while a clump's track coasted far
+            // away took that track's id).
+            return Ok(objects.iter().map(|&c| (!beyond_gate(c, cent[c])).then_some(c)).collect());
+        }
+        let cols = free.len();
+        let rows = objects.len();
+        let mut cost = Vec::with_capacity(rows * cols);
+        for &c in objects {
+            for &f in free {
+                cost.push(dist(cent[c], pred[f].0));
+            }
+        }
+        let cost = &cost;
+        let assign = |rs: &[usize], cs: &[usize]| -> Result<Vec<Option<usize>>, TrackError> {
+            if rs.is_empty() || cs.is_empty() {
+                return Ok(vec![None; rs.len()]);
+            }
+            let sub: Vec<f64> = rs.iter().flat_map(|&r| cs.iter().map(move |&f| cost[r * cols + f])).collect();
+            let a = hungarian(&sub, rs.len(), cs.len()).map_err(|e| TrackError::Assign(e.to_string()))?;
+            Ok(a.into_iter().map(|j| j.map(|j| cs[j])).collect())
+        };
+        let all_rows: Vec<usize> = (0..rows).collect();
+        let all_cols: Vec<usize> = (0..cols).collect();
+        if !fr.managed {
+            return assign(&all_rows, &all_cols);
+        }
+        // Managed: with automatic k a matching cascade, the tracks seen last window
+        // first, then the clusters left over against the tracks missing since
+        // earlier (so a track coasting without points does not take an object from
+        // the track that followed it; on the street recording a coasting empty
+        // hull took a car); with fixed k one stage (the cascade measured there:
+        // cars, k-means, 93.6 -> 85.4 %, hands with CURE 92.7 -> 57.5 %). Each
+        // match is gated: refused when the cluster centroid is
+        // farther than gate_px from the predicted centroid, the predicted hull
+        // (a large object's cluster may move its size in a window) and the hull
+        // where the track was last seen (a track that coasted on a wrong velocity
+        // still finds its object there).
+        // (a track predicted off the sensor is leaving: only a cluster whose centroid
+        // lies on its predicted hull, or after noise removal on the path it swept, is
+        // its object's last part in view; its last-seen hull at the border took the
+        // next car to enter there)
+        let sweep = if fr.denoised { gate } else { 0.0 };
+        let far = |r: usize, f: usize| {
+            if !on_sensor(pred[free[f]].0, fr.w.resolution) {
+                return !leaving_match(&pred[free[f]].1, self.tracks[free[f]].velocity.get(), cent[objects[r]], sweep);
+            }
+            beyond_gate(f, cent[objects[r]])
+        };
+        let mut m = vec![None; rows];
+        let (seen_last, missing): (Vec<usize>, Vec<usize>) = if fr.fixed_k {
+            (all_cols, Vec::new())
+        } else {
+            all_cols.iter().partition(|&&f| self.tracks[free[f]].missed == 0)
+        };
+        for stage in [seen_last, missing] {
+            let rs: Vec<usize> = (0..rows).filter(|&r| m[r].is_none()).collect();
+            for (&r, f) in rs.iter().zip(assign(&rs, &stage)?) {
+                if let Some(f) = f
+                    && !far(r, f)
+                {
+                    m[r] = Some(f);
+                }
+            }
+        }
+        Ok(m)
+    }
+
+    /// Step 4's fragment rule: every body point belongs with the object that owns its linked
+    /// component; a cluster that owns none is a fragment and joins the owner of the component
+    /// its body lies mostly in. Moves points between `c.members`; whether any moved.
+    fn regroup_fragments(
+        &mut self,
+        fr: &Frame<'_, '_>,
+        free: &[usize],
+        disp: &[[f64; 2]],
+        c: &mut Clusters<'_>,
+    ) -> bool {
+        let (pts, body) = (fr.w.points, &fr.body);
+        let (objects, cent, mapping) = (c.objects, c.cent, c.mapping);
+        let members = &mut *c.members;
+        let n = objects.len();
+        let known_distinct = |a: usize, b: usize| {
+            matches!((mapping[a], mapping[b]), (Some(fa), Some(fb))
+                if self.distinct.contains(&pair_key(self.tracks[free[fa]].id, self.tracks[free[fb]].id)))
+        };
+        let comp = fr.comp();
+        let counts: Vec<Vec<(u32, usize)>> =
+            objects.iter().map(|&c| component_counts(comp, members[c].iter().copied())).collect();
+        let dom: Vec<Option<u32>> = counts.iter().map(|e| dominant_of(e)).collect();
+        // The owners of each component some cluster's body lies mostly in: those
+        // of its clusters matched to known-distinct tracks (touching objects stay
+        // apart), with any other cluster that holds an established object's body
+        // points in it and is known distinct from one of them (an object of separate
+        // parts, as the box's edge bands, one of which touches another object), else
+        // the largest of them (ties: the first).
+        // (per cluster the components other than its main one where it holds such a
+        // part that was its track's last window: most of its body points there are on
+        // the track's last pixels moved by its displacement)
+        let mut parts: Vec<Vec<u32>> = vec![Vec::new(); n];
+        for r in 0..n {
+            let Some(f) = mapping[r].filter(|_| self.last_labels.kept) else { continue };
+            let i = free[f];
+            let d = disp[i];
+            let mut bits: Option<LabelBits> = None;
+            for &(c, m) in &counts[r] {
+                if Some(c) == dom[r] || m < ESTABLISHED_POINTS {
+                    continue;
+                }
+                let bits = bits.get_or_insert_with(|| self.last_labels.label_bits(self.tracks[i].id));
+                let on = members[objects[r]]
+                    .iter()
+                    .filter(|&&q| comp[q] == c && bits.has_at([pts[q][0] - d[0], pts[q][1] - d[1]]))
+                    .count();
+                if 2 * on >= m {
+                    parts[r].push(c);
+                }
+            }
+        }
+        let mut owners: Vec<(u32, Vec<usize>)> = Vec::new();
+        for c in dom.iter().flatten().copied() {
+            if owners.iter().any(|e| e.0 == c) {
+                continue;
+            }
+            let main: Vec<usize> = (0..n).filter(|&r| dom[r] == Some(c)).collect();
+            let s: Vec<usize> = (0..n)
+                .filter(|&r| main.contains(&r) || (parts[r].contains(&c) && main.iter().any(|&b| known_distinct(r, b))))
+                .collect();
+            let mut o: Vec<usize> = s.iter().copied().filter(|&a| s.iter().any(|&b| known_distinct(a, b))).collect();
+            if o.is_empty() {
+                let largest = s.iter().copied().rev().max_by_key(|&r| members[objects[r]].len());
+                o.extend(largest);
+            }
+            owners.push((c, o));
+        }
+        // (looked up per point: per component number its entry in `owners`, per cluster
+        // whether it owns a component)
+        let mut entry = vec![u32::MAX; owners.iter().map(|e| e.0 as usize + 1).max().unwrap_or(0)];
+        for (j, e) in owners.iter().enumerate() {
+            entry[e.0 as usize] = j as u32;
+        }
+        let owners_of =
+            |c: u32| entry.get(c as usize).filter(|&&j| j != u32::MAX).map(|&j| owners[j as usize].1.as_slice());
+        let owns: Vec<bool> = (0..n).map(|r| owners.iter().any(|e| e.1.contains(&r))).collect();
+        // Among several owners (known-distinct objects touching), the motion-compensated
+        // vote of step 3 decides: a point goes to the owner whose track's pixels of the
+        // previous window, moved by its displacement, hold it, when exactly one does;
+        // otherwise to the owner whose cluster centroid is nearest (their clusters are
+        // often halves of the objects, so that alone gave half of one car to the other).
+        // An owner's own body points go by the vote too, else stay (k-means cuts a large
+        // object touching a small one halfway between their centroids, inside the large).
+        let votes: Vec<Option<(LabelBits, [f64; 2])>> = (0..n)
+            .map(|r| {
+                if !self.last_labels.kept || !owners.iter().any(|e| e.1.len() > 1 && e.1.contains(&r)) {
+                    return None;
+                }
+                let i = free[mapping[r]?];
+                Some((self.last_labels.label_bits(self.tracks[i].id), disp[i]))
+            })
+            .collect();
+        let voted = |os: &[usize], p: [f64; 2]| -> Option<usize> {
+            sole(
+                os.iter()
+                    .copied()
+                    .filter(|&o| votes[o].as_ref().is_some_and(|(bits, d)| bits.has_at([p[0] - d[0], p[1] - d[1]]))),
+            )
+        };
+        let owner_for = |os: &[usize], p: [f64; 2]| -> usize {
+            voted(os, p).unwrap_or_else(|| {
+                let by_centroid = |a: &usize, b: &usize| d2(p, cent[objects[*a]]).total_cmp(&d2(p, cent[objects[*b]]));
+                os.iter().copied().min_by(by_centroid).expect("a component's owners are some clusters")
+            })
+        };
+        let mut target: Vec<(usize, usize)> = Vec::new(); // (point, new cluster) of moved points
+        for (r, &c) in objects.iter().enumerate() {
+            for &i in &members[c] {
+                let to = match (comp[i] != u32::MAX).then(|| owners_of(comp[i])).flatten() {
+                    Some(os) if os.len() > 1 && os.contains(&r) && body[i] => voted(os, pts[i]).unwrap_or(r),
+                    Some(os) if os.contains(&r) => r,
+                    Some(os) => owner_for(os, pts[i]),
+                    None if owns[r] => r,
+                    None => dom[r].and_then(owners_of).map_or(r, |os| owner_for(os, pts[i])),
+                };
+                if to != r {
+                    target.push((i, to));
+                }
+            }
+        }
+        if !target.is_empty() {
+            target.sort_unstable();
+            for &c in objects {
+                members[c].retain(|i| target.binary_search_by_key(i, |t| t.0).is_err());
+            }
+            for &(i, to) in &target {
+                members[objects[to]].push(i);
+            }
+        }
+        !target.is_empty()
+    }
+
+    /// Step 5, groups seen apart (after noise removal): the tracks of a group whose points hold
+    /// two or more linked components of at least ESTABLISHED_POINTS body points each are `apart`
+    /// (the group's overlap ends in the next window's step 2).
+    fn mark_apart(&mut self, fr: &Frame<'_, '_>, groups: &Groups, group_pts: &[Vec<usize>]) {
+        let n_tr = self.tracks.len();
         let mut apart = vec![false; n_tr];
-        if denoised && in_group.iter().any(|&g| g) {
-            let comp = comp.get_or_insert_with(|| components(&grid, &body, link));
-            let roots: Vec<usize> = (0..n_tr).map(|i| find(&mut parent_snapshot, i)).collect();
+        if fr.denoised && groups.any() {
+            let comp = fr.comp();
             for r in 0..n_tr {
-                let members: Vec<usize> = (0..n_tr).filter(|&i| in_group[i] && roots[i] == r).collect();
+                let members: Vec<usize> = (0..n_tr).filter(|&i| groups.in_group[i] && groups.root[i] == r).collect();
                 let points = members.iter().flat_map(|&i| group_pts[i].iter().copied());
                 if members.len() >= 2 && established_components(comp, points) >= 2 {
                     for &i in &members {
@@ -1382,30 +1474,26 @@ impl Tracker {
         for (t, a) in self.tracks.iter_mut().zip(apart) {
             t.apart = a;
         }
+    }
+
+    /// Step 5: every track updated, tracked (grouped: its prediction, its measured axes and its
+    /// local flow's velocity), clustered (its cluster `assigned`: centroid, hull, velocity, the
+    /// motion split's halves; labelled) or coasting (no points). Returns what the next stages
+    /// need.
+    #[allow(clippy::too_many_arguments)]
+    fn update_tracks(
+        &mut self,
+        fr: &Frame<'_, '_>,
+        groups: &Groups,
+        pred: &[([f64; 2], Hull)],
+        measured: &[[bool; 2]],
+        group_pts: &[Vec<usize>],
+        mut assigned: Vec<Option<Vec<usize>>>,
+        labels: &mut [u32],
+    ) -> Updated {
+        let (w, pts, dt) = (&fr.w, fr.w.points, fr.dt);
+        let n_tr = self.tracks.len();
         let alpha = self.params.velocity_alpha;
-        let buffer = self.params.hull_buffer;
-        // An object's body points, its centroid and hull (of its main parts: the part rule), and
-        // the body points the part rule left out (sorted).
-        let min_part = self.params.part_min_points as usize;
-        let geometry = |mem: &[usize], comp: &mut Option<Vec<u32>>| {
-            let b = body_of(mem);
-            let (g, left) = if min_part == 0 {
-                (b.clone(), Vec::new())
-            } else {
-                main_parts(comp.get_or_insert_with(|| components(&grid, &body, link.max(1))), &b, min_part)
-            };
-            let (c, h) = object_geometry(pts, w.weights, &g, buffer).expect("non-empty cluster");
-            (b, c, h, left)
-        };
-        // Labels its points `id`: the body points of its main parts, and the others within the
-        // stray distance of its hull.
-        let label_object = |labels: &mut [u32], mem: &[usize], left: &[usize], h: &Hull, id: u32| {
-            for &p in mem {
-                if (body[p] && left.binary_search(&p).is_err()) || stray_near(h, pts[p], stray) {
-                    labels[p] = id;
-                }
-            }
-        };
         // Clustered this window: (id, body members, centroid), for the edge
         // templates and the distinct pairs.
         let mut clustered: Vec<(u32, Vec<usize>, [f64; 2])> = Vec::new();
@@ -1414,20 +1502,21 @@ impl Tracker {
         // halves cost nothing once k objects are tracked), and the tracks whose halves move apart
         // with their points.
         let split_on = self.params.approach == Approach::Hybrid
-            && managed
+            && fr.managed
             && self.params.motion_split
             && self.k_total().is_none_or(|k| n_tr < k);
         let mut splits: Vec<(usize, Vec<usize>)> = Vec::new();
         for i in 0..n_tr {
             let (pc, ph) = pred[i].clone();
             let t = &mut self.tracks[i];
-            if in_group[i] {
+            if groups.in_group[i] {
                 if measured[i] != [false, false] {
                     t.velocity.update_axes(t.centroid, pc, dt, alpha, measured[i]);
                 }
                 // Its local flow (step 5): the velocity its points' edges move at.
                 if let Some(arrival) = w.arrival
-                    && let Some(vf) = flow_velocity(&grid, arrival, &group_pts[i], &body, w.t_end_us - w.t_start_us)
+                    && let Some(vf) =
+                        flow_velocity(fr.grid, arrival, &group_pts[i], &fr.body, w.t_end_us - w.t_start_us)
                 {
                     t.velocity.blend(vf, alpha);
                 }
@@ -1438,7 +1527,7 @@ impl Tracker {
                 t.missed = if group_pts[i].is_empty() { t.missed + 1 } else { 0 };
                 counts_by_track[i] = group_pts[i].len();
             } else if let Some(mem) = assigned[i].take() {
-                let (b, c, h, left) = geometry(&mem, &mut comp);
+                let (b, c, h, left) = fr.geometry(&mem);
                 // Step 5's motion split: this window's halves, warm from the last clustered
                 // window's moved by the track's displacement (a track on the sensor's border
                 // enters or leaves: its visible part grows or shrinks, so no history there).
@@ -1449,7 +1538,7 @@ impl Tracker {
                 if in_view {
                     let d = [c[0] - t.centroid[0], c[1] - t.centroid[1]];
                     let init = t.halves.last().map(|hv| hv.c.map(|q| [q[0] + d[0], q[1] + d[1]]));
-                    match HalvesSeen::of(pts, &b, init, tc) {
+                    match HalvesSeen::of(pts, &b, init, fr.tc) {
                         Some(hs) => {
                             if t.halves.len() == SPLIT_WINDOWS {
                                 t.halves.remove(0);
@@ -1479,7 +1568,7 @@ impl Tracker {
                     // displacement from its tracked prediction to its first cluster is the
                     // prediction's drift plus the cut between objects that still touch, no
                     // measurement of its motion, so its velocity stands.
-                } else if managed && !on_sensor(pc, w.resolution) {
+                } else if fr.managed && !on_sensor(pc, w.resolution) {
                     // Leaving (predicted off the sensor): the centroid of the part still in view
                     // is no measurement of its motion, so its velocity stands (measured from the
                     // predicted centroid, it turned a car leaving at 118 px/s into one coming
@@ -1494,7 +1583,7 @@ impl Tracker {
                 t.hull = h;
                 t.mode = TrackMode::Clustering;
                 t.missed = 0;
-                label_object(&mut labels, &mem, &left, &t.hull, t.id);
+                fr.label_object(labels, &mem, &left, &t.hull, t.id);
                 counts_by_track[i] = mem.len();
                 clustered.push((t.id, b, c));
             } else {
@@ -1510,63 +1599,73 @@ impl Tracker {
             t.seen.clone_from(&t.hull);
             t.seen_windows = t.seen_windows.saturating_add(1);
         }
-        let mut counts_map: Vec<(u32, usize)> =
-            self.tracks.iter().zip(&counts_by_track).map(|(t, &c)| (t.id, c)).collect();
-        let capacity = self.k_total();
+        let counts: Vec<(u32, usize)> = self.tracks.iter().zip(&counts_by_track).map(|(t, &c)| (t.id, c)).collect();
         // Leaving: a track that got no point and whose (coasted) centroid lies off the sensor has
         // left the view and ends (its slot is free at once with fixed k).
         // (with fixed k also a track at the sensor's border that got no point for more than
         // max_missed windows: an object that stood at the border and vanished there, whose coasted
         // centroid stays on the sensor; with automatic k such a track ends in step 6 anyway)
+        let capacity = self.k_total();
         let border_lost =
             |t: &Track| capacity.is_some() && t.missed > self.params.max_missed && near_border(&t.hull, w.resolution);
-        let mut ended: Vec<u32> = (0..n_tr)
+        let ended: Vec<u32> = (0..n_tr)
             .filter(|&i| {
-                managed
+                fr.managed
                     && counts_by_track[i] == 0
                     && (!on_sensor(self.tracks[i].centroid, w.resolution) || border_lost(&self.tracks[i]))
             })
             .map(|i| self.tracks[i].id)
             .collect();
+        Updated { clustered, counts_by_track, counts, ended, splits }
+    }
+
+    /// Step 5, new objects: a track for every cluster of `new_tracks` that is object-like and
+    /// large enough (with fixed k only when a slot is free, or freed by the track missing
+    /// longest); automatic k's new tracks are tentative (crate docs, step 5).
+    fn start_tracks(
+        &mut self,
+        fr: &Frame<'_, '_>,
+        pred: &[([f64; 2], Hull)],
+        new_tracks: Vec<Vec<usize>>,
+        done: &mut Updated,
+        labels: &mut [u32],
+    ) {
+        let (pts, w) = (fr.w.points, &fr.w);
+        let n_tr = done.counts_by_track.len();
+        let capacity = self.k_total();
+        let managed = fr.managed;
         for mem in new_tracks {
             if managed && mem.len() < NEW_TRACK_MIN_POINTS {
                 // Too few points to be an object: they stay unattributed.
                 continue;
             }
             if managed
-                && !object_like(
-                    &body_of(&mem),
-                    comp.get_or_insert_with(|| components(&grid, &body, link)),
-                    pts,
-                    &grid,
-                    buffer,
-                    bn > 0,
-                )
+                && !object_like(&fr.body_of(&mem), fr.comp(), pts, fr.grid, fr.buffer, self.params.body_neighbours > 0)
             {
                 continue;
             }
             if let Some(k) = capacity
-                && self.tracks.len() - ended.len() >= k
+                && self.tracks.len() - done.ended.len() >= k
             {
                 // Fixed k: an unmatched cluster is a new object; the track
                 // without points that has been missing
                 // longest (then: farthest from the cluster) ends to free its
                 // slot. Without such a track the points stay unattributed.
-                let (c, _) = object_geometry(pts, w.weights, &body_of(&mem), buffer).expect("non-empty cluster");
+                let (c, _) = object_geometry(pts, w.weights, &fr.body_of(&mem), fr.buffer).expect("non-empty cluster");
                 let victim = (0..n_tr.min(self.tracks.len()))
                     .filter(|&i| {
-                        counts_by_track[i] == 0
+                        done.counts_by_track[i] == 0
                             && (!managed || self.tracks[i].missed >= VICTIM_MISSED)
-                            && !ended.contains(&self.tracks[i].id)
+                            && !done.ended.contains(&self.tracks[i].id)
                     })
                     .max_by(|&a, &b| {
                         let (ta, tb) = (&self.tracks[a], &self.tracks[b]);
                         ta.missed.cmp(&tb.missed).then(d2(ta.centroid, c).total_cmp(&d2(tb.centroid, c)))
                     });
                 let Some(v) = victim else { continue };
-                ended.push(self.tracks[v].id);
+                done.ended.push(self.tracks[v].id);
             }
-            let (b, c, h, left) = geometry(&mem, &mut comp);
+            let (b, c, h, left) = fr.geometry(&mem);
             // (automatic k, after the first window: a new cluster whose hull meets a confirmed
             // track's predicted hull; the street recording's cars each shed such a part near the
             // end, which took an id and was then tracked with its car as an overlap)
@@ -1574,7 +1673,7 @@ impl Tracker {
             let born_touching = after_first
                 && (0..n_tr).any(|i| {
                     let t = &self.tracks[i];
-                    t.public != 0 && !ended.contains(&t.id) && h.meets(&pred[i].1)
+                    t.public != 0 && !done.ended.contains(&t.id) && h.meets(&pred[i].1)
                 });
             let confirm_after =
                 if born_touching { self.params.confirm_windows.max(2) } else { self.params.confirm_windows };
@@ -1586,8 +1685,8 @@ impl Tracker {
                 self.next_id += 1;
                 self.next_id - 1
             };
-            label_object(&mut labels, &mem, &left, &h, id);
-            counts_map.push((id, mem.len()));
+            fr.label_object(labels, &mem, &left, &h, id);
+            done.counts.push((id, mem.len()));
             self.tracks.push(Track {
                 id,
                 centroid: c,
@@ -1604,15 +1703,27 @@ impl Tracker {
                 public: if tentative { 0 } else { id },
                 confirm_after,
             });
-            clustered.push((id, b, c));
+            done.clustered.push((id, b, c));
         }
+    }
 
-        // Motion split (step 5): a track whose halves moved apart is two objects; with fixed k
-        // only while a slot is free. Its points go to the nearer half's centroid; the half with
-        // more body points keeps the id, the other is a new track, and the two are distinct.
-        for (i, mem) in splits {
+    /// Step 5's motion split: a track whose halves moved apart is two objects; with fixed k
+    /// only while a slot is free. Its points go to the nearer half's centroid; the half with
+    /// more body points keeps the id, the other is a new track, and the two are distinct.
+    fn motion_splits(
+        &mut self,
+        fr: &Frame<'_, '_>,
+        groups: &Groups,
+        group_pts: &[Vec<usize>],
+        done: &mut Updated,
+        labels: &mut [u32],
+    ) {
+        let pts = fr.w.points;
+        let n_tr = done.counts_by_track.len();
+        let capacity = self.k_total();
+        for (i, mem) in std::mem::take(&mut done.splits) {
             if let Some(k) = capacity
-                && self.tracks.len() - ended.len() >= k
+                && self.tracks.len() - done.ended.len() >= k
             {
                 continue;
             }
@@ -1623,8 +1734,8 @@ impl Tracker {
             // and the halves of an object touching another are no evidence of two objects
             // (crowd 190 frames, automatic k, seed 18: the box's cut turned with its motion while
             // it touched a clustered hand, the box split, and its old id went onto the hand).
-            if denoised && fragments {
-                let comp = comp.get_or_insert_with(|| components(&grid, &body, link));
+            if fr.denoised && fr.fragments {
+                let comp = fr.comp();
                 let mine: Vec<u32> = component_counts(comp, mem.iter().copied())
                     .into_iter()
                     .filter(|e| e.1 >= ESTABLISHED_POINTS)
@@ -1635,8 +1746,8 @@ impl Tracker {
                         >= ESTABLISHED_POINTS
                 };
                 let me = self.tracks[i].id;
-                let touches = (0..n_tr).filter(|&g| in_group[g]).any(|g| holds(&group_pts[g]))
-                    || clustered.iter().any(|(id, b, _)| *id != me && holds(b));
+                let touches = (0..n_tr).filter(|&g| groups.in_group[g]).any(|g| holds(&group_pts[g]))
+                    || done.clustered.iter().any(|(id, b, _)| *id != me && holds(b));
                 if touches {
                     continue;
                 }
@@ -1661,24 +1772,24 @@ impl Tracker {
             }
             let id = self.next_id;
             self.next_id += 1;
-            let (b, c, h, left) = geometry(&kept, &mut comp);
+            let (b, c, h, left) = fr.geometry(&kept);
             let t = &mut self.tracks[i];
             t.velocity = velocity_of(kk);
             t.before = t.velocity;
             t.centroid = c;
             t.hull = h.clone();
             t.seen = h;
-            label_object(&mut labels, &kept, &left, &t.hull, t.id);
+            fr.label_object(labels, &kept, &left, &t.hull, t.id);
             let kept_id = t.id;
-            if let Some(e) = counts_map.iter_mut().find(|e| e.0 == kept_id) {
+            if let Some(e) = done.counts.iter_mut().find(|e| e.0 == kept_id) {
                 e.1 = kept.len();
             }
-            if let Some(e) = clustered.iter_mut().find(|e| e.0 == kept_id) {
+            if let Some(e) = done.clustered.iter_mut().find(|e| e.0 == kept_id) {
                 *e = (kept_id, b, c);
             }
-            let (b, c, h, left) = geometry(&other, &mut comp);
-            label_object(&mut labels, &other, &left, &h, id);
-            counts_map.push((id, other.len()));
+            let (b, c, h, left) = fr.geometry(&other);
+            fr.label_object(labels, &other, &left, &h, id);
+            done.counts.push((id, other.len()));
             let v = velocity_of(ko);
             self.tracks.push(Track {
                 id,
@@ -1696,116 +1807,139 @@ impl Tracker {
                 public: id,
                 confirm_after: 1,
             });
-            clustered.push((id, b, c));
+            done.clustered.push((id, b, c));
             self.distinct.insert(pair_key(kept_id, id));
         }
+    }
 
-        // 6. End lost tracks (automatic k), and the tracks that gave their
-        //    slot to a new object (fixed k).
-        // (internal, public) ids of the tracks that end (a tentative one's public id is 0).
+    /// Step 6: ends the lost tracks (automatic k: missing more than `max_missed` windows, a
+    /// tentative one after one) and those in `ended` (left the view, or gave their slot with
+    /// fixed k), and forgets their pairs. Returns the (internal, public) ids of the tracks that
+    /// ended (a tentative one's public id is 0).
+    fn end_tracks(&mut self, ended: Vec<u32>) -> Vec<(u32, u32)> {
         let mut ended_ids: Vec<(u32, u32)> = Vec::new();
-        if capacity.is_none() || !ended.is_empty() {
-            let max_missed = self.params.max_missed;
-            let auto = capacity.is_none();
-            let freed = ended.clone();
-            ended.clear();
-            self.tracks.retain(|t| {
-                let most = if t.public == 0 { 0 } else { max_missed };
-                let keep = !freed.contains(&t.id) && (!auto || t.missed <= most);
-                if !keep {
-                    ended.push(t.id);
-                    ended_ids.push((t.id, t.public));
-                }
-                keep
-            });
-            if !ended.is_empty() {
-                self.pairs.retain(|(a, b), _| !ended.contains(a) && !ended.contains(b));
-                self.suppressed.retain(|(a, b)| !ended.contains(a) && !ended.contains(b));
-                self.held.retain(|(a, b)| !ended.contains(a) && !ended.contains(b));
-                self.distinct.retain(|(a, b)| !ended.contains(a) && !ended.contains(b));
+        let auto = self.k_total().is_none();
+        if !auto && ended.is_empty() {
+            return ended_ids;
+        }
+        let max_missed = self.params.max_missed;
+        self.tracks.retain(|t| {
+            let most = if t.public == 0 { 0 } else { max_missed };
+            let keep = !ended.contains(&t.id) && (!auto || t.missed <= most);
+            if !keep {
+                ended_ids.push((t.id, t.public));
+            }
+            keep
+        });
+        if !ended_ids.is_empty() {
+            let gone = |a: &u32, b: &u32| ended_ids.iter().any(|e| e.0 == *a || e.0 == *b);
+            self.pairs.retain(|(a, b), _| !gone(a, b));
+            self.suppressed.retain(|(a, b)| !gone(a, b));
+            self.held.retain(|(a, b)| !gone(a, b));
+            self.distinct.retain(|(a, b)| !gone(a, b));
+        }
+        ended_ids
+    }
+
+    /// Step 6: held pairs (step 2) whose clusters lie mostly in one linked component touch
+    /// again: an overlap may start anew.
+    fn release_held(&mut self, fr: &Frame<'_, '_>, clustered: &[(u32, Vec<usize>, [f64; 2])]) {
+        if self.held.is_empty() {
+            return;
+        }
+        let comp = fr.comp();
+        let doms: Vec<(u32, Option<u32>)> = clustered.iter().map(|(id, b, _)| (*id, dominant(comp, b))).collect();
+        let dom = |id: u32| doms.iter().find(|e| e.0 == id).and_then(|e| e.1);
+        self.held.retain(|&(a, b)| !matches!((dom(a), dom(b)), (Some(x), Some(y)) if x == y));
+    }
+
+    /// Step 6, the fragment rule's distinct pairs: tracks established this window (clustered or
+    /// tracked with at least ESTABLISHED_POINTS body points) in different linked components, or
+    /// tracked as an overlapping pair. A pair stays distinct while both stay established.
+    fn update_distinct(
+        &mut self,
+        fr: &Frame<'_, '_>,
+        groups: &Groups,
+        group_pts: &[Vec<usize>],
+        clustered: &[(u32, Vec<usize>, [f64; 2])],
+    ) {
+        let body = &fr.body;
+        let big = |m: &[usize]| m.iter().filter(|&&i| body[i]).count() >= ESTABLISHED_POINTS;
+        // Established this window: (id, its body points).
+        let mut est: Vec<(u32, &[usize])> = Vec::new();
+        for (id, b, _) in clustered {
+            if big(b) {
+                est.push((*id, b));
             }
         }
-        // A tentative track seen in its `confirm_after` windows in a row is confirmed: the next id.
-        for t in self.tracks.iter_mut().filter(|t| t.public == 0 && t.missed == 0 && t.seen_windows >= t.confirm_after)
-        {
-            t.public = self.next_id;
-            self.next_id += 1;
+        for (i, t) in self.tracks.iter().enumerate().take(group_pts.len()) {
+            if groups.in_group[i] && big(&group_pts[i]) {
+                est.push((t.id, &group_pts[i]));
+            }
         }
-        // Held pairs (step 2) whose clusters lie mostly in one linked component touch again: an
-        // overlap may start anew.
-        if !self.held.is_empty() {
-            let comp = comp.get_or_insert_with(|| components(&grid, &body, link));
-            let doms: Vec<(u32, Option<u32>)> = clustered.iter().map(|(id, b, _)| (*id, dominant(comp, b))).collect();
-            let dom = |id: u32| doms.iter().find(|e| e.0 == id).and_then(|e| e.1);
-            self.held.retain(|&(a, b)| !matches!((dom(a), dom(b)), (Some(x), Some(y)) if x == y));
+        let is_est = |id: u32| est.iter().any(|e| e.0 == id);
+        self.distinct.retain(|&(a, b)| is_est(a) && is_est(b));
+        for o in &groups.overlaps {
+            if is_est(o.a) && is_est(o.b) {
+                self.distinct.insert((o.a, o.b));
+            }
         }
-        // The fragment rule's distinct pairs: tracks established this window
-        // (clustered or tracked with at least ESTABLISHED_POINTS body points)
-        // in different linked components, or tracked as an overlapping pair.
-        // A pair stays distinct while both stay established.
-        if fragments {
-            let big = |m: &[usize]| m.iter().filter(|&&i| body[i]).count() >= ESTABLISHED_POINTS;
-            // Established this window: (id, its body points).
-            let mut est: Vec<(u32, &[usize])> = Vec::new();
-            for (id, b, _) in &clustered {
-                if big(b) {
-                    est.push((*id, b));
-                }
-            }
-            for (i, t) in self.tracks.iter().enumerate().take(n_tr) {
-                if in_group[i] && big(&group_pts[i]) {
-                    est.push((t.id, &group_pts[i]));
-                }
-            }
-            let is_est = |id: u32| est.iter().any(|e| e.0 == id);
-            self.distinct.retain(|&(a, b)| is_est(a) && is_est(b));
-            for o in &overlaps {
-                if is_est(o.a) && is_est(o.b) {
-                    self.distinct.insert((o.a, o.b));
-                }
-            }
-            let pending = |d: &HashSet<(u32, u32)>| {
-                (0..est.len()).any(|a| (a + 1..est.len()).any(|b| !d.contains(&pair_key(est[a].0, est[b].0))))
-            };
-            if pending(&self.distinct) {
-                let comp = comp.get_or_insert_with(|| components(&grid, &body, link));
-                let doms: Vec<(u32, Option<u32>)> = est.iter().map(|&(id, m)| (id, dominant(comp, m))).collect();
-                for a in 0..doms.len() {
-                    for b in a + 1..doms.len() {
-                        if let (Some(da), Some(db)) = (doms[a].1, doms[b].1)
-                            && da != db
-                        {
-                            self.distinct.insert(pair_key(doms[a].0, doms[b].0));
-                        }
+        let pending = |d: &HashSet<(u32, u32)>| {
+            (0..est.len()).any(|a| (a + 1..est.len()).any(|b| !d.contains(&pair_key(est[a].0, est[b].0))))
+        };
+        if pending(&self.distinct) {
+            let comp = fr.comp();
+            let doms: Vec<(u32, Option<u32>)> = est.iter().map(|&(id, m)| (id, dominant(comp, m))).collect();
+            for a in 0..doms.len() {
+                for b in a + 1..doms.len() {
+                    if let (Some(da), Some(db)) = (doms[a].1, doms[b].1)
+                        && da != db
+                    {
+                        self.distinct.insert(pair_key(doms[a].0, doms[b].0));
                     }
                 }
             }
         }
-        if !self.tracks.is_empty() {
-            self.last_t = Some(tc);
-        }
-        // The label grid is kept only when the next window may track a group
-        // (some pair tracked now or about to meet), so other windows pay nothing.
-        // The same holds for the edge templates of the objects clustered here.
+    }
+
+    /// The label grid is kept (this window's `grid` and `labels`) only when the next window may
+    /// track a group (some pair tracked now or about to meet), so other windows pay nothing. The
+    /// same holds for the edge templates of the objects clustered here.
+    fn keep_labels(
+        &mut self,
+        grid: &mut PixelGrid,
+        labels: &[u32],
+        pts: &[[f64; 2]],
+        clustered: &[(u32, Vec<usize>, [f64; 2])],
+        dt: f64,
+    ) {
         self.last_labels.kept = false;
         if self.params.approach == Approach::Hybrid && (!self.pairs.is_empty() || self.pairs_close(dt)) {
-            std::mem::swap(&mut self.last_labels.grid, &mut grid);
-            self.last_labels.labels.clone_from(&labels);
+            std::mem::swap(&mut self.last_labels.grid, grid);
+            self.last_labels.labels.clear();
+            self.last_labels.labels.extend_from_slice(labels);
             self.last_labels.kept = true;
             self.last_labels.cells = false;
             if self.params.edge_margin_px > 0.0 {
-                for (id, mem, c) in &clustered {
+                for (id, mem, c) in clustered {
                     if let Some(t) = self.tracks.iter_mut().find(|t| t.id == *id) {
                         t.edges = track_edges(pts, mem, *c);
                     }
                 }
             }
         }
+    }
 
-        self.grid = grid;
-
-        // The outputs use the public ids: a tentative track's points are labelled 0, and it is
-        // not reported. (Internal ids below TENTATIVE_BASE are public ones.)
+    /// The window's outputs, in public ids: a tentative track's points are labelled 0, and it
+    /// is not reported (internal ids below TENTATIVE_BASE are public ones).
+    fn outputs(
+        &self,
+        window: u32,
+        mut labels: Vec<u32>,
+        mut overlaps: Vec<OverlapPair>,
+        ended_ids: &[(u32, u32)],
+        counts_map: &[(u32, usize)],
+    ) -> WindowOutput {
         if self.next_tentative > TENTATIVE_BASE {
             let tracks = self.tracks.iter().map(|t| (t.id, t.public));
             let public = |id: u32| {
@@ -1831,7 +1965,7 @@ impl Tracker {
             .map(|&i| {
                 let t = &self.tracks[i];
                 ObjectState {
-                    window: w.index,
+                    window,
                     id: t.public,
                     mode: t.mode,
                     centroid: t.centroid,
@@ -1844,8 +1978,141 @@ impl Tracker {
             .iter()
             .map(|&i| counts_map.iter().find(|(id, _)| *id == self.tracks[i].id).map_or(0, |(_, c)| *c))
             .collect();
-        Ok(WindowOutput { labels, objects, counts, overlaps, ended })
+        WindowOutput { labels, objects, counts, overlaps, ended }
     }
+}
+
+/// One window as every stage of [`Tracker::step`] reads it: its input, its points on the grid and
+/// their body flags, the time step, and the rules that apply (from the parameters).
+struct Frame<'f, 'w> {
+    w: WindowInput<'w>,
+    grid: &'f PixelGrid,
+    /// Per point: a body point (step 4: with at least `body_neighbours` active 8-neighbours;
+    /// every point with `body_neighbours = 0`).
+    body: Vec<bool>,
+    /// Seconds since the last window with tracks (0 without one).
+    dt: f64,
+    /// The window's middle time (s).
+    tc: f64,
+    /// The seed of this window's clustering calls (the tracker's, mixed with the window index).
+    seed: u64,
+    /// The stray distance (`stray_px`; 0: the rule off).
+    stray: f64,
+    /// After noise removal (the stray-point rule on).
+    denoised: bool,
+    fixed_k: bool,
+    /// Track management on (hybrid, or automatic k).
+    managed: bool,
+    /// The fragment rule on (hybrid, `fragment_link_px > 0`).
+    fragments: bool,
+    link: usize,
+    min_part: usize,
+    buffer: f64,
+    /// The linked components of the body points, computed when first needed (the link of the
+    /// first use: `link`, or at least 1 for the part rule).
+    comp: std::cell::OnceCell<Vec<u32>>,
+}
+
+impl Frame<'_, '_> {
+    /// The linked components of the body points (`fragment_link_px`).
+    fn comp(&self) -> &[u32] {
+        self.comp.get_or_init(|| components(self.grid, &self.body, self.link))
+    }
+
+    /// The body points of `m` (all of them when none is body).
+    // (vectors sized up front: a filtered collect grows by reallocation)
+    fn body_of(&self, m: &[usize]) -> Vec<usize> {
+        let mut b = Vec::with_capacity(m.len());
+        b.extend(m.iter().copied().filter(|&i| self.body[i]));
+        if b.is_empty() { m.to_vec() } else { b }
+    }
+
+    /// An object's body points, its centroid and hull (of its main parts: the part rule), and
+    /// the body points the part rule left out (sorted).
+    fn geometry(&self, mem: &[usize]) -> (Vec<usize>, [f64; 2], Hull, Vec<usize>) {
+        let b = self.body_of(mem);
+        let (g, left) = if self.min_part == 0 {
+            (b.clone(), Vec::new())
+        } else {
+            let comp = self.comp.get_or_init(|| components(self.grid, &self.body, self.link.max(1)));
+            main_parts(comp, &b, self.min_part)
+        };
+        let (c, h) = object_geometry(self.w.points, self.w.weights, &g, self.buffer).expect("non-empty cluster");
+        (b, c, h, left)
+    }
+
+    /// Labels an object's points `id`: the body points of its main parts (not in `left`), and
+    /// the others within the stray distance of its hull `h`.
+    fn label_object(&self, labels: &mut [u32], mem: &[usize], left: &[usize], h: &Hull, id: u32) {
+        for &p in mem {
+            if (self.body[p] && left.binary_search(&p).is_err()) || stray_near(h, self.w.points[p], self.stray) {
+                labels[p] = id;
+            }
+        }
+    }
+}
+
+/// Step 2's overlap groups: which tracks are grouped, the overlapping pairs, and each track's
+/// group (the root of its union-find tree).
+struct Groups {
+    in_group: Vec<bool>,
+    overlaps: Vec<OverlapPair>,
+    root: Vec<usize>,
+}
+
+impl Groups {
+    /// Whether any track is grouped.
+    fn any(&self) -> bool {
+        self.in_group.iter().any(|&g| g)
+    }
+}
+
+/// Steps 1-3 as step 4 reads them: the groups, every track's prediction (edge-corrected) and
+/// displacement, and the points left to the clustering (the pool).
+struct Attributed<'a> {
+    groups: &'a Groups,
+    pred: &'a [([f64; 2], Hull)],
+    disp: &'a [[f64; 2]],
+    pool: &'a [usize],
+}
+
+/// Step 4's outcome: per track the points of the cluster it continues, and the clusters of new
+/// objects.
+struct Found {
+    assigned: Vec<Option<Vec<usize>>>,
+    new_tracks: Vec<Vec<usize>>,
+}
+
+/// What step 4's matching of clusters to tracks reads: the free tracks (those clustered), their
+/// predictions, and whether the fit was warm from them (cluster `c` from `free[c]`).
+struct Matching<'a> {
+    free: &'a [usize],
+    pred: &'a [([f64; 2], Hull)],
+    warm_ok: bool,
+}
+
+/// Step 4's clusters for the fragment rule: the object clusters, every cluster's points, the
+/// fitted centroids and the clusters' matches (entries of the free tracks).
+struct Clusters<'a> {
+    objects: &'a [usize],
+    members: &'a mut Vec<Vec<usize>>,
+    cent: &'a [[f64; 2]],
+    mapping: &'a [Option<usize>],
+}
+
+/// What step 5 gathers for the next stages.
+struct Updated {
+    /// Clustered this window: (id, body members, centroid), for the edge templates and the
+    /// distinct pairs.
+    clustered: Vec<(u32, Vec<usize>, [f64; 2])>,
+    /// Per track of the window's start (by index): its points this window.
+    counts_by_track: Vec<usize>,
+    /// Per track id: its points this window (the outputs' counts).
+    counts: Vec<(u32, usize)>,
+    /// Ids of the tracks that end: left the view, or gave their slot (fixed k).
+    ended: Vec<u32>,
+    /// The tracks whose halves move apart, with their points (the motion split).
+    splits: Vec<(usize, Vec<usize>)>,
 }
 
 /// The one item of `it`, if it has exactly one (the motion-compensated vote's rule: a single
