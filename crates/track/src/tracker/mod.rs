@@ -736,7 +736,8 @@ impl Tracker {
             }
         }
         self.pairs = new_pairs;
-        Groups { in_group, overlaps, root }
+        let ids = self.tracks.iter().map(|t| t.id).collect();
+        Groups { in_group, overlaps, root, ids }
     }
 
     /// Step 2b, edge measurement: grouped predictions that stick out of the group's observed
@@ -1872,9 +1873,11 @@ impl Tracker {
                 est.push((*id, b));
             }
         }
-        for (i, t) in self.tracks.iter().enumerate().take(group_pts.len()) {
+        // (by the ids of step 2: the tracks that ended are gone from `self.tracks`, so its
+        // indices are no longer those of `group_pts`)
+        for (i, &id) in groups.ids.iter().enumerate() {
             if groups.in_group[i] && big(&group_pts[i]) {
-                est.push((t.id, &group_pts[i]));
+                est.push((id, &group_pts[i]));
             }
         }
         let is_est = |id: u32| est.iter().any(|e| e.0 == id);
@@ -2058,6 +2061,8 @@ struct Groups {
     in_group: Vec<bool>,
     overlaps: Vec<OverlapPair>,
     root: Vec<usize>,
+    /// The tracks' ids (by index, as the window started).
+    ids: Vec<u32>,
 }
 
 impl Groups {
