@@ -562,6 +562,23 @@ fn crowd_box_turning_cut_touching_a_hand_heavy() {
     assert!(h.switches <= 3, "label id switches {}", h.switches);
 }
 
+/// `crowd` (120 frames, automatic k, clustering seed 0 as `evtrack run FILE` uses), seed 5: at
+/// window 74 the fit cut the disc in two where it touched a hand; its top (271 body points of 592,
+/// the others scattered points nearest its centroid) failed the adjacency sample (26 of 64) and
+/// was dropped as noise, and the disc's track took the hand's palm, jumped 27 px, and drifted off
+/// with a tripled velocity: 6 ids. A cluster holding 50 body points is now an object's (crate
+/// docs, step 4). Measured: 0.9393, 5 ids, 1 label id switch (0.8654, 6 ids, 3 before).
+#[test]
+fn crowd_disc_part_with_scattered_points_is_kept_heavy() {
+    if skip_unless_heavy("crowd scene of 120 frames with automatic k, seed 5") {
+        return;
+    }
+    let h = measure(&sim("crowd", 120, 5), "hybrid", "auto");
+    assert!(h.accuracy > 0.93, "accuracy {}", h.accuracy);
+    assert_eq!(h.ids, 5, "ids for the five objects");
+    assert!(h.switches <= 1, "label id switches {}", h.switches);
+}
+
 /// `crowd` (190 frames, k = 5), seeds 4 and 11: once the ellipse has left (window 119) the free
 /// fifth slot took clumps of noise (a few active pixels each, dense enough for the density
 /// rule) and started a sixth track; a new track now needs a quarter of its body points inside a

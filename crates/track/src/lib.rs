@@ -502,8 +502,9 @@
 //!    *Scattered clusters are not objects* ([`TrackerParams::min_adjacent`],
 //!    0.5; 0 turns it off): a cluster of at least 16 points in which fewer
 //!    than half of the points (a deterministic sample of at most 64) have an
-//!    active pixel among their 8 neighbours is noise that denoising left, not
-//!    an object: its points stay unattributed (label 0), it is not matched
+//!    active pixel among their 8 neighbours, and fewer than 50 body points
+//!    (`ESTABLISHED_POINTS`; with `body_neighbours` above 0), is noise that
+//!    denoising left, not an object: its points stay unattributed (label 0), it is not matched
 //!    to a track and starts none (its slot's track gets no point this
 //!    window). The edges of a moving object are contiguous (measured 0.8-1.0
 //!    on the hands, cars and crowd objects), while uniform noise that makes a
@@ -523,7 +524,25 @@
 //!    or more): 6-7 ids instead of 7-9 on seven of the eight seeds, MOTA
 //!    0.868 -> 0.869, but accuracy 0.882 -> 0.870 (seed 2 0.889 -> 0.793:
 //!    without the noise track one cluster fewer, and the box's cluster went
-//!    to a hand); fixed k unchanged. *Hybrid:* when `k` equals the
+//!    to a hand); fixed k unchanged. The body points' clause: the fit sees
+//!    only a window's body points, and the others take the nearest fitted
+//!    centroid's cluster, so a cluster of an object's sparse part gathers many
+//!    scattered points (`crowd` 120 frames, automatic k, clustering seed 0,
+//!    seed 5, window 74: the disc's top, 271 body points of 592, 26 of a
+//!    64-point sample adjacent, was dropped as noise; the disc's track took
+//!    the palm of the hand it touched and drifted off, 6 ids). With it:
+//!    `crowd` automatic k (32 seeds) 0.9349 -> 0.9374 with clustering seed 0
+//!    (6 ids on seeds 2 and 5 -> seed 2 only), 0.9381 -> 0.9383 with the
+//!    scene's seed (5 ids on all), 190 frames 0.9370 -> 0.9416 (18 seeds) and
+//!    0.9433 -> 0.9434 (16); `cars` automatic k (24 seeds) 0.9796 -> 0.9845,
+//!    MOTA 0.952 -> 0.958, held-out seeds 25-32 0.9807 -> 0.9845; fixed k
+//!    `cars` k = 4 0.9812 -> 0.9841 and k = 5 0.9813 -> 0.9839 (their MOTA
+//!    0.959 -> 0.957 and 0.961 -> 0.958: a few more predicted states at the
+//!    border, cars entering or leaving; the reproduction's `cars` table,
+//!    hybrid k-means, 98.21 -> 98.66 % per window, MOTA 96.20 -> 95.38 %),
+//!    `crowd` k = 5 0.9382 -> 0.9384,
+//!    `hands` 0.9447 -> 0.9449; the street and DVXplorer recordings keep
+//!    their ids. *Hybrid:* when `k` equals the
 //!    number of non-grouped tracks, the fit is warm-started from their predicted
 //!    centroids (or previous centroids, [`TrackerParams::warm_from_predicted`])
 //!    With fixed k, a warm centroid with no pool point within `gate_px` (its object left

@@ -162,7 +162,8 @@ pub struct TrackerParams {
     /// crate docs, step 2b.
     pub edge_margin_px: f64,
     /// A cluster is an object only when at least this fraction of its points
-    /// has an active pixel among its 8 neighbours (0 turns the test off). See
+    /// has an active pixel among its 8 neighbours, or it holds 50 body points
+    /// (0 turns the test off). See
     /// the crate docs, step 4. `None` (the default): [`DEFAULT_MIN_ADJACENT`]
     /// after noise removal, 0 without it (the pipeline decides; the scatter test
     /// is noise removal too).
@@ -1077,14 +1078,22 @@ impl Tracker {
             members[l].push(pi);
         }
         // Scattered clusters (noise the denoiser left) are not objects:
-        // their points stay unattributed and no track takes them.
+        // their points stay unattributed and no track takes them. A cluster that holds
+        // ESTABLISHED_POINTS body points (with body_neighbours above 0) is an object's,
+        // however many scattered points took its centroid as the nearest (the fit saw its body
+        // points only).
         let min_adjacent = self.params.min_adjacent.unwrap_or(DEFAULT_MIN_ADJACENT);
+        let bodied = |m: &[usize]| {
+            self.params.body_neighbours > 0
+                && m.iter().filter(|&&i| body[i]).take(ESTABLISHED_POINTS).count() >= ESTABLISHED_POINTS
+        };
         let mut objects: Vec<usize> = (0..k)
             .filter(|&c| {
                 let m = &members[c];
                 !m.is_empty()
                     && (m.len() < ADJACENT_MIN_POINTS
                         || min_adjacent <= 0.0
+                        || bodied(m)
                         || fr.grid.adjacent_fraction(pts, m) >= min_adjacent)
             })
             .collect();
