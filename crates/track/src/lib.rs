@@ -939,17 +939,17 @@
 //!   docs take the clustering seed (`--seed`) equal to the scene's, as
 //!   `evtrack run --scene` does; `evtrack run FILE` and the tests take 0. With fixed k the seed changes little
 //!   (`crowd` 120 frames, k = 5, 32 seeds: 0.9381, MOTA 0.984, 5 ids on all,
-//!   with either), nor on `cars` with automatic k (24 seeds: 0.9795 either way);
-//!   `crowd` with automatic k: 0.9381, MOTA 0.982, 5 ids on all 32 with the
-//!   scene's seed, 0.9349, MOTA 0.979, 6 ids on seeds 2 and 5 with seed 0 (190
-//!   frames, 16 seeds: 0.9363, the same two). Seed 5 (0.865): at window 74 the
-//!   disc's cluster took the palm of the hand it touched, its centroid jumped
-//!   22 px, its velocity tripled, its track coasted off while tracked with the
-//!   hand, and the disc took a new id at window 87 (not updating the velocity
-//!   at that jump, above 10 px from the prediction, alone: 0.876 and still 6
-//!   ids: the disc's path turns, and the jumped centroid stayed). Seed 2: a
-//!   hand's track drifted while tracked in a tangle of four from window 80,
-//!   and the hand took a new id at window 87.
+//!   with either), nor on `cars` with automatic k (24 seeds: 0.9845 either way);
+//!   `crowd` with automatic k: 0.9383, MOTA 0.982, 5 ids on all 32 with the
+//!   scene's seed, 0.9374, MOTA 0.980, 6 ids on seed 2 with seed 0 (190
+//!   frames, 16 seeds: 0.9414, the same seed; 0.9434 with the scene's). Seed 2
+//!   (0.904): a hand's track drifted while tracked in a tangle of four from
+//!   window 80, and the hand took a new id at window 87. (Seed 5 failed as well
+//!   until the body points' clause of the scattered-cluster test, step 4: at
+//!   window 74 the disc's top was dropped as noise and the disc's track took
+//!   the palm of the hand it touched; not updating the velocity at such a
+//!   jump, above 10 px from the prediction, alone had given 0.876 and still 6
+//!   ids.)
 //! - **Automatic k costs** a clustering per candidate k and window, on a
 //!   seeded sample of 2000 of the window's body points (the sample the
 //!   silhouette scores; evtrack-cluster's `select_k_on_sample`), then the
