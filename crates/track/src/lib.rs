@@ -943,8 +943,15 @@
 //!   `crowd` with automatic k: 0.9383, MOTA 0.982, 5 ids on all 32 with the
 //!   scene's seed, 0.9374, MOTA 0.980, 6 ids on seed 2 with seed 0 (190
 //!   frames, 16 seeds: 0.9414, the same seed; 0.9434 with the scene's). Seed 2
-//!   (0.904): a hand's track drifted while tracked in a tangle of four from
-//!   window 80, and the hand took a new id at window 87. (Seed 5 failed as well
+//!   (0.904): the box touched a hand at window 78, the cut between them moved
+//!   its centroid onto the hand's fingers, its velocity turned from (-60, -26)
+//!   to (49, 36) px/s, and tracked with the hand and the ellipse from window 79
+//!   its track followed the fingers; the box took a new id at window 87.
+//!   Fixed k's rule for that window (an overlap's members take back their
+//!   velocity of before it, "Velocity" above) applied to automatic k too:
+//!   seed 2 mended (0.9403, 5 ids), but seed 7 0.9388 -> 0.9306 (label id
+//!   switches 1 -> 5), seed 16 0.9381 -> 0.9334, MOTA 0.980 -> 0.978 over the
+//!   32 (0.982 -> 0.981 with the scene's seed): not kept. (Seed 5 failed as well
 //!   until the body points' clause of the scattered-cluster test, step 4: at
 //!   window 74 the disc's top was dropped as noise and the disc's track took
 //!   the palm of the hand it touched; not updating the velocity at such a
