@@ -579,6 +579,23 @@ fn crowd_disc_part_with_scattered_points_is_kept_heavy() {
     assert!(h.switches <= 1, "label id switches {}", h.switches);
 }
 
+/// `crowd` (120 frames, automatic k, clustering seed 0), seed 2: the box touched a hand at
+/// window 78, the cut between them moved its centroid onto the hand's fingers and turned its
+/// velocity from (-60, -26) to (49, 36) px/s; tracked from window 79 on that velocity, its track
+/// followed the fingers and the box took a new id: 6 ids. A member of a starting overlap whose
+/// last update reversed its velocity now takes back the one before it (crate docs, "Velocity").
+/// Measured: 0.9393, 5 ids, 1 label id switch (0.9044, 6 ids, 3 before).
+#[test]
+fn crowd_box_velocity_reversed_at_a_touch_heavy() {
+    if skip_unless_heavy("crowd scene of 120 frames with automatic k, seed 2") {
+        return;
+    }
+    let h = measure(&sim("crowd", 120, 2), "hybrid", "auto");
+    assert!(h.accuracy > 0.93, "accuracy {}", h.accuracy);
+    assert_eq!(h.ids, 5, "ids for the five objects");
+    assert!(h.switches <= 1, "label id switches {}", h.switches);
+}
+
 /// `crowd` (190 frames, k = 5), seeds 4 and 11: once the ellipse has left (window 119) the free
 /// fifth slot took clumps of noise (a few active pixels each, dense enough for the density
 /// rule) and started a sixth track; a new track now needs a quarter of its body points inside a

@@ -83,7 +83,9 @@
 //! objects that still touch. And with fixed k, in the window an overlap
 //! starts (step 2), each member that was clustered in the window before takes
 //! back the velocity it had before that window's update and is predicted
-//! again from it: in that window the two clusters touched (their predicted
+//! again from it (with automatic k only a member whose velocity that update
+//! reversed, a negative dot product with the one before: see Limitations,
+//! automatic k and the clustering seed): in that window the two clusters touched (their predicted
 //! hulls meet now) and k-means' cut between them moved both centroids towards
 //! each other, so that tracking began on a velocity pointing at the other
 //! object (on `crowd` a hand tracked with the box, or the disc with a hand,
@@ -133,7 +135,8 @@
 //!    silhouette's k for the clustered tangle of the two hands, the disc and
 //!    the ellipse broke seeds 3 and 14 (0.69, 0.83). With fixed k, the members of a pair that
 //!    starts overlapping take back their last clustered window's velocity
-//!    update and are predicted again ("Velocity" above).
+//!    update and are predicted again ("Velocity" above); with automatic k
+//!    those whose update reversed their velocity.
 //!
 //!    *Seen apart* (after noise removal): a tracked group whose points (those
 //!    step 3 gave it) held two or more linked components (step 4) of at least
@@ -940,18 +943,24 @@
 //!   `evtrack run --scene` does; `evtrack run FILE` and the tests take 0. With fixed k the seed changes little
 //!   (`crowd` 120 frames, k = 5, 32 seeds: 0.9381, MOTA 0.984, 5 ids on all,
 //!   with either), nor on `cars` with automatic k (24 seeds: 0.9845 either way);
-//!   `crowd` with automatic k: 0.9383, MOTA 0.982, 5 ids on all 32 with the
-//!   scene's seed, 0.9374, MOTA 0.980, 6 ids on seed 2 with seed 0 (190
-//!   frames, 16 seeds: 0.9414, the same seed; 0.9434 with the scene's). Seed 2
-//!   (0.904): the box touched a hand at window 78, the cut between them moved
+//!   `crowd` with automatic k: 0.9384, MOTA 0.982, 5 ids on all 32 with
+//!   either. Seed 2 with seed 0 (0.904 until the rule below): the box touched a hand at window 78, the cut between them moved
 //!   its centroid onto the hand's fingers, its velocity turned from (-60, -26)
 //!   to (49, 36) px/s, and tracked with the hand and the ellipse from window 79
 //!   its track followed the fingers; the box took a new id at window 87.
 //!   Fixed k's rule for that window (an overlap's members take back their
-//!   velocity of before it, "Velocity" above) applied to automatic k too:
-//!   seed 2 mended (0.9403, 5 ids), but seed 7 0.9388 -> 0.9306 (label id
-//!   switches 1 -> 5), seed 16 0.9381 -> 0.9334, MOTA 0.980 -> 0.978 over the
-//!   32 (0.982 -> 0.981 with the scene's seed): not kept. (Seed 5 failed as well
+//!   velocity of before it, "Velocity" above) applied to every member with
+//!   automatic k too: seed 2 mended (0.9403, 5 ids), but seed 7 0.9388 ->
+//!   0.9306 (label id switches 1 -> 5), seed 16 0.9381 -> 0.9334, MOTA 0.980
+//!   -> 0.978 over the 32 (0.982 -> 0.981 with the scene's seed): not kept.
+//!   Kept: with automatic k only a member whose update in that window reversed
+//!   its velocity takes it back; seed 2 0.9044 -> 0.9393, 5 ids (all 32
+//!   seeds now, with either clustering seed: 0.9384, MOTA 0.982 both), the
+//!   scene's seed changed on seed 7 only (0.9370 -> 0.9381); 190 frames seed 2
+//!   0.9034 -> 0.9440 (18 seeds 0.9416 -> 0.9439, 5 ids on all; 16 with the
+//!   scene's seed 0.9434 -> 0.9435); `cars` automatic k (32 seeds), `crowd`
+//!   with BIRCH, the held-out `crowd` seeds, the street and DVXplorer
+//!   recordings unchanged; fixed k unchanged by construction. (Seed 5 failed as well
 //!   until the body points' clause of the scattered-cluster test, step 4: at
 //!   window 74 the disc's top was dropped as noise and the disc's track took
 //!   the palm of the hand it touched; not updating the velocity at such a

@@ -719,21 +719,30 @@ impl Tracker {
             new_pairs.retain(|(a, b), _| ids.contains(a) && ids.contains(b));
             overlaps.retain(|o| ids.contains(&o.a) && ids.contains(&o.b));
         }
-        // An overlap starting this window (fixed k): in the window before, the two clusters
-        // touched (their predicted hulls meet now), and the cut k-means made between them moved
-        // both centroids towards each other, so that window's displacement is no measurement of
-        // their motion: each member clustered then takes back the velocity it had before it, and
-        // is predicted again from it.
-        if fixed_k {
-            for i in 0..n_tr {
-                let t = &self.tracks[i];
-                let starts =
-                    || new_pairs.keys().any(|&(a, b)| (a == t.id || b == t.id) && !self.pairs.contains_key(&(a, b)));
-                if in_group[i] && t.mode == TrackMode::Clustering && t.before.samples() > 0 && starts() {
-                    let t = &mut self.tracks[i];
-                    t.velocity = t.before;
-                    pred[i] = t.predicted(dt);
-                }
+        // An overlap starting this window: in the window before, the two clusters touched (their
+        // predicted hulls meet now), and the cut k-means made between them moved both centroids
+        // towards each other, so that window's displacement is no measurement of their motion:
+        // each member clustered then takes back the velocity it had before it, and is predicted
+        // again from it. With automatic k only a member whose update there reversed its velocity
+        // (a negative dot product with the one before): there every member taking it back lost
+        // more than it mended (crate docs, Limitations).
+        for i in 0..n_tr {
+            let t = &self.tracks[i];
+            let starts =
+                || new_pairs.keys().any(|&(a, b)| (a == t.id || b == t.id) && !self.pairs.contains_key(&(a, b)));
+            let reversed = || {
+                let (v, b) = (t.velocity.get(), t.before.get());
+                v[0] * b[0] + v[1] * b[1] < 0.0
+            };
+            if in_group[i]
+                && t.mode == TrackMode::Clustering
+                && t.before.samples() > 0
+                && starts()
+                && (fixed_k || reversed())
+            {
+                let t = &mut self.tracks[i];
+                t.velocity = t.before;
+                pred[i] = t.predicted(dt);
             }
         }
         self.pairs = new_pairs;
