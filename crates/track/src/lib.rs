@@ -718,7 +718,11 @@
 //!    first window is lost, 0.14 % a seed; on seed 2 the run parts later, when
 //!    a hand and the box cross, -11 %, on seed 8 +2 %); `cars` (8 seeds, each
 //!    car entering once) accuracy 0.9765 -> 0.9721, MOTA 0.937
-//!    -> 0.920; `hands` unchanged. So it is off by default (per-event accuracy,
+//!    -> 0.920; `hands` unchanged. Measured again once `crowd` had 5 ids on all
+//!    32 seeds (120 frames, clustering seed 0): `crowd` 0.9384 -> 0.9383, MOTA
+//!    0.982 -> 0.981, `cars` (24 seeds) 0.9845 -> 0.9824, MOTA 0.958 -> 0.951;
+//!    it drops the held-out `crowd` seed 38's one-window clump (6 -> 5 ids),
+//!    not BIRCH's seed 1 ghost (seen in two windows). So it is off by default (per-event accuracy,
 //!    the paper's measure, decides the defaults) and there for a count of
 //!    objects. With fixed k the slots bound the tracks, and it does not apply.
 //!    *Born touching* (automatic k, whatever `confirm_windows`): a track started
