@@ -609,7 +609,7 @@ impl Tracker {
     ) -> Frame<'f, 'w> {
         let p = &self.params;
         let stray = p.stray_px.unwrap_or(DEFAULT_STRAY_PX);
-        let fixed_k = matches!(p.clusters, ClusterCount::Fixed(_));
+        let fixed_k = self.k_total().is_some();
         Frame {
             w: *w,
             grid,
@@ -629,6 +629,7 @@ impl Tracker {
             managed: p.approach == Approach::Hybrid || !fixed_k,
             fragments: p.approach == Approach::Hybrid && p.fragment_link_px > 0,
             link: p.fragment_link_px as usize,
+            has_body: p.body_neighbours > 0,
             min_part: p.part_min_points as usize,
             buffer: p.hull_buffer,
             comp: std::cell::OnceCell::new(),
@@ -642,7 +643,7 @@ impl Tracker {
     /// predicted again from it).
     fn overlap_groups(&mut self, pred: &mut [([f64; 2], Hull)], dt: f64) -> Groups {
         let n_tr = self.tracks.len();
-        let fixed_k = matches!(self.params.clusters, ClusterCount::Fixed(_));
+        let fixed_k = self.k_total().is_some();
         let mut in_group = vec![false; n_tr];
         let mut overlaps = Vec::new();
         let mut new_pairs = HashMap::new();
@@ -1002,7 +1003,7 @@ impl Tracker {
         // The fit sees the body points only (when there are at least
         // k); the others take the nearest fitted centroid's cluster.
         let mut body_pool: Vec<usize> = Vec::new();
-        if self.params.body_neighbours > 0 {
+        if fr.has_body {
             body_pool.reserve_exact(pool.len());
             body_pool.extend((0..pool.len()).filter(|&j| body[pool[j]]));
         }
@@ -1093,8 +1094,7 @@ impl Tracker {
         // points only).
         let min_adjacent = self.params.min_adjacent.unwrap_or(DEFAULT_MIN_ADJACENT);
         let bodied = |m: &[usize]| {
-            self.params.body_neighbours > 0
-                && m.iter().filter(|&&i| body[i]).take(ESTABLISHED_POINTS).count() >= ESTABLISHED_POINTS
+            fr.has_body && m.iter().filter(|&&i| body[i]).take(ESTABLISHED_POINTS).count() >= ESTABLISHED_POINTS
         };
         let mut objects: Vec<usize> = (0..k)
             .filter(|&c| {
@@ -1269,7 +1269,7 @@ impl Tracker {
             let t = free[f];
             dist(c, pred[t].0) > gate && !pred[t].1.within(c, gate) && !self.tracks[t].seen.within(c, gate)
         };
-        if m.warm_ok && matches!(self.params.clusters, ClusterCount::Auto { .. }) {
+        if m.warm_ok && !fr.fixed_k {
             // Cluster c continues track free[c], leaving or not (the leaving test of the
             // gate below measured here too: crowd with automatic k MOTA 0.47 -> 0.44),
             // unless it lies beyond the gate of it (the rest of the gate below): then
@@ -1658,9 +1658,7 @@ impl Tracker {
                 // Too few points to be an object: they stay unattributed.
                 continue;
             }
-            if managed
-                && !object_like(&fr.body_of(&mem), fr.comp(), pts, fr.grid, fr.buffer, self.params.body_neighbours > 0)
-            {
+            if managed && !object_like(&fr.body_of(&mem), fr.comp(), pts, fr.grid, fr.buffer, fr.has_body) {
                 continue;
             }
             if let Some(k) = capacity
@@ -2011,6 +2009,8 @@ struct Frame<'f, 'w> {
     /// Per point: a body point (step 4: with at least `body_neighbours` active 8-neighbours;
     /// every point with `body_neighbours = 0`).
     body: Vec<bool>,
+    /// `body_neighbours` above 0: body points are a subset (the fit's, step 4).
+    has_body: bool,
     /// Seconds since the last window with tracks (0 without one).
     dt: f64,
     /// The window's middle time (s).
