@@ -156,10 +156,38 @@ fn reference(script: &Path, labels: &Path, flags: &[&str]) -> Result<std::result
     Ok(Ok(serde_json::from_slice(&o.stdout)?))
 }
 
-/// The reference's per-stage seconds as text (`elbow 2.84, DBSCAN 4.23, k-means 0.16`).
+/// The reference's per-stage seconds as text (`elbow 2.84, DBSCAN 4.23, k-means 0.16`; with
+/// `--as-written` also its frame image, per-event labels, hulls and file output).
 fn stages_text(p: &serde_json::Value) -> String {
-    let st = |k: &str| p["stages"][k].as_f64().unwrap_or(f64::NAN);
-    format!("elbow {:.2}, DBSCAN {:.2}, k-means {:.2}", st("elbow"), st("dbscan"), st("kmeans"))
+    let names = [
+        ("image", "image"),
+        ("elbow", "elbow"),
+        ("dbscan", "DBSCAN"),
+        ("kmeans", "k-means"),
+        ("labels", "per-event labels"),
+        ("hulls", "hulls"),
+    ];
+    let mut parts: Vec<String> =
+        names.iter().filter_map(|(k, name)| p["stages"][k].as_f64().map(|s| format!("{name} {s:.2}"))).collect();
+    if let Some(s) = p["file_output_seconds"].as_f64() {
+        parts.push(format!("(CSV files {s:.2})"));
+    }
+    parts.join(", ")
+}
+
+/// A reference run's milliseconds per window, without (`false`) or with (`true`) its file
+/// output (`--as-written` only; NaN for a run that failed or has none).
+fn ref_ms(r: &std::result::Result<serde_json::Value, String>, with_files: bool) -> f64 {
+    let Ok(p) = r else { return f64::NAN };
+    let w = p["windows"].as_f64().unwrap_or(f64::NAN);
+    let s = p["seconds"].as_f64().unwrap_or(f64::NAN)
+        + if with_files { p["file_output_seconds"].as_f64().unwrap_or(f64::NAN) } else { 0.0 };
+    1000.0 * s / w
+}
+
+/// A table row of a reference run (`cols` columns after its name), or the line of its failure.
+fn failed_row(name: &str, e: &str, cols: usize) -> String {
+    format!("| {name} | failed: {} |{}", e.lines().last().unwrap_or(""), " |".repeat(cols - 1))
 }
 
 /// evtrack's side of the anchors' case (see [`anchors_case`]): its per-run seconds on one core
@@ -167,6 +195,8 @@ fn stages_text(p: &serde_json::Value) -> String {
 struct AnchorsRun {
     one: f64,
     many: f64,
+    /// one core, labels.csv written during the run as `evtrack run` does (synced, renamed)
+    one_streamed: f64,
     threads: usize,
     events: usize,
     windows: usize,
@@ -190,8 +220,9 @@ fn anchors_evtrack(dir: &Path, threads: usize, rec: &evtrack_core::Recording) ->
     let out = out.context("the runs")?;
     let many = best_of(|| Ok(run(rec, &PipelineConfig { threads, ..cfg.clone() })?.timings.total_s))?;
     let labels = dir.join("cars_33ms_labels.csv");
+    let (one_streamed, _) = best_streamed(rec, &cfg, &labels)?;
     write_labels(&labels, out.label_rows_iter(rec))?;
-    Ok(AnchorsRun { one, many, threads, events: rec.events().len(), windows: out.windows.len(), labels })
+    Ok(AnchorsRun { one, many, one_streamed, threads, events: rec.events().len(), windows: out.windows.len(), labels })
 }
 
 /// The built-in scene `name` at its default size, simulated with seed [`SEED`].
@@ -251,65 +282,109 @@ fn automatic_k(md: &mut String, cars: &evtrack_core::Recording) -> Result<()> {
     Ok(())
 }
 
-/// The hands scene side by side: the scikit-learn reference on one core and with its default
-/// thread pools (`runs`), against evtrack's pipeline on one core (`one_s`) and with its `threads`
-/// (`many_s`); the ratios one core against one core, and each on the whole machine as it runs by
-/// default; and stage for stage on one core (evtrack's framing, noise removal and clustering:
-/// the stages the reference times).
+/// evtrack's side of a side-by-side comparison: seconds on one core (`one`), with `threads`
+/// (`many`), and on one core writing labels.csv as `evtrack run` does (`one_streamed`); and the
+/// number of windows.
+struct EvtrackSide {
+    one: f64,
+    many: f64,
+    one_streamed: f64,
+    threads: u64,
+    windows: f64,
+}
+
+impl EvtrackSide {
+    fn ms(&self, s: f64) -> f64 {
+        1000.0 * s / self.windows
+    }
+}
+
+/// The two comparisons' paragraph under a side-by-side table: against the paper's main.py as
+/// written (`written`) on one core, without and with the file output on both sides; against the
+/// three stages done efficiently (`one`, `pooled`: one core and the default thread pools).
+fn ratios_text(
+    written: &std::result::Result<serde_json::Value, String>,
+    one: &std::result::Result<serde_json::Value, String>,
+    pooled: &std::result::Result<serde_json::Value, String>,
+    e: &EvtrackSide,
+) -> String {
+    let t = e.threads;
+    format!(
+        "Against the paper's implementation (main.py's steps as it does them, on one core), evtrack on one core \
+         is **{:.0}x** faster per window; with the file output on both sides (main.py's CSV file per frame, \
+         left in the page cache; evtrack's labels.csv written during the run, synced to the disk and renamed, \
+         {:.3} ms per window) **{:.0}x**. \
+         Against the paper's method done efficiently (the elbow, DBSCAN and k-means fitted once, then \
+         `predict`: the stricter comparison), on one core **{:.0}x**; on the whole machine, each as it runs by \
+         default (evtrack's {t} threads, the reference's thread pools), **{:.0}x**; evtrack's {t} threads \
+         against the one-core reference, {:.0}x.\n",
+        ref_ms(written, false) / e.ms(e.one),
+        e.ms(e.one_streamed),
+        ref_ms(written, true) / e.ms(e.one_streamed),
+        ref_ms(one, false) / e.ms(e.one),
+        ref_ms(pooled, false) / e.ms(e.many),
+        ref_ms(one, false) / e.ms(e.many),
+    )
+}
+
+/// The hands scene side by side: the reference script as main.py is written (one core), and the
+/// three stages done efficiently on one core and with its default thread pools (`runs`), against
+/// evtrack's pipeline (`e`); the ratios (see [`ratios_text`]); and stage for stage on one core
+/// (evtrack's framing, noise removal and clustering: the stages the efficient reference times).
 fn hands_side_by_side(
     md: &mut String,
-    runs: [&std::result::Result<serde_json::Value, String>; 2],
+    runs: [&std::result::Result<serde_json::Value, String>; 3],
     n: usize,
-    windows: f64,
-    [one_s, many_s]: [f64; 2],
+    e: &EvtrackSide,
     [framing_s, denoise_s, clustering_s]: [f64; 3],
-    threads: u64,
 ) {
     let _ = writeln!(
         md,
         "## Side by side: the paper's pipeline in scikit-learn + kneed\n\n\
-         `xtask/python/reference_pipeline.py` on the same events (12-NN elbow with kneed, DBSCAN min_samples 10 \
-         keeping core points, k-means fitted once then `predict`; file reading excluded), with `--one-core` (the \
-         process on one CPU, its thread pools of one thread) and as it runs by default (numpy's and \
-         scikit-learn's thread pools on every core):\n\n\
+         `xtask/python/reference_pipeline.py` on the same events (file reading excluded), in two forms. \
+         `--as-written`: every step the paper's public main.py takes per frame, the way it takes them (the \
+         frame image set event by event in a Python loop; the 12-NN elbow with kneed; DBSCAN min_samples 10 \
+         keeping core points; its two k-means models, one re-fitted with n_init 10 every frame, one fitted on \
+         the first and `predict` after; per-event labels by a mask over the frame's events for every labelled \
+         pixel; scipy's convex hulls; a CSV file per frame, timed apart; its OpenCV display left out). Without \
+         it: the paper's method done efficiently, the three stages only (the elbow, DBSCAN, k-means fitted \
+         once then `predict`). `--one-core`: the process on one CPU, its thread pools of one thread; else as \
+         it runs by default (numpy's and scikit-learn's thread pools on every core).\n\n\
          | | seconds | ms per window | M events/s | stages (s) |\n|---|---|---|---|---|"
     );
-    let mut ms = [f64::NAN; 2];
-    for ((name, r), m) in
-        ["scikit-learn reference, one core", "scikit-learn reference, default threads"].iter().zip(runs).zip(&mut ms)
-    {
+    let names = [
+        "main.py as written, one core",
+        "three stages efficiently, one core",
+        "three stages efficiently, default threads",
+    ];
+    for (name, r) in names.iter().zip(runs) {
         match r {
             Ok(p) => {
                 let ps = p["seconds"].as_f64().unwrap_or(f64::NAN);
-                *m = p["ms_per_window"].as_f64().unwrap_or(f64::NAN);
-                let _ =
-                    writeln!(md, "| {name} | {ps:.2} | {:.2} | {:.3} | {} |", *m, n as f64 / ps / 1e6, stages_text(p));
+                let _ = writeln!(
+                    md,
+                    "| {name} | {ps:.2} | {:.2} | {:.3} | {} |",
+                    ref_ms(r, false),
+                    n as f64 / ps / 1e6,
+                    stages_text(p)
+                );
             }
-            Err(e) => {
-                let _ = writeln!(md, "| {name} | failed: {} | | | |", e.lines().last().unwrap_or(""));
+            Err(err) => {
+                let _ = writeln!(md, "{}", failed_row(name, err, 4));
             }
         }
     }
-    let per_window = |s: f64| 1000.0 * s / windows;
-    for (name, s) in [("evtrack, one core".to_string(), one_s), (format!("evtrack, {threads} threads"), many_s)] {
-        let _ = writeln!(md, "| {name} | {s:.3} | {:.3} | {:.1} | |", per_window(s), n as f64 / s / 1e6);
+    for (name, s) in [("evtrack, one core".to_string(), e.one), (format!("evtrack, {} threads", e.threads), e.many)] {
+        let _ = writeln!(md, "| {name} | {s:.3} | {:.3} | {:.1} | |", e.ms(s), n as f64 / s / 1e6);
     }
-    let _ = writeln!(
-        md,
-        "\nPer window, evtrack on one core is **{:.0}x** faster than the reference on one core (like for like on \
-         one core); on the whole machine, each as it runs by default (evtrack's {threads} threads, the reference's \
-         thread pools), **{:.0}x**; evtrack's {threads} threads against the one-core reference, {:.0}x.\n",
-        ms[0] / per_window(one_s),
-        ms[1] / per_window(many_s),
-        ms[0] / per_window(many_s),
-    );
-    if let Ok(p) = runs[0] {
+    let _ = writeln!(md, "\n{}", ratios_text(runs[0], runs[1], runs[2], e));
+    if let Ok(p) = runs[1] {
         let st = |k: &str| p["stages"][k].as_f64().unwrap_or(f64::NAN);
         let (elbow_dbscan, kmeans) = (st("elbow") + st("dbscan"), st("kmeans"));
         let _ = writeln!(
             md,
-            "Stage for stage on one core (the reference times only its elbow, DBSCAN and k-means; evtrack's \
-             totals above also hold its hulls, overlaps, tracking and per-event labels): noise removal \
+            "Stage for stage on one core (the efficient reference times only its elbow, DBSCAN and k-means; \
+             evtrack's totals above also hold its hulls, overlaps, tracking and per-event labels): noise removal \
              {elbow_dbscan:.2} s against {denoise_s:.3} s (**{:.0}x**), clustering {kmeans:.2} s against \
              {clustering_s:.3} s ({:.0}x), the three against evtrack's framing, noise removal and clustering \
              ({:.3} s) {:.0}x.\n",
@@ -323,66 +398,66 @@ fn hands_side_by_side(
 
 /// The anchors' baseline case side by side: 33 ms windows of about 5k events on a DAVIS346 (the
 /// `cars` scene), evtrack ([`anchors_evtrack`]) on one core and with its threads against the
-/// scikit-learn reference on the same windows on one core and with its default thread pools,
-/// and the reference re-fitting k-means every frame (as the anchors' timing did).
+/// reference script on the same windows: as main.py is written, and the three stages efficiently
+/// on one core, with its default thread pools, and re-fitting k-means every frame (as the
+/// anchors' timing did).
 fn anchors_case(md: &mut String, script: &Path, a: &AnchorsRun) -> Result<()> {
     eprintln!("bench: the anchors' case, the scikit-learn reference");
-    let AnchorsRun { one, many, threads, events: n, windows: w, ref labels } = *a;
+    let AnchorsRun { one, many, one_streamed, threads, events: n, windows: w, ref labels } = *a;
     let runs = [
-        ("one core", reference(script, labels, &["--one-core"])?),
-        ("default threads", reference(script, labels, &[])?),
-        ("one core, k-means re-fitted every frame", reference(script, labels, &["--one-core", "--refit"])?),
+        ("main.py as written, one core", reference(script, labels, &["--one-core", "--as-written"])?),
+        ("three stages efficiently, one core", reference(script, labels, &["--one-core"])?),
+        ("three stages efficiently, default threads", reference(script, labels, &[])?),
+        (
+            "three stages, one core, k-means re-fitted every frame",
+            reference(script, labels, &["--one-core", "--refit"])?,
+        ),
     ];
-    let per_window = |s: f64| 1000.0 * s / w as f64;
+    let e = EvtrackSide { one, many, one_streamed, threads: threads as u64, windows: w as f64 };
     let _ = writeln!(
         md,
         "\n## The anchors' case: 33 ms windows of about 5k events\n\n`../shared/docs/anchors.md` quotes the paper's \
-         code at about 79 ms per 33 ms window of about 5k events (k-means with n_init 10 re-fitted every frame). \
-         The `cars` scene (346 x 260, seed {SEED}) cut into 33 ms windows gives {w} windows of {:.0} events on \
-         average. evtrack, default pipeline: **{:.2} ms** per window on one core ({:.1} M events/s), **{:.2} ms** \
-         with {threads} threads. The reference script on the same windows:\n\n\
+         code at about 79 ms per 33 ms window of about 5k events (elbow 30, DBSCAN 29, k-means with n_init 10 \
+         re-fitted every frame 20). The `cars` scene (346 x 260, seed {SEED}) cut into 33 ms windows gives {w} \
+         windows of {:.0} events on average. evtrack, default pipeline: **{:.2} ms** per window on one core \
+         ({:.1} M events/s), **{:.2} ms** with {threads} threads. The reference script on the same windows:\n\n\
          | reference run | ms per window | stages (s) | evtrack one core is | evtrack with {threads} threads is |\n\
          |---|---|---|---|---|",
         n as f64 / w as f64,
-        per_window(one),
+        e.ms(one),
         n as f64 / one / 1e6,
-        per_window(many),
+        e.ms(many),
     );
     for (name, r) in &runs {
         match r {
             Ok(p) => {
-                let pw = p["ms_per_window"].as_f64().unwrap_or(f64::NAN);
+                let pw = ref_ms(r, false);
                 let _ = writeln!(
                     md,
                     "| {name} | {pw:.1} | {} | {:.0}x faster | {:.0}x faster |",
                     stages_text(p),
-                    pw / per_window(one),
-                    pw / per_window(many)
+                    pw / e.ms(one),
+                    pw / e.ms(many)
                 );
             }
-            Err(e) => {
-                let _ = writeln!(md, "| {name} | failed: {} | | | |", e.lines().last().unwrap_or(""));
+            Err(err) => {
+                let _ = writeln!(md, "{}", failed_row(name, err, 4));
             }
         }
     }
-    // how the reference's own thread pools changed its k-means, from the first two runs
+    // how the reference's own thread pools changed its k-means, from the efficient runs
     let kmeans = |r: &std::result::Result<serde_json::Value, String>| {
         r.as_ref().ok().and_then(|p| p["stages"]["kmeans"].as_f64())
     };
-    let pools = match (kmeans(&runs[0].1), kmeans(&runs[1].1)) {
+    let pools = match (kmeans(&runs[1].1), kmeans(&runs[2].1)) {
         (Some(one), Some(pooled)) => format!(
-            " With its default thread pools the reference's k-means took {pooled:.2} s against {one:.2} s on one \
-             core ({}).",
+            " With its default thread pools the efficient reference's k-means took {pooled:.2} s against {one:.2} \
+             s on one core ({}).",
             if pooled > one { "slower" } else { "faster" }
         ),
         _ => String::new(),
     };
-    let _ = writeln!(
-        md,
-        "\nLike for like on one core: the first row's one-core column (the reference's own k-means: fitted \
-         once, then `predict`). On the whole machine, each as it runs by default: the second row's last \
-         column.{pools}\n"
-    );
+    let _ = writeln!(md, "\n{}{pools}\n", ratios_text(&runs[0].1, &runs[1].1, &runs[2].1, &e).trim_end());
     Ok(())
 }
 
@@ -507,7 +582,8 @@ pub fn main(args: &[String], root: &Path) -> Result<()> {
     let _ = writeln!(
         md,
         "Targets (issue 7): at least 12 M events/s (a DAVIS346's peak rate) and at least 100x faster per window \
-         than the paper's Python (about 79 ms per 5k-event window on this machine, `../shared/docs/anchors.md`).\n"
+         than the paper's Python (about 79 ms per 5k-event window on this machine, `../shared/docs/anchors.md`; \
+         measured side by side below, as main.py is written and as the three stages done efficiently).\n"
     );
 
     // evtrack's side of the anchors' case, before any reference run (see anchors_evtrack)
@@ -523,11 +599,18 @@ pub fn main(args: &[String], root: &Path) -> Result<()> {
         .unwrap_or(false);
     if py_ok {
         eprintln!("bench: running the scikit-learn reference pipeline (this takes a while)");
+        let written = reference(&script, &gt, &["--one-core", "--as-written"])?;
         let one = reference(&script, &gt, &["--one-core"])?;
         let pooled = reference(&script, &gt, &[])?;
         let stages = [f("framing_s"), f("denoise_s"), f("clustering_s")];
-        let threads = j["threads"].as_u64().unwrap_or(0);
-        hands_side_by_side(&mut md, [&one, &pooled], n, windows, [pipeline_s, threaded_s], stages, threads);
+        let e = EvtrackSide {
+            one: pipeline_s,
+            many: threaded_s,
+            one_streamed: f("streamed_1_s"),
+            threads: j["threads"].as_u64().unwrap_or(0),
+            windows,
+        };
+        hands_side_by_side(&mut md, [&written, &one, &pooled], n, &e, stages);
         anchors_case(&mut md, &script, &anchors)?;
     } else {
         let msg = "Python with scikit-learn, kneed and numpy is not available: the side-by-side comparison was \
