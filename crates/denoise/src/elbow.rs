@@ -9,11 +9,44 @@ use crate::knn::{knn_pixels_into, knn_points};
 /// How each point's `k` neighbour distances become one value of the curve.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum CurveKind {
-    /// Mean of the `k` sorted distances (self included): the reference code.
+    /// Mean of the `k` sorted distances (self included) per point: the reference code's curve as
+    /// it is described (the code as written computes [`CurveKind::ColumnMeans`]).
     #[default]
     MeanOfK,
     /// The `k`-th distance (self included): the textbook k-distance.
     KthNeighbour,
+    /// The reference code as written (`calculate_eps_elbow_new` in the paper's `main.py`):
+    /// `np.sort(d, axis=0)[:, ::-1]` sorts every neighbour column of the `n x k` distance matrix
+    /// across the points on its own and reverses the columns, and `np.mean(d[:, 1:], axis=1)` then
+    /// drops the `k`-th neighbour's column (not the point itself: its zero column stays) and
+    /// averages the rest rank by rank. Value `i` of the curve is the mean over `j = 0..k-1`
+    /// (self first) of the `i`-th smallest distance to the `j`-th neighbour: one number per rank,
+    /// mixing the distances of different points, ascending as it comes. numpy's summation order
+    /// (columns `k - 2` down to 0, pairwise), so the values are bit-identical to the reference's.
+    /// A completely filled region gives `(0 + 4 + 4 sqrt 2 + 2 x 2) / 11 = 1.24` px where
+    /// [`CurveKind::MeanOfK`] gives 1.30 (the paper's text describes the per-point mean; the
+    /// code computes this). With one point (`k` capped at 1) the curve is `[0]`.
+    ColumnMeans,
+}
+
+impl CurveKind {
+    /// Every kind, in the order of [`CurveKind::elbow_name`]'s list.
+    pub const ALL: [CurveKind; 3] = [CurveKind::MeanOfK, CurveKind::KthNeighbour, CurveKind::ColumnMeans];
+
+    /// The name of the elbow eps with this curve in configurations and on command lines:
+    /// `elbow` (the mean), `elbow-kth` or `elbow-columns`.
+    pub fn elbow_name(self) -> &'static str {
+        match self {
+            CurveKind::MeanOfK => "elbow",
+            CurveKind::KthNeighbour => "elbow-kth",
+            CurveKind::ColumnMeans => "elbow-columns",
+        }
+    }
+
+    /// The kind whose [`CurveKind::elbow_name`] is `name`.
+    pub fn from_elbow_name(name: &str) -> Option<CurveKind> {
+        CurveKind::ALL.into_iter().find(|k| k.elbow_name() == name)
+    }
 }
 
 /// Parameters of the elbow rule (defaults: the reference code's).
@@ -21,7 +54,8 @@ pub enum CurveKind {
 pub struct ElbowParams {
     /// Neighbours per point, the point itself included (reference: 12). At least 2.
     pub k: usize,
-    /// Curve kind (reference: [`CurveKind::MeanOfK`]).
+    /// Curve kind (default [`CurveKind::MeanOfK`]; the reference code as written:
+    /// [`CurveKind::ColumnMeans`]).
     pub curve: CurveKind,
     /// Kneedle sensitivity `S` (reference: 1.0). Finite and `>= 0`.
     pub sensitivity: f64,
@@ -183,8 +217,32 @@ fn reduce(knn: &[f64], k: usize, kind: CurveKind) -> Vec<f64> {
     let curve: Vec<f64> = match kind {
         CurveKind::MeanOfK => knn.chunks_exact(k).map(|c| numpy_sum(c) / k as f64).collect(),
         CurveKind::KthNeighbour => knn.chunks_exact(k).map(|c| c[k - 1]).collect(),
+        CurveKind::ColumnMeans => {
+            let columns = (0..k.saturating_sub(1))
+                .map(|j| sort_curve(knn.chunks_exact(k).map(|c| c[j]).collect()))
+                .collect::<Vec<_>>();
+            return column_means(&columns, knn.len() / k);
+        }
     };
     sort_curve(curve)
+}
+
+/// [`CurveKind::ColumnMeans`] from the sorted neighbour columns `columns` (`k - 1` of them, the
+/// point itself first, each `n` long): per rank the mean of the columns' values in numpy's order
+/// (the last column first); `n` zeros without columns (`k = 1`).
+fn column_means(columns: &[Vec<f64>], n: usize) -> Vec<f64> {
+    if columns.is_empty() {
+        return vec![0.0; n];
+    }
+    let mut row = vec![0.0; columns.len()];
+    (0..n)
+        .map(|i| {
+            for (r, c) in row.iter_mut().zip(columns.iter().rev()) {
+                *r = c[i];
+            }
+            numpy_sum(&row) / columns.len() as f64
+        })
+        .collect()
 }
 
 /// Sorts a curve of non-negative values ascending: their IEEE bit patterns order as the values do,
@@ -257,11 +315,25 @@ fn reduce_sq(near: NearRows<'_>, kind: CurveKind) -> Vec<f64> {
                 (numpy_sum(&buf) / k as f64).to_bits()
             }
             CurveKind::KthNeighbour => root(c[k - 1]).to_bits(),
+            CurveKind::ColumnMeans => unreachable!("the column curve is reduced by columns"),
         }
     };
     let mut count = vec![0u32; near.rows.len() / k];
     for &r in near.row_of {
         count[r as usize] += 1;
+    }
+    if kind == CurveKind::ColumnMeans {
+        // each column's values over the pixels: a row's distance once per pixel that has the row
+        // (sorted as squared distances, which order as their roots do)
+        let columns: Vec<Vec<f64>> = (0..k - 1)
+            .map(|j| {
+                let mut runs: Vec<(u64, u32)> =
+                    near.rows.chunks_exact(k).zip(&count).filter(|&(_, &m)| m > 0).map(|(c, &m)| (c[j], m)).collect();
+                runs.sort_unstable();
+                runs.iter().flat_map(|&(d2, m)| std::iter::repeat_n(root(d2), m as usize)).collect()
+            })
+            .collect();
+        return column_means(&columns, near.row_of.len());
     }
     // rows of one pixel: their values, sorted; shared rows: (value, pixels), sorted
     let mut bits: Vec<u64> = Vec::with_capacity(count.len());
@@ -410,10 +482,12 @@ pub fn k_distance_curve<const D: usize>(points: &[[f64; D]], k: usize, kind: Cur
 /// itself included (so the first distance is 0, as with scikit-learn's
 /// `NearestNeighbors(n_neighbors=k).fit(X).kneighbors(X)`); reduced per point to one number, then
 /// sorted ascending:
-/// - [`CurveKind::MeanOfK`] (the reference code): the mean of the `k` distances (numpy's summation
-///   order, so the values are bit-identical to `distances.mean(axis=1)`);
+/// - [`CurveKind::MeanOfK`] (the reference code as described): the mean of the `k` distances
+///   (numpy's summation order, so the values are bit-identical to `distances.mean(axis=1)`);
 /// - [`CurveKind::KthNeighbour`] (the textbook k-distance): the `k`-th distance (self counted, so
-///   the distance to the `(k-1)`-th other point).
+///   the distance to the `(k-1)`-th other point);
+/// - [`CurveKind::ColumnMeans`] (the reference code as written): every neighbour column sorted on
+///   its own and the first `k - 1` averaged rank by rank (see there; no sort of per-point values).
 ///
 /// The knee is Kneedle as kneed computes it ([`kneedle_convex_increasing`]). Fallback rule (every
 /// window reports which applied): let `cap` be the curve's `cap_percentile`-th percentile (numpy's
@@ -468,6 +542,25 @@ mod tests {
         assert!((percentile_sorted(&a, 90.0) - 3.7).abs() < 1e-15);
         assert_eq!(percentile_sorted(&a, 100.0), 4.0);
         assert_eq!(percentile_sorted(&[5.0], 40.0), 5.0);
+    }
+
+    /// The reference code's column curve on a filled region: its low end is the interior's
+    /// `(0 + 4 + 4 sqrt 2 + 2 x 2) / 11` (the 12th neighbour's column dropped, the zero kept),
+    /// below the per-point mean's `(0 + 4 + 4 sqrt 2 + 3 x 2) / 12`; the curve ascends; one pixel
+    /// gives `[0]`; pixel rows and points agree.
+    #[test]
+    fn column_curve_of_a_filled_region() {
+        let px: Vec<[u16; 2]> = (0..30 * 30).map(|i| [(100 + i % 30) as u16, (50 + i / 30) as u16]).collect();
+        let cols = k_distance_curve_pixels(&px, 12, CurveKind::ColumnMeans);
+        let mean = k_distance_curve_pixels(&px, 12, CurveKind::MeanOfK);
+        let s2 = 2f64.sqrt();
+        assert!((cols[0] - (8.0 + 4.0 * s2) / 11.0).abs() < 1e-12, "{}", cols[0]);
+        assert!((mean[0] - (10.0 + 4.0 * s2) / 12.0).abs() < 1e-12, "{}", mean[0]);
+        assert!(cols.windows(2).all(|w| w[0] <= w[1]));
+        assert_eq!(cols.len(), px.len());
+        let pts: Vec<[f64; 2]> = px.iter().map(|p| [p[0] as f64, p[1] as f64]).collect();
+        assert_eq!(k_distance_curve(&pts, 12, CurveKind::ColumnMeans), cols);
+        assert_eq!(k_distance_curve_pixels(&[[3, 4]], 12, CurveKind::ColumnMeans), vec![0.0]);
     }
 
     /// The pixel curve (squared lattice distances, rooted by table, summed by the fixed-size fast

@@ -11,7 +11,10 @@
 //!   paper drops DBSCAN noise, the reference code keeps core points only ([`Keep`]). Every window
 //!   reports its eps and fallback ([`WindowReport`]). Callers that need only which pixels survive
 //!   get the same decisions faster, without the clusters ([`ValidDbscanParams::keep_pixels`],
-//!   [`PixelKeep`]).
+//!   [`PixelKeep`]). The elbow's curve ([`CurveKind`]) is the per-point mean of the 12 nearest
+//!   distances (the default, as the paper describes the reference), the 12th nearest, or the
+//!   reference code's curve as written ([`CurveKind::ColumnMeans`]: with no cap and no lattice
+//!   floor, the eps of the paper's `main.py` to the bit).
 //! - **Streaming filters** with one protocol ([`EventFilter`]): the background-activity filter
 //!   ([`BackgroundActivityFilter`]), its k-support generalisation, the spatio-temporal correlation
 //!   filter ([`StcfFilter`]), the refractory filter ([`RefractoryFilter`]) and the hot-pixel filter

@@ -1,5 +1,6 @@
 //! The k-distance curves and knees against scikit-learn + Python kneed
-//! (fixtures/denoise/kneed_curves.json, written by fixtures/denoise/gen_kneed.py).
+//! (fixtures/denoise/kneed_curves.json, written by fixtures/denoise/gen_kneed.py): the mean and
+//! k-th curves, and the reference code's curve as written (`CurveKind::ColumnMeans`).
 
 use evtrack_denoise::{CurveKind, k_distance_curve, k_distance_curve_pixels, kneedle_convex_increasing};
 use serde_json::Value;
@@ -26,7 +27,9 @@ fn curves_match_sklearn_and_knees_match_kneed() {
         let flat: Vec<u16> = w["pixels"].as_array().unwrap().iter().map(|v| v.as_u64().unwrap() as u16).collect();
         let px: Vec<[u16; 2]> = flat.chunks_exact(2).map(|c| [c[0], c[1]]).collect();
         let pts: Vec<[f64; 2]> = px.iter().map(|p| [p[0] as f64, p[1] as f64]).collect();
-        for (name, kind) in [("mean", CurveKind::MeanOfK), ("kth", CurveKind::KthNeighbour)] {
+        for (name, kind) in
+            [("mean", CurveKind::MeanOfK), ("kth", CurveKind::KthNeighbour), ("columns", CurveKind::ColumnMeans)]
+        {
             let want = floats(&w[name]["curve"]);
             let got = k_distance_curve_pixels(&px, k, kind);
             assert_eq!(got, want, "window {seed} {name}: pixel curve differs from sklearn's");
