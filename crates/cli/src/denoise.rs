@@ -33,9 +33,11 @@ pub struct Args {
     /// The noise removal.
     #[arg(long, value_enum, default_value_t = Method::Dbscan, value_name = "METHOD")]
     pub method: Method,
-    /// dbscan eps: elbow (reference: mean of the 12 nearest distances), elbow-kth (12th nearest
-    /// distance) or a number of pixels. Default: elbow.
-    #[arg(long, value_name = "elbow|elbow-kth|F")]
+    /// dbscan eps: elbow (mean of the 12 nearest distances, as the paper describes the reference),
+    /// elbow-kth (12th nearest distance), elbow-columns (the reference code's curve as written:
+    /// each neighbour column sorted on its own, the 12th dropped, averaged rank by rank) or a
+    /// number of pixels. Default: elbow.
+    #[arg(long, value_name = "elbow|elbow-kth|elbow-columns|F")]
     pub eps: Option<String>,
     /// dbscan MinPts (the point itself included): a number, or 2d (2 x dimensions). Default: 10.
     #[arg(long, value_name = "N|2d")]
@@ -192,13 +194,14 @@ fn dbscan_params(args: &Args) -> anyhow::Result<DbscanParams> {
             ..Default::default()
         })
     };
-    let eps = match args.eps.as_deref().unwrap_or("elbow") {
-        "elbow" => elbow(CurveKind::MeanOfK),
-        "elbow-kth" => elbow(CurveKind::KthNeighbour),
-        s => EpsRule::Fixed(
-            s.parse().with_context(|| format!("--eps '{s}': expected elbow, elbow-kth or a number of pixels"))?,
-        ),
-    };
+    let s = args.eps.as_deref().unwrap_or("elbow");
+    let eps =
+        match CurveKind::from_elbow_name(s) {
+            Some(curve) => elbow(curve),
+            None => EpsRule::Fixed(s.parse().with_context(|| {
+                format!("--eps '{s}': expected elbow, elbow-kth, elbow-columns or a number of pixels")
+            })?),
+        };
     let min_pts = match args.min_pts.as_deref() {
         None => MinPts::Reference,
         Some("2d") => MinPts::TwiceDims,

@@ -11,9 +11,10 @@
 //!
 //! [denoise]
 //! method = "dbscan"         # dbscan (paper: drop noise) | dbscan-core (reference: core points only) | none
-//! eps = "elbow"             # elbow | a number of pixels
+//! eps = "elbow"             # elbow | elbow-kth | elbow-columns | a number of pixels
 //! min_pts = 10
 //! eps_floor = true          # eps >= 2 px for MinPts 10 (see PipelineConfig::eps_floor)
+//! cap_percentile = 90.0     # elbow: the curve's percentile capping eps, its fallback (100: no cap)
 //!
 //! [tracker]
 //! velocity_alpha = 0.5
@@ -47,7 +48,7 @@ use std::str::FromStr;
 
 use evtrack_cluster::{Algorithm, ClusterParams};
 use evtrack_core::WindowRule;
-use evtrack_denoise::{DbscanParams, EpsRule, Keep, MinPts};
+use evtrack_denoise::{CurveKind, DbscanParams, ElbowParams, EpsRule, Keep, MinPts};
 use serde::{Deserialize, Serialize};
 
 use crate::TrackError;
@@ -255,12 +256,18 @@ fn string_or_integer<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<St
 pub struct DenoiseFile {
     /// `dbscan`, `dbscan-core` or `none`.
     pub method: Option<String>,
-    /// `elbow` or a number of pixels.
+    /// `elbow` (the per-point mean of the 12 nearest distances), `elbow-kth` (the 12th nearest),
+    /// `elbow-columns` (the reference code's curve as written,
+    /// [`evtrack_denoise::CurveKind::ColumnMeans`]) or a number of pixels.
     pub eps: Option<toml::Value>,
     /// DBSCAN MinPts (the point itself counted); absent: the reference's 10.
     pub min_pts: Option<usize>,
     /// Keep eps at least the grid floor (see [`PipelineConfig::eps_floor`]).
     pub eps_floor: Option<bool>,
+    /// With an elbow eps: the percentile of the curve that caps eps and is its fallback
+    /// ([`evtrack_denoise::ElbowParams::cap_percentile`], default 90); 100 caps nothing (a knee
+    /// is never above the curve's top), as in the reference code, which has no cap.
+    pub cap_percentile: Option<f64>,
 }
 
 /// The `[tracker]` table (see [`TrackerParams`]).
@@ -348,12 +355,15 @@ impl PipelineConfig {
             if let DenoiseChoice::Dbscan(p) = &mut self.denoise {
                 match &d.eps {
                     None => {}
-                    Some(toml::Value::String(s)) if s == "elbow" => p.eps = EpsRule::default(),
+                    Some(toml::Value::String(s)) if let Some(curve) = CurveKind::from_elbow_name(s) => {
+                        p.eps = EpsRule::Elbow(ElbowParams { curve, ..ElbowParams::default() });
+                    }
                     Some(toml::Value::Float(v)) => p.eps = EpsRule::Fixed(*v),
                     Some(toml::Value::Integer(v)) => p.eps = EpsRule::Fixed(*v as f64),
                     Some(v) => {
                         return Err(TrackError::Config(format!(
-                            "denoise.eps = {v} is invalid; expected \"elbow\" or a number of pixels"
+                            "denoise.eps = {v} is invalid; expected \"elbow\", \"elbow-kth\", \"elbow-columns\" or a \
+                             number of pixels"
                         )));
                     }
                 }
@@ -363,9 +373,24 @@ impl PipelineConfig {
                 if let Some(f) = d.eps_floor {
                     self.eps_floor = f;
                 }
+                if let Some(c) = d.cap_percentile {
+                    match &mut p.eps {
+                        EpsRule::Elbow(ep) => ep.cap_percentile = c,
+                        EpsRule::Fixed(_) => {
+                            return Err(TrackError::Config(
+                                "denoise.cap_percentile needs an elbow eps (denoise.eps = \"elbow\", \"elbow-kth\" or \
+                                 \"elbow-columns\")"
+                                    .into(),
+                            ));
+                        }
+                    }
+                }
                 p.check().map_err(|e| TrackError::Config(format!("denoise: {e}")))?;
-            } else if d.eps.is_some() || d.min_pts.is_some() || d.eps_floor.is_some() {
-                return Err(TrackError::Config("denoise.eps / denoise.min_pts need method = \"dbscan\"".into()));
+            } else if d.eps.is_some() || d.min_pts.is_some() || d.eps_floor.is_some() || d.cap_percentile.is_some() {
+                return Err(TrackError::Config(
+                    "denoise.eps / denoise.min_pts / denoise.eps_floor / denoise.cap_percentile need method = \"dbscan\""
+                        .into(),
+                ));
             }
         }
         if let Some(t) = &f.tracker {
@@ -414,11 +439,11 @@ impl PipelineConfig {
     /// `summary.json` and for writing a config back.
     pub fn to_file(&self) -> ConfigFile {
         let t = &self.tracker;
-        let (eps, min_pts) = match &self.denoise {
-            DenoiseChoice::None => (None, None),
+        let (eps, min_pts, cap_percentile) = match &self.denoise {
+            DenoiseChoice::None => (None, None, None),
             DenoiseChoice::Dbscan(p) => {
                 let eps = match p.eps {
-                    EpsRule::Elbow(_) => toml::Value::String("elbow".into()),
+                    EpsRule::Elbow(ep) => toml::Value::String(ep.curve.elbow_name().into()),
                     EpsRule::Fixed(v) => toml::Value::Float(v),
                 };
                 // (the value MinPts takes, also when it is a rule: the reference's 10, 2 x dims)
@@ -426,7 +451,11 @@ impl PipelineConfig {
                     MinPts::Given(m) => Some(m),
                     _ => p.check().ok().map(|v| v.min_pts()),
                 };
-                (Some(eps), min_pts)
+                let cap = match p.eps {
+                    EpsRule::Elbow(ep) => Some(ep.cap_percentile),
+                    EpsRule::Fixed(_) => None,
+                };
+                (Some(eps), min_pts, cap)
             }
         };
         ConfigFile {
@@ -441,6 +470,7 @@ impl PipelineConfig {
                 eps,
                 min_pts,
                 eps_floor: matches!(self.denoise, DenoiseChoice::Dbscan(_)).then_some(self.eps_floor),
+                cap_percentile,
             }),
             tracker: Some(TrackerFile {
                 velocity_alpha: Some(t.velocity_alpha),
@@ -517,6 +547,20 @@ mod tests {
         }
         assert_eq!(c.tracker.overlap_enter, 0.2);
         round_trips(&c);
+        // the elbow's curves by name, written back by name; other names refused, naming them
+        for kind in CurveKind::ALL {
+            let c = PipelineConfig::from_toml(&format!("[denoise]\neps = \"{}\"", kind.elbow_name())).unwrap();
+            match &c.denoise {
+                DenoiseChoice::Dbscan(p) => {
+                    assert!(matches!(p.eps, EpsRule::Elbow(ep) if ep.curve == kind), "{kind:?}")
+                }
+                DenoiseChoice::None => panic!("dbscan expected"),
+            }
+            assert!(c.to_toml().contains(&format!("eps = \"{}\"", kind.elbow_name())), "{kind:?}");
+            round_trips(&c);
+        }
+        let bad = PipelineConfig::from_toml("[denoise]\neps = \"knee\"").unwrap_err().to_string();
+        assert!(bad.contains("denoise.eps") && bad.contains("elbow-columns"), "{bad}");
         let d = PipelineConfig::default();
         round_trips(&d);
         // the default MinPts (the reference's rule) is written as its value
