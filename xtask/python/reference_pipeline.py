@@ -36,7 +36,10 @@ way it does them, so that the paper's implementation is timed as it runs:
 
 Left out of --as-written: main.py's OpenCV drawing and display (the GUI). Where kneed finds no knee,
 main.py would fail; both modes take the 95th percentile of the curve instead
-(counted in the output's "no_knee").
+(counted in the output's "no_knee"). --as-written also gives every window's
+eps in "eps" (null where there is no knee or fewer than 13 points): evtrack
+with `eps = "elbow-columns"`, `eps_floor = false` and `cap_percentile = 100`
+computes the same values.
 
 Input: a label CSV with header t_us,x,y,p,frame,label (the `frame` column
 gives the windows). Output: JSON on stdout with per-stage seconds.
@@ -97,6 +100,7 @@ def as_written(x, y, bounds, max_frames):
     first_frame = KMeans(n_clusters=2, random_state=0, n_init=10)
     fitted = False
     windows = events = no_knee = 0
+    eps_per_window = []
     for i in range(len(bounds) - 1):
         if max_frames is not None and windows >= max_frames:
             break
@@ -114,11 +118,13 @@ def as_written(x, y, bounds, max_frames):
         t1 = time.perf_counter()
         stages["image"] += t1 - t0
         if len(pts) < 13:
+            eps_per_window.append(None)
             continue
         dist, _ = NearestNeighbors(n_neighbors=12).fit(pts).kneighbors(pts)
         dist = np.sort(dist, axis=0)[:, ::-1]
         eps, missing = knee_eps(np.mean(dist[:, 1:], axis=1), as_main_py=True)
         no_knee += missing
+        eps_per_window.append(None if missing else eps)
         t2 = time.perf_counter()
         db = DBSCAN(eps=max(eps, 1e-9), min_samples=10)
         db.fit_predict(pts)
@@ -158,7 +164,7 @@ def as_written(x, y, bounds, max_frames):
         stages["labels"] += t5 - t4
         stages["hulls"] += t6 - t5
     out_dir.cleanup()
-    return stages, windows, events, no_knee, file_output
+    return stages, windows, events, no_knee, file_output, eps_per_window
 
 
 def main(path, max_frames=None, refit=False, written=False):
@@ -169,8 +175,8 @@ def main(path, max_frames=None, refit=False, written=False):
     order_change = np.flatnonzero(np.diff(frames)) + 1
     bounds = np.concatenate(([0], order_change, [len(frames)]))
     if written:
-        stages, windows, events, no_knee, file_output = as_written(x, y, bounds, max_frames)
-        report(stages, windows, events, no_knee, file_output_seconds=file_output)
+        stages, windows, events, no_knee, file_output, eps = as_written(x, y, bounds, max_frames)
+        report(stages, windows, events, no_knee, file_output_seconds=file_output, eps=eps)
         return
     stages = {"elbow": 0.0, "dbscan": 0.0, "kmeans": 0.0}
     model = None

@@ -1,7 +1,8 @@
 //! `xtask/python/reference_pipeline.py` (the scikit-learn side of `cargo xtask bench`) on a small
 //! label file, in both its forms: the JSON the bench reads (windows, events, per-stage seconds,
-//! file output for `--as-written`). Skipped, saying so, where Python lacks scikit-learn, scipy,
-//! kneed or numpy.
+//! file output for `--as-written`), and evtrack's eps with the reference code's settings equal to
+//! the script's, as main.py computes it, window by window. Skipped, saying so, where Python lacks
+//! scikit-learn, scipy, kneed or numpy.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -95,4 +96,37 @@ fn reference_script_times_both_forms() {
     let o = Command::new("python3").arg(script()).arg(&labels).arg("--fast").output().unwrap();
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("--fast"));
+}
+
+/// evtrack with the reference code's elbow as written (`elbow-columns`, no lattice floor, no
+/// cap) gives every window the eps main.py gives it, to the bit: the simulated `cars` scene (its
+/// windows as evtrack labels them, so that both cut the events alike).
+#[test]
+fn elbow_columns_eps_is_main_pys_window_by_window() {
+    if !python_ok() {
+        eprintln!("skipped: python3 with scikit-learn, scipy, kneed and numpy is not available");
+        return;
+    }
+    let scene = evtrack_sim::Scene::named("cars").unwrap().with_frames(24);
+    let rec = evtrack_sim::simulate(&scene, 3).unwrap().recording;
+    let cfg = evtrack_track::PipelineConfig::from_toml(
+        "[denoise]\nmethod = \"dbscan-core\"\neps = \"elbow-columns\"\neps_floor = false\ncap_percentile = 100",
+    )
+    .unwrap();
+    let out = evtrack_track::run(&rec, &cfg).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let labels = dir.path().join("labels.csv");
+    evtrack_io::write_labels(&labels, out.label_rows_iter(&rec)).unwrap();
+    let j = run(&labels, &["--as-written"]);
+    // (exact: xtask's serde_json parses floats correctly rounded, `float_roundtrip`)
+    let theirs = j["eps"].as_array().unwrap();
+    assert_eq!(theirs.len(), out.windows.len());
+    let mut compared = 0;
+    for (w, e) in out.windows.iter().zip(theirs) {
+        if let Some(e) = e.as_f64() {
+            assert_eq!(w.eps, Some(e), "window {}: evtrack {:?}, main.py {e}", w.index, w.eps);
+            compared += 1;
+        }
+    }
+    assert!(compared >= 20, "only {compared} windows had a knee");
 }
