@@ -201,7 +201,16 @@ struct AnchorsRun {
     events: usize,
     windows: usize,
     labels: PathBuf,
+    /// per window, the eps of evtrack with the reference code's noise removal as written
+    /// ([`REFERENCE_AS_WRITTEN`])
+    reference_eps: Vec<Option<f64>>,
 }
+
+/// The reference code's noise removal as written, as an `evtrack run` configuration: core
+/// points kept, its elbow curve ([`evtrack_denoise::CurveKind::ColumnMeans`]), no lattice floor,
+/// no cap (with the anchors' 33 ms windows).
+pub const REFERENCE_AS_WRITTEN: &str = "window = \"time:33000\"\n[denoise]\nmethod = \"dbscan-core\"\n\
+    eps = \"elbow-columns\"\neps_floor = false\ncap_percentile = 100";
 
 /// Times evtrack on the anchors' case (best of [`BEST_OF`] runs, no file written). Called
 /// before any reference run: on these machines a core slows for a while after tens of seconds
@@ -222,7 +231,18 @@ fn anchors_evtrack(dir: &Path, threads: usize, rec: &evtrack_core::Recording) ->
     let labels = dir.join("cars_33ms_labels.csv");
     let (one_streamed, _) = best_streamed(rec, &cfg, &labels)?;
     write_labels(&labels, out.label_rows_iter(rec))?;
-    Ok(AnchorsRun { one, many, one_streamed, threads, events: rec.events().len(), windows: out.windows.len(), labels })
+    let reference_eps =
+        run(rec, &PipelineConfig::from_toml(REFERENCE_AS_WRITTEN)?)?.windows.iter().map(|w| w.eps).collect();
+    Ok(AnchorsRun {
+        one,
+        many,
+        one_streamed,
+        threads,
+        events: rec.events().len(),
+        windows: out.windows.len(),
+        labels,
+        reference_eps,
+    })
 }
 
 /// The built-in scene `name` at its default size, simulated with seed [`SEED`].
@@ -403,7 +423,7 @@ fn hands_side_by_side(
 /// anchors' timing did).
 fn anchors_case(md: &mut String, script: &Path, a: &AnchorsRun) -> Result<()> {
     eprintln!("bench: the anchors' case, the scikit-learn reference");
-    let AnchorsRun { one, many, one_streamed, threads, events: n, windows: w, ref labels } = *a;
+    let AnchorsRun { one, many, one_streamed, threads, events: n, windows: w, ref labels, ref reference_eps } = *a;
     let runs = [
         ("main.py as written, one core", reference(script, labels, &["--one-core", "--as-written"])?),
         ("three stages efficiently, one core", reference(script, labels, &["--one-core"])?),
@@ -458,6 +478,22 @@ fn anchors_case(md: &mut String, script: &Path, a: &AnchorsRun) -> Result<()> {
         _ => String::new(),
     };
     let _ = writeln!(md, "\n{}{pools}\n", ratios_text(&runs[0].1, &runs[1].1, &runs[2].1, &e).trim_end());
+    // the same computation: main.py's eps against evtrack's with the reference's settings
+    if let Ok(p) = &runs[0].1
+        && let Some(theirs) = p["eps"].as_array()
+    {
+        let pairs: Vec<(f64, Option<f64>)> =
+            theirs.iter().zip(reference_eps).filter_map(|(t, &ours)| Some((t.as_f64()?, ours))).collect();
+        let same = pairs.iter().filter(|&&(t, ours)| ours == Some(t)).count();
+        let _ = writeln!(
+            md,
+            "The as-written reference computes what evtrack computes with the reference code's noise removal as \
+             written (`dbscan-core`, `eps = \"elbow-columns\"`, no lattice floor, `cap_percentile = 100`): the \
+             same eps, to the bit, on {same} of the {} windows where main.py finds a knee ({} windows).\n",
+            pairs.len(),
+            theirs.len()
+        );
+    }
     Ok(())
 }
 

@@ -99,8 +99,9 @@ fn reference_script_times_both_forms() {
 }
 
 /// evtrack with the reference code's elbow as written (`elbow-columns`, no lattice floor, no
-/// cap) gives every window the eps main.py gives it, to the bit: the simulated `cars` scene (its
-/// windows as evtrack labels them, so that both cut the events alike).
+/// cap: `xtask::bench::REFERENCE_AS_WRITTEN`) gives every window the eps main.py gives it, to the
+/// bit: the simulated `cars` scene (its windows as evtrack labels them, so that both cut the
+/// events alike).
 #[test]
 fn elbow_columns_eps_is_main_pys_window_by_window() {
     if !python_ok() {
@@ -109,10 +110,8 @@ fn elbow_columns_eps_is_main_pys_window_by_window() {
     }
     let scene = evtrack_sim::Scene::named("cars").unwrap().with_frames(24);
     let rec = evtrack_sim::simulate(&scene, 3).unwrap().recording;
-    let cfg = evtrack_track::PipelineConfig::from_toml(
-        "[denoise]\nmethod = \"dbscan-core\"\neps = \"elbow-columns\"\neps_floor = false\ncap_percentile = 100",
-    )
-    .unwrap();
+    // (the bench's configuration: 33 ms windows)
+    let cfg = evtrack_track::PipelineConfig::from_toml(xtask::bench::REFERENCE_AS_WRITTEN).unwrap();
     let out = evtrack_track::run(&rec, &cfg).unwrap();
     let dir = tempfile::tempdir().unwrap();
     let labels = dir.path().join("labels.csv");
