@@ -388,7 +388,7 @@ impl PipelineConfig {
                 p.check().map_err(|e| TrackError::Config(format!("denoise: {e}")))?;
             } else if d.eps.is_some() || d.min_pts.is_some() || d.eps_floor.is_some() || d.cap_percentile.is_some() {
                 return Err(TrackError::Config(
-                    "denoise.eps / denoise.min_pts / denoise.eps_floor / denoise.cap_percentile need method = \"dbscan\""
+                    "denoise.eps / denoise.min_pts / denoise.eps_floor / denoise.cap_percentile need method = \"dbscan\" or \"dbscan-core\""
                         .into(),
                 ));
             }
