@@ -630,6 +630,9 @@ struct Preparer<'a> {
     pixel_buf: Vec<[u16; 2]>,
     /// The k-NN table, reused window after window.
     near: PixelNeighbours,
+    /// Per pixel of the window (first-seen order): its events' number, the sum of their times
+    /// and the first time, from the window's start (reused window after window).
+    pixel_times: Vec<(u32, f64, f64)>,
 }
 
 impl<'a> Preparer<'a> {
@@ -649,6 +652,7 @@ impl<'a> Preparer<'a> {
             seen_wide: Vec::new(),
             pixel_buf: Vec::new(),
             near: PixelNeighbours::default(),
+            pixel_times: Vec::new(),
         }
     }
 
@@ -764,13 +768,33 @@ impl<'a> Preparer<'a> {
         out.times.resize(points.len(), 0.0);
         out.arrival.clear();
         out.arrival.resize(points.len(), f64::INFINITY);
-        for (e, &q) in ev.iter().zip(event_slot.iter()) {
-            let s = slot_point[q as usize];
-            if s != u32::MAX {
+        if let Some(Kept::Events(_)) = &report {
+            // per-event decisions: only the kept events count
+            for (e, &q) in ev.iter().zip(event_slot.iter()) {
+                let s = slot_point[q as usize];
+                if s != u32::MAX {
+                    let t = (e.t - w.t_start) as f64;
+                    out.times[s as usize] += t;
+                    out.arrival[s as usize] = out.arrival[s as usize].min(t);
+                    count[s as usize] += 1;
+                }
+            }
+        } else {
+            // per-pixel decisions: a pixel's events are all kept or all removed, so every pixel's
+            // sums are taken (no test per event: which are kept follows no pattern), in the
+            // events' order as above, and the kept pixels' become their points'
+            let acc = &mut self.pixel_times;
+            acc.clear();
+            acc.resize(pixel_list.len(), (0, 0.0, f64::INFINITY));
+            for (e, &q) in ev.iter().zip(event_slot.iter()) {
                 let t = (e.t - w.t_start) as f64;
-                out.times[s as usize] += t;
-                out.arrival[s as usize] = out.arrival[s as usize].min(t);
-                count[s as usize] += 1;
+                let a = &mut acc[q as usize];
+                *a = (a.0 + 1, a.1 + t, a.2.min(t));
+            }
+            for (&s, &(c, sum, first)) in slot_point.iter().zip(acc.iter()) {
+                if s != u32::MAX {
+                    (count[s as usize], out.times[s as usize], out.arrival[s as usize]) = (c, sum, first);
+                }
             }
         }
         for (t, &c) in out.times.iter_mut().zip(&count) {
