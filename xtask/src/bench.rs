@@ -479,8 +479,11 @@ fn anchors_case(md: &mut String, script: &Path, a: &AnchorsRun) -> Result<()> {
     };
     let _ = writeln!(md, "\n{}{pools}\n", ratios_text(&runs[0].1, &runs[1].1, &runs[2].1, &e).trim_end());
     // the same computation: main.py's eps against evtrack's with the reference's settings
+    // (the script takes the windows from the labels' frame column, so an empty window would be
+    // missing there: then the lists are not compared)
     if let Ok(p) = &runs[0].1
         && let Some(theirs) = p["eps"].as_array()
+        && theirs.len() == reference_eps.len()
     {
         let pairs: Vec<(f64, Option<f64>)> =
             theirs.iter().zip(reference_eps).filter_map(|(t, &ours)| Some((t.as_f64()?, ours))).collect();
