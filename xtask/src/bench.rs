@@ -63,7 +63,7 @@ pub fn child(args: &[String]) -> Result<()> {
     let (events, windows) = (rec.events().len(), o.windows.len());
     drop(o);
     // the same run with worker threads preparing the windows (same output)
-    let threads = std::thread::available_parallelism().map_or(1, |n| n.get().min(8));
+    let threads = bench_threads();
     let threaded = PipelineConfig { threads, ..cfg.clone() };
     let threaded_s = best_of(|| Ok(run(&rec, &threaded)?.timings.total_s))?;
     // as `evtrack run` does it: labels.csv written during the run (until renamed into place)
@@ -91,6 +91,11 @@ pub fn child(args: &[String]) -> Result<()> {
     });
     println!("{j}");
     Ok(())
+}
+
+/// Threads of the threaded runs: the cores available, at most 8 (`evtrack run`'s default).
+fn bench_threads() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get().min(8))
 }
 
 /// Runs per timed measurement of the bench child ([`best_of`]).
@@ -213,9 +218,10 @@ pub const REFERENCE_AS_WRITTEN: &str = "window = \"time:33000\"\n[denoise]\nmeth
     eps = \"elbow-columns\"\neps_floor = false\ncap_percentile = 100";
 
 /// Times evtrack on the anchors' case (best of [`BEST_OF`] runs, no file written). Called
-/// before any reference run: on these machines a core slows for a while after tens of seconds
-/// of full load (the cars windows at 1.2 ms right after a 20 s busy loop, 0.74 ms before), and
-/// the reference runs for that long.
+/// first, before the hands runs and any reference run: on these machines a core slows for a
+/// while after tens of seconds of full load (the cars windows at 1.2 ms right after a 20 s busy
+/// loop, 0.74 ms before; 1.20-1.29 ms in two bench runs that timed them after the hands child,
+/// 0.78 ms by `evtrack run` minutes later), and those run for that long.
 fn anchors_evtrack(dir: &Path, threads: usize, rec: &evtrack_core::Recording) -> Result<AnchorsRun> {
     eprintln!("bench: the anchors' case, 33 ms windows of the cars scene");
     let cfg = PipelineConfig::from_toml("window = \"time:33000\"")?;
@@ -536,6 +542,11 @@ pub fn main(args: &[String], root: &Path) -> Result<()> {
     let n = sim.recording.events().len();
     let decoded_bytes = std::mem::size_of_val(sim.recording.events());
 
+    // evtrack's side of the anchors' case first, before the hands runs and any reference run
+    // (see anchors_evtrack; the same number of threads as the child's)
+    let cars = scene_recording("cars")?;
+    let anchors = anchors_evtrack(&dir, bench_threads(), &cars)?;
+
     eprintln!("bench: running the pipeline on {n} events in a child process");
     let exe = std::env::current_exe()?;
     let out = Command::new(&exe)
@@ -625,9 +636,6 @@ pub fn main(args: &[String], root: &Path) -> Result<()> {
          measured side by side below, as main.py is written and as the three stages done efficiently).\n"
     );
 
-    // evtrack's side of the anchors' case, before any reference run (see anchors_evtrack)
-    let cars = scene_recording("cars")?;
-    let anchors = anchors_evtrack(&dir, j["threads"].as_u64().unwrap_or(1) as usize, &cars)?;
 
     // The paper's pipeline in scikit-learn, same events.
     let script = root.join("xtask").join("python").join("reference_pipeline.py");
