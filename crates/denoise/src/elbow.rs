@@ -24,8 +24,8 @@ pub enum CurveKind {
     /// mixing the distances of different points, ascending as it comes. numpy's summation order
     /// (columns `k - 2` down to 0, pairwise), so the values are bit-identical to the reference's.
     /// A completely filled region gives `(0 + 4 + 4 sqrt 2 + 2 x 2) / 11 = 1.24` px where
-    /// [`CurveKind::MeanOfK`] gives 1.30 (the paper's text describes the per-point mean; the
-    /// code computes this). With one point (`k` capped at 1) the curve is `[0]`.
+    /// [`CurveKind::MeanOfK`] gives 1.30 (the per-point mean is how the reference is described;
+    /// the code computes this). With one point (`k` capped at 1) the curve is `[0]`.
     ColumnMeans,
 }
 
