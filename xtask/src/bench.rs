@@ -636,7 +636,6 @@ pub fn main(args: &[String], root: &Path) -> Result<()> {
          measured side by side below, as main.py is written and as the three stages done efficiently).\n"
     );
 
-
     // The paper's pipeline in scikit-learn, same events.
     let script = root.join("xtask").join("python").join("reference_pipeline.py");
     let py_ok = Command::new("python3")
