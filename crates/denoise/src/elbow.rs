@@ -323,14 +323,29 @@ fn reduce_sq(near: NearRows<'_>, kind: CurveKind) -> Vec<f64> {
         count[r as usize] += 1;
     }
     if kind == CurveKind::ColumnMeans {
-        // each column's values over the pixels: a row's distance once per pixel that has the row
-        // (sorted as squared distances, which order as their roots do)
+        // each column's values over the pixels: a row's distance once per pixel that has the row,
+        // sorted as squared distances (which order as their roots do) by counting those in the
+        // root table, the rare larger ones by a sort
+        let mut hist = vec![0u32; ROOTS];
         let columns: Vec<Vec<f64>> = (0..k - 1)
             .map(|j| {
-                let mut runs: Vec<(u64, u32)> =
-                    near.rows.chunks_exact(k).zip(&count).filter(|&(_, &m)| m > 0).map(|(c, &m)| (c[j], m)).collect();
-                runs.sort_unstable();
-                runs.iter().flat_map(|&(d2, m)| std::iter::repeat_n(root(d2), m as usize)).collect()
+                hist.fill(0);
+                let mut large: Vec<(u64, u32)> = Vec::new();
+                for (c, &m) in near.rows.chunks_exact(k).zip(&count) {
+                    match hist.get_mut(c[j] as usize) {
+                        Some(h) => *h += m,
+                        None => large.push((c[j], m)),
+                    }
+                }
+                large.sort_unstable();
+                let mut col = Vec::with_capacity(near.row_of.len());
+                for (d2, &m) in hist.iter().enumerate().filter(|&(_, &m)| m > 0) {
+                    col.extend(std::iter::repeat_n(t[d2], m as usize));
+                }
+                for &(d2, m) in &large {
+                    col.extend(std::iter::repeat_n(root(d2), m as usize));
+                }
+                col
             })
             .collect();
         return column_means(&columns, near.row_of.len());
@@ -561,6 +576,12 @@ mod tests {
         let pts: Vec<[f64; 2]> = px.iter().map(|p| [p[0] as f64, p[1] as f64]).collect();
         assert_eq!(k_distance_curve(&pts, 12, CurveKind::ColumnMeans), cols);
         assert_eq!(k_distance_curve_pixels(&[[3, 4]], 12, CurveKind::ColumnMeans), vec![0.0]);
+        // far apart (squared distances beyond the root table's 4096): the same on both paths
+        let far: Vec<[u16; 2]> = (0..30u16).map(|i| [5 + 67 * (i % 5) + i, 3 + 51 * (i / 5)]).collect();
+        let pts: Vec<[f64; 2]> = far.iter().map(|p| [p[0] as f64, p[1] as f64]).collect();
+        let cols = k_distance_curve_pixels(&far, 12, CurveKind::ColumnMeans);
+        assert!(cols[cols.len() - 1] > 64.0, "{cols:?}");
+        assert_eq!(k_distance_curve(&pts, 12, CurveKind::ColumnMeans), cols);
     }
 
     /// The pixel curve (squared lattice distances, rooted by table, summed by the fixed-size fast
