@@ -114,6 +114,14 @@ struct Figures {
     ids: usize,
 }
 
+/// The five `crowd` objects kept apart: accuracy above `min_accuracy`, exactly five object ids,
+/// at most `max_switches` label id switches.
+fn assert_five_objects(h: &Figures, min_accuracy: f64, max_switches: u64) {
+    assert!(h.accuracy > min_accuracy, "accuracy {}", h.accuracy);
+    assert_eq!(h.ids, 5, "ids for the five objects");
+    assert!(h.switches <= max_switches, "label id switches {}", h.switches);
+}
+
 /// The figures of a run with the default parameters but `mode` and `clusters`.
 fn measure(c: &Case, mode: &str, clusters: &str) -> Figures {
     let toml = format!("mode = \"{mode}\"\nclusters = \"{clusters}\"\n");
@@ -482,9 +490,7 @@ fn crowd_turn_heavy() {
         return;
     }
     let h = measure(&sim("crowd", 120, 12), "hybrid", "5");
-    assert!(h.accuracy > 0.9, "accuracy {}", h.accuracy);
-    assert_eq!(h.ids, 5, "ids for the five objects");
-    assert!(h.switches <= 5, "label id switches {}", h.switches);
+    assert_five_objects(&h, 0.9, 5);
 }
 
 /// `crowd` (120 frames, k = 5), seeds 1-3: the disc (true object 4) and the box (5) overlap in
@@ -557,9 +563,7 @@ fn crowd_box_turning_cut_touching_a_hand_heavy() {
         return;
     }
     let h = measure(&sim("crowd", 190, 18), "hybrid", "auto");
-    assert!(h.accuracy > 0.94, "accuracy {}", h.accuracy);
-    assert_eq!(h.ids, 5, "ids for the five objects");
-    assert!(h.switches <= 3, "label id switches {}", h.switches);
+    assert_five_objects(&h, 0.94, 3);
 }
 
 /// `crowd` (120 frames, automatic k, clustering seed 0 as `evtrack run FILE` uses), seed 5: at
@@ -574,9 +578,7 @@ fn crowd_disc_part_with_scattered_points_is_kept_heavy() {
         return;
     }
     let h = measure(&sim("crowd", 120, 5), "hybrid", "auto");
-    assert!(h.accuracy > 0.93, "accuracy {}", h.accuracy);
-    assert_eq!(h.ids, 5, "ids for the five objects");
-    assert!(h.switches <= 1, "label id switches {}", h.switches);
+    assert_five_objects(&h, 0.93, 1);
 }
 
 /// `crowd` (120 frames, automatic k, clustering seed 0), seed 2: the box touched a hand at
@@ -591,9 +593,7 @@ fn crowd_box_velocity_reversed_at_a_touch_heavy() {
         return;
     }
     let h = measure(&sim("crowd", 120, 2), "hybrid", "auto");
-    assert!(h.accuracy > 0.93, "accuracy {}", h.accuracy);
-    assert_eq!(h.ids, 5, "ids for the five objects");
-    assert!(h.switches <= 1, "label id switches {}", h.switches);
+    assert_five_objects(&h, 0.93, 1);
 }
 
 /// `crowd` (190 frames, k = 5), seeds 4 and 11: once the ellipse has left (window 119) the free
