@@ -110,6 +110,25 @@ fn best_of(mut f: impl FnMut() -> Result<f64>) -> Result<f64> {
     Ok(best)
 }
 
+/// Longest load [`sustained`] puts on a core (seconds).
+const SUSTAINED_MAX_S: f64 = 30.0;
+
+/// evtrack's pipeline on `rec` with `cfg` run again and again until `secs` seconds have passed (at
+/// least one run, at most [`SUSTAINED_MAX_S`]): the mean of the runs' pipeline seconds, and how
+/// many runs. A core of these machines slows after tens of seconds of full load (see
+/// [`anchors_evtrack`]), and each reference run lasts that long: timed right after one, for as
+/// long, evtrack runs under the same load, where its fastest short run need not.
+fn sustained(rec: &evtrack_core::Recording, cfg: &PipelineConfig, secs: f64) -> Result<(f64, usize)> {
+    let secs = if secs.is_finite() { secs.min(SUSTAINED_MAX_S) } else { 0.0 };
+    let t0 = Instant::now();
+    let (mut total, mut runs) = (0.0, 0usize);
+    while runs == 0 || t0.elapsed().as_secs_f64() < secs {
+        total += run(rec, cfg)?.timings.total_s;
+        runs += 1;
+    }
+    Ok((total / runs as f64, runs))
+}
+
 /// A writer that takes every byte and keeps none, opaquely to the optimiser.
 struct Opaque;
 
@@ -188,6 +207,11 @@ fn ref_ms(r: &std::result::Result<serde_json::Value, String>, with_files: bool) 
     let s = p["seconds"].as_f64().unwrap_or(f64::NAN)
         + if with_files { p["file_output_seconds"].as_f64().unwrap_or(f64::NAN) } else { 0.0 };
     1000.0 * s / w
+}
+
+/// A reference run's seconds (its stages, file output apart; NaN for a run that failed).
+fn ref_seconds(r: &std::result::Result<serde_json::Value, String>) -> f64 {
+    r.as_ref().ok().and_then(|p| p["seconds"].as_f64()).unwrap_or(f64::NAN)
 }
 
 /// A table row of a reference run (`cols` columns after its name), or the line of its failure.
@@ -315,8 +339,12 @@ struct EvtrackSide {
     one: f64,
     many: f64,
     one_streamed: f64,
+    /// one core, [`sustained`] right after the one-core main.py as written: the mean run's
+    /// seconds, the runs and the load's seconds
+    sustained: (f64, usize, f64),
     threads: u64,
     windows: f64,
+    events: f64,
 }
 
 impl EvtrackSide {
@@ -327,9 +355,11 @@ impl EvtrackSide {
 
 /// The two comparisons' paragraph under a side-by-side table: against the paper's main.py as
 /// written (`written`) on one core, without and with the file output on both sides; against the
-/// three stages done efficiently (`one`, `pooled`: one core and the default thread pools).
+/// three stages done efficiently (`one`, `pooled`: one core and the default thread pools); main.py as
+/// written with its default thread pools (`written_pooled`) against evtrack's threads.
 fn ratios_text(
     written: &std::result::Result<serde_json::Value, String>,
+    written_pooled: &std::result::Result<serde_json::Value, String>,
     one: &std::result::Result<serde_json::Value, String>,
     pooled: &std::result::Result<serde_json::Value, String>,
     e: &EvtrackSide,
@@ -339,7 +369,8 @@ fn ratios_text(
         "Against the paper's implementation (main.py's steps as it does them, on one core), evtrack on one core \
          is **{:.0}x** faster per window; with the file output on both sides (main.py's CSV file per frame, \
          left in the page cache; evtrack's labels.csv written during the run, synced to the disk and renamed, \
-         {:.3} ms per window) **{:.0}x**. \
+         {:.3} ms per window) **{:.0}x**; each as it runs by default (main.py with its thread pools, evtrack's \
+         {t} threads) **{:.0}x**. \
          Against the paper's method done efficiently (the elbow, DBSCAN and k-means fitted once, then \
          `predict`: the stricter comparison), on one core **{:.0}x**; on the whole machine, each as it runs by \
          default (evtrack's {t} threads, the reference's thread pools), **{:.0}x**; evtrack's {t} threads \
@@ -347,19 +378,38 @@ fn ratios_text(
         ref_ms(written, false) / e.ms(e.one),
         e.ms(e.one_streamed),
         ref_ms(written, true) / e.ms(e.one_streamed),
+        ref_ms(written_pooled, false) / e.ms(e.many),
         ref_ms(one, false) / e.ms(e.one),
         ref_ms(pooled, false) / e.ms(e.many),
         ref_ms(one, false) / e.ms(e.many),
+    ) + &sustained_text(written, e)
+}
+
+/// The one-core ratio against main.py as written with evtrack under a load as long as the
+/// reference's run ([`sustained`]), the fair side-by-side figure on a host whose cores slow under
+/// sustained load.
+fn sustained_text(written: &std::result::Result<serde_json::Value, String>, e: &EvtrackSide) -> String {
+    let (s, runs, secs) = e.sustained;
+    format!(
+        "Under the same load (evtrack's one-core pipeline run {runs} times over {secs:.0} s right after main.py's \
+         one-core run of {:.0} s, for as long, at most {SUSTAINED_MAX_S:.0} s; the mean run, not the fastest): \
+         {:.3} ms per window, **{:.0}x** faster than main.py as written on one core ({:.1} M events/s over the \
+         load).\n",
+        ref_seconds(written),
+        e.ms(s),
+        ref_ms(written, false) / e.ms(s),
+        e.events / s / 1e6,
     )
 }
 
-/// The hands scene side by side: the reference script as main.py is written (one core), and the
-/// three stages done efficiently on one core and with its default thread pools (`runs`), against
+/// The hands scene side by side: the reference script as main.py is written (one core and with its
+/// default thread pools), and the three stages done efficiently on one core and with its default
+/// thread pools (`runs`, in that order), against
 /// evtrack's pipeline (`e`); the ratios (see [`ratios_text`]); and stage for stage on one core
 /// (evtrack's framing, noise removal and clustering: the stages the efficient reference times).
 fn hands_side_by_side(
     md: &mut String,
-    runs: [&std::result::Result<serde_json::Value, String>; 3],
+    runs: [&std::result::Result<serde_json::Value, String>; 4],
     n: usize,
     e: &EvtrackSide,
     [framing_s, denoise_s, clustering_s]: [f64; 3],
@@ -380,6 +430,7 @@ fn hands_side_by_side(
     );
     let names = [
         "main.py as written, one core",
+        "main.py as written, default threads",
         "three stages efficiently, one core",
         "three stages efficiently, default threads",
     ];
@@ -403,8 +454,8 @@ fn hands_side_by_side(
     for (name, s) in [("evtrack, one core".to_string(), e.one), (format!("evtrack, {} threads", e.threads), e.many)] {
         let _ = writeln!(md, "| {name} | {s:.3} | {:.3} | {:.1} | |", e.ms(s), n as f64 / s / 1e6);
     }
-    let _ = writeln!(md, "\n{}", ratios_text(runs[0], runs[1], runs[2], e));
-    if let Ok(p) = runs[1] {
+    let _ = writeln!(md, "\n{}", ratios_text(runs[0], runs[1], runs[2], runs[3], e));
+    if let Ok(p) = runs[2] {
         let st = |k: &str| p["stages"][k].as_f64().unwrap_or(f64::NAN);
         let (elbow_dbscan, kmeans) = (st("elbow") + st("dbscan"), st("kmeans"));
         let _ = writeln!(
@@ -424,14 +475,18 @@ fn hands_side_by_side(
 
 /// The anchors' baseline case side by side: 33 ms windows of about 5k events on a DAVIS346 (the
 /// `cars` scene), evtrack ([`anchors_evtrack`]) on one core and with its threads against the
-/// reference script on the same windows: as main.py is written, and the three stages efficiently
-/// on one core, with its default thread pools, and re-fitting k-means every frame (as the
-/// anchors' timing did).
-fn anchors_case(md: &mut String, script: &Path, a: &AnchorsRun) -> Result<()> {
+/// reference script on the same windows: as main.py is written (one core, and with its default
+/// thread pools), and the three stages efficiently on one core, with its default thread pools,
+/// and re-fitting k-means every frame (as the anchors' timing did).
+fn anchors_case(md: &mut String, script: &Path, a: &AnchorsRun, rec: &evtrack_core::Recording) -> Result<()> {
     eprintln!("bench: the anchors' case, the scikit-learn reference");
     let AnchorsRun { one, many, one_streamed, threads, events: n, windows: w, ref labels, ref reference_eps } = *a;
+    let written = reference(script, labels, &["--one-core", "--as-written"])?;
+    let load_s = ref_seconds(&written);
+    let (mean, n_runs) = sustained(rec, &PipelineConfig::from_toml("window = \"time:33000\"")?, load_s)?;
     let runs = [
-        ("main.py as written, one core", reference(script, labels, &["--one-core", "--as-written"])?),
+        ("main.py as written, one core", written),
+        ("main.py as written, default threads", reference(script, labels, &["--as-written"])?),
         ("three stages efficiently, one core", reference(script, labels, &["--one-core"])?),
         ("three stages efficiently, default threads", reference(script, labels, &[])?),
         (
@@ -439,7 +494,15 @@ fn anchors_case(md: &mut String, script: &Path, a: &AnchorsRun) -> Result<()> {
             reference(script, labels, &["--one-core", "--refit"])?,
         ),
     ];
-    let e = EvtrackSide { one, many, one_streamed, threads: threads as u64, windows: w as f64 };
+    let e = EvtrackSide {
+        one,
+        many,
+        one_streamed,
+        sustained: (mean, n_runs, load_s.min(SUSTAINED_MAX_S)),
+        threads: threads as u64,
+        windows: w as f64,
+        events: n as f64,
+    };
     let _ = writeln!(
         md,
         "\n## The anchors' case: 33 ms windows of about 5k events\n\n`../shared/docs/anchors.md` quotes the paper's \
@@ -475,7 +538,7 @@ fn anchors_case(md: &mut String, script: &Path, a: &AnchorsRun) -> Result<()> {
     let kmeans = |r: &std::result::Result<serde_json::Value, String>| {
         r.as_ref().ok().and_then(|p| p["stages"]["kmeans"].as_f64())
     };
-    let pools = match (kmeans(&runs[1].1), kmeans(&runs[2].1)) {
+    let pools = match (kmeans(&runs[2].1), kmeans(&runs[3].1)) {
         (Some(one), Some(pooled)) => format!(
             " With its default thread pools the efficient reference's k-means took {pooled:.2} s against {one:.2} \
              s on one core ({}).",
@@ -483,7 +546,7 @@ fn anchors_case(md: &mut String, script: &Path, a: &AnchorsRun) -> Result<()> {
         ),
         _ => String::new(),
     };
-    let _ = writeln!(md, "\n{}{pools}\n", ratios_text(&runs[0].1, &runs[1].1, &runs[2].1, &e).trim_end());
+    let _ = writeln!(md, "\n{}{pools}\n", ratios_text(&runs[0].1, &runs[1].1, &runs[2].1, &runs[3].1, &e).trim_end());
     // the same computation: main.py's eps against evtrack's with the reference's settings
     // (the script takes the windows from the labels' frame column, so an empty window would be
     // missing there: then the lists are not compared)
@@ -646,6 +709,9 @@ pub fn main(args: &[String], root: &Path) -> Result<()> {
     if py_ok {
         eprintln!("bench: running the scikit-learn reference pipeline (this takes a while)");
         let written = reference(&script, &gt, &["--one-core", "--as-written"])?;
+        let load_s = ref_seconds(&written);
+        let (mean, runs) = sustained(&sim.recording, &PipelineConfig::default(), load_s)?;
+        let written_pooled = reference(&script, &gt, &["--as-written"])?;
         let one = reference(&script, &gt, &["--one-core"])?;
         let pooled = reference(&script, &gt, &[])?;
         let stages = [f("framing_s"), f("denoise_s"), f("clustering_s")];
@@ -653,11 +719,13 @@ pub fn main(args: &[String], root: &Path) -> Result<()> {
             one: pipeline_s,
             many: threaded_s,
             one_streamed: f("streamed_1_s"),
+            sustained: (mean, runs, load_s.min(SUSTAINED_MAX_S)),
             threads: j["threads"].as_u64().unwrap_or(0),
             windows,
+            events: n as f64,
         };
-        hands_side_by_side(&mut md, [&written, &one, &pooled], n, &e, stages);
-        anchors_case(&mut md, &script, &anchors)?;
+        hands_side_by_side(&mut md, [&written, &written_pooled, &one, &pooled], n, &e, stages);
+        anchors_case(&mut md, &script, &anchors, &cars)?;
     } else {
         let msg = "Python with scikit-learn, kneed and numpy is not available: the side-by-side comparison was \
                    skipped (`pip install scikit-learn kneed numpy`, then rerun `cargo xtask bench`).";
@@ -687,4 +755,27 @@ pub fn main(args: &[String], root: &Path) -> Result<()> {
     println!("{md}");
     eprintln!("bench: wrote {}", path.display());
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The sustained load runs the pipeline once at least (a failed reference run's NaN
+    /// seconds included) and for the seconds asked.
+    #[test]
+    fn sustained_runs_at_least_once_and_for_the_load_asked() {
+        let scene = Scene::named("hands").expect("built-in scene").with_frames(3);
+        let rec = simulate(&scene, 1).expect("simulation").recording;
+        let cfg = PipelineConfig::default();
+        for secs in [0.0, f64::NAN, -1.0] {
+            let (mean, runs) = sustained(&rec, &cfg, secs).unwrap();
+            assert_eq!(runs, 1, "{secs}");
+            assert!(mean > 0.0 && mean.is_finite(), "{secs}: {mean}");
+        }
+        let t = Instant::now();
+        let (mean, runs) = sustained(&rec, &cfg, 0.25).unwrap();
+        assert!(t.elapsed().as_secs_f64() >= 0.25, "ran for the load asked");
+        assert!(runs >= 1 && mean > 0.0 && mean <= t.elapsed().as_secs_f64());
+    }
 }
