@@ -404,9 +404,9 @@ fn sustained_text(written: &std::result::Result<serde_json::Value, String>, e: &
 
 /// The hands scene side by side: the reference script as main.py is written (one core and with its
 /// default thread pools), and the three stages done efficiently on one core and with its default
-/// thread pools (`runs`, in that order), against
-/// evtrack's pipeline (`e`); the ratios (see [`ratios_text`]); and stage for stage on one core
-/// (evtrack's framing, noise removal and clustering: the stages the efficient reference times).
+/// thread pools (`runs`, in that order), against evtrack's pipeline (`e`); the ratios (see
+/// [`ratios_text`]); and stage for stage on one core (evtrack's framing, noise removal and
+/// clustering: the stages the efficient reference times).
 fn hands_side_by_side(
     md: &mut String,
     runs: [&std::result::Result<serde_json::Value, String>; 4],
