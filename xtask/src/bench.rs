@@ -114,11 +114,11 @@ fn best_of(mut f: impl FnMut() -> Result<f64>) -> Result<f64> {
 const SUSTAINED_MAX_S: f64 = 30.0;
 
 /// evtrack's pipeline on `rec` with `cfg` run again and again until `secs` seconds have passed (at
-/// least one run, at most [`SUSTAINED_MAX_S`]): the mean of the runs' pipeline seconds, and how
-/// many runs. A core of these machines slows after tens of seconds of full load (see
+/// least one run, at most [`SUSTAINED_MAX_S`]): the mean of the runs' pipeline seconds, how many
+/// runs, and the seconds the load lasted. A core of these machines slows after tens of seconds of full load (see
 /// [`anchors_evtrack`]), and each reference run lasts that long: timed right after one, for as
 /// long, evtrack runs under the same load, where its fastest short run need not.
-fn sustained(rec: &evtrack_core::Recording, cfg: &PipelineConfig, secs: f64) -> Result<(f64, usize)> {
+fn sustained(rec: &evtrack_core::Recording, cfg: &PipelineConfig, secs: f64) -> Result<(f64, usize, f64)> {
     let secs = if secs.is_finite() { secs.min(SUSTAINED_MAX_S) } else { 0.0 };
     let t0 = Instant::now();
     let (mut total, mut runs) = (0.0, 0usize);
@@ -126,7 +126,7 @@ fn sustained(rec: &evtrack_core::Recording, cfg: &PipelineConfig, secs: f64) -> 
         total += run(rec, cfg)?.timings.total_s;
         runs += 1;
     }
-    Ok((total / runs as f64, runs))
+    Ok((total / runs as f64, runs, t0.elapsed().as_secs_f64()))
 }
 
 /// A writer that takes every byte and keeps none, opaquely to the optimiser.
@@ -482,8 +482,7 @@ fn anchors_case(md: &mut String, script: &Path, a: &AnchorsRun, rec: &evtrack_co
     eprintln!("bench: the anchors' case, the scikit-learn reference");
     let AnchorsRun { one, many, one_streamed, threads, events: n, windows: w, ref labels, ref reference_eps } = *a;
     let written = reference(script, labels, &["--one-core", "--as-written"])?;
-    let load_s = ref_seconds(&written);
-    let (mean, n_runs) = sustained(rec, &PipelineConfig::from_toml("window = \"time:33000\"")?, load_s)?;
+    let load = sustained(rec, &PipelineConfig::from_toml("window = \"time:33000\"")?, ref_seconds(&written))?;
     let runs = [
         ("main.py as written, one core", written),
         ("main.py as written, default threads", reference(script, labels, &["--as-written"])?),
@@ -498,7 +497,7 @@ fn anchors_case(md: &mut String, script: &Path, a: &AnchorsRun, rec: &evtrack_co
         one,
         many,
         one_streamed,
-        sustained: (mean, n_runs, load_s.min(SUSTAINED_MAX_S)),
+        sustained: load,
         threads: threads as u64,
         windows: w as f64,
         events: n as f64,
@@ -709,8 +708,7 @@ pub fn main(args: &[String], root: &Path) -> Result<()> {
     if py_ok {
         eprintln!("bench: running the scikit-learn reference pipeline (this takes a while)");
         let written = reference(&script, &gt, &["--one-core", "--as-written"])?;
-        let load_s = ref_seconds(&written);
-        let (mean, runs) = sustained(&sim.recording, &PipelineConfig::default(), load_s)?;
+        let load = sustained(&sim.recording, &PipelineConfig::default(), ref_seconds(&written))?;
         let written_pooled = reference(&script, &gt, &["--as-written"])?;
         let one = reference(&script, &gt, &["--one-core"])?;
         let pooled = reference(&script, &gt, &[])?;
@@ -719,7 +717,7 @@ pub fn main(args: &[String], root: &Path) -> Result<()> {
             one: pipeline_s,
             many: threaded_s,
             one_streamed: f("streamed_1_s"),
-            sustained: (mean, runs, load_s.min(SUSTAINED_MAX_S)),
+            sustained: load,
             threads: j["threads"].as_u64().unwrap_or(0),
             windows,
             events: n as f64,
@@ -769,13 +767,13 @@ mod tests {
         let rec = simulate(&scene, 1).expect("simulation").recording;
         let cfg = PipelineConfig::default();
         for secs in [0.0, f64::NAN, -1.0] {
-            let (mean, runs) = sustained(&rec, &cfg, secs).unwrap();
+            let (mean, runs, _) = sustained(&rec, &cfg, secs).unwrap();
             assert_eq!(runs, 1, "{secs}");
             assert!(mean > 0.0 && mean.is_finite(), "{secs}: {mean}");
         }
         let t = Instant::now();
-        let (mean, runs) = sustained(&rec, &cfg, 0.25).unwrap();
-        assert!(t.elapsed().as_secs_f64() >= 0.25, "ran for the load asked");
+        let (mean, runs, lasted) = sustained(&rec, &cfg, 0.25).unwrap();
+        assert!(lasted >= 0.25 && t.elapsed().as_secs_f64() >= lasted, "ran for the load asked");
         assert!(runs >= 1 && mean > 0.0 && mean <= t.elapsed().as_secs_f64());
     }
 }
