@@ -301,6 +301,12 @@ pub struct TrackerFile {
     pub stray_px: Option<f64>,
 }
 
+/// The elbow eps names the configuration takes, quoted, for its messages:
+/// `"elbow", "elbow-kth", "elbow-columns"`.
+fn elbow_names() -> String {
+    CurveKind::ALL.map(|k| format!("\"{}\"", k.elbow_name())).join(", ")
+}
+
 impl PipelineConfig {
     /// Parses the TOML form (see the module docs); missing keys keep the defaults.
     pub fn from_toml(text: &str) -> Result<Self, TrackError> {
@@ -362,8 +368,8 @@ impl PipelineConfig {
                     Some(toml::Value::Integer(v)) => p.eps = EpsRule::Fixed(*v as f64),
                     Some(v) => {
                         return Err(TrackError::Config(format!(
-                            "denoise.eps = {v} is invalid; expected \"elbow\", \"elbow-kth\", \"elbow-columns\" or a \
-                             number of pixels"
+                            "denoise.eps = {v} is invalid; expected {} or a number of pixels",
+                            elbow_names()
                         )));
                     }
                 }
@@ -377,11 +383,10 @@ impl PipelineConfig {
                     match &mut p.eps {
                         EpsRule::Elbow(ep) => ep.cap_percentile = c,
                         EpsRule::Fixed(_) => {
-                            return Err(TrackError::Config(
-                                "denoise.cap_percentile needs an elbow eps (denoise.eps = \"elbow\", \"elbow-kth\" or \
-                                 \"elbow-columns\")"
-                                    .into(),
-                            ));
+                            return Err(TrackError::Config(format!(
+                                "denoise.cap_percentile needs an elbow eps (denoise.eps = {})",
+                                elbow_names()
+                            )));
                         }
                     }
                 }
@@ -442,18 +447,14 @@ impl PipelineConfig {
         let (eps, min_pts, cap_percentile) = match &self.denoise {
             DenoiseChoice::None => (None, None, None),
             DenoiseChoice::Dbscan(p) => {
-                let eps = match p.eps {
-                    EpsRule::Elbow(ep) => toml::Value::String(ep.curve.elbow_name().into()),
-                    EpsRule::Fixed(v) => toml::Value::Float(v),
+                let (eps, cap) = match p.eps {
+                    EpsRule::Elbow(ep) => (toml::Value::String(ep.curve.elbow_name().into()), Some(ep.cap_percentile)),
+                    EpsRule::Fixed(v) => (toml::Value::Float(v), None),
                 };
                 // (the value MinPts takes, also when it is a rule: the reference's 10, 2 x dims)
                 let min_pts = match p.min_pts {
                     MinPts::Given(m) => Some(m),
                     _ => p.check().ok().map(|v| v.min_pts()),
-                };
-                let cap = match p.eps {
-                    EpsRule::Elbow(ep) => Some(ep.cap_percentile),
-                    EpsRule::Fixed(_) => None,
                 };
                 (Some(eps), min_pts, cap)
             }
@@ -561,6 +562,8 @@ mod tests {
         }
         let bad = PipelineConfig::from_toml("[denoise]\neps = \"knee\"").unwrap_err().to_string();
         assert!(bad.contains("denoise.eps") && bad.contains("elbow-columns"), "{bad}");
+        let capped = PipelineConfig::from_toml("[denoise]\neps = 3.0\ncap_percentile = 95").unwrap_err().to_string();
+        assert!(capped.contains("cap_percentile") && capped.contains("\"elbow-kth\""), "{capped}");
         let d = PipelineConfig::default();
         round_trips(&d);
         // the default MinPts (the reference's rule) is written as its value
